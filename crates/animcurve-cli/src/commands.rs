@@ -1,0 +1,277 @@
+//! The subcommands. Each returns `Err` with a message meant for the user.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use animcurve::{format::write_f64, format_f64, Channel, Cursor, Query, TangentRule};
+use animcurve_io::anim::{self, AnimFile};
+use animcurve_io::FormatError;
+
+/// A message for the user; the binary prints it after `animcurve: `.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A file could not be read or written.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// Anything else, already worded for the user.
+    #[error("{0}")]
+    Message(String),
+}
+
+type Result<T> = std::result::Result<T, CliError>;
+
+fn message(text: impl Into<String>) -> CliError {
+    CliError::Message(text.into())
+}
+
+/// Load any file the project reads, by extension.
+pub fn load(path: &Path) -> Result<AnimFile> {
+    match path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase)
+        .as_deref()
+    {
+        Some("anim") => Ok(anim::load(path)?),
+        _ => Err(message(format!(
+            "{}: unknown file type (expected a .anim file)",
+            path.display()
+        ))),
+    }
+}
+
+fn distinct_rules(ch: &Channel) -> String {
+    let mut seen: Vec<TangentRule> = Vec::new();
+    for k in ch.keys() {
+        for r in [k.rule_in, k.rule_out] {
+            if !seen.contains(&r) {
+                seen.push(r);
+            }
+        }
+    }
+    let names: Vec<&str> = seen.iter().map(|r| r.name()).collect();
+    if names.is_empty() {
+        "-".to_string()
+    } else {
+        names.join(",")
+    }
+}
+
+fn range_text(range: Option<(f64, f64)>) -> String {
+    range.map_or_else(
+        || "-".to_string(),
+        |(a, b)| format!("{} .. {}", format_f64(a), format_f64(b)),
+    )
+}
+
+/// The `info` table for an `.anim` file's channels.
+pub fn info_table(anim: &AnimFile) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "range: {}", range_text(anim.range));
+    let _ = writeln!(out, "channels: {}", anim.channels.len());
+    let _ = writeln!(
+        out,
+        "{:<8} {:>5}  {:<13} {:<13} {:<16} rules",
+        "channel", "keys", "before", "after", "key range"
+    );
+    for (i, ch) in anim.channels.iter().enumerate() {
+        let _ = writeln!(
+            out,
+            "{:<8} {:>5}  {:<13} {:<13} {:<16} {}",
+            i,
+            ch.len(),
+            ch.before().name(),
+            ch.after().name(),
+            range_text(ch.key_range()),
+            distinct_rules(ch)
+        );
+    }
+    out
+}
+
+/// `animcurve info FILE`.
+pub fn info(file: &Path) -> Result<()> {
+    let anim = load(file)?;
+    print!("file: {}\n{}", file.display(), info_table(&anim));
+    Ok(())
+}
+
+/// Arguments of `animcurve eval`.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    /// The file to read (.anim).
+    file: PathBuf,
+    /// Comma-separated times in seconds, e.g. 0,0.5,1.25 (NaN and inf are allowed).
+    #[arg(long, allow_hyphen_values = true, value_delimiter = ',')]
+    times: Vec<String>,
+    /// A file with one time per line (blank lines and lines starting with # are skipped).
+    #[arg(long)]
+    times_file: Option<PathBuf>,
+    /// A channel index to print (repeatable; all channels when absent).
+    #[arg(long = "channel")]
+    channels: Vec<usize>,
+    /// Print the derivative (value per second) instead of the value.
+    #[arg(long)]
+    derivative: bool,
+    /// Use the limit from the left (at a jump, the earlier key).
+    #[arg(long)]
+    left: bool,
+    /// Print JSON: {"query", "channels", "rows": [{"time", "values"}]}; non-finite numbers are null.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_time(text: &str, origin: &str) -> Result<f64> {
+    text.trim().parse::<f64>().map_err(|_| {
+        message(format!(
+            "{origin}: expected a time in seconds, found '{}'",
+            text.trim()
+        ))
+    })
+}
+
+fn gather_times(args: &EvalArgs) -> Result<Vec<f64>> {
+    let mut times = Vec::new();
+    for (i, t) in args.times.iter().enumerate() {
+        times.push(parse_time(t, &format!("--times item {}", i + 1))?);
+    }
+    if let Some(path) = &args.times_file {
+        let text = animcurve_io::read_text(path)?;
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            times.push(parse_time(line, &format!("{}:{}", path.display(), n + 1))?);
+        }
+    }
+    if times.is_empty() {
+        return Err(message(
+            "no times given: use --times 0,0.5,1 or --times-file FILE",
+        ));
+    }
+    Ok(times)
+}
+
+fn json_number(out: &mut String, x: f64) {
+    if x.is_finite() {
+        write_f64(out, x);
+    } else {
+        out.push_str("null");
+    }
+}
+
+/// `animcurve eval`.
+pub fn eval(args: &EvalArgs) -> Result<()> {
+    let anim = load(&args.file)?;
+    let times = gather_times(args)?;
+    let n = anim.channels.len();
+    let selected: Vec<usize> = if args.channels.is_empty() {
+        (0..n).collect()
+    } else {
+        args.channels.clone()
+    };
+    if let Some(&bad) = selected.iter().find(|&&c| c >= n) {
+        return Err(message(format!(
+            "--channel {bad}: {} has {n} channels (0 to {})",
+            args.file.display(),
+            n.saturating_sub(1)
+        )));
+    }
+    let query = match (args.derivative, args.left) {
+        (false, false) => Query::Value,
+        (false, true) => Query::ValueLeft,
+        (true, false) => Query::Derivative,
+        (true, true) => Query::DerivativeLeft,
+    };
+    let mut cursors = vec![Cursor::default(); n];
+    let mut out = String::new();
+    if args.json {
+        let query_name = match query {
+            Query::Value => "value",
+            Query::ValueLeft => "value_left",
+            Query::Derivative => "derivative",
+            Query::DerivativeLeft => "derivative_left",
+        };
+        let idx: Vec<String> = selected.iter().map(|c| c.to_string()).collect();
+        let _ = write!(
+            out,
+            "{{\"query\":\"{query_name}\",\"channels\":[{}],\"rows\":[",
+            idx.join(",")
+        );
+        for (r, &t) in times.iter().enumerate() {
+            out.push_str(if r == 0 { "{\"time\":" } else { ",{\"time\":" });
+            json_number(&mut out, t);
+            out.push_str(",\"values\":[");
+            for (j, &c) in selected.iter().enumerate() {
+                if j > 0 {
+                    out.push(',');
+                }
+                json_number(&mut out, anim.channels[c].sample(t, query, &mut cursors[c]));
+            }
+            out.push_str("]}");
+        }
+        out.push_str("]}\n");
+    } else {
+        for &t in &times {
+            write_f64(&mut out, t);
+            for &c in &selected {
+                out.push(' ');
+                write_f64(&mut out, anim.channels[c].sample(t, query, &mut cursors[c]));
+            }
+            out.push('\n');
+        }
+    }
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_all(out.as_bytes())
+        .and_then(|_| stdout.flush())
+        .map_err(|e| message(format!("cannot write the output: {e}")))
+}
+
+/// The bundled example clip, written by this project (`testdata/demo.anim`).
+pub const DEMO_ANIM: &str = include_str!("../../../testdata/demo.anim");
+
+/// The names the demo gives its channels.
+pub const DEMO_NAMES: [&str; 4] = ["height", "forward", "squash", "spin"];
+
+/// `animcurve demo`: a summary table and a PNG plot of the bundled example.
+pub fn demo(out_dir: &Path) -> Result<()> {
+    let anim = anim::parse("testdata/demo.anim (bundled)", DEMO_ANIM).map_err(FormatError::from)?;
+    std::fs::create_dir_all(out_dir).map_err(|e| {
+        message(format!(
+            "{}: cannot create the output folder: {e}",
+            out_dir.display()
+        ))
+    })?;
+    println!("animcurve demo: the bundled example clip (testdata/demo.anim)\n");
+    println!(
+        "{:<8} {:>4}  {:<13} {:<13} {:<28} {:>9} {:>9} {:>9}",
+        "channel", "keys", "before", "after", "rules", "v(-0.5)", "v(0.25)", "v(2.75)"
+    );
+    for (name, ch) in DEMO_NAMES.iter().zip(&anim.channels) {
+        let v = |t: f64| format!("{:.4}", ch.evaluate(t));
+        println!(
+            "{:<8} {:>4}  {:<13} {:<13} {:<28} {:>9} {:>9} {:>9}",
+            name,
+            ch.len(),
+            ch.before().name(),
+            ch.after().name(),
+            distinct_rules(ch),
+            v(-0.5),
+            v(0.25),
+            v(2.75)
+        );
+    }
+    let png: PathBuf = out_dir.join("demo_curves.png");
+    let named: Vec<(&str, &Channel)> = DEMO_NAMES.iter().copied().zip(&anim.channels).collect();
+    crate::plot::plot_channels(
+        &png,
+        "animcurve demo: keys, tangent handles, extrapolation (dashed)",
+        &named,
+    )
+    .map_err(|e| message(format!("{}: cannot draw the plot: {e}", png.display())))?;
+    println!("\nwrote {}", png.display());
+    Ok(())
+}

@@ -1,0 +1,57 @@
+//! `animcurve`: inspect, evaluate and plot animation channels from the command line.
+//!
+//! Thin over `animcurve` (evaluation) and `animcurve-io` (formats): argument parsing,
+//! output layout and error reporting live here, nothing else.
+
+mod commands;
+mod plot;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Animation channels and keyframes: inspect, evaluate and plot them.
+#[derive(Parser, Debug)]
+#[command(name = "animcurve", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Summarize a file: channels, keys, rules, extrapolation, key range.
+    Info {
+        /// The file to read (.anim).
+        file: PathBuf,
+    },
+    /// Evaluate channels at given times; one line per time: the time, then each value.
+    Eval(commands::EvalArgs),
+    /// Run the bundled example: print a summary table and write a PNG plot.
+    Demo {
+        /// Folder for the outputs.
+        #[arg(long, default_value = "out/demo")]
+        out: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    // A bug must still end in one line on stderr, never a backtrace.
+    std::panic::set_hook(Box::new(|info| {
+        eprintln!("animcurve: internal error ({info}); please report it with the command you ran");
+    }));
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Info { file } => commands::info(&file),
+        Command::Eval(args) => commands::eval(&args),
+        Command::Demo { out } => commands::demo(&out),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("animcurve: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,151 @@
+//! PNG plots of channels: the curve, its keys, tangent handles, and the extrapolated
+//! parts drawn dashed, one panel per channel (a graph editor on paper).
+
+use std::path::Path;
+use std::sync::Once;
+
+use animcurve::Channel;
+use plotters::prelude::*;
+
+/// Samples per span when drawing; spans are cubic, so this is smooth at any zoom a PNG has.
+const SAMPLES_PER_SPAN: usize = 48;
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The font ships inside the binary so plots work on machines without fonts.
+        let _ = plotters::style::register_font(
+            "sans-serif",
+            FontStyle::Normal,
+            dejavu::sans::regular(),
+        );
+    });
+}
+
+/// Points of the curve over `[t0, t1]`, with vertical segments at jumps and step ends.
+fn curve_points(ch: &Channel, t0: f64, t1: f64, samples: usize) -> Vec<(f64, f64)> {
+    let mut times: Vec<f64> = (0..=samples)
+        .map(|i| t0 + (t1 - t0) * i as f64 / samples as f64)
+        .collect();
+    times.extend(
+        ch.keys()
+            .iter()
+            .map(|k| k.time)
+            .filter(|&t| t > t0 && t < t1),
+    );
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let mut points = Vec::with_capacity(times.len() * 2);
+    for t in times {
+        let left = ch.evaluate_left(t);
+        let right = ch.evaluate(t);
+        if left != right && t > t0 {
+            points.push((t, left));
+        }
+        points.push((t, right));
+    }
+    points
+}
+
+/// Draw one panel per channel into a PNG at `path`.
+pub fn plot_channels(
+    path: &Path,
+    title: &str,
+    channels: &[(&str, &Channel)],
+) -> Result<(), String> {
+    register_font();
+    let panel_height = 230u32;
+    let height = 60 + panel_height * channels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (1200, height)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (header, body) = root.split_vertically(60);
+    header
+        .titled(title, ("sans-serif", 24))
+        .map_err(|e| e.to_string())?;
+    let panels = body.split_evenly((channels.len().max(1), 1));
+    for ((name, ch), area) in channels.iter().zip(panels.iter()) {
+        draw_panel(area, name, ch).map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
+
+fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn std::error::Error>> {
+    let (k0, k1) = ch.key_range().unwrap_or((0.0, 1.0));
+    let period = if k1 > k0 { k1 - k0 } else { 1.0 };
+    // Show two periods of extrapolation on each side.
+    let (v0, v1) = (k0 - 1.0 * period, k1 + 2.0 * period);
+    let n_spans = ch.len().max(1) * 3;
+    let before = curve_points(ch, v0, k0, SAMPLES_PER_SPAN * n_spans);
+    let inside = curve_points(ch, k0, k1, SAMPLES_PER_SPAN * n_spans);
+    let after = curve_points(ch, k1, v1, SAMPLES_PER_SPAN * n_spans * 2);
+    let all = before.iter().chain(&inside).chain(&after).map(|p| p.1);
+    let (mut lo, mut hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
+        (a.min(y), b.max(y))
+    });
+    if !(lo.is_finite() && hi.is_finite()) || hi - lo < 1e-9 {
+        lo -= 0.5;
+        hi += 0.5;
+    }
+    let pad = 0.08 * (hi - lo);
+    let caption = format!(
+        "{name}: {} keys, before {}, after {}",
+        ch.len(),
+        ch.before().name(),
+        ch.after().name()
+    );
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(8)
+        .x_label_area_size(28)
+        .y_label_area_size(60)
+        .build_cartesian_2d(v0..v1, (lo - pad)..(hi + pad))?;
+    chart
+        .configure_mesh()
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_desc("time (s)")
+        .label_style(("sans-serif", 12))
+        .draw()?;
+    let curve = RGBColor(31, 119, 180);
+    let extrap = RGBColor(120, 160, 200);
+    chart.draw_series(LineSeries::new(inside, curve.stroke_width(2)))?;
+    for part in [before, after] {
+        chart.draw_series(DashedLineSeries::new(part, 6, 4, extrap.stroke_width(2)))?;
+    }
+    // Tangent handles: a third of the neighbouring span, as graph editors draw them.
+    let handle = RGBColor(214, 39, 40);
+    let keys = ch.keys();
+    for (i, k) in keys.iter().enumerate() {
+        let span_before = i
+            .checked_sub(1)
+            .map(|p| k.time - keys[p].time)
+            .filter(|d| *d > 0.0);
+        let span_after = keys
+            .get(i + 1)
+            .map(|n| n.time - k.time)
+            .filter(|d| *d > 0.0);
+        let mut ends = Vec::new();
+        if let Some(d) = span_before.or(span_after) {
+            ends.push((k.time - d / 3.0, k.value - k.tangent_in * d / 3.0));
+        }
+        if k.rule_out != animcurve::TangentRule::Step {
+            if let Some(d) = span_after.or(span_before) {
+                ends.push((k.time + d / 3.0, k.value + k.tangent_out * d / 3.0));
+            }
+        }
+        for end in ends {
+            chart.draw_series(LineSeries::new(
+                [(k.time, k.value), end],
+                handle.stroke_width(1),
+            ))?;
+            chart.draw_series([Circle::new(end, 3, handle.stroke_width(1))])?;
+        }
+    }
+    chart.draw_series(
+        keys.iter()
+            .map(|k| Circle::new((k.time, k.value), 5, BLACK.filled())),
+    )?;
+    Ok(())
+}

@@ -1,0 +1,701 @@
+//! The keyframe channel: keys, their precomputed cubic spans, and evaluation.
+//!
+//! A [`Channel`] keeps its keys sorted by time (two keys may share a time: a jump),
+//! applies the tangent rules, and precomputes one cubic [`Span`] per key in two
+//! passes: tangents from rules, then Hermite coefficients with the `1/D` scaling
+//! folded in, so that a span is evaluated in `x = t - t0` with three multiplies and
+//! three adds. An edit recomputes only the keys and spans it can affect.
+//!
+//! A channel is immutable while it is evaluated and holds no per-instance state;
+//! a [`Cursor`] is the caller's, so one channel serves many players and threads.
+//!
+//! ```
+//! use animcurve::{Channel, Cursor, Extrapolation, Key, TangentRule};
+//! let mut ch = Channel::from_keys([
+//!     Key::new(1.0, 2.0),
+//!     Key::new(0.0, 0.0).rules(TangentRule::Flat, TangentRule::Flat),
+//! ]).unwrap();                        // unsorted input is sorted
+//! assert_eq!(ch.evaluate(0.0), 0.0);  // a key's value, bit-exactly
+//! assert_eq!(ch.evaluate(5.0), 2.0);  // constant extrapolation by default
+//! ch.set_extrapolation(Extrapolation::Constant, Extrapolation::Linear);
+//! let mut cursor = Cursor::default();
+//! let v = ch.evaluate_with(0.5, &mut cursor);
+//! assert!((v - 0.875).abs() < 1e-12); // Hermite with v0 = 0, v1 = 2 (linear at the end)
+//! assert!(ch.set_time(0, 1.5).is_err()); // would pass key 1
+//! ```
+
+use crate::extrapolation::{evaluate_extrapolated, Ends, Extrapolation, KeyRange, Query};
+use crate::key::{apply_rules, Key, TangentRule};
+
+/// One cubic between two consecutive keys, in span-local time `x = t - t0`:
+/// `f(x) = d + x (c + x (b + x a))`.
+///
+/// `c` is the outgoing slope of the span's first key and `d` its value. A `step`
+/// span (and the zero-length span of a jump) has `a = b = c = 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[repr(C)]
+pub struct Span {
+    /// Cubic coefficient (value per second cubed).
+    pub a: f64,
+    /// Quadratic coefficient.
+    pub b: f64,
+    /// Linear coefficient: the outgoing slope of the first key.
+    pub c: f64,
+    /// Constant: the first key's value.
+    pub d: f64,
+}
+
+impl Span {
+    /// The Hermite span from `k0` to `k1`, with `1/D` folded into the coefficients.
+    ///
+    /// ```
+    /// use animcurve::{Key, Span};
+    /// let s = Span::hermite(&Key::fixed(0.0, 0.0, 0.0, 0.0), &Key::fixed(2.0, 1.0, 0.0, 0.0));
+    /// assert_eq!(s.value(1.0), 0.5);     // smoothstep midpoint
+    /// assert_eq!(s.value(2.0), 1.0);
+    /// ```
+    pub fn hermite(k0: &Key, k1: &Key) -> Span {
+        let dt = k1.time - k0.time;
+        if k0.rule_out == TangentRule::Step || dt <= 0.0 {
+            return Span::constant(k0.value);
+        }
+        let (p0, p1, v0, v1) = (k0.value, k1.value, k0.tangent_out, k1.tangent_in);
+        // The seed's coefficients in u = x / D, then scaled to x.
+        let a_u = 2.0 * p0 - 2.0 * p1 + dt * v0 + dt * v1;
+        let b_u = -3.0 * p0 + 3.0 * p1 - 2.0 * dt * v0 - dt * v1;
+        let span = Span {
+            a: a_u / dt / dt / dt,
+            b: b_u / dt / dt,
+            c: v0,
+            d: p0,
+        };
+        if span.a.is_finite() && span.b.is_finite() {
+            span
+        } else {
+            // A span shorter than ~1e-100 s cannot hold folded cubic terms: keep it linear.
+            Span {
+                a: 0.0,
+                b: 0.0,
+                c: (p1 - p0) / dt,
+                d: p0,
+            }
+        }
+    }
+
+    /// A span that holds `value`.
+    pub fn constant(value: f64) -> Span {
+        Span {
+            a: 0.0,
+            b: 0.0,
+            c: 0.0,
+            d: value,
+        }
+    }
+
+    /// The value at span-local time `x`.
+    #[inline(always)]
+    pub fn value(&self, x: f64) -> f64 {
+        self.d + x * (self.c + x * (self.b + x * self.a))
+    }
+
+    /// The slope at span-local time `x`.
+    #[inline(always)]
+    pub fn slope(&self, x: f64) -> f64 {
+        self.c + x * (2.0 * self.b + 3.0 * x * self.a)
+    }
+}
+
+/// The caller's search state for one channel: the index of the last key found.
+///
+/// A cursor tries the key it found last and the next one before falling back to a
+/// binary search, so sequential playback costs a couple of comparisons. Any cursor
+/// works with any channel; a stale one only costs a search.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Cursor {
+    key: u32,
+}
+
+/// How to find the key at or before a time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SpanSearch {
+    /// Walk from the first key (fine for a handful of keys).
+    Linear,
+    /// Bisect the key times.
+    Binary,
+}
+
+/// Why a channel refused to be built or edited.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ChannelError {
+    /// A key time or value is NaN or infinite.
+    #[error("key {index}: {what} must be a finite number, found {found}")]
+    NotFinite {
+        /// Which key (in input order when building).
+        index: usize,
+        /// "time", "value", "tangent in" or "tangent out".
+        what: &'static str,
+        /// The offending number.
+        found: f64,
+    },
+    /// A third key at one time.
+    #[error("three keys at t={time}: at most two keys (a jump) may share a time")]
+    ThreeKeysAtTime {
+        /// The shared time.
+        time: f64,
+    },
+    /// A time edit would pass a neighbour.
+    #[error("key {index} at t={time} would pass key {neighbour} at t={neighbour_time} (moving to t={new_time}); use move_key to re-sort")]
+    WouldPass {
+        /// The key being moved.
+        index: usize,
+        /// Its current time.
+        time: f64,
+        /// Where it was asked to go.
+        new_time: f64,
+        /// The neighbour it would pass.
+        neighbour: usize,
+        /// The neighbour's time.
+        neighbour_time: f64,
+    },
+    /// `step` was given as an incoming rule.
+    #[error(
+        "key {index}: 'step' is an outgoing rule only (it holds the value until the next key)"
+    )]
+    StepIncoming {
+        /// The key.
+        index: usize,
+    },
+    /// No key at that index.
+    #[error("no key {index}: the channel has {len} keys")]
+    NoSuchKey {
+        /// The index asked for.
+        index: usize,
+        /// How many keys there are.
+        len: usize,
+    },
+}
+
+/// A keyframe channel: sorted keys, precomputed spans, extrapolation on each side.
+///
+/// Invariants: keys are sorted by time, at most two share a time, times and values
+/// are finite, tangents are those the rules give, `spans[i]` runs from key `i` to
+/// key `i + 1` (the last one holds the last value), and `times` mirrors the key
+/// times with a trailing `+inf` so a cursor check never needs a bounds test.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channel {
+    keys: Vec<Key>,
+    spans: Vec<Span>,
+    times: Vec<f64>,
+    before: Extrapolation,
+    after: Extrapolation,
+    ends: Option<Ends>,
+}
+
+impl Default for Channel {
+    fn default() -> Self {
+        Channel {
+            keys: Vec::new(),
+            spans: Vec::new(),
+            times: vec![f64::INFINITY],
+            before: Extrapolation::Constant,
+            after: Extrapolation::Constant,
+            ends: None,
+        }
+    }
+}
+
+fn check_key(index: usize, k: &Key) -> Result<(), ChannelError> {
+    let checks = [
+        ("time", k.time, true),
+        ("value", k.value, true),
+        ("tangent in", k.tangent_in, k.rule_in == TangentRule::Fixed),
+        (
+            "tangent out",
+            k.tangent_out,
+            k.rule_out == TangentRule::Fixed,
+        ),
+    ];
+    for (what, found, applies) in checks {
+        if applies && !found.is_finite() {
+            return Err(ChannelError::NotFinite { index, what, found });
+        }
+    }
+    if k.rule_in == TangentRule::Step {
+        return Err(ChannelError::StepIncoming { index });
+    }
+    Ok(())
+}
+
+impl Channel {
+    /// An empty channel (evaluates to 0 everywhere) with constant extrapolation.
+    pub fn new() -> Channel {
+        Channel::default()
+    }
+
+    /// Build a channel from keys in any order; equal times keep their input order
+    /// (the later one is the value from that time on).
+    ///
+    /// Refuses non-finite numbers, `step` as an incoming rule, and three keys at one time.
+    ///
+    /// ```
+    /// use animcurve::{Channel, Key};
+    /// let err = Channel::from_keys([Key::new(1.0, 0.0), Key::new(1.0, 1.0), Key::new(1.0, 2.0)]);
+    /// assert_eq!(err.unwrap_err().to_string(),
+    ///            "three keys at t=1: at most two keys (a jump) may share a time");
+    /// ```
+    pub fn from_keys(keys: impl IntoIterator<Item = Key>) -> Result<Channel, ChannelError> {
+        let mut keys: Vec<Key> = keys.into_iter().collect();
+        for (i, k) in keys.iter().enumerate() {
+            check_key(i, k)?;
+        }
+        keys.sort_by(|a, b| a.time.total_cmp(&b.time));
+        if let Some(w) = keys.windows(3).find(|w| w[0].time == w[2].time) {
+            return Err(ChannelError::ThreeKeysAtTime { time: w[0].time });
+        }
+        let mut ch = Channel {
+            keys,
+            ..Channel::default()
+        };
+        ch.rebuild();
+        Ok(ch)
+    }
+
+    /// The same channel with the given extrapolation modes.
+    pub fn with_extrapolation(mut self, before: Extrapolation, after: Extrapolation) -> Channel {
+        self.set_extrapolation(before, after);
+        self
+    }
+
+    /// Set the extrapolation before the first key and after the last.
+    pub fn set_extrapolation(&mut self, before: Extrapolation, after: Extrapolation) {
+        self.before = before;
+        self.after = after;
+    }
+
+    /// Extrapolation before the first key.
+    pub fn before(&self) -> Extrapolation {
+        self.before
+    }
+
+    /// Extrapolation after the last key.
+    pub fn after(&self) -> Extrapolation {
+        self.after
+    }
+
+    /// The keys, sorted by time, with the tangents in force.
+    pub fn keys(&self) -> &[Key] {
+        &self.keys
+    }
+
+    /// The spans; `spans()[i]` starts at key `i` (the last one holds the last value).
+    pub fn spans(&self) -> &[Span] {
+        &self.spans
+    }
+
+    /// Number of keys.
+    pub fn len(&self) -> usize {
+        self.keys.len()
+    }
+
+    /// True when the channel has no keys.
+    pub fn is_empty(&self) -> bool {
+        self.keys.is_empty()
+    }
+
+    /// `(T0, T1)`, the first and last key times, or `None` without keys.
+    pub fn key_range(&self) -> Option<(f64, f64)> {
+        self.ends.map(|e| (e.t0, e.t1))
+    }
+
+    /// The end facts extrapolation uses, or `None` without keys.
+    pub fn ends(&self) -> Option<Ends> {
+        self.ends
+    }
+
+    // ----- evaluation -------------------------------------------------------------
+
+    /// The value at `t` (binary search). Right-continuous at jumps; a key's own
+    /// value bit-exactly at its time; extrapolated outside the key range.
+    #[inline]
+    pub fn evaluate(&self, t: f64) -> f64 {
+        self.sample(t, Query::Value, &mut Cursor::default())
+    }
+
+    /// The limit from the left at `t`: at a jump the earlier key's value, at the end
+    /// of a step span the held value.
+    pub fn evaluate_left(&self, t: f64) -> f64 {
+        self.sample(t, Query::ValueLeft, &mut Cursor::default())
+    }
+
+    /// The right derivative at `t` (value per second).
+    pub fn derivative(&self, t: f64) -> f64 {
+        self.sample(t, Query::Derivative, &mut Cursor::default())
+    }
+
+    /// The left derivative at `t`.
+    pub fn derivative_left(&self, t: f64) -> f64 {
+        self.sample(t, Query::DerivativeLeft, &mut Cursor::default())
+    }
+
+    /// The value at `t`, using and updating the caller's cursor (fast for sequential times).
+    #[inline]
+    pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
+        self.sample(t, Query::Value, cursor)
+    }
+
+    /// Any [`Query`] at `t` with the caller's cursor.
+    #[inline]
+    pub fn sample(&self, t: f64, query: Query, cursor: &mut Cursor) -> f64 {
+        evaluate_extrapolated(self, self.before, self.after, t, query, cursor)
+    }
+
+    /// The value at `t` finding the span with the given search (for comparing searches).
+    pub fn evaluate_searching(&self, t: f64, search: SpanSearch) -> f64 {
+        struct Fixed<'a>(&'a Channel, SpanSearch);
+        impl KeyRange for Fixed<'_> {
+            type Cursor = ();
+            fn ends(&self) -> Option<Ends> {
+                self.0.ends
+            }
+            fn in_range(&self, local: f64, query: Query, _: &mut ()) -> f64 {
+                if query == Query::Value {
+                    let i = match self.1 {
+                        SpanSearch::Linear => self.0.find_key_linear(local),
+                        SpanSearch::Binary => self.0.find_key_binary(local),
+                    };
+                    self.0.value_in_key(i, local)
+                } else {
+                    self.0.in_range(local, query, &mut Cursor::default())
+                }
+            }
+        }
+        evaluate_extrapolated(
+            &Fixed(self, search),
+            self.before,
+            self.after,
+            t,
+            Query::Value,
+            &mut (),
+        )
+    }
+
+    /// Index of the last key with time `<= local`, walking from the first key.
+    /// `local` must not be before the first key.
+    pub fn find_key_linear(&self, local: f64) -> usize {
+        let mut i = 0;
+        while self.times[i + 1] <= local {
+            i += 1;
+        }
+        i
+    }
+
+    /// Index of the last key with time `<= local`, by bisection.
+    #[inline]
+    pub fn find_key_binary(&self, local: f64) -> usize {
+        let n = self.keys.len();
+        self.times[..n]
+            .partition_point(|&k| k <= local)
+            .saturating_sub(1)
+    }
+
+    /// Index of the last key with time `<= local`, trying the cursor's key and the
+    /// next one before bisecting; the cursor is left on the result.
+    #[inline]
+    pub fn find_key_cursor(&self, local: f64, cursor: &mut Cursor) -> usize {
+        let c = cursor.key as usize;
+        if c + 1 < self.times.len() {
+            if self.times[c] <= local {
+                if local < self.times[c + 1] {
+                    return c;
+                }
+                if c + 2 < self.times.len() && local < self.times[c + 2] {
+                    cursor.key = (c + 1) as u32;
+                    return c + 1;
+                }
+            }
+        }
+        let i = self.find_key_binary(local);
+        cursor.key = i as u32;
+        i
+    }
+
+    #[inline(always)]
+    fn value_in_key(&self, i: usize, local: f64) -> f64 {
+        let x = local - self.times[i];
+        let s = &self.spans[i];
+        if x == 0.0 {
+            s.d // bit-exact key value (and -0.0 stays -0.0)
+        } else {
+            s.value(x)
+        }
+    }
+
+    /// Index of the last key with time `< local` (the span arriving at `local`).
+    fn find_key_left(&self, local: f64) -> Option<usize> {
+        let n = self.keys.len();
+        self.times[..n]
+            .partition_point(|&k| k < local)
+            .checked_sub(1)
+    }
+
+    // ----- editing ------------------------------------------------------------------
+
+    fn key_index(&self, index: usize) -> Result<(), ChannelError> {
+        if index < self.keys.len() {
+            Ok(())
+        } else {
+            Err(ChannelError::NoSuchKey {
+                index,
+                len: self.keys.len(),
+            })
+        }
+    }
+
+    /// Insert a key in time order and return its index. A key at the time of an
+    /// existing key goes after it (it becomes the later key of a jump); a third key
+    /// at one time is refused.
+    ///
+    /// ```
+    /// use animcurve::{Channel, Key};
+    /// let mut ch = Channel::from_keys([Key::new(0.0, 0.0), Key::new(2.0, 2.0)]).unwrap();
+    /// assert_eq!(ch.insert_key(Key::new(1.0, 5.0)).unwrap(), 1);
+    /// assert_eq!(ch.evaluate(1.0), 5.0);
+    /// ```
+    pub fn insert_key(&mut self, key: Key) -> Result<usize, ChannelError> {
+        let i = self.times[..self.keys.len()].partition_point(|&k| k <= key.time);
+        check_key(i, &key)?;
+        if i >= 2 && self.keys[i - 2].time == key.time {
+            return Err(ChannelError::ThreeKeysAtTime { time: key.time });
+        }
+        self.keys.insert(i, key);
+        self.times.insert(i, key.time);
+        self.spans.insert(i, Span::default());
+        self.refresh(i.saturating_sub(1), i + 1);
+        Ok(i)
+    }
+
+    /// Remove key `index` and return it.
+    pub fn remove_key(&mut self, index: usize) -> Result<Key, ChannelError> {
+        self.key_index(index)?;
+        let k = self.keys.remove(index);
+        self.times.remove(index);
+        self.spans.remove(index);
+        if !self.keys.is_empty() {
+            self.refresh(index.saturating_sub(1), index);
+        } else {
+            self.ends = None;
+        }
+        Ok(k)
+    }
+
+    /// Change a key's time. It must stay between its neighbours (it may land on a
+    /// neighbour's time, making a jump, unless that would put three keys at one time).
+    pub fn set_time(&mut self, index: usize, time: f64) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let mut probe = self.keys[index];
+        probe.time = time;
+        check_key(index, &probe)?;
+        let old = self.keys[index].time;
+        let pass = |neighbour: usize| ChannelError::WouldPass {
+            index,
+            time: old,
+            new_time: time,
+            neighbour,
+            neighbour_time: self.keys[neighbour].time,
+        };
+        if index > 0 && time < self.keys[index - 1].time {
+            return Err(pass(index - 1));
+        }
+        if index + 1 < self.keys.len() && time > self.keys[index + 1].time {
+            return Err(pass(index + 1));
+        }
+        // Sorted keys: any other key already at `time` is a neighbour or the one beyond it.
+        let lo = index.saturating_sub(2);
+        let hi = (index + 2).min(self.keys.len() - 1);
+        let sharing = (lo..=hi)
+            .filter(|&j| j != index && self.keys[j].time == time)
+            .count();
+        if sharing >= 2 {
+            return Err(ChannelError::ThreeKeysAtTime { time });
+        }
+        self.keys[index].time = time;
+        self.times[index] = time;
+        self.refresh(index.saturating_sub(1), index + 1);
+        Ok(())
+    }
+
+    /// Move a key to any time, re-sorting; returns its new index.
+    pub fn move_key(&mut self, index: usize, time: f64) -> Result<usize, ChannelError> {
+        self.key_index(index)?;
+        let mut key = self.keys[index];
+        key.time = time;
+        check_key(index, &key)?;
+        let removed = self.remove_key(index)?;
+        match self.insert_key(key) {
+            Ok(i) => Ok(i),
+            Err(e) => {
+                // Put it back where it was so a refused move changes nothing.
+                let back = self.insert_key(removed);
+                debug_assert!(back.is_ok());
+                Err(e)
+            }
+        }
+    }
+
+    /// Change a key's value.
+    pub fn set_value(&mut self, index: usize, value: f64) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let mut probe = self.keys[index];
+        probe.value = value;
+        check_key(index, &probe)?;
+        self.keys[index].value = value;
+        self.refresh(index.saturating_sub(1), index + 1);
+        Ok(())
+    }
+
+    /// Change a key's rules (tangents are recomputed; `fixed` keeps the stored slope).
+    pub fn set_rules(
+        &mut self,
+        index: usize,
+        rule_in: TangentRule,
+        rule_out: TangentRule,
+    ) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let mut probe = self.keys[index];
+        probe.rule_in = rule_in;
+        probe.rule_out = rule_out;
+        check_key(index, &probe)?;
+        self.keys[index] = probe;
+        self.refresh(index, index);
+        Ok(())
+    }
+
+    /// Set both tangents; the key's rules become `fixed`.
+    pub fn set_tangents(
+        &mut self,
+        index: usize,
+        tangent_in: f64,
+        tangent_out: f64,
+    ) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let k = self.keys[index];
+        let fixed = Key::fixed(k.time, k.value, tangent_in, tangent_out);
+        check_key(index, &fixed)?;
+        self.keys[index] = fixed;
+        self.refresh(index, index);
+        Ok(())
+    }
+
+    /// Replace every key's rules (what "set all tangents to ..." does in an editor).
+    pub fn set_all_rules(
+        &mut self,
+        rule_in: TangentRule,
+        rule_out: TangentRule,
+    ) -> Result<(), ChannelError> {
+        if rule_in == TangentRule::Step {
+            return Err(ChannelError::StepIncoming { index: 0 });
+        }
+        for k in &mut self.keys {
+            k.rule_in = rule_in;
+            k.rule_out = rule_out;
+        }
+        self.rebuild();
+        Ok(())
+    }
+
+    fn rebuild(&mut self) {
+        self.times = self
+            .keys
+            .iter()
+            .map(|k| k.time)
+            .chain([f64::INFINITY])
+            .collect();
+        self.spans = vec![Span::default(); self.keys.len()];
+        if !self.keys.is_empty() {
+            self.refresh(0, self.keys.len() - 1);
+        } else {
+            self.ends = None;
+        }
+    }
+
+    /// Keys `lo..=hi` changed: recompute their tangents, the spans touching them, the ends.
+    fn refresh(&mut self, lo: usize, hi: usize) {
+        let n = self.keys.len();
+        let hi = hi.min(n - 1);
+        for i in lo..=hi {
+            apply_rules(&mut self.keys, i);
+        }
+        for i in lo.saturating_sub(1)..=hi {
+            self.spans[i] = match self.keys.get(i + 1) {
+                Some(next) => Span::hermite(&self.keys[i], next),
+                None => Span::constant(self.keys[i].value),
+            };
+        }
+        let first = if n > 1 && self.keys[1].time == self.keys[0].time {
+            1
+        } else {
+            0
+        };
+        let last = &self.keys[n - 1];
+        self.ends = Some(Ends {
+            t0: self.keys[0].time,
+            t1: last.time,
+            p0: self.keys[first].value,
+            p1: last.value,
+            slope_before: self.keys[first].tangent_in,
+            slope_after: last.tangent_out,
+        });
+    }
+}
+
+impl KeyRange for Channel {
+    type Cursor = Cursor;
+
+    #[inline(always)]
+    fn ends(&self) -> Option<Ends> {
+        self.ends
+    }
+
+    #[inline(always)]
+    fn in_range(&self, local: f64, query: Query, cursor: &mut Cursor) -> f64 {
+        match query {
+            Query::Value => {
+                let i = self.find_key_cursor(local, cursor);
+                self.value_in_key(i, local)
+            }
+            Query::Derivative => {
+                let i = self.find_key_cursor(local, cursor);
+                self.spans[i].slope(local - self.times[i])
+            }
+            Query::ValueLeft => match self.find_key_left(local) {
+                None => self.keys[0].value,
+                Some(i) => {
+                    let s = &self.spans[i];
+                    let end = self.times[i + 1];
+                    if local == end && self.keys[i].rule_out != TangentRule::Step {
+                        self.keys[i + 1].value
+                    } else {
+                        s.value(local - self.times[i])
+                    }
+                }
+            },
+            Query::DerivativeLeft => match self.find_key_left(local) {
+                None => self.spans[0].slope(0.0),
+                Some(i) => self.spans[i].slope(local - self.times[i]),
+            },
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn assert_send_sync<T: Send + Sync>() {}
+
+    #[test]
+    fn channel_and_cursor_are_send_and_sync() {
+        assert_send_sync::<Channel>();
+        assert_send_sync::<Cursor>();
+    }
+}

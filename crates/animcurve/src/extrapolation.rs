@@ -1,0 +1,342 @@
+//! Extrapolation: what a channel does before its first key and after its last.
+//!
+//! Everything here is a *time mapping* that any channel kind (keyframe, raw,
+//! compressed, expression) shares: [`evaluate_extrapolated`] decides whether a
+//! time lies in the key range, on a constant or linear side, or in a cycled copy,
+//! and hands the in-range part back to the channel through [`KeyRange`].
+//!
+//! # Edges, as `docs/semantics.md` fixes them
+//! - Cycle seams belong to the key range's nearest end: after the range,
+//!   `t = T1 + kD` gives `P1` (+ `k (P1 - P0)` for `cycle_offset`); before it,
+//!   `t = T0 - kD` gives `P0` (- `k (P1 - P0)`).
+//! - Left limits and derivatives are true limits: the left limit at a seam is the
+//!   end of the copy before it, the derivative at a seam the start of the copy after.
+//! - A mirrored `bounce` copy runs backwards, so its derivative is negated and its
+//!   right limit is the in-range *left* limit (the channel stays right-continuous).
+//! - `D = T1 - T0 = 0` turns every cycling mode into `constant`.
+//! - NaN gives NaN; `±inf` gives the end value (`constant`), `±inf` or the end value
+//!   (`linear`), NaN (cycling modes).
+//!
+//! # Precision
+//! The copy index and the local time come from `t - T1` (or `T0 - t`) and an exact
+//! remainder (`%` on `f64` is exact), never from accumulated periods, so for `|t|`
+//! up to 1e9 s the result is as exact as the input time allows.
+//!
+//! ```
+//! use animcurve::{Channel, Extrapolation, Key};
+//! let mut ch = Channel::from_keys([Key::new(0.0, 0.0), Key::new(1.0, 2.0)]).unwrap();
+//! ch.set_extrapolation(Extrapolation::Cycle, Extrapolation::CycleOffset);
+//! assert_eq!(ch.evaluate(3.0), 2.0 + 2.0 * 2.0); // third copy after: P1 + 2 (P1 - P0)
+//! assert_eq!(ch.evaluate(-1.0), 0.0);           // seam before belongs to P0
+//! assert_eq!(ch.evaluate(f64::NAN).is_nan(), true);
+//! ```
+
+use std::fmt;
+use std::str::FromStr;
+
+/// What a channel does on one side of its key range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Extrapolation {
+    /// Hold the end value.
+    #[default]
+    Constant,
+    /// Continue along the end key's outer tangent.
+    Linear,
+    /// Repeat the key range with period `D = T1 - T0`.
+    Cycle,
+    /// Repeat, adding `P1 - P0` per copy so the curve climbs (a walk cycle's root).
+    CycleOffset,
+    /// Repeat alternately forwards and backwards (continuous at every seam).
+    Bounce,
+}
+
+impl Extrapolation {
+    /// Every mode, in the order the `.anim` format documents them.
+    pub const ALL: [Extrapolation; 5] = [
+        Extrapolation::Constant,
+        Extrapolation::Linear,
+        Extrapolation::Cycle,
+        Extrapolation::CycleOffset,
+        Extrapolation::Bounce,
+    ];
+
+    /// The word used in `.anim` files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Extrapolation::Constant => "constant",
+            Extrapolation::Linear => "linear",
+            Extrapolation::Cycle => "cycle",
+            Extrapolation::CycleOffset => "cycle_offset",
+            Extrapolation::Bounce => "bounce",
+        }
+    }
+
+    fn cycles(self) -> bool {
+        matches!(
+            self,
+            Extrapolation::Cycle | Extrapolation::CycleOffset | Extrapolation::Bounce
+        )
+    }
+}
+
+impl fmt::Display for Extrapolation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// The error for a word that names no extrapolation mode.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "expected an extrapolation mode (constant, linear, cycle, cycle_offset or bounce), found '{0}'"
+)]
+pub struct UnknownExtrapolation(pub String);
+
+impl FromStr for Extrapolation {
+    type Err = UnknownExtrapolation;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Extrapolation::ALL
+            .into_iter()
+            .find(|e| e.name() == s)
+            .ok_or_else(|| UnknownExtrapolation(s.to_string()))
+    }
+}
+
+/// Which one-sided quantity a query asks for.
+///
+/// `Value` is the value *at* t: right-continuous, except that a cycle seam after
+/// the range takes the end of the copy before it (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Query {
+    /// The value at t (the later key of a jump).
+    Value,
+    /// The limit from the left (the earlier key of a jump; the held value at the end of a step).
+    ValueLeft,
+    /// The right derivative.
+    Derivative,
+    /// The left derivative.
+    DerivativeLeft,
+}
+
+impl Query {
+    /// True for the two derivative queries.
+    #[inline]
+    pub fn is_derivative(self) -> bool {
+        matches!(self, Query::Derivative | Query::DerivativeLeft)
+    }
+
+    /// True for the two queries that approach t from below.
+    #[inline]
+    pub fn from_below(self) -> bool {
+        matches!(self, Query::ValueLeft | Query::DerivativeLeft)
+    }
+
+    /// The same quantity approached from the other side.
+    #[inline]
+    pub fn flipped(self) -> Query {
+        match self {
+            Query::Value => Query::ValueLeft,
+            Query::ValueLeft => Query::Value,
+            Query::Derivative => Query::DerivativeLeft,
+            Query::DerivativeLeft => Query::Derivative,
+        }
+    }
+}
+
+/// The facts about a key range that extrapolation needs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ends {
+    /// First key time `T0`.
+    pub t0: f64,
+    /// Last key time `T1`.
+    pub t1: f64,
+    /// Value at `T0` (the later key of a jump there).
+    pub p0: f64,
+    /// Value at `T1` (the later key of a jump there).
+    pub p1: f64,
+    /// Slope used by `linear` before the range (the first key's incoming tangent).
+    pub slope_before: f64,
+    /// Slope used by `linear` after the range (the last key's outgoing tangent).
+    pub slope_after: f64,
+}
+
+/// A channel kind seen through its key range: what [`evaluate_extrapolated`] needs.
+pub trait KeyRange {
+    /// Per-instance search state (a span cursor; `()` for kinds that need none).
+    type Cursor;
+    /// The range facts, or `None` for an empty channel (which evaluates to 0).
+    fn ends(&self) -> Option<Ends>;
+    /// Evaluate `query` at `local`, which lies in `[T0, T1]`.
+    fn in_range(&self, local: f64, query: Query, cursor: &mut Self::Cursor) -> f64;
+}
+
+/// Evaluate `query` at time `t` for any channel kind, applying `before` and `after`.
+///
+/// This is the one implementation of the extrapolation contract; every channel kind
+/// calls it. It never loops, allocates or panics, whatever `t` is.
+#[inline]
+pub fn evaluate_extrapolated<C: KeyRange + ?Sized>(
+    channel: &C,
+    before: Extrapolation,
+    after: Extrapolation,
+    t: f64,
+    query: Query,
+    cursor: &mut C::Cursor,
+) -> f64 {
+    let Some(e) = channel.ends() else {
+        return 0.0;
+    };
+    // The common case first: strictly inside, or on an end that belongs to the range.
+    let below = query.from_below();
+    let inside = if below {
+        t > e.t0 && t <= e.t1
+    } else if query.is_derivative() {
+        t >= e.t0 && t < e.t1
+    } else {
+        t >= e.t0 && t <= e.t1
+    };
+    if inside {
+        return channel.in_range(t, query, cursor);
+    }
+    if t.is_nan() {
+        return f64::NAN;
+    }
+    // An end of a one-instant range (one key or one jump) also counts as a side.
+    let after_side = if below { t > e.t1 } else { t >= e.t1 };
+    if after_side {
+        side(channel, &e, after, Side::After, t - e.t1, query, cursor)
+    } else {
+        side(channel, &e, before, Side::Before, e.t0 - t, query, cursor)
+    }
+}
+
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Side {
+    Before,
+    After,
+}
+
+/// One side of the range; `x >= 0` is the distance from the range's end on that side.
+#[inline(never)]
+fn side<C: KeyRange + ?Sized>(
+    channel: &C,
+    e: &Ends,
+    mode: Extrapolation,
+    side: Side,
+    x: f64,
+    query: Query,
+    cursor: &mut C::Cursor,
+) -> f64 {
+    let period = e.t1 - e.t0;
+    let (end_value, slope) = match side {
+        Side::Before => (e.p0, -e.slope_before),
+        Side::After => (e.p1, e.slope_after),
+    };
+    if !mode.cycles() || period <= 0.0 {
+        return match (mode, query.is_derivative()) {
+            (Extrapolation::Linear, true) => match side {
+                Side::Before => e.slope_before,
+                Side::After => e.slope_after,
+            },
+            (Extrapolation::Linear, false) if slope != 0.0 => end_value + slope * x,
+            (_, true) => 0.0,
+            (_, false) => end_value,
+        };
+    }
+    if !x.is_finite() {
+        return f64::NAN;
+    }
+    let place = cycle_place(side, x, period, query);
+    let mirrored = mode == Extrapolation::Bounce && place.copy % 2.0 == 1.0;
+    // `pos` is measured from the copy's start (after) or from its end (before).
+    let (local, local_query) = match (side, mirrored) {
+        (Side::After, false) => (from_start(e, place.pos, period), query),
+        (Side::After, true) => (from_end(e, place.pos, period), query.flipped()),
+        (Side::Before, false) => (from_end(e, place.pos, period), query),
+        (Side::Before, true) => (from_start(e, place.pos, period), query.flipped()),
+    };
+    // A value at an after-seam is the copy's exact end point, not a limit.
+    let local_query = if place.seam_point {
+        Query::Value
+    } else {
+        local_query
+    };
+    let v = channel.in_range(local, local_query, cursor);
+    if query.is_derivative() {
+        return if mirrored { -v } else { v };
+    }
+    if mode == Extrapolation::CycleOffset {
+        let k = match side {
+            Side::Before => -place.copy,
+            Side::After => place.copy,
+        };
+        v + k * (e.p1 - e.p0)
+    } else {
+        v
+    }
+}
+
+/// Where a distance `x` from the range's end lands among the cycled copies.
+struct CyclePlace {
+    /// Which copy, 1 for the one touching the range.
+    copy: f64,
+    /// The distance into that copy, in `[0, D]`, from its near end.
+    pos: f64,
+    /// The time is exactly the far end of `copy` and the query is a plain value.
+    seam_point: bool,
+}
+
+#[inline]
+fn cycle_place(side: Side, x: f64, period: f64, query: Query) -> CyclePlace {
+    let r = x % period; // exact: fmod never rounds
+                        // x - r is a whole number of periods; rounding only removes error below one ulp.
+    let whole = ((x - r) / period).round();
+    if r > 0.0 {
+        return CyclePlace {
+            copy: whole + 1.0,
+            pos: r,
+            seam_point: false,
+        };
+    }
+    // On a seam: which copy owns it depends on the side and the direction.
+    let owned_by_far_copy_end = match (side, query) {
+        (Side::After, Query::Value) => x > 0.0,
+        (Side::After, Query::ValueLeft | Query::DerivativeLeft) => true,
+        (Side::After, Query::Derivative) => false,
+        (Side::Before, Query::Value | Query::Derivative) => true,
+        (Side::Before, Query::ValueLeft | Query::DerivativeLeft) => false,
+    };
+    if owned_by_far_copy_end && whole >= 1.0 {
+        CyclePlace {
+            copy: whole,
+            pos: period,
+            seam_point: side == Side::After && query == Query::Value,
+        }
+    } else {
+        CyclePlace {
+            copy: whole + 1.0,
+            pos: 0.0,
+            seam_point: false,
+        }
+    }
+}
+
+/// `T0 + pos`, exact at both ends and never outside the range.
+#[inline]
+fn from_start(e: &Ends, pos: f64, period: f64) -> f64 {
+    if pos >= period {
+        e.t1
+    } else {
+        (e.t0 + pos).min(e.t1)
+    }
+}
+
+/// `T1 - pos`, exact at both ends and never outside the range.
+#[inline]
+fn from_end(e: &Ends, pos: f64, period: f64) -> f64 {
+    if pos >= period {
+        e.t0
+    } else {
+        (e.t1 - pos).max(e.t0)
+    }
+}

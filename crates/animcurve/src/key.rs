@@ -1,0 +1,242 @@
+//! Keys and tangent rules.
+//!
+//! A [`Key`] is a time, a value, an incoming and an outgoing tangent (slopes, value
+//! per second) and an incoming and an outgoing [`TangentRule`]. Rules other than
+//! `fixed` compute the tangent from the neighbouring keys; the channel applies them
+//! whenever keys change, so a key's stored tangents are always the ones in force.
+//!
+//! ```
+//! use animcurve::{Channel, Key, TangentRule};
+//! let ch = Channel::from_keys([
+//!     Key::new(0.0, 0.0),
+//!     Key::new(1.0, 1.0),
+//!     Key::new(3.0, 2.0),
+//! ]).unwrap();
+//! // smooth: (p2 - p0) / (t2 - t0) on both sides of the middle key
+//! assert_eq!(ch.keys()[1].tangent_in, 2.0 / 3.0);
+//! // at the first key smooth falls back to the one span that exists
+//! assert_eq!(ch.keys()[0].tangent_out, 1.0);
+//! assert_eq!(TangentRule::from_name("clamped"), Some(TangentRule::Clamped));
+//! ```
+
+use std::fmt;
+
+/// How a key's tangent on one side is found.
+///
+/// The formulas are those of `docs/semantics.md`: for key i with neighbours i-1 and i+1
+/// and the adjacent secant slopes `s_before`, `s_after`:
+///
+/// | rule | slope |
+/// |---|---|
+/// | `flat` | 0 |
+/// | `linear` | incoming `s_before`, outgoing `s_after` |
+/// | `smooth` | `(p[i+1] - p[i-1]) / (t[i+1] - t[i-1])` on both sides |
+/// | `fixed` | the slope the user gave |
+/// | `step` | (outgoing only) the span after the key holds `p[i]` |
+/// | `clamped` | smooth, limited so no span overshoots: 0 where the secants differ in sign or one is 0, else `|slope| <= 3 min(|s_before|, |s_after|)` |
+/// | `mean` | `(s_before + s_after) / 2` |
+///
+/// A rule that needs a missing neighbour uses the one span that exists; a key alone
+/// has slope 0 for every rule but `fixed`. The two keys of a jump are the last key of
+/// the part before and the first key of the part after.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum TangentRule {
+    /// Slope 0.
+    Flat,
+    /// The secant of the span on this side.
+    Linear,
+    /// The secant through both neighbours (Catmull-Rom on uneven spacing).
+    #[default]
+    Smooth,
+    /// The user's slope, kept as given.
+    Fixed,
+    /// Hold this key's value until the next key (outgoing side only).
+    Step,
+    /// Smooth without overshoot (Fritsch-Carlson limited).
+    Clamped,
+    /// The plain mean of the two adjacent secants.
+    Mean,
+}
+
+impl TangentRule {
+    /// Every rule.
+    pub const ALL: [TangentRule; 7] = [
+        TangentRule::Flat,
+        TangentRule::Linear,
+        TangentRule::Smooth,
+        TangentRule::Fixed,
+        TangentRule::Step,
+        TangentRule::Clamped,
+        TangentRule::Mean,
+    ];
+
+    /// The word used in `.anim` files (`fixed` is written as the slope itself there).
+    pub fn name(self) -> &'static str {
+        match self {
+            TangentRule::Flat => "flat",
+            TangentRule::Linear => "linear",
+            TangentRule::Smooth => "smooth",
+            TangentRule::Fixed => "fixed",
+            TangentRule::Step => "step",
+            TangentRule::Clamped => "clamped",
+            TangentRule::Mean => "mean",
+        }
+    }
+
+    /// The rule a word names, if any.
+    pub fn from_name(word: &str) -> Option<TangentRule> {
+        TangentRule::ALL.into_iter().find(|r| r.name() == word)
+    }
+}
+
+impl fmt::Display for TangentRule {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One keyframe.
+///
+/// Invariants (kept by [`Channel`](crate::Channel), which owns its keys): `time` and
+/// `value` are finite; `rule_in` is never `step`; the tangents are the ones the rules
+/// give (for `fixed`, the user's finite slope).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Key {
+    /// Seconds.
+    pub time: f64,
+    /// The channel's value at `time`.
+    pub value: f64,
+    /// Incoming slope, value per second.
+    pub tangent_in: f64,
+    /// Outgoing slope, value per second.
+    pub tangent_out: f64,
+    /// How `tangent_in` is found.
+    pub rule_in: TangentRule,
+    /// How `tangent_out` is found.
+    pub rule_out: TangentRule,
+}
+
+impl Key {
+    /// A key with `smooth` rules on both sides (the course's default).
+    ///
+    /// ```
+    /// let k = animcurve::Key::new(0.5, 2.0);
+    /// assert_eq!((k.time, k.value), (0.5, 2.0));
+    /// assert_eq!(k.rule_out, animcurve::TangentRule::Smooth);
+    /// ```
+    pub fn new(time: f64, value: f64) -> Key {
+        Key::with_rules(time, value, TangentRule::Smooth, TangentRule::Smooth)
+    }
+
+    /// A key with the given rules; tangents are filled in by the channel.
+    pub fn with_rules(time: f64, value: f64, rule_in: TangentRule, rule_out: TangentRule) -> Key {
+        Key {
+            time,
+            value,
+            tangent_in: 0.0,
+            tangent_out: 0.0,
+            rule_in,
+            rule_out,
+        }
+    }
+
+    /// A key with `fixed` slopes on both sides.
+    ///
+    /// ```
+    /// let k = animcurve::Key::fixed(1.0, 0.0, 13.7, -0.22);
+    /// assert_eq!((k.tangent_in, k.tangent_out), (13.7, -0.22));
+    /// ```
+    pub fn fixed(time: f64, value: f64, tangent_in: f64, tangent_out: f64) -> Key {
+        Key {
+            time,
+            value,
+            tangent_in,
+            tangent_out,
+            rule_in: TangentRule::Fixed,
+            rule_out: TangentRule::Fixed,
+        }
+    }
+
+    /// The same key with other rules (tangents are recomputed once it is in a channel).
+    pub fn rules(mut self, rule_in: TangentRule, rule_out: TangentRule) -> Key {
+        self.rule_in = rule_in;
+        self.rule_out = rule_out;
+        self
+    }
+}
+
+/// The two secant slopes beside key `i`, honouring jumps (equal times are not neighbours).
+fn secants(keys: &[Key], i: usize) -> (Option<f64>, Option<f64>) {
+    let k = &keys[i];
+    let before = i
+        .checked_sub(1)
+        .map(|p| &keys[p])
+        .filter(|p| p.time < k.time)
+        .map(|p| (k.value - p.value) / (k.time - p.time));
+    let after = keys
+        .get(i + 1)
+        .filter(|n| n.time > k.time)
+        .map(|n| (n.value - k.value) / (n.time - k.time));
+    (before, after)
+}
+
+/// Whether we are computing the incoming or the outgoing tangent.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Side {
+    In,
+    Out,
+}
+
+/// Recompute both tangents of key `i` from its rules and neighbours.
+pub(crate) fn apply_rules(keys: &mut [Key], i: usize) {
+    let (before, after) = secants(keys, i);
+    let smooth = match (before.is_some(), after.is_some()) {
+        (true, true) => {
+            let (p, n) = (&keys[i - 1], &keys[i + 1]);
+            Some((n.value - p.value) / (n.time - p.time))
+        }
+        _ => None,
+    };
+    let k = &mut keys[i];
+    k.tangent_in = rule_slope(k.rule_in, Side::In, k.tangent_in, before, after, smooth);
+    k.tangent_out = rule_slope(k.rule_out, Side::Out, k.tangent_out, before, after, smooth);
+}
+
+fn rule_slope(
+    rule: TangentRule,
+    side: Side,
+    given: f64,
+    before: Option<f64>,
+    after: Option<f64>,
+    smooth: Option<f64>,
+) -> f64 {
+    // With one neighbour every neighbour-based rule uses that span's secant.
+    let one_sided = before.xor(after);
+    match rule {
+        TangentRule::Fixed => given,
+        TangentRule::Flat | TangentRule::Step => 0.0,
+        TangentRule::Linear => match side {
+            Side::In => before.or(after),
+            Side::Out => after.or(before),
+        }
+        .unwrap_or(0.0),
+        TangentRule::Smooth => smooth.or(one_sided).unwrap_or(0.0),
+        TangentRule::Mean => match (before, after) {
+            (Some(b), Some(a)) => 0.5 * (b + a),
+            _ => one_sided.unwrap_or(0.0),
+        },
+        TangentRule::Clamped => match (before, after, smooth) {
+            (Some(b), Some(a), Some(s)) => clamp_no_overshoot(s, b, a),
+            _ => one_sided.unwrap_or(0.0),
+        },
+    }
+}
+
+/// Limit `slope` to the Fritsch-Carlson box so neither adjacent span overshoots.
+fn clamp_no_overshoot(slope: f64, s_before: f64, s_after: f64) -> f64 {
+    if s_before == 0.0 || s_after == 0.0 || (s_before > 0.0) != (s_after > 0.0) {
+        return 0.0;
+    }
+    let limit = 3.0 * s_before.abs().min(s_after.abs());
+    slope.clamp(-limit, limit)
+}

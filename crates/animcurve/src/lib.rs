@@ -1,0 +1,33 @@
+//! # animcurve
+//!
+//! Animation channels and keyframes, after the CSE169 lecture "Channels & Keyframes":
+//! keys with tangent rules, cubic Hermite spans with precomputed coefficients,
+//! extrapolation on both sides, and fast evaluation for any time.
+//!
+//! The evaluation contract (what every front end returns for every time) is
+//! `docs/semantics.md`; this crate is its reference implementation. It does no file
+//! I/O: formats live in `animcurve-io`.
+//!
+//! ```
+//! use animcurve::{Channel, Extrapolation, Key, TangentRule};
+//! let ch = Channel::from_keys([
+//!     Key::new(0.0, 0.0),
+//!     Key::new(1.0, 1.0).rules(TangentRule::Flat, TangentRule::Step),
+//!     Key::new(2.0, 0.0),
+//! ]).unwrap().with_extrapolation(Extrapolation::Cycle, Extrapolation::Cycle);
+//! assert_eq!(ch.evaluate(1.5), 1.0);      // held by the step
+//! assert_eq!(ch.evaluate_left(2.0), 1.0); // the limit from the left at the end of the step
+//! assert_eq!(ch.evaluate(2.0), 0.0);      // the key itself
+//! assert_eq!(ch.evaluate(3.5), 1.0);      // the next copy
+//! ```
+#![warn(missing_docs)]
+
+pub mod channel;
+pub mod extrapolation;
+pub mod format;
+pub mod key;
+
+pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
+pub use extrapolation::{evaluate_extrapolated, Ends, Extrapolation, KeyRange, Query};
+pub use format::format_f64;
+pub use key::{Key, TangentRule};
