@@ -123,12 +123,9 @@ pub struct EvalArgs {
 }
 
 fn parse_time(text: &str, origin: &str) -> Result<f64> {
-    text.trim().parse::<f64>().map_err(|_| {
-        message(format!(
-            "{origin}: expected a time in seconds, found '{}'",
-            text.trim()
-        ))
-    })
+    text.trim()
+        .parse::<f64>()
+        .map_err(|_| message(format!("{origin}: expected a time in seconds, found '{}'", text.trim())))
 }
 
 fn gather_times(args: &EvalArgs) -> Result<Vec<f64>> {
@@ -147,9 +144,7 @@ fn gather_times(args: &EvalArgs) -> Result<Vec<f64>> {
         }
     }
     if times.is_empty() {
-        return Err(message(
-            "no times given: use --times 0,0.5,1 or --times-file FILE",
-        ));
+        return Err(message("no times given: use --times 0,0.5,1 or --times-file FILE"));
     }
     Ok(times)
 }
@@ -239,12 +234,8 @@ pub const DEMO_NAMES: [&str; 4] = ["height", "forward", "squash", "spin"];
 /// `animcurve demo`: a summary table and a PNG plot of the bundled example.
 pub fn demo(out_dir: &Path) -> Result<()> {
     let anim = anim::parse("testdata/demo.anim (bundled)", DEMO_ANIM).map_err(FormatError::from)?;
-    std::fs::create_dir_all(out_dir).map_err(|e| {
-        message(format!(
-            "{}: cannot create the output folder: {e}",
-            out_dir.display()
-        ))
-    })?;
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| message(format!("{}: cannot create the output folder: {e}", out_dir.display())))?;
     println!("animcurve demo: the bundled example clip (testdata/demo.anim)\n");
     println!(
         "{:<8} {:>4}  {:<13} {:<13} {:<28} {:>9} {:>9} {:>9}",

@@ -14,11 +14,7 @@ fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // The font ships inside the binary so plots work on machines without fonts.
-        let _ = plotters::style::register_font(
-            "sans-serif",
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
     });
 }
 
@@ -27,12 +23,7 @@ fn curve_points(ch: &Channel, t0: f64, t1: f64, samples: usize) -> Vec<(f64, f64
     let mut times: Vec<f64> = (0..=samples)
         .map(|i| t0 + (t1 - t0) * i as f64 / samples as f64)
         .collect();
-    times.extend(
-        ch.keys()
-            .iter()
-            .map(|k| k.time)
-            .filter(|&t| t > t0 && t < t1),
-    );
+    times.extend(ch.keys().iter().map(|k| k.time).filter(|&t| t > t0 && t < t1));
     times.sort_by(f64::total_cmp);
     times.dedup();
     let mut points = Vec::with_capacity(times.len() * 2);
@@ -48,20 +39,14 @@ fn curve_points(ch: &Channel, t0: f64, t1: f64, samples: usize) -> Vec<(f64, f64
 }
 
 /// Draw one panel per channel into a PNG at `path`.
-pub fn plot_channels(
-    path: &Path,
-    title: &str,
-    channels: &[(&str, &Channel)],
-) -> Result<(), String> {
+pub fn plot_channels(path: &Path, title: &str, channels: &[(&str, &Channel)]) -> Result<(), String> {
     register_font();
     let panel_height = 230u32;
     let height = 60 + panel_height * channels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (1200, height)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let (header, body) = root.split_vertically(60);
-    header
-        .titled(title, ("sans-serif", 24))
-        .map_err(|e| e.to_string())?;
+    header.titled(title, ("sans-serif", 24)).map_err(|e| e.to_string())?;
     let panels = body.split_evenly((channels.len().max(1), 1));
     for ((name, ch), area) in channels.iter().zip(panels.iter()) {
         draw_panel(area, name, ch).map_err(|e| e.to_string())?;
@@ -82,9 +67,7 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
     let inside = curve_points(ch, k0, k1, SAMPLES_PER_SPAN * n_spans);
     let after = curve_points(ch, k1, v1, SAMPLES_PER_SPAN * n_spans * 2);
     let all = before.iter().chain(&inside).chain(&after).map(|p| p.1);
-    let (mut lo, mut hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| {
-        (a.min(y), b.max(y))
-    });
+    let (mut lo, mut hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
     if !(lo.is_finite() && hi.is_finite()) || hi - lo < 1e-9 {
         lo -= 0.5;
         hi += 0.5;
@@ -118,14 +101,8 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
     let handle = RGBColor(214, 39, 40);
     let keys = ch.keys();
     for (i, k) in keys.iter().enumerate() {
-        let span_before = i
-            .checked_sub(1)
-            .map(|p| k.time - keys[p].time)
-            .filter(|d| *d > 0.0);
-        let span_after = keys
-            .get(i + 1)
-            .map(|n| n.time - k.time)
-            .filter(|d| *d > 0.0);
+        let span_before = i.checked_sub(1).map(|p| k.time - keys[p].time).filter(|d| *d > 0.0);
+        let span_after = keys.get(i + 1).map(|n| n.time - k.time).filter(|d| *d > 0.0);
         let mut ends = Vec::new();
         if let Some(d) = span_before.or(span_after) {
             ends.push((k.time - d / 3.0, k.value - k.tangent_in * d / 3.0));
@@ -136,16 +113,10 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
             }
         }
         for end in ends {
-            chart.draw_series(LineSeries::new(
-                [(k.time, k.value), end],
-                handle.stroke_width(1),
-            ))?;
+            chart.draw_series(LineSeries::new([(k.time, k.value), end], handle.stroke_width(1)))?;
             chart.draw_series([Circle::new(end, 3, handle.stroke_width(1))])?;
         }
     }
-    chart.draw_series(
-        keys.iter()
-            .map(|k| Circle::new((k.time, k.value), 5, BLACK.filled())),
-    )?;
+    chart.draw_series(keys.iter().map(|k| Circle::new((k.time, k.value), 5, BLACK.filled())))?;
     Ok(())
 }

@@ -90,10 +90,7 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
             }
             Some("}") => {
                 if let Some(n) = declared.filter(|&n| n != channels.len()) {
-                    return Err(tokens.error_at(
-                        t,
-                        format!("channel {} of {n} (numchannels {n})", channels.len()),
-                    ));
+                    return Err(tokens.error_at(t, format!("channel {} of {n} (numchannels {n})", channels.len())));
                 }
                 break;
             }
@@ -149,9 +146,7 @@ fn parse_channel(tokens: &mut Tokens<'_>, position: usize) -> Result<Channel, Pa
 fn parse_extrapolation(tokens: &mut Tokens<'_>) -> Result<Extrapolation, ParseError> {
     let expected = "an extrapolation mode (constant, linear, cycle, cycle_offset or bounce)";
     let t = tokens.expect_any(expected)?;
-    t.text
-        .parse()
-        .map_err(|_| tokens.error_at(Some(t), expected))
+    t.text.parse().map_err(|_| tokens.error_at(Some(t), expected))
 }
 
 fn parse_keys<'a>(tokens: &mut Tokens<'a>) -> Result<Vec<(Key, Token<'a>)>, ParseError> {
@@ -177,8 +172,7 @@ fn parse_keys<'a>(tokens: &mut Tokens<'a>) -> Result<Vec<(Key, Token<'a>)>, Pars
             return Err(tokens.error_at(t, format!("'}}' after {count} keys (keys {count})")));
         }
         let at = tokens.expect_any("a key time")?;
-        let time = crate::text::parse_finite(at.text)
-            .ok_or_else(|| tokens.error_at(Some(at), "a key time"))?;
+        let time = crate::text::parse_finite(at.text).ok_or_else(|| tokens.error_at(Some(at), "a key time"))?;
         let value = tokens.expect_number("a key value")?;
         let (rule_in, tangent_in) = parse_tangent(tokens, true)?;
         let (rule_out, tangent_out) = parse_tangent(tokens, false)?;
@@ -195,10 +189,7 @@ fn parse_keys<'a>(tokens: &mut Tokens<'a>) -> Result<Vec<(Key, Token<'a>)>, Pars
     Ok(keys)
 }
 
-fn parse_tangent(
-    tokens: &mut Tokens<'_>,
-    incoming: bool,
-) -> Result<(TangentRule, f64), ParseError> {
+fn parse_tangent(tokens: &mut Tokens<'_>, incoming: bool) -> Result<(TangentRule, f64), ParseError> {
     let t = tokens.expect_any(RULE_WORDS)?;
     if let Some(slope) = crate::text::parse_finite(t.text) {
         return Ok((TangentRule::Fixed, slope));

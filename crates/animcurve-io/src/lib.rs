@@ -89,3 +89,50 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
     tmp.persist(path).map_err(|e| fail(e.error))?;
     Ok(())
 }
+
+/// Locating `../shared/data`, the real files tests read (never copied into the repo).
+pub mod shared_data {
+    use std::path::PathBuf;
+
+    /// The shared data folder: `$ANIMCURVE_SHARED_DATA`, else `../shared/data` beside
+    /// the repository. `None` (with the reason printed, so a skipped test says why)
+    /// when it is absent.
+    pub fn dir() -> Option<PathBuf> {
+        let dir = std::env::var_os("ANIMCURVE_SHARED_DATA")
+            .map(PathBuf::from)
+            .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data"));
+        if dir.is_dir() {
+            Some(dir)
+        } else {
+            println!(
+                "SKIP: shared data not found at {} (set ANIMCURVE_SHARED_DATA)",
+                dir.display()
+            );
+            None
+        }
+    }
+
+    /// Every file under `sub` of the shared data with extension `ext`, sorted.
+    pub fn files(sub: &str, ext: &str) -> Vec<PathBuf> {
+        let Some(root) = dir() else { return Vec::new() };
+        let mut out = Vec::new();
+        let mut stack = vec![root.join(sub)];
+        while let Some(d) = stack.pop() {
+            let Ok(entries) = std::fs::read_dir(&d) else { continue };
+            for e in entries.flatten() {
+                let p = e.path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p
+                    .extension()
+                    .and_then(|x| x.to_str())
+                    .is_some_and(|x| x.eq_ignore_ascii_case(ext))
+                {
+                    out.push(p);
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+}

@@ -124,10 +124,7 @@ impl<'a> Tokens<'a> {
             file: self.file.clone(),
             at: token.map_or(self.last_end, |t| t.at),
             expected: expected.into(),
-            found: token.map_or_else(
-                || "the end of the file".to_string(),
-                |t| format!("'{}'", t.text),
-            ),
+            found: token.map_or_else(|| "the end of the file".to_string(), |t| format!("'{}'", t.text)),
         }
     }
 
@@ -155,9 +152,7 @@ impl<'a> Tokens<'a> {
     /// Take the next token as a non-negative whole number.
     pub fn expect_count(&mut self, what: &str) -> Result<usize, ParseError> {
         let t = self.expect_any(what)?;
-        t.text
-            .parse::<usize>()
-            .map_err(|_| self.error_at(Some(t), what))
+        t.text.parse::<usize>().map_err(|_| self.error_at(Some(t), what))
     }
 
     /// Require the end of the text.
@@ -200,10 +195,7 @@ mod tests {
             ("x", 6, 4),
             ("}", 6, 5),
         ];
-        let want: Vec<(String, usize, usize)> = want
-            .iter()
-            .map(|&(s, l, c)| (s.to_string(), l, c))
-            .collect();
+        let want: Vec<(String, usize, usize)> = want.iter().map(|&(s, l, c)| (s.to_string(), l, c)).collect();
         assert_eq!(got, want);
     }
 

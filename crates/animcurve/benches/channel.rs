@@ -1,1 +1,113 @@
-fn main() {}
+//! One channel of 1000 keys evaluated at 1e6 times, for each span search.
+//!
+//! `make bench` runs this; docs/benchmarks.md quotes the medians. Per-sample cost is
+//! the reported time divided by the batch size (criterion's `thrpt` line gives it as
+//! elements per second).
+
+use animcurve::{Channel, Cursor, Extrapolation, Key, SpanSearch};
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+
+const KEYS: usize = 1000;
+const SAMPLES: usize = 1_000_000;
+
+/// A deterministic generator, so every run measures the same curve and times.
+struct Lcg(u64);
+impl Lcg {
+    fn unit(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// 1000 smooth keys with gaps of `0.5..1.5 x mean_gap` seconds, cycling on both sides.
+fn channel(mean_gap: f64) -> Channel {
+    let mut rng = Lcg(7);
+    let mut t = 0.0;
+    let keys: Vec<Key> = (0..KEYS)
+        .map(|_| {
+            t += mean_gap * (0.5 + rng.unit());
+            Key::new(t, rng.unit() * 2.0 - 1.0)
+        })
+        .collect();
+    Channel::from_keys(keys)
+        .unwrap()
+        .with_extrapolation(Extrapolation::Cycle, Extrapolation::Cycle)
+}
+
+fn bench(c: &mut Criterion) {
+    // A 100 s curve (keys ~0.1 s apart) and one long enough that 1e6 frames at 60 fps
+    // (16,667 s) stay inside its key range (keys ~16.7 s apart).
+    let short = channel(0.1);
+    let long = channel(SAMPLES as f64 / 60.0 / KEYS as f64);
+    let (t0, t1) = short.key_range().unwrap();
+    let (l0, _) = long.key_range().unwrap();
+    let mut rng = Lcg(11);
+    let frames = |start: f64, step: f64| -> Vec<f64> { (0..SAMPLES).map(|i| start + i as f64 * step).collect() };
+    let random: Vec<f64> = (0..SAMPLES).map(|_| t0 + (t1 - t0) * rng.unit()).collect();
+    let cases: Vec<(&str, &Channel, Vec<f64>)> = vec![
+        ("in_range_60fps", &long, frames(l0, 1.0 / 60.0)),
+        ("dense_1000_per_span", &short, frames(t0, (t1 - t0) / SAMPLES as f64)),
+        ("steps_0.25s", &short, frames(t0, 0.25)),
+        ("cycled_60fps", &short, frames(t0, 1.0 / 60.0)),
+        ("random", &short, random.clone()),
+    ];
+    let mut out = vec![0.0; SAMPLES];
+
+    let mut group = c.benchmark_group("channel_1000_keys");
+    group.sample_size(10);
+    group.warm_up_time(std::time::Duration::from_millis(500));
+    group.measurement_time(std::time::Duration::from_secs(2));
+    group.throughput(Throughput::Elements(SAMPLES as u64));
+    for (name, ch, times) in &cases {
+        group.bench_function(format!("cursor/{name}"), |b| {
+            b.iter(|| {
+                let mut cursor = Cursor::default();
+                for (o, &t) in out.iter_mut().zip(times) {
+                    *o = ch.evaluate_with(t, &mut cursor);
+                }
+                black_box(&out);
+            })
+        });
+        group.bench_function(format!("cursor_batch/{name}"), |b| {
+            b.iter(|| {
+                ch.evaluate_many_with(times, &mut out, &mut Cursor::default());
+                black_box(&out);
+            })
+        });
+        for (search_name, search) in [("binary", SpanSearch::Binary), ("grid", SpanSearch::Grid)] {
+            group.bench_function(format!("{search_name}/{name}"), |b| {
+                b.iter(|| {
+                    for (o, &t) in out.iter_mut().zip(times) {
+                        *o = ch.evaluate_searching(t, search);
+                    }
+                    black_box(&out);
+                })
+            });
+        }
+    }
+    group.finish();
+
+    // The linear scan walks ~500 keys a sample: measured on 1e4 times to keep the run short.
+    let mut linear = c.benchmark_group("channel_1000_keys_linear_scan");
+    linear.sample_size(10);
+    linear.throughput(Throughput::Elements(10_000));
+    linear.bench_function("linear/random", |b| {
+        b.iter_batched(
+            || random[..10_000].to_vec(),
+            |times| {
+                times
+                    .iter()
+                    .map(|&t| short.evaluate_searching(t, SpanSearch::Linear))
+                    .sum::<f64>()
+            },
+            BatchSize::LargeInput,
+        )
+    });
+    linear.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -87,9 +87,7 @@ impl fmt::Display for Extrapolation {
 
 /// The error for a word that names no extrapolation mode.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error(
-    "expected an extrapolation mode (constant, linear, cycle, cycle_offset or bounce), found '{0}'"
-)]
+#[error("expected an extrapolation mode (constant, linear, cycle, cycle_offset or bounce), found '{0}'")]
 pub struct UnknownExtrapolation(pub String);
 
 impl FromStr for Extrapolation {
@@ -158,6 +156,24 @@ pub struct Ends {
     pub slope_before: f64,
     /// Slope used by `linear` after the range (the last key's outgoing tangent).
     pub slope_after: f64,
+    /// `1 / (T1 - T0)`, or 0 for a zero-length range.
+    pub inv_period: f64,
+}
+
+impl Ends {
+    /// The facts for a range, computing `inv_period`.
+    pub fn new(t0: f64, t1: f64, p0: f64, p1: f64, slope_before: f64, slope_after: f64) -> Ends {
+        let inv_period = if t1 > t0 { 1.0 / (t1 - t0) } else { 0.0 };
+        Ends {
+            t0,
+            t1,
+            p0,
+            p1,
+            slope_before,
+            slope_after,
+            inv_period,
+        }
+    }
 }
 
 /// A channel kind seen through its key range: what [`evaluate_extrapolated`] needs.
@@ -246,8 +262,9 @@ fn side<C: KeyRange + ?Sized>(
     if !x.is_finite() {
         return f64::NAN;
     }
-    let place = cycle_place(side, x, period, query);
-    let mirrored = mode == Extrapolation::Bounce && place.copy % 2.0 == 1.0;
+    let place = cycle_place(side, x, period, e.inv_period, query);
+    // Copy numbers are whole and below 2^53 here; an integer parity test avoids fmod.
+    let mirrored = mode == Extrapolation::Bounce && (place.copy as u64) & 1 == 1;
     // `pos` is measured from the copy's start (after) or from its end (before).
     let (local, local_query) = match (side, mirrored) {
         (Side::After, false) => (from_start(e, place.pos, period), query),
@@ -256,11 +273,7 @@ fn side<C: KeyRange + ?Sized>(
         (Side::Before, true) => (from_start(e, place.pos, period), query.flipped()),
     };
     // A value at an after-seam is the copy's exact end point, not a limit.
-    let local_query = if place.seam_point {
-        Query::Value
-    } else {
-        local_query
-    };
+    let local_query = if place.seam_point { Query::Value } else { local_query };
     let v = channel.in_range(local, local_query, cursor);
     if query.is_derivative() {
         return if mirrored { -v } else { v };
@@ -286,11 +299,9 @@ struct CyclePlace {
     seam_point: bool,
 }
 
-#[inline]
-fn cycle_place(side: Side, x: f64, period: f64, query: Query) -> CyclePlace {
-    let r = x % period; // exact: fmod never rounds
-                        // x - r is a whole number of periods; rounding only removes error below one ulp.
-    let whole = ((x - r) / period).round();
+#[inline(always)]
+fn cycle_place(side: Side, x: f64, period: f64, inv_period: f64, query: Query) -> CyclePlace {
+    let (whole, r) = exact_div_rem_with(x, period, inv_period);
     if r > 0.0 {
         return CyclePlace {
             copy: whole + 1.0,
@@ -321,6 +332,65 @@ fn cycle_place(side: Side, x: f64, period: f64, query: Query) -> CyclePlace {
     }
 }
 
+/// `(q, r)` with `x = q * p + r`, `q` a whole number and `0 <= r < p`, `r` exact.
+///
+/// `fmod` is exact but slow (glibc walks the exponent difference bit by bit), so the
+/// common case computes `q * p` exactly as a sum of two doubles (Dekker's product)
+/// and subtracts it: `x - hi` is exact by Sterbenz's lemma since `hi` is within a
+/// factor of two of `x`, and the true remainder is representable, so the last
+/// subtraction is exact too. Huge quotients fall back to `%`.
+#[inline]
+pub fn exact_div_rem(x: f64, p: f64) -> (f64, f64) {
+    exact_div_rem_with(x, p, 1.0 / p)
+}
+
+/// [`exact_div_rem`] with `1 / p` precomputed: the estimate of `q` may be off by one
+/// through rounding, which the exact remainder detects and corrects.
+#[inline(always)]
+pub fn exact_div_rem_with(x: f64, p: f64, inv_p: f64) -> (f64, f64) {
+    const SAFE: f64 = 4503599627370496.0; // 2^52: q and q * p stay exact integers
+    let ratio = x * inv_p;
+    if !(x < 1e290 && ratio < SAFE && p > 1e-290) {
+        let r = x % p;
+        return (((x - r) / p).round(), r);
+    }
+    // Truncation is floor here (ratio >= 0) and, unlike `floor()`, needs no libm
+    // call on baseline x86-64.
+    let mut q = ratio as i64 as f64;
+    if q <= 0.0 {
+        return if x < p { (0.0, x) } else { (1.0, x - p) };
+    }
+    let rem = |q: f64| {
+        let (hi, lo) = two_product(q, p);
+        (x - hi) - lo
+    };
+    let mut r = rem(q);
+    if r < 0.0 {
+        q -= 1.0;
+        r = rem(q);
+    } else if r >= p {
+        q += 1.0;
+        r = rem(q);
+    }
+    (q, r)
+}
+
+/// `a * b` as `hi + lo` exactly (Dekker/Veltkamp; no FMA needed).
+#[inline(always)]
+fn two_product(a: f64, b: f64) -> (f64, f64) {
+    const SPLIT: f64 = 134217729.0; // 2^27 + 1
+    let split = |v: f64| {
+        let c = SPLIT * v;
+        let hi = c - (c - v);
+        (hi, v - hi)
+    };
+    let p = a * b;
+    let (ah, al) = split(a);
+    let (bh, bl) = split(b);
+    let err = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
+    (p, err)
+}
+
 /// `T0 + pos`, exact at both ends and never outside the range.
 #[inline]
 fn from_start(e: &Ends, pos: f64, period: f64) -> f64 {
@@ -338,5 +408,32 @@ fn from_end(e: &Ends, pos: f64, period: f64) -> f64 {
         e.t0
     } else {
         (e.t1 - pos).max(e.t0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::exact_div_rem;
+
+    #[test]
+    fn the_fast_remainder_equals_fmod_bit_for_bit() {
+        let mut state = 0x2545F4914F6CDD1Du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for _ in 0..200_000 {
+            let p = 10f64.powf(next() * 8.0 - 4.0);
+            let x = 10f64.powf(next() * 13.0 - 4.0);
+            let (q, r) = exact_div_rem(x, p);
+            assert_eq!(super::exact_div_rem_with(x, p, 1.0 / p).1.to_bits(), r.to_bits());
+            assert_eq!(r.to_bits(), (x % p).to_bits(), "x={x} p={p}");
+            assert!(r >= 0.0 && r < p && q == q.floor());
+        }
+        for (x, p) in [(0.0, 1.0), (3.0, 1.5), (1e9, 0.6), (0.6, 0.6), (5e-324, 1.0)] {
+            assert_eq!(exact_div_rem(x, p).1.to_bits(), (x % p).to_bits(), "x={x} p={p}");
+        }
     }
 }

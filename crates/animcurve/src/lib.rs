@@ -31,3 +31,8 @@ pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
 pub use extrapolation::{evaluate_extrapolated, Ends, Extrapolation, KeyRange, Query};
 pub use format::format_f64;
 pub use key::{Key, TangentRule};
+
+/// The README's Rust example, compiled and run as a doctest so it cannot go stale.
+#[cfg(doctest)]
+#[doc = include_str!("../../../README.md")]
+pub struct ReadmeDoctests;

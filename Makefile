@@ -1,0 +1,52 @@
+# One runner for people and CI. `make demo` and `make test` work on a fresh clone with
+# only the toolchains installed (Rust stable, Python 3.11, gcc, make).
+
+CARGO ?= cargo
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+FUZZ_SECONDS ?= 300
+
+.PHONY: demo test lint rust-test python-test bench fuzz toolchain clean
+
+demo:
+	$(CARGO) run --release -q -p animcurve-cli -- demo
+
+test: lint rust-test python-test
+
+toolchain:
+	@rustup component add rustfmt clippy >/dev/null 2>&1 || true
+
+lint: toolchain
+	$(CARGO) fmt --all --check
+	$(CARGO) clippy --workspace --all-targets -- -D warnings
+
+rust-test:
+	$(CARGO) test --workspace
+
+$(VENV)/.installed: requirements-test.txt
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+	$(PY) -m pip install -q -r requirements-test.txt
+	touch $@
+
+python-test: $(VENV)/.installed
+	$(CARGO) build -q -p animcurve-cli
+	$(PY) -m pytest -q tests/crosscheck
+
+# Criterion benchmarks; the table is what docs/benchmarks.md quotes.
+bench:
+	rm -rf target/criterion
+	$(CARGO) bench -p animcurve --bench channel
+	$(PYTHON) scripts/bench_table.py
+
+# Each fuzz target for FUZZ_SECONDS (default 300, so both take 10 minutes).
+fuzz:
+	@command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked
+	mkdir -p fuzz/corpus/anim_parse fuzz/corpus/evaluate
+	cd fuzz && $(CARGO) fuzz run --sanitizer none anim_parse corpus/anim_parse ../testdata -- -max_total_time=$(FUZZ_SECONDS)
+	cd fuzz && $(CARGO) fuzz run --sanitizer none evaluate -- -max_total_time=$(FUZZ_SECONDS)
+
+clean:
+	$(CARGO) clean
+	rm -rf $(VENV) out

@@ -1,0 +1,130 @@
+//! The `animcurve` binary: outputs worked by hand on `testdata/line_and_step.anim`
+//! (channel 0: the line 1 + 2 (t - 1) between t = 1 and 3, cycle_offset before, bounce
+//! after; channel 1: 0 held by a step until a jump 2 -> 4 at t = 1), and its errors.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn testdata(name: &str) -> String {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata")
+        .join(name)
+        .display()
+        .to_string()
+}
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_animcurve"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stdout_of(args: &[&str]) -> String {
+    let out = run(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// Runs a command that must fail and returns its one-line message.
+fn error_of(args: &[&str]) -> String {
+    let out = run(args);
+    assert!(!out.status.success(), "{args:?} should fail");
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{err}");
+    err
+}
+
+#[test]
+fn eval_prints_one_line_per_time_with_every_channel() {
+    let file = testdata("line_and_step.anim");
+    let got = stdout_of(&["eval", &file, "--times", "0,0.5,1,2,4"]);
+    assert_eq!(got, "0 -1 0\n0.5 0 0\n1 1 4\n2 3 4\n4 3 4\n");
+}
+
+#[test]
+fn eval_left_derivative_channel_selection_and_negative_times() {
+    let file = testdata("line_and_step.anim");
+    assert_eq!(stdout_of(&["eval", &file, "--times", "1", "--left"]), "1 1 0\n");
+    assert_eq!(
+        stdout_of(&["eval", &file, "--times", "4,-3", "--derivative"]),
+        "4 -2 0\n-3 2 0\n"
+    );
+    assert_eq!(
+        stdout_of(&["eval", &file, "--times", "-3", "--channel", "1", "--channel", "0"]),
+        "-3 0 -7\n"
+    );
+    assert_eq!(
+        stdout_of(&["eval", &file, "--times", "nan,inf", "--channel", "1"]),
+        "NaN NaN\nInfinity 4\n"
+    );
+}
+
+#[test]
+fn eval_reads_times_from_a_file_and_writes_json() {
+    let dir = tempfile::tempdir().unwrap();
+    let times = dir.path().join("times.txt");
+    std::fs::write(&times, "# sampled\n0.5\n\n2\n").unwrap();
+    let file = testdata("line_and_step.anim");
+    let t = times.display().to_string();
+    assert_eq!(stdout_of(&["eval", &file, "--times-file", &t]), "0.5 0 0\n2 3 4\n");
+    let json = stdout_of(&["eval", &file, "--times", "2,inf", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["query"], "value");
+    let values: Vec<f64> = v["rows"][0]["values"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert_eq!(values, [3.0, 4.0]);
+    assert_eq!(v["rows"][1]["time"], serde_json::Value::Null);
+}
+
+#[test]
+fn info_lists_channels_keys_rules_and_extrapolation() {
+    let got = stdout_of(&["info", &testdata("line_and_step.anim")]);
+    assert!(got.contains("channels: 2"), "{got}");
+    let row0 = got.lines().find(|l| l.starts_with("0 ")).unwrap();
+    let words: Vec<&str> = row0.split_whitespace().collect();
+    assert_eq!(words, ["0", "2", "cycle_offset", "bounce", "1", "..", "3", "linear"]);
+    let row1 = got.lines().find(|l| l.starts_with("1 ")).unwrap();
+    assert!(row1.ends_with("flat,step"), "{row1}");
+}
+
+#[test]
+fn errors_are_one_clear_line_and_a_failure_code() {
+    let file = testdata("line_and_step.anim");
+    let bad = testdata("bad_rule.anim");
+    let table: Vec<(Vec<&str>, String)> = vec![
+        (vec!["eval", &bad, "--times", "0"], format!("animcurve: {bad}:7:11: expected a tangent rule (flat, linear, smooth, clamped, mean, step, or a number), found 'smoth'\n")),
+        (vec!["eval", "missing.anim", "--times", "0"], "animcurve: missing.anim: no such file\n".to_string()),
+        (vec!["eval", &file, "--times", "0,zero"], "animcurve: --times item 2: expected a time in seconds, found 'zero'\n".to_string()),
+        (vec!["eval", &file, "--times", "0", "--channel", "2"], format!("animcurve: --channel 2: {file} has 2 channels (0 to 1)\n")),
+        (vec!["eval", &file], "animcurve: no times given: use --times 0,0.5,1 or --times-file FILE\n".to_string()),
+        (vec!["info", "clip.xyz"], "animcurve: clip.xyz: unknown file type (expected a .anim file)\n".to_string()),
+    ];
+    for (args, want) in table {
+        assert_eq!(error_of(&args), want, "{args:?}");
+    }
+    // Argument errors come from clap: still a message and a failure code, never a panic.
+    assert!(error_of(&["eval", &file, "--times", "0", "--channel", "x"]).contains("invalid value 'x'"));
+    assert!(error_of(&["frobnicate"]).contains("unrecognized subcommand"));
+}
+
+#[test]
+fn demo_prints_a_table_and_writes_a_png() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().display().to_string();
+    let got = stdout_of(&["demo", "--out", &out]);
+    assert!(got.contains("height") && got.contains("squash"), "{got}");
+    let png = dir.path().join("demo_curves.png");
+    assert!(got.contains(&png.display().to_string()), "says where the PNG is");
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(bytes.len() > 20_000, "a real plot, not an empty image");
+}
