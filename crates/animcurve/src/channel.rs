@@ -456,13 +456,16 @@ impl Channel {
     }
 
     /// The value at `t` finding the span with the given search (for comparing searches).
+    #[inline(always)]
     pub fn evaluate_searching(&self, t: f64, search: SpanSearch) -> f64 {
         struct Fixed<'a>(&'a Channel, SpanSearch);
         impl KeyRange for Fixed<'_> {
             type Cursor = ();
+            #[inline(always)]
             fn ends(&self) -> Option<Ends> {
                 self.0.ends
             }
+            #[inline(always)]
             fn in_range(&self, local: f64, query: Query, _: &mut ()) -> f64 {
                 if query == Query::Value {
                     let i = match self.1 {
