@@ -186,23 +186,47 @@ pub trait KeyRange {
     fn in_range(&self, local: f64, query: Query, cursor: &mut Self::Cursor) -> f64;
 }
 
-/// Evaluate `query` at time `t` for any channel kind, applying `before` and `after`.
+/// Where a time lands once extrapolation is applied (see [`locate`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Located {
+    /// The answer whatever the channel holds: 0 for no keys, NaN for NaN (and for
+    /// infinite times in a cycling mode).
+    Fixed(f64),
+    /// A constant or linear side: `end_value + slope * (t - end_time)`, derivative `slope`.
+    Line {
+        /// `T0` or `T1`.
+        end_time: f64,
+        /// `P0` or `P1`.
+        end_value: f64,
+        /// 0 for `constant`, the end key's outer tangent for `linear`.
+        slope: f64,
+    },
+    /// Inside the key range, or inside a cycled copy of it.
+    Range {
+        /// The time inside `[T0, T1]`.
+        local: f64,
+        /// What to ask the channel at `local` (a mirrored copy flips the direction).
+        query: Query,
+        /// Added to values: `k (P1 - P0)` for the k-th `cycle_offset` copy, else 0.
+        offset: f64,
+        /// A bounce copy running backwards (its derivative is negated).
+        mirrored: bool,
+    },
+}
+
+/// Where `query` at time `t` lands, given the range facts and the two modes.
 ///
-/// This is the one implementation of the extrapolation contract; every channel kind
-/// calls it. It never loops, allocates or panics, whatever `t` is.
+/// This is the one implementation of the extrapolation contract; [`evaluate_extrapolated`]
+/// evaluates on top of it, and the compiled playback form uses it to find which span and
+/// copy a time belongs to. It never loops, allocates or panics, whatever `t` is.
 #[inline]
-pub fn evaluate_extrapolated<C: KeyRange + ?Sized>(
-    channel: &C,
-    before: Extrapolation,
-    after: Extrapolation,
-    t: f64,
-    query: Query,
-    cursor: &mut C::Cursor,
-) -> f64 {
-    let Some(e) = channel.ends() else {
-        return 0.0;
+pub fn locate(ends: Option<&Ends>, before: Extrapolation, after: Extrapolation, t: f64, query: Query) -> Located {
+    let Some(e) = ends else {
+        return Located::Fixed(0.0);
     };
-    // The common case first: strictly inside, or on an end that belongs to the range.
+    if t.is_nan() {
+        return Located::Fixed(f64::NAN);
+    }
     let below = query.from_below();
     let inside = if below {
         t > e.t0 && t <= e.t1
@@ -212,17 +236,74 @@ pub fn evaluate_extrapolated<C: KeyRange + ?Sized>(
         t >= e.t0 && t <= e.t1
     };
     if inside {
-        return channel.in_range(t, query, cursor);
-    }
-    if t.is_nan() {
-        return f64::NAN;
+        return Located::Range {
+            local: t,
+            query,
+            offset: 0.0,
+            mirrored: false,
+        };
     }
     // An end of a one-instant range (one key or one jump) also counts as a side.
     let after_side = if below { t > e.t1 } else { t >= e.t1 };
     if after_side {
-        side(channel, &e, after, Side::After, t - e.t1, query, cursor)
+        side(e, after, Side::After, t - e.t1, query)
     } else {
-        side(channel, &e, before, Side::Before, e.t0 - t, query, cursor)
+        side(e, before, Side::Before, e.t0 - t, query)
+    }
+}
+
+/// Evaluate `query` at time `t` for any channel kind, applying `before` and `after`.
+///
+/// Every channel kind calls this (through [`KeyRange`]); the in-range case costs two
+/// comparisons before the channel's own evaluation.
+#[inline]
+pub fn evaluate_extrapolated<C: KeyRange + ?Sized>(
+    channel: &C,
+    before: Extrapolation,
+    after: Extrapolation,
+    t: f64,
+    query: Query,
+    cursor: &mut C::Cursor,
+) -> f64 {
+    let ends = channel.ends();
+    if let Some(e) = &ends {
+        // The common case first, without building a `Located`.
+        if t > e.t0 && t < e.t1 {
+            return channel.in_range(t, query, cursor);
+        }
+    }
+    match locate(ends.as_ref(), before, after, t, query) {
+        Located::Fixed(v) => v,
+        Located::Line {
+            end_time,
+            end_value,
+            slope,
+        } => {
+            if query.is_derivative() {
+                slope
+            } else if slope == 0.0 {
+                end_value // also for infinite t, where 0 * inf would be NaN
+            } else {
+                end_value + slope * (t - end_time)
+            }
+        }
+        Located::Range {
+            local,
+            query: q,
+            offset,
+            mirrored,
+        } => {
+            let v = channel.in_range(local, q, cursor);
+            if query.is_derivative() {
+                if mirrored {
+                    -v
+                } else {
+                    v
+                }
+            } else {
+                v + offset
+            }
+        }
     }
 }
 
@@ -234,33 +315,22 @@ enum Side {
 
 /// One side of the range; `x >= 0` is the distance from the range's end on that side.
 #[inline(never)]
-fn side<C: KeyRange + ?Sized>(
-    channel: &C,
-    e: &Ends,
-    mode: Extrapolation,
-    side: Side,
-    x: f64,
-    query: Query,
-    cursor: &mut C::Cursor,
-) -> f64 {
+fn side(e: &Ends, mode: Extrapolation, side: Side, x: f64, query: Query) -> Located {
     let period = e.t1 - e.t0;
-    let (end_value, slope) = match side {
-        Side::Before => (e.p0, -e.slope_before),
-        Side::After => (e.p1, e.slope_after),
-    };
     if !mode.cycles() || period <= 0.0 {
-        return match (mode, query.is_derivative()) {
-            (Extrapolation::Linear, true) => match side {
-                Side::Before => e.slope_before,
-                Side::After => e.slope_after,
-            },
-            (Extrapolation::Linear, false) if slope != 0.0 => end_value + slope * x,
-            (_, true) => 0.0,
-            (_, false) => end_value,
+        let (end_time, end_value, slope) = match side {
+            Side::Before => (e.t0, e.p0, e.slope_before),
+            Side::After => (e.t1, e.p1, e.slope_after),
+        };
+        let slope = if mode == Extrapolation::Linear { slope } else { 0.0 };
+        return Located::Line {
+            end_time,
+            end_value,
+            slope,
         };
     }
     if !x.is_finite() {
-        return f64::NAN;
+        return Located::Fixed(f64::NAN);
     }
     let place = cycle_place(side, x, period, e.inv_period, query);
     // Copy numbers are whole and below 2^53 here; an integer parity test avoids fmod.
@@ -274,18 +344,20 @@ fn side<C: KeyRange + ?Sized>(
     };
     // A value at an after-seam is the copy's exact end point, not a limit.
     let local_query = if place.seam_point { Query::Value } else { local_query };
-    let v = channel.in_range(local, local_query, cursor);
-    if query.is_derivative() {
-        return if mirrored { -v } else { v };
-    }
-    if mode == Extrapolation::CycleOffset {
+    let offset = if mode == Extrapolation::CycleOffset {
         let k = match side {
             Side::Before => -place.copy,
             Side::After => place.copy,
         };
-        v + k * (e.p1 - e.p0)
+        k * (e.p1 - e.p0)
     } else {
-        v
+        0.0
+    };
+    Located::Range {
+        local,
+        query: local_query,
+        offset,
+        mirrored,
     }
 }
 

@@ -22,15 +22,24 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod baked;
 pub mod channel;
+pub mod clip;
+pub mod compiled;
+pub mod expression;
 pub mod extrapolation;
 pub mod format;
 pub mod key;
+pub mod raw;
+pub mod time;
 
 pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
-pub use extrapolation::{evaluate_extrapolated, Ends, Extrapolation, KeyRange, Query};
+pub use clip::{play_time, step_players, AnyChannel, Clip, ClipError, PlayMode, Player, Pose};
+pub use expression::{ExpressionChannel, ExpressionError};
+pub use extrapolation::{evaluate_extrapolated, locate, Ends, Extrapolation, KeyRange, Located, Query};
 pub use format::format_f64;
 pub use key::{Key, TangentRule};
+pub use raw::{Interpolation, RawChannel, RawError};
 
 /// The README's Rust example, compiled and run as a doctest so it cannot go stale.
 #[cfg(doctest)]

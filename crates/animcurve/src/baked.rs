@@ -1,0 +1,159 @@
+//! The array-of-poses form: a clip sampled at a frame rate into one contiguous
+//! `frames x channels` block of `f32`.
+//!
+//! The seed's trade-off, measured in `docs/benchmarks.md`: baked poses are the fastest
+//! to play (two rows and a lerp) and the largest to store; channels are the smallest.
+//! Evaluation interpolates the two nearest frames linearly and holds the first and
+//! last frame outside the baked range. [`BakedClip::to_clip`] gives raw sampled
+//! channels back (the input of curve fitting).
+//!
+//! ```
+//! use animcurve::{baked::BakedClip, Channel, Clip, Key};
+//! let mut clip = Clip::new((0.0, 1.0));
+//! clip.push("x", Channel::from_keys([Key::new(0.0, 0.0), Key::new(1.0, 2.0)]).unwrap()).unwrap();
+//! let baked = BakedClip::bake(&clip, 10.0).unwrap();
+//! assert_eq!(baked.frames(), 11);
+//! let mut pose = [0.0f32];
+//! baked.sample(0.55, &mut pose);
+//! assert!((pose[0] - 1.1).abs() < 1e-6);
+//! ```
+
+use crate::clip::{Clip, Pose};
+use crate::raw::{Interpolation, RawChannel, RawError};
+
+/// A clip baked into poses at a fixed rate.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BakedClip {
+    names: Vec<String>,
+    start: f64,
+    rate: f64,
+    frames: usize,
+    channels: usize,
+    data: Vec<f32>,
+}
+
+/// Why a bake was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BakeError {
+    /// The rate is not positive and finite.
+    #[error("the bake rate must be a positive finite number of frames per second, found {0}")]
+    BadRate(f64),
+    /// The range would need more frames than this build allows.
+    #[error("baking {seconds} s at {rate} fps needs {frames} frames; the limit is 100,000,000")]
+    TooLong {
+        /// The range length.
+        seconds: f64,
+        /// The rate.
+        rate: f64,
+        /// The frames it would take.
+        frames: f64,
+    },
+}
+
+impl BakedClip {
+    /// Sample `clip` over its range at `rate` frames per second (frame `i` at `start + i / rate`,
+    /// the last frame at or after the range end).
+    pub fn bake(clip: &Clip, rate: f64) -> Result<BakedClip, BakeError> {
+        if !(rate.is_finite() && rate > 0.0) {
+            return Err(BakeError::BadRate(rate));
+        }
+        let (start, end) = clip.range();
+        let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
+        if frames_f > 1e8 {
+            return Err(BakeError::TooLong {
+                seconds: end - start,
+                rate,
+                frames: frames_f,
+            });
+        }
+        let frames = frames_f as usize;
+        let channels = clip.len();
+        let mut data = Vec::with_capacity(frames * channels);
+        let mut cursors = vec![crate::Cursor::default(); channels];
+        let mut pose = Pose::for_clip(clip);
+        for f in 0..frames {
+            let t = start + f as f64 / rate;
+            let _ = clip.evaluate_with(t, &mut cursors, &mut pose);
+            data.extend(pose.values.iter().map(|&v| v as f32));
+        }
+        Ok(BakedClip {
+            names: clip.names().to_vec(),
+            start,
+            rate,
+            frames,
+            channels,
+            data,
+        })
+    }
+
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.frames
+    }
+
+    /// Number of channels per frame.
+    pub fn len(&self) -> usize {
+        self.channels
+    }
+
+    /// True without channels.
+    pub fn is_empty(&self) -> bool {
+        self.channels == 0
+    }
+
+    /// Frames per second.
+    pub fn rate(&self) -> f64 {
+        self.rate
+    }
+
+    /// Time of frame 0.
+    pub fn start(&self) -> f64 {
+        self.start
+    }
+
+    /// Frame `f`'s values.
+    pub fn frame(&self, f: usize) -> Option<&[f32]> {
+        self.data.get(f * self.channels..(f + 1) * self.channels)
+    }
+
+    /// Bytes of pose data.
+    pub fn bytes(&self) -> usize {
+        4 * self.data.len()
+    }
+
+    /// Fill `pose` at time `t`: the two nearest frames, interpolated.
+    pub fn sample(&self, t: f64, pose: &mut [f32]) {
+        let n = self.channels.min(pose.len());
+        if self.frames == 0 || n == 0 {
+            return;
+        }
+        let f = ((t - self.start) * self.rate).clamp(0.0, (self.frames - 1) as f64);
+        let f = if f.is_nan() { 0.0 } else { f };
+        let i = (f as usize).min(self.frames.saturating_sub(2));
+        let w = (f - i as f64) as f32;
+        let row0 = &self.data[i * self.channels..i * self.channels + n];
+        let row1 = if self.frames > 1 {
+            &self.data[(i + 1) * self.channels..(i + 1) * self.channels + n]
+        } else {
+            row0
+        };
+        for ((p, &a), &b) in pose[..n].iter_mut().zip(row0).zip(row1) {
+            *p = a + w * (b - a);
+        }
+    }
+
+    /// The baked frames as a clip of raw channels (linear interpolation), for fitting.
+    pub fn to_clip(&self) -> Result<Clip, RawError> {
+        let end = self.start + (self.frames.saturating_sub(1)) as f64 / self.rate;
+        let mut clip = Clip::new((self.start, end));
+        for (c, name) in self.names.iter().enumerate() {
+            let values: Vec<f64> = (0..self.frames)
+                .map(|f| self.data[f * self.channels + c] as f64)
+                .collect();
+            let raw = RawChannel::new(self.start, self.rate, values, Interpolation::Linear)?;
+            // Names were unique in the baked clip, so this cannot collide.
+            let _ = clip.push(name.clone(), raw);
+        }
+        Ok(clip)
+    }
+}
