@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
+use animcurve::skeleton::Skeleton;
 use animcurve::{format::write_f64, format_f64, Channel, Cursor, Query, TangentRule};
 use animcurve_io::anim::{self, AnimFile};
 use animcurve_io::FormatError;
@@ -225,6 +226,64 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         .map_err(|e| message(format!("cannot write the output: {e}")))
 }
 
+/// Arguments of `animcurve pose`.
+#[derive(clap::Args, Debug)]
+pub struct PoseArgs {
+    /// The skeleton (.skel).
+    skel: PathBuf,
+    /// The animation driving it (.anim): channels 0-2 root translation, then x, y, z per joint.
+    anim: PathBuf,
+    /// The time in seconds.
+    #[arg(long, allow_hyphen_values = true)]
+    time: String,
+    /// Print JSON: a list of {"name", "position": [x, y, z]}.
+    #[arg(long)]
+    json: bool,
+}
+
+/// World positions of every joint of `skeleton` driven by `anim` at `t`.
+pub fn posed_joints(skeleton: &Skeleton, anim: &AnimFile, t: f64, anim_name: &Path) -> Result<Vec<[f64; 3]>> {
+    let dofs: Vec<f64> = anim.channels.iter().map(|c| c.evaluate(t)).collect();
+    skeleton
+        .joint_positions(&dofs)
+        .map_err(|e| message(format!("{}: {e}", anim_name.display())))
+}
+
+/// `animcurve pose SKEL ANIM --time T`.
+pub fn pose(args: &PoseArgs) -> Result<()> {
+    let skeleton = animcurve_io::skel::load(&args.skel)?;
+    let anim = load(&args.anim)?;
+    let t = parse_time(&args.time, "--time")?;
+    let positions = posed_joints(&skeleton, &anim, t, &args.anim)?;
+    let mut out = String::new();
+    if args.json {
+        out.push('[');
+        for (i, (j, p)) in skeleton.joints().iter().zip(&positions).enumerate() {
+            let name = serde_json::to_string(&j.name).unwrap_or_default();
+            let _ = write!(out, "{}{{\"name\":{name},\"position\":[", if i > 0 { "," } else { "" });
+            for (k, v) in p.iter().enumerate() {
+                if k > 0 {
+                    out.push(',');
+                }
+                json_number(&mut out, *v);
+            }
+            out.push_str("]}");
+        }
+        out.push_str("]\n");
+    } else {
+        for (j, p) in skeleton.joints().iter().zip(&positions) {
+            out.push_str(&j.name);
+            for v in p {
+                out.push(' ');
+                write_f64(&mut out, *v);
+            }
+            out.push('\n');
+        }
+    }
+    print!("{out}");
+    Ok(())
+}
+
 /// The bundled example clip, written by this project (`testdata/demo.anim`).
 pub const DEMO_ANIM: &str = include_str!("../../../testdata/demo.anim");
 
@@ -264,5 +323,33 @@ pub fn demo(out_dir: &Path) -> Result<()> {
     )
     .map_err(|e| message(format!("{}: cannot draw the plot: {e}", png.display())))?;
     println!("\nwrote {}", png.display());
+
+    // The project's own rig, walking: a contact sheet of one cycle.
+    let skeleton = animcurve_io::skel::parse("testdata/walker.skel (bundled)", DEMO_SKEL).map_err(FormatError::from)?;
+    let walk = anim::parse("testdata/walker.anim (bundled)", DEMO_WALK).map_err(FormatError::from)?;
+    let mut poses = Vec::new();
+    for frame in 0..12 {
+        let t = frame as f64 / 12.0;
+        poses.push((t, posed_joints(&skeleton, &walk, t, Path::new("testdata/walker.anim"))?));
+    }
+    let sheet = out_dir.join("demo_walk_contact_sheet.png");
+    crate::plot::contact_sheet(
+        &sheet,
+        "walker.skel + walker.anim: one walk cycle, 12 frames",
+        &skeleton,
+        &poses,
+    )
+    .map_err(|e| message(format!("{}: cannot draw the contact sheet: {e}", sheet.display())))?;
+    println!(
+        "walker: {} joints, {} channels; wrote {}",
+        skeleton.joints().len(),
+        walk.channels.len(),
+        sheet.display()
+    );
     Ok(())
 }
+
+/// The bundled rig (`testdata/walker.skel`) and its walk (`testdata/walker.anim`).
+pub const DEMO_SKEL: &str = include_str!("../../../testdata/walker.skel");
+/// The bundled walk cycle.
+pub const DEMO_WALK: &str = include_str!("../../../testdata/walker.anim");

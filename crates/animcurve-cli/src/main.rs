@@ -28,6 +28,8 @@ enum Command {
     },
     /// Evaluate channels at given times; one line per time: the time, then each value.
     Eval(commands::EvalArgs),
+    /// World positions of a skeleton's joints, posed by an animation at a time.
+    Pose(commands::PoseArgs),
     /// Run the bundled example: print a summary table and write a PNG plot.
     Demo {
         /// Folder for the outputs.
@@ -45,6 +47,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Info { file } => commands::info(&file),
         Command::Eval(args) => commands::eval(&args),
+        Command::Pose(args) => commands::pose(&args),
         Command::Demo { out } => commands::demo(&out),
     };
     match result {

@@ -120,3 +120,78 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
     chart.draw_series(keys.iter().map(|k| Circle::new((k.time, k.value), 5, BLACK.filled())))?;
     Ok(())
 }
+
+/// A contact sheet: `frames` stick figures of `skeleton` posed at `times`, side view
+/// (z forward to the right, y up), each cell centred on the root.
+pub fn contact_sheet(
+    path: &Path,
+    title: &str,
+    skeleton: &animcurve::skeleton::Skeleton,
+    poses: &[(f64, Vec<[f64; 3]>)],
+) -> Result<(), String> {
+    register_font();
+    let columns = 6usize;
+    let rows = poses.len().div_ceil(columns).max(1);
+    let (cell_w, cell_h) = (200i32, 260i32);
+    let root = BitMapBackend::new(path, (cell_w as u32 * columns as u32, 50 + cell_h as u32 * rows as u32))
+        .into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let (header, body) = root.split_vertically(50);
+    header.titled(title, ("sans-serif", 22)).map_err(|e| e.to_string())?;
+    // One scale for every cell: the tallest pose fills the cell, the widest fits it.
+    let fold_max = |f: &dyn Fn(&[f64; 3], &[f64; 3]) -> f64| {
+        poses
+            .iter()
+            .flat_map(|(_, p)| p.iter().map(|q| f(q, &p[0])))
+            .fold(0.1f64, f64::max)
+    };
+    let tall = fold_max(&|q, _| q[1]);
+    let wide = fold_max(&|q, r| (q[2] - r[2]).abs());
+    let scale = (0.85 * (cell_h - 60) as f64 / tall).min(0.45 * cell_w as f64 / wide);
+    // Left limbs orange, right limbs blue, the rest grey, so a side view tells them apart.
+    let bone_style = |name: &str| {
+        let colour = if name.ends_with("_l") || name.contains("left") {
+            RGBColor(230, 120, 20)
+        } else if name.ends_with("_r") || name.contains("right") {
+            RGBColor(31, 119, 180)
+        } else {
+            RGBColor(90, 90, 90)
+        };
+        ShapeStyle::from(&colour).stroke_width(3)
+    };
+    for (k, (t, p)) in poses.iter().enumerate() {
+        let (cx, cy) = ((k % columns) as i32 * cell_w, (k / columns) as i32 * cell_h);
+        let ground = cy + cell_h - 30;
+        let to_px = |q: &[f64; 3]| {
+            (
+                cx + cell_w / 2 + ((q[2] - p[0][2]) * scale) as i32,
+                ground - (q[1] * scale) as i32,
+            )
+        };
+        let cell = &body;
+        cell.draw(&PathElement::new(
+            vec![(cx + 10, ground), (cx + cell_w - 10, ground)],
+            ShapeStyle::from(&RGBColor(180, 180, 180)).stroke_width(1),
+        ))
+        .map_err(|e| e.to_string())?;
+        for (j, joint) in skeleton.joints().iter().enumerate() {
+            if let Some(parent) = joint.parent {
+                cell.draw(&PathElement::new(
+                    vec![to_px(&p[parent]), to_px(&p[j])],
+                    bone_style(&joint.name),
+                ))
+                .map_err(|e| e.to_string())?;
+            }
+            cell.draw(&Circle::new(to_px(&p[j]), 3, BLACK.filled()))
+                .map_err(|e| e.to_string())?;
+        }
+        cell.draw(&Text::new(
+            format!("frame {k}  t = {t:.3} s"),
+            (cx + 8, cy + 6),
+            ("sans-serif", 14),
+        ))
+        .map_err(|e| e.to_string())?;
+    }
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}

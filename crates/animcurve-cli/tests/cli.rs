@@ -127,4 +127,30 @@ fn demo_prints_a_table_and_writes_a_png() {
     let bytes = std::fs::read(&png).unwrap();
     assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
     assert!(bytes.len() > 20_000, "a real plot, not an empty image");
+    let sheet = std::fs::read(dir.path().join("demo_walk_contact_sheet.png")).unwrap();
+    assert_eq!(&sheet[..8], b"\x89PNG\r\n\x1a\n");
+}
+
+#[test]
+fn pose_prints_world_positions_per_joint() {
+    let skel = testdata("walker.skel");
+    let anim = testdata("walker.anim");
+    let text = stdout_of(&["pose", &skel, &anim, "--time", "0"]);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 16);
+    // At t = 0 the pelvis sits at the root translation (0, 0.9, 0): channels 0-2.
+    assert_eq!(lines[0], "pelvis 0 0.9 0");
+    let json = stdout_of(&["pose", &skel, &anim, "--time", "0.5", "--json"]);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v[0]["name"], "pelvis");
+    let z = v[0]["position"][2].as_f64().unwrap();
+    assert!((z - 0.65).abs() < 1e-12, "cycle_offset root z: 1.3 per second, got {z}");
+    let short = testdata("line_and_step.anim");
+    let err = error_of(&["pose", &skel, &short, "--time", "0"]);
+    assert_eq!(
+        err,
+        format!("animcurve: {short}: the skeleton has 16 joints, so a pose needs 3 + 3 x 16 = 51 channels; found 2\n")
+    );
+    assert!(error_of(&["pose", &skel, &anim, "--time", "soon"])
+        .contains("--time: expected a time in seconds, found 'soon'"));
 }

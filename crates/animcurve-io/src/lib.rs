@@ -1,11 +1,12 @@
 //! # animcurve-io
 //!
-//! File formats for [`animcurve`]: the CSE169 course's `.anim` keyframe format (and,
-//! in later modules, `.skel`, BVH and glTF). Every reader reports errors as
+//! File formats for [`animcurve`]: the CSE169 course's `.anim` keyframe format and
+//! `.skel` skeleton format (BVH and glTF come next). Every reader reports errors as
 //! `file:line:column: expected ..., found ...`; every writer saves atomically.
 #![warn(missing_docs)]
 
 pub mod anim;
+pub mod skel;
 pub mod text;
 
 use std::io::Write;
@@ -135,4 +136,19 @@ pub mod shared_data {
         out.sort();
         out
     }
+}
+
+/// An `.anim` file as a [`animcurve::Clip`]: channels named by their index (`"0"`, `"1"`, ...)
+/// and the file's range (or the channels' overall key range).
+pub fn anim_to_clip(anim: &anim::AnimFile) -> animcurve::Clip {
+    let range = anim
+        .range
+        .filter(|r| r.0 <= r.1)
+        .unwrap_or_else(|| anim::overall_range(&anim.channels));
+    let mut clip = animcurve::Clip::new(range);
+    for (i, ch) in anim.channels.iter().enumerate() {
+        // Index names are unique by construction.
+        let _ = clip.push(i.to_string(), ch.clone());
+    }
+    clip
 }

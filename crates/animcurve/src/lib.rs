@@ -31,6 +31,7 @@ pub mod extrapolation;
 pub mod format;
 pub mod key;
 pub mod raw;
+pub mod skeleton;
 pub mod time;
 
 pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
