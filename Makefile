@@ -38,6 +38,7 @@ python-test: $(VENV)/.installed
 bench:
 	rm -rf target/criterion
 	$(CARGO) bench -p animcurve --bench channel
+	$(CARGO) bench -p animcurve --bench clip
 	$(PYTHON) scripts/bench_table.py
 
 # Each fuzz target for FUZZ_SECONDS (default 300, so both take 10 minutes).

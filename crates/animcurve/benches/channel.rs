@@ -56,6 +56,31 @@ fn bench(c: &mut Criterion) {
     ];
     let mut out = vec![0.0; SAMPLES];
 
+    // Sequential playback as a player does it: the time computed each frame, the value
+    // used at once. No 16 MB of input and output arrays to stream through memory.
+    let mut generated = c.benchmark_group("channel_1000_keys_generated_times");
+    generated.sample_size(10);
+    generated.warm_up_time(std::time::Duration::from_millis(500));
+    generated.measurement_time(std::time::Duration::from_secs(2));
+    generated.throughput(Throughput::Elements(SAMPLES as u64));
+    for (name, ch, step) in [
+        ("in_range_60fps", &long, 1.0 / 60.0),
+        ("dense_1000_per_span", &short, (t1 - t0) / SAMPLES as f64),
+    ] {
+        let origin = ch.key_range().unwrap().0;
+        generated.bench_function(format!("cursor/{name}"), |b| {
+            b.iter(|| {
+                let mut cursor = Cursor::default();
+                let mut sum = 0.0;
+                for i in 0..SAMPLES {
+                    sum += ch.evaluate_with(origin + i as f64 * step, &mut cursor);
+                }
+                black_box(sum)
+            })
+        });
+    }
+    generated.finish();
+
     let mut group = c.benchmark_group("channel_1000_keys");
     group.sample_size(10);
     group.warm_up_time(std::time::Duration::from_millis(500));
@@ -74,6 +99,14 @@ fn bench(c: &mut Criterion) {
         group.bench_function(format!("cursor_batch/{name}"), |b| {
             b.iter(|| {
                 ch.evaluate_many_with(times, &mut out, &mut Cursor::default());
+                black_box(&out);
+            })
+        });
+        group.bench_function(format!("evaluate/{name}"), |b| {
+            b.iter(|| {
+                for (o, &t) in out.iter_mut().zip(times) {
+                    *o = ch.evaluate(t);
+                }
                 black_box(&out);
             })
         });

@@ -21,6 +21,15 @@
 use crate::clip::{Clip, Pose};
 use crate::raw::{Interpolation, RawChannel, RawError};
 
+/// `out = a + w (b - a)`, row by row: a straight vector loop, compiled for AVX2 as well
+/// as the baseline and picked at run time (no fused multiply-add, so the bits agree).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn lerp_rows(a: &[f32], b: &[f32], w: f32, out: &mut [f32]) {
+    for ((p, &a), &b) in out.iter_mut().zip(a).zip(b) {
+        *p = a + w * (b - a);
+    }
+}
+
 /// A clip baked into poses at a fixed rate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BakedClip {

@@ -376,6 +376,11 @@ impl Channel {
     /// value bit-exactly at its time; extrapolated outside the key range.
     #[inline]
     pub fn evaluate(&self, t: f64) -> f64 {
+        if let Some(e) = &self.ends {
+            if t > e.t0 && t < e.t1 {
+                return self.value_in_key(self.find_key_grid(t), t);
+            }
+        }
         self.sample(t, Query::Value, &mut Cursor::cold())
     }
 
@@ -434,13 +439,11 @@ impl Channel {
             let c = cursor.key as usize;
             if c + 1 < self.keys.len() {
                 let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
-                let run_start = i;
-                while i < n && start <= times[i] && times[i] < end {
-                    let x = times[i] - start;
-                    out[i] = if x == 0.0 { s.d } else { s.value(x) };
-                    i += 1;
-                }
-                if i > run_start {
+                // Phase 1: how far the run inside this span goes (a compare per time).
+                let run = times[i..].iter().take_while(|&&t| start <= t && t < end).count();
+                if run > 0 {
+                    horner_run(&s, start, &times[i..i + run], &mut out[i..i + run]);
+                    i += run;
                     continue;
                 }
             }
@@ -777,6 +780,19 @@ impl Channel {
             self.keys[first].tangent_in,
             last.tangent_out,
         ));
+    }
+}
+
+/// Branch-free Horner over a run of times inside one span, compiled for AVX2 as well as
+/// the baseline (picked at run time). Multiplies and adds stay separate (Rust never
+/// fuses them), so every build gives the same bits. A time on the key gives the key's
+/// value exactly.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn horner_run(s: &Span, start: f64, times: &[f64], out: &mut [f64]) {
+    for (o, &t) in out.iter_mut().zip(times) {
+        let x = t - start;
+        let v = s.value(x);
+        *o = if x == 0.0 { s.d } else { v };
     }
 }
 

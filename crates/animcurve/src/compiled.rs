@@ -1,15 +1,19 @@
 //! The compiled playback form of a clip: read-only, compact, fast to sample.
 //!
-//! [`CompiledClip::compile`] is the only way in. It stores every channel's spans as
-//! structure-of-arrays `f32` coefficients in span-local time (`x = t - t_i`), key times
-//! in `f64`, and each channel's extrapolation. Each instance owns a [`CompiledContext`]:
-//! per channel, the span it is on, the clip-time interval where that span holds, and
-//! its coefficients, so a frame is two straight loops over the channels (a staleness
-//! check and a Horner evaluation) that the compiler vectorizes.
+//! [`CompiledClip::compile`] is the only way in. It lays every channel's spans out as
+//! one shared table of 32-byte span records: start and end time (`f64`) and `f32`
+//! coefficients in span-local time `x = t - start` (a record per span rather than
+//! separate arrays, because a look-up gathers one span per channel: one cache line). The constant and linear ends
+//! are spans too (from `-inf` and to `+inf`), so a channel never leaves its table
+//! unless it cycles. Each instance owns a [`CompiledContext`]: one `u32` span index per
+//! channel, 4 bytes, so a thousand instances of a 72-channel clip keep their state in
+//! L2. A frame checks each channel's span, re-seats the few that moved on (next span,
+//! then a bisection), and evaluates; the table is shared and stays hot in cache.
 //!
-//! The time mapping stays `f64` (cycles, offsets and mirrored copies go through the same
-//! [`locate`] as every channel kind); only the span-local time and the coefficients are
-//! `f32`. Results are within `1e-5` relative plus `1e-6` absolute of the `f64` channels.
+//! The time mapping stays `f64`: cycled, offset and mirrored copies go through the same
+//! [`locate`] as every channel kind, then the span found is evaluated at its span-local
+//! time. Only the span-local time and the coefficients are `f32`. Results are within
+//! `1e-5` relative plus `1e-6` absolute of the `f64` channels (a property test checks it).
 //!
 //! ```
 //! use animcurve::{Channel, Clip, Key, Extrapolation::Cycle, compiled::CompiledClip};
@@ -29,13 +33,15 @@ use crate::expression::ExpressionChannel;
 use crate::extrapolation::{locate, Ends, Extrapolation, Located, Query};
 use crate::raw::{Interpolation, RawChannel};
 
-/// One channel's place in the compiled tables.
+/// One channel's place in the shared span table.
 #[derive(Clone, Debug)]
 struct Track {
-    /// Key times followed by one `+inf`.
-    times: Vec<f64>,
-    /// Index of this track's first span in the coefficient tables.
-    first_span: usize,
+    /// First span of this track (the "before" span), and one past its last ("after").
+    first: u32,
+    end: u32,
+    /// The first span also holds every time below its start (a constant or linear
+    /// before side, or an empty channel).
+    open_before: bool,
     ends: Option<Ends>,
     before: Extrapolation,
     after: Extrapolation,
@@ -43,35 +49,46 @@ struct Track {
     formula: Option<ExpressionChannel>,
 }
 
+/// One span of the shared table: valid on `[start, stop)`, `d + x (c + x (b + x a))`
+/// in `x = t - start`. 32 bytes, so a look-up touches one cache line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C, align(32))]
+struct SpanRecord {
+    start: f64,
+    stop: f64,
+    a: f32,
+    b: f32,
+    c: f32,
+    d: f32,
+}
+
+impl SpanRecord {
+    #[inline(always)]
+    fn value(&self, t: f64) -> f32 {
+        let x = (t - self.start) as f32;
+        self.d + x * (self.c + x * (self.b + x * self.a))
+    }
+}
+
 /// A clip compiled for playback. Build it with [`CompiledClip::compile`].
 #[derive(Clone, Debug)]
 pub struct CompiledClip {
     range: (f64, f64),
     tracks: Vec<Track>,
-    a: Vec<f32>,
-    b: Vec<f32>,
-    c: Vec<f32>,
-    d: Vec<f32>,
+    spans: Vec<SpanRecord>,
 }
 
-/// One instance's playback state for a [`CompiledClip`]: per channel the cached span
-/// and where in clip time it holds. The clip itself stays shared and read-only.
-#[derive(Clone, Debug, Default)]
+/// One instance's playback state for a [`CompiledClip`]: the span each channel is on.
+/// The clip itself stays shared and read-only.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CompiledContext {
-    lo: Vec<f64>,
-    hi: Vec<f64>,
-    base: Vec<f64>,
-    sign: Vec<f64>,
-    a: Vec<f32>,
-    b: Vec<f32>,
-    c: Vec<f32>,
-    d: Vec<f32>,
+    span: Vec<u32>,
 }
 
 impl CompiledContext {
     /// Bytes this context holds for its channels.
     pub fn bytes(&self) -> usize {
-        self.lo.len() * (4 * 8 + 4 * 4)
+        4 * self.span.len()
     }
 }
 
@@ -121,10 +138,7 @@ impl CompiledClip {
         let mut out = CompiledClip {
             range: clip.range(),
             tracks: Vec::new(),
-            a: Vec::new(),
-            b: Vec::new(),
-            c: Vec::new(),
-            d: Vec::new(),
+            spans: Vec::new(),
         };
         for ch in clip.channels() {
             let (before, after) = ch.extrapolation();
@@ -138,23 +152,58 @@ impl CompiledClip {
                 ),
                 AnyChannel::Raw(r) => {
                     let (t, s) = raw_spans(r);
-                    let ends = crate::extrapolation::KeyRange::ends(r);
-                    (t, s, ends, None)
+                    (t, s, crate::extrapolation::KeyRange::ends(r), None)
                 }
                 AnyChannel::Expression(e) => (Vec::new(), Vec::new(), None, Some(e.clone())),
             };
-            let first_span = out.a.len();
-            for s in &spans {
-                out.a.push(s.a as f32);
-                out.b.push(s.b as f32);
-                out.c.push(s.c as f32);
-                out.d.push(s.d as f32);
+            let first = out.spans.len() as u32;
+            let cycles = |mode: Extrapolation| {
+                matches!(
+                    mode,
+                    Extrapolation::Cycle | Extrapolation::CycleOffset | Extrapolation::Bounce
+                ) && ends.is_some_and(|e| e.t1 > e.t0)
+            };
+            let line = |slope: f64, mode: Extrapolation| if mode == Extrapolation::Linear { slope } else { 0.0 };
+            if let Some(e) = &ends {
+                // The before side: a line in t - T0 holding below T0 (empty when it cycles).
+                out.push_span(
+                    e.t0,
+                    e.t0,
+                    Span {
+                        a: 0.0,
+                        b: 0.0,
+                        c: line(e.slope_before, before),
+                        d: e.p0,
+                    },
+                );
+                for (i, s) in spans.iter().enumerate() {
+                    // The last key's own span is empty: T1 belongs to the after span.
+                    out.push_span(times[i], times.get(i + 1).copied().unwrap_or(times[i]), *s);
+                }
+                // The after side from T1 on; a cycling side keeps only T1 itself (P1).
+                let hi = if cycles(after) { e.t1.next_up() } else { f64::INFINITY };
+                out.push_span(
+                    e.t1,
+                    hi,
+                    Span {
+                        a: 0.0,
+                        b: 0.0,
+                        c: line(e.slope_after, after),
+                        d: e.p1,
+                    },
+                );
+            } else if formula.is_none() {
+                out.push_span(0.0, f64::INFINITY, Span::constant(0.0));
+            } else {
+                // A span that never holds, so a formula always takes the exact path.
+                out.push_span(f64::INFINITY, f64::NEG_INFINITY, Span::constant(0.0));
             }
-            let mut times = times;
-            times.push(f64::INFINITY);
+            let end = out.spans.len() as u32;
+            let open_before = formula.is_none() && !cycles(before);
             out.tracks.push(Track {
-                times,
-                first_span,
+                first,
+                end,
+                open_before,
                 ends,
                 before,
                 after,
@@ -162,6 +211,18 @@ impl CompiledClip {
             });
         }
         out
+    }
+
+    /// Store a span valid on `[start, stop)` whose polynomial is in `x = t - start`.
+    fn push_span(&mut self, start: f64, stop: f64, s: Span) {
+        self.spans.push(SpanRecord {
+            start,
+            stop,
+            a: s.a as f32,
+            b: s.b as f32,
+            c: s.c as f32,
+            d: s.d as f32,
+        });
     }
 
     /// Number of channels.
@@ -179,60 +240,69 @@ impl CompiledClip {
         self.range
     }
 
-    /// Bytes of the shared tables: `f32` coefficients, `f64` key times, per-track facts.
+    /// Bytes of the shared tables (span times and `f32` coefficients) and per-track facts.
     pub fn bytes(&self) -> usize {
-        let tables = 4 * 4 * self.a.len();
-        let times: usize = self.tracks.iter().map(|t| 8 * t.times.len()).sum();
-        tables + times + self.tracks.len() * std::mem::size_of::<Track>()
+        self.spans.len() * std::mem::size_of::<SpanRecord>() + self.tracks.len() * std::mem::size_of::<Track>()
     }
 
-    /// A fresh per-instance context (every channel stale).
+    /// A fresh per-instance context.
     pub fn context(&self) -> CompiledContext {
-        let n = self.len();
         CompiledContext {
-            lo: vec![f64::NAN; n],
-            hi: vec![f64::NAN; n],
-            base: vec![0.0; n],
-            sign: vec![0.0; n],
-            a: vec![0.0; n],
-            b: vec![0.0; n],
-            c: vec![0.0; n],
-            d: vec![0.0; n],
+            span: self.tracks.iter().map(|t| t.first).collect(),
         }
+    }
+
+    /// Is `t` inside span `s`'s validity? The first span may also hold everything below it.
+    #[inline(always)]
+    fn holds(&self, track: &Track, s: usize, t: f64) -> bool {
+        let r = &self.spans[s];
+        (t >= r.start || (track.open_before && s == track.first as usize)) && t < r.stop
     }
 
     /// Fill `pose` (one `f32` per channel) for clip time `t`, using and updating `ctx`.
     ///
-    /// A context from another compiled clip is resized and refreshed, never misread.
+    /// A context made for another compiled clip is replaced, never misread.
     pub fn sample(&self, ctx: &mut CompiledContext, t: f64, pose: &mut [f32]) {
-        let n = self.len().min(pose.len());
-        if ctx.lo.len() != self.len() {
+        if ctx.span.len() != self.tracks.len() {
             *ctx = self.context();
         }
         if !t.is_finite() {
-            for (i, p) in pose.iter_mut().enumerate().take(n) {
-                *p = self.exact(i, t) as f32;
+            for (track, out) in self.tracks.iter().zip(pose.iter_mut()) {
+                *out = self.mapped(track, t) as f32;
             }
             return;
         }
-        // Pass 1: which channels left their cached span (a reduction the compiler vectorizes).
-        let mut any_stale = false;
-        for i in 0..n {
-            any_stale |= !(t >= ctx.lo[i] && t < ctx.hi[i]);
-        }
-        if any_stale {
-            for i in 0..n {
-                if !(t >= ctx.lo[i] && t < ctx.hi[i]) {
-                    self.refresh(ctx, i, t);
+        for ((track, cur), out) in self.tracks.iter().zip(ctx.span.iter_mut()).zip(pose.iter_mut()) {
+            // The hot case: the channel is still on its span (one record, one cache line).
+            if let Some(r) = self.spans.get(*cur as usize) {
+                if t >= r.start && t < r.stop {
+                    *out = r.value(t);
+                    continue;
                 }
             }
+            *out = self.reseat(track, cur, t);
         }
-        // Pass 2: Horner on every channel, structure of arrays, no branches.
-        let (base, sign) = (&ctx.base[..n], &ctx.sign[..n]);
-        let (a, b, c, d) = (&ctx.a[..n], &ctx.b[..n], &ctx.c[..n], &ctx.d[..n]);
-        for i in 0..n {
-            let x = ((t - base[i]) * sign[i]) as f32;
-            pose[i] = d[i] + x * (c[i] + x * (b[i] + x * a[i]));
+    }
+
+    /// A channel moved on: the next span (sequential playback), else a bisection over the
+    /// track, else the mapped path (cycled copies, formulas).
+    #[inline(never)]
+    fn reseat(&self, track: &Track, cur: &mut u32, t: f64) -> f32 {
+        let s = *cur as usize;
+        if self.holds(track, s, t) {
+            return self.spans[s].value(t);
+        }
+        let found = if s + 1 < track.end as usize && self.holds(track, s + 1, t) {
+            Some(s + 1)
+        } else {
+            self.seat(track, t)
+        };
+        match found {
+            Some(s) => {
+                *cur = s as u32;
+                self.spans[s].value(t)
+            }
+            None => self.mapped(track, t) as f32,
         }
     }
 
@@ -247,14 +317,22 @@ impl CompiledClip {
         }
     }
 
-    fn span_coefficients(&self, track: &Track, key: usize) -> (f32, f32, f32, f32) {
-        let s = track.first_span + key;
-        (self.a[s], self.b[s], self.c[s], self.d[s])
+    /// The span of `track` holding `t`, or `None` when `t` lies in a cycled copy (or is NaN).
+    fn seat(&self, track: &Track, t: f64) -> Option<usize> {
+        if track.formula.is_some() || t.is_nan() {
+            return None;
+        }
+        let (first, end) = (track.first as usize, track.end as usize);
+        // Spans are sorted by start; the last whose start is at or before t.
+        let i = first + self.spans[first..end].partition_point(|r| r.start <= t);
+        let candidate = i.saturating_sub(1).max(first);
+        (self.holds(track, candidate, t))
+            .then_some(candidate)
+            .or_else(|| self.holds(track, first, t).then_some(first))
     }
 
-    /// The value by the mapping alone (non-finite times, seam points, formulas).
-    fn exact(&self, i: usize, t: f64) -> f64 {
-        let track = &self.tracks[i];
+    /// The value through the time mapping: cycled copies, formulas, NaN.
+    fn mapped(&self, track: &Track, t: f64) -> f64 {
         if let Some(f) = &track.formula {
             return f.evaluate(t);
         }
@@ -274,94 +352,17 @@ impl CompiledClip {
             Located::Range {
                 local, query, offset, ..
             } => {
-                let key = find_key(&track.times, local, query == Query::ValueLeft);
-                let (a, b, c, d) = self.span_coefficients(track, key);
-                let x = (local - track.times[key]) as f32;
-                let v = if x == 0.0 { d } else { d + x * (c + x * (b + x * a)) };
+                let (first, end) = (track.first as usize + 1, track.end as usize - 1);
+                let keys = &self.spans[first..end];
+                let count = if query == Query::ValueLeft {
+                    keys.partition_point(|r| r.start < local)
+                } else {
+                    keys.partition_point(|r| r.start <= local)
+                };
+                let r = &self.spans[first + count.saturating_sub(1)];
+                let v = if local == r.start { r.d } else { r.value(local) };
                 v as f64 + offset
             }
         }
     }
-
-    /// Re-seat channel `i` of `ctx` on the span that holds clip time `t`.
-    fn refresh(&self, ctx: &mut CompiledContext, i: usize, t: f64) {
-        let track = &self.tracks[i];
-        let set = |ctx: &mut CompiledContext, lo: f64, hi: f64, base: f64, sign: f64, abcd: (f32, f32, f32, f32)| {
-            ctx.lo[i] = lo;
-            ctx.hi[i] = hi;
-            ctx.base[i] = base;
-            ctx.sign[i] = sign;
-            (ctx.a[i], ctx.b[i], ctx.c[i], ctx.d[i]) = abcd;
-        };
-        // Valid for this instant only: the exact value, held, and stale again next frame.
-        let this_frame_only =
-            |ctx: &mut CompiledContext, v: f64| set(ctx, f64::NAN, f64::NAN, t, 0.0, (0.0, 0.0, 0.0, v as f32));
-        if track.formula.is_some() {
-            return this_frame_only(ctx, self.exact(i, t));
-        }
-        match locate(track.ends.as_ref(), track.before, track.after, t, Query::Value) {
-            Located::Fixed(v) => set(
-                ctx,
-                f64::NEG_INFINITY,
-                f64::INFINITY,
-                0.0,
-                0.0,
-                (0.0, 0.0, 0.0, v as f32),
-            ),
-            Located::Line {
-                end_time,
-                end_value,
-                slope,
-            } => {
-                let e = track.ends.as_ref();
-                let (lo, hi) = match e {
-                    Some(e) if end_time == e.t1 && t >= e.t1 => (e.t1.next_up(), f64::INFINITY),
-                    _ => (f64::NEG_INFINITY, end_time),
-                };
-                if t >= lo && t < hi {
-                    set(ctx, lo, hi, end_time, 1.0, (0.0, 0.0, slope as f32, end_value as f32));
-                } else {
-                    this_frame_only(ctx, self.exact(i, t));
-                }
-            }
-            Located::Range {
-                local,
-                query,
-                offset,
-                mirrored,
-            } => {
-                let key = find_key(&track.times, local, query == Query::ValueLeft);
-                let (a, b, c, d) = self.span_coefficients(track, key);
-                let d = (d as f64 + offset) as f32;
-                let (t0, t1) = (
-                    track.times[key],
-                    track.times[key + 1].min(track.times[track.times.len() - 2]),
-                );
-                let (lo, hi, base, sign) = if mirrored {
-                    let m = t + local; // local = m - t on this copy
-                    (m - t1, m - t0, m - t0, -1.0)
-                } else {
-                    let shift = t - local; // local = t - shift on this copy
-                    (t0 + shift, t1 + shift, t0 + shift, 1.0)
-                };
-                if t >= lo && t < hi {
-                    set(ctx, lo, hi, base, sign, (a, b, c, d));
-                } else {
-                    // A seam point or an end key: exact, and re-seated next frame.
-                    this_frame_only(ctx, self.exact(i, t));
-                }
-            }
-        }
-    }
-}
-
-/// Last key at or before `local` (or strictly before it, for a left approach).
-fn find_key(times: &[f64], local: f64, left: bool) -> usize {
-    let keys = &times[..times.len() - 1];
-    let count = if left {
-        keys.partition_point(|&k| k < local)
-    } else {
-        keys.partition_point(|&k| k <= local)
-    };
-    count.saturating_sub(1)
 }
