@@ -79,6 +79,25 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    // A baking loop: 1e6 sequential times in blocks of 1024, the block buffers reused, so
+    // the batch call is measured rather than memory bandwidth.
+    for (name, ch, step) in [("in_range_60fps", &long, 1.0 / 60.0), ("dense_1000_per_span", &short, (t1 - t0) / SAMPLES as f64)] {
+        let origin = ch.key_range().unwrap().0;
+        generated.bench_function(format!("cursor_batch_blocks_of_1024/{name}"), |b| {
+            let mut block = vec![0.0; 1024];
+            let mut values = vec![0.0; 1024];
+            b.iter(|| {
+                let mut cursor = Cursor::default();
+                for first in (0..SAMPLES).step_by(1024) {
+                    for (k, t) in block.iter_mut().enumerate() {
+                        *t = origin + (first + k) as f64 * step;
+                    }
+                    ch.evaluate_many_with(&block, &mut values, &mut cursor);
+                    black_box(&values);
+                }
+            })
+        });
+    }
     generated.finish();
 
     let mut group = c.benchmark_group("channel_1000_keys");
