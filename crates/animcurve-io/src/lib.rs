@@ -6,6 +6,7 @@
 #![warn(missing_docs)]
 
 pub mod anim;
+pub mod bvh;
 pub mod skel;
 pub mod text;
 

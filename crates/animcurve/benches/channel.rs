@@ -81,7 +81,10 @@ fn bench(c: &mut Criterion) {
     }
     // A baking loop: 1e6 sequential times in blocks of 1024, the block buffers reused, so
     // the batch call is measured rather than memory bandwidth.
-    for (name, ch, step) in [("in_range_60fps", &long, 1.0 / 60.0), ("dense_1000_per_span", &short, (t1 - t0) / SAMPLES as f64)] {
+    for (name, ch, step) in [
+        ("in_range_60fps", &long, 1.0 / 60.0),
+        ("dense_1000_per_span", &short, (t1 - t0) / SAMPLES as f64),
+    ] {
         let origin = ch.key_range().unwrap().0;
         generated.bench_function(format!("cursor_batch_blocks_of_1024/{name}"), |b| {
             let mut block = vec![0.0; 1024];

@@ -65,12 +65,15 @@ pub enum RawError {
     },
 }
 
-/// Values at `rate` samples per second, sample `i` at `start + i / rate`.
+/// Values at a fixed rate, sample `i` at `start + i * period`.
 ///
-/// Invariants: `rate` and `start` finite, `rate > 0`, every value finite.
+/// The period (seconds per sample) is what is stored, so sample times are exactly what a
+/// file says (a BVH frame `f` at `f x Frame Time`); `rate()` is its reciprocal.
+/// Invariants: `start` and `period` finite, `period > 0`, every value finite.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RawChannel {
     start: f64,
+    period: f64,
     rate: f64,
     values: Vec<f64>,
     interpolation: Interpolation,
@@ -80,9 +83,23 @@ pub struct RawChannel {
 }
 
 impl RawChannel {
-    /// A raw channel; refuses a bad rate, start or sample.
+    /// A raw channel at `rate` samples per second; refuses a bad rate, start or sample.
     pub fn new(start: f64, rate: f64, values: Vec<f64>, interpolation: Interpolation) -> Result<RawChannel, RawError> {
         if !(rate.is_finite() && rate > 0.0) {
+            return Err(RawError::BadRate(rate));
+        }
+        RawChannel::with_period(start, 1.0 / rate, values, interpolation)
+    }
+
+    /// A raw channel with one sample every `period` seconds (a BVH's Frame Time).
+    pub fn with_period(
+        start: f64,
+        period: f64,
+        values: Vec<f64>,
+        interpolation: Interpolation,
+    ) -> Result<RawChannel, RawError> {
+        let rate = 1.0 / period;
+        if !(period.is_finite() && period > 0.0 && rate.is_finite()) {
             return Err(RawError::BadRate(rate));
         }
         if !start.is_finite() {
@@ -93,6 +110,7 @@ impl RawChannel {
         }
         let mut raw = RawChannel {
             start,
+            period,
             rate,
             values,
             interpolation,
@@ -126,6 +144,11 @@ impl RawChannel {
         self.rate
     }
 
+    /// Seconds per sample.
+    pub fn period(&self) -> f64 {
+        self.period
+    }
+
     /// The samples.
     pub fn values(&self) -> &[f64] {
         &self.values
@@ -148,7 +171,7 @@ impl RawChannel {
 
     /// Time of sample `i`.
     pub fn sample_time(&self, i: usize) -> f64 {
-        self.start + i as f64 / self.rate
+        self.start + i as f64 * self.period
     }
 
     /// Time of the last sample (the start when there are none).

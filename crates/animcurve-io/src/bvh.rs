@@ -1,0 +1,385 @@
+//! BVH motion capture: import into a clip of raw channels, and export back.
+//!
+//! A BVH file is a HIERARCHY of joints (`ROOT`, `JOINT`, `End Site`, each with an
+//! `OFFSET` and, but for end sites, `CHANNELS` in any order) and MOTION: `Frames:`,
+//! `Frame Time:`, then one line per frame with one number per channel in hierarchy
+//! order. Import keeps the skeleton ([`Bvh::joints`]) and gives one raw channel per BVH
+//! channel, named `joint.Xrotation` and so on, in file order and in the file's units
+//! (degrees stay degrees), frame `f` at time `f x Frame Time`.
+//!
+//! Accepted: `.0083333`, tabs, CRLF and mixed line ends, `e-007` exponents, `:` in joint
+//! names, position channels on any joint, trailing spaces. Errors name the line and
+//! column; a frame with the wrong count of numbers says which frame.
+//!
+//! ```
+//! let text = "HIERARCHY\nROOT hip\n{\n OFFSET 0 0 0\n CHANNELS 2 Yposition Zrotation\n End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 2\nFrame Time: .5\n0 10\n1 20\n";
+//! let bvh = animcurve_io::bvh::parse("m.bvh", text).unwrap();
+//! let clip = bvh.to_clip().unwrap();
+//! assert_eq!(clip.names(), ["hip.Yposition", "hip.Zrotation"]);
+//! assert_eq!(clip.channels()[1].evaluate(0.25), 15.0);
+//! assert_eq!(animcurve_io::bvh::parse("m.bvh", &bvh.to_string()).unwrap(), bvh);
+//! ```
+
+use std::fmt;
+use std::path::Path;
+
+use animcurve::format::write_f64;
+use animcurve::{AnyChannel, Clip, Interpolation, RawChannel};
+
+use crate::text::{parse_finite, ParseError, Token, Tokens};
+use crate::{read_text, write_atomic, FormatError};
+
+/// One BVH channel kind.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BvhChannel {
+    /// Translation along x.
+    Xposition,
+    /// Translation along y.
+    Yposition,
+    /// Translation along z.
+    Zposition,
+    /// Rotation about x, degrees.
+    Xrotation,
+    /// Rotation about y, degrees.
+    Yrotation,
+    /// Rotation about z, degrees.
+    Zrotation,
+}
+
+impl BvhChannel {
+    const ALL: [BvhChannel; 6] = [
+        BvhChannel::Xposition,
+        BvhChannel::Yposition,
+        BvhChannel::Zposition,
+        BvhChannel::Xrotation,
+        BvhChannel::Yrotation,
+        BvhChannel::Zrotation,
+    ];
+
+    /// The word in the file.
+    pub fn name(self) -> &'static str {
+        match self {
+            BvhChannel::Xposition => "Xposition",
+            BvhChannel::Yposition => "Yposition",
+            BvhChannel::Zposition => "Zposition",
+            BvhChannel::Xrotation => "Xrotation",
+            BvhChannel::Yrotation => "Yrotation",
+            BvhChannel::Zrotation => "Zrotation",
+        }
+    }
+
+    /// True for the three rotations.
+    pub fn is_rotation(self) -> bool {
+        matches!(
+            self,
+            BvhChannel::Xrotation | BvhChannel::Yrotation | BvhChannel::Zrotation
+        )
+    }
+
+    fn from_word(word: &str) -> Option<BvhChannel> {
+        BvhChannel::ALL
+            .into_iter()
+            .find(|c| c.name().eq_ignore_ascii_case(word))
+    }
+}
+
+impl fmt::Display for BvhChannel {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One joint of the hierarchy.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BvhJoint {
+    /// Its name (may contain `:`).
+    pub name: String,
+    /// The parent's index, `None` for the root.
+    pub parent: Option<usize>,
+    /// Offset from the parent.
+    pub offset: [f64; 3],
+    /// Its channels, in the order the file lists them (rotations compose in this order).
+    pub channels: Vec<BvhChannel>,
+    /// The offset of its `End Site`, if it has one.
+    pub end_site: Option<[f64; 3]>,
+}
+
+/// A whole BVH file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bvh {
+    /// The joints, in file order (parents first).
+    pub joints: Vec<BvhJoint>,
+    /// Seconds per frame.
+    pub frame_time: f64,
+    /// `frames x channels` numbers, frame by frame, channels in hierarchy order.
+    pub data: Vec<f64>,
+}
+
+impl Bvh {
+    /// Number of channels over all joints.
+    pub fn channel_count(&self) -> usize {
+        self.joints.iter().map(|j| j.channels.len()).sum()
+    }
+
+    /// Number of frames.
+    pub fn frames(&self) -> usize {
+        self.data.len().checked_div(self.channel_count()).unwrap_or(0)
+    }
+
+    /// `joint.channel` names in hierarchy order.
+    pub fn channel_names(&self) -> Vec<String> {
+        self.joints
+            .iter()
+            .flat_map(|j| j.channels.iter().map(move |c| format!("{}.{}", j.name, c)))
+            .collect()
+    }
+
+    /// The motion as a clip of raw channels (linear interpolation between frames).
+    pub fn to_clip(&self) -> Result<Clip, FormatError> {
+        let n = self.channel_count();
+        let frames = self.frames();
+        let end = frames.saturating_sub(1) as f64 * self.frame_time;
+        let mut clip = Clip::new((0.0, end));
+        for (c, name) in self.channel_names().into_iter().enumerate() {
+            let values: Vec<f64> = (0..frames).map(|f| self.data[f * n + c]).collect();
+            let raw = RawChannel::with_period(0.0, self.frame_time, values, Interpolation::Linear)
+                .map_err(|e| FormatError::Unsupported(format!("channel {name}: {e}")))?;
+            clip.push(name.clone(), raw)
+                .map_err(|e| FormatError::Unsupported(format!("{e} (two BVH joints share a name)")))?;
+        }
+        Ok(clip)
+    }
+
+    /// This skeleton with motion sampled from `clip` every `frame_time` seconds over the
+    /// clip's range: each BVH channel takes the clip channel of the same name.
+    pub fn with_motion_from(&self, clip: &Clip, frame_time: f64) -> Result<Bvh, FormatError> {
+        if !(frame_time.is_finite() && frame_time > 0.0) {
+            return Err(FormatError::Unsupported(format!(
+                "the frame time must be positive, found {frame_time}"
+            )));
+        }
+        let names = self.channel_names();
+        let sources: Vec<&AnyChannel> = names
+            .iter()
+            .map(|n| {
+                clip.index_of(n)
+                    .and_then(|i| clip.channel(i))
+                    .ok_or_else(|| FormatError::Unsupported(format!("the clip has no channel named '{n}'")))
+            })
+            .collect::<Result<_, _>>()?;
+        let (start, end) = clip.range();
+        let frames = (((end - start) / frame_time) + 1e-9).floor() as usize + 1;
+        let mut data = Vec::with_capacity(frames * names.len());
+        for f in 0..frames {
+            let t = start + f as f64 * frame_time;
+            data.extend(sources.iter().map(|c| c.evaluate(t)));
+        }
+        Ok(Bvh {
+            joints: self.joints.clone(),
+            frame_time,
+            data,
+        })
+    }
+
+    /// The file text, numbers in shortest round-trip form (so import-export-import is exact).
+    #[allow(clippy::inherent_to_string_shadow_display)]
+    pub fn to_string(&self) -> String {
+        let mut out = String::from("HIERARCHY\n");
+        let children = |p: usize| {
+            self.joints
+                .iter()
+                .enumerate()
+                .filter(move |(_, j)| j.parent == Some(p))
+                .map(|(i, _)| i)
+        };
+        fn three(out: &mut String, v: &[f64; 3]) {
+            for x in v {
+                out.push(' ');
+                write_f64(out, *x);
+            }
+        }
+        fn write_joint(bvh: &Bvh, out: &mut String, i: usize, depth: usize, children: &dyn Fn(usize) -> Vec<usize>) {
+            let pad = "\t".repeat(depth);
+            let j = &bvh.joints[i];
+            out.push_str(&format!(
+                "{pad}{} {}\n{pad}{{\n{pad}\tOFFSET",
+                if j.parent.is_none() { "ROOT" } else { "JOINT" },
+                j.name
+            ));
+            three(out, &j.offset);
+            let names: Vec<&str> = j.channels.iter().map(|c| c.name()).collect();
+            out.push_str(&format!("\n{pad}\tCHANNELS {} {}\n", j.channels.len(), names.join(" ")));
+            for c in children(i) {
+                write_joint(bvh, out, c, depth + 1, children);
+            }
+            if let Some(e) = &j.end_site {
+                out.push_str(&format!("{pad}\tEnd Site\n{pad}\t{{\n{pad}\t\tOFFSET"));
+                three(out, e);
+                out.push_str(&format!("\n{pad}\t}}\n"));
+            }
+            out.push_str(&format!("{pad}}}\n"));
+        }
+        let kids = |p: usize| children(p).collect::<Vec<_>>();
+        if !self.joints.is_empty() {
+            write_joint(self, &mut out, 0, 0, &kids);
+        }
+        out.push_str(&format!("MOTION\nFrames: {}\nFrame Time: ", self.frames()));
+        write_f64(&mut out, self.frame_time);
+        out.push('\n');
+        let n = self.channel_count().max(1);
+        for frame in self.data.chunks(n) {
+            for (k, v) in frame.iter().enumerate() {
+                if k > 0 {
+                    out.push(' ');
+                }
+                write_f64(&mut out, *v);
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// Read a BVH file.
+pub fn load(path: impl AsRef<Path>) -> Result<Bvh, FormatError> {
+    let path = path.as_ref();
+    let text = read_text(path)?;
+    Ok(parse(&path.display().to_string(), &text)?)
+}
+
+/// Write a BVH file atomically.
+pub fn save(path: impl AsRef<Path>, bvh: &Bvh) -> Result<(), FormatError> {
+    write_atomic(path.as_ref(), bvh.to_string().as_bytes())
+}
+
+fn read_offset(tokens: &mut Tokens<'_>) -> Result<[f64; 3], ParseError> {
+    tokens.expect_word("OFFSET")?;
+    Ok([
+        tokens.expect_number("the x of OFFSET")?,
+        tokens.expect_number("the y of OFFSET")?,
+        tokens.expect_number("the z of OFFSET")?,
+    ])
+}
+
+fn parse_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<BvhJoint>) -> Result<(), ParseError> {
+    let name = tokens.expect_any("a joint name")?;
+    if name.text == "{" || name.text == "}" {
+        return Err(tokens.error_at(Some(name), "a joint name"));
+    }
+    tokens.expect_word("{")?;
+    let offset = read_offset(tokens)?;
+    let index = joints.len();
+    joints.push(BvhJoint {
+        name: name.text.to_string(),
+        parent,
+        offset,
+        channels: Vec::new(),
+        end_site: None,
+    });
+    loop {
+        let t = tokens.next_token();
+        match t.map(|t| t.text) {
+            Some("CHANNELS") => {
+                let count = tokens.expect_count("the number of channels")?;
+                if count > 6 {
+                    return Err(tokens.error_at(t, "at most 6 channels a joint"));
+                }
+                for _ in 0..count {
+                    let c = tokens
+                        .expect_any("a channel (Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation)")?;
+                    let channel = BvhChannel::from_word(c.text).ok_or_else(|| {
+                        tokens.error_at(
+                            Some(c),
+                            "a channel (Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation)",
+                        )
+                    })?;
+                    joints[index].channels.push(channel);
+                }
+            }
+            Some("JOINT") => parse_joint(tokens, Some(index), joints)?,
+            Some("End") => {
+                tokens.expect_word("Site")?;
+                tokens.expect_word("{")?;
+                joints[index].end_site = Some(read_offset(tokens)?);
+                tokens.expect_word("}")?;
+            }
+            Some("}") => return Ok(()),
+            _ => return Err(tokens.error_at(t, "'CHANNELS', 'JOINT', 'End Site' or '}'")),
+        }
+    }
+}
+
+/// Parse BVH text; `file` names it in errors.
+pub fn parse(file: &str, text: &str) -> Result<Bvh, ParseError> {
+    let mut tokens = Tokens::new(file, text);
+    tokens.expect_word("HIERARCHY")?;
+    tokens.expect_word("ROOT")?;
+    let mut joints = Vec::new();
+    parse_joint(&mut tokens, None, &mut joints)?;
+    tokens.expect_word("MOTION")?;
+    tokens.expect_word("Frames:")?;
+    let frames = tokens.expect_count("the number of frames")?;
+    tokens.expect_word("Frame")?;
+    tokens.expect_word("Time:")?;
+    let ft = tokens.expect_any("the frame time in seconds")?;
+    let frame_time = parse_finite(ft.text)
+        .filter(|&x| x > 0.0)
+        .ok_or_else(|| tokens.error_at(Some(ft), "a positive frame time in seconds"))?;
+    let n: usize = joints.iter().map(|j| j.channels.len()).sum();
+    let names: Vec<String> = joints
+        .iter()
+        .flat_map(|j| j.channels.iter().map(move |c| format!("{}.{}", j.name, c)))
+        .collect();
+    let mut data = Vec::with_capacity(frames.min(1 << 20) * n);
+    // One frame per line: group the remaining tokens by the line they start on.
+    let mut frame = 0usize;
+    let mut line: Vec<Token<'_>> = Vec::with_capacity(n);
+    let mut flush = |line: &mut Vec<Token<'_>>, frame: &mut usize, tokens: &Tokens<'_>| -> Result<(), ParseError> {
+        if line.is_empty() {
+            return Ok(());
+        }
+        if *frame >= frames {
+            return Err(tokens.error_at(
+                Some(line[0]),
+                format!("the end of the file after {frames} frames (Frames: {frames})"),
+            ));
+        }
+        if line.len() != n {
+            let at = if line.len() > n {
+                Some(line[n])
+            } else {
+                line.last().copied()
+            };
+            let mut err = tokens.error_at(at, format!("{n} numbers in frame {} (one per channel)", *frame));
+            err.found = if line.len() > n {
+                format!("{} numbers (the extra one is '{}')", line.len(), line[n].text)
+            } else {
+                format!("{} numbers: the line ends before {}", line.len(), names[line.len()])
+            };
+            return Err(err);
+        }
+        for tok in line.iter() {
+            let v = parse_finite(tok.text)
+                .ok_or_else(|| tokens.error_at(Some(*tok), format!("a number in frame {}", *frame)))?;
+            data.push(v);
+        }
+        *frame += 1;
+        line.clear();
+        Ok(())
+    };
+    while let Some(tok) = tokens.next_token() {
+        if line.first().is_some_and(|first| first.at.line != tok.at.line) {
+            flush(&mut line, &mut frame, &tokens)?;
+        }
+        line.push(tok);
+    }
+    flush(&mut line, &mut frame, &tokens)?;
+    if frame != frames {
+        return Err(tokens.error_at(None, format!("frame {frame} of {frames} (Frames: {frames})")));
+    }
+    Ok(Bvh {
+        joints,
+        frame_time,
+        data,
+    })
+}

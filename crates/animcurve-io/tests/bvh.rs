@@ -1,0 +1,79 @@
+//! BVH: every real file imports, round trips are exact, errors say where.
+
+use animcurve_io::{bvh, shared_data};
+
+#[test]
+fn every_shared_bvh_imports_with_its_documented_shape() {
+    let files = shared_data::files("bvh", "bvh");
+    if files.is_empty() {
+        println!("SKIP: no BVH files in the shared data");
+        return;
+    }
+    // (file, joints, channels, frames, frame time) from bvh/SOURCES.md.
+    let expected = [
+        ("131_01.bvh", 31, 96, 994, 0.0083333),
+        ("test_mocapbank.bvh", 19, 60, 455, 0.033333),
+        ("test_freebvh.bvh", 55, 168, 69, 0.0333333),
+        ("0005_2FeetJump001.bvh", 25, 78, 2575, 0.008333),
+    ];
+    for f in &files {
+        let b = bvh::load(f).unwrap_or_else(|e| panic!("{e}"));
+        let name = f.file_name().unwrap().to_string_lossy().to_string();
+        let want = expected.iter().find(|e| e.0 == name).unwrap_or_else(|| panic!("{name} is not in the table"));
+        assert_eq!((b.joints.len(), b.channel_count(), b.frames(), b.frame_time), (want.1, want.2, want.3, want.4), "{name}");
+        let clip = b.to_clip().unwrap();
+        assert_eq!(clip.len(), want.2);
+        // Frame f at f x Frame Time, in the file's own numbers.
+        let n = b.channel_count();
+        for frame in [0, want.3 / 2, want.3 - 1] {
+            let t = frame as f64 * b.frame_time;
+            for c in [0, n / 2, n - 1] {
+                assert_eq!(clip.channels()[c].evaluate(t), b.data[frame * n + c], "{name} frame {frame} channel {c}");
+            }
+        }
+    }
+}
+
+#[test]
+fn import_export_import_gives_the_same_numbers() {
+    let files = shared_data::files("bvh", "bvh");
+    for f in &files {
+        let a = bvh::load(f).unwrap();
+        let b = bvh::parse("again.bvh", &a.to_string()).unwrap();
+        assert_eq!(a, b, "{}", f.display());
+    }
+    let Some(first) = files.first() else { return };
+    // And through a clip: sampling the imported channels at the frame times gives the frames back.
+    let a = bvh::load(first).unwrap();
+    let again = a.with_motion_from(&a.to_clip().unwrap(), a.frame_time).unwrap();
+    assert_eq!(again.data, a.data);
+}
+
+#[test]
+fn mixed_line_ends_names_with_colons_and_exponents() {
+    let text = "HIERARCHY\r\nROOT a:Hips\n{\r\n\tOFFSET\t0\t0\t0 \r\n\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation \n\tJOINT a:Leg\r{\n\t\tOFFSET 1 -2 3\n\t\tCHANNELS 4 Xposition Zrotation Yrotation Xrotation\n\t\tEnd Site\n\t\t{\n\t\t\tOFFSET 0 -1 0\n\t\t}\n\t}\n}\nMOTION\r\nFrames:\t2\nFrame Time:\t.0083333\r\n1 2 3 4 5 6 7 8 9 1.5e-007\r\n0 0 0 0 0 0 0 0 0 -2E+2\n";
+    let b = bvh::parse("m.bvh", text).unwrap();
+    assert_eq!(b.joints[1].name, "a:Leg");
+    assert_eq!(b.joints[1].end_site, Some([0.0, -1.0, 0.0]));
+    assert_eq!(b.data[9], 1.5e-7);
+    assert_eq!(b.data[19], -200.0);
+    assert_eq!(b.channel_names()[6], "a:Leg.Xposition");
+}
+
+#[test]
+fn bad_files_say_where_and_what() {
+    let head = "HIERARCHY\nROOT h\n{\nOFFSET 0 0 0\nCHANNELS 2 Xposition Zrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n";
+    let table = [
+        (format!("{head}1 2\n3\n"), "b.bvh:11:1: expected 2 numbers in frame 1 (one per channel), found 1 numbers: the line ends before h.Zrotation"),
+        (format!("{head}1 2\n3 4 5\n"), "b.bvh:11:5: expected 2 numbers in frame 1 (one per channel), found 3 numbers (the extra one is '5')"),
+        (format!("{head}1 2\n"), "b.bvh:10:4: expected frame 1 of 2 (Frames: 2), found the end of the file"),
+        (format!("{head}1 2\n3 4\n5 6\n"), "b.bvh:12:1: expected the end of the file after 2 frames (Frames: 2), found '5'"),
+        (format!("{head}1 x\n3 4\n"), "b.bvh:10:3: expected a number in frame 0, found 'x'"),
+        ("HIERARCHY\nROOT h\n{\nOFFSET 0 0\nCHANNELS 1 Xposition\n}".to_string(), "b.bvh:5:1: expected the z of OFFSET, found 'CHANNELS'"),
+        ("HIERARCHY\nROOT h\n{\nOFFSET 0 0 0\nCHANNELS 1 Wrotation\n}".to_string(), "b.bvh:5:12: expected a channel (Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation), found 'Wrotation'"),
+        (head.replace("Frame Time: 0.1", "Frame Time: 0"), "b.bvh:9:13: expected a positive frame time in seconds, found '0'"),
+    ];
+    for (text, want) in table {
+        assert_eq!(bvh::parse("b.bvh", &text).unwrap_err().to_string(), want, "{text:?}");
+    }
+}
