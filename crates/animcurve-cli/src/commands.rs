@@ -5,8 +5,8 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use animcurve::skeleton::Skeleton;
-use animcurve::{format::write_f64, format_f64, Channel, Cursor, Query, TangentRule};
-use animcurve_io::anim::{self, AnimFile};
+use animcurve::{format::write_f64, format_f64, AnyChannel, Channel, Clip, Cursor, Query, TangentRule};
+use animcurve_io::anim;
 use animcurve_io::FormatError;
 
 /// A message for the user; the binary prints it after `animcurve: `.
@@ -26,17 +26,18 @@ fn message(text: impl Into<String>) -> CliError {
     CliError::Message(text.into())
 }
 
-/// Load any file the project reads, by extension.
-pub fn load(path: &Path) -> Result<AnimFile> {
+/// Load any file the project reads as a clip, by extension.
+pub fn load(path: &Path) -> Result<Clip> {
     match path
         .extension()
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase)
         .as_deref()
     {
-        Some("anim") => Ok(anim::load(path)?),
+        Some("anim") => Ok(animcurve_io::anim_to_clip(&anim::load(path)?)),
+        Some("bvh") => Ok(animcurve_io::bvh::load(path)?.to_clip()?),
         _ => Err(message(format!(
-            "{}: unknown file type (expected a .anim file)",
+            "{}: unknown file type (expected .anim or .bvh)",
             path.display()
         ))),
     }
@@ -66,26 +67,43 @@ fn range_text(range: Option<(f64, f64)>) -> String {
     )
 }
 
-/// The `info` table for an `.anim` file's channels.
-pub fn info_table(anim: &AnimFile) -> String {
+/// How a channel reads, for `info`: its key count and rules, samples, or formula.
+fn channel_summary(ch: &AnyChannel) -> (usize, String) {
+    match ch {
+        AnyChannel::Keyframe(c) => (c.len(), distinct_rules(c)),
+        AnyChannel::Raw(r) => (
+            r.len(),
+            format!("{}, a sample every {} s", r.interpolation(), format_f64(r.period())),
+        ),
+        AnyChannel::Expression(e) => (0, format!("= {}", e.source())),
+    }
+}
+
+/// The `info` table for a clip's channels.
+pub fn info_table(clip: &Clip) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "range: {}", range_text(anim.range));
-    let _ = writeln!(out, "channels: {}", anim.channels.len());
+    let _ = writeln!(out, "range: {}", range_text(Some(clip.range())));
+    let _ = writeln!(out, "channels: {}", clip.len());
+    let width = clip.names().iter().map(|n| n.len()).max().unwrap_or(4).max(4);
     let _ = writeln!(
         out,
-        "{:<8} {:>5}  {:<13} {:<13} {:<16} rules",
-        "channel", "keys", "before", "after", "key range"
+        "{:<7} {:<width$} {:<10} {:>5}  {:<13} {:<13} {:<18} rules",
+        "channel", "name", "kind", "keys", "before", "after", "key range"
     );
-    for (i, ch) in anim.channels.iter().enumerate() {
+    for (i, (name, ch)) in clip.names().iter().zip(clip.channels()).enumerate() {
+        let (count, how) = channel_summary(ch);
+        let (before, after) = ch.extrapolation();
         let _ = writeln!(
             out,
-            "{:<8} {:>5}  {:<13} {:<13} {:<16} {}",
+            "{:<7} {:<width$} {:<10} {:>5}  {:<13} {:<13} {:<18} {}",
             i,
-            ch.len(),
-            ch.before().name(),
-            ch.after().name(),
+            name,
+            ch.kind(),
+            count,
+            before.name(),
+            after.name(),
             range_text(ch.key_range()),
-            distinct_rules(ch)
+            how
         );
     }
     out
@@ -93,9 +111,38 @@ pub fn info_table(anim: &AnimFile) -> String {
 
 /// `animcurve info FILE`.
 pub fn info(file: &Path) -> Result<()> {
-    let anim = load(file)?;
-    print!("file: {}\n{}", file.display(), info_table(&anim));
+    let clip = load(file)?;
+    print!("file: {}\n{}", file.display(), info_table(&clip));
     Ok(())
+}
+
+/// Resolve `--channel` words (a name, or an index) against a clip.
+fn select_channels(clip: &Clip, words: &[String], file: &Path) -> Result<Vec<usize>> {
+    if words.is_empty() {
+        return Ok((0..clip.len()).collect());
+    }
+    let n = clip.len();
+    words
+        .iter()
+        .map(|w| {
+            if let Some(i) = clip.index_of(w) {
+                return Ok(i);
+            }
+            match w.parse::<usize>() {
+                Ok(i) if i < n => Ok(i),
+                Ok(i) => Err(message(format!(
+                    "--channel {i}: {} has {n} channels (0 to {})",
+                    file.display(),
+                    n.saturating_sub(1)
+                ))),
+                Err(_) => Err(message(format!(
+                    "--channel {w}: {} has no channel of that name (names look like '{}'; an index works too)",
+                    file.display(),
+                    clip.names().first().map_or("", String::as_str)
+                ))),
+            }
+        })
+        .collect()
 }
 
 /// Arguments of `animcurve eval`.
@@ -109,9 +156,9 @@ pub struct EvalArgs {
     /// A file with one time per line (blank lines and lines starting with # are skipped).
     #[arg(long)]
     times_file: Option<PathBuf>,
-    /// A channel index to print (repeatable; all channels when absent).
-    #[arg(long = "channel")]
-    channels: Vec<usize>,
+    /// A channel to print, by name or index (repeatable; all channels when absent).
+    #[arg(long = "channel", allow_hyphen_values = true)]
+    channels: Vec<String>,
     /// Print the derivative (value per second) instead of the value.
     #[arg(long)]
     derivative: bool,
@@ -160,21 +207,10 @@ fn json_number(out: &mut String, x: f64) {
 
 /// `animcurve eval`.
 pub fn eval(args: &EvalArgs) -> Result<()> {
-    let anim = load(&args.file)?;
+    let clip = load(&args.file)?;
     let times = gather_times(args)?;
-    let n = anim.channels.len();
-    let selected: Vec<usize> = if args.channels.is_empty() {
-        (0..n).collect()
-    } else {
-        args.channels.clone()
-    };
-    if let Some(&bad) = selected.iter().find(|&&c| c >= n) {
-        return Err(message(format!(
-            "--channel {bad}: {} has {n} channels (0 to {})",
-            args.file.display(),
-            n.saturating_sub(1)
-        )));
-    }
+    let n = clip.len();
+    let selected = select_channels(&clip, &args.channels, &args.file)?;
     let query = match (args.derivative, args.left) {
         (false, false) => Query::Value,
         (false, true) => Query::ValueLeft,
@@ -204,7 +240,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
                 if j > 0 {
                     out.push(',');
                 }
-                json_number(&mut out, anim.channels[c].sample(t, query, &mut cursors[c]));
+                json_number(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
             }
             out.push_str("]}");
         }
@@ -214,7 +250,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
             write_f64(&mut out, t);
             for &c in &selected {
                 out.push(' ');
-                write_f64(&mut out, anim.channels[c].sample(t, query, &mut cursors[c]));
+                write_f64(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
             }
             out.push('\n');
         }
@@ -242,8 +278,8 @@ pub struct PoseArgs {
 }
 
 /// World positions of every joint of `skeleton` driven by `anim` at `t`.
-pub fn posed_joints(skeleton: &Skeleton, anim: &AnimFile, t: f64, anim_name: &Path) -> Result<Vec<[f64; 3]>> {
-    let dofs: Vec<f64> = anim.channels.iter().map(|c| c.evaluate(t)).collect();
+pub fn posed_joints(skeleton: &Skeleton, clip: &Clip, t: f64, anim_name: &Path) -> Result<Vec<[f64; 3]>> {
+    let dofs: Vec<f64> = clip.channels().iter().map(|c| c.evaluate(t)).collect();
     skeleton
         .joint_positions(&dofs)
         .map_err(|e| message(format!("{}: {e}", anim_name.display())))
@@ -326,7 +362,9 @@ pub fn demo(out_dir: &Path) -> Result<()> {
 
     // The project's own rig, walking: a contact sheet of one cycle.
     let skeleton = animcurve_io::skel::parse("testdata/walker.skel (bundled)", DEMO_SKEL).map_err(FormatError::from)?;
-    let walk = anim::parse("testdata/walker.anim (bundled)", DEMO_WALK).map_err(FormatError::from)?;
+    let walk = animcurve_io::anim_to_clip(
+        &anim::parse("testdata/walker.anim (bundled)", DEMO_WALK).map_err(FormatError::from)?,
+    );
     let mut poses = Vec::new();
     for frame in 0..12 {
         let t = frame as f64 / 12.0;
@@ -343,7 +381,7 @@ pub fn demo(out_dir: &Path) -> Result<()> {
     println!(
         "walker: {} joints, {} channels; wrote {}",
         skeleton.joints().len(),
-        walk.channels.len(),
+        walk.len(),
         sheet.display()
     );
     Ok(())

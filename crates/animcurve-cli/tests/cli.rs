@@ -91,7 +91,21 @@ fn info_lists_channels_keys_rules_and_extrapolation() {
     assert!(got.contains("channels: 2"), "{got}");
     let row0 = got.lines().find(|l| l.starts_with("0 ")).unwrap();
     let words: Vec<&str> = row0.split_whitespace().collect();
-    assert_eq!(words, ["0", "2", "cycle_offset", "bounce", "1", "..", "3", "linear"]);
+    assert_eq!(
+        words,
+        [
+            "0",
+            "0",
+            "keyframe",
+            "2",
+            "cycle_offset",
+            "bounce",
+            "1",
+            "..",
+            "3",
+            "linear"
+        ]
+    );
     let row1 = got.lines().find(|l| l.starts_with("1 ")).unwrap();
     assert!(row1.ends_with("flat,step"), "{row1}");
 }
@@ -106,13 +120,14 @@ fn errors_are_one_clear_line_and_a_failure_code() {
         (vec!["eval", &file, "--times", "0,zero"], "animcurve: --times item 2: expected a time in seconds, found 'zero'\n".to_string()),
         (vec!["eval", &file, "--times", "0", "--channel", "2"], format!("animcurve: --channel 2: {file} has 2 channels (0 to 1)\n")),
         (vec!["eval", &file], "animcurve: no times given: use --times 0,0.5,1 or --times-file FILE\n".to_string()),
-        (vec!["info", "clip.xyz"], "animcurve: clip.xyz: unknown file type (expected a .anim file)\n".to_string()),
+        (vec!["info", "clip.xyz"], "animcurve: clip.xyz: unknown file type (expected .anim or .bvh)\n".to_string()),
     ];
     for (args, want) in table {
         assert_eq!(error_of(&args), want, "{args:?}");
     }
     // Argument errors come from clap: still a message and a failure code, never a panic.
-    assert!(error_of(&["eval", &file, "--times", "0", "--channel", "x"]).contains("invalid value 'x'"));
+    assert!(error_of(&["eval", &file, "--times", "0", "--channel", "x"]).contains("--channel x: "));
+    assert!(error_of(&["eval", &file, "--times", "0", "--json", "--bogus"]).contains("unexpected argument '--bogus'"));
     assert!(error_of(&["frobnicate"]).contains("unrecognized subcommand"));
 }
 
@@ -153,4 +168,37 @@ fn pose_prints_world_positions_per_joint() {
     );
     assert!(error_of(&["pose", &skel, &anim, "--time", "soon"])
         .contains("--time: expected a time in seconds, found 'soon'"));
+}
+
+#[test]
+fn info_and_eval_read_bvh_with_channels_by_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("m.bvh");
+    let text = "HIERARCHY\nROOT hip\n{\n OFFSET 0 0 0\n CHANNELS 2 Yposition Zrotation\n End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 3\nFrame Time: .5\n0 10\n1 20\n1 -40\n";
+    std::fs::write(&file, text).unwrap();
+    let f = file.display().to_string();
+    let info = stdout_of(&["info", &f]);
+    assert!(
+        info.contains("hip.Zrotation") && info.contains("raw") && info.contains("a sample every 0.5 s"),
+        "{info}"
+    );
+    // Frames at 0, 0.5, 1; linear between; constant outside.
+    assert_eq!(
+        stdout_of(&[
+            "eval",
+            &f,
+            "--times",
+            "0.25,0.75,5",
+            "--channel",
+            "hip.Zrotation",
+            "--channel",
+            "0"
+        ]),
+        "0.25 15 0.5\n0.75 -10 1\n5 -40 1\n"
+    );
+    let err = error_of(&["eval", &f, "--times", "0", "--channel", "hip.Xrotation"]);
+    assert_eq!(err, format!("animcurve: --channel hip.Xrotation: {f} has no channel of that name (names look like 'hip.Yposition'; an index works too)\n"));
+    std::fs::write(&file, text.replace("1 20", "1")).unwrap();
+    let err = error_of(&["info", &f]);
+    assert!(err.contains(":15:1: expected 2 numbers in frame 1 (one per channel), found 1 numbers: the line ends before hip.Zrotation"), "{err}");
 }

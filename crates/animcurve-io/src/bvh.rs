@@ -17,7 +17,7 @@
 //! let clip = bvh.to_clip().unwrap();
 //! assert_eq!(clip.names(), ["hip.Yposition", "hip.Zrotation"]);
 //! assert_eq!(clip.channels()[1].evaluate(0.25), 15.0);
-//! assert_eq!(animcurve_io::bvh::parse("m.bvh", &bvh.to_string()).unwrap(), bvh);
+//! assert_eq!(animcurve_io::bvh::parse("m.bvh", &bvh.to_text()).unwrap(), bvh);
 //! ```
 
 use std::fmt;
@@ -182,8 +182,7 @@ impl Bvh {
     }
 
     /// The file text, numbers in shortest round-trip form (so import-export-import is exact).
-    #[allow(clippy::inherent_to_string_shadow_display)]
-    pub fn to_string(&self) -> String {
+    pub fn to_text(&self) -> String {
         let mut out = String::from("HIERARCHY\n");
         let children = |p: usize| {
             self.joints
@@ -249,7 +248,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<Bvh, FormatError> {
 
 /// Write a BVH file atomically.
 pub fn save(path: impl AsRef<Path>, bvh: &Bvh) -> Result<(), FormatError> {
-    write_atomic(path.as_ref(), bvh.to_string().as_bytes())
+    write_atomic(path.as_ref(), bvh.to_text().as_bytes())
 }
 
 fn read_offset(tokens: &mut Tokens<'_>) -> Result<[f64; 3], ParseError> {

@@ -19,8 +19,15 @@ fn every_shared_bvh_imports_with_its_documented_shape() {
     for f in &files {
         let b = bvh::load(f).unwrap_or_else(|e| panic!("{e}"));
         let name = f.file_name().unwrap().to_string_lossy().to_string();
-        let want = expected.iter().find(|e| e.0 == name).unwrap_or_else(|| panic!("{name} is not in the table"));
-        assert_eq!((b.joints.len(), b.channel_count(), b.frames(), b.frame_time), (want.1, want.2, want.3, want.4), "{name}");
+        let want = expected
+            .iter()
+            .find(|e| e.0 == name)
+            .unwrap_or_else(|| panic!("{name} is not in the table"));
+        assert_eq!(
+            (b.joints.len(), b.channel_count(), b.frames(), b.frame_time),
+            (want.1, want.2, want.3, want.4),
+            "{name}"
+        );
         let clip = b.to_clip().unwrap();
         assert_eq!(clip.len(), want.2);
         // Frame f at f x Frame Time, in the file's own numbers.
@@ -28,7 +35,11 @@ fn every_shared_bvh_imports_with_its_documented_shape() {
         for frame in [0, want.3 / 2, want.3 - 1] {
             let t = frame as f64 * b.frame_time;
             for c in [0, n / 2, n - 1] {
-                assert_eq!(clip.channels()[c].evaluate(t), b.data[frame * n + c], "{name} frame {frame} channel {c}");
+                assert_eq!(
+                    clip.channels()[c].evaluate(t),
+                    b.data[frame * n + c],
+                    "{name} frame {frame} channel {c}"
+                );
             }
         }
     }
@@ -39,7 +50,7 @@ fn import_export_import_gives_the_same_numbers() {
     let files = shared_data::files("bvh", "bvh");
     for f in &files {
         let a = bvh::load(f).unwrap();
-        let b = bvh::parse("again.bvh", &a.to_string()).unwrap();
+        let b = bvh::parse("again.bvh", &a.to_text()).unwrap();
         assert_eq!(a, b, "{}", f.display());
     }
     let Some(first) = files.first() else { return };
@@ -62,7 +73,8 @@ fn mixed_line_ends_names_with_colons_and_exponents() {
 
 #[test]
 fn bad_files_say_where_and_what() {
-    let head = "HIERARCHY\nROOT h\n{\nOFFSET 0 0 0\nCHANNELS 2 Xposition Zrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n";
+    let head =
+        "HIERARCHY\nROOT h\n{\nOFFSET 0 0 0\nCHANNELS 2 Xposition Zrotation\n}\nMOTION\nFrames: 2\nFrame Time: 0.1\n";
     let table = [
         (format!("{head}1 2\n3\n"), "b.bvh:11:1: expected 2 numbers in frame 1 (one per channel), found 1 numbers: the line ends before h.Zrotation"),
         (format!("{head}1 2\n3 4 5\n"), "b.bvh:11:5: expected 2 numbers in frame 1 (one per channel), found 3 numbers (the extra one is '5')"),
