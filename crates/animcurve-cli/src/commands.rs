@@ -262,6 +262,129 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         .map_err(|e| message(format!("cannot write the output: {e}")))
 }
 
+/// Arguments of `animcurve fit`.
+#[derive(clap::Args, Debug)]
+pub struct FitArgs {
+    /// The input (.bvh or .anim).
+    input: PathBuf,
+    /// The fitted keyframes (.anim; channels in the input's order and units).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Maximum absolute error for every channel (positions: the file's units).
+    #[arg(long)]
+    tolerance: f64,
+    /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
+    #[arg(long)]
+    rotation_tolerance: Option<f64>,
+    /// Sample rate for keyframe inputs (frames per second).
+    #[arg(long, default_value_t = 60.0)]
+    rate: f64,
+    /// Print every channel's row, not only the summary.
+    #[arg(long)]
+    verbose: bool,
+}
+
+/// `animcurve fit`.
+pub fn fit(args: &FitArgs) -> Result<()> {
+    let clip = load(&args.input)?;
+    for (flag, v) in [
+        ("--tolerance", Some(args.tolerance)),
+        ("--rotation-tolerance", args.rotation_tolerance),
+    ] {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(message(format!("{flag}: expected a tolerance >= 0, found {v}")));
+        }
+    }
+    if !(args.rate.is_finite() && args.rate > 0.0) {
+        return Err(message(format!(
+            "--rate: expected frames per second > 0, found {}",
+            args.rate
+        )));
+    }
+    let rotation = args.rotation_tolerance.unwrap_or(args.tolerance);
+    let tolerance_for = |name: &str| {
+        if name.ends_with("rotation") {
+            rotation
+        } else {
+            args.tolerance
+        }
+    };
+    let bar = indicatif::ProgressBar::new(clip.len() as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("fitting {bar:40} {pos}/{len} channels {elapsed_precise}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let started = std::time::Instant::now();
+    let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.rate, |_| bar.inc(1))
+        .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
+    let seconds = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let channels: Vec<Channel> = fitted
+        .channels()
+        .iter()
+        .filter_map(|c| c.as_keyframe().cloned())
+        .collect();
+    anim::save(
+        &args.output,
+        &animcurve_io::anim::AnimFile {
+            range: Some(fitted.range()),
+            channels,
+        },
+    )?;
+    let samples: usize = reports.iter().map(|r| r.samples).sum();
+    let keys: usize = reports.iter().map(|r| r.keys).sum();
+    let worst = reports.iter().zip(clip.names()).max_by(|a, b| {
+        (a.0.max_error / a.0.tolerance.max(1e-300)).total_cmp(&(b.0.max_error / b.0.tolerance.max(1e-300)))
+    });
+    let mut out = String::new();
+    if args.verbose {
+        let _ = writeln!(
+            out,
+            "{:<32} {:>8} {:>7} {:>8} {:>12} {:>10}",
+            "channel", "samples", "keys", "% kept", "max error", "tolerance"
+        );
+        for (name, r) in clip.names().iter().zip(&reports) {
+            let _ = writeln!(
+                out,
+                "{:<32} {:>8} {:>7} {:>7.2}% {:>12.6} {:>10}",
+                name,
+                r.samples,
+                r.keys,
+                r.key_percent(),
+                r.max_error,
+                format_f64(r.tolerance)
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "{} channels, {} samples -> {} keys ({:.2}% kept), {} jumps kept, in {:.3} s ({:.2} M samples/s)",
+        reports.len(),
+        samples,
+        keys,
+        if samples > 0 {
+            100.0 * keys as f64 / samples as f64
+        } else {
+            0.0
+        },
+        reports.iter().map(|r| r.jumps).sum::<usize>(),
+        seconds,
+        samples as f64 / seconds.max(1e-9) / 1e6
+    );
+    if let Some((r, name)) = worst {
+        let _ = writeln!(
+            out,
+            "worst: {name}, error {} at t={} (tolerance {})",
+            format_f64(r.max_error),
+            format_f64(r.worst_time),
+            format_f64(r.tolerance)
+        );
+    }
+    let _ = writeln!(out, "wrote {}", args.output.display());
+    print!("{out}");
+    Ok(())
+}
+
 /// Arguments of `animcurve pose`.
 #[derive(clap::Args, Debug)]
 pub struct PoseArgs {

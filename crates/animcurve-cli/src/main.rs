@@ -28,6 +28,8 @@ enum Command {
     },
     /// Evaluate channels at given times; one line per time: the time, then each value.
     Eval(commands::EvalArgs),
+    /// Fit keyframes to sampled channels (BVH motion capture, .anim) under a tolerance.
+    Fit(commands::FitArgs),
     /// World positions of a skeleton's joints, posed by an animation at a time.
     Pose(commands::PoseArgs),
     /// Run the bundled example: print a summary table and write a PNG plot.
@@ -48,6 +50,7 @@ fn main() -> ExitCode {
         Command::Info { file } => commands::info(&file),
         Command::Eval(args) => commands::eval(&args),
         Command::Pose(args) => commands::pose(&args),
+        Command::Fit(args) => commands::fit(&args),
         Command::Demo { out } => commands::demo(&out),
     };
     match result {

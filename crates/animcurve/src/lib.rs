@@ -28,6 +28,7 @@ pub mod clip;
 pub mod compiled;
 pub mod expression;
 pub mod extrapolation;
+pub mod fit;
 pub mod format;
 pub mod key;
 pub mod raw;
