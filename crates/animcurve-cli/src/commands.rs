@@ -36,8 +36,9 @@ pub fn load(path: &Path) -> Result<Clip> {
     {
         Some("anim") => Ok(animcurve_io::anim_to_clip(&anim::load(path)?)),
         Some("bvh") => Ok(animcurve_io::bvh::load(path)?.to_clip()?),
+        Some("acz") => Ok(animcurve_io::acz::load(path)?),
         _ => Err(message(format!(
-            "{}: unknown file type (expected .anim or .bvh)",
+            "{}: unknown file type (expected .anim, .bvh or .acz)",
             path.display()
         ))),
     }
@@ -76,6 +77,7 @@ fn channel_summary(ch: &AnyChannel) -> (usize, String) {
             format!("{}, a sample every {} s", r.interpolation(), format_f64(r.period())),
         ),
         AnyChannel::Expression(e) => (0, format!("= {}", e.source())),
+        AnyChannel::Compressed(c) => (c.len(), format!("{}, {} bytes", c.method(), c.bytes())),
     }
 }
 
@@ -382,6 +384,276 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     }
     let _ = writeln!(out, "wrote {}", args.output.display());
     print!("{out}");
+    Ok(())
+}
+
+fn check_tolerances(tolerance: f64, rotation: Option<f64>) -> Result<()> {
+    for (flag, v) in [("--tolerance", Some(tolerance)), ("--rotation-tolerance", rotation)] {
+        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(message(format!("{flag}: expected a tolerance >= 0, found {v}")));
+        }
+    }
+    Ok(())
+}
+
+fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{what} {{bar:40}} {{pos}}/{{len}} channels {{elapsed_precise}}"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Arguments of `animcurve compress`.
+#[derive(clap::Args, Debug)]
+pub struct CompressArgs {
+    /// The input (.bvh, .anim or .acz).
+    input: PathBuf,
+    /// The compressed clip (.acz; see docs/compressed-format.md).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Maximum absolute error for every channel, in its units.
+    #[arg(long)]
+    tolerance: f64,
+    /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
+    #[arg(long)]
+    rotation_tolerance: Option<f64>,
+    /// Sample rate for keyframe inputs (frames per second).
+    #[arg(long, default_value_t = 60.0)]
+    rate: f64,
+    /// Print every channel's row, not only the summary.
+    #[arg(long)]
+    verbose: bool,
+}
+
+/// `animcurve compress`.
+pub fn compress(args: &CompressArgs) -> Result<()> {
+    check_tolerances(args.tolerance, args.rotation_tolerance)?;
+    let clip = load(&args.input)?;
+    let rotation = args.rotation_tolerance.unwrap_or(args.tolerance);
+    let bar = progress_bar(clip.len(), "compressing");
+    let started = std::time::Instant::now();
+    let packed = animcurve::compress::compress_clip(
+        &clip,
+        |n: &str| {
+            if n.ends_with("rotation") {
+                rotation
+            } else {
+                args.tolerance
+            }
+        },
+        1.0 / args.rate,
+        |_| bar.inc(1),
+    )
+    .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
+    let seconds = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    animcurve_io::acz::save(&args.output, &packed)?;
+    let mut out = String::new();
+    let (mut bytes, mut raw, mut samples) = (0usize, 0usize, 0usize);
+    let mut worst: Option<(f64, String, f64)> = None;
+    if args.verbose {
+        let _ = writeln!(
+            out,
+            "{:<32} {:<22} {:>8} {:>7} {:>12} {:>10}",
+            "channel", "method", "bytes", "ratio", "max error", "at t"
+        );
+    }
+    for (name, ch) in packed.names().iter().zip(packed.channels()) {
+        let AnyChannel::Compressed(c) = ch else { continue };
+        let r = c.report();
+        let at = c.timing().0 + r.worst_sample as f64 * c.timing().1;
+        bytes += r.bytes;
+        raw += r.raw_f32_bytes;
+        samples += c.len();
+        if worst.as_ref().is_none_or(|w| r.max_error > w.0) {
+            worst = Some((r.max_error, name.clone(), at));
+        }
+        if args.verbose {
+            let _ = writeln!(
+                out,
+                "{:<32} {:<22} {:>8} {:>6.2}x {:>12.6} {:>10}",
+                name,
+                r.method.to_string(),
+                r.bytes,
+                r.ratio(),
+                r.max_error,
+                format_f64(at)
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "{} channels, {} samples: {} bytes as f32 -> {} bytes ({:.2}x), in {:.3} s",
+        packed.len(),
+        samples,
+        raw,
+        bytes,
+        raw as f64 / bytes.max(1) as f64,
+        seconds
+    );
+    if let Some((e, name, at)) = worst {
+        let _ = writeln!(out, "worst: {name}, error {} at t={}", format_f64(e), format_f64(at));
+    }
+    let _ = writeln!(out, "wrote {}", args.output.display());
+    print!("{out}");
+    Ok(())
+}
+
+/// Arguments of `animcurve bake`.
+#[derive(clap::Args, Debug)]
+pub struct BakeArgs {
+    /// The input (.anim, .bvh or .acz).
+    input: PathBuf,
+    /// Frames per second.
+    #[arg(long)]
+    rate: f64,
+    /// The output: .csv (time, then one column per channel) or .bvh (needs --like).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// A BVH whose hierarchy the output takes (its channels, in order, are the input's).
+    #[arg(long)]
+    like: Option<PathBuf>,
+}
+
+/// `animcurve bake`.
+pub fn bake(args: &BakeArgs) -> Result<()> {
+    if !(args.rate.is_finite() && args.rate > 0.0) {
+        return Err(message(format!(
+            "--rate: expected frames per second > 0, found {}",
+            args.rate
+        )));
+    }
+    let clip = load(&args.input)?;
+    let ext = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
+        Some("csv") => {
+            let baked = animcurve::baked::BakedClip::bake(&clip, args.rate).map_err(|e| message(e.to_string()))?;
+            let mut out = String::from("time");
+            for n in clip.names() {
+                out.push(',');
+                out.push_str(n);
+            }
+            out.push('\n');
+            // Values straight from the channels (the baked f32 block is for playback).
+            let (start, _) = clip.range();
+            for f in 0..baked.frames() {
+                let t = start + f as f64 / args.rate;
+                write_f64(&mut out, t);
+                for ch in clip.channels() {
+                    out.push(',');
+                    write_f64(&mut out, ch.evaluate(t));
+                }
+                out.push('\n');
+            }
+            animcurve_io::write_atomic(&args.output, out.as_bytes())?;
+            println!(
+                "{} frames x {} channels at {} fps; wrote {}",
+                baked.frames(),
+                clip.len(),
+                format_f64(args.rate),
+                args.output.display()
+            );
+        }
+        Some("bvh") => {
+            let like = args
+                .like
+                .as_ref()
+                .ok_or_else(|| message("a .bvh output needs --like FILE.bvh to give its hierarchy"))?;
+            let template = animcurve_io::bvh::load(like)?;
+            // The input's channels in order become the template's channels in order.
+            let names = template.channel_names();
+            if names.len() != clip.len() {
+                return Err(message(format!(
+                    "{} has {} channels but {} has {}",
+                    like.display(),
+                    names.len(),
+                    args.input.display(),
+                    clip.len()
+                )));
+            }
+            let mut renamed = Clip::new(clip.range());
+            for (n, ch) in names.iter().zip(clip.channels()) {
+                let _ = renamed.push(n.clone(), ch.clone());
+            }
+            let out = template.with_motion_from(&renamed, 1.0 / args.rate)?;
+            animcurve_io::bvh::save(&args.output, &out)?;
+            println!(
+                "{} frames x {} channels at {} fps; wrote {}",
+                out.frames(),
+                out.channel_count(),
+                format_f64(args.rate),
+                args.output.display()
+            );
+        }
+        _ => {
+            return Err(message(format!(
+                "{}: expected a .csv or .bvh output",
+                args.output.display()
+            )))
+        }
+    }
+    Ok(())
+}
+
+/// Arguments of `animcurve plot`.
+#[derive(clap::Args, Debug)]
+pub struct PlotArgs {
+    /// The file with the channel to draw (.anim, .bvh or .acz).
+    input: PathBuf,
+    /// The channel, by name or index.
+    #[arg(long, allow_hyphen_values = true)]
+    channel: String,
+    /// Another file whose same channel (by index) is drawn as samples underneath (e.g. the BVH a fit came from).
+    #[arg(long)]
+    samples: Option<PathBuf>,
+    /// The PNG to write.
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+/// `animcurve plot`.
+pub fn plot(args: &PlotArgs) -> Result<()> {
+    let clip = load(&args.input)?;
+    let index = select_channels(&clip, std::slice::from_ref(&args.channel), &args.input)?[0];
+    let ch = &clip.channels()[index];
+    let samples: Option<Vec<(f64, f64)>> = match &args.samples {
+        Some(path) => {
+            let other = load(path)?;
+            let src = other
+                .channels()
+                .get(index)
+                .ok_or_else(|| message(format!("{} has no channel {index}", path.display())))?;
+            let (start, period, count) = match src {
+                AnyChannel::Raw(r) => (r.start(), r.period(), r.len()),
+                AnyChannel::Compressed(c) => (c.timing().0, c.timing().1, c.len()),
+                _ => {
+                    return Err(message(format!(
+                        "{}: channel {index} is not sampled (expected a .bvh or .acz)",
+                        path.display()
+                    )))
+                }
+            };
+            Some(
+                (0..count)
+                    .map(|i| start + i as f64 * period)
+                    .map(|t| (t, src.evaluate(t)))
+                    .collect(),
+            )
+        }
+        None => None,
+    };
+    let title = format!("{}: {}", args.input.display(), clip.names()[index]);
+    crate::plot::plot_any(&args.output, &title, ch, samples.as_deref())
+        .map_err(|e| message(format!("{}: cannot draw the plot: {e}", args.output.display())))?;
+    println!("wrote {}", args.output.display());
     Ok(())
 }
 

@@ -30,6 +30,12 @@ enum Command {
     Eval(commands::EvalArgs),
     /// Fit keyframes to sampled channels (BVH motion capture, .anim) under a tolerance.
     Fit(commands::FitArgs),
+    /// Compress sampled channels under a tolerance into a .acz file.
+    Compress(commands::CompressArgs),
+    /// Sample a clip at a frame rate into a .csv (or a .bvh, given a template hierarchy).
+    Bake(commands::BakeArgs),
+    /// Plot one channel (curve, keys, tangents), optionally over another file's samples.
+    Plot(commands::PlotArgs),
     /// World positions of a skeleton's joints, posed by an animation at a time.
     Pose(commands::PoseArgs),
     /// Run the bundled example: print a summary table and write a PNG plot.
@@ -51,6 +57,9 @@ fn main() -> ExitCode {
         Command::Eval(args) => commands::eval(&args),
         Command::Pose(args) => commands::pose(&args),
         Command::Fit(args) => commands::fit(&args),
+        Command::Compress(args) => commands::compress(&args),
+        Command::Bake(args) => commands::bake(&args),
+        Command::Plot(args) => commands::plot(&args),
         Command::Demo { out } => commands::demo(&out),
     };
     match result {

@@ -195,3 +195,80 @@ pub fn contact_sheet(
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
+
+/// One channel of any kind over its key range (plus a little on each side), with its keys
+/// and tangent handles when it has keys, over optional samples drawn as dots.
+pub fn plot_any(
+    path: &Path,
+    title: &str,
+    ch: &animcurve::AnyChannel,
+    samples: Option<&[(f64, f64)]>,
+) -> Result<(), String> {
+    register_font();
+    let (k0, k1) = ch
+        .key_range()
+        .or_else(|| samples.and_then(|s| Some((s.first()?.0, s.last()?.0))))
+        .unwrap_or((0.0, 1.0));
+    let pad_t = 0.05 * (k1 - k0).max(1e-3);
+    let (v0, v1) = (k0 - pad_t, k1 + pad_t);
+    let n = 2000;
+    let curve: Vec<(f64, f64)> = (0..=n)
+        .map(|i| v0 + (v1 - v0) * i as f64 / n as f64)
+        .map(|t| (t, ch.evaluate(t)))
+        .collect();
+    let ys = curve
+        .iter()
+        .map(|p| p.1)
+        .chain(samples.unwrap_or(&[]).iter().map(|p| p.1));
+    let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
+    if !(lo.is_finite() && hi.is_finite()) || hi - lo < 1e-9 {
+        lo -= 0.5;
+        hi += 0.5;
+    }
+    let pad = 0.06 * (hi - lo);
+    let root = BitMapBackend::new(path, (1400, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(70)
+        .build_cartesian_2d(v0..v1, (lo - pad)..(hi + pad))
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_desc("time (s)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    if let Some(s) = samples {
+        chart
+            .draw_series(s.iter().map(|&p| Circle::new(p, 2, RGBColor(150, 150, 150).filled())))
+            .map_err(|e| e.to_string())?
+            .label("samples")
+            .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(150, 150, 150).filled()));
+    }
+    chart
+        .draw_series(LineSeries::new(curve, RGBColor(31, 119, 180).stroke_width(2)))
+        .map_err(|e| e.to_string())?
+        .label(ch.kind())
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(31, 119, 180).stroke_width(2)));
+    if let Some(k) = ch.as_keyframe() {
+        chart
+            .draw_series(
+                k.keys()
+                    .iter()
+                    .map(|k| Circle::new((k.time, k.value), 4, BLACK.filled())),
+            )
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}

@@ -120,7 +120,7 @@ fn errors_are_one_clear_line_and_a_failure_code() {
         (vec!["eval", &file, "--times", "0,zero"], "animcurve: --times item 2: expected a time in seconds, found 'zero'\n".to_string()),
         (vec!["eval", &file, "--times", "0", "--channel", "2"], format!("animcurve: --channel 2: {file} has 2 channels (0 to 1)\n")),
         (vec!["eval", &file], "animcurve: no times given: use --times 0,0.5,1 or --times-file FILE\n".to_string()),
-        (vec!["info", "clip.xyz"], "animcurve: clip.xyz: unknown file type (expected .anim or .bvh)\n".to_string()),
+        (vec!["info", "clip.xyz"], "animcurve: clip.xyz: unknown file type (expected .anim, .bvh or .acz)\n".to_string()),
     ];
     for (args, want) in table {
         assert_eq!(error_of(&args), want, "{args:?}");
@@ -201,4 +201,101 @@ fn info_and_eval_read_bvh_with_channels_by_name() {
     std::fs::write(&file, text.replace("1 20", "1")).unwrap();
     let err = error_of(&["info", &f]);
     assert!(err.contains(":15:1: expected 2 numbers in frame 1 (one per channel), found 1 numbers: the line ends before hip.Zrotation"), "{err}");
+}
+
+#[test]
+fn fit_compress_bake_and_plot_a_small_bvh() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = |name: &str| dir.path().join(name).display().to_string();
+    // 2 channels, 121 frames at 60 fps: a smooth rotation and a position with a step.
+    let mut text = String::from("HIERARCHY\nROOT hip\n{\n OFFSET 0 0 0\n CHANNELS 2 Xposition Zrotation\n End Site\n {\n  OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 121\nFrame Time: 0.0166667\n");
+    for f in 0..121 {
+        let t = f as f64 / 60.0;
+        text.push_str(&format!(
+            "{} {}\n",
+            if f < 60 { 0.0 } else { 5.0 },
+            40.0 * (2.0 * t).sin()
+        ));
+    }
+    std::fs::write(p("in.bvh"), &text).unwrap();
+    let out = stdout_of(&[
+        "fit",
+        &p("in.bvh"),
+        "-o",
+        &p("fit.anim"),
+        "--tolerance",
+        "0.001",
+        "--rotation-tolerance",
+        "0.01",
+    ]);
+    assert!(
+        out.contains("2 channels, 242 samples") && out.contains("1 jumps kept"),
+        "{out}"
+    );
+    // The fit, evaluated at a frame, is within the tolerance of the source.
+    let frame = 33;
+    let t = format!("{}", frame as f64 * 0.0166667);
+    let fitted: Vec<f64> = stdout_of(&["eval", &p("fit.anim"), "--times", &t])
+        .split_whitespace()
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let source: Vec<f64> = stdout_of(&["eval", &p("in.bvh"), "--times", &t])
+        .split_whitespace()
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!(
+        (fitted[1] - source[1]).abs() <= 0.01 && (fitted[0] - source[0]).abs() <= 0.001,
+        "{fitted:?} vs {source:?}"
+    );
+    let out = stdout_of(&[
+        "compress",
+        &p("in.bvh"),
+        "-o",
+        &p("c.acz"),
+        "--tolerance",
+        "0.01",
+        "--verbose",
+    ]);
+    assert!(out.contains("hip.Zrotation") && out.contains("wrote"), "{out}");
+    let packed: Vec<f64> = stdout_of(&["eval", &p("c.acz"), "--times", &t])
+        .split_whitespace()
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((packed[1] - source[1]).abs() <= 0.01, "{packed:?}");
+    let out = stdout_of(&["bake", &p("fit.anim"), "--rate", "30", "-o", &p("b.csv")]);
+    // The range ends at 120 x 0.0166667 = 2.000004 s: 62 frames reach it at 30 fps.
+    assert!(out.contains("62 frames x 2 channels"), "{out}");
+    let csv = std::fs::read_to_string(p("b.csv")).unwrap();
+    assert_eq!(csv.lines().next(), Some("time,0,1"));
+    assert_eq!(csv.lines().count(), 63);
+    let out = stdout_of(&[
+        "bake",
+        &p("fit.anim"),
+        "--rate",
+        "60",
+        "-o",
+        &p("b.bvh"),
+        "--like",
+        &p("in.bvh"),
+    ]);
+    assert!(out.contains("121 frames"), "{out}");
+    assert!(error_of(&["bake", &p("fit.anim"), "--rate", "60", "-o", &p("b.bvh")]).contains("needs --like"));
+    stdout_of(&[
+        "plot",
+        &p("fit.anim"),
+        "--channel",
+        "1",
+        "--samples",
+        &p("in.bvh"),
+        "-o",
+        &p("plot.png"),
+    ]);
+    assert_eq!(&std::fs::read(p("plot.png")).unwrap()[..4], b"\x89PNG");
+    assert!(
+        error_of(&["fit", &p("in.bvh"), "-o", &p("x.anim"), "--tolerance", "-1"])
+            .contains("--tolerance: expected a tolerance >= 0, found -1")
+    );
 }

@@ -5,6 +5,7 @@
 //! `file:line:column: expected ..., found ...`; every writer saves atomically.
 #![warn(missing_docs)]
 
+pub mod acz;
 pub mod anim;
 pub mod bvh;
 pub mod skel;

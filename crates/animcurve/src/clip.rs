@@ -52,6 +52,8 @@ pub enum AnyChannel {
     Raw(RawChannel),
     /// A formula of time.
     Expression(ExpressionChannel),
+    /// Samples stored compressed under a tolerance.
+    Compressed(crate::compress::CompressedChannel),
 }
 
 impl AnyChannel {
@@ -63,6 +65,7 @@ impl AnyChannel {
             AnyChannel::Keyframe(c) => c.sample(t, query, cursor),
             AnyChannel::Raw(r) => r.sample(t, query),
             AnyChannel::Expression(e) => e.sample(t, query),
+            AnyChannel::Compressed(c) => c.sample(t, query),
         }
     }
 
@@ -77,6 +80,9 @@ impl AnyChannel {
             AnyChannel::Keyframe(c) => c.key_range(),
             AnyChannel::Raw(r) => (!r.is_empty()).then(|| (r.start(), r.end_time())),
             AnyChannel::Expression(e) => e.domain(),
+            AnyChannel::Compressed(c) => {
+                (!c.is_empty()).then(|| (c.timing().0, c.timing().0 + (c.len() - 1) as f64 * c.timing().1))
+            }
         }
     }
 
@@ -86,6 +92,7 @@ impl AnyChannel {
             AnyChannel::Keyframe(c) => (c.before(), c.after()),
             AnyChannel::Raw(r) => r.extrapolation(),
             AnyChannel::Expression(e) => e.extrapolation(),
+            AnyChannel::Compressed(c) => c.extrapolation(),
         }
     }
 
@@ -95,6 +102,7 @@ impl AnyChannel {
             AnyChannel::Keyframe(_) => "keyframe",
             AnyChannel::Raw(_) => "raw",
             AnyChannel::Expression(_) => "expression",
+            AnyChannel::Compressed(_) => "compressed",
         }
     }
 
@@ -115,6 +123,11 @@ impl From<Channel> for AnyChannel {
 impl From<RawChannel> for AnyChannel {
     fn from(c: RawChannel) -> Self {
         AnyChannel::Raw(c)
+    }
+}
+impl From<crate::compress::CompressedChannel> for AnyChannel {
+    fn from(c: crate::compress::CompressedChannel) -> Self {
+        AnyChannel::Compressed(c)
     }
 }
 impl From<ExpressionChannel> for AnyChannel {

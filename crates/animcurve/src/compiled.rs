@@ -155,6 +155,18 @@ impl CompiledClip {
                     (t, s, crate::extrapolation::KeyRange::ends(r), None)
                 }
                 AnyChannel::Expression(e) => (Vec::new(), Vec::new(), None, Some(e.clone())),
+                AnyChannel::Compressed(c) => {
+                    // Decoded once into linear spans: the compiled form is for playback speed.
+                    let (start, period) = c.timing();
+                    let values = (0..c.len()).map(|i| c.sample_value(i)).collect();
+                    match RawChannel::with_period(start, period, values, Interpolation::Linear) {
+                        Ok(r) => {
+                            let (t, s) = raw_spans(&r);
+                            (t, s, crate::extrapolation::KeyRange::ends(&r), None)
+                        }
+                        Err(_) => (Vec::new(), Vec::new(), None, None),
+                    }
+                }
             };
             let first = out.spans.len() as u32;
             let cycles = |mode: Extrapolation| {

@@ -407,6 +407,12 @@ pub fn fit_clip(
         .map(|(i, (name, ch))| {
             let (times, values): (Vec<f64>, Vec<f64>) = match ch {
                 crate::AnyChannel::Raw(r) => (0..r.len()).map(|k| (r.sample_time(k), r.values()[k])).unzip(),
+                crate::AnyChannel::Compressed(c) => {
+                    let (start, step) = c.timing();
+                    (0..c.len())
+                        .map(|k| (start + k as f64 * step, c.sample_value(k)))
+                        .unzip()
+                }
                 other => {
                     let (a, b) = other.key_range().unwrap_or(clip.range());
                     let count = (((b - a) / period) + 1e-9).floor() as usize + 1;

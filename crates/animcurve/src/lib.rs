@@ -26,6 +26,7 @@ pub mod baked;
 pub mod channel;
 pub mod clip;
 pub mod compiled;
+pub mod compress;
 pub mod expression;
 pub mod extrapolation;
 pub mod fit;
