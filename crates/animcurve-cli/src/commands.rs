@@ -273,10 +273,10 @@ pub struct FitArgs {
     #[arg(short, long)]
     output: PathBuf,
     /// Maximum absolute error for every channel (positions: the file's units).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     tolerance: f64,
     /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     rotation_tolerance: Option<f64>,
     /// Sample rate for keyframe inputs (frames per second).
     #[arg(long, default_value_t = 60.0)]
@@ -416,10 +416,10 @@ pub struct CompressArgs {
     #[arg(short, long)]
     output: PathBuf,
     /// Maximum absolute error for every channel, in its units.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     tolerance: f64,
     /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     rotation_tolerance: Option<f64>,
     /// Sample rate for keyframe inputs (frames per second).
     #[arg(long, default_value_t = 60.0)]
