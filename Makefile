@@ -7,7 +7,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 FUZZ_SECONDS ?= 300
 
-.PHONY: demo test lint rust-test python-test bench fuzz toolchain clean
+.PHONY: demo test lint rust-test python-test python-package bench bench-python fuzz toolchain clean
 
 demo:
 	$(CARGO) run --release -q -p animcurve-cli -- demo
@@ -19,10 +19,12 @@ toolchain:
 
 lint: toolchain
 	$(CARGO) fmt --all --check
-	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) clippy --all-targets -- -D warnings
+	$(CARGO) clippy -p animcurve-python -- -D warnings
 
+# The default members: plain `cargo test` needs no Python.
 rust-test:
-	$(CARGO) test --workspace
+	$(CARGO) test
 
 $(VENV)/.installed: requirements-test.txt
 	$(PYTHON) -m venv $(VENV)
@@ -30,9 +32,16 @@ $(VENV)/.installed: requirements-test.txt
 	$(PY) -m pip install -q -r requirements-test.txt
 	touch $@
 
-python-test: $(VENV)/.installed
+# The Python package, built by maturin into the venv (what `pip install ./bindings/python` does).
+python-package: $(VENV)/.installed
+	$(PY) -m pip install -q ./bindings/python
+
+python-test: python-package
 	$(CARGO) build -q -p animcurve-cli
-	$(PY) -m pytest -q tests/crosscheck
+	$(PY) -m pytest -q tests/crosscheck bindings/python/tests
+
+bench-python: python-package
+	$(PY) bench/python_bench.py
 
 # Criterion benchmarks; the table is what docs/benchmarks.md quotes.
 bench:

@@ -1,0 +1,68 @@
+"""Clips from real files, saving in every format, fit, compress, compile, bake, players, numpy."""
+import numpy as np
+import pytest
+
+import animcurve
+from animcurve import AnimcurveError, Channel, Clip, Key
+from conftest import shared
+
+
+def test_wasp_walk_by_index_and_name():
+    clip = animcurve.load(shared("cse169/wasp_walk/wasp_walk.anim"))
+    assert len(clip) == 72 and clip.range == (0.0, 4.0)
+    assert clip[2].evaluate(3.0) == pytest.approx(-0.9)
+    assert clip["2"].evaluate(3.0) == clip[-70].evaluate(3.0)
+    out = clip.evaluate(np.array([0.0, 1.0, 2.5]))
+    assert out.shape == (3, 72)
+    assert out[1, 2] == clip[2].evaluate(1.0)
+    with pytest.raises(KeyError):
+        clip["nope"]
+    with pytest.raises(IndexError):
+        clip[72]
+
+
+def test_bvh_fit_compress_and_save_round_trips(tmp_path):
+    clip = animcurve.load(shared("bvh/test_mocapbank.bvh"))
+    assert clip.names[0] == "Hips.Xposition"
+    fitted, reports = clip.fit(0.1)
+    assert len(reports) == len(clip) and all(r.max_error <= 0.1 for r in reports)
+    assert sum(r.keys for r in reports) < 0.2 * sum(r.samples for r in reports)
+    packed, creports = clip.compress(0.1)
+    assert all(r.max_error <= 0.1 and r.ratio > 1 for r in creports)
+    frames = np.arange(100) * 0.033333
+    source = clip.evaluate(frames)
+    for out, name in [(fitted, "f.anim"), (packed, "p.acz"), (clip, "c.bvh")]:
+        out.save(tmp_path / name)
+        back = animcurve.load(tmp_path / name)
+        assert np.abs(back.evaluate(frames) - source).max() <= 0.1 + 1e-12, name
+    with pytest.raises(AnimcurveError, match="fit the clip first"):
+        clip.save(tmp_path / "raw.anim")
+
+
+def test_compile_bake_and_players():
+    clip = Clip({"x": Channel([Key(0, 0), Key(1, 1), Key(2, 0)], after="cycle"), "w": Channel.expression("t")}, range=(0.0, 2.0))
+    times = [0.1, 0.7, 1.9, 5.3]
+    exact = clip.evaluate(times)
+    compiled = clip.compile().sample(times)
+    assert compiled.dtype == np.float32
+    np.testing.assert_allclose(compiled, exact, rtol=1e-5, atol=1e-6)
+    baked = clip.bake(30.0)
+    assert baked.frames == 61 and baked.to_numpy().shape == (61, 2)
+    np.testing.assert_allclose(baked.sample([1.0]), clip.evaluate([1.0]), atol=1e-6)
+    assert len(baked.to_clip()) == 2
+    p = clip.player(speed=2.0, mode="loop")
+    p.advance(1.5)
+    assert p.clip_time == 1.0
+    assert p.evaluate().tolist() == clip.evaluate([1.0])[0].tolist()
+    with pytest.raises(AnimcurveError, match="play mode"):
+        clip.player(mode="sideways")
+
+
+def test_numpy_round_trips():
+    values = np.sin(np.linspace(0, 6, 200))
+    ch = Channel.from_numpy(values, period=0.01)
+    t, v = ch.to_numpy()
+    assert np.array_equal(v, values)
+    assert np.array_equal(ch.evaluate(t), values)
+    clip = Clip([("s", ch)])
+    assert np.array_equal(clip.evaluate(t)[:, 0], values)

@@ -1,0 +1,63 @@
+"""Docstring examples run as tests, and the stubs match the compiled module."""
+import ast
+import doctest
+import inspect
+import pathlib
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import animcurve
+import animcurve._animcurve as core
+import animcurve.plot as plot_module
+
+
+def test_docstring_examples():
+    finder = doctest.DocTestFinder()
+    runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    tests = finder.find(animcurve, "animcurve") + finder.find(plot_module, "animcurve.plot")
+    for name in dir(core):
+        obj = getattr(core, name)
+        if inspect.isclass(obj) and obj.__doc__:
+            tests += finder.find(obj.__doc__, f"animcurve._animcurve.{name}", globs={})
+    ran = 0
+    for t in tests:
+        if t.examples:
+            result = runner.run(t)
+            ran += result.attempted
+            assert result.failed == 0, t.name
+    assert ran >= 10, f"only {ran} examples ran"
+
+
+def stub_names():
+    tree = ast.parse((pathlib.Path(core.__file__).parent / "_animcurve.pyi").read_text())
+    classes = {}
+    functions = set()
+    for node in tree.body:
+        if isinstance(node, ast.ClassDef):
+            classes[node.name] = {n.name for n in node.body if isinstance(n, ast.FunctionDef) and not n.name.startswith("_") or isinstance(n, ast.FunctionDef) and n.name in ("__len__", "__getitem__")}
+        elif isinstance(node, ast.FunctionDef):
+            functions.add(node.name)
+    return classes, functions
+
+
+def test_stubs_match_the_module():
+    classes, functions = stub_names()
+    public = {n for n in dir(core) if not n.startswith("_")}
+    assert public == set(classes) | functions, "every public name has a stub and every stub a name"
+    for name, members in classes.items():
+        cls = getattr(core, name)
+        runtime = {m for m in dir(cls) if not m.startswith("_")} | ({"__len__"} if hasattr(cls, "__len__") else set()) | ({"__getitem__"} if hasattr(cls, "__getitem__") else set())
+        if issubclass(cls, BaseException):
+            continue
+        assert members == runtime & (members | {m for m in runtime if not m.startswith("__")}), f"{name}: stub {sorted(members ^ runtime)}"
+
+
+def test_plot_draws_keys_and_tangents():
+    ch = animcurve.Channel([animcurve.Key(0, 0), animcurve.Key(1, 1, "flat", "step"), animcurve.Key(2, 0)], after="cycle")
+    ax = animcurve.plot(ch)
+    assert len(ax.lines) >= 6
+    clip = animcurve.Clip({"a": ch, "b": animcurve.Channel.expression("t")})
+    ax = animcurve.plot(clip)
+    assert ax.get_legend() is not None

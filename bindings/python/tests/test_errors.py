@@ -1,0 +1,51 @@
+"""Every error path raises a Python exception with the CLI's message."""
+import pytest
+
+import animcurve
+from animcurve import AnimcurveError, Channel, Clip, Key
+from conftest import ROOT, cli
+
+
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: Key(0, 0, "smoth"), "expected a tangent rule"),
+        (lambda: Key(0, 0, "fixed"), "a 'fixed' rule needs tangent_in"),
+        (lambda: Channel([Key(1, 0), Key(1, 1), Key(1, 2)]), "three keys at t=1"),
+        (lambda: Channel([Key(0, 0, "step", "flat")]), "'step' is an outgoing rule only"),
+        (lambda: Channel([Key(float("nan"), 0)]), "time must be a finite number"),
+        (lambda: Channel([(0, 0)], before="sideways"), "expected an extrapolation mode"),
+        (lambda: Channel.expression("sin(t"), r"column 6: expected '\)' closing sin"),
+        (lambda: Channel.from_numpy([1.0, float("inf")], rate=10), "sample 1 must be a finite number"),
+        (lambda: Channel.from_numpy([1.0], rate=-1), "sample rate must be a positive"),
+        (lambda: Clip([("a", Channel()), ("a", Channel())]), "already in the clip"),
+        (lambda: Clip(range=(1.0, 0.0)), "a clip range must be finite"),
+        (lambda: Clip({"a": Channel([(0, 0)])}).fit(-1.0), "tolerance must be a finite number"),
+        (lambda: Clip({"a": Channel([(0, 0)])}).bake(0.0), "bake rate must be a positive"),
+    ],
+)
+def test_library_errors_are_animcurve_errors(make, match):
+    with pytest.raises(AnimcurveError, match=match) as info:
+        make()
+    assert isinstance(info.value, ValueError)
+
+
+def test_type_errors_and_missing_files(tmp_path):
+    with pytest.raises(TypeError):
+        Channel.from_numpy([1.0], rate=1.0, period=1.0)
+    with pytest.raises(TypeError):
+        Channel([(1, 2, 3)])
+    with pytest.raises(FileNotFoundError, match="no such file"):
+        animcurve.load(tmp_path / "missing.anim")
+    with pytest.raises(FileNotFoundError):
+        animcurve.load(tmp_path / "missing.xyz")
+
+
+def test_bad_files_give_the_cli_message_exactly():
+    bad = ROOT / "testdata" / "bad_rule.anim"
+    with pytest.raises(AnimcurveError) as info:
+        animcurve.load(bad)
+    code, _, stderr = cli("info", bad)
+    assert code != 0
+    assert stderr.strip() == f"animcurve: {info.value}"
+    assert ":7:11: expected a tangent rule" in str(info.value)
