@@ -38,7 +38,8 @@ python-package: $(VENV)/.installed
 
 python-test: python-package
 	$(CARGO) build -q -p animcurve-cli
-	$(PY) -m pytest -q tests/crosscheck bindings/python/tests
+	$(PY) -m pytest -q tests/crosscheck
+	$(PY) -m pytest -q bindings/python/tests
 
 bench-python: python-package
 	$(PY) bench/python_bench.py
