@@ -50,6 +50,8 @@ bench:
 	$(CARGO) bench -p animcurve --bench channel
 	$(CARGO) bench -p animcurve --bench clip
 	$(PYTHON) scripts/bench_table.py
+	$(CARGO) build --release -q -p animcurve-cli
+	$(PYTHON) scripts/quality_table.py
 
 # Each fuzz target for FUZZ_SECONDS (default 300, so both take 10 minutes).
 fuzz:

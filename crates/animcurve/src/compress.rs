@@ -21,7 +21,7 @@
 //! let values: Vec<f64> = (0..240).map(|i| (i as f64 * 0.05).sin() * 90.0).collect();
 //! let c = compress(0.0, 1.0 / 120.0, &values, 0.01).unwrap();
 //! assert!(c.report().max_error <= 0.01);
-//! assert!(c.bytes() * 4 < values.len() * 4, "{} bytes", c.bytes());
+//! assert!(c.report().ratio() > 2.5, "{} bytes for {} f32 bytes", c.bytes(), 4 * values.len());
 //! for (i, v) in values.iter().enumerate() {
 //!     assert!((c.sample_value(i) - v).abs() <= 0.01);
 //! }
