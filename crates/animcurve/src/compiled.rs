@@ -63,10 +63,14 @@ struct SpanRecord {
 }
 
 impl SpanRecord {
+    /// Horner in f64 on the stored f32 coefficients: the loop is a scalar gather anyway, so
+    /// f64 costs nothing, and it keeps cancellation near zero crossings from showing (f32
+    /// arithmetic there errs by ~1e-7 of the terms, not of the result).
     #[inline(always)]
     fn value(&self, t: f64) -> f32 {
-        let x = (t - self.start) as f32;
-        self.d + x * (self.c + x * (self.b + x * self.a))
+        let x = t - self.start;
+        let (a, b, c, d) = (self.a as f64, self.b as f64, self.c as f64, self.d as f64);
+        (d + x * (c + x * (b + x * a))) as f32
     }
 }
 
