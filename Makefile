@@ -53,12 +53,15 @@ bench:
 	$(CARGO) build --release -q -p animcurve-cli
 	$(PYTHON) scripts/quality_table.py
 
-# Each fuzz target for FUZZ_SECONDS (default 300, so both take 10 minutes).
+# Each fuzz target for FUZZ_SECONDS (default 300 s).
 fuzz:
 	@command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked
 	mkdir -p fuzz/corpus/anim_parse fuzz/corpus/evaluate
 	cd fuzz && $(CARGO) fuzz run --sanitizer none anim_parse corpus/anim_parse ../testdata -- -max_total_time=$(FUZZ_SECONDS)
 	cd fuzz && $(CARGO) fuzz run --sanitizer none evaluate -- -max_total_time=$(FUZZ_SECONDS)
+	mkdir -p fuzz/corpus/bvh_parse fuzz/corpus/acz_read
+	cd fuzz && $(CARGO) fuzz run --sanitizer none bvh_parse corpus/bvh_parse ../testdata -- -max_total_time=$(FUZZ_SECONDS)
+	cd fuzz && $(CARGO) fuzz run --sanitizer none acz_read corpus/acz_read ../testdata -- -max_total_time=$(FUZZ_SECONDS)
 
 clean:
 	$(CARGO) clean

@@ -74,19 +74,22 @@ impl Method {
         }
     }
 
-    /// The method from its code and parameters (`None` for an unknown code or bad parameters).
+    /// The method from its code and parameters (`None` for an unknown code, or for
+    /// parameters the method does not use set to anything but what `params` writes, so a
+    /// file reads and writes back byte for byte).
     pub fn from_code(code: u8, stride: u16, bits: u8) -> Option<Method> {
         let bits_ok = (1..=32).contains(&bits);
-        match code {
-            0 => Some(Method::Constant),
-            1 => Some(Method::Quantize16),
-            2 if bits_ok => Some(Method::Fixed { bits }),
-            3 if bits_ok => Some(Method::Delta { bits }),
-            4 if bits_ok && stride >= 2 => Some(Method::Resampled { stride, bits }),
-            5 => Some(Method::Raw32),
-            6 => Some(Method::Raw64),
-            _ => None,
-        }
+        let method = match code {
+            0 => Method::Constant,
+            1 => Method::Quantize16,
+            2 if bits_ok => Method::Fixed { bits },
+            3 if bits_ok => Method::Delta { bits },
+            4 if bits_ok && stride >= 2 => Method::Resampled { stride, bits },
+            5 => Method::Raw32,
+            6 => Method::Raw64,
+            _ => return None,
+        };
+        (method.params() == (stride, bits)).then_some(method)
     }
 
     /// `(stride, bits)` as stored in the file (0 where unused).
