@@ -88,9 +88,27 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
         .tempfile_in(dir)
         .map_err(fail)?;
     tmp.write_all(bytes).map_err(fail)?;
+    // A temporary file is private (0600); the saved one keeps the old file's mode, or the
+    // usual 0644 when it is new.
+    let mode = std::fs::metadata(path).map(|m| m.permissions()).ok().or_else(new_file_permissions);
+    if let Some(mode) = mode {
+        tmp.as_file().set_permissions(mode).map_err(fail)?;
+    }
     tmp.as_file().sync_all().map_err(fail)?;
     tmp.persist(path).map_err(|e| fail(e.error))?;
     Ok(())
+}
+
+#[cfg(unix)]
+fn new_file_permissions() -> Option<std::fs::Permissions> {
+    use std::os::unix::fs::PermissionsExt;
+    Some(std::fs::Permissions::from_mode(0o644))
+}
+
+/// Elsewhere a temporary file already has ordinary permissions.
+#[cfg(not(unix))]
+fn new_file_permissions() -> Option<std::fs::Permissions> {
+    None
 }
 
 /// Locating `../shared/data`, the real files tests read (never copied into the repo).

@@ -137,9 +137,19 @@ fn missing_files_and_failed_saves() {
         .filter(|e| e.file_name().to_string_lossy().starts_with(".animcurve-save-"))
         .collect();
     assert!(leftovers.is_empty(), "no temporary file is left behind");
-    // A good save replaces the old file whole.
+    // A good save replaces the old file whole, keeping its permissions.
     let file = dir.path().join("ok.anim");
     std::fs::write(&file, "old").unwrap();
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        std::fs::set_permissions(&file, std::fs::Permissions::from_mode(0o640)).unwrap();
+        anim::save(&file, &clip).unwrap();
+        assert_eq!(std::fs::metadata(&file).unwrap().permissions().mode() & 0o777, 0o640);
+        let fresh = dir.path().join("fresh.anim");
+        anim::save(&fresh, &clip).unwrap();
+        assert_eq!(std::fs::metadata(&fresh).unwrap().permissions().mode() & 0o777, 0o644);
+    }
     anim::save(&file, &clip).unwrap();
     assert_eq!(
         anim::load(&file).unwrap(),
