@@ -22,7 +22,8 @@
 //! let back = animcurve_io::acz::from_bytes("x.acz", &bytes).unwrap();
 //! assert_eq!(back.channels()[0].evaluate(0.2), clip.channels()[0].evaluate(0.2));
 //! let err = animcurve_io::acz::from_bytes("x.acz", &bytes[..30]).unwrap_err();
-//! assert!(err.to_string().starts_with("x.acz: byte 30: expected"), "{err}");
+//! // Header 24 bytes, name length 2, name 1: the start time begins at byte 27.
+//! assert_eq!(err.to_string(), "x.acz: byte 27: expected the start time (8 bytes), found the end of the file");
 //! ```
 
 use std::path::Path;
