@@ -90,7 +90,10 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
     tmp.write_all(bytes).map_err(fail)?;
     // A temporary file is private (0600); the saved one keeps the old file's mode, or the
     // usual 0644 when it is new.
-    let mode = std::fs::metadata(path).map(|m| m.permissions()).ok().or_else(new_file_permissions);
+    let mode = std::fs::metadata(path)
+        .map(|m| m.permissions())
+        .ok()
+        .or_else(new_file_permissions);
     if let Some(mode) = mode {
         tmp.as_file().set_permissions(mode).map_err(fail)?;
     }
