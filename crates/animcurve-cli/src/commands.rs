@@ -264,14 +264,9 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         .map_err(|e| message(format!("cannot write the output: {e}")))
 }
 
-/// Arguments of `animcurve fit`.
+/// The accuracy options `fit` and `compress` share.
 #[derive(clap::Args, Debug)]
-pub struct FitArgs {
-    /// The input (.bvh or .anim).
-    input: PathBuf,
-    /// The fitted keyframes (.anim; channels in the input's order and units).
-    #[arg(short, long)]
-    output: PathBuf,
+pub struct AccuracyArgs {
     /// Maximum absolute error for every channel (positions: the file's units).
     #[arg(long, allow_hyphen_values = true)]
     tolerance: f64,
@@ -286,38 +281,46 @@ pub struct FitArgs {
     verbose: bool,
 }
 
+impl AccuracyArgs {
+    /// Checked: the tolerance for a channel by name (rotations may have their own).
+    fn tolerance_for(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
+        check_tolerances(self.tolerance, self.rotation_tolerance)?;
+        if !(self.rate.is_finite() && self.rate > 0.0) {
+            return Err(message(format!(
+                "--rate: expected frames per second > 0, found {}",
+                self.rate
+            )));
+        }
+        let rotation = self.rotation_tolerance.unwrap_or(self.tolerance);
+        Ok(move |name: &str| {
+            if name.ends_with("rotation") {
+                rotation
+            } else {
+                self.tolerance
+            }
+        })
+    }
+}
+
+/// Arguments of `animcurve fit`.
+#[derive(clap::Args, Debug)]
+pub struct FitArgs {
+    /// The input (.bvh or .anim).
+    input: PathBuf,
+    /// The fitted keyframes (.anim; channels in the input's order and units).
+    #[arg(short, long)]
+    output: PathBuf,
+    #[command(flatten)]
+    accuracy: AccuracyArgs,
+}
+
 /// `animcurve fit`.
 pub fn fit(args: &FitArgs) -> Result<()> {
+    let tolerance_for = args.accuracy.tolerance_for()?;
     let clip = load(&args.input)?;
-    for (flag, v) in [
-        ("--tolerance", Some(args.tolerance)),
-        ("--rotation-tolerance", args.rotation_tolerance),
-    ] {
-        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(message(format!("{flag}: expected a tolerance >= 0, found {v}")));
-        }
-    }
-    if !(args.rate.is_finite() && args.rate > 0.0) {
-        return Err(message(format!(
-            "--rate: expected frames per second > 0, found {}",
-            args.rate
-        )));
-    }
-    let rotation = args.rotation_tolerance.unwrap_or(args.tolerance);
-    let tolerance_for = |name: &str| {
-        if name.ends_with("rotation") {
-            rotation
-        } else {
-            args.tolerance
-        }
-    };
-    let bar = indicatif::ProgressBar::new(clip.len() as u64);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("fitting {bar:40} {pos}/{len} channels {elapsed_precise}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
+    let bar = progress_bar(clip.len(), "fitting");
     let started = std::time::Instant::now();
-    let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.rate, |_| bar.inc(1))
+    let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
         .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
@@ -339,7 +342,7 @@ pub fn fit(args: &FitArgs) -> Result<()> {
         (a.0.max_error / a.0.tolerance.max(1e-300)).total_cmp(&(b.0.max_error / b.0.tolerance.max(1e-300)))
     });
     let mut out = String::new();
-    if args.verbose {
+    if args.accuracy.verbose {
         let _ = writeln!(
             out,
             "{:<32} {:>8} {:>7} {:>8} {:>12} {:>10}",
@@ -415,47 +418,25 @@ pub struct CompressArgs {
     /// The compressed clip (.acz; see docs/compressed-format.md).
     #[arg(short, long)]
     output: PathBuf,
-    /// Maximum absolute error for every channel, in its units.
-    #[arg(long, allow_hyphen_values = true)]
-    tolerance: f64,
-    /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
-    #[arg(long, allow_hyphen_values = true)]
-    rotation_tolerance: Option<f64>,
-    /// Sample rate for keyframe inputs (frames per second).
-    #[arg(long, default_value_t = 60.0)]
-    rate: f64,
-    /// Print every channel's row, not only the summary.
-    #[arg(long)]
-    verbose: bool,
+    #[command(flatten)]
+    accuracy: AccuracyArgs,
 }
 
 /// `animcurve compress`.
 pub fn compress(args: &CompressArgs) -> Result<()> {
-    check_tolerances(args.tolerance, args.rotation_tolerance)?;
+    let tolerance_for = args.accuracy.tolerance_for()?;
     let clip = load(&args.input)?;
-    let rotation = args.rotation_tolerance.unwrap_or(args.tolerance);
     let bar = progress_bar(clip.len(), "compressing");
     let started = std::time::Instant::now();
-    let packed = animcurve::compress::compress_clip(
-        &clip,
-        |n: &str| {
-            if n.ends_with("rotation") {
-                rotation
-            } else {
-                args.tolerance
-            }
-        },
-        1.0 / args.rate,
-        |_| bar.inc(1),
-    )
-    .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
+    let packed = animcurve::compress::compress_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
+        .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     animcurve_io::acz::save(&args.output, &packed)?;
     let mut out = String::new();
     let (mut bytes, mut raw, mut samples) = (0usize, 0usize, 0usize);
     let mut worst: Option<(f64, String, f64)> = None;
-    if args.verbose {
+    if args.accuracy.verbose {
         let _ = writeln!(
             out,
             "{:<32} {:<22} {:>8} {:>7} {:>12} {:>10}",
@@ -472,7 +453,7 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
         if worst.as_ref().is_none_or(|w| r.max_error > w.0) {
             worst = Some((r.max_error, name.clone(), at));
         }
-        if args.verbose {
+        if args.accuracy.verbose {
             let _ = writeln!(
                 out,
                 "{:<32} {:<22} {:>8} {:>6.2}x {:>12.6} {:>10}",

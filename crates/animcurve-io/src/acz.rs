@@ -180,16 +180,7 @@ pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Clip, FormatError> {
 /// Read an `.acz` file.
 pub fn load(path: impl AsRef<Path>) -> Result<Clip, FormatError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| match source.kind() {
-        std::io::ErrorKind::NotFound => FormatError::NotFound {
-            path: path.to_path_buf(),
-        },
-        _ => FormatError::Read {
-            path: path.to_path_buf(),
-            source,
-        },
-    })?;
-    from_bytes(&path.display().to_string(), &bytes)
+    from_bytes(&path.display().to_string(), &crate::read_bytes(path)?)
 }
 
 /// Write an `.acz` file atomically.

@@ -49,9 +49,9 @@ pub enum FormatError {
     Unsupported(String),
 }
 
-/// Read a whole text file, naming the path in errors.
-pub fn read_text(path: &Path) -> Result<String, FormatError> {
-    let bytes = std::fs::read(path).map_err(|source| match source.kind() {
+/// Read a whole file, naming the path in errors.
+pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FormatError> {
+    std::fs::read(path).map_err(|source| match source.kind() {
         std::io::ErrorKind::NotFound => FormatError::NotFound {
             path: path.to_path_buf(),
         },
@@ -59,7 +59,12 @@ pub fn read_text(path: &Path) -> Result<String, FormatError> {
             path: path.to_path_buf(),
             source,
         },
-    })?;
+    })
+}
+
+/// Read a whole text file, naming the path in errors.
+pub fn read_text(path: &Path) -> Result<String, FormatError> {
+    let bytes = read_bytes(path)?;
     String::from_utf8(bytes).map_err(|e| FormatError::Read {
         path: path.to_path_buf(),
         source: std::io::Error::new(

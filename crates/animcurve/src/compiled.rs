@@ -352,19 +352,12 @@ impl CompiledClip {
         if let Some(f) = &track.formula {
             return f.evaluate(t);
         }
-        match locate(track.ends.as_ref(), track.before, track.after, t, Query::Value) {
-            Located::Fixed(v) => v,
-            Located::Line {
-                end_time,
-                end_value,
-                slope,
-            } => {
-                if slope == 0.0 {
-                    end_value
-                } else {
-                    end_value + slope * (t - end_time)
-                }
-            }
+        let located = locate(track.ends.as_ref(), track.before, track.after, t, Query::Value);
+        if let Some(v) = located.value_without_channel(t) {
+            return v;
+        }
+        match located {
+            Located::Fixed(_) | Located::Line { .. } => f64::NAN, // answered above
             Located::Range {
                 local, query, offset, ..
             } => {

@@ -214,6 +214,24 @@ pub enum Located {
     },
 }
 
+impl Located {
+    /// The value at `t` when the answer needs no channel (`Fixed` and `Line`); `None` for `Range`.
+    #[inline]
+    pub fn value_without_channel(&self, t: f64) -> Option<f64> {
+        match *self {
+            Located::Fixed(v) => Some(v),
+            // A zero slope gives the end value, also for infinite t (where 0 * inf is NaN).
+            Located::Line { end_value, slope, .. } if slope == 0.0 => Some(end_value),
+            Located::Line {
+                end_time,
+                end_value,
+                slope,
+            } => Some(end_value + slope * (t - end_time)),
+            Located::Range { .. } => None,
+        }
+    }
+}
+
 /// Where `query` at time `t` lands, given the range facts and the two modes.
 ///
 /// This is the one implementation of the extrapolation contract; [`evaluate_extrapolated`]
@@ -272,21 +290,11 @@ pub fn evaluate_extrapolated<C: KeyRange + ?Sized>(
             return channel.in_range(t, query, cursor);
         }
     }
-    match locate(ends.as_ref(), before, after, t, query) {
+    let located = locate(ends.as_ref(), before, after, t, query);
+    match located {
         Located::Fixed(v) => v,
-        Located::Line {
-            end_time,
-            end_value,
-            slope,
-        } => {
-            if query.is_derivative() {
-                slope
-            } else if slope == 0.0 {
-                end_value // also for infinite t, where 0 * inf would be NaN
-            } else {
-                end_value + slope * (t - end_time)
-            }
-        }
+        Located::Line { slope, .. } if query.is_derivative() => slope,
+        Located::Line { .. } => located.value_without_channel(t).unwrap_or(f64::NAN),
         Located::Range {
             local,
             query: q,
