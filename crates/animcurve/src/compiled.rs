@@ -1,9 +1,9 @@
 //! The compiled playback form of a clip: read-only, compact, fast to sample.
 //!
 //! [`CompiledClip::compile`] is the only way in. It lays every channel's spans out as
-//! one shared table of 32-byte span records: start and end time (`f64`) and `f32`
-//! coefficients in span-local time `x = t - start` (a record per span rather than
-//! separate arrays, because a look-up gathers one span per channel: one cache line). The constant and linear ends
+//! one shared table of span records: start and end time (`f64`) and `f32` Hermite
+//! coefficients (end values and scaled slopes) in span-local time (a record per span
+//! rather than separate arrays, because a look-up gathers one span per channel). The constant and linear ends
 //! are spans too (from `-inf` and to `+inf`), so a channel never leaves its table
 //! unless it cycles. Each instance owns a [`CompiledContext`]: one `u32` span index per
 //! channel, 4 bytes, so a thousand instances of a 72-channel clip keep their state in
@@ -49,28 +49,64 @@ struct Track {
     formula: Option<ExpressionChannel>,
 }
 
-/// One span of the shared table: valid on `[start, stop)`, `d + x (c + x (b + x a))`
-/// in `x = t - start`. 32 bytes, so a look-up touches one cache line.
+/// One span of the shared table, valid on `[start, stop)`, in Hermite form: end values
+/// `p0`, `p1` and end slopes scaled by the span length `m0`, `m1`, evaluated at
+/// `u = (t - start) / D`. The Hermite form keeps the `f32` numbers the size of the data
+/// (power-basis coefficients can be far larger than the values they produce, and their
+/// rounding shows near zero). A line (`inv_d == 0`) is `p0 + (t - start) m0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C, align(32))]
+#[repr(C)]
 struct SpanRecord {
     start: f64,
     stop: f64,
-    a: f32,
-    b: f32,
-    c: f32,
-    d: f32,
+    inv_d: f64,
+    p0: f32,
+    p1: f32,
+    m0: f32,
+    m1: f32,
 }
 
 impl SpanRecord {
-    /// Horner in f64 on the stored f32 coefficients: the loop is a scalar gather anyway, so
-    /// f64 costs nothing, and it keeps cancellation near zero crossings from showing (f32
-    /// arithmetic there errs by ~1e-7 of the terms, not of the result).
+    fn from_span(start: f64, stop: f64, s: &Span) -> SpanRecord {
+        let d = stop - start;
+        if d > 0.0 && d.is_finite() {
+            // Back from the folded power form to the Hermite form (exact up to rounding).
+            let p1 = s.value(d);
+            let v1 = s.slope(d);
+            SpanRecord {
+                start,
+                stop,
+                inv_d: 1.0 / d,
+                p0: s.d as f32,
+                p1: p1 as f32,
+                m0: (s.c * d) as f32,
+                m1: (v1 * d) as f32,
+            }
+        } else {
+            SpanRecord {
+                start,
+                stop,
+                inv_d: 0.0,
+                p0: s.d as f32,
+                p1: s.d as f32,
+                m0: s.c as f32,
+                m1: 0.0,
+            }
+        }
+    }
+
+    /// The value in f64 from the f32 numbers (the loop is a scalar gather; f64 costs nothing).
     #[inline(always)]
     fn value(&self, t: f64) -> f32 {
         let x = t - self.start;
-        let (a, b, c, d) = (self.a as f64, self.b as f64, self.c as f64, self.d as f64);
-        (d + x * (c + x * (b + x * a))) as f32
+        let (p0, p1, m0, m1) = (self.p0 as f64, self.p1 as f64, self.m0 as f64, self.m1 as f64);
+        if self.inv_d == 0.0 {
+            return (p0 + x * m0) as f32;
+        }
+        let u = x * self.inv_d;
+        let (u2, u3) = (u * u, u * u * u);
+        ((2.0 * u3 - 3.0 * u2 + 1.0) * p0 + (u3 - 2.0 * u2 + u) * m0 + (-2.0 * u3 + 3.0 * u2) * p1 + (u3 - u2) * m1)
+            as f32
     }
 }
 
@@ -231,14 +267,7 @@ impl CompiledClip {
 
     /// Store a span valid on `[start, stop)` whose polynomial is in `x = t - start`.
     fn push_span(&mut self, start: f64, stop: f64, s: Span) {
-        self.spans.push(SpanRecord {
-            start,
-            stop,
-            a: s.a as f32,
-            b: s.b as f32,
-            c: s.c as f32,
-            d: s.d as f32,
-        });
+        self.spans.push(SpanRecord::from_span(start, stop, &s));
     }
 
     /// Number of channels.
@@ -369,7 +398,7 @@ impl CompiledClip {
                     keys.partition_point(|r| r.start <= local)
                 };
                 let r = &self.spans[first + count.saturating_sub(1)];
-                let v = if local == r.start { r.d } else { r.value(local) };
+                let v = if local == r.start { r.p0 } else { r.value(local) };
                 v as f64 + offset
             }
         }

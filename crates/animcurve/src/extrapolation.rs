@@ -221,12 +221,15 @@ impl Located {
         match *self {
             Located::Fixed(v) => Some(v),
             // A zero slope gives the end value, also for infinite t (where 0 * inf is NaN).
-            Located::Line { end_value, slope, .. } if slope == 0.0 => Some(end_value),
             Located::Line {
                 end_time,
                 end_value,
                 slope,
-            } => Some(end_value + slope * (t - end_time)),
+            } => Some(if slope == 0.0 {
+                end_value
+            } else {
+                end_value + slope * (t - end_time)
+            }),
             Located::Range { .. } => None,
         }
     }
