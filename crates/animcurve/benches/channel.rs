@@ -10,17 +10,8 @@ use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion
 const KEYS: usize = 1000;
 const SAMPLES: usize = 1_000_000;
 
-/// A deterministic generator, so every run measures the same curve and times.
-struct Lcg(u64);
-impl Lcg {
-    fn unit(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod common;
+use common::Lcg;
 
 /// 1000 smooth keys with gaps of `0.5..1.5 x mean_gap` seconds, cycling on both sides.
 fn channel(mean_gap: f64) -> Channel {

@@ -16,16 +16,8 @@ const PLAYERS: usize = 1000;
 /// Frames played per measured iteration (half a second at 60 fps).
 const FRAMES: usize = 30;
 
-struct Lcg(u64);
-impl Lcg {
-    fn unit(&mut self) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+mod common;
+use common::Lcg;
 
 /// Like wasp_walk.anim: a third of the channels hold one key, the rest 5 to 9 smooth keys
 /// over a 4 s cycle.
