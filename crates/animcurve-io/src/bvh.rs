@@ -329,7 +329,8 @@ pub fn parse(file: &str, text: &str) -> Result<Bvh, ParseError> {
         .iter()
         .flat_map(|j| j.channels.iter().map(move |c| format!("{}.{}", j.name, c)))
         .collect();
-    let mut data = Vec::with_capacity(frames.min(1 << 20) * n);
+    // Reserve what the text can hold, not what `Frames:` claims (a number takes 2 bytes or more).
+    let mut data = Vec::with_capacity(frames.saturating_mul(n).min(text.len() / 2 + 1));
     // One frame per line: group the remaining tokens by the line they start on.
     let mut frame = 0usize;
     let mut line: Vec<Token<'_>> = Vec::with_capacity(n);

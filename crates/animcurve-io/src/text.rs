@@ -65,17 +65,18 @@ impl<'a> Tokens<'a> {
         }
     }
 
+    /// Skip exactly what ends a token (any Unicode white space), so a token is never empty.
     fn skip_space(&mut self) {
         let bytes = self.text.as_bytes();
-        while let Some(&b) = bytes.get(self.offset) {
-            match b {
-                b'\n' => self.newline(1),
-                b'\r' => {
+        while let Some(c) = self.text[self.offset..].chars().next() {
+            match c {
+                '\n' => self.newline(1),
+                '\r' => {
                     let crlf = bytes.get(self.offset + 1) == Some(&b'\n');
                     self.newline(if crlf { 2 } else { 1 });
                 }
-                b' ' | b'\t' | 0x0b | 0x0c => {
-                    self.offset += 1;
+                c if c.is_whitespace() => {
+                    self.offset += c.len_utf8();
                     self.at.column += 1;
                 }
                 _ => break,
@@ -99,6 +100,7 @@ impl<'a> Tokens<'a> {
         } else {
             rest.find(|c: char| c.is_whitespace() || c == '{' || c == '}')
                 .unwrap_or(rest.len())
+                .max(first.len_utf8()) // always progress
         };
         let token = Token {
             text: &rest[..len],
@@ -197,6 +199,14 @@ mod tests {
         ];
         let want: Vec<(String, usize, usize)> = want.iter().map(|&(s, l, c)| (s.to_string(), l, c)).collect();
         assert_eq!(got, want);
+    }
+
+    #[test]
+    fn unicode_white_space_separates_tokens_and_always_progresses() {
+        // Found by fuzzing bvh_parse: a no-break space made an empty token forever.
+        let mut t = Tokens::new("f", "a\u{a0}b\u{2003}\u{85}c");
+        let got: Vec<&str> = std::iter::from_fn(|| t.next_token()).map(|k| k.text).collect();
+        assert_eq!(got, ["a", "b", "c"]);
     }
 
     #[test]

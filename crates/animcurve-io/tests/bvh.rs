@@ -89,3 +89,20 @@ fn bad_files_say_where_and_what() {
         assert_eq!(bvh::parse("b.bvh", &text).unwrap_err().to_string(), want, "{text:?}");
     }
 }
+
+#[test]
+fn a_huge_frame_count_is_an_error_not_an_allocation() {
+    // Found by fuzzing bvh_parse: Frames: 999999999 with 100 channels and no motion lines.
+    let mut text = String::from(
+        "HIERARCHY\nROOT h\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n",
+    );
+    for i in 0..16 {
+        text.push_str(&format!(
+            "JOINT j{i}\n{{\nOFFSET 0 1 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+        ));
+    }
+    text.push_str(&"}\n".repeat(17));
+    text.push_str("MOTION\nFrames: 999999999\nFrame Time: 0.01\n");
+    let err = bvh::parse("big.bvh", &text).unwrap_err().to_string();
+    assert!(err.contains("expected frame 0 of 999999999"), "{err}");
+}

@@ -179,6 +179,40 @@ fn pack(values: impl Iterator<Item = u64>, bits: u8, count: usize) -> Vec<u8> {
     out
 }
 
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kept_count_matches_the_kept_indices() {
+        for count in 0..60 {
+            for stride in 1..9 {
+                assert_eq!(
+                    kept_count(count, stride),
+                    kept_indices(count, stride).len(),
+                    "{count} / {stride}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_corrupt_sample_count_is_refused_without_allocating() {
+        // Found by fuzzing acz_read: 4e9 samples claimed, 8 bytes of data.
+        let e = CompressedChannel::from_parts(
+            0.0,
+            0.1,
+            4_000_000_000,
+            Method::Resampled { stride: 3, bits: 8 },
+            0.0,
+            1.0,
+            vec![0; 8],
+            (Extrapolation::Constant, Extrapolation::Constant),
+        );
+        assert!(matches!(e, Err(CompressError::Corrupt(_))));
+    }
+}
+
 #[inline]
 fn unpack(data: &[u8], bits: u8, index: usize) -> u64 {
     let start = index * bits as usize;
@@ -239,9 +273,7 @@ impl CompressedChannel {
             Method::Constant => 0,
             Method::Quantize16 => (count * 16).div_ceil(8),
             Method::Fixed { bits } | Method::Delta { bits } => (count * bits as usize).div_ceil(8),
-            Method::Resampled { stride, bits } => {
-                (kept_indices(count, stride as usize).len() * bits as usize).div_ceil(8)
-            }
+            Method::Resampled { stride, bits } => (kept_count(count, stride as usize) * bits as usize).div_ceil(8),
             Method::Raw32 => 4 * count,
             Method::Raw64 => 8 * count,
         };
@@ -417,6 +449,19 @@ impl KeyRange for CompressedChannel {
 fn signed(v: u64, bits: u8) -> i64 {
     let shift = 64 - bits as u32;
     ((v << shift) as i64) >> shift
+}
+
+/// How many samples a stride keeps, without listing them (a corrupt file may claim
+/// billions of samples; nothing is allocated until the data proves them).
+fn kept_count(count: usize, stride: usize) -> usize {
+    match count {
+        0 => 0,
+        n => {
+            let stride = stride.max(1);
+            let last = n - 1;
+            last / stride + 1 + usize::from(last % stride != 0)
+        }
+    }
 }
 
 /// Indices kept by a stride: 0, k, 2k, ... and the last sample.
