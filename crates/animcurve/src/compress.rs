@@ -215,18 +215,13 @@ mod tests {
 
 #[inline]
 fn unpack(data: &[u8], bits: u8, index: usize) -> u64 {
+    // One unaligned 8-byte read covers any number of up to 32 bits at any bit offset.
     let start = index * bits as usize;
-    let mut v = 0u64;
-    let (first, last) = (start / 8, (start + bits as usize).div_ceil(8));
-    let mut word = 0u128;
-    for (k, byte) in data.get(first..last.min(data.len())).unwrap_or(&[]).iter().enumerate() {
-        word |= (*byte as u128) << (8 * k);
-    }
-    v |= (word >> (start % 8)) as u64;
-    if bits < 64 {
-        v &= (1u64 << bits) - 1;
-    }
-    v
+    let byte = start / 8;
+    let mut word = [0u8; 8];
+    let available = data.len().saturating_sub(byte).min(8);
+    word[..available].copy_from_slice(&data[byte..byte + available]);
+    (u64::from_le_bytes(word) >> (start % 8)) & ((1u64 << bits) - 1)
 }
 
 /// A raw channel stored compressed; evaluates like a raw channel (linear between
@@ -425,20 +420,27 @@ impl KeyRange for CompressedChannel {
     }
 
     fn in_range(&self, local: f64, query: Query, _: &mut ()) -> f64 {
-        let f = (local - self.start) / self.period;
-        let nearest = f.round();
-        let on_sample = (f - nearest).abs() <= 1e-9 * nearest.abs().max(1.0);
-        let i = if on_sample { nearest } else { f.floor() }.clamp(0.0, (self.count - 1) as f64) as usize;
-        let u = if on_sample { 0.0 } else { f - i as f64 };
-        let (a, b) = (self.sample_value(i), self.sample_value(i + 1));
+        // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
+        let f = ((local - self.start) / self.period).max(0.0);
+        let below = (f as usize).min(self.count - 1);
+        let frac = f - below as f64;
+        let snap = 1e-9 * (below as f64).max(1.0); // sample times are rounded: snap onto them
+        let (i, u) = if frac <= snap {
+            (below, 0.0)
+        } else if frac >= 1.0 - snap && below + 1 < self.count {
+            (below + 1, 0.0)
+        } else {
+            (below, frac.min(1.0))
+        };
+        let on_sample = u == 0.0;
+        let a = self.sample_value(i);
+        // On a sample (decoding whole frames) the next sample is not needed.
+        if u == 0.0 && matches!(query, Query::Value | Query::ValueLeft) {
+            return a;
+        }
+        let b = self.sample_value(i + 1);
         match query {
-            Query::Value | Query::ValueLeft => {
-                if u == 0.0 {
-                    a
-                } else {
-                    a + u * (b - a)
-                }
-            }
+            Query::Value | Query::ValueLeft => a + u * (b - a),
             Query::Derivative => (b - a) / self.period,
             Query::DerivativeLeft if on_sample && i > 0 => (a - self.sample_value(i - 1)) / self.period,
             Query::DerivativeLeft => (b - a) / self.period,

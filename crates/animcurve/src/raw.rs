@@ -213,13 +213,18 @@ impl RawChannel {
     /// sample when within 1e-9 of it (sample times are rounded; the snap keeps them exact).
     fn place(&self, local: f64) -> (usize, f64) {
         let n = self.values.len();
-        let f = (local - self.start) * self.rate;
-        let nearest = f.round();
-        if (f - nearest).abs() <= 1e-9 * nearest.abs().max(1.0) {
-            return ((nearest.max(0.0) as usize).min(n - 1), 0.0);
+        // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
+        let f = ((local - self.start) * self.rate).max(0.0);
+        let below = (f as usize).min(n - 1);
+        let frac = f - below as f64;
+        let snap = 1e-9 * (below as f64).max(1.0);
+        if frac <= snap {
+            (below, 0.0)
+        } else if frac >= 1.0 - snap && below + 1 < n {
+            (below + 1, 0.0)
+        } else {
+            (below, frac.min(1.0))
         }
-        let i = (f.max(0.0) as usize).min(n - 1);
-        (i, (f - i as f64).clamp(0.0, 1.0))
     }
 
     /// Catmull-Rom slope at sample `i`, in value per sample.
