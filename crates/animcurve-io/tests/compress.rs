@@ -47,7 +47,11 @@ fn each_method_is_chosen_where_it_is_smallest() {
     assert_eq!(flat.method(), Method::Constant);
     let smooth: Vec<f64> = (0..400).map(|i| (i as f64 * 0.01).sin()).collect();
     let c = compress(0.0, 1.0 / 120.0, &smooth, 0.001).unwrap();
-    assert!(matches!(c.method(), Method::Resampled { .. }), "{}", c.method());
+    assert!(
+        matches!(c.method(), Method::Resampled { .. } | Method::ResampledDelta { .. }),
+        "{}",
+        c.method()
+    );
     // White noise cannot be resampled; fixed point or delta takes it.
     let mut s = 7u64;
     let noise: Vec<f64> = (0..300)
@@ -113,7 +117,7 @@ fn corrupt_files_say_which_byte() {
     assert!(acz::from_bytes("c.acz", &bad_method)
         .unwrap_err()
         .to_string()
-        .contains(&format!("byte {method_at}: expected a method code 0-6")));
+        .contains(&format!("byte {method_at}: expected a method code 0-7")));
     for cut in [3, 12, bytes.len() - 1] {
         assert!(acz::from_bytes("c.acz", &bytes[..cut]).is_err(), "cut at {cut}");
     }

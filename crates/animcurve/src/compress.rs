@@ -12,6 +12,7 @@
 //! | `fixed` | the fewest bits a sample for min..max that meet the tolerance | half a step |
 //! | `delta` | the first value, then quantized differences (error fed back, no drift) | half a step |
 //! | `resampled` | every k-th sample (a lower frame rate) in fixed point, cubic in between | verified |
+//! | `resampled delta` | the same kept samples as quantized differences (error fed back) | verified |
 //! | `raw32` / `raw64` | the samples as `f32` / `f64` (when nothing smaller meets it) | f32 rounding / 0 |
 //!
 //! Decoding is exact to the stated bound: the chooser measured it on every sample.
@@ -54,6 +55,13 @@ pub enum Method {
         /// Bits a kept sample.
         bits: u8,
     },
+    /// Every `stride`-th sample (and the last), delta-coded with the error fed back; cubic in between.
+    ResampledDelta {
+        /// Keep one sample in `stride`.
+        stride: u16,
+        /// Bits a difference (signed).
+        bits: u8,
+    },
     /// The samples as `f32`.
     Raw32,
     /// The samples as `f64`.
@@ -61,7 +69,7 @@ pub enum Method {
 }
 
 impl Method {
-    /// A stable code for the file format.
+    /// A stable code for the file format (docs/compressed-format.md).
     pub fn code(self) -> u8 {
         match self {
             Method::Constant => 0,
@@ -71,6 +79,7 @@ impl Method {
             Method::Resampled { .. } => 4,
             Method::Raw32 => 5,
             Method::Raw64 => 6,
+            Method::ResampledDelta { .. } => 7,
         }
     }
 
@@ -87,6 +96,7 @@ impl Method {
             4 if bits_ok && stride >= 2 => Method::Resampled { stride, bits },
             5 => Method::Raw32,
             6 => Method::Raw64,
+            7 if bits_ok && stride >= 2 => Method::ResampledDelta { stride, bits },
             _ => return None,
         };
         (method.params() == (stride, bits)).then_some(method)
@@ -96,7 +106,7 @@ impl Method {
     pub fn params(self) -> (u16, u8) {
         match self {
             Method::Fixed { bits } | Method::Delta { bits } => (0, bits),
-            Method::Resampled { stride, bits } => (stride, bits),
+            Method::Resampled { stride, bits } | Method::ResampledDelta { stride, bits } => (stride, bits),
             Method::Quantize16 => (0, 16),
             _ => (0, 0),
         }
@@ -111,6 +121,7 @@ impl fmt::Display for Method {
             Method::Fixed { bits } => write!(f, "fixed {bits}-bit"),
             Method::Delta { bits } => write!(f, "delta {bits}-bit"),
             Method::Resampled { stride, bits } => write!(f, "resampled 1/{stride} {bits}-bit"),
+            Method::ResampledDelta { stride, bits } => write!(f, "resampled 1/{stride} delta {bits}-bit"),
             Method::Raw32 => write!(f, "raw32"),
             Method::Raw64 => write!(f, "raw64"),
         }
@@ -268,7 +279,9 @@ impl CompressedChannel {
             Method::Constant => 0,
             Method::Quantize16 => (count * 16).div_ceil(8),
             Method::Fixed { bits } | Method::Delta { bits } => (count * bits as usize).div_ceil(8),
-            Method::Resampled { stride, bits } => (kept_count(count, stride as usize) * bits as usize).div_ceil(8),
+            Method::Resampled { stride, bits } | Method::ResampledDelta { stride, bits } => {
+                (kept_count(count, stride as usize) * bits as usize).div_ceil(8)
+            }
             Method::Raw32 => 4 * count,
             Method::Raw64 => 8 * count,
         };
@@ -298,6 +311,17 @@ impl CompressedChannel {
                 worst_sample: 0,
             },
         };
+        if let Method::ResampledDelta { stride, bits } = method {
+            let mut v = min;
+            c.decoded = (0..kept_count(count, stride as usize))
+                .map(|i| {
+                    if i > 0 {
+                        v += step * signed(unpack(&c.data, bits, i), bits) as f64;
+                    }
+                    v
+                })
+                .collect();
+        }
         if let Method::Delta { bits } = method {
             let mut v = min;
             c.decoded = (0..count)
@@ -397,6 +421,10 @@ impl CompressedChannel {
                 let k = stride as usize;
                 let kept = |m: usize| self.min + self.step * unpack(&self.data, bits, m) as f64;
                 resampled_value(i, k, self.count, &kept)
+            }
+            Method::ResampledDelta { stride, .. } => {
+                let kept = |m: usize| self.decoded.get(m).copied().unwrap_or(self.min);
+                resampled_value(i, stride as usize, self.count, &kept)
             }
         }
     }
@@ -616,6 +644,42 @@ pub fn compress(start: f64, period: f64, values: &[f64], tolerance: f64) -> Resu
                     idx.len(),
                 );
                 let c = build(Method::Resampled { stride: k as u16, bits }, lo, step, data)?;
+                if max_error(values, |i| c.sample_value(i)).0 <= tolerance {
+                    candidates.push(c);
+                    break;
+                }
+                budget *= 0.5;
+            }
+            // The kept samples delta-coded (error fed back, so no drift): smooth motion at a lower
+            // rate still changes little from one kept sample to the next.
+            let mut budget = (tolerance - shape_error) / 1.25;
+            for _ in 0..4 {
+                if budget <= 0.0 {
+                    break;
+                }
+                let step = 2.0 * budget;
+                let mut prev = values[idx[0]];
+                let deltas: Vec<i64> = idx[1..]
+                    .iter()
+                    .map(|&i| {
+                        let d = ((values[i] - prev) / step).round() as i64;
+                        prev += step * d as f64;
+                        d
+                    })
+                    .collect();
+                let widest = deltas.iter().map(|d| d.unsigned_abs()).max().unwrap_or(0);
+                if widest >= (1u64 << 31) {
+                    break;
+                }
+                let bits = (64 - widest.leading_zeros() + 1).clamp(1, 32) as u8;
+                let mask = (1u64 << bits) - 1;
+                let encoded = std::iter::once(0u64).chain(deltas.iter().map(|&d| (d as u64) & mask));
+                let c = build(
+                    Method::ResampledDelta { stride: k as u16, bits },
+                    values[idx[0]],
+                    step,
+                    pack(encoded, bits, idx.len()),
+                )?;
                 if max_error(values, |i| c.sample_value(i)).0 <= tolerance {
                     candidates.push(c);
                     break;
