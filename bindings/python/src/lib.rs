@@ -520,17 +520,6 @@ fn clip_with(inner: RsClip) -> Clip {
     }
 }
 
-fn tolerance_picker(tolerance: f64, rotation: Option<f64>) -> impl Fn(&str) -> f64 + Sync {
-    let rotation = rotation.unwrap_or(tolerance);
-    move |name: &str| {
-        if name.ends_with("rotation") {
-            rotation
-        } else {
-            tolerance
-        }
-    }
-}
-
 #[pymethods]
 impl Clip {
     #[new]
@@ -684,7 +673,7 @@ impl Clip {
             .detach(|| {
                 fit_clip(
                     &clip,
-                    tolerance_picker(tolerance, rotation_tolerance),
+                    animcurve::fit::tolerance_by_name(tolerance, rotation_tolerance),
                     1.0 / rate,
                     |_| {},
                 )
@@ -728,7 +717,7 @@ impl Clip {
             .detach(|| {
                 compress_clip(
                     &clip,
-                    tolerance_picker(tolerance, rotation_tolerance),
+                    animcurve::fit::tolerance_by_name(tolerance, rotation_tolerance),
                     1.0 / rate,
                     |_| {},
                 )

@@ -291,14 +291,10 @@ impl AccuracyArgs {
                 self.rate
             )));
         }
-        let rotation = self.rotation_tolerance.unwrap_or(self.tolerance);
-        Ok(move |name: &str| {
-            if name.ends_with("rotation") {
-                rotation
-            } else {
-                self.tolerance
-            }
-        })
+        Ok(animcurve::fit::tolerance_by_name(
+            self.tolerance,
+            self.rotation_tolerance,
+        ))
     }
 }
 

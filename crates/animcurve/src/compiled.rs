@@ -136,16 +136,7 @@ fn raw_spans(raw: &RawChannel) -> (Vec<f64>, Vec<Span>) {
     let v = raw.values();
     let n = v.len();
     let times: Vec<f64> = (0..n).map(|i| raw.sample_time(i)).collect();
-    let slope = |i: usize| -> f64 {
-        // Catmull-Rom slope per second, as RawChannel's smooth interpolation uses.
-        let per_sample = match (i.checked_sub(1), (i + 1 < n).then_some(i + 1)) {
-            (Some(p), Some(q)) => 0.5 * (v[q] - v[p]),
-            (None, Some(q)) => v[q] - v[i],
-            (Some(p), None) => v[i] - v[p],
-            (None, None) => 0.0,
-        };
-        per_sample * raw.rate()
-    };
+    let slope = |i: usize| raw.sample_slope(i) * raw.rate();
     let mut spans = Vec::with_capacity(n);
     for i in 0..n {
         let span = if i + 1 == n {
@@ -381,12 +372,7 @@ impl CompiledClip {
         if let Some(f) = &track.formula {
             return f.evaluate(t);
         }
-        let located = locate(track.ends.as_ref(), track.before, track.after, t, Query::Value);
-        if let Some(v) = located.value_without_channel(t) {
-            return v;
-        }
-        match located {
-            Located::Fixed(_) | Located::Line { .. } => f64::NAN, // answered above
+        match locate(track.ends.as_ref(), track.before, track.after, t, Query::Value) {
             Located::Range {
                 local, query, offset, ..
             } => {
@@ -401,6 +387,7 @@ impl CompiledClip {
                 let v = if local == r.start { r.p0 } else { r.value(local) };
                 v as f64 + offset
             }
+            other => other.value_without_channel(t).unwrap_or(f64::NAN),
         }
     }
 }

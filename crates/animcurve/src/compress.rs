@@ -311,27 +311,13 @@ impl CompressedChannel {
                 worst_sample: 0,
             },
         };
-        if let Method::ResampledDelta { stride, bits } = method {
-            let mut v = min;
-            c.decoded = (0..kept_count(count, stride as usize))
-                .map(|i| {
-                    if i > 0 {
-                        v += step * signed(unpack(&c.data, bits, i), bits) as f64;
-                    }
-                    v
-                })
-                .collect();
-        }
-        if let Method::Delta { bits } = method {
-            let mut v = min;
-            c.decoded = (0..count)
-                .map(|i| {
-                    if i > 0 {
-                        v += step * signed(unpack(&c.data, bits, i), bits) as f64;
-                    }
-                    v
-                })
-                .collect();
+        // Differences have no random access: decode their running sums once.
+        match method {
+            Method::Delta { bits } => c.decoded = running_sums(&c.data, bits, count, min, step),
+            Method::ResampledDelta { stride, bits } => {
+                c.decoded = running_sums(&c.data, bits, kept_count(count, stride as usize), min, step)
+            }
+            _ => {}
         }
         c.report.bytes = c.bytes();
         if count > 0 {
@@ -474,6 +460,19 @@ impl KeyRange for CompressedChannel {
             Query::DerivativeLeft => (b - a) / self.period,
         }
     }
+}
+
+/// `start, start + step d[1], start + step (d[1] + d[2]), ...` for `count` packed signed differences.
+fn running_sums(data: &[u8], bits: u8, count: usize, start: f64, step: f64) -> Vec<f64> {
+    let mut v = start;
+    (0..count)
+        .map(|i| {
+            if i > 0 {
+                v += step * signed(unpack(data, bits, i), bits) as f64;
+            }
+            v
+        })
+        .collect()
 }
 
 fn signed(v: u64, bits: u8) -> i64 {

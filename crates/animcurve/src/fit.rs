@@ -388,6 +388,25 @@ pub fn fit(times: &[f64], values: &[f64], tolerance: f64) -> Result<(Channel, Fi
     }
 }
 
+/// The tolerance for a channel by its name: channels whose name ends in `rotation` (BVH's
+/// `Xrotation`, ...) take `rotation` when given, every other channel `tolerance`. Every
+/// front end (CLI, Python) picks tolerances through this, so they agree.
+///
+/// ```
+/// let pick = animcurve::fit::tolerance_by_name(0.5, Some(0.01));
+/// assert_eq!((pick("Hips.Zrotation"), pick("Hips.Xposition")), (0.01, 0.5));
+/// ```
+pub fn tolerance_by_name(tolerance: f64, rotation: Option<f64>) -> impl Fn(&str) -> f64 + Sync + Copy {
+    let rotation = rotation.unwrap_or(tolerance);
+    move |name: &str| {
+        if name.ends_with("rotation") {
+            rotation
+        } else {
+            tolerance
+        }
+    }
+}
+
 /// Fit every channel of a clip in parallel: raw channels from their samples, other kinds
 /// sampled every `period` seconds over their key range (or the clip's range).
 /// `tolerance_for(name)` gives each channel's tolerance. Returns the fitted clip (same

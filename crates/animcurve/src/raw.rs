@@ -227,8 +227,8 @@ impl RawChannel {
         }
     }
 
-    /// Catmull-Rom slope at sample `i`, in value per sample.
-    fn sample_slope(&self, i: usize) -> f64 {
+    /// Catmull-Rom slope at sample `i`, in value per sample (what `smooth` interpolation uses).
+    pub(crate) fn sample_slope(&self, i: usize) -> f64 {
         let v = &self.values;
         let n = v.len();
         match (i.checked_sub(1), (i + 1 < n).then_some(i + 1)) {
