@@ -7,12 +7,40 @@ VENV := .venv
 PY := $(VENV)/bin/python
 FUZZ_SECONDS ?= 300
 
-.PHONY: demo test lint rust-test python-test python-package bench bench-python fuzz toolchain clean
+.PHONY: demo view viewer test lint rust-test python-test python-package browser-test bench bench-python fuzz toolchain clean
+
+# The wasm-bindgen CLI must match the wasm-bindgen crate in Cargo.lock exactly.
+WASM_BINDGEN_VERSION := $(shell sed -n '/^name = "wasm-bindgen"$$/{n;s/version = "\(.*\)"/\1/p;}' Cargo.lock)
+WASM_OUT := target/wasm32-unknown-unknown/wasm/animcurve_wasm.wasm
+CHROMIUM ?= /usr/bin/chromium
 
 demo:
 	$(CARGO) run --release -q -p animcurve-cli -- demo
 
-test: lint rust-test python-test
+test: viewer lint rust-test python-test browser-test
+
+# The browser build of the core (viewer/pkg), which `animcurve view` embeds. Installs the
+# wasm32 target and the matching wasm-bindgen CLI when missing. (`cargo install` without
+# --locked: the CLI's own lock file pins a crate that crates.io no longer serves.)
+viewer:
+	@rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
+	@wasm-bindgen --version 2>/dev/null | grep -qx "wasm-bindgen $(WASM_BINDGEN_VERSION)" || \
+		$(CARGO) install -q wasm-bindgen-cli --version $(WASM_BINDGEN_VERSION)
+	$(CARGO) build -q -p animcurve-wasm --target wasm32-unknown-unknown --profile wasm
+	wasm-bindgen --target web --no-typescript --out-dir viewer/pkg $(WASM_OUT)
+
+# The viewer on the bundled walker rig (a copy under out/, so edits leave testdata alone).
+view: viewer
+	mkdir -p out/view
+	cp testdata/walker.anim testdata/walker.skel out/view/
+	$(CARGO) run --release -q -p animcurve-cli -- view out/view/walker.anim --skel out/view/walker.skel
+
+# The viewer in headless Chromium (Debian's package) driven by playwright-core.
+browser-test: viewer
+	@test -x $(CHROMIUM) || { apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }
+	cd viewer/tests && npm ci --no-audit --no-fund --loglevel=error
+	$(CARGO) build -q -p animcurve-cli
+	CHROMIUM=$(CHROMIUM) node --test --test-concurrency=1 viewer/tests/
 
 toolchain:
 	@rustup component add rustfmt clippy >/dev/null 2>&1 || true
@@ -66,4 +94,4 @@ fuzz:
 
 clean:
 	$(CARGO) clean
-	rm -rf $(VENV) out
+	rm -rf $(VENV) out viewer/pkg viewer/tests/node_modules

@@ -5,8 +5,9 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 use animcurve::skeleton::Skeleton;
-use animcurve::{format::write_f64, format_f64, AnyChannel, Channel, Clip, Cursor, Query, TangentRule};
+use animcurve::{format::write_f64, format_f64, AnyChannel, Channel, Clip, Query, TangentRule};
 use animcurve_io::anim;
+use animcurve_io::table::{self, json_number};
 use animcurve_io::FormatError;
 
 /// A message for the user; the binary prints it after `animcurve: `.
@@ -199,19 +200,10 @@ fn gather_times(args: &EvalArgs) -> Result<Vec<f64>> {
     Ok(times)
 }
 
-fn json_number(out: &mut String, x: f64) {
-    if x.is_finite() {
-        write_f64(out, x);
-    } else {
-        out.push_str("null");
-    }
-}
-
 /// `animcurve eval`.
 pub fn eval(args: &EvalArgs) -> Result<()> {
     let clip = load(&args.file)?;
     let times = gather_times(args)?;
-    let n = clip.len();
     let selected = select_channels(&clip, &args.channels, &args.file)?;
     let query = match (args.derivative, args.left) {
         (false, false) => Query::Value,
@@ -219,44 +211,11 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         (true, false) => Query::Derivative,
         (true, true) => Query::DerivativeLeft,
     };
-    let mut cursors = vec![Cursor::default(); n];
-    let mut out = String::new();
-    if args.json {
-        let query_name = match query {
-            Query::Value => "value",
-            Query::ValueLeft => "value_left",
-            Query::Derivative => "derivative",
-            Query::DerivativeLeft => "derivative_left",
-        };
-        let idx: Vec<String> = selected.iter().map(|c| c.to_string()).collect();
-        let _ = write!(
-            out,
-            "{{\"query\":\"{query_name}\",\"channels\":[{}],\"rows\":[",
-            idx.join(",")
-        );
-        for (r, &t) in times.iter().enumerate() {
-            out.push_str(if r == 0 { "{\"time\":" } else { ",{\"time\":" });
-            json_number(&mut out, t);
-            out.push_str(",\"values\":[");
-            for (j, &c) in selected.iter().enumerate() {
-                if j > 0 {
-                    out.push(',');
-                }
-                json_number(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
-            }
-            out.push_str("]}");
-        }
-        out.push_str("]}\n");
+    let out = if args.json {
+        table::eval_json(&clip, &selected, &times, query)
     } else {
-        for &t in &times {
-            write_f64(&mut out, t);
-            for &c in &selected {
-                out.push(' ');
-                write_f64(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
-            }
-            out.push('\n');
-        }
-    }
+        table::eval_text(&clip, &selected, &times, query)
+    };
     let mut stdout = std::io::stdout().lock();
     stdout
         .write_all(out.as_bytes())

@@ -5,6 +5,7 @@
 
 mod commands;
 mod plot;
+mod view;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -38,6 +39,8 @@ enum Command {
     Plot(commands::PlotArgs),
     /// World positions of a skeleton's joints, posed by an animation at a time.
     Pose(commands::PoseArgs),
+    /// Open a file in the browser viewer and editor, served on 127.0.0.1.
+    View(view::ViewArgs),
     /// Run the bundled example: print a summary table and write a PNG plot.
     Demo {
         /// Folder for the outputs.
@@ -60,6 +63,7 @@ fn main() -> ExitCode {
         Command::Compress(args) => commands::compress(&args),
         Command::Bake(args) => commands::bake(&args),
         Command::Plot(args) => commands::plot(&args),
+        Command::View(args) => view::view(&args),
         Command::Demo { out } => commands::demo(&out),
     };
     match result {

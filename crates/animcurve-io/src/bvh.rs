@@ -25,6 +25,7 @@ use std::path::Path;
 
 use animcurve::format::write_f64;
 use animcurve::{AnyChannel, Clip, Interpolation, RawChannel};
+use glam::{DAffine3, DVec3};
 
 use crate::text::{parse_finite, ParseError, Token, Tokens};
 use crate::{read_text, write_atomic, FormatError};
@@ -179,6 +180,61 @@ impl Bvh {
             frame_time,
             data,
         })
+    }
+
+    /// World positions of a stick figure for one frame of channel values `dofs` (in
+    /// hierarchy order, as [`to_clip`](Self::to_clip) orders its channels): every joint,
+    /// then every `End Site`, with [`stick_parents`](Self::stick_parents) giving the bones.
+    ///
+    /// A joint's local transform is `T(offset + its position channels)` followed by its
+    /// rotation channels in file order, in degrees (`Zrotation Xrotation Yrotation` is
+    /// `Rz * Rx * Ry`), the convention of the BVH format's authors (Biovision) and of
+    /// every importer we know. Missing values read as 0.
+    pub fn joint_positions(&self, dofs: &[f64]) -> Vec<[f64; 3]> {
+        let mut world: Vec<DAffine3> = Vec::with_capacity(self.joints.len());
+        let mut next = 0;
+        for j in &self.joints {
+            let mut translation = DVec3::from_array(j.offset);
+            let mut rotation = DAffine3::IDENTITY;
+            for c in &j.channels {
+                let v = dofs.get(next).copied().unwrap_or(0.0);
+                next += 1;
+                match c {
+                    BvhChannel::Xposition => translation.x += v,
+                    BvhChannel::Yposition => translation.y += v,
+                    BvhChannel::Zposition => translation.z += v,
+                    BvhChannel::Xrotation => rotation *= DAffine3::from_rotation_x(v.to_radians()),
+                    BvhChannel::Yrotation => rotation *= DAffine3::from_rotation_y(v.to_radians()),
+                    BvhChannel::Zrotation => rotation *= DAffine3::from_rotation_z(v.to_radians()),
+                }
+            }
+            let local = DAffine3::from_translation(translation) * rotation;
+            world.push(match j.parent {
+                Some(p) => world[p] * local,
+                None => local,
+            });
+        }
+        let mut out: Vec<[f64; 3]> = world.iter().map(|m| m.translation.to_array()).collect();
+        for (j, m) in self.joints.iter().zip(&world) {
+            if let Some(e) = j.end_site {
+                out.push(m.transform_point3(DVec3::from_array(e)).to_array());
+            }
+        }
+        out
+    }
+
+    /// The parent of each point [`joint_positions`](Self::joint_positions) returns
+    /// (`None` for the root): joints first, then end sites (parented to their joint).
+    pub fn stick_parents(&self) -> Vec<Option<usize>> {
+        let mut out: Vec<Option<usize>> = self.joints.iter().map(|j| j.parent).collect();
+        out.extend(
+            self.joints
+                .iter()
+                .enumerate()
+                .filter(|(_, j)| j.end_site.is_some())
+                .map(|(i, _)| Some(i)),
+        );
+        out
     }
 
     /// The file text, numbers in shortest round-trip form (so import-export-import is exact).

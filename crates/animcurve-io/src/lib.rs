@@ -9,6 +9,7 @@ pub mod acz;
 pub mod anim;
 pub mod bvh;
 pub mod skel;
+pub mod table;
 pub mod text;
 
 use std::io::Write;

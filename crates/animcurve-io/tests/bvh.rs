@@ -106,3 +106,35 @@ fn a_huge_frame_count_is_an_error_not_an_allocation() {
     let err = bvh::parse("big.bvh", &text).unwrap_err().to_string();
     assert!(err.contains("expected frame 0 of 999999999"), "{err}");
 }
+
+fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+    a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-12)
+}
+
+#[test]
+fn stick_figure_rotations_compose_in_file_order_in_degrees() {
+    // Rx(90) * Ry(90) takes the child offset (1, 0, 0) to (0, 1, 0);
+    // the other order, Ry(90) * Rx(90), would give (0, 0, -1).
+    let text = "HIERARCHY\nROOT a\n{\n OFFSET 0 0 0\n CHANNELS 5 Xposition Yposition Zposition Xrotation Yrotation\n \
+                JOINT b\n {\n  OFFSET 1 0 0\n  CHANNELS 0\n  End Site\n  {\n   OFFSET 0 2 0\n  }\n }\n}\n\
+                MOTION\nFrames: 1\nFrame Time: 0.1\n10 20 30 90 90\n";
+    let bvh = bvh::parse("order.bvh", text).unwrap();
+    let points = bvh.joint_positions(&bvh.data);
+    assert_eq!(bvh.stick_parents(), vec![None, Some(0), Some(1)]);
+    assert!(close(points[0], [10.0, 20.0, 30.0]), "{points:?}");
+    assert!(close(points[1], [10.0, 21.0, 30.0]), "{points:?}");
+    // The end site (0, 2, 0) under the same rotation: Ry(90) keeps it, Rx(90) gives (0, 0, 2).
+    assert!(close(points[2], [10.0, 21.0, 32.0]), "{points:?}");
+}
+
+#[test]
+fn stick_figure_of_the_tiny_fixture_by_hand() {
+    let bvh = bvh::load(concat!(env!("CARGO_MANIFEST_DIR"), "/../../testdata/tiny.bvh")).unwrap();
+    // Frame 0: hips at (0, 9, 0), knee 4.5 below, bent 10 degrees about x; the end site is
+    // (0, -4, 0) turned by Rx(10): (0, -4 cos 10, -4 sin 10) from the knee.
+    let p = bvh.joint_positions(&bvh.data[..bvh.channel_count()]);
+    let (s, c) = 10f64.to_radians().sin_cos();
+    assert!(close(p[0], [0.0, 9.0, 0.0]));
+    assert!(close(p[1], [0.0, 4.5, 0.0]));
+    assert!(close(p[2], [0.0, 4.5 - 4.0 * c, -4.0 * s]), "{p:?}");
+}

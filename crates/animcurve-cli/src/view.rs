@@ -1,0 +1,239 @@
+//! `animcurve view`: a local web server for the curve viewer and editor.
+//!
+//! It listens on 127.0.0.1 only, serves the page and the WebAssembly build of the core from
+//! inside the binary, hands the page the file's bytes, and writes edits back atomically.
+//! Requests must name this server as their `Host` (and, for saves, their `Origin`), so a web
+//! page elsewhere cannot reach it through DNS rebinding or a cross-site form.
+
+use std::io::Read as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Duration;
+
+use tiny_http::{Header, Method, Request, Response, Server};
+
+use crate::commands::{load, CliError};
+
+/// Arguments of `animcurve view`.
+#[derive(clap::Args, Debug)]
+pub struct ViewArgs {
+    /// The file to view (.anim is editable; .bvh and .acz are shown read-only).
+    file: PathBuf,
+    /// A course skeleton (.skel) for the 3-D stick figure of an .anim.
+    #[arg(long)]
+    skel: Option<PathBuf>,
+    /// The port on 127.0.0.1 (0 picks a free one).
+    #[arg(long, default_value_t = 0)]
+    port: u16,
+}
+
+/// The page's files, built into the binary.
+const INDEX_HTML: &str = include_str!("../../../viewer/index.html");
+const APP_JS: &str = include_str!("../../../viewer/app.js");
+const STYLE_CSS: &str = include_str!("../../../viewer/style.css");
+
+#[cfg(viewer_wasm)]
+const WASM: Option<(&str, &[u8])> = Some((
+    include_str!("../../../viewer/pkg/animcurve_wasm.js"),
+    include_bytes!("../../../viewer/pkg/animcurve_wasm_bg.wasm"),
+));
+#[cfg(not(viewer_wasm))]
+const WASM: Option<(&str, &[u8])> = None;
+
+/// The largest save accepted (a course file is a few kilobytes; mocap-sized keyframe files a
+/// few megabytes).
+const SAVE_LIMIT: usize = 256 << 20;
+
+fn header(name: &str, value: &str) -> Header {
+    // Both are ASCII constants or numbers here, which tiny_http always accepts.
+    Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("ASCII header")
+}
+
+fn json_reply(status: u16, body: serde_json::Value) -> Response<std::io::Cursor<Vec<u8>>> {
+    Response::from_data(body.to_string().into_bytes())
+        .with_status_code(status)
+        .with_header(header("Content-Type", "application/json"))
+        .with_header(header("Cache-Control", "no-store"))
+}
+
+fn error_reply(status: u16, text: &str) -> Response<std::io::Cursor<Vec<u8>>> {
+    json_reply(status, serde_json::json!({ "ok": false, "error": text }))
+}
+
+struct Session {
+    file: PathBuf,
+    skel: Option<PathBuf>,
+    port: u16,
+}
+
+impl Session {
+    fn base_name(p: &Path) -> String {
+        p.file_name()
+            .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+    }
+
+    fn is_anim(&self) -> bool {
+        self.file.extension().is_some_and(|e| e.eq_ignore_ascii_case("anim"))
+    }
+
+    /// True when the request names this server (loopback, this port).
+    fn addressed_to_us(&self, req: &Request, field: &'static str) -> bool {
+        let ok = [format!("127.0.0.1:{}", self.port), format!("localhost:{}", self.port)];
+        let value = req
+            .headers()
+            .iter()
+            .find(|h| h.field.as_str().as_str().eq_ignore_ascii_case(field))
+            .map(|h| h.value.as_str().to_string());
+        match (field, value) {
+            ("Host", Some(v)) => ok.contains(&v),
+            ("Origin", None) => true,
+            ("Origin", Some(v)) => ok.iter().any(|o| format!("http://{o}") == v),
+            _ => false,
+        }
+    }
+
+    fn handle(&self, mut req: Request) {
+        let reply = if !self.addressed_to_us(&req, "Host") {
+            error_reply(403, "this server answers only requests addressed to it on 127.0.0.1")
+        } else {
+            let url = req.url().split('?').next().unwrap_or("").to_string();
+            match (req.method(), url.as_str()) {
+                (Method::Get, "/" | "/index.html") => asset(INDEX_HTML.as_bytes(), "text/html; charset=utf-8"),
+                (Method::Get, "/app.js") => asset(APP_JS.as_bytes(), "text/javascript; charset=utf-8"),
+                (Method::Get, "/style.css") => asset(STYLE_CSS.as_bytes(), "text/css; charset=utf-8"),
+                (Method::Get, "/pkg/animcurve_wasm.js") => match WASM {
+                    Some((js, _)) => asset(js.as_bytes(), "text/javascript; charset=utf-8"),
+                    None => missing_wasm(),
+                },
+                (Method::Get, "/pkg/animcurve_wasm_bg.wasm") => match WASM {
+                    Some((_, wasm)) => asset(wasm, "application/wasm"),
+                    None => missing_wasm(),
+                },
+                (Method::Get, "/api/session") => json_reply(
+                    200,
+                    serde_json::json!({
+                        "ok": true,
+                        "file": Session::base_name(&self.file),
+                        "path": self.file.display().to_string(),
+                        "skel": self.skel.as_deref().map(Session::base_name),
+                        "editable": self.is_anim(),
+                    }),
+                ),
+                (Method::Get, "/api/file") => file_reply(&self.file),
+                (Method::Get, "/api/skel") => match &self.skel {
+                    Some(p) => file_reply(p),
+                    None => error_reply(404, "no skeleton: start the viewer with --skel FILE.skel"),
+                },
+                (Method::Post, "/api/save") => {
+                    if self.addressed_to_us(&req, "Origin") {
+                        self.save(&mut req)
+                    } else {
+                        error_reply(403, "saves are accepted only from the viewer's own page")
+                    }
+                }
+                (Method::Get, _) => error_reply(404, &format!("no such page: {url}")),
+                _ => error_reply(405, "only GET, and POST to /api/save"),
+            }
+        };
+        // A browser that went away is not an error worth reporting.
+        let _ = req.respond(reply);
+    }
+
+    fn save(&self, req: &mut Request) -> Response<std::io::Cursor<Vec<u8>>> {
+        if !self.is_anim() {
+            return error_reply(400, "only .anim files are saved; this one is shown read-only");
+        }
+        let mut body = Vec::new();
+        let read = req.as_reader().take(SAVE_LIMIT as u64 + 1).read_to_end(&mut body);
+        if let Err(e) = read {
+            return error_reply(400, &format!("could not read the request: {e}"));
+        }
+        if body.len() > SAVE_LIMIT {
+            return error_reply(413, &format!("the file is larger than {} MiB", SAVE_LIMIT >> 20));
+        }
+        let Ok(text) = String::from_utf8(body) else {
+            return error_reply(400, "the text to save is not UTF-8");
+        };
+        // Parse before writing: what lands on disk is always a file the loader accepts.
+        let name = Session::base_name(&self.file);
+        if let Err(e) = animcurve_io::anim::parse(&name, &text) {
+            return error_reply(400, &format!("not saved, the text does not parse: {e}"));
+        }
+        match animcurve_io::write_atomic(&self.file, text.as_bytes()) {
+            Ok(()) => {
+                println!("animcurve view: saved {}", self.file.display());
+                json_reply(200, serde_json::json!({ "ok": true, "bytes": text.len() }))
+            }
+            Err(e) => {
+                eprintln!("animcurve view: save failed: {e}");
+                error_reply(500, &e.to_string())
+            }
+        }
+    }
+}
+
+fn asset(bytes: &[u8], kind: &str) -> Response<std::io::Cursor<Vec<u8>>> {
+    Response::from_data(bytes.to_vec())
+        .with_header(header("Content-Type", kind))
+        .with_header(header("Cache-Control", "no-cache"))
+}
+
+fn missing_wasm() -> Response<std::io::Cursor<Vec<u8>>> {
+    error_reply(
+        503,
+        "this animcurve was built without the viewer's WebAssembly: run `make viewer`, then rebuild",
+    )
+}
+
+fn file_reply(path: &Path) -> Response<std::io::Cursor<Vec<u8>>> {
+    match animcurve_io::read_bytes(path) {
+        Ok(bytes) => Response::from_data(bytes)
+            .with_header(header("Content-Type", "application/octet-stream"))
+            .with_header(header("Cache-Control", "no-store")),
+        Err(e) => error_reply(500, &e.to_string()),
+    }
+}
+
+/// `animcurve view FILE [--skel SKEL] [--port N]`: serve until Ctrl-C.
+pub fn view(args: &ViewArgs) -> Result<(), CliError> {
+    // Refuse a bad file now, in the terminal, rather than later in the page.
+    load(&args.file)?;
+    if let Some(skel) = &args.skel {
+        animcurve_io::skel::load(skel)?;
+    }
+    if WASM.is_none() {
+        return Err(CliError::Message(
+            "this animcurve was built without the viewer's WebAssembly: run `make viewer`, then rebuild".into(),
+        ));
+    }
+    let server = Server::http(("127.0.0.1", args.port))
+        .map_err(|e| CliError::Message(format!("cannot listen on 127.0.0.1:{}: {e}", args.port)))?;
+    let port = server
+        .server_addr()
+        .to_ip()
+        .map(|a| a.port())
+        .ok_or_else(|| CliError::Message("the server has no IP address".into()))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = Arc::clone(&stop);
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .map_err(|e| CliError::Message(format!("cannot catch Ctrl-C: {e}")))?;
+    let session = Session {
+        file: args.file.clone(),
+        skel: args.skel.clone(),
+        port,
+    };
+    println!(
+        "animcurve view: {} at http://127.0.0.1:{port}/ (Ctrl-C to stop)",
+        args.file.display()
+    );
+    while !stop.load(Ordering::SeqCst) {
+        match server.recv_timeout(Duration::from_millis(100)) {
+            Ok(Some(req)) => session.handle(req),
+            Ok(None) => {}
+            Err(e) => return Err(CliError::Message(format!("the server stopped: {e}"))),
+        }
+    }
+    println!("animcurve view: stopped");
+    Ok(())
+}

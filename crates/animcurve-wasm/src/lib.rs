@@ -1,0 +1,275 @@
+//! # animcurve-wasm
+//!
+//! The browser build of animcurve: the viewer page evaluates, draws and edits channels with
+//! exactly the code the `animcurve` command uses (built for `wasm32-unknown-unknown` and
+//! bound by wasm-bindgen). [`document`] holds the logic and is plain Rust; this file only
+//! turns its results into JavaScript values.
+#![warn(missing_docs)]
+
+pub mod document;
+
+use animcurve::format_f64;
+use animcurve::{AnyChannel, Query};
+use wasm_bindgen::prelude::*;
+
+use document::{Document, Refusal, SourceFormat};
+
+fn js(e: Refusal) -> JsError {
+    JsError::new(&e.0)
+}
+
+/// One opened file, for the page.
+#[wasm_bindgen]
+pub struct Viewer {
+    doc: Document,
+}
+
+fn query(name: &str) -> Result<Query, JsError> {
+    Ok(match name {
+        "value" => Query::Value,
+        "value_left" => Query::ValueLeft,
+        "derivative" => Query::Derivative,
+        "derivative_left" => Query::DerivativeLeft,
+        _ => return Err(JsError::new(&format!("unknown query '{name}'"))),
+    })
+}
+
+#[wasm_bindgen]
+impl Viewer {
+    /// Open a file's bytes; the extension of `file_name` picks the format.
+    #[wasm_bindgen(constructor)]
+    pub fn new(file_name: &str, bytes: &[u8]) -> Result<Viewer, JsError> {
+        Ok(Viewer {
+            doc: Document::open(file_name, bytes).map_err(js)?,
+        })
+    }
+
+    /// Drive the stick figure with a course skeleton.
+    pub fn attach_skeleton(&mut self, file_name: &str, text: &str) -> Result<(), JsError> {
+        self.doc.attach_skeleton(file_name, text).map_err(js)
+    }
+
+    /// `anim`, `bvh` or `acz`.
+    pub fn format(&self) -> String {
+        match self.doc.format() {
+            SourceFormat::Anim => "anim",
+            SourceFormat::Bvh => "bvh",
+            SourceFormat::Acz => "acz",
+        }
+        .into()
+    }
+
+    /// True when edits can be saved.
+    pub fn editable(&self) -> bool {
+        self.doc.editable()
+    }
+
+    /// True when there are unsaved edits.
+    pub fn unsaved(&self) -> bool {
+        self.doc.unsaved()
+    }
+
+    /// The clip's play range `[start, end]`.
+    pub fn range(&self) -> Vec<f64> {
+        let (a, b) = self.doc.clip().range();
+        vec![a, b]
+    }
+
+    /// Seconds per frame of a sampled source, or 0.
+    pub fn frame_period(&self) -> f64 {
+        self.doc.frame_period().unwrap_or(0.0)
+    }
+
+    /// The channels as JSON: `[{name, label, kind, keys, before, after, range, editable}]`.
+    pub fn channels_json(&self) -> String {
+        let clip = self.doc.clip();
+        let list: Vec<serde_json::Value> = clip
+            .names()
+            .iter()
+            .zip(clip.channels())
+            .enumerate()
+            .map(|(i, (name, ch))| {
+                let count = match ch {
+                    AnyChannel::Keyframe(c) => c.len(),
+                    AnyChannel::Raw(r) => r.len(),
+                    AnyChannel::Compressed(c) => c.len(),
+                    AnyChannel::Expression(_) => 0,
+                };
+                let (before, after) = ch.extrapolation();
+                serde_json::json!({
+                    "name": name,
+                    "label": self.doc.channel_label(i),
+                    "kind": ch.kind(),
+                    "keys": count,
+                    "before": before.name(),
+                    "after": after.name(),
+                    "range": ch.key_range().map(|(a, b)| vec![a, b]),
+                    "editable": self.doc.editable() && ch.as_keyframe().is_some(),
+                })
+            })
+            .collect();
+        serde_json::Value::Array(list).to_string()
+    }
+
+    /// Keys of channel `i` as `[time, value, tangent_in, tangent_out, ...]` (empty for
+    /// channels without keys).
+    pub fn key_data(&self, i: usize) -> Vec<f64> {
+        match self.doc.clip().channel(i).and_then(AnyChannel::as_keyframe) {
+            Some(c) => c
+                .keys()
+                .iter()
+                .flat_map(|k| [k.time, k.value, k.tangent_in, k.tangent_out])
+                .collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// The rules of channel `i`'s keys as `"in out,in out,..."`.
+    pub fn key_rules(&self, i: usize) -> String {
+        match self.doc.clip().channel(i).and_then(AnyChannel::as_keyframe) {
+            Some(c) => c
+                .keys()
+                .iter()
+                .map(|k| format!("{} {}", k.rule_in.name(), k.rule_out.name()))
+                .collect::<Vec<_>>()
+                .join(","),
+            None => String::new(),
+        }
+    }
+
+    /// Channel `i` at time `t` (`query`: value, value_left, derivative, derivative_left).
+    pub fn sample(&self, i: usize, t: f64, query_name: &str) -> Result<f64, JsError> {
+        let q = query(query_name)?;
+        let ch = self
+            .doc
+            .clip()
+            .channel(i)
+            .ok_or_else(|| JsError::new(&format!("no channel {i}")))?;
+        Ok(ch.sample(t, q, &mut Default::default()))
+    }
+
+    /// The text `animcurve eval FILE --channel ... --times ...` prints, byte for byte.
+    pub fn eval_text(&self, channels: Vec<u32>, times: Vec<f64>, query_name: &str) -> Result<String, JsError> {
+        let q = query(query_name)?;
+        let n = self.doc.clip().len();
+        let selected: Vec<usize> = channels.iter().map(|&c| c as usize).collect();
+        if let Some(bad) = selected.iter().find(|&&c| c >= n) {
+            return Err(JsError::new(&format!("no channel {bad}: the file has {n}")));
+        }
+        Ok(animcurve_io::table::eval_text(self.doc.clip(), &selected, &times, q))
+    }
+
+    /// A polyline `[t, v, ...]` drawing channel `i` over `[a, b]` within `tolerance_px`.
+    pub fn polyline(
+        &self,
+        i: usize,
+        a: f64,
+        b: f64,
+        px_per_s: f64,
+        px_per_unit: f64,
+        tolerance_px: f64,
+    ) -> Result<Vec<f64>, JsError> {
+        self.doc
+            .polyline(i, a, b, px_per_s, px_per_unit, tolerance_px)
+            .map_err(js)
+    }
+
+    /// Start dragging a key of channel `i`.
+    pub fn begin_drag(&mut self, i: usize) -> Result<(), JsError> {
+        self.doc.begin_drag(i).map_err(js)
+    }
+
+    /// Move key `k` during a drag; refused (unchanged) if it would pass a neighbour.
+    pub fn drag_key(&mut self, i: usize, k: usize, time: f64, value: f64) -> Result<(), JsError> {
+        self.doc.drag_key(i, k, time, value).map_err(js)
+    }
+
+    /// End a drag: keep it as one step, or put everything back.
+    pub fn end_drag(&mut self, commit: bool) -> Result<(), JsError> {
+        self.doc.end_drag(commit).map_err(js)
+    }
+
+    /// Set a key's rules by name.
+    pub fn set_rules(&mut self, i: usize, k: usize, rule_in: &str, rule_out: &str) -> Result<(), JsError> {
+        self.doc.set_rules(i, k, rule_in, rule_out).map_err(js)
+    }
+
+    /// Fix one side's slope.
+    pub fn set_tangent(&mut self, i: usize, k: usize, incoming: bool, slope: f64) -> Result<(), JsError> {
+        self.doc.set_tangent(i, k, incoming, slope).map_err(js)
+    }
+
+    /// Fix one side's slope during a drag.
+    pub fn drag_tangent(&mut self, i: usize, k: usize, incoming: bool, slope: f64) -> Result<(), JsError> {
+        self.doc.drag_tangent(i, k, incoming, slope).map_err(js)
+    }
+
+    /// Set a channel's extrapolation by name.
+    pub fn set_extrapolation(&mut self, i: usize, before: &str, after: &str) -> Result<(), JsError> {
+        self.doc.set_extrapolation(i, before, after).map_err(js)
+    }
+
+    /// Add a key on the curve at `time`; returns its index.
+    pub fn add_key(&mut self, i: usize, time: f64) -> Result<usize, JsError> {
+        self.doc.add_key(i, time).map_err(js)
+    }
+
+    /// Delete a key.
+    pub fn delete_key(&mut self, i: usize, k: usize) -> Result<(), JsError> {
+        self.doc.delete_key(i, k).map_err(js)
+    }
+
+    /// Undo; returns the channel touched, or -1 when there was nothing to undo.
+    pub fn undo(&mut self) -> Result<i32, JsError> {
+        Ok(self.doc.undo().map_err(js)?.map_or(-1, |i| i as i32))
+    }
+
+    /// Redo; returns the channel touched, or -1.
+    pub fn redo(&mut self) -> Result<i32, JsError> {
+        Ok(self.doc.redo().map_err(js)?.map_or(-1, |i| i as i32))
+    }
+
+    /// `[undo steps, redo steps]`.
+    pub fn history(&self) -> Vec<u32> {
+        let (u, r) = self.doc.history();
+        vec![u as u32, r as u32]
+    }
+
+    /// The `.anim` text with the edits.
+    pub fn save_text(&self) -> Result<String, JsError> {
+        self.doc.save_text().map_err(js)
+    }
+
+    /// The last save text reached the disk.
+    pub fn mark_saved(&mut self) {
+        self.doc.mark_saved()
+    }
+
+    /// True when a skeleton poses a stick figure.
+    pub fn has_rig(&self) -> bool {
+        !self.doc.rig_names().is_empty()
+    }
+
+    /// Names of the stick figure's points, JSON.
+    pub fn rig_names_json(&self) -> String {
+        serde_json::to_string(&self.doc.rig_names()).unwrap_or_else(|_| "[]".into())
+    }
+
+    /// Each point's parent (-1 for a root).
+    pub fn rig_parents(&self) -> Result<Vec<i32>, JsError> {
+        let (_, parents) = self.doc.pose(self.doc.clip().range().0).map_err(js)?;
+        Ok(parents.iter().map(|p| p.map_or(-1, |p| p as i32)).collect())
+    }
+
+    /// World positions `[x, y, z, ...]` of the stick figure at clip time `t`.
+    pub fn pose(&self, t: f64) -> Result<Vec<f64>, JsError> {
+        let (points, _) = self.doc.pose(t).map_err(js)?;
+        Ok(points.into_iter().flatten().collect())
+    }
+}
+
+/// Shortest round-trip text for a number, exactly as the CLI prints it.
+#[wasm_bindgen]
+pub fn format_number(x: f64) -> String {
+    format_f64(x)
+}

@@ -1,0 +1,402 @@
+// The viewer in a real browser: Debian's Chromium, driven by playwright-core.
+//
+// Each test starts `animcurve view` on a copy of a fixture, so edits never touch
+// testdata/. Expected numbers come from the `animcurve eval` and `animcurve pose`
+// commands, run separately: the page must print exactly the same strings.
+// Screenshots land in out/browser/.
+
+import { test, before, after } from "node:test";
+import assert from "node:assert/strict";
+import { spawn, execFileSync } from "node:child_process";
+import { mkdtempSync, copyFileSync, readFileSync, writeFileSync, mkdirSync, renameSync, existsSync, readdirSync } from "node:fs";
+import { tmpdir } from "node:os";
+import { join, dirname, basename } from "node:path";
+import { fileURLToPath } from "node:url";
+import http from "node:http";
+import { chromium } from "playwright-core";
+
+const here = dirname(fileURLToPath(import.meta.url));
+const root = join(here, "..", "..");
+const cli = process.env.ANIMCURVE_BIN || join(root, "target", "debug", "animcurve");
+const testdata = join(root, "testdata");
+const shots = join(root, "out", "browser");
+const shared = process.env.ANIMCURVE_SHARED_DATA || join(root, "..", "shared", "data");
+mkdirSync(shots, { recursive: true });
+
+const CHROMIUM_ARGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+  "--disable-component-update", "--disable-sync", "--no-first-run"];
+
+let browser;
+before(async () => {
+  browser = await chromium.launch({ executablePath: process.env.CHROMIUM || "/usr/bin/chromium", args: CHROMIUM_ARGS });
+});
+after(async () => {
+  await browser?.close();
+});
+
+/** Copy fixtures into a fresh folder; returns the folder. */
+function workdir(...files) {
+  const dir = mkdtempSync(join(tmpdir(), "animcurve-view-"));
+  for (const f of files) copyFileSync(f, join(dir, basename(f)));
+  return dir;
+}
+
+/** Start `animcurve view`; resolves once it prints its URL. */
+function serve(file, extra = []) {
+  return new Promise((resolve, reject) => {
+    const proc = spawn(cli, ["view", file, "--port", "0", ...extra], { stdio: ["ignore", "pipe", "pipe"] });
+    let out = "";
+    let err = "";
+    const timer = setTimeout(() => reject(new Error(`no URL from animcurve view: ${out} ${err}`)), 15000);
+    proc.stdout.on("data", (d) => {
+      out += d;
+      const m = out.match(/http:\/\/127\.0\.0\.1:(\d+)\//);
+      if (m) {
+        clearTimeout(timer);
+        resolve({ url: m[0], port: +m[1], proc, output: () => out, errors: () => err });
+      }
+    });
+    proc.stderr.on("data", (d) => (err += d));
+    proc.on("exit", (code) => reject(new Error(`animcurve view exited ${code}: ${err}`)));
+  });
+}
+
+function stop(server) {
+  return new Promise((resolve) => {
+    server.proc.removeAllListeners("exit");
+    server.proc.on("exit", (code, signal) => resolve({ code, signal }));
+    server.proc.kill("SIGINT");
+  });
+}
+
+async function open(server, viewport = { width: 1400, height: 860 }) {
+  const page = await browser.newPage({ viewport });
+  const problems = [];
+  page.on("pageerror", (e) => problems.push(e.message));
+  await page.goto(server.url);
+  await page.waitForFunction(() => window.animcurveView && (window.animcurveView.ready || window.animcurveView.error), null, { timeout: 20000 });
+  const error = await page.evaluate(() => window.animcurveView.error || null);
+  assert.equal(error, null, `the page could not open the file: ${error}`);
+  page.problems = problems;
+  return page;
+}
+
+function cliEval(file, times, channels = []) {
+  const tf = join(dirname(file), "times.txt");
+  writeFileSync(tf, times.map((t) => (Object.is(t, -0) ? "-0" : String(t))).join("\n") + "\n");
+  const args = ["eval", file, "--times-file", tf, ...channels.flatMap((c) => ["--channel", String(c)])];
+  return execFileSync(cli, args, { encoding: "utf8" });
+}
+
+/** Times over and around a range: inside, at the ends, extrapolated over several periods. */
+function probeTimes(a, b) {
+  const len = b > a ? b - a : 1;
+  const out = [a, b, -0, 0, a - 3.5 * len, b + 2.25 * len, 1e6, -1e5 - 0.1];
+  for (let i = 0; i <= 60; i++) out.push(a - len + (3 * len * i) / 60);
+  return out;
+}
+
+async function sameNumbers(file, extra = []) {
+  const server = await serve(file, extra);
+  try {
+    const page = await open(server);
+    const { n, range } = await page.evaluate(() => ({
+      n: window.animcurveView.state.channels.length,
+      range: Array.from(window.animcurveView.state.viewer.range()),
+    }));
+    const times = probeTimes(range[0], range[1]);
+    const channels = [...Array(n).keys()];
+    const inPage = await page.evaluate(([c, t]) => window.animcurveView.evalText(c, t), [channels, times]);
+    const fromCli = cliEval(file, times);
+    assert.equal(inPage, fromCli, `${basename(file)}: the page and animcurve eval disagree`);
+    assert.ok(fromCli.split("\n").length > 60);
+    await page.close();
+    return n;
+  } finally {
+    await stop(server);
+  }
+}
+
+test("the page prints exactly what animcurve eval prints (project fixtures)", async () => {
+  const dir = workdir(join(testdata, "demo.anim"), join(testdata, "walker.anim"), join(testdata, "tiny.bvh"), join(testdata, "tiny.acz"));
+  for (const f of ["demo.anim", "walker.anim", "tiny.bvh", "tiny.acz"]) {
+    const n = await sameNumbers(join(dir, f));
+    assert.ok(n > 0, f);
+  }
+});
+
+test("the page prints exactly what animcurve eval prints (course files and mocap)", async (t) => {
+  const wasp = join(shared, "cse169", "wasp_walk", "wasp_walk.anim");
+  if (!existsSync(wasp)) {
+    t.skip(`no shared data at ${shared} (set ANIMCURVE_SHARED_DATA)`);
+    return;
+  }
+  const bvhDir = join(shared, "bvh");
+  const bvhs = [];
+  const walk = (d) => {
+    for (const e of readdirSync(d, { withFileTypes: true })) {
+      if (e.isDirectory()) walk(join(d, e.name));
+      else if (e.name.toLowerCase().endsWith(".bvh")) bvhs.push(join(d, e.name));
+    }
+  };
+  if (existsSync(bvhDir)) walk(bvhDir);
+  bvhs.sort();
+  const dir = workdir(wasp, ...bvhs.slice(0, 1));
+  const anim = join(dir, "wasp_walk.anim");
+  assert.equal(await sameNumbers(anim), countChannels(anim));
+  if (bvhs.length) await sameNumbers(join(dir, basename(bvhs[0])));
+});
+
+function countChannels(file) {
+  const info = execFileSync(cli, ["info", file], { encoding: "utf8" });
+  return +info.match(/^channels: (\d+)$/m)[1];
+}
+
+test("draws every selected curve, reads values at the cursor equal to the CLI", async () => {
+  const dir = workdir(join(testdata, "demo.anim"));
+  const file = join(dir, "demo.anim");
+  const server = await serve(file);
+  try {
+    const page = await open(server);
+    await page.waitForTimeout(100);
+    // All four channels of the demo are selected and drawn.
+    assert.equal(await page.locator("#channel-list li").count(), 4);
+    assert.equal(await page.getAttribute("#graph", "data-curves"), "4");
+    assert.equal(await page.getAttribute("#graph", "data-keys"), String(3 + 3 + 5 + 4));
+    await page.screenshot({ path: join(shots, "demo-all-curves.png") });
+    // Select two with a click and a ctrl-click.
+    await page.locator("#channel-list li").nth(1).click();
+    await page.locator("#channel-list li").nth(3).click({ modifiers: ["Control"] });
+    await page.waitForTimeout(50);
+    assert.equal(await page.getAttribute("#graph", "data-curves"), "2");
+    // The search filters the list.
+    await page.fill("#search", "2");
+    assert.equal(await page.locator("#channel-list li").count(), 1);
+    await page.fill("#search", "");
+    // Move the cursor by typing a time; the readout matches `animcurve eval` string for string.
+    for (const t of ["0.73", "2.6", "-0.35"]) {
+      await page.fill("#time", t);
+      await page.press("#time", "Enter");
+      const shown = await page.locator("#readout td.value").allTextContents();
+      const line = cliEval(file, [+t], [1, 3]).trim().split(" ");
+      assert.deepEqual(shown, line.slice(1), `values at t=${t}`);
+    }
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await stop(server);
+  }
+});
+
+async function drag(page, from, to) {
+  await page.mouse.move(from.x, from.y);
+  await page.mouse.down();
+  const steps = 8;
+  for (let s = 1; s <= steps; s++) {
+    await page.mouse.move(from.x + ((to.x - from.x) * s) / steps, from.y + ((to.y - from.y) * s) / steps);
+  }
+  await page.mouse.up();
+}
+
+test("drag a key and save; reload finds the edit; undo and redo", async () => {
+  const dir = workdir(join(testdata, "demo.anim"));
+  const file = join(dir, "demo.anim");
+  const original = readFileSync(file, "utf8");
+  const server = await serve(file);
+  try {
+    let page = await open(server);
+    await page.evaluate(() => window.animcurveView.select([1]));
+    await page.waitForTimeout(50);
+    const before = await page.evaluate(() => window.animcurveView.keys(1));
+    const p = await page.evaluate(() => window.animcurveView.keyPoint(1, 1));
+    await drag(page, p, { x: p.x + 40, y: p.y - 50 });
+    const afterDrag = await page.evaluate(() => window.animcurveView.keys(1));
+    assert.ok(afterDrag[4] > before[4], `key 1 moved later: ${before[4]} -> ${afterDrag[4]}`);
+    assert.ok(afterDrag[5] > before[5], `key 1 moved up: ${before[5]} -> ${afterDrag[5]}`);
+    assert.ok(await page.isVisible("#dirty"));
+    // Undo puts it back, redo brings the edit again.
+    await page.keyboard.press("Control+z");
+    assert.deepEqual(await page.evaluate(() => window.animcurveView.keys(1)), before);
+    await page.keyboard.press("Control+Shift+z");
+    assert.deepEqual(await page.evaluate(() => window.animcurveView.keys(1)), afterDrag);
+    // Change the key's outgoing rule from the menu too, then save with the button.
+    await page.selectOption("#rule-out", "step");
+    assert.equal((await page.evaluate(() => window.animcurveView.state.viewer.key_rules(1))).split(",")[1], "clamped step");
+    const edited = await page.evaluate(() => window.animcurveView.keys(1));
+    assert.equal(edited[7], 0, "a step key leaves flat");
+    await page.click("#save");
+    await page.waitForFunction(() => document.getElementById("status").textContent.startsWith("Saved"));
+    assert.ok(!(await page.isVisible("#dirty")));
+    const saved = readFileSync(file, "utf8");
+    assert.notEqual(saved, original);
+    // The file on disk evaluates as the page does (checked by the CLI, separately).
+    const times = probeTimes(0, 2);
+    const inPage = await page.evaluate(([t]) => window.animcurveView.evalText([0, 1, 2, 3], t), [times]);
+    assert.equal(cliEval(file, times), inPage);
+    // Untouched channels did not change.
+    assert.equal(cliEval(file, times, [0, 2, 3]), execFileSync(cli, ["eval", join(testdata, "demo.anim"), "--times-file", join(dir, "times.txt"), "--channel", "0", "--channel", "2", "--channel", "3"], { encoding: "utf8" }));
+    await page.screenshot({ path: join(shots, "demo-after-edit.png") });
+    await page.close();
+    // A fresh page reads the saved file and finds the edit.
+    page = await open(server);
+    assert.deepEqual(await page.evaluate(() => window.animcurveView.keys(1)), edited);
+    assert.equal((await page.evaluate(() => window.animcurveView.state.viewer.key_rules(1))).split(",")[1], "clamped step");
+    await page.close();
+  } finally {
+    await stop(server);
+  }
+});
+
+test("a move past a neighbour is refused, shown, and leaves the file unchanged", async () => {
+  const dir = workdir(join(testdata, "demo.anim"));
+  const file = join(dir, "demo.anim");
+  const original = readFileSync(file);
+  const server = await serve(file);
+  try {
+    const page = await open(server);
+    await page.evaluate(() => window.animcurveView.select([1]));
+    await page.waitForTimeout(50);
+    const before = await page.evaluate(() => window.animcurveView.keys(1));
+    const p = await page.evaluate(() => window.animcurveView.keyPoint(1, 1));
+    // Key 2 is at t=1; go well past it, hold, and look at the page while refused.
+    const past = await page.evaluate(() => window.animcurveView.toPage(1.3, 0.5));
+    await page.mouse.move(p.x, p.y);
+    await page.mouse.down();
+    for (let s = 1; s <= 10; s++) await page.mouse.move(p.x + ((past.x - p.x) * s) / 10, p.y + ((past.y - p.y) * s) / 10);
+    const shown = await page.textContent("#status");
+    // The key follows the pointer up to its neighbour, then the move is refused.
+    assert.match(shown, /^Refused: key 1 at t=[0-9.]+ would pass key 2 at t=1 \(moving to t=1\.[0-9]+\)/);
+    assert.ok((await page.getAttribute("#status", "class")).includes("error"));
+    await page.screenshot({ path: join(shots, "demo-refused-move.png") });
+    await page.mouse.up();
+    assert.match(await page.textContent("#status"), /The key is back where it was/);
+    assert.deepEqual(await page.evaluate(() => window.animcurveView.keys(1)), before);
+    assert.ok(!(await page.isVisible("#dirty")));
+    await page.keyboard.press("Control+s");
+    await page.waitForTimeout(100);
+    assert.deepEqual(readFileSync(file), original);
+    await page.close();
+  } finally {
+    await stop(server);
+  }
+});
+
+test("a failed save says why and loses nothing; the next save works", async () => {
+  const dir = workdir(join(testdata, "demo.anim"));
+  const file = join(dir, "demo.anim");
+  const server = await serve(file);
+  try {
+    const page = await open(server);
+    await page.evaluate(() => window.animcurveView.select([0]));
+    await page.waitForTimeout(50);
+    const p = await page.evaluate(() => window.animcurveView.keyPoint(0, 1));
+    await drag(page, p, { x: p.x, y: p.y + 40 });
+    const edited = await page.evaluate(() => window.animcurveView.keys(0));
+    // Take the folder away: the temporary file of the atomic save cannot be made.
+    const moved = dir + "-away";
+    renameSync(dir, moved);
+    await page.click("#save");
+    await page.waitForFunction(() => document.getElementById("status").textContent.startsWith("Save failed"));
+    assert.match(await page.textContent("#status"), /cannot write|No such file|not found/i);
+    assert.match(await page.textContent("#status"), /Your edits are kept/);
+    assert.ok(await page.isVisible("#dirty"));
+    assert.deepEqual(await page.evaluate(() => window.animcurveView.keys(0)), edited);
+    // Bring it back: the same edits save.
+    renameSync(moved, dir);
+    await page.click("#save");
+    await page.waitForFunction(() => document.getElementById("status").textContent.startsWith("Saved"));
+    const line = cliEval(file, [edited[4]], [0]).trim().split(" ")[1];
+    // At a key's time the curve is exactly the key's value.
+    assert.equal(line, await page.evaluate((v) => window.animcurveView.format(v), edited[5]));
+    await page.close();
+  } finally {
+    await stop(server);
+  }
+});
+
+test("the rig follows the time cursor with the CLI's joint positions; playback runs", async () => {
+  const dir = workdir(join(testdata, "walker.anim"), join(testdata, "walker.skel"));
+  const anim = join(dir, "walker.anim");
+  const skel = join(dir, "walker.skel");
+  const server = await serve(anim, ["--skel", skel]);
+  try {
+    const page = await open(server);
+    const joints = execFileSync(cli, ["pose", skel, anim, "--time", "0"], { encoding: "utf8" }).trim().split("\n");
+    assert.equal(await page.getAttribute("#rig", "data-points"), String(joints.length));
+    for (const t of [0.37, 1.1]) {
+      await page.fill("#time", String(t));
+      await page.press("#time", "Enter");
+      const pose = await page.evaluate((tt) => Array.from(window.animcurveView.state.viewer.pose(tt)), t);
+      const lines = execFileSync(cli, ["pose", skel, anim, "--time", String(t)], { encoding: "utf8" }).trim().split("\n");
+      lines.forEach((l, j) => {
+        const xyz = l.split(" ").slice(-3).map(Number);
+        assert.deepEqual(pose.slice(3 * j, 3 * j + 3), xyz, `joint ${j} at t=${t}`);
+      });
+    }
+    // The list names the degrees of freedom the skeleton gives the channels.
+    assert.match(await page.locator("#channel-list li").nth(0).textContent(), /root\.tx/);
+    await page.fill("#time", "0");
+    await page.press("#time", "Enter");
+    await page.click("#play");
+    await page.waitForTimeout(400);
+    await page.click("#play");
+    const t = await page.evaluate(() => window.animcurveView.state.cursor);
+    assert.ok(t > 0.1 && t < 1.0, `played to ${t}`);
+    await page.screenshot({ path: join(shots, "walker-rig.png") });
+    // Light theme and a narrow window still show everything.
+    await page.click("#theme");
+    await page.setViewportSize({ width: 900, height: 1100 });
+    await page.waitForTimeout(100);
+    await page.screenshot({ path: join(shots, "walker-rig-narrow.png"), fullPage: true });
+    assert.equal(await page.isVisible("#rig"), true);
+    assert.deepEqual(page.problems, []);
+  } finally {
+    await stop(server);
+  }
+});
+
+function rawRequest(port, { method = "GET", path = "/", headers = {}, body = "" }) {
+  return new Promise((resolve, reject) => {
+    const req = http.request({ host: "127.0.0.1", port, method, path, headers }, (res) => {
+      let data = "";
+      res.on("data", (d) => (data += d));
+      res.on("end", () => resolve({ status: res.statusCode, body: data }));
+    });
+    req.on("error", reject);
+    req.end(body);
+  });
+}
+
+test("the server answers only its own page, refuses bad saves, and stops on Ctrl-C", async () => {
+  const dir = workdir(join(testdata, "demo.anim"));
+  const file = join(dir, "demo.anim");
+  const original = readFileSync(file);
+  const server = await serve(file);
+  const host = `127.0.0.1:${server.port}`;
+  // Another name for this address (DNS rebinding) is refused.
+  assert.equal((await rawRequest(server.port, { headers: { Host: `evil.example:${server.port}` } })).status, 403);
+  // A save posted by another site is refused.
+  const cross = await rawRequest(server.port, { method: "POST", path: "/api/save", headers: { Host: host, Origin: "http://evil.example" }, body: "animation {}" });
+  assert.equal(cross.status, 403);
+  // Text that does not parse is not written, and the reply says where it is wrong.
+  const bad = await rawRequest(server.port, { method: "POST", path: "/api/save", headers: { Host: host }, body: "animation { range 0 1 numchannels x" });
+  assert.equal(bad.status, 400);
+  assert.match(JSON.parse(bad.body).error, /demo\.anim:1:\d+: expected the number of channels/);
+  assert.deepEqual(readFileSync(file), original);
+  assert.equal((await rawRequest(server.port, { path: "/nope", headers: { Host: host } })).status, 404);
+  const wasm = await rawRequest(server.port, { path: "/pkg/animcurve_wasm_bg.wasm", headers: { Host: host } });
+  assert.equal(wasm.status, 200);
+  const { code } = await stop(server);
+  assert.equal(code, 0);
+  assert.match(server.output(), /animcurve view: stopped/);
+});
+
+test("a bad file is refused in the terminal before serving", () => {
+  const dir = workdir(join(testdata, "bad_rule.anim"));
+  let err = "";
+  try {
+    execFileSync(cli, ["view", join(dir, "bad_rule.anim"), "--port", "0"], { encoding: "utf8", stdio: ["ignore", "pipe", "pipe"] });
+  } catch (e) {
+    err = e.stderr;
+  }
+  assert.match(err, /bad_rule\.anim:\d+:\d+: expected/);
+});
