@@ -438,59 +438,7 @@ impl Document {
     /// times, repeated over every extrapolated copy. `None` when there are too many to matter
     /// (more than `limit`): the caller then samples per pixel.
     pub fn knots(&self, i: usize, a: f64, b: f64, limit: usize) -> Result<Option<Vec<f64>>> {
-        let ch = self.channel(i)?;
-        let base: Vec<f64> = match ch {
-            AnyChannel::Keyframe(c) => c.keys().iter().map(|k| k.time).collect(),
-            AnyChannel::Raw(r) => (0..r.len()).map(|s| r.sample_time(s)).collect(),
-            AnyChannel::Compressed(c) => {
-                let (t0, dt) = c.timing();
-                (0..c.len()).map(|s| t0 + s as f64 * dt).collect()
-            }
-            AnyChannel::Expression(_) => Vec::new(),
-        };
-        let (Some(&first), Some(&last)) = (base.first(), base.last()) else {
-            return Ok(Some(Vec::new()));
-        };
-        let period = last - first;
-        let mut out = Vec::new();
-        let inside = |t: f64| t >= a && t <= b;
-        out.extend(base.iter().copied().filter(|&t| inside(t)));
-        let (before, after) = ch.extrapolation();
-        let repeats = |e: Extrapolation| !matches!(e, Extrapolation::Constant | Extrapolation::Linear);
-        if period > 0.0 {
-            for (mode, dir) in [(before, -1.0), (after, 1.0)] {
-                if !repeats(mode) {
-                    continue;
-                }
-                let copies = if dir < 0.0 {
-                    (first - a) / period
-                } else {
-                    (b - last) / period
-                };
-                if copies <= 0.0 {
-                    continue;
-                }
-                if copies * base.len() as f64 > limit as f64 {
-                    return Ok(None);
-                }
-                for n in 1..=(copies.ceil() as i64) {
-                    let shift = dir * n as f64 * period;
-                    let mirrored = mode == Extrapolation::Bounce && n % 2 == 1;
-                    for &t in &base {
-                        let local = if mirrored { first + last - t } else { t };
-                        let x = local + shift;
-                        if inside(x) {
-                            out.push(x);
-                        }
-                    }
-                }
-            }
-        }
-        if out.len() > limit {
-            return Ok(None);
-        }
-        out.sort_by(f64::total_cmp);
-        Ok(Some(out))
+        Ok(self.channel(i)?.breakpoints(a, b, limit))
     }
 
     /// A polyline `[t0, v0, t1, v1, ...]` that draws channel `i` over `[a, b]` to within

@@ -94,6 +94,37 @@ fn bench(c: &mut Criterion) {
     }
     generated.finish();
 
+    // The same 1e6 precomputed times read from memory, the values consumed as they are made
+    // (evaluated into one 1024-value buffer that stays in L1, handed to black_box), against the floor
+    // of streaming the arrays: copying 8 MB of times into 8 MB of values costs what it costs
+    // whatever computes the values.
+    let mut streamed = c.benchmark_group("channel_1000_keys_streamed");
+    streamed.sample_size(10);
+    streamed.warm_up_time(std::time::Duration::from_millis(500));
+    streamed.measurement_time(std::time::Duration::from_secs(2));
+    streamed.throughput(Throughput::Elements(SAMPLES as u64));
+    for (name, ch, times) in cases.iter().take(2) {
+        streamed.bench_function(format!("cursor_batch_consumed/{name}"), |b| {
+            let mut values = vec![0.0; 1024];
+            b.iter(|| {
+                let mut cursor = Cursor::default();
+                for block in times.chunks(1024) {
+                    let v = &mut values[..block.len()];
+                    ch.evaluate_many_with(block, v, &mut cursor);
+                    black_box(&*v);
+                }
+            })
+        });
+    }
+    streamed.bench_function("memory_floor_copy_times_to_values", |b| {
+        let times = &cases[0].2;
+        b.iter(|| {
+            out.copy_from_slice(black_box(times));
+            black_box(&out);
+        })
+    });
+    streamed.finish();
+
     let mut group = c.benchmark_group("channel_1000_keys");
     group.sample_size(10);
     group.warm_up_time(std::time::Duration::from_millis(500));

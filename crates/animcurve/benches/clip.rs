@@ -68,6 +68,7 @@ fn bench(c: &mut Criterion) {
     let mut poses = vec![Pose::zeros(CHANNELS); PLAYERS];
     let mut contexts: Vec<CompiledContext> = (0..PLAYERS).map(|_| compiled.context()).collect();
     let mut out32 = vec![vec![0.0f32; CHANNELS]; PLAYERS];
+    let mut pose_block = vec![0.0f32; CHANNELS * PLAYERS];
 
     let mut group = c.benchmark_group("clip_72ch_1000_players");
     group.sample_size(20);
@@ -173,6 +174,46 @@ fn bench(c: &mut Criterion) {
                             }
                         });
                         black_box(&out32);
+                    },
+                    criterion::BatchSize::SmallInput,
+                )
+            });
+            // All instances' poses in one block, one call per frame.
+            group.bench_function(format!("compiled_batch/{order}/{threads}t"), |b| {
+                b.iter_batched(
+                    || frame_times(&mut frame),
+                    |frames| {
+                        let parts: Vec<_> = contexts
+                            .chunks_mut(chunk)
+                            .zip(pose_block.chunks_mut(chunk * CHANNELS))
+                            .map(Some)
+                            .collect();
+                        let parts = std::sync::Mutex::new(parts);
+                        run(&|k, players| {
+                            let (ctx, out) = parts.lock().unwrap()[k].take().unwrap();
+                            for ts in &frames {
+                                compiled.sample_many(ctx, &ts[players.clone()], out);
+                            }
+                        });
+                        black_box(&pose_block);
+                    },
+                    criterion::BatchSize::SmallInput,
+                )
+            });
+            // The engine's layout: all instances' poses in one block, one call per frame.
+            group.bench_function(format!("baked_batch/{order}/{threads}t"), |b| {
+                b.iter_batched(
+                    || frame_times(&mut frame),
+                    |frames| {
+                        let parts: Vec<_> = pose_block.chunks_mut(chunk * CHANNELS).map(Some).collect();
+                        let parts = std::sync::Mutex::new(parts);
+                        run(&|k, players| {
+                            let out = parts.lock().unwrap()[k].take().unwrap();
+                            for ts in &frames {
+                                baked.sample_many(&ts[players.clone()], out);
+                            }
+                        });
+                        black_box(&pose_block);
                     },
                     criterion::BatchSize::SmallInput,
                 )

@@ -25,8 +25,39 @@ use crate::raw::{Interpolation, RawChannel, RawError};
 /// as the baseline and picked at run time (no fused multiply-add, so the bits agree).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn lerp_rows(a: &[f32], b: &[f32], w: f32, out: &mut [f32]) {
-    for ((p, &a), &b) in out.iter_mut().zip(a).zip(b) {
-        *p = a + w * (b - a);
+    let n = out.len().min(a.len()).min(b.len());
+    let (a, b, out) = (&a[..n], &b[..n], &mut out[..n]);
+    for k in 0..n {
+        out[k] = a[k] + w * (b[k] - a[k]);
+    }
+}
+
+/// [`BakedClip::sample`] for many times, compiled for AVX2 as well as the baseline.
+/// The frame index and weight of eight times are found together (a vector loop of the
+/// same operations as [`BakedClip::rows_at`]), then their rows are interpolated.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn sample_rows(baked: &BakedClip, times: &[f64], poses: &mut [f32]) {
+    const GROUP: usize = 8;
+    let c = baked.channels;
+    let last = (baked.frames - 1) as f64;
+    let max_row = baked.frames.saturating_sub(2) as i64;
+    let step = if baked.frames > 1 { c } else { 0 };
+    for (ts, block) in times.chunks(GROUP).zip(poses.chunks_mut(GROUP * c)) {
+        let mut rows = [0usize; GROUP];
+        let mut weights = [0f32; GROUP];
+        for (k, &t) in ts.iter().enumerate() {
+            let f = ((t - baked.start) * baked.rate).clamp(0.0, last);
+            let f = if f.is_nan() { 0.0 } else { f };
+            let i = (f as i64).min(max_row);
+            rows[k] = i as usize * c;
+            weights[k] = (f - i as f64) as f32;
+        }
+        for ((pose, &row), &w) in block.chunks_exact_mut(c).zip(&rows).zip(&weights) {
+            let (a, b) = (&baked.data[row..row + c], &baked.data[row + step..row + step + c]);
+            for k in 0..c {
+                pose[k] = a[k] + w * (b[k] - a[k]);
+            }
+        }
     }
 }
 
@@ -131,24 +162,53 @@ impl BakedClip {
     }
 
     /// Fill `pose` at time `t`: the two nearest frames, interpolated.
+    #[inline]
     pub fn sample(&self, t: f64, pose: &mut [f32]) {
         let n = self.channels.min(pose.len());
         if self.frames == 0 || n == 0 {
             return;
         }
-        let f = ((t - self.start) * self.rate).clamp(0.0, (self.frames - 1) as f64);
+        let (row, next, w) = self.rows_at(t);
+        lerp_rows(&self.data[row..row + n], &self.data[next..next + n], w, &mut pose[..n]);
+    }
+
+    /// Where the two frames around `t` start in `data`, and the weight of the second.
+    /// Needs at least one frame.
+    #[inline(always)]
+    fn rows_at(&self, t: f64) -> (usize, usize, f32) {
+        let last = (self.frames - 1) as f64;
+        let f = ((t - self.start) * self.rate).clamp(0.0, last);
         let f = if f.is_nan() { 0.0 } else { f };
-        let i = (f as usize).min(self.frames.saturating_sub(2));
+        // `f` is in [0, frames - 1], so the signed conversion (one instruction, unlike the
+        // unsigned one) is exact.
+        let i = (f as i64 as usize).min(self.frames.saturating_sub(2));
         let w = (f - i as f64) as f32;
-        let row0 = &self.data[i * self.channels..i * self.channels + n];
-        let row1 = if self.frames > 1 {
-            &self.data[(i + 1) * self.channels..(i + 1) * self.channels + n]
-        } else {
-            row0
-        };
-        for ((p, &a), &b) in pose[..n].iter_mut().zip(row0).zip(row1) {
-            *p = a + w * (b - a);
+        let row = i * self.channels;
+        let next = if self.frames > 1 { row + self.channels } else { row };
+        (row, next, w)
+    }
+
+    /// Fill one pose per time into `poses`, laid out pose after pose (`channels()` values
+    /// each; `poses` must hold `times.len() * channels()`). The same numbers as
+    /// [`sample`](Self::sample) for each time, with one run-time CPU dispatch for the batch
+    /// instead of one per pose: the form an engine steps all instances of a clip in.
+    ///
+    /// ```
+    /// # use animcurve::{baked::BakedClip, Channel, Clip, Key};
+    /// # let mut clip = Clip::new((0.0, 1.0));
+    /// # clip.push("x", Channel::from_keys([Key::new(0.0, 0.0), Key::new(1.0, 2.0)]).unwrap()).unwrap();
+    /// let baked = BakedClip::bake(&clip, 10.0).unwrap();
+    /// let mut poses = [0.0f32; 2];
+    /// baked.sample_many(&[0.25, 0.75], &mut poses);
+    /// let mut one = [0.0f32];
+    /// baked.sample(0.75, &mut one);
+    /// assert_eq!(poses[1], one[0]);
+    /// ```
+    pub fn sample_many(&self, times: &[f64], poses: &mut [f32]) {
+        if self.channels == 0 || self.frames == 0 {
+            return;
         }
+        sample_rows(self, times, poses);
     }
 
     /// The baked frames as a clip of raw channels (linear interpolation), for fitting.

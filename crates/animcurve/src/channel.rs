@@ -439,10 +439,9 @@ impl Channel {
             let c = cursor.key as usize;
             if c + 1 < self.keys.len() {
                 let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
-                // Phase 1: how far the run inside this span goes (a compare per time).
-                let run = times[i..].iter().take_while(|&&t| start <= t && t < end).count();
+                // The run of times inside this span, checked and evaluated eight at a time.
+                let run = horner_run(&s, start, end, &times[i..], &mut out[i..]);
                 if run > 0 {
-                    horner_run(&s, start, &times[i..i + run], &mut out[i..i + run]);
                     i += run;
                     continue;
                 }
@@ -787,13 +786,38 @@ impl Channel {
 /// the baseline (picked at run time). Multiplies and adds stay separate (Rust never
 /// fuses them), so every build gives the same bits. A time on the key gives the key's
 /// value exactly.
+/// Evaluate the leading `times` that lie in `[start, end)` with span `s`; returns how many.
+/// Eight at a time the range check is one vector compare (non-short-circuit `&`) and the
+/// cubic is vectorized; the arithmetic is [`Span::value`]'s, so results are bit-identical
+/// to one-at-a-time evaluation (Rust never contracts `a * b + c` into a fused multiply-add).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn horner_run(s: &Span, start: f64, times: &[f64], out: &mut [f64]) {
-    for (o, &t) in out.iter_mut().zip(times) {
-        let x = t - start;
-        let v = s.value(x);
-        *o = if x == 0.0 { s.d } else { v };
+fn horner_run(s: &Span, start: f64, end: f64, times: &[f64], out: &mut [f64]) -> usize {
+    const LANES: usize = 8;
+    let n = times.len().min(out.len());
+    let mut i = 0;
+    while i + LANES <= n {
+        let t: &[f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
+        let inside = t.iter().fold(true, |acc, &t| acc & (start <= t) & (t < end));
+        if !inside {
+            break;
+        }
+        let o: &mut [f64; LANES] = (&mut out[i..i + LANES]).try_into().expect("LANES values");
+        for k in 0..LANES {
+            let x = t[k] - start;
+            // At a key (x == 0) the key's value bit for bit, so -0.0 stays -0.0; written as a
+            // mask, not a branch, so the eight lanes stay vectorized.
+            let at_key = ((x == 0.0) as u64).wrapping_neg();
+            o[k] = f64::from_bits((s.d.to_bits() & at_key) | (s.value(x).to_bits() & !at_key));
+        }
+        i += LANES;
     }
+    while i < n && start <= times[i] && times[i] < end {
+        let x = times[i] - start;
+        let v = s.value(x);
+        out[i] = if x == 0.0 { s.d } else { v };
+        i += 1;
+    }
+    i
 }
 
 impl KeyRange for Channel {

@@ -1,18 +1,18 @@
 //! The compiled playback form of a clip: read-only, compact, fast to sample.
 //!
-//! [`CompiledClip::compile`] is the only way in. It lays every channel's spans out as
-//! one shared table of span records: start and end time (`f64`) and `f32` Hermite
-//! coefficients (end values and scaled slopes) in span-local time (a record per span
-//! rather than separate arrays, because a look-up gathers one span per channel). The constant and linear ends
-//! are spans too (from `-inf` and to `+inf`), so a channel never leaves its table
-//! unless it cycles. Each instance owns a [`CompiledContext`]: one `u32` span index per
-//! channel, 4 bytes, so a thousand instances of a 72-channel clip keep their state in
-//! L2. A frame checks each channel's span, re-seats the few that moved on (next span,
-//! then a bisection), and evaluates; the table is shared and stays hot in cache.
+//! [`CompiledClip::compile`] is the only way in. It cuts the clip's play range at every
+//! time where any channel has a key (or a sample, or a key of a cycled copy): between two
+//! such *knots* every channel is a single cubic, which its values and slopes at the two
+//! ends give exactly (the Hermite form). The table stores, segment by segment, those four
+//! numbers for every channel as `f32`, channel after channel (structure of arrays). So a
+//! time needs one segment search and one set of Hermite weights for the whole clip, and
+//! each channel is then four multiply-adds on contiguous data, eight channels at a time.
+//! Each instance owns a [`CompiledContext`]: the segment it was last on, 4 bytes.
 //!
-//! The time mapping stays `f64`: cycled, offset and mirrored copies go through the same
-//! [`locate`] as every channel kind, then the span found is evaluated at its span-local
-//! time. Only the span-local time and the coefficients are `f32`. Results are within
+//! What the table cannot hold exactly is evaluated on the channels themselves, in `f64`:
+//! times outside the play range, times exactly on a knot (so keys, jumps and seams have
+//! the contract's values), NaN and infinities, expression channels, and any channel whose
+//! tabulated segments fail the check made at compile time. Everything else is within
 //! `1e-5` relative plus `1e-6` absolute of the `f64` channels (a property test checks it).
 //!
 //! ```
@@ -25,250 +25,234 @@
 //! let mut pose = vec![0.0f32; compiled.len()];
 //! compiled.sample(&mut ctx, 10.25, &mut pose);
 //! assert!((pose[0] as f64 - clip.channels()[0].evaluate(10.25)).abs() < 1e-6);
+//! compiled.sample(&mut ctx, 0.3, &mut pose);
+//! assert!((pose[0] as f64 - clip.channels()[0].evaluate(0.3)).abs() < 1e-6);
 //! ```
 
-use crate::channel::Span;
+use crate::channel::Cursor;
 use crate::clip::{AnyChannel, Clip};
-use crate::expression::ExpressionChannel;
-use crate::extrapolation::{locate, Ends, Extrapolation, Located, Query};
-use crate::raw::{Interpolation, RawChannel};
+use crate::extrapolation::Query;
 
-/// One channel's place in the shared span table.
-#[derive(Clone, Debug)]
-struct Track {
-    /// First span of this track (the "before" span), and one past its last ("after").
-    first: u32,
-    end: u32,
-    /// The first span also holds every time below its start (a constant or linear
-    /// before side, or an empty channel).
-    open_before: bool,
-    ends: Option<Ends>,
-    before: Extrapolation,
-    after: Extrapolation,
-    /// Formulas are evaluated exactly each frame rather than tabulated.
-    formula: Option<ExpressionChannel>,
+/// The table never grows past this many bytes; channels that would push it further are
+/// evaluated exactly instead.
+const TABLE_LIMIT_BYTES: usize = 256 << 20;
+
+/// The weights of the three stored changes at `u` in `[0, 1]`: the value is
+/// `p0 + w[0] (p1 - p0) + w[1] m0 + w[2] m1` (the Hermite form with `p1` written as a change).
+#[inline(always)]
+fn hermite_weights(u: f64) -> [f32; 3] {
+    let (u2, u3) = (u * u, u * u * u);
+    [
+        (3.0 * u2 - 2.0 * u3) as f32, // p1 - p0
+        (u3 - 2.0 * u2 + u) as f32,   // m0 (slope x segment length)
+        (u3 - u2) as f32,             // m1
+    ]
 }
 
-/// One span of the shared table, valid on `[start, stop)`, in Hermite form: end values
-/// `p0`, `p1` and end slopes scaled by the span length `m0`, `m1`, evaluated at
-/// `u = (t - start) / D`. The Hermite form keeps the `f32` numbers the size of the data
-/// (power-basis coefficients can be far larger than the values they produce, and their
-/// rounding shows near zero). A line (`inv_d == 0`) is `p0 + (t - start) m0`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[repr(C)]
-struct SpanRecord {
-    start: f64,
-    stop: f64,
-    inv_d: f64,
-    p0: f32,
-    p1: f32,
-    m0: f32,
-    m1: f32,
-}
-
-impl SpanRecord {
-    fn from_span(start: f64, stop: f64, s: &Span) -> SpanRecord {
-        let d = stop - start;
-        if d > 0.0 && d.is_finite() {
-            // Back from the folded power form to the Hermite form (exact up to rounding).
-            let p1 = s.value(d);
-            let v1 = s.slope(d);
-            SpanRecord {
-                start,
-                stop,
-                inv_d: 1.0 / d,
-                p0: s.d as f32,
-                p1: p1 as f32,
-                m0: (s.c * d) as f32,
-                m1: (v1 * d) as f32,
-            }
-        } else {
-            SpanRecord {
-                start,
-                stop,
-                inv_d: 0.0,
-                p0: s.d as f32,
-                p1: s.d as f32,
-                m0: s.c as f32,
-                m1: 0.0,
-            }
-        }
-    }
-
-    /// The value in f64 from the f32 numbers (the loop is a scalar gather; f64 costs nothing).
-    #[inline(always)]
-    fn value(&self, t: f64) -> f32 {
-        let x = t - self.start;
-        let (p0, p1, m0, m1) = (self.p0 as f64, self.p1 as f64, self.m0 as f64, self.m1 as f64);
-        if self.inv_d == 0.0 {
-            return (p0 + x * m0) as f32;
-        }
-        let u = x * self.inv_d;
-        let (u2, u3) = (u * u, u * u * u);
-        ((2.0 * u3 - 3.0 * u2 + 1.0) * p0 + (u3 - 2.0 * u2 + u) * m0 + (-2.0 * u3 + 3.0 * u2) * p1 + (u3 - u2) * m1)
-            as f32
-    }
+/// One channel's value from its four stored numbers: the same `f32` operations, in the
+/// same order, as the vector loop in [`blend`].
+#[inline(always)]
+fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: [f32; 3]) -> f32 {
+    p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
 }
 
 /// A clip compiled for playback. Build it with [`CompiledClip::compile`].
 #[derive(Clone, Debug)]
 pub struct CompiledClip {
     range: (f64, f64),
-    tracks: Vec<Track>,
-    spans: Vec<SpanRecord>,
+    /// Sorted knot times, the play range's ends included; segment `k` is the open interval
+    /// `(knots[k], knots[k + 1])`.
+    knots: Vec<f64>,
+    /// `1 / (knots[k + 1] - knots[k])`.
+    inv_len: Vec<f64>,
+    /// A uniform grid over the play range, cells no longer than the shortest segment (within
+    /// a cap), so a random time costs a multiply, one cell and one comparison.
+    grid: Vec<GridCell>,
+    grid_scale: f64,
+    /// Per segment `4 * channels` numbers: every channel's `p0`, then `p1 - p0`, `m0`, `m1`.
+    /// Storing the change rather than `p1` keeps the `f32` rounding proportional to how much
+    /// the curve moves in the segment, not to how large its values are.
+    table: Vec<f32>,
+    /// The channels, for what the table does not hold.
+    channels: Vec<AnyChannel>,
+    /// Channels always evaluated exactly (formulas, too many knots, failed the check).
+    exact: Vec<usize>,
 }
 
-/// One instance's playback state for a [`CompiledClip`]: the span each channel is on.
-/// The clip itself stays shared and read-only.
+/// One cell of the segment grid: the segment holding the cell's start, and the next knot
+/// if it falls inside the cell (`+inf` otherwise): past it, the following segment.
+#[derive(Clone, Copy, Debug)]
+struct GridCell {
+    split: f64,
+    segment: u32,
+}
+
+/// The grid has at most this many cells per segment (and per clip): beyond it, cells may
+/// hold several knots and a short scan finishes the search.
+const GRID_CELLS_PER_SEGMENT: usize = 16;
+const GRID_CELLS_MAX: usize = 1 << 20;
+
+/// One instance's playback state for a [`CompiledClip`]: the segment it was last on.
+/// The clip itself stays shared and read-only. Any context works with any clip (a
+/// segment index is always checked against the clip's own knots before use).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CompiledContext {
-    span: Vec<u32>,
+    segment: u32,
 }
 
 impl CompiledContext {
-    /// Bytes this context holds for its channels.
+    /// Bytes this context holds.
     pub fn bytes(&self) -> usize {
-        4 * self.span.len()
+        std::mem::size_of::<Self>()
     }
 }
 
-fn raw_spans(raw: &RawChannel) -> (Vec<f64>, Vec<Span>) {
-    let v = raw.values();
-    let n = v.len();
-    let times: Vec<f64> = (0..n).map(|i| raw.sample_time(i)).collect();
-    let slope = |i: usize| raw.sample_slope(i) * raw.rate();
-    let mut spans = Vec::with_capacity(n);
-    for i in 0..n {
-        let span = if i + 1 == n {
-            Span::constant(v[i])
-        } else {
-            let dt = times[i + 1] - times[i];
-            match raw.interpolation() {
-                Interpolation::Step => Span::constant(v[i]),
-                Interpolation::Linear => Span {
-                    a: 0.0,
-                    b: 0.0,
-                    c: (v[i + 1] - v[i]) / dt,
-                    d: v[i],
-                },
-                Interpolation::Smooth => {
-                    let k0 = crate::Key::fixed(times[i], v[i], slope(i), slope(i));
-                    let k1 = crate::Key::fixed(times[i + 1], v[i + 1], slope(i + 1), slope(i + 1));
-                    Span::hermite(&k0, &k1)
-                }
-            }
-        };
-        spans.push(span);
-    }
-    (times, spans)
+/// The stored numbers of `ch` on `(a, b)`: the right value at `a`, the change to the left
+/// value at `b`, and the slopes at both ends scaled by the length.
+fn hermite_numbers(ch: &AnyChannel, a: f64, b: f64) -> [f64; 4] {
+    let d = b - a;
+    let mut cur = Cursor::default();
+    let p0 = ch.sample(a, Query::Value, &mut cur);
+    [
+        p0,
+        ch.sample(b, Query::ValueLeft, &mut cur) - p0,
+        ch.sample(a, Query::Derivative, &mut cur) * d,
+        ch.sample(b, Query::DerivativeLeft, &mut cur) * d,
+    ]
+}
+
+/// The bound every tabulated value is held to (the one the property test checks).
+fn within_bound(got: f64, exact: f64) -> bool {
+    (got - exact).abs() <= 1e-5 * exact.abs() + 1e-6
 }
 
 impl CompiledClip {
     /// Compile a clip: the only way to the playback form.
     pub fn compile(clip: &Clip) -> CompiledClip {
-        let mut out = CompiledClip {
-            range: clip.range(),
-            tracks: Vec::new(),
-            spans: Vec::new(),
-        };
-        for ch in clip.channels() {
-            let (before, after) = ch.extrapolation();
-            let (times, spans, ends, formula): (Vec<f64>, Vec<Span>, Option<Ends>, Option<ExpressionChannel>) = match ch
-            {
-                AnyChannel::Keyframe(k) => (
-                    k.keys().iter().map(|k| k.time).collect(),
-                    k.spans().to_vec(),
-                    k.ends(),
-                    None,
-                ),
-                AnyChannel::Raw(r) => {
-                    let (t, s) = raw_spans(r);
-                    (t, s, crate::extrapolation::KeyRange::ends(r), None)
+        let range = clip.range();
+        let n = clip.len();
+        let channels = clip.channels().to_vec();
+        let mut exact: Vec<usize> = Vec::new();
+        let (a, b) = range;
+        let max_segments = TABLE_LIMIT_BYTES / (16 * n.max(1));
+        let mut knots: Vec<f64> = vec![a, b];
+        if a < b {
+            for (c, ch) in channels.iter().enumerate() {
+                if matches!(ch, AnyChannel::Expression(_)) {
+                    exact.push(c);
+                    continue;
                 }
-                AnyChannel::Expression(e) => (Vec::new(), Vec::new(), None, Some(e.clone())),
-                AnyChannel::Compressed(c) => {
-                    // Decoded once into linear spans: the compiled form is for playback speed.
-                    let (start, period) = c.timing();
-                    let values = (0..c.len()).map(|i| c.sample_value(i)).collect();
-                    match RawChannel::with_period(start, period, values, Interpolation::Linear) {
-                        Ok(r) => {
-                            let (t, s) = raw_spans(&r);
-                            (t, s, crate::extrapolation::KeyRange::ends(&r), None)
+                match ch.breakpoints(a, b, max_segments) {
+                    Some(points) => {
+                        let mut merged = Vec::with_capacity(knots.len() + points.len());
+                        merged.extend_from_slice(&knots);
+                        merged.extend(points);
+                        merged.sort_by(f64::total_cmp);
+                        merged.dedup();
+                        if merged.len() > max_segments + 1 {
+                            exact.push(c);
+                        } else {
+                            knots = merged;
                         }
-                        Err(_) => (Vec::new(), Vec::new(), None, None),
                     }
+                    None => exact.push(c),
                 }
-            };
-            let first = out.spans.len() as u32;
-            let cycles = |mode: Extrapolation| {
-                matches!(
-                    mode,
-                    Extrapolation::Cycle | Extrapolation::CycleOffset | Extrapolation::Bounce
-                ) && ends.is_some_and(|e| e.t1 > e.t0)
-            };
-            let line = |slope: f64, mode: Extrapolation| if mode == Extrapolation::Linear { slope } else { 0.0 };
-            if let Some(e) = &ends {
-                // The before side: a line in t - T0 holding below T0 (empty when it cycles).
-                out.push_span(
-                    e.t0,
-                    e.t0,
-                    Span {
-                        a: 0.0,
-                        b: 0.0,
-                        c: line(e.slope_before, before),
-                        d: e.p0,
-                    },
-                );
-                for (i, s) in spans.iter().enumerate() {
-                    // The last key's own span is empty: T1 belongs to the after span.
-                    out.push_span(times[i], times.get(i + 1).copied().unwrap_or(times[i]), *s);
-                }
-                // The after side from T1 on; a cycling side keeps only T1 itself (P1).
-                let hi = if cycles(after) { e.t1.next_up() } else { f64::INFINITY };
-                out.push_span(
-                    e.t1,
-                    hi,
-                    Span {
-                        a: 0.0,
-                        b: 0.0,
-                        c: line(e.slope_after, after),
-                        d: e.p1,
-                    },
-                );
-            } else if formula.is_none() {
-                out.push_span(0.0, f64::INFINITY, Span::constant(0.0));
-            } else {
-                // A span that never holds, so a formula always takes the exact path.
-                out.push_span(f64::INFINITY, f64::NEG_INFINITY, Span::constant(0.0));
             }
-            let end = out.spans.len() as u32;
-            let open_before = formula.is_none() && !cycles(before);
-            out.tracks.push(Track {
-                first,
-                end,
-                open_before,
-                ends,
-                before,
-                after,
-                formula,
-            });
         }
-        out
+        knots.dedup();
+        let segments = knots.len().saturating_sub(1);
+        let inv_len: Vec<f64> = knots.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
+        let mut table = vec![0.0f32; segments * 4 * n];
+        for (k, w) in knots.windows(2).enumerate() {
+            let row = &mut table[k * 4 * n..(k + 1) * 4 * n];
+            for (c, ch) in channels.iter().enumerate() {
+                if exact.contains(&c) {
+                    continue;
+                }
+                let h = hermite_numbers(ch, w[0], w[1]);
+                for (j, v) in h.iter().enumerate() {
+                    row[j * n + c] = *v as f32;
+                }
+            }
+        }
+        let shortest = knots.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+        let wanted = if shortest > 0.0 {
+            ((b - a) / shortest).ceil()
+        } else {
+            1.0
+        };
+        let cells = (wanted as usize).clamp(
+            segments.max(1),
+            (GRID_CELLS_PER_SEGMENT * segments.max(1)).min(GRID_CELLS_MAX),
+        );
+        let grid_scale = if b > a { cells as f64 / (b - a) } else { 0.0 };
+        let grid: Vec<GridCell> = (0..cells)
+            .map(|j| {
+                let start = a + j as f64 / grid_scale;
+                let end = a + (j + 1) as f64 / grid_scale;
+                let k = knots
+                    .partition_point(|&x| x <= start)
+                    .saturating_sub(1)
+                    .min(segments.saturating_sub(1));
+                let next = knots.get(k + 1).copied().unwrap_or(f64::INFINITY);
+                GridCell {
+                    split: if next < end { next } else { f64::INFINITY },
+                    segment: k as u32,
+                }
+            })
+            .collect();
+        let mut compiled = CompiledClip {
+            range,
+            knots,
+            inv_len,
+            grid,
+            grid_scale,
+            table,
+            channels,
+            exact,
+        };
+        compiled.check();
+        compiled
     }
 
-    /// Store a span valid on `[start, stop)` whose polynomial is in `x = t - start`.
-    fn push_span(&mut self, start: f64, stop: f64, s: Span) {
-        self.spans.push(SpanRecord::from_span(start, stop, &s));
+    /// Hold every tabulated segment to the bound at its quarter points; a channel that
+    /// misses anywhere (a knot a rounding away from its true place, a value too large for
+    /// `f32`) is evaluated exactly from then on.
+    fn check(&mut self) {
+        let n = self.channels.len();
+        let mut failed: Vec<usize> = Vec::new();
+        for k in 0..self.inv_len.len() {
+            let (a, b) = (self.knots[k], self.knots[k + 1]);
+            for u in [0.125, 0.25, 0.5, 0.75, 0.875] {
+                let t = a + (b - a) * u;
+                if !(t > a && t < b) {
+                    continue;
+                }
+                let w = hermite_weights((t - a) * self.inv_len[k]);
+                for c in 0..n {
+                    if self.exact.contains(&c) || failed.contains(&c) {
+                        continue;
+                    }
+                    let row = &self.table[k * 4 * n..(k + 1) * 4 * n];
+                    let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
+                    if !within_bound(got as f64, self.channels[c].evaluate(t)) {
+                        failed.push(c);
+                    }
+                }
+            }
+        }
+        self.exact.extend(failed);
+        self.exact.sort_unstable();
     }
 
     /// Number of channels.
     pub fn len(&self) -> usize {
-        self.tracks.len()
+        self.channels.len()
     }
 
     /// True without channels.
     pub fn is_empty(&self) -> bool {
-        self.tracks.is_empty()
+        self.channels.is_empty()
     }
 
     /// The clip's play range.
@@ -276,118 +260,175 @@ impl CompiledClip {
         self.range
     }
 
-    /// Bytes of the shared tables (span times and `f32` coefficients) and per-track facts.
+    /// Bytes of the shared table and knots (the channels kept for exact evaluation are the
+    /// clip's own and not counted).
     pub fn bytes(&self) -> usize {
-        self.spans.len() * std::mem::size_of::<SpanRecord>() + self.tracks.len() * std::mem::size_of::<Track>()
+        4 * self.table.len()
+            + 8 * (self.knots.len() + self.inv_len.len())
+            + std::mem::size_of::<GridCell>() * self.grid.len()
+            + 8 * self.exact.len()
+    }
+
+    /// How many channels are always evaluated exactly rather than from the table.
+    pub fn exact_channels(&self) -> usize {
+        self.exact.len()
     }
 
     /// A fresh per-instance context.
     pub fn context(&self) -> CompiledContext {
-        CompiledContext {
-            span: self.tracks.iter().map(|t| t.first).collect(),
-        }
+        CompiledContext::default()
     }
 
-    /// Is `t` inside span `s`'s validity? The first span may also hold everything below it.
+    /// The segment strictly containing `t`, trying the context's and the next one first.
     #[inline(always)]
-    fn holds(&self, track: &Track, s: usize, t: f64) -> bool {
-        let r = &self.spans[s];
-        (t >= r.start || (track.open_before && s == track.first as usize)) && t < r.stop
+    fn segment(&self, ctx: &mut CompiledContext, t: f64) -> Option<usize> {
+        self.segment_from_context(ctx, t)
+            .or_else(|| self.segment_from_grid(ctx, t))
     }
 
-    /// Fill `pose` (one `f32` per channel) for clip time `t`, using and updating `ctx`.
-    ///
-    /// A context made for another compiled clip is replaced, never misread.
-    pub fn sample(&self, ctx: &mut CompiledContext, t: f64, pose: &mut [f32]) {
-        if ctx.span.len() != self.tracks.len() {
-            *ctx = self.context();
+    /// The context's segment or the next one, if either holds `t`.
+    #[inline(always)]
+    fn segment_from_context(&self, ctx: &mut CompiledContext, t: f64) -> Option<usize> {
+        let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
+        let k = ctx.segment as usize;
+        if inside(k) {
+            return Some(k);
         }
-        if !t.is_finite() {
-            for (track, out) in self.tracks.iter().zip(pose.iter_mut()) {
-                *out = self.mapped(track, t) as f32;
+        if inside(k + 1) {
+            ctx.segment = (k + 1) as u32;
+            return Some(k + 1);
+        }
+        None
+    }
+
+    /// The segment holding `t` found through the grid (the context is set to it).
+    #[inline(always)]
+    fn segment_from_grid(&self, ctx: &mut CompiledContext, t: f64) -> Option<usize> {
+        let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
+        // NaN fails the range test and lands in the exact path.
+        let (a, b) = (self.knots[0], self.knots[self.knots.len() - 1]);
+        if !(t > a && t < b) {
+            return None;
+        }
+        // In range, so the product is in [0, cells]: the signed conversion is exact (and one
+        // instruction, where the unsigned one is several).
+        let cell = (((t - a) * self.grid_scale) as i64 as usize).min(self.grid.len().saturating_sub(1));
+        let &GridCell { split, segment } = self.grid.get(cell)?;
+        // Past the cell's knot: the next segment (no branch, a random time would mispredict
+        // one); a cell holding more knots (the grid is capped) finishes with a short scan.
+        let mut k = segment as usize + usize::from(t >= split);
+        let last = self.knots.len() - 2;
+        while k < last && self.knots[k + 1] <= t {
+            k += 1;
+        }
+        if inside(k) {
+            ctx.segment = k as u32;
+            Some(k)
+        } else {
+            None
+        }
+    }
+
+    /// Fill `pose` (one `f32` per channel, at most [`len`](Self::len) are written) for clip
+    /// time `t`, using and updating `ctx`.
+    pub fn sample(&self, ctx: &mut CompiledContext, t: f64, pose: &mut [f32]) {
+        let n = self.channels.len();
+        if pose.len() < n {
+            // A short pose: the exact path fills what fits.
+            for (ch, out) in self.channels.iter().zip(pose.iter_mut()) {
+                *out = ch.evaluate(t) as f32;
             }
             return;
         }
-        for ((track, cur), out) in self.tracks.iter().zip(ctx.span.iter_mut()).zip(pose.iter_mut()) {
-            // The hot case: the channel is still on its span (one record, one cache line).
-            if let Some(r) = self.spans.get(*cur as usize) {
-                if t >= r.start && t < r.stop {
-                    *out = r.value(t);
-                    continue;
-                }
-            }
-            *out = self.reseat(track, cur, t);
-        }
+        let found = self.segment(ctx, t);
+        let w = found.map_or([0.0; 3], |k| hermite_weights((t - self.knots[k]) * self.inv_len[k]));
+        self.finish(found, w, t, &mut pose[..n]);
     }
 
-    /// A channel moved on: the next span (sequential playback), else a bisection over the
-    /// track, else the mapped path (cycled copies, formulas).
-    #[inline(never)]
-    fn reseat(&self, track: &Track, cur: &mut u32, t: f64) -> f32 {
-        let s = *cur as usize;
-        if self.holds(track, s, t) {
-            return self.spans[s].value(t);
-        }
-        let found = if s + 1 < track.end as usize && self.holds(track, s + 1, t) {
-            Some(s + 1)
-        } else {
-            self.seat(track, t)
-        };
-        match found {
-            Some(s) => {
-                *cur = s as u32;
-                self.spans[s].value(t)
-            }
-            None => self.mapped(track, t) as f32,
-        }
-    }
-
-    /// Fill one pose per instance: `poses` holds `times.len()` rows of `len()` values.
+    /// Fill one pose per instance: `poses` holds `times.len()` rows of `len()` values, and
+    /// `contexts` one context per time. The same numbers as [`sample`](Self::sample) per
+    /// instance; done in groups, first every instance's segment and weights (independent
+    /// searches the processor overlaps), then the rows.
     pub fn sample_many(&self, contexts: &mut [CompiledContext], times: &[f64], poses: &mut [f32]) {
+        const GROUP: usize = 32;
         let n = self.len();
         if n == 0 {
             return;
         }
-        for ((ctx, &t), pose) in contexts.iter_mut().zip(times).zip(poses.chunks_exact_mut(n)) {
-            self.sample(ctx, t, pose);
-        }
-    }
-
-    /// The span of `track` holding `t`, or `None` when `t` lies in a cycled copy (or is NaN).
-    fn seat(&self, track: &Track, t: f64) -> Option<usize> {
-        if track.formula.is_some() || t.is_nan() {
-            return None;
-        }
-        let (first, end) = (track.first as usize, track.end as usize);
-        // Spans are sorted by start; the last whose start is at or before t.
-        let i = first + self.spans[first..end].partition_point(|r| r.start <= t);
-        let candidate = i.saturating_sub(1).max(first);
-        (self.holds(track, candidate, t))
-            .then_some(candidate)
-            .or_else(|| self.holds(track, first, t).then_some(first))
-    }
-
-    /// The value through the time mapping: cycled copies, formulas, NaN.
-    fn mapped(&self, track: &Track, t: f64) -> f64 {
-        if let Some(f) = &track.formula {
-            return f.evaluate(t);
-        }
-        match locate(track.ends.as_ref(), track.before, track.after, t, Query::Value) {
-            Located::Range {
-                local, query, offset, ..
-            } => {
-                let (first, end) = (track.first as usize + 1, track.end as usize - 1);
-                let keys = &self.spans[first..end];
-                let count = if query == Query::ValueLeft {
-                    keys.partition_point(|r| r.start < local)
+        let count = contexts.len().min(times.len()).min(poses.len() / n);
+        let mut found = [None::<usize>; GROUP];
+        let mut sequential = true;
+        let mut weights = [[0f32; 3]; GROUP];
+        let mut us = [0f64; GROUP];
+        let mut first = 0;
+        while first < count {
+            let end = (first + GROUP).min(count);
+            for (j, i) in (first..end).enumerate() {
+                let t = times[i];
+                // Instances that played on from their last time hit their context; when the
+                // one before did not (times jumped), go straight to the grid.
+                found[j] = if sequential {
+                    let hit = self.segment_from_context(&mut contexts[i], t);
+                    sequential = hit.is_some();
+                    hit.or_else(|| self.segment_from_grid(&mut contexts[i], t))
                 } else {
-                    keys.partition_point(|r| r.start <= local)
+                    let hit = self.segment_from_grid(&mut contexts[i], t);
+                    // Try the context again now and then, in case playback settled.
+                    sequential = i % 16 == 0;
+                    hit
                 };
-                let r = &self.spans[first + count.saturating_sub(1)];
-                let v = if local == r.start { r.p0 } else { r.value(local) };
-                v as f64 + offset
+                if let Some(k) = found[j] {
+                    us[j] = (t - self.knots[k]) * self.inv_len[k];
+                }
             }
-            other => other.value_without_channel(t).unwrap_or(f64::NAN),
+            group_weights(&us, &mut weights);
+            for (j, i) in (first..end).enumerate() {
+                let pose = &mut poses[i * n..(i + 1) * n];
+                self.finish(found[j], weights[j], times[i], pose);
+            }
+            first = end;
         }
+    }
+
+    /// A pose from its segment and weights (or the exact path without a segment).
+    #[inline]
+    fn finish(&self, segment: Option<usize>, w: [f32; 3], t: f64, pose: &mut [f32]) {
+        let n = self.channels.len();
+        match segment {
+            Some(k) => {
+                blend(&self.table[k * 4 * n..(k + 1) * 4 * n], w, pose);
+                for &c in &self.exact {
+                    pose[c] = self.channels[c].evaluate(t) as f32;
+                }
+            }
+            None => {
+                for (ch, out) in self.channels.iter().zip(pose.iter_mut()) {
+                    *out = ch.evaluate(t) as f32;
+                }
+            }
+        }
+    }
+}
+
+/// [`hermite_weights`] for a group of instances at once (a vector loop).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn group_weights(us: &[f64; 32], out: &mut [[f32; 3]; 32]) {
+    for (w, &u) in out.iter_mut().zip(us) {
+        *w = hermite_weights(u);
+    }
+}
+
+/// Every channel's value over one segment's row, eight channels to a vector; compiled for
+/// AVX2 as well as the baseline and picked at run time (no fused multiply-adds, so both
+/// give the bits [`hermite_value`] gives).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn blend(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
+    let n = pose.len();
+    let (p0, rest) = row.split_at(n);
+    let (dp, rest) = rest.split_at(n);
+    let (m0, m1) = rest.split_at(n);
+    let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
+    for c in 0..n {
+        pose[c] = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
     }
 }

@@ -311,6 +311,9 @@ pub fn evaluate_extrapolated<C: KeyRange + ?Sized>(
                 } else {
                     v
                 }
+            } else if offset == 0.0 {
+                // Not `v + 0.0`, which would turn a key's -0.0 into +0.0.
+                v
             } else {
                 v + offset
             }

@@ -100,6 +100,21 @@ proptest! {
     }
 
     #[test]
+    fn a_batch_of_baked_poses_is_bit_identical_to_one_at_a_time(clip in clip(), rate in 0.5f64..120.0, times in prop::collection::vec(prop_oneof![-5.0f64..15.0, Just(f64::NAN), Just(f64::INFINITY), Just(f64::NEG_INFINITY)], 0..40)) {
+        let baked = BakedClip::bake(&clip, rate).unwrap();
+        let c = baked.len();
+        let mut batch = vec![0.0f32; times.len() * c];
+        baked.sample_many(&times, &mut batch);
+        for (k, &t) in times.iter().enumerate() {
+            let mut one = vec![0.0f32; c];
+            baked.sample(t, &mut one);
+            for j in 0..c {
+                prop_assert_eq!(batch[k * c + j].to_bits(), one[j].to_bits(), "time {} channel {}", t, j);
+            }
+        }
+    }
+
+    #[test]
     fn baked_frames_hold_the_clip_values(clip in clip(), rate in 10.0f64..120.0, f in 0.0f64..1.0) {
         let baked = BakedClip::bake(&clip, rate).unwrap();
         let frame = ((baked.frames() - 1) as f64 * f) as usize;

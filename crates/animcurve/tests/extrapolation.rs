@@ -196,3 +196,19 @@ fn offsets_stay_exact_far_from_zero() {
         assert!((ch.evaluate(t) - want).abs() <= 1e-9 * want.abs(), "t={t}");
     }
 }
+
+#[test]
+fn a_negative_zero_key_reads_back_as_negative_zero_at_both_ends_and_in_every_copy() {
+    // Found by the dense-batch property test: the range ends went through `v + 0.0`.
+    let ch = Channel::from_keys([Key::new(0.0, -0.0), Key::new(1.0, 1.0), Key::new(2.0, -0.0)]).unwrap();
+    for mode in Extrapolation::ALL {
+        let c = ch.clone().with_extrapolation(mode, mode);
+        for t in [0.0, 2.0] {
+            assert_eq!(c.evaluate(t).to_bits(), (-0.0f64).to_bits(), "{mode:?} at t={t}");
+        }
+    }
+    // A cycled copy lands on key 0 again, with no offset added: -0.0 still.
+    let cycled = ch.clone().with_extrapolation(Cycle, Cycle);
+    assert_eq!(cycled.evaluate(4.0).to_bits(), (-0.0f64).to_bits());
+    assert_eq!(cycled.evaluate(-2.0).to_bits(), (-0.0f64).to_bits());
+}

@@ -192,6 +192,23 @@ proptest! {
     }
 
     #[test]
+    fn dense_sorted_batches_are_bit_identical_to_one_at_a_time(keys in keys(12, true), before in mode(), after in mode(), start in -20.0f64..40.0, len in 0.01f64..60.0, n in 1usize..3000, signed_zero_key in any::<bool>()) {
+        // Long runs inside one span go through the eight-lane path; key times themselves and
+        // a key of value -0.0 check the exact-at-key rule inside it.
+        let mut keys = keys;
+        if signed_zero_key { keys[0].value = -0.0; }
+        let ch = Channel::from_keys(keys).unwrap().with_extrapolation(before, after);
+        let mut ts: Vec<f64> = (0..n).map(|i| start + len * i as f64 / n as f64).collect();
+        ts.extend(ch.keys().iter().map(|k| k.time));
+        ts.sort_by(f64::total_cmp);
+        let mut batch = vec![0.0; ts.len()];
+        ch.evaluate_many_with(&ts, &mut batch, &mut Cursor::default());
+        for (t, b) in ts.iter().zip(&batch) {
+            prop_assert_eq!(b.to_bits(), ch.evaluate(*t).to_bits(), "t={} batch {} one {}", t, b, ch.evaluate(*t));
+        }
+    }
+
+    #[test]
     fn random_edits_keep_order_and_match_a_fresh_build(keys in keys(10, true), ops in prop::collection::vec((0u8..6, 0usize..16, -3.0f64..25.0, rule_in(), rule_out()), 1..40)) {
         let mut ch = Channel::from_keys(keys).unwrap();
         for (op, i, x, rin, rout) in ops {
