@@ -3,7 +3,7 @@
 //! channels and the fitted keyframes of the same clip, for comparison.
 //! Skips (prints why) when ../shared/data is absent.
 
-use animcurve::compress::compress_clip;
+use animcurve::compress::{compress_clip, FrameDecoder};
 use animcurve::fit::fit_clip;
 use animcurve::{Clip, Cursor};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
@@ -36,6 +36,16 @@ fn bench(c: &mut Criterion) {
         let packed = compress_clip(&raw, |_| tol, 1.0 / 60.0, |_| {}).unwrap();
         group.bench_function(format!("compressed/{tol}"), |b| {
             b.iter(|| frames(&packed, &times, black_box(&mut out)))
+        });
+        // The same frames through FrameDecoder: one time-to-sample step per frame.
+        let decoder = FrameDecoder::new(&packed);
+        group.bench_function(format!("compressed_frame_decoder/{tol}"), |b| {
+            b.iter(|| {
+                for (row, &t) in out.chunks_mut(n).zip(&times) {
+                    decoder.decode(t, row);
+                }
+                black_box(&out);
+            })
         });
         let (fitted, _) = fit_clip(&raw, |_| tol, 1.0 / 60.0, |_| {}).unwrap();
         group.bench_function(format!("fitted_keys/{tol}"), |b| {

@@ -9,9 +9,9 @@
 //!   f64 start, f64 period, u32 sample count
 //!   u8 before, u8 after (0 constant, 1 linear, 2 cycle, 3 cycle_offset, 4 bounce)
 //!   u8 method (0 constant, 1 quantize16, 2 fixed, 3 delta, 4 resampled, 5 raw32, 6 raw64,
-//!              7 resampled delta)
+//!              7 resampled delta, 8 predictive rice)
 //!   u16 stride, u8 bits, f64 min (or first value), f64 step
-//!   u32 data length, data bytes (fixed-width little-endian bit packing)
+//!   u32 data length, data bytes (fixed-width little-endian bit packing, or a Rice stream)
 //! ```
 //!
 //! ```
@@ -162,7 +162,7 @@ pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Clip, FormatError> {
         let stride = r.u16("the stride")?;
         let bits = r.u8("the bit count")?;
         let method = Method::from_code(code, stride, bits)
-            .ok_or_else(|| FormatError::Unsupported(format!("{file}: byte {at}: expected a method code 0-7 with valid parameters, found code {code}, stride {stride}, bits {bits}")))?;
+            .ok_or_else(|| FormatError::Unsupported(format!("{file}: byte {at}: expected a method code 0-8 with valid parameters, found code {code}, stride {stride}, bits {bits}")))?;
         let min = r.f64("the minimum")?;
         let step = r.f64("the step")?;
         let data_len = r.u32("the data length")? as usize;

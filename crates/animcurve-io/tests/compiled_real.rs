@@ -17,7 +17,11 @@ fn check(clip: &Clip, name: &str) -> f64 {
         for (c, ch) in clip.channels().iter().enumerate() {
             let want = ch.evaluate(t);
             let err = (pose[c] as f64 - want).abs();
-            assert!(err <= 1e-5 * want.abs() + 1e-6, "{name} channel {c} at t={t}: {} vs {want}", pose[c]);
+            assert!(
+                err <= 1e-5 * want.abs() + 1e-6,
+                "{name} channel {c} at t={t}: {} vs {want}",
+                pose[c]
+            );
             worst = worst.max(err);
         }
     }

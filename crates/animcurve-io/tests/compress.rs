@@ -1,6 +1,6 @@
 //! Compression: within tolerance on every shared BVH, round trips through .acz, errors.
 
-use animcurve::compress::{compress, compress_clip, Method};
+use animcurve::compress::{compress, compress_clip, CompressedChannel, Method};
 use animcurve::AnyChannel;
 use animcurve_io::{acz, bvh, shared_data};
 
@@ -117,8 +117,116 @@ fn corrupt_files_say_which_byte() {
     assert!(acz::from_bytes("c.acz", &bad_method)
         .unwrap_err()
         .to_string()
-        .contains(&format!("byte {method_at}: expected a method code 0-7")));
+        .contains(&format!("byte {method_at}: expected a method code 0-8")));
     for cut in [3, 12, bytes.len() - 1] {
         assert!(acz::from_bytes("c.acz", &bytes[..cut]).is_err(), "cut at {cut}");
+    }
+}
+
+#[test]
+fn predictive_rice_decodes_a_stream_written_by_hand() {
+    // q = [0, 1, 3, 3] with the order-2 predictor: predictions 0, 2*1-0 = 2, 2*3-1 = 5, so
+    // errors 1, 1, -2, zigzagged 2, 2, 3. Rice k = 1: "10" + "0", "10" + "0", "10" + "1".
+    // Bits after q[0] (32 zero bits): k = 1 as 5 bits (1,0,0,0,0), then 1,0,0, 1,0,0, 1,0,1,
+    // then zero padding: bytes 0x21 (1,0,0,0,0,1,0,0) and 0x29 (1,0,0,1,0,1,0,0).
+    let data = vec![0, 0, 0, 0, 0x21, 0x29];
+    let ends = (animcurve::Extrapolation::Constant, animcurve::Extrapolation::Constant);
+    let open = |count: usize, order: u8, data: &[u8]| {
+        CompressedChannel::from_parts(
+            0.0,
+            0.1,
+            count,
+            Method::Predictive { order },
+            1.0,
+            0.5,
+            data.to_vec(),
+            ends,
+        )
+    };
+    let decoded = |c: &CompressedChannel| (0..4).map(|i| c.sample_value(i)).collect::<Vec<_>>();
+    assert_eq!(decoded(&open(4, 2, &data).unwrap()), vec![1.0, 1.5, 2.5, 2.5]);
+    // The same stream read with the order-1 predictor means other numbers: 0, 1, 2, 0.
+    assert_eq!(decoded(&open(4, 1, &data).unwrap()), vec![1.0, 1.5, 2.0, 1.0]);
+    // Cut short, or claiming more samples than the bits can hold: an error, no allocation.
+    let short = open(4, 2, &data[..5]);
+    assert!(
+        matches!(short, Err(animcurve::compress::CompressError::Corrupt(ref m)) if m.contains("ends early")),
+        "{short:?}"
+    );
+    assert!(matches!(
+        open(4_000_000_000, 2, &data),
+        Err(animcurve::compress::CompressError::Corrupt(_))
+    ));
+}
+
+#[test]
+fn mocap_at_fine_tolerances_goes_predictive_and_round_trips() {
+    let Some(dir) = shared_data::dir() else { return };
+    let clip = bvh::load(dir.join("bvh/131_01.bvh")).unwrap().to_clip().unwrap();
+    let mut predictive = 0;
+    // The first 24 channels keep the debug-build test short.
+    for (name, ch) in clip.names().iter().zip(clip.channels()).take(24) {
+        let AnyChannel::Raw(r) = ch else { continue };
+        let c = compress(r.start(), r.period(), r.values(), 0.01).unwrap();
+        for (i, v) in r.values().iter().enumerate() {
+            assert!((c.sample_value(i) - v).abs() <= 0.01, "{name} sample {i}");
+        }
+        if matches!(c.method(), Method::Predictive { .. }) {
+            predictive += 1;
+            // Through the file format and back, bit for bit.
+            let mut one = animcurve::Clip::new(clip.range());
+            one.push(name.clone(), c.clone()).unwrap();
+            let back = acz::from_bytes("p.acz", &acz::to_bytes(&one).unwrap()).unwrap();
+            let AnyChannel::Compressed(b) = &back.channels()[0] else {
+                panic!("not compressed")
+            };
+            assert_eq!(b.parts(), c.parts());
+            assert!((0..r.len()).all(|i| b.sample_value(i).to_bits() == c.sample_value(i).to_bits()));
+        }
+    }
+    // Motion capture at a hundredth of a degree: the tolerance tube beats every other method
+    // on most channels (measured: all but the constant ones).
+    assert!(predictive * 2 > 24, "{predictive} of 24 channels");
+}
+
+#[test]
+fn whole_frames_decode_to_exactly_what_each_channel_evaluates() {
+    // Channels of every method, two timings, a raw channel among them, times on samples,
+    // between them, outside the range and not finite.
+    let mut s = 5u64;
+    let mut unit = move || {
+        s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (s >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut clip = animcurve::Clip::new((0.0, 2.0));
+    for k in 0..12 {
+        let n = 50 + 7 * (k % 3);
+        let period = if k % 2 == 0 { 1.0 / 30.0 } else { 0.04 };
+        let values: Vec<f64> = (0..n)
+            .map(|i| match k % 4 {
+                0 => 3.0,
+                1 => (i as f64 * 0.1).sin() * 10.0,
+                2 => unit() * 50.0,
+                _ => i as f64 * 0.5 + unit() * 0.01,
+            })
+            .collect();
+        let c = compress(0.0, period, &values, [0.001, 0.01, 0.3][k % 3]).unwrap();
+        clip.push(format!("c{k}"), c).unwrap();
+    }
+    clip.push(
+        "raw",
+        animcurve::RawChannel::new(0.0, 30.0, vec![1.0, 2.0, 4.0], animcurve::Interpolation::Linear).unwrap(),
+    )
+    .unwrap();
+    let decoder = animcurve::compress::FrameDecoder::new(&clip);
+    let mut frame = vec![0.0; clip.len()];
+    let mut times: Vec<f64> = (0..200).map(|i| -0.3 + i as f64 * 0.0137).collect();
+    times.extend((0..60).map(|f| f as f64 / 30.0));
+    times.extend([f64::NAN, f64::INFINITY, -f64::INFINITY, 1e9]);
+    for t in times {
+        decoder.decode(t, &mut frame);
+        for (c, ch) in clip.channels().iter().enumerate() {
+            assert_eq!(frame[c].to_bits(), ch.evaluate(t).to_bits(), "channel {c} at t={t}");
+        }
     }
 }

@@ -13,6 +13,7 @@
 //! | `delta` | the first value, then quantized differences (error fed back, no drift) | half a step |
 //! | `resampled` | every k-th sample (a lower frame rate) in fixed point, cubic in between | verified |
 //! | `resampled delta` | the same kept samples as quantized differences (error fed back) | verified |
+//! | `predictive rice` | samples on a grid, each predicted from the two before, the misses Rice-coded | half a step |
 //! | `raw32` / `raw64` | the samples as `f32` / `f64` (when nothing smaller meets it) | f32 rounding / 0 |
 //!
 //! Decoding is exact to the stated bound: the chooser measured it on every sample.
@@ -62,6 +63,13 @@ pub enum Method {
         /// Bits a difference (signed).
         bits: u8,
     },
+    /// Samples on a grid, each predicted from the one before (`order` 1: constant value) or
+    /// the two before (`order` 2: constant velocity), the prediction errors Rice-coded in
+    /// blocks of 64 (each block with the Rice parameter that suits it).
+    Predictive {
+        /// 1 or 2.
+        order: u8,
+    },
     /// The samples as `f32`.
     Raw32,
     /// The samples as `f64`.
@@ -80,6 +88,7 @@ impl Method {
             Method::Raw32 => 5,
             Method::Raw64 => 6,
             Method::ResampledDelta { .. } => 7,
+            Method::Predictive { .. } => 8,
         }
     }
 
@@ -97,6 +106,7 @@ impl Method {
             5 => Method::Raw32,
             6 => Method::Raw64,
             7 if bits_ok && stride >= 2 => Method::ResampledDelta { stride, bits },
+            8 if bits == 1 || bits == 2 => Method::Predictive { order: bits },
             _ => return None,
         };
         (method.params() == (stride, bits)).then_some(method)
@@ -108,6 +118,7 @@ impl Method {
             Method::Fixed { bits } | Method::Delta { bits } => (0, bits),
             Method::Resampled { stride, bits } | Method::ResampledDelta { stride, bits } => (stride, bits),
             Method::Quantize16 => (0, 16),
+            Method::Predictive { order } => (0, order),
             _ => (0, 0),
         }
     }
@@ -122,6 +133,7 @@ impl fmt::Display for Method {
             Method::Delta { bits } => write!(f, "delta {bits}-bit"),
             Method::Resampled { stride, bits } => write!(f, "resampled 1/{stride} {bits}-bit"),
             Method::ResampledDelta { stride, bits } => write!(f, "resampled 1/{stride} delta {bits}-bit"),
+            Method::Predictive { order } => write!(f, "predictive rice, order {order}"),
             Method::Raw32 => write!(f, "raw32"),
             Method::Raw64 => write!(f, "raw64"),
         }
@@ -224,6 +236,222 @@ mod tests {
     }
 }
 
+/// Grid indices `q` (value `origin + q step`) within `tolerance` of every sample, each the
+/// one nearest the prediction of [`rice`] of that `order`.
+fn tube_grid(values: &[f64], origin: f64, step: f64, tolerance: f64, order: u8) -> Vec<i64> {
+    // A hair inside the tube, so the decoded value's rounding cannot step outside it.
+    let reach = tolerance * (1.0 - 1e-9);
+    let window = |v: f64| {
+        let lo = ((v - reach - origin) / step).ceil() as i64;
+        let hi = ((v + reach - origin) / step).floor() as i64;
+        let nearest = ((v - origin) / step).round() as i64;
+        if lo <= hi {
+            (lo, hi)
+        } else {
+            (nearest, nearest)
+        }
+    };
+    let distance = |x: i64, (lo, hi): (i64, i64)| (lo - x).max(x - hi).max(0);
+    let mut q: Vec<i64> = Vec::with_capacity(values.len());
+    for (i, &v) in values.iter().enumerate() {
+        let (lo, hi) = window(v);
+        if i == 0 {
+            q.push(((v - origin) / step).round() as i64);
+            continue;
+        }
+        let predicted = rice::prediction(&q, i, order);
+        // Of the points in the window, the one whose error now plus the least error the next
+        // sample can then have is smallest (ties: the nearest to the prediction). One step of
+        // look-ahead keeps the velocity from being bent late and then overshooting.
+        let next = values.get(i + 1).map(|&w| window(w));
+        let cost = |c: i64| {
+            let now = (c - predicted).abs();
+            let later = next.map_or(0, |win| {
+                let following = if order >= 2 { 2 * c - q[i - 1] } else { c };
+                distance(following, win)
+            });
+            (now + later, now)
+        };
+        let mut best = predicted.clamp(lo, hi);
+        let mut best_cost = cost(best);
+        if hi - lo <= 8 {
+            for c in lo..=hi {
+                let k = cost(c);
+                if k < best_cost {
+                    best = c;
+                    best_cost = k;
+                }
+            }
+        }
+        q.push(best);
+    }
+    q
+}
+
+/// Prediction and Rice coding of grid indices: the `predictive rice` method's bit stream.
+///
+/// Layout (bits least significant first): sample 0 as 32 bits; then for each block of up to
+/// 64 following samples a 5-bit Rice parameter `k` and, per sample, the zigzagged error of
+/// the prediction (order 1: `q[i-1]`; order 2: `2 q[i-1] - q[i-2]`, and `q[0]` for sample 1):
+/// its quotient by `2^k` in unary
+/// (ones ended by a zero) and `k` low bits; a quotient of 32 or more is written as 32 ones
+/// and the error's 40 bits instead.
+mod rice {
+    const BLOCK: usize = 64;
+    const ESCAPE: u64 = 32;
+
+    struct Writer {
+        out: Vec<u8>,
+        acc: u64,
+        filled: u32,
+    }
+
+    impl Writer {
+        fn put(&mut self, value: u64, bits: u32) {
+            // At most 40 bits at a time, so the accumulator never overflows.
+            debug_assert!(bits <= 40);
+            self.acc |= (value & ((1u64 << bits) - 1)) << self.filled;
+            self.filled += bits;
+            while self.filled >= 8 {
+                self.out.push(self.acc as u8);
+                self.acc >>= 8;
+                self.filled -= 8;
+            }
+        }
+        fn ones(&mut self, mut count: u64) {
+            while count > 0 {
+                let n = count.min(32) as u32;
+                self.put((1u64 << n) - 1, n);
+                count -= n as u64;
+            }
+        }
+    }
+
+    struct Reader<'a> {
+        data: &'a [u8],
+        pos: usize,
+    }
+
+    impl Reader<'_> {
+        fn bit(&mut self) -> Result<u64, String> {
+            let byte = self.data.get(self.pos / 8).ok_or("the predictive data ends early")?;
+            let b = (byte >> (self.pos % 8)) & 1;
+            self.pos += 1;
+            Ok(b as u64)
+        }
+        fn take(&mut self, bits: u32) -> Result<u64, String> {
+            let mut v = 0u64;
+            for i in 0..bits {
+                v |= self.bit()? << i;
+            }
+            Ok(v)
+        }
+    }
+
+    fn zigzag(r: i64) -> u64 {
+        ((r << 1) ^ (r >> 63)) as u64
+    }
+
+    fn unzigzag(z: u64) -> i64 {
+        ((z >> 1) as i64) ^ -((z & 1) as i64)
+    }
+
+    /// The prediction of sample `i >= 1` from the ones before it.
+    pub(super) fn prediction(q: &[i64], i: usize, order: u8) -> i64 {
+        if order >= 2 && i >= 2 {
+            2 * q[i - 1] - q[i - 2]
+        } else {
+            q[i - 1]
+        }
+    }
+
+    /// The cheapest Rice parameter for a block of zigzagged errors.
+    fn best_k(block: &[u64]) -> u32 {
+        (0..=24u32)
+            .min_by_key(|&k| {
+                block
+                    .iter()
+                    .map(|&z| {
+                        let q = z >> k;
+                        if q >= ESCAPE {
+                            ESCAPE + 40
+                        } else {
+                            q + 1 + k as u64
+                        }
+                    })
+                    .sum::<u64>()
+            })
+            .unwrap_or(0)
+    }
+
+    /// Encode grid indices (each below 2^31).
+    pub(super) fn encode(q: &[i64], order: u8) -> Vec<u8> {
+        let mut w = Writer {
+            out: Vec::new(),
+            acc: 0,
+            filled: 0,
+        };
+        if q.is_empty() {
+            return Vec::new();
+        }
+        w.put(q[0] as u64, 32);
+        let errors: Vec<u64> = (1..q.len()).map(|i| zigzag(q[i] - prediction(q, i, order))).collect();
+        for block in errors.chunks(BLOCK) {
+            let k = best_k(block);
+            w.put(k as u64, 5);
+            for &z in block {
+                let quotient = z >> k;
+                if quotient >= ESCAPE {
+                    w.ones(ESCAPE);
+                    w.put(z, 40);
+                } else {
+                    w.ones(quotient);
+                    w.put(0, 1);
+                    w.put(z, k);
+                }
+            }
+        }
+        w.put(0, 7); // flush the last partial byte
+        w.out
+    }
+
+    /// Decode `count` grid indices; an error (never a panic or an endless loop) for data that
+    /// does not hold them.
+    pub(super) fn decode(data: &[u8], count: usize, order: u8) -> Result<Vec<i64>, String> {
+        if count == 0 {
+            return Ok(Vec::new());
+        }
+        // Every sample takes at least one bit: a corrupt count is refused before allocating.
+        if count > 32 + 8 * data.len() {
+            return Err(format!("{count} predictive samples cannot fit in {} bytes", data.len()));
+        }
+        let mut r = Reader { data, pos: 0 };
+        let mut q = Vec::with_capacity(count);
+        q.push(r.take(32)? as i64);
+        let mut k = 0;
+        for i in 1..count {
+            if (i - 1) % BLOCK == 0 {
+                k = r.take(5)? as u32;
+            }
+            let mut quotient = 0u64;
+            while quotient < ESCAPE && r.bit()? == 1 {
+                quotient += 1;
+            }
+            let z = if quotient >= ESCAPE {
+                r.take(40)?
+            } else {
+                (quotient << k) | r.take(k)?
+            };
+            let v = prediction(&q, i, order)
+                .checked_add(unzigzag(z))
+                .filter(|v| v.unsigned_abs() < (1u64 << 40))
+                .ok_or("a predictive sample is out of range")?;
+            q.push(v);
+        }
+        Ok(q)
+    }
+}
+
 #[inline]
 fn unpack(data: &[u8], bits: u8, index: usize) -> u64 {
     // One unaligned 8-byte read covers any number of up to 32 bits at any bit offset.
@@ -284,6 +512,8 @@ impl CompressedChannel {
             }
             Method::Raw32 => 4 * count,
             Method::Raw64 => 8 * count,
+            // Variable length: checked by decoding below.
+            Method::Predictive { .. } => data.len(),
         };
         if data.len() != needed {
             return Err(CompressError::Corrupt(format!(
@@ -313,6 +543,10 @@ impl CompressedChannel {
         };
         // Differences have no random access: decode their running sums once.
         match method {
+            Method::Predictive { order } => {
+                let grid = rice::decode(&c.data, count, order).map_err(CompressError::Corrupt)?;
+                c.decoded = grid.iter().map(|&q| min + step * q as f64).collect();
+            }
             Method::Delta { bits } => c.decoded = running_sums(&c.data, bits, count, min, step),
             Method::ResampledDelta { stride, bits } => {
                 c.decoded = running_sums(&c.data, bits, kept_count(count, stride as usize), min, step)
@@ -400,7 +634,7 @@ impl CompressedChannel {
             Method::Constant => self.min,
             Method::Quantize16 => self.min + self.step * unpack(&self.data, 16, i) as f64,
             Method::Fixed { bits } => self.min + self.step * unpack(&self.data, bits, i) as f64,
-            Method::Delta { .. } => self.decoded.get(i).copied().unwrap_or(self.min),
+            Method::Delta { .. } | Method::Predictive { .. } => self.decoded.get(i).copied().unwrap_or(self.min),
             Method::Raw32 => f32::from_le_bytes(self.data[4 * i..4 * i + 4].try_into().unwrap_or([0; 4])) as f64,
             Method::Raw64 => f64::from_le_bytes(self.data[8 * i..8 * i + 8].try_into().unwrap_or([0; 8])),
             Method::Resampled { stride, bits } => {
@@ -434,30 +668,180 @@ impl KeyRange for CompressedChannel {
     }
 
     fn in_range(&self, local: f64, query: Query, _: &mut ()) -> f64 {
+        let (i, u) = self.position(local);
+        let on_sample = u == 0.0;
+        if matches!(query, Query::Value | Query::ValueLeft) {
+            return self.value_between(i, u);
+        }
+        let (a, b) = (self.sample_value(i), self.sample_value(i + 1));
+        match query {
+            Query::DerivativeLeft if on_sample && i > 0 => (a - self.sample_value(i - 1)) / self.period,
+            _ => (b - a) / self.period,
+        }
+    }
+}
+
+impl CompressedChannel {
+    /// The sample at or before `local` (a time in the sampled range) and the fraction of the
+    /// way to the next one; times within rounding of a sample land on it.
+    #[inline]
+    fn position(&self, local: f64) -> (usize, f64) {
         // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
         let f = ((local - self.start) / self.period).max(0.0);
         let below = (f as usize).min(self.count - 1);
         let frac = f - below as f64;
         let snap = 1e-9 * (below as f64).max(1.0); // sample times are rounded: snap onto them
-        let (i, u) = if frac <= snap {
+        if frac <= snap {
             (below, 0.0)
         } else if frac >= 1.0 - snap && below + 1 < self.count {
             (below + 1, 0.0)
         } else {
             (below, frac.min(1.0))
-        };
-        let on_sample = u == 0.0;
-        let a = self.sample_value(i);
-        // On a sample (decoding whole frames) the next sample is not needed.
-        if u == 0.0 && matches!(query, Query::Value | Query::ValueLeft) {
-            return a;
         }
-        let b = self.sample_value(i + 1);
-        match query {
-            Query::Value | Query::ValueLeft => a + u * (b - a),
-            Query::Derivative => (b - a) / self.period,
-            Query::DerivativeLeft if on_sample && i > 0 => (a - self.sample_value(i - 1)) / self.period,
-            Query::DerivativeLeft => (b - a) / self.period,
+    }
+
+    /// The value a fraction `u` of the way from sample `i` to the next (on a sample, only
+    /// that sample is decoded).
+    #[inline]
+    fn value_between(&self, i: usize, u: f64) -> f64 {
+        let a = self.sample_value(i);
+        if u == 0.0 {
+            a
+        } else {
+            a + u * (self.sample_value(i + 1) - a)
+        }
+    }
+}
+
+/// Whole frames of a clip at once: compressed channels sampled alike (same start, period
+/// and count, the usual case for a mocap clip) share one time-to-sample computation; then
+/// a channel whose samples are decoded in memory (delta, predictive) is one or two loads
+/// and a blend, a constant one its value, and the rest decode as usual. The values are
+/// exactly what each channel's own `evaluate` gives.
+///
+/// ```
+/// use animcurve::compress::{compress, FrameDecoder};
+/// use animcurve::Clip;
+/// let mut clip = Clip::new((0.0, 0.5));
+/// for k in 0..3 {
+///     let v: Vec<f64> = (0..6).map(|i| (i * (k + 1)) as f64).collect();
+///     clip.push(format!("c{k}"), compress(0.0, 0.1, &v, 0.01).unwrap()).unwrap();
+/// }
+/// let decoder = FrameDecoder::new(&clip);
+/// let mut frame = [0.0; 3];
+/// decoder.decode(0.25, &mut frame);
+/// assert_eq!(frame.to_vec(), clip.channels().iter().map(|c| c.evaluate(0.25)).collect::<Vec<_>>());
+/// ```
+#[derive(Clone, Debug)]
+pub struct FrameDecoder<'a> {
+    clip: &'a crate::Clip,
+    groups: Vec<FrameGroup<'a>>,
+    /// Channels of other kinds, evaluated one by one.
+    others: Vec<usize>,
+}
+
+/// Channels sampled alike.
+#[derive(Clone, Debug)]
+struct FrameGroup<'a> {
+    lead: &'a CompressedChannel,
+    /// Output index and decoded samples.
+    arrays: Vec<(usize, &'a [f64])>,
+    /// Output index and value.
+    constants: Vec<(usize, f64)>,
+    /// Output index and channel, decoded through `value_between`.
+    rest: Vec<(usize, &'a CompressedChannel)>,
+    /// Every member, for times outside the sampled range.
+    all: Vec<usize>,
+}
+
+impl<'a> FrameDecoder<'a> {
+    /// Group `clip`'s compressed channels by how they are sampled and stored.
+    pub fn new(clip: &'a crate::Clip) -> FrameDecoder<'a> {
+        let mut d = FrameDecoder {
+            clip,
+            groups: Vec::new(),
+            others: Vec::new(),
+        };
+        let mut keys: Vec<(u64, u64, usize)> = Vec::new();
+        for (i, ch) in clip.channels().iter().enumerate() {
+            let crate::AnyChannel::Compressed(c) = ch else {
+                d.others.push(i);
+                continue;
+            };
+            if c.count == 0 {
+                d.others.push(i);
+                continue;
+            }
+            let key = (c.start.to_bits(), c.period.to_bits(), c.count);
+            let g = match keys.iter().position(|k| *k == key) {
+                Some(g) => g,
+                None => {
+                    keys.push(key);
+                    d.groups.push(FrameGroup {
+                        lead: c,
+                        arrays: Vec::new(),
+                        constants: Vec::new(),
+                        rest: Vec::new(),
+                        all: Vec::new(),
+                    });
+                    d.groups.len() - 1
+                }
+            };
+            let group = &mut d.groups[g];
+            group.all.push(i);
+            match c.method {
+                Method::Delta { .. } | Method::Predictive { .. } if c.decoded.len() == c.count => {
+                    group.arrays.push((i, &c.decoded))
+                }
+                Method::Constant => group.constants.push((i, c.min)),
+                _ => group.rest.push((i, c)),
+            }
+        }
+        d
+    }
+
+    /// Every channel of the clip at `t` into `out` (as long as the clip has channels).
+    pub fn decode(&self, t: f64, out: &mut [f64]) {
+        let channels = self.clip.channels();
+        if out.len() < channels.len() {
+            for (o, c) in out.iter_mut().zip(channels) {
+                *o = c.evaluate(t);
+            }
+            return;
+        }
+        for g in &self.groups {
+            let lead = g.lead;
+            let (t0, t1) = (lead.start, lead.start + (lead.count - 1) as f64 * lead.period);
+            // Inside the sampled range the mapping is the identity for every mode (the same
+            // test evaluate_extrapolated makes); outside, each channel maps on its own.
+            if !(t > t0 && t < t1) {
+                for &i in &g.all {
+                    out[i] = channels[i].evaluate(t);
+                }
+                continue;
+            }
+            let (s, u) = lead.position(t);
+            if u == 0.0 {
+                for &(i, a) in &g.arrays {
+                    out[i] = a[s];
+                }
+            } else {
+                for &(i, a) in &g.arrays {
+                    out[i] = a[s] + u * (a[s + 1] - a[s]);
+                }
+            }
+            for &(i, v) in &g.constants {
+                // What value_between gives for equal neighbours (so -0.0 becomes +0.0 between
+                // samples there too).
+                let (a, b) = (v, v);
+                out[i] = if u == 0.0 { a } else { a + u * (b - a) };
+            }
+            for &(i, c) in &g.rest {
+                out[i] = c.value_between(s, u);
+            }
+        }
+        for &i in &self.others {
+            out[i] = channels[i].evaluate(t);
         }
     }
 }
@@ -618,6 +1002,38 @@ pub fn compress(start: f64, period: f64, values: &[f64], tolerance: f64) -> Resu
                 let mask = if bits == 64 { u64::MAX } else { (1u64 << bits) - 1 };
                 let encoded = std::iter::once(0u64).chain(deltas.iter().map(|&d| (d as u64) & mask));
                 candidates.push(build(Method::Delta { bits }, values[0], step, pack(encoded, bits, n))?);
+            }
+        }
+        // On a grid of step 2 x tolerance (error at most half a step), predicted from the two
+        // samples before, the prediction errors Rice-coded: smooth motion misses by little.
+        if tolerance > 0.0 && range / (2.0 * tolerance) < (1u64 << 31) as f64 {
+            let step = 2.0 * tolerance;
+            let grid: Vec<i64> = values.iter().map(|v| ((v - lo) / step).round() as i64).collect();
+            let order = 2;
+            candidates.push(build(
+                Method::Predictive { order },
+                lo,
+                step,
+                rice::encode(&grid, order),
+            )?);
+            // A finer grid leaves a choice: of the points within the tolerance of a sample,
+            // take the one nearest the prediction, so the errors to code are mostly zero (the
+            // decoded curve keeps its value or velocity until the tolerance tube turns it).
+            for order in [1u8, 2] {
+                for fraction in [0.25, 0.5, 0.75, 1.0, 1.5] {
+                    let step = fraction * tolerance;
+                    if (range + 2.0 * tolerance) / step >= (1u64 << 31) as f64 {
+                        continue;
+                    }
+                    // Half a step off too: data already rounded to the tolerance (mocap files
+                    // often are) then has two grid points in reach instead of one.
+                    for shift in [0.0, 0.5] {
+                        let origin = lo - tolerance - shift * step;
+                        let grid = tube_grid(values, origin, step, tolerance, order);
+                        let data = rice::encode(&grid, order);
+                        candidates.push(build(Method::Predictive { order }, origin, step, data)?);
+                    }
+                }
             }
         }
         // A lower frame rate: keep one sample in k where a cubic through the kept ones fits.
