@@ -439,10 +439,11 @@ impl Channel {
             let c = cursor.key as usize;
             if c + 1 < self.keys.len() {
                 let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
-                // The run of times inside this span, checked and evaluated eight at a time.
-                let run = horner_run(&s, start, end, &times[i..], &mut out[i..]);
-                if run > 0 {
-                    i += run;
+                // The run of times inside this span, checked and evaluated eight at a time
+                // (not called for a time outside it: cycled playback would pay the dispatch
+                // for nothing on every sample).
+                if start <= times[i] && times[i] < end {
+                    i += horner_run(&s, start, end, &times[i..], &mut out[i..]);
                     continue;
                 }
             }
