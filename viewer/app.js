@@ -137,11 +137,13 @@ function renderList() {
     const name = document.createElement("span");
     name.className = "name";
     name.textContent = c.label === c.name ? c.name : `${c.name} · ${c.label}`;
-    name.title = name.textContent;
+
     const meta = document.createElement("span");
     meta.className = "meta";
-    const unit = c.kind === "keyframe" ? "keys" : "samples";
-    meta.textContent = c.kind === "expression" ? "expr" : `${c.kind} · ${c.keys} ${unit}`;
+    const unit = c.kind === "keyframe" ? (c.keys === 1 ? "key" : "keys") : c.keys === 1 ? "sample" : "samples";
+    meta.textContent = c.kind === "expression" ? "formula" : `${c.keys} ${unit}`;
+    meta.title = c.kind;
+    li.title = `${c.label} (${c.kind}, extrapolation ${c.before} / ${c.after})`;
     li.append(sw, name, meta);
     li.addEventListener("click", (ev) => clickChannel(i, ev, shown));
     ul.append(li);
@@ -566,7 +568,7 @@ function updatePanels() {
       return updatePanels();
     }
     const rules = v.key_rules(key.ch).split(",")[key.k].split(" ");
-    $("key-title").textContent = `${key.k} of ${state.channels[key.ch].name}`;
+    $("key-title").textContent = `#${key.k} of channel ${state.channels[key.ch].label}`;
     if (document.activeElement !== $("key-time")) $("key-time").value = fmt(data[4 * key.k]);
     if (document.activeElement !== $("key-value")) $("key-value").value = fmt(data[4 * key.k + 1]);
     $("rule-in").value = rules[0];
