@@ -200,7 +200,7 @@ fn whole_frames_decode_to_exactly_what_each_channel_evaluates() {
     };
     let mut clip = animcurve::Clip::new((0.0, 2.0));
     for k in 0..12 {
-        let n = 50 + 7 * (k % 3);
+        let n = 150 + 7 * (k % 3);
         let period = if k % 2 == 0 { 1.0 / 30.0 } else { 0.04 };
         let values: Vec<f64> = (0..n)
             .map(|i| match k % 4 {
@@ -222,6 +222,9 @@ fn whole_frames_decode_to_exactly_what_each_channel_evaluates() {
     let mut frame = vec![0.0; clip.len()];
     let mut times: Vec<f64> = (0..200).map(|i| -0.3 + i as f64 * 0.0137).collect();
     times.extend((0..60).map(|f| f as f64 / 30.0));
+    // Backwards, and jumping about.
+    times.extend((0..60).rev().map(|f| f as f64 / 30.0 + 0.004));
+    times.extend((0..40).map(|i| ((i * 37) % 61) as f64 / 30.0));
     times.extend([f64::NAN, f64::INFINITY, -f64::INFINITY, 1e9]);
     for t in times {
         decoder.decode(t, &mut frame);
