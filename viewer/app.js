@@ -371,26 +371,33 @@ function drawGrid(ctx, r, W, H) {
   ctx.fillStyle = css("--panel");
   ctx.fillRect(r.x, 0, r.w, r.y - 2);
   const perFrame = sx / state.fps;
-  if (perFrame >= 3) {
-    const every = perFrame >= 12 ? 1 : perFrame >= 6 ? 2 : 5;
-    const f0 = Math.ceil(state.view.t0 * state.fps);
-    const f1 = Math.floor(state.view.t1 * state.fps);
-    ctx.strokeStyle = css("--muted");
-    ctx.beginPath();
-    for (let f = f0; f <= f1; f++) {
-      const x = Math.round(tx(f / state.fps)) + 0.5;
-      const major = f % (every * 5) === 0;
-      if (f % every !== 0 && !major) continue;
-      ctx.moveTo(x, r.y - 2);
-      ctx.lineTo(x, r.y - (major ? 10 : 5));
-      if (major && perFrame * every * 5 >= 28) {
-        ctx.fillStyle = css("--muted");
-        ctx.textBaseline = "top";
-        ctx.fillText(String(f), x, 2);
-      }
-    }
-    ctx.stroke();
+  // Frame ticks every 1, 2, 5, 10, 20, 50... frames, whichever is at least 4 px apart; a
+  // label on every fifth tick when it fits.
+  let every = 1;
+  for (const m of [1, 2, 5]) {
+    if (perFrame * m >= 4) { every = m; break; }
+    every = 0;
   }
+  for (let scale = 10; every === 0; scale *= 10) {
+    for (const m of [1, 2, 5]) {
+      if (perFrame * m * scale >= 4) { every = m * scale; break; }
+    }
+    if (scale > 1e9) every = 1e9;
+  }
+  const f0 = Math.ceil((state.view.t0 * state.fps) / every) * every;
+  const f1 = Math.floor(state.view.t1 * state.fps);
+  ctx.strokeStyle = css("--muted");
+  ctx.fillStyle = css("--muted");
+  ctx.textBaseline = "top";
+  ctx.beginPath();
+  for (let f = f0; f <= f1; f += every) {
+    const x = Math.round(tx(f / state.fps)) + 0.5;
+    const major = f % (every * 5) === 0;
+    ctx.moveTo(x, r.y - 2);
+    ctx.lineTo(x, r.y - (major ? 10 : 5));
+    if (major && perFrame * every * 5 >= 28) ctx.fillText(String(f), x, 2);
+  }
+  ctx.stroke();
   // Clip range shading.
   const [a, b] = state.viewer.range();
   ctx.fillStyle = css("--accent");
@@ -943,22 +950,25 @@ function setupRig() {
   }
   const parents = v.rig_parents();
   const names = JSON.parse(v.rig_names_json());
-  // Frame the figure over the whole clip so the camera does not follow it around.
+  // Size the view by the figure itself (its largest extent over the clip), and follow its
+  // centre: a walk that travels far stays large and in view.
   const [a, b] = v.range();
-  let lo = [Infinity, Infinity, Infinity];
-  let hi = [-Infinity, -Infinity, -Infinity];
+  let radius = 1e-6;
+  let floor = Infinity;
   for (let s = 0; s <= 24; s++) {
     const p = v.pose(a + ((b - a) * s) / 24);
+    const lo = [Infinity, Infinity, Infinity];
+    const hi = [-Infinity, -Infinity, -Infinity];
     for (let j = 0; j < p.length; j += 3) {
       for (let c = 0; c < 3; c++) {
         lo[c] = Math.min(lo[c], p[j + c]);
         hi[c] = Math.max(hi[c], p[j + c]);
       }
     }
+    radius = Math.max(radius, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2);
+    floor = Math.min(floor, lo[1]);
   }
-  const center = lo.map((l, c) => (l + hi[c]) / 2);
-  const radius = Math.max(1e-6, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2);
-  state.rig = { parents, names, center, radius, floor: lo[1], yaw: 0.6, pitch: 0.35, zoom: 1 };
+  state.rig = { parents, names, center: [0, 0, 0], radius, floor, yaw: 0.6, pitch: 0.35, zoom: 1 };
   $("rig-title").textContent = `${names.length} points`;
   const rc = $("rig");
   let drag = null;
@@ -999,6 +1009,16 @@ function drawRig() {
     ctx.fillText(String(e.message || e), 8, 16);
     return;
   }
+  // Follow the figure: the camera looks at the middle of this pose.
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  for (let j = 0; j < p.length; j += 3) {
+    for (let c = 0; c < 3; c++) {
+      lo[c] = Math.min(lo[c], p[j + c]);
+      hi[c] = Math.max(hi[c], p[j + c]);
+    }
+  }
+  rig.center = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2];
   const cy = Math.cos(rig.yaw), syw = Math.sin(rig.yaw);
   const cp = Math.cos(rig.pitch), sp = Math.sin(rig.pitch);
   const dist = 2.5 * rig.radius;
