@@ -141,8 +141,9 @@ function renderList() {
     const meta = document.createElement("span");
     meta.className = "meta";
     const unit = c.kind === "keyframe" ? (c.keys === 1 ? "key" : "keys") : c.keys === 1 ? "sample" : "samples";
-    meta.textContent = c.kind === "expression" ? "formula" : `${c.keys} ${unit}`;
-    meta.title = c.kind;
+    // Kind and count, short enough to leave the name room; the tooltip spells it out.
+    meta.textContent = c.kind === "expression" ? "formula" : `${c.kind} · ${c.keys}`;
+    meta.title = `${c.kind}, ${c.keys} ${unit}`;
     li.title = `${c.label} (${c.kind}, extrapolation ${c.before} / ${c.after})`;
     li.append(sw, name, meta);
     li.addEventListener("click", (ev) => clickChannel(i, ev, shown));
