@@ -170,9 +170,7 @@ function clickChannel(i, ev, shown) {
   if (state.selected.has(i)) state.active = i;
   else if (!state.selected.has(state.active)) state.active = state.selected.size ? [...state.selected][0] : -1;
   if (state.key && !state.selected.has(state.key.ch)) state.key = null;
-  renderList();
-  updatePanels();
-  draw();
+  afterSelect();
 }
 
 // ---------- view transforms ----------
@@ -595,6 +593,20 @@ function updatePanels() {
   updateReadout();
 }
 
+/** Show a new selection of channels or key: the list, panels and curves. */
+function afterSelect() {
+  renderList();
+  updatePanels();
+  draw();
+}
+
+/** Show what an edit (or a step of a drag) changed: channel facts, panels, curves. */
+function afterEdit() {
+  refreshChannels();
+  updatePanels();
+  draw();
+}
+
 // Run one edit through the core; a refusal is shown, never thrown further.
 function edit(what, fn) {
   try {
@@ -604,9 +616,8 @@ function edit(what, fn) {
   } catch (e) {
     status(`Refused: ${e.message || e}`, "error");
   }
-  updatePanels();
-  renderList();
-  draw();
+  // The key counts in the list may have changed too.
+  afterSelect();
 }
 
 // ---------- mouse ----------
@@ -688,9 +699,7 @@ function onPointerDown(ev) {
         status(String(e.message || e), "error");
       }
     }
-    renderList();
-    updatePanels();
-    draw();
+    afterSelect();
     return;
   }
   state.drag = { mode: "pan", x, y, x0: x, y0: y, moved: false };
@@ -728,9 +737,7 @@ function onPointerMove(ev) {
       state.refused = { x, y };
       status(`Refused: ${d.refused}`, "error");
     }
-    refreshChannels();
-    updatePanels();
-    draw();
+    afterEdit();
   } else if (d.mode === "handle") {
     d.moved = true;
     const { sx, sy } = scales();
@@ -744,9 +751,7 @@ function onPointerMove(ev) {
     } catch (e) {
       status(`Refused: ${e.message || e}`, "error");
     }
-    refreshChannels();
-    updatePanels();
-    draw();
+    afterEdit();
   }
 }
 
@@ -768,15 +773,11 @@ function onPointerUp(ev) {
       if (d.moved) status(`Moved key ${d.k} of ${state.channels[d.ch].name}`, "ok");
     }
     state.refused = null;
-    refreshChannels();
-    updatePanels();
-    draw();
+    afterEdit();
   } else if (d.mode === "handle") {
     state.viewer.end_drag(d.moved);
     if (d.moved) status(`Slope ${d.side < 0 ? "in" : "out"} of key ${d.k} fixed at ${fmt(d.slope)}`, "ok");
-    refreshChannels();
-    updatePanels();
-    draw();
+    afterEdit();
   } else if (d.mode === "pan" && !d.moved) {
     // A click: pick the curve under the pointer (or clear the key selection).
     const hit = hitCurve(x, y);
@@ -957,19 +958,11 @@ function setupRig() {
   let radius = 1e-6;
   let floor = Infinity;
   for (let s = 0; s <= 24; s++) {
-    const p = v.pose(a + ((b - a) * s) / 24);
-    const lo = [Infinity, Infinity, Infinity];
-    const hi = [-Infinity, -Infinity, -Infinity];
-    for (let j = 0; j < p.length; j += 3) {
-      for (let c = 0; c < 3; c++) {
-        lo[c] = Math.min(lo[c], p[j + c]);
-        hi[c] = Math.max(hi[c], p[j + c]);
-      }
-    }
+    const { lo, hi } = bounds(v.pose(a + ((b - a) * s) / 24));
     radius = Math.max(radius, Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) / 2);
     floor = Math.min(floor, lo[1]);
   }
-  state.rig = { parents, names, center: [0, 0, 0], radius, floor, yaw: 0.6, pitch: 0.35, zoom: 1 };
+  state.rig = { parents, names, radius, floor, yaw: 0.6, pitch: 0.35, zoom: 1 };
   $("rig-title").textContent = `${names.length} points`;
   const rc = $("rig");
   let drag = null;
@@ -992,6 +985,19 @@ function setupRig() {
   });
 }
 
+/** The smallest box around points given as [x, y, z, x, y, z, ...]. */
+function bounds(points) {
+  const lo = [Infinity, Infinity, Infinity];
+  const hi = [-Infinity, -Infinity, -Infinity];
+  for (let j = 0; j < points.length; j += 3) {
+    for (let c = 0; c < 3; c++) {
+      lo[c] = Math.min(lo[c], points[j + c]);
+      hi[c] = Math.max(hi[c], points[j + c]);
+    }
+  }
+  return { lo, hi };
+}
+
 function drawRig() {
   const rc = $("rig");
   const ctx = rc.getContext("2d");
@@ -1011,21 +1017,14 @@ function drawRig() {
     return;
   }
   // Follow the figure: the camera looks at the middle of this pose.
-  const lo = [Infinity, Infinity, Infinity];
-  const hi = [-Infinity, -Infinity, -Infinity];
-  for (let j = 0; j < p.length; j += 3) {
-    for (let c = 0; c < 3; c++) {
-      lo[c] = Math.min(lo[c], p[j + c]);
-      hi[c] = Math.max(hi[c], p[j + c]);
-    }
-  }
-  rig.center = [(lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, (lo[2] + hi[2]) / 2];
+  const { lo, hi } = bounds(p);
+  const center = [0, 1, 2].map((c) => (lo[c] + hi[c]) / 2);
   const cy = Math.cos(rig.yaw), syw = Math.sin(rig.yaw);
   const cp = Math.cos(rig.pitch), sp = Math.sin(rig.pitch);
   const dist = 2.5 * rig.radius;
   const focal = (Math.min(W, H) * 0.9 * rig.zoom) / 2;
   const project = (x, y, z) => {
-    const X = x - rig.center[0], Y = y - rig.center[1], Z = z - rig.center[2];
+    const X = x - center[0], Y = y - center[1], Z = z - center[2];
     const x1 = cy * X + syw * Z;
     const z1 = -syw * X + cy * Z;
     const y2 = cp * Y - sp * z1;
@@ -1043,10 +1042,10 @@ function drawRig() {
   ctx.beginPath();
   for (let i = -n; i <= n; i++) {
     const u = (i / n) * g;
-    const a1 = project(rig.center[0] + u, rig.floor, rig.center[2] - g);
-    const b1 = project(rig.center[0] + u, rig.floor, rig.center[2] + g);
-    const a2 = project(rig.center[0] - g, rig.floor, rig.center[2] + u);
-    const b2 = project(rig.center[0] + g, rig.floor, rig.center[2] + u);
+    const a1 = project(center[0] + u, rig.floor, center[2] - g);
+    const b1 = project(center[0] + u, rig.floor, center[2] + g);
+    const a2 = project(center[0] - g, rig.floor, center[2] + u);
+    const b2 = project(center[0] + g, rig.floor, center[2] + u);
     ctx.moveTo(a1.x, a1.y); ctx.lineTo(b1.x, b1.y);
     ctx.moveTo(a2.x, a2.y); ctx.lineTo(b2.x, b2.y);
   }
@@ -1097,13 +1096,13 @@ function bindUi() {
   $("select-shown").addEventListener("click", () => {
     visibleIndices().forEach((i) => state.selected.add(i));
     if (state.active < 0 && state.selected.size) state.active = [...state.selected][0];
-    renderList(); updatePanels(); draw();
+    afterSelect();
   });
   $("select-none").addEventListener("click", () => {
     state.selected.clear();
     state.key = null;
     state.active = -1;
-    renderList(); updatePanels(); draw();
+    afterSelect();
   });
   $("undo").addEventListener("click", undo);
   $("redo").addEventListener("click", redo);

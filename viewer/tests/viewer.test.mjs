@@ -61,6 +61,16 @@ function serve(file, extra = []) {
   });
 }
 
+/** `body(server)` against `animcurve view file ...extra`; the server is stopped after. */
+async function withServer(file, extra, body) {
+  const server = await serve(file, extra);
+  try {
+    return await body(server);
+  } finally {
+    await stop(server);
+  }
+}
+
 function stop(server) {
   return new Promise((resolve) => {
     server.proc.removeAllListeners("exit");
@@ -97,8 +107,7 @@ function probeTimes(a, b) {
 }
 
 async function sameNumbers(file, extra = []) {
-  const server = await serve(file, extra);
-  try {
+  return withServer(file, extra, async (server) => {
     const page = await open(server);
     const { n, range } = await page.evaluate(() => ({
       n: window.animcurveView.state.channels.length,
@@ -112,9 +121,7 @@ async function sameNumbers(file, extra = []) {
     assert.ok(fromCli.split("\n").length > 60);
     await page.close();
     return n;
-  } finally {
-    await stop(server);
-  }
+  });
 }
 
 test("the page prints exactly what animcurve eval prints (project fixtures)", async () => {
@@ -155,8 +162,7 @@ function countChannels(file) {
 test("draws every selected curve, reads values at the cursor equal to the CLI", async () => {
   const dir = workdir(join(testdata, "demo.anim"));
   const file = join(dir, "demo.anim");
-  const server = await serve(file);
-  try {
+  return withServer(file, [], async (server) => {
     const page = await open(server);
     await page.waitForTimeout(100);
     // All four channels of the demo are selected and drawn.
@@ -182,9 +188,7 @@ test("draws every selected curve, reads values at the cursor equal to the CLI", 
       assert.deepEqual(shown, line.slice(1), `values at t=${t}`);
     }
     assert.deepEqual(page.problems, []);
-  } finally {
-    await stop(server);
-  }
+  });
 });
 
 async function drag(page, from, to) {
@@ -201,8 +205,7 @@ test("drag a key and save; reload finds the edit; undo and redo", async () => {
   const dir = workdir(join(testdata, "demo.anim"));
   const file = join(dir, "demo.anim");
   const original = readFileSync(file, "utf8");
-  const server = await serve(file);
-  try {
+  return withServer(file, [], async (server) => {
     let page = await open(server);
     await page.evaluate(() => window.animcurveView.select([1]));
     await page.waitForTimeout(50);
@@ -241,17 +244,14 @@ test("drag a key and save; reload finds the edit; undo and redo", async () => {
     assert.deepEqual(await page.evaluate(() => window.animcurveView.keys(1)), edited);
     assert.equal((await page.evaluate(() => window.animcurveView.state.viewer.key_rules(1))).split(",")[1], "clamped step");
     await page.close();
-  } finally {
-    await stop(server);
-  }
+  });
 });
 
 test("a move past a neighbour is refused, shown, and leaves the file unchanged", async () => {
   const dir = workdir(join(testdata, "demo.anim"));
   const file = join(dir, "demo.anim");
   const original = readFileSync(file);
-  const server = await serve(file);
-  try {
+  return withServer(file, [], async (server) => {
     const page = await open(server);
     await page.evaluate(() => window.animcurveView.select([1]));
     await page.waitForTimeout(50);
@@ -275,16 +275,13 @@ test("a move past a neighbour is refused, shown, and leaves the file unchanged",
     await page.waitForTimeout(100);
     assert.deepEqual(readFileSync(file), original);
     await page.close();
-  } finally {
-    await stop(server);
-  }
+  });
 });
 
 test("a failed save says why and loses nothing; the next save works", async () => {
   const dir = workdir(join(testdata, "demo.anim"));
   const file = join(dir, "demo.anim");
-  const server = await serve(file);
-  try {
+  return withServer(file, [], async (server) => {
     const page = await open(server);
     await page.evaluate(() => window.animcurveView.select([0]));
     await page.waitForTimeout(50);
@@ -308,17 +305,14 @@ test("a failed save says why and loses nothing; the next save works", async () =
     // At a key's time the curve is exactly the key's value.
     assert.equal(line, await page.evaluate((v) => window.animcurveView.format(v), edited[5]));
     await page.close();
-  } finally {
-    await stop(server);
-  }
+  });
 });
 
 test("the rig follows the time cursor with the CLI's joint positions; playback runs", async () => {
   const dir = workdir(join(testdata, "walker.anim"), join(testdata, "walker.skel"));
   const anim = join(dir, "walker.anim");
   const skel = join(dir, "walker.skel");
-  const server = await serve(anim, ["--skel", skel]);
-  try {
+  return withServer(anim, ["--skel", skel], async (server) => {
     const page = await open(server);
     const joints = execFileSync(cli, ["pose", skel, anim, "--time", "0"], { encoding: "utf8" }).trim().split("\n");
     assert.equal(await page.getAttribute("#rig", "data-points"), String(joints.length));
@@ -349,9 +343,7 @@ test("the rig follows the time cursor with the CLI's joint positions; playback r
     await page.screenshot({ path: join(shots, "walker-rig-narrow.png"), fullPage: true });
     assert.equal(await page.isVisible("#rig"), true);
     assert.deepEqual(page.problems, []);
-  } finally {
-    await stop(server);
-  }
+  });
 });
 
 function rawRequest(port, { method = "GET", path = "/", headers = {}, body = "" }) {

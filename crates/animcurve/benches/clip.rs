@@ -49,6 +49,32 @@ fn channel_bytes(clip: &Clip) -> usize {
         .sum()
 }
 
+/// The per-instance state a form plays with: `a` and `b` hold `a_per` and `b_per` items per
+/// instance. One thread plays every instance; two take half the instances each (disjoint
+/// parts of both, so no locking). `play` gets its instances' range and their parts.
+#[allow(clippy::too_many_arguments)]
+fn split<A: Send, B: Send>(
+    pool: &rayon::ThreadPool,
+    threads: usize,
+    a: &mut [A],
+    a_per: usize,
+    b: &mut [B],
+    b_per: usize,
+    play: &(impl Fn(std::ops::Range<usize>, &mut [A], &mut [B]) + Sync),
+) {
+    if threads == 1 {
+        play(0..PLAYERS, a, b);
+        return;
+    }
+    let chunk = PLAYERS / threads;
+    pool.install(|| {
+        a.par_chunks_mut(chunk * a_per)
+            .zip(b.par_chunks_mut(chunk * b_per))
+            .enumerate()
+            .for_each(|(k, (a, b))| play(k * chunk..(k + 1) * chunk, a, b))
+    });
+}
+
 fn bench(c: &mut Criterion) {
     let clip = synthetic_clip();
     let compiled = CompiledClip::compile(&clip);
@@ -69,6 +95,8 @@ fn bench(c: &mut Criterion) {
     let mut contexts: Vec<CompiledContext> = (0..PLAYERS).map(|_| compiled.context()).collect();
     let mut out32 = vec![vec![0.0f32; CHANNELS]; PLAYERS];
     let mut pose_block = vec![0.0f32; CHANNELS * PLAYERS];
+    // A stand-in second part for forms with one piece of per-instance state.
+    let mut unit = vec![(); PLAYERS];
 
     let mut group = c.benchmark_group("clip_72ch_1000_players");
     group.sample_size(20);
@@ -100,31 +128,12 @@ fn bench(c: &mut Criterion) {
                 .collect()
         };
         for threads in [1usize, 2] {
-            let chunk = PLAYERS / threads;
-            let run = |work: &(dyn Fn(usize, std::ops::Range<usize>) + Sync)| {
-                if threads == 1 {
-                    work(0, 0..PLAYERS);
-                } else {
-                    pool.install(|| {
-                        (0..threads)
-                            .into_par_iter()
-                            .for_each(|k| work(k, k * chunk..(k + 1) * chunk))
-                    });
-                }
-            };
+            let batch = criterion::BatchSize::SmallInput;
             group.bench_function(format!("channels/{order}/{threads}t"), |b| {
                 b.iter_batched(
                     || frame_times(&mut frame),
                     |frames| {
-                        // Split the per-instance state by thread, then play every frame.
-                        let parts: Vec<_> = cursors
-                            .chunks_mut(chunk)
-                            .zip(poses.chunks_mut(chunk))
-                            .map(Some)
-                            .collect();
-                        let parts = std::sync::Mutex::new(parts);
-                        run(&|k, players| {
-                            let (cur, pos) = parts.lock().unwrap()[k].take().unwrap();
+                        split(&pool, threads, &mut cursors, 1, &mut poses, 1, &|players, cur, pos| {
                             for ts in &frames {
                                 for ((c, p), &t) in cur.iter_mut().zip(pos.iter_mut()).zip(&ts[players.clone()]) {
                                     let _ = clip.evaluate_with(t, c, p);
@@ -133,21 +142,14 @@ fn bench(c: &mut Criterion) {
                         });
                         black_box(&poses);
                     },
-                    criterion::BatchSize::SmallInput,
+                    batch,
                 )
             });
             group.bench_function(format!("compiled/{order}/{threads}t"), |b| {
                 b.iter_batched(
                     || frame_times(&mut frame),
                     |frames| {
-                        let parts: Vec<_> = contexts
-                            .chunks_mut(chunk)
-                            .zip(out32.chunks_mut(chunk))
-                            .map(Some)
-                            .collect();
-                        let parts = std::sync::Mutex::new(parts);
-                        run(&|k, players| {
-                            let (ctx, out) = parts.lock().unwrap()[k].take().unwrap();
+                        split(&pool, threads, &mut contexts, 1, &mut out32, 1, &|players, ctx, out| {
                             for ts in &frames {
                                 for ((c, p), &t) in ctx.iter_mut().zip(out.iter_mut()).zip(&ts[players.clone()]) {
                                     compiled.sample(c, t, p);
@@ -156,17 +158,14 @@ fn bench(c: &mut Criterion) {
                         });
                         black_box(&out32);
                     },
-                    criterion::BatchSize::SmallInput,
+                    batch,
                 )
             });
             group.bench_function(format!("baked/{order}/{threads}t"), |b| {
                 b.iter_batched(
                     || frame_times(&mut frame),
                     |frames| {
-                        let parts: Vec<_> = out32.chunks_mut(chunk).map(Some).collect();
-                        let parts = std::sync::Mutex::new(parts);
-                        run(&|k, players| {
-                            let out = parts.lock().unwrap()[k].take().unwrap();
+                        split(&pool, threads, &mut out32, 1, &mut unit, 1, &|players, out, _| {
                             for ts in &frames {
                                 for (p, &t) in out.iter_mut().zip(&ts[players.clone()]) {
                                     baked.sample(t, p);
@@ -175,47 +174,52 @@ fn bench(c: &mut Criterion) {
                         });
                         black_box(&out32);
                     },
-                    criterion::BatchSize::SmallInput,
+                    batch,
                 )
             });
-            // All instances' poses in one block, one call per frame.
+            // The engine's layout: all instances' poses in one block, one call per frame.
             group.bench_function(format!("compiled_batch/{order}/{threads}t"), |b| {
                 b.iter_batched(
                     || frame_times(&mut frame),
                     |frames| {
-                        let parts: Vec<_> = contexts
-                            .chunks_mut(chunk)
-                            .zip(pose_block.chunks_mut(chunk * CHANNELS))
-                            .map(Some)
-                            .collect();
-                        let parts = std::sync::Mutex::new(parts);
-                        run(&|k, players| {
-                            let (ctx, out) = parts.lock().unwrap()[k].take().unwrap();
-                            for ts in &frames {
-                                compiled.sample_many(ctx, &ts[players.clone()], out);
-                            }
-                        });
+                        split(
+                            &pool,
+                            threads,
+                            &mut contexts,
+                            1,
+                            &mut pose_block,
+                            CHANNELS,
+                            &|players, ctx, out| {
+                                for ts in &frames {
+                                    compiled.sample_many(ctx, &ts[players.clone()], out);
+                                }
+                            },
+                        );
                         black_box(&pose_block);
                     },
-                    criterion::BatchSize::SmallInput,
+                    batch,
                 )
             });
-            // The engine's layout: all instances' poses in one block, one call per frame.
             group.bench_function(format!("baked_batch/{order}/{threads}t"), |b| {
                 b.iter_batched(
                     || frame_times(&mut frame),
                     |frames| {
-                        let parts: Vec<_> = pose_block.chunks_mut(chunk * CHANNELS).map(Some).collect();
-                        let parts = std::sync::Mutex::new(parts);
-                        run(&|k, players| {
-                            let out = parts.lock().unwrap()[k].take().unwrap();
-                            for ts in &frames {
-                                baked.sample_many(&ts[players.clone()], out);
-                            }
-                        });
+                        split(
+                            &pool,
+                            threads,
+                            &mut pose_block,
+                            CHANNELS,
+                            &mut unit,
+                            1,
+                            &|players, out, _| {
+                                for ts in &frames {
+                                    baked.sample_many(&ts[players.clone()], out);
+                                }
+                            },
+                        );
                         black_box(&pose_block);
                     },
-                    criterion::BatchSize::SmallInput,
+                    batch,
                 )
             });
         }

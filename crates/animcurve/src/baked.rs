@@ -25,6 +25,12 @@ use crate::raw::{Interpolation, RawChannel, RawError};
 /// as the baseline and picked at run time (no fused multiply-add, so the bits agree).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn lerp_rows(a: &[f32], b: &[f32], w: f32, out: &mut [f32]) {
+    lerp(a, b, w, out)
+}
+
+/// The loop of [`lerp_rows`], inlined into each compiled version of its callers.
+#[inline(always)]
+fn lerp(a: &[f32], b: &[f32], w: f32, out: &mut [f32]) {
     let n = out.len().min(a.len()).min(b.len());
     let (a, b, out) = (&a[..n], &b[..n], &mut out[..n]);
     for k in 0..n {
@@ -33,30 +39,19 @@ fn lerp_rows(a: &[f32], b: &[f32], w: f32, out: &mut [f32]) {
 }
 
 /// [`BakedClip::sample`] for many times, compiled for AVX2 as well as the baseline.
-/// The frame index and weight of eight times are found together (a vector loop of the
-/// same operations as [`BakedClip::rows_at`]), then their rows are interpolated.
+/// The frame rows and weights of eight times are found together (a vector loop), then
+/// their rows are interpolated.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn sample_rows(baked: &BakedClip, times: &[f64], poses: &mut [f32]) {
     const GROUP: usize = 8;
     let c = baked.channels;
-    let last = (baked.frames - 1) as f64;
-    let max_row = baked.frames.saturating_sub(2) as i64;
-    let step = if baked.frames > 1 { c } else { 0 };
     for (ts, block) in times.chunks(GROUP).zip(poses.chunks_mut(GROUP * c)) {
-        let mut rows = [0usize; GROUP];
-        let mut weights = [0f32; GROUP];
+        let mut at = [(0usize, 0usize, 0f32); GROUP];
         for (k, &t) in ts.iter().enumerate() {
-            let f = ((t - baked.start) * baked.rate).clamp(0.0, last);
-            let f = if f.is_nan() { 0.0 } else { f };
-            let i = (f as i64).min(max_row);
-            rows[k] = i as usize * c;
-            weights[k] = (f - i as f64) as f32;
+            at[k] = baked.rows_at(t);
         }
-        for ((pose, &row), &w) in block.chunks_exact_mut(c).zip(&rows).zip(&weights) {
-            let (a, b) = (&baked.data[row..row + c], &baked.data[row + step..row + step + c]);
-            for k in 0..c {
-                pose[k] = a[k] + w * (b[k] - a[k]);
-            }
+        for (pose, &(row, next, w)) in block.chunks_exact_mut(c).zip(&at) {
+            lerp(&baked.data[row..row + c], &baked.data[next..next + c], w, pose);
         }
     }
 }

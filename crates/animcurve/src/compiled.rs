@@ -335,9 +335,7 @@ impl CompiledClip {
         let n = self.channels.len();
         if pose.len() < n {
             // A short pose: the exact path fills what fits.
-            for (ch, out) in self.channels.iter().zip(pose.iter_mut()) {
-                *out = ch.evaluate(t) as f32;
-            }
+            self.finish(None, [0.0; 3], t, pose);
             return;
         }
         let found = self.segment(ctx, t);

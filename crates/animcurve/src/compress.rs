@@ -187,19 +187,68 @@ pub enum CompressError {
 /// Bytes a channel's header takes in the file format besides its name (see docs).
 pub const HEADER_BYTES: usize = 8 + 8 + 4 + 1 + 1 + 1 + 2 + 1 + 8 + 8 + 4;
 
-/// Fixed-width little-endian bit packing.
+/// Fixed-width little-endian bit packing: `count` values of `bits` bits each.
 fn pack(values: impl Iterator<Item = u64>, bits: u8, count: usize) -> Vec<u8> {
-    let mut out = vec![0u8; (count * bits as usize).div_ceil(8)];
-    let mut pos = 0usize;
+    let mut w = BitWriter::default();
     for v in values {
-        for b in 0..bits as usize {
-            if (v >> b) & 1 == 1 {
-                out[(pos + b) / 8] |= 1 << ((pos + b) % 8);
-            }
-        }
-        pos += bits as usize;
+        w.put(v, bits as u32);
     }
+    let mut out = w.finish();
+    out.resize((count * bits as usize).div_ceil(8), 0);
     out
+}
+
+/// Bits written least significant first, bytes filled in order: the one writer of every
+/// bit-packed method (fixed-width values and the Rice stream).
+#[derive(Default)]
+struct BitWriter {
+    out: Vec<u8>,
+    acc: u64,
+    filled: u32,
+}
+
+impl BitWriter {
+    /// The low `bits` bits of `value` (at most 40 at a time, so the accumulator never
+    /// overflows).
+    fn put(&mut self, value: u64, bits: u32) {
+        debug_assert!(bits <= 40);
+        self.acc |= (value & ((1u64 << bits) - 1)) << self.filled;
+        self.filled += bits;
+        while self.filled >= 8 {
+            self.out.push(self.acc as u8);
+            self.acc >>= 8;
+            self.filled -= 8;
+        }
+    }
+
+    /// `count` one bits.
+    fn ones(&mut self, mut count: u64) {
+        while count > 0 {
+            let n = count.min(32) as u32;
+            self.put((1u64 << n) - 1, n);
+            count -= n as u64;
+        }
+    }
+
+    /// The bytes, the last one padded with zero bits.
+    fn finish(mut self) -> Vec<u8> {
+        if self.filled > 0 {
+            self.out.push(self.acc as u8);
+        }
+        self.out
+    }
+}
+
+/// `bits` (at most 56) bits of `data` from bit `start` on, least significant first; bits
+/// past the end read as zero. The one reader of every bit-packed method.
+#[inline]
+fn read_bits(data: &[u8], start: usize, bits: u32) -> u64 {
+    // One unaligned 8-byte read covers up to 56 bits at any bit offset.
+    let byte = start / 8;
+    let mut word = [0u8; 8];
+    let available = data.len().saturating_sub(byte).min(8);
+    word[..available].copy_from_slice(&data[byte..byte + available]);
+    (u64::from_le_bytes(word) >> (start % 8)) & ((1u64 << bits) - 1)
 }
 
 #[cfg(test)]
@@ -300,33 +349,6 @@ mod rice {
     const BLOCK: usize = 64;
     const ESCAPE: u64 = 32;
 
-    struct Writer {
-        out: Vec<u8>,
-        acc: u64,
-        filled: u32,
-    }
-
-    impl Writer {
-        fn put(&mut self, value: u64, bits: u32) {
-            // At most 40 bits at a time, so the accumulator never overflows.
-            debug_assert!(bits <= 40);
-            self.acc |= (value & ((1u64 << bits) - 1)) << self.filled;
-            self.filled += bits;
-            while self.filled >= 8 {
-                self.out.push(self.acc as u8);
-                self.acc >>= 8;
-                self.filled -= 8;
-            }
-        }
-        fn ones(&mut self, mut count: u64) {
-            while count > 0 {
-                let n = count.min(32) as u32;
-                self.put((1u64 << n) - 1, n);
-                count -= n as u64;
-            }
-        }
-    }
-
     struct Reader<'a> {
         data: &'a [u8],
         pos: usize,
@@ -334,16 +356,14 @@ mod rice {
 
     impl Reader<'_> {
         fn bit(&mut self) -> Result<u64, String> {
-            let byte = self.data.get(self.pos / 8).ok_or("the predictive data ends early")?;
-            let b = (byte >> (self.pos % 8)) & 1;
-            self.pos += 1;
-            Ok(b as u64)
+            self.take(1)
         }
         fn take(&mut self, bits: u32) -> Result<u64, String> {
-            let mut v = 0u64;
-            for i in 0..bits {
-                v |= self.bit()? << i;
+            if self.pos + bits as usize > 8 * self.data.len() {
+                return Err("the predictive data ends early".into());
             }
+            let v = super::read_bits(self.data, self.pos, bits);
+            self.pos += bits as usize;
             Ok(v)
         }
     }
@@ -386,11 +406,7 @@ mod rice {
 
     /// Encode grid indices (each below 2^31).
     pub(super) fn encode(q: &[i64], order: u8) -> Vec<u8> {
-        let mut w = Writer {
-            out: Vec::new(),
-            acc: 0,
-            filled: 0,
-        };
+        let mut w = super::BitWriter::default();
         if q.is_empty() {
             return Vec::new();
         }
@@ -411,8 +427,7 @@ mod rice {
                 }
             }
         }
-        w.put(0, 7); // flush the last partial byte
-        w.out
+        w.finish()
     }
 
     /// Decode `count` grid indices; an error (never a panic or an endless loop) for data that
@@ -454,13 +469,7 @@ mod rice {
 
 #[inline]
 fn unpack(data: &[u8], bits: u8, index: usize) -> u64 {
-    // One unaligned 8-byte read covers any number of up to 32 bits at any bit offset.
-    let start = index * bits as usize;
-    let byte = start / 8;
-    let mut word = [0u8; 8];
-    let available = data.len().saturating_sub(byte).min(8);
-    word[..available].copy_from_slice(&data[byte..byte + available]);
-    (u64::from_le_bytes(word) >> (start % 8)) & ((1u64 << bits) - 1)
+    read_bits(data, index * bits as usize, bits as u32)
 }
 
 /// A raw channel stored compressed; evaluates like a raw channel (linear between
@@ -750,8 +759,15 @@ struct FrameGroup<'a> {
     constants: Vec<(usize, f64)>,
     /// Output index and channel, decoded through `value_between`.
     rest: Vec<(usize, &'a CompressedChannel)>,
-    /// Every member, for times outside the sampled range.
-    all: Vec<usize>,
+}
+
+impl FrameGroup<'_> {
+    /// Every member's output index.
+    fn members(&self) -> impl Iterator<Item = usize> + '_ {
+        let arrays = self.arrays.iter().map(|&(i, _)| i);
+        let constants = self.constants.iter().map(|&(i, _)| i);
+        arrays.chain(constants).chain(self.rest.iter().map(|&(i, _)| i))
+    }
 }
 
 impl<'a> FrameDecoder<'a> {
@@ -782,13 +798,11 @@ impl<'a> FrameDecoder<'a> {
                         arrays: Vec::new(),
                         constants: Vec::new(),
                         rest: Vec::new(),
-                        all: Vec::new(),
                     });
                     d.groups.len() - 1
                 }
             };
             let group = &mut d.groups[g];
-            group.all.push(i);
             match c.method {
                 Method::Delta { .. } | Method::Predictive { .. } if c.decoded.len() == c.count => {
                     group.arrays.push((i, &c.decoded))
@@ -815,7 +829,7 @@ impl<'a> FrameDecoder<'a> {
             // Inside the sampled range the mapping is the identity for every mode (the same
             // test evaluate_extrapolated makes); outside, each channel maps on its own.
             if !(t > t0 && t < t1) {
-                for &i in &g.all {
+                for i in g.members() {
                     out[i] = channels[i].evaluate(t);
                 }
                 continue;
