@@ -9,7 +9,9 @@ use animcurve::baked::BakedClip;
 use animcurve::compiled::{CompiledClip, CompiledContext};
 use animcurve::{play_time, Channel, Clip, Cursor, Extrapolation, Key, PlayMode, Pose};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 const CHANNELS: usize = 72;
 const PLAYERS: usize = 1000;
@@ -49,30 +51,62 @@ fn channel_bytes(clip: &Clip) -> usize {
         .sum()
 }
 
-/// The per-instance state a form plays with: `a` and `b` hold `a_per` and `b_per` items per
-/// instance. One thread plays every instance; two take half the instances each (disjoint
-/// parts of both, so no locking). `play` gets its instances' range and their parts.
+/// Frames of times kept ready: iterations cycle through them (240 frames of sequential
+/// play, then the clip loops back; or 240 frames of random times).
+const FRAME_SETS: usize = 8;
+
+/// Wall time of `iters` iterations of FRAMES frames, each frame played for every instance
+/// (as a game loop does) by `play(their times, a part, b part)`. `a` and `b` hold
+/// `a_per` and `b_per` items per instance.
+///
+/// One thread is a plain loop. Two take half the instances each, always the same half
+/// (`broadcast` runs once on each pool thread, by index), so an instance's state stays in
+/// one core's cache from frame to frame, as a job system with affinity keeps it; both
+/// threads stay up for the whole run and meet at a spinning barrier after every frame,
+/// as a game's frame does. Timing the whole run, not one wake-up of the pool per
+/// iteration, measures the play and not the scheduler of this virtual machine.
 #[allow(clippy::too_many_arguments)]
-fn split<A: Send, B: Send>(
+fn timed<A: Send, B: Send>(
     pool: &rayon::ThreadPool,
     threads: usize,
+    iters: u64,
+    sets: &[Vec<Vec<f64>>],
     a: &mut [A],
     a_per: usize,
     b: &mut [B],
     b_per: usize,
-    play: &(impl Fn(std::ops::Range<usize>, &mut [A], &mut [B]) + Sync),
-) {
+    play: &(impl Fn(&[f64], &mut [A], &mut [B]) + Sync),
+) -> Duration {
+    let frames = || (0..iters as usize).flat_map(|i| sets[i % sets.len()].iter());
     if threads == 1 {
-        play(0..PLAYERS, a, b);
-        return;
+        let start = Instant::now();
+        for ts in frames() {
+            play(ts, a, b);
+        }
+        return start.elapsed();
     }
+    assert_eq!(threads, pool.current_num_threads());
     let chunk = PLAYERS / threads;
-    pool.install(|| {
-        a.par_chunks_mut(chunk * a_per)
-            .zip(b.par_chunks_mut(chunk * b_per))
-            .enumerate()
-            .for_each(|(k, (a, b))| play(k * chunk..(k + 1) * chunk, a, b))
+    let parts: Vec<Mutex<(&mut [A], &mut [B])>> = a
+        .chunks_mut(chunk * a_per)
+        .zip(b.chunks_mut(chunk * b_per))
+        .map(Mutex::new)
+        .collect();
+    let arrived = AtomicUsize::new(0);
+    let start = Instant::now();
+    pool.broadcast(|ctx| {
+        let k = ctx.index();
+        let mut part = parts[k].lock().unwrap();
+        let (a, b) = &mut *part;
+        for (f, ts) in frames().enumerate() {
+            play(&ts[k * chunk..(k + 1) * chunk], a, b);
+            arrived.fetch_add(1, Ordering::AcqRel);
+            while arrived.load(Ordering::Acquire) < (f + 1) * threads {
+                std::hint::spin_loop();
+            }
+        }
     });
+    start.elapsed()
 }
 
 fn bench(c: &mut Criterion) {
@@ -100,128 +134,101 @@ fn bench(c: &mut Criterion) {
 
     let mut group = c.benchmark_group("clip_72ch_1000_players");
     group.sample_size(20);
-    group.warm_up_time(std::time::Duration::from_millis(500));
-    group.measurement_time(std::time::Duration::from_secs(2));
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
     group.throughput(Throughput::Elements((CHANNELS * PLAYERS * FRAMES) as u64));
-    // One iteration plays FRAMES frames for every instance (every instance per frame, as a
-    // game loop does). One thread is a plain loop; two split the instances between cores.
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     for order in ["sequential", "random"] {
-        let mut frame = 0u64;
-        let frame_times = |frame: &mut u64| -> Vec<Vec<f64>> {
-            (0..FRAMES)
-                .map(|_| {
-                    *frame += 1;
-                    let mut r = Lcg(*frame);
-                    start
-                        .iter()
-                        .map(|&s| {
-                            let position = if order == "sequential" {
-                                s + *frame as f64 / 60.0
-                            } else {
-                                r.unit() * 4.0
-                            };
-                            play_time(PlayMode::Loop, range, position)
-                        })
-                        .collect()
-                })
-                .collect()
-        };
+        let mut r = Lcg(17);
+        let sets: Vec<Vec<Vec<f64>>> = (0..FRAME_SETS)
+            .map(|set| {
+                (0..FRAMES)
+                    .map(|f| {
+                        let frame = (set * FRAMES + f) as f64;
+                        start
+                            .iter()
+                            .map(|&s| {
+                                let position = if order == "sequential" {
+                                    s + frame / 60.0
+                                } else {
+                                    r.unit() * 4.0
+                                };
+                                play_time(PlayMode::Loop, range, position)
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
         for threads in [1usize, 2] {
-            let batch = criterion::BatchSize::SmallInput;
-            group.bench_function(format!("channels/{order}/{threads}t"), |b| {
-                b.iter_batched(
-                    || frame_times(&mut frame),
-                    |frames| {
-                        split(&pool, threads, &mut cursors, 1, &mut poses, 1, &|players, cur, pos| {
-                            for ts in &frames {
-                                for ((c, p), &t) in cur.iter_mut().zip(pos.iter_mut()).zip(&ts[players.clone()]) {
-                                    let _ = clip.evaluate_with(t, c, p);
-                                }
-                            }
-                        });
-                        black_box(&poses);
-                    },
-                    batch,
-                )
-            });
-            group.bench_function(format!("compiled/{order}/{threads}t"), |b| {
-                b.iter_batched(
-                    || frame_times(&mut frame),
-                    |frames| {
-                        split(&pool, threads, &mut contexts, 1, &mut out32, 1, &|players, ctx, out| {
-                            for ts in &frames {
-                                for ((c, p), &t) in ctx.iter_mut().zip(out.iter_mut()).zip(&ts[players.clone()]) {
-                                    compiled.sample(c, t, p);
-                                }
-                            }
-                        });
-                        black_box(&out32);
-                    },
-                    batch,
-                )
-            });
-            group.bench_function(format!("baked/{order}/{threads}t"), |b| {
-                b.iter_batched(
-                    || frame_times(&mut frame),
-                    |frames| {
-                        split(&pool, threads, &mut out32, 1, &mut unit, 1, &|players, out, _| {
-                            for ts in &frames {
-                                for (p, &t) in out.iter_mut().zip(&ts[players.clone()]) {
-                                    baked.sample(t, p);
-                                }
-                            }
-                        });
-                        black_box(&out32);
-                    },
-                    batch,
-                )
-            });
+            // One form: its name, its two parts of per-instance state (items per instance),
+            // and how it plays one frame of its instances.
+            macro_rules! form {
+                ($name:literal, $a:ident, $a_per:expr, $b:ident, $b_per:expr, $play:expr) => {
+                    group.bench_function(format!("{}/{order}/{threads}t", $name), |bench| {
+                        bench.iter_custom(|iters| {
+                            let t = timed(
+                                &pool, threads, iters, &sets, &mut $a, $a_per, &mut $b, $b_per, &$play,
+                            );
+                            black_box((&$a, &$b));
+                            t
+                        })
+                    })
+                };
+            }
+            form!(
+                "channels",
+                cursors,
+                1,
+                poses,
+                1,
+                |ts: &[f64], cur: &mut [Vec<Cursor>], pos: &mut [Pose]| {
+                    for ((c, p), &t) in cur.iter_mut().zip(pos.iter_mut()).zip(ts) {
+                        let _ = clip.evaluate_with(t, c, p);
+                    }
+                }
+            );
+            form!(
+                "compiled",
+                contexts,
+                1,
+                out32,
+                1,
+                |ts: &[f64], ctx: &mut [CompiledContext], out: &mut [Vec<f32>]| {
+                    for ((c, p), &t) in ctx.iter_mut().zip(out.iter_mut()).zip(ts) {
+                        compiled.sample(c, t, p);
+                    }
+                }
+            );
+            form!(
+                "baked",
+                out32,
+                1,
+                unit,
+                1,
+                |ts: &[f64], out: &mut [Vec<f32>], _: &mut [()]| {
+                    for (p, &t) in out.iter_mut().zip(ts) {
+                        baked.sample(t, p);
+                    }
+                }
+            );
             // The engine's layout: all instances' poses in one block, one call per frame.
-            group.bench_function(format!("compiled_batch/{order}/{threads}t"), |b| {
-                b.iter_batched(
-                    || frame_times(&mut frame),
-                    |frames| {
-                        split(
-                            &pool,
-                            threads,
-                            &mut contexts,
-                            1,
-                            &mut pose_block,
-                            CHANNELS,
-                            &|players, ctx, out| {
-                                for ts in &frames {
-                                    compiled.sample_many(ctx, &ts[players.clone()], out);
-                                }
-                            },
-                        );
-                        black_box(&pose_block);
-                    },
-                    batch,
-                )
-            });
-            group.bench_function(format!("baked_batch/{order}/{threads}t"), |b| {
-                b.iter_batched(
-                    || frame_times(&mut frame),
-                    |frames| {
-                        split(
-                            &pool,
-                            threads,
-                            &mut pose_block,
-                            CHANNELS,
-                            &mut unit,
-                            1,
-                            &|players, out, _| {
-                                for ts in &frames {
-                                    baked.sample_many(&ts[players.clone()], out);
-                                }
-                            },
-                        );
-                        black_box(&pose_block);
-                    },
-                    batch,
-                )
-            });
+            form!(
+                "compiled_batch",
+                contexts,
+                1,
+                pose_block,
+                CHANNELS,
+                |ts: &[f64], ctx: &mut [CompiledContext], out: &mut [f32]| { compiled.sample_many(ctx, ts, out) }
+            );
+            form!(
+                "baked_batch",
+                pose_block,
+                CHANNELS,
+                unit,
+                1,
+                |ts: &[f64], out: &mut [f32], _: &mut [()]| { baked.sample_many(ts, out) }
+            );
         }
     }
     group.finish();

@@ -69,6 +69,9 @@ pub struct CompiledClip {
     /// a cap), so a random time costs a multiply, one cell and one comparison.
     grid: Vec<GridCell>,
     grid_scale: f64,
+    /// No grid cell holds more than one knot (the grid was not capped), so the cell and
+    /// its split name the segment without a scan.
+    grid_single: bool,
     /// Per segment `4 * channels` numbers: every channel's `p0`, then `p1 - p0`, `m0`, `m1`.
     /// Storing the change rather than `p1` keeps the `f32` rounding proportional to how much
     /// the curve moves in the segment, not to how large its values are.
@@ -201,12 +204,19 @@ impl CompiledClip {
                 }
             })
             .collect();
+        let grid_single = (0..cells).all(|j| {
+            let start = a + j as f64 / grid_scale;
+            let end = a + (j + 1) as f64 / grid_scale;
+            let first_inside = knots.partition_point(|&x| x <= start);
+            knots[first_inside..].iter().take_while(|&&x| x < end).count() <= 1
+        });
         let mut compiled = CompiledClip {
             range,
             knots,
             inv_len,
             grid,
             grid_scale,
+            grid_single,
             table,
             channels,
             exact,
@@ -317,9 +327,11 @@ impl CompiledClip {
         // Past the cell's knot: the next segment (no branch, a random time would mispredict
         // one); a cell holding more knots (the grid is capped) finishes with a short scan.
         let mut k = segment as usize + usize::from(t >= split);
-        let last = self.knots.len() - 2;
-        while k < last && self.knots[k + 1] <= t {
-            k += 1;
+        if !self.grid_single {
+            let last = self.knots.len() - 2;
+            while k < last && self.knots[k + 1] <= t {
+                k += 1;
+            }
         }
         if inside(k) {
             ctx.segment = k as u32;
@@ -380,9 +392,14 @@ impl CompiledClip {
                 }
             }
             group_weights(&us, &mut weights);
-            for (j, i) in (first..end).enumerate() {
-                let pose = &mut poses[i * n..(i + 1) * n];
-                self.finish(found[j], weights[j], times[i], pose);
+            let group_poses = &mut poses[first * n..end * n];
+            blend_group(&self.table, &found[..end - first], &weights, group_poses);
+            // Most groups have nothing left for the channels: skip the pass.
+            if !self.exact.is_empty() || found[..end - first].contains(&None) {
+                for (j, i) in (first..end).enumerate() {
+                    let pose = &mut poses[i * n..(i + 1) * n];
+                    self.finish_exact(found[j], times[i], pose);
+                }
             }
             first = end;
         }
@@ -392,9 +409,18 @@ impl CompiledClip {
     #[inline]
     fn finish(&self, segment: Option<usize>, w: [f32; 3], t: f64, pose: &mut [f32]) {
         let n = self.channels.len();
+        if let Some(k) = segment {
+            blend(&self.table[k * 4 * n..(k + 1) * 4 * n], w, pose);
+        }
+        self.finish_exact(segment, t, pose);
+    }
+
+    /// What the table left to the channels: the always-exact ones after a blend, or the
+    /// whole pose without a segment.
+    #[inline]
+    fn finish_exact(&self, segment: Option<usize>, t: f64, pose: &mut [f32]) {
         match segment {
-            Some(k) => {
-                blend(&self.table[k * 4 * n..(k + 1) * 4 * n], w, pose);
+            Some(_) => {
                 for &c in &self.exact {
                     pose[c] = self.channels[c].evaluate(t) as f32;
                 }
@@ -404,6 +430,19 @@ impl CompiledClip {
                     *out = ch.evaluate(t) as f32;
                 }
             }
+        }
+    }
+}
+
+/// [`blend`] for a group of instances, one pose after another in `poses` (instances
+/// without a segment are skipped): one run-time CPU dispatch for the group, and the blend
+/// inlined into the loop.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn blend_group(table: &[f32], found: &[Option<usize>], weights: &[[f32; 3]], poses: &mut [f32]) {
+    let n = poses.len() / found.len().max(1);
+    for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
+        if let Some(k) = *segment {
+            blend_row(&table[k * 4 * n..(k + 1) * 4 * n], w, pose);
         }
     }
 }
@@ -421,6 +460,12 @@ fn group_weights(us: &[f64; 32], out: &mut [[f32; 3]; 32]) {
 /// give the bits [`hermite_value`] gives).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
+    blend_row(row, w, pose)
+}
+
+/// The body of [`blend`], inlined into each CPU-specific copy of its callers.
+#[inline(always)]
+fn blend_row(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
     let n = pose.len();
     let (p0, rest) = row.split_at(n);
     let (dp, rest) = rest.split_at(n);

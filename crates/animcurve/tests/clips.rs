@@ -63,15 +63,26 @@ fn raw_channel() -> impl Strategy<Value = AnyChannel> {
 }
 
 fn clip() -> impl Strategy<Value = Clip> {
-    prop::collection::vec(prop_oneof![3 => keyframe_channel(), 1 => raw_channel()], 1..8).prop_map(|channels| {
-        let mut clip = Clip::new((0.0, 2.0));
-        for (i, c) in channels.into_iter().enumerate() {
-            clip.push(format!("c{i}"), c).unwrap();
-        }
-        clip.push("formula", ExpressionChannel::parse("0.3*sin(2*pi*t) + 0.1*t").unwrap())
-            .unwrap();
-        clip
-    })
+    clip_with_formula(Just(true))
+}
+
+/// Keyframe and raw channels, and a formula channel where `formula` says so.
+fn clip_with_formula(formula: impl Strategy<Value = bool>) -> impl Strategy<Value = Clip> {
+    (
+        prop::collection::vec(prop_oneof![3 => keyframe_channel(), 1 => raw_channel()], 1..8),
+        formula,
+    )
+        .prop_map(|(channels, formula)| {
+            let mut clip = Clip::new((0.0, 2.0));
+            for (i, c) in channels.into_iter().enumerate() {
+                clip.push(format!("c{i}"), c).unwrap();
+            }
+            if formula {
+                clip.push("formula", ExpressionChannel::parse("0.3*sin(2*pi*t) + 0.1*t").unwrap())
+                    .unwrap();
+            }
+            clip
+        })
 }
 
 /// Within tolerance of the f64 value, or of a one-sided value next to a discontinuity.
@@ -85,7 +96,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
 
     #[test]
-    fn compiled_matches_the_f64_channels(clip in clip(), times in prop::collection::vec(-20.0f64..30.0, 1..80), sequential in any::<bool>()) {
+    fn compiled_matches_the_f64_channels(clip in clip_with_formula(any::<bool>()), times in prop::collection::vec(-20.0f64..30.0, 1..80), sequential in any::<bool>()) {
         let compiled = CompiledClip::compile(&clip);
         let mut ctx = compiled.context();
         let mut pose = vec![0.0f32; compiled.len()];
@@ -95,6 +106,30 @@ proptest! {
             compiled.sample(&mut ctx, t, &mut pose);
             for (ch, &v) in clip.channels().iter().zip(&pose) {
                 prop_assert!(close_enough(ch, t, v), "{} at t={}: compiled {} vs f64 {}", ch.kind(), t, v, ch.evaluate(t));
+            }
+        }
+    }
+
+    #[test]
+    fn a_batch_of_compiled_poses_is_bit_identical_to_one_at_a_time(
+        clip in clip_with_formula(any::<bool>()),
+        times in prop::collection::vec(prop_oneof![8 => -5.0f64..15.0, 1 => Just(1.0), 1 => Just(f64::NAN), 1 => Just(f64::INFINITY)], 0..700),
+        sequential in any::<bool>(),
+    ) {
+        // Up to 700 instances: several groups of the batch, a last one partly filled.
+        let compiled = CompiledClip::compile(&clip);
+        let c = compiled.len();
+        let mut times = times;
+        if sequential { times.sort_by(f64::total_cmp); }
+        let mut contexts = vec![compiled.context(); times.len()];
+        let mut batch = vec![0.0f32; times.len() * c];
+        compiled.sample_many(&mut contexts, &times, &mut batch);
+        let mut ctx = compiled.context();
+        for (k, &t) in times.iter().enumerate() {
+            let mut one = vec![0.0f32; c];
+            compiled.sample(&mut ctx, t, &mut one);
+            for j in 0..c {
+                prop_assert_eq!(batch[k * c + j].to_bits(), one[j].to_bits(), "time {} channel {}", t, j);
             }
         }
     }
@@ -258,5 +293,33 @@ fn a_foreign_cursor_costs_a_search_never_a_wrong_value() {
         clip.evaluate_with(t, &mut cursors, &mut pose).unwrap();
         clip.evaluate(t, &mut fresh);
         assert_eq!(pose, fresh);
+    }
+}
+
+/// Knots 10 us apart in a 2 s clip: the segment grid is capped, so cells hold several
+/// knots and the search scans; every time still lands on the right segment.
+#[test]
+fn compiled_search_with_crowded_knots() {
+    let keys = [(0.3, 0.0), (0.30001, 1.0), (0.30002, -1.0), (0.7, 0.5), (1.9, 2.0)];
+    let ch = Channel::from_keys(keys.iter().map(|&(t, v)| Key::new(t, v))).unwrap();
+    let mut clip = Clip::new((0.0, 2.0));
+    clip.push("x", ch.clone()).unwrap();
+    let compiled = CompiledClip::compile(&clip);
+    let mut times: Vec<f64> = (0..=4000).map(|i| i as f64 * 0.0005).collect();
+    times.extend((0..300).map(|i| 0.2999 + i as f64 * 1e-6));
+    times.extend(keys.iter().map(|k| k.0));
+    let mut contexts = vec![compiled.context(); times.len()];
+    let mut batch = vec![0.0f32; times.len()];
+    compiled.sample_many(&mut contexts, &times, &mut batch);
+    let mut ctx = compiled.context();
+    for (&t, &b) in times.iter().zip(&batch) {
+        let mut one = [0.0f32];
+        compiled.sample(&mut ctx, t, &mut one);
+        let want = ch.evaluate(t);
+        assert_eq!(b.to_bits(), one[0].to_bits(), "t = {t}");
+        assert!(
+            (b as f64 - want).abs() <= 1e-5 * want.abs() + 1e-6,
+            "t = {t}: {b} vs {want}"
+        );
     }
 }
