@@ -255,6 +255,62 @@ fn read_bits(data: &[u8], start: usize, bits: u32) -> u64 {
 mod tests {
     use super::*;
 
+    /// The resampled cubic from the list of kept positions: find the span around `i`, take
+    /// central differences of the kept values for its end slopes, evaluate the Hermite cubic.
+    fn reference_resampled(i: usize, k: usize, count: usize, kept: &dyn Fn(usize) -> f64) -> f64 {
+        let at = kept_indices(count, k);
+        let values: Vec<f64> = (0..at.len()).map(kept).collect();
+        if let Some(m) = at.iter().position(|&p| p == i) {
+            return values[m];
+        }
+        let m = at.iter().rposition(|&p| p < i).unwrap();
+        let central = |j: usize| -> f64 {
+            let (lo, hi) = (j.max(1) - 1, (j + 1).min(at.len() - 1));
+            if hi == lo {
+                return 0.0;
+            }
+            (values[hi] - values[lo]) / (at[hi] - at[lo]) as f64
+        };
+        let d = (at[m + 1] - at[m]) as f64;
+        let u = (i - at[m]) as f64 / d;
+        let (u2, u3) = (u * u, u * u * u);
+        (2.0 * u3 - 3.0 * u2 + 1.0) * values[m]
+            + (u3 - 2.0 * u2 + u) * d * central(m)
+            + (-2.0 * u3 + 3.0 * u2) * values[m + 1]
+            + (u3 - u2) * d * central(m + 1)
+    }
+
+    #[test]
+    fn resampled_pairs_are_the_single_values_bit_for_bit() {
+        for count in 1..50usize {
+            for k in 2..8usize {
+                let kept = |m: usize| ((m * 7919) % 113) as f64 * 0.37 - 20.0;
+                for i in 0..count {
+                    let next = (i + 1).min(count - 1);
+                    let want = (
+                        reference_resampled(i, k, count, &kept),
+                        reference_resampled(next, k, count, &kept),
+                    );
+                    let single = (
+                        resampled_value(i, k, count, &kept),
+                        resampled_value(next, k, count, &kept),
+                    );
+                    let pair = resampled_pair(i, k, count, &kept);
+                    assert_eq!(
+                        (single.0.to_bits(), single.1.to_bits()),
+                        (want.0.to_bits(), want.1.to_bits()),
+                        "{count} {k} {i}"
+                    );
+                    assert_eq!(
+                        (pair.0.to_bits(), pair.1.to_bits()),
+                        (want.0.to_bits(), want.1.to_bits()),
+                        "{count} {k} {i}"
+                    );
+                }
+            }
+        }
+    }
+
     #[test]
     fn kept_count_matches_the_kept_indices() {
         for count in 0..60 {
@@ -713,12 +769,23 @@ impl CompressedChannel {
     /// that sample is decoded).
     #[inline]
     fn value_between(&self, i: usize, u: f64) -> f64 {
-        let a = self.sample_value(i);
         if u == 0.0 {
-            a
-        } else {
-            a + u * (self.sample_value(i + 1) - a)
+            return self.sample_value(i);
         }
+        let i = i.min(self.count.saturating_sub(1));
+        let (a, b) = match self.method {
+            // Both samples from one read of their span (the same values as two reads).
+            Method::Resampled { stride, bits } => {
+                let kept = |m: usize| self.min + self.step * unpack(&self.data, bits, m) as f64;
+                resampled_pair(i, stride as usize, self.count, &kept)
+            }
+            Method::ResampledDelta { stride, .. } => {
+                let kept = |m: usize| self.decoded.get(m).copied().unwrap_or(self.min);
+                resampled_pair(i, stride as usize, self.count, &kept)
+            }
+            _ => (self.sample_value(i), self.sample_value(i + 1)),
+        };
+        a + u * (b - a)
     }
 }
 
@@ -904,32 +971,84 @@ fn kept_indices(count: usize, stride: usize) -> Vec<usize> {
 }
 
 /// Sample `i` reconstructed from kept samples by a Catmull-Rom cubic on their positions.
-fn resampled_value(i: usize, k: usize, count: usize, kept: &dyn Fn(usize) -> f64) -> f64 {
-    let last = count - 1;
+fn resampled_value(i: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> f64 {
     let m = i / k; // kept sample at or before i
-    let pos = |m: usize| (m * k).min(last);
-    let n_kept = last.div_ceil(k) + 1;
-    if pos(m) == i {
+    if (m * k).min(count - 1) == i {
         return kept(m);
     }
-    let (p0, p1) = (pos(m), pos(m + 1));
-    let (v0, v1) = (kept(m), kept(m + 1));
-    // Slopes per sample from the neighbouring kept samples (one-sided at the ends).
-    let slope = |j: usize| -> f64 {
-        let (a, b) = (j.saturating_sub(1), (j + 1).min(n_kept - 1));
-        if b > a {
-            (kept(b) - kept(a)) / (pos(b) - pos(a)) as f64
-        } else {
-            0.0
+    KeptSpan::read(m, k, count, kept).value(i)
+}
+
+/// [`resampled_value`] of samples `i` and `i + 1` (clamped to the last) together: both lie
+/// in one span between kept samples, so its kept values and slopes are read once (the
+/// values are the same bits as two separate calls give).
+fn resampled_pair(i: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> (f64, f64) {
+    let next = (i + 1).min(count - 1);
+    let m = i / k;
+    if (m * k).min(count - 1) == i {
+        let on_kept = kept(m);
+        if next == i {
+            return (on_kept, on_kept);
         }
-    };
-    let d = (p1 - p0) as f64;
-    let u = (i - p0) as f64 / d;
-    let (u2, u3) = (u * u, u * u * u);
-    (2.0 * u3 - 3.0 * u2 + 1.0) * v0
-        + (u3 - 2.0 * u2 + u) * d * slope(m)
-        + (-2.0 * u3 + 3.0 * u2) * v1
-        + (u3 - u2) * d * slope(m + 1)
+        if ((m + 1) * k).min(count - 1) == next {
+            return (on_kept, kept(m + 1));
+        }
+        return (on_kept, KeptSpan::read(m, k, count, kept).value(next));
+    }
+    let span = KeptSpan::read(m, k, count, kept);
+    (span.value(i), span.value(next))
+}
+
+/// The span from kept sample `m` to the next: where they are, their values, and the
+/// slopes per sample from their neighbouring kept samples (one-sided at the ends).
+struct KeptSpan {
+    p0: usize,
+    p1: usize,
+    v0: f64,
+    v1: f64,
+    slope0: f64,
+    slope1: f64,
+}
+
+impl KeptSpan {
+    fn read(m: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> KeptSpan {
+        let last = count - 1;
+        let pos = |m: usize| (m * k).min(last);
+        let n_kept = last.div_ceil(k) + 1;
+        let slope = |j: usize| -> f64 {
+            let (a, b) = (j.saturating_sub(1), (j + 1).min(n_kept - 1));
+            if b > a {
+                (kept(b) - kept(a)) / (pos(b) - pos(a)) as f64
+            } else {
+                0.0
+            }
+        };
+        KeptSpan {
+            p0: pos(m),
+            p1: pos(m + 1),
+            v0: kept(m),
+            v1: kept(m + 1),
+            slope0: slope(m),
+            slope1: slope(m + 1),
+        }
+    }
+
+    /// The cubic Hermite value at sample `i` (a kept sample gives its own value).
+    fn value(&self, i: usize) -> f64 {
+        if i == self.p0 {
+            return self.v0;
+        }
+        if i == self.p1 {
+            return self.v1;
+        }
+        let d = (self.p1 - self.p0) as f64;
+        let u = (i - self.p0) as f64 / d;
+        let (u2, u3) = (u * u, u * u * u);
+        (2.0 * u3 - 3.0 * u2 + 1.0) * self.v0
+            + (u3 - 2.0 * u2 + u) * d * self.slope0
+            + (-2.0 * u3 + 3.0 * u2) * self.v1
+            + (u3 - u2) * d * self.slope1
+    }
 }
 
 fn max_error(values: &[f64], decoded: impl Fn(usize) -> f64) -> (f64, usize) {
