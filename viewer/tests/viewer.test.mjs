@@ -41,6 +41,19 @@ function workdir(...files) {
   return dir;
 }
 
+/** A fresh copy of the bundled demo clip to edit: its folder and its path. */
+function demoCopy() {
+  const dir = workdir(join(testdata, "demo.anim"));
+  return { dir, file: join(dir, "demo.anim") };
+}
+
+/** Show only channel `i` in the graph; resolves to its keys. */
+async function showChannel(page, i) {
+  await page.evaluate((i) => window.animcurveView.select([i]), i);
+  await page.waitForTimeout(50);
+  return page.evaluate((i) => window.animcurveView.keys(i), i);
+}
+
 /** Start `animcurve view`; resolves once it prints its URL. */
 function serve(file, extra = []) {
   return new Promise((resolve, reject) => {
@@ -160,8 +173,7 @@ function countChannels(file) {
 }
 
 test("draws every selected curve, reads values at the cursor equal to the CLI", async () => {
-  const dir = workdir(join(testdata, "demo.anim"));
-  const file = join(dir, "demo.anim");
+  const { file } = demoCopy();
   return withServer(file, [], async (server) => {
     const page = await open(server);
     await page.waitForTimeout(100);
@@ -202,14 +214,11 @@ async function drag(page, from, to) {
 }
 
 test("drag a key and save; reload finds the edit; undo and redo", async () => {
-  const dir = workdir(join(testdata, "demo.anim"));
-  const file = join(dir, "demo.anim");
+  const { dir, file } = demoCopy();
   const original = readFileSync(file, "utf8");
   return withServer(file, [], async (server) => {
     let page = await open(server);
-    await page.evaluate(() => window.animcurveView.select([1]));
-    await page.waitForTimeout(50);
-    const before = await page.evaluate(() => window.animcurveView.keys(1));
+    const before = await showChannel(page, 1);
     const p = await page.evaluate(() => window.animcurveView.keyPoint(1, 1));
     await drag(page, p, { x: p.x + 40, y: p.y - 50 });
     const afterDrag = await page.evaluate(() => window.animcurveView.keys(1));
@@ -248,14 +257,11 @@ test("drag a key and save; reload finds the edit; undo and redo", async () => {
 });
 
 test("a move past a neighbour is refused, shown, and leaves the file unchanged", async () => {
-  const dir = workdir(join(testdata, "demo.anim"));
-  const file = join(dir, "demo.anim");
+  const { file } = demoCopy();
   const original = readFileSync(file);
   return withServer(file, [], async (server) => {
     const page = await open(server);
-    await page.evaluate(() => window.animcurveView.select([1]));
-    await page.waitForTimeout(50);
-    const before = await page.evaluate(() => window.animcurveView.keys(1));
+    const before = await showChannel(page, 1);
     const p = await page.evaluate(() => window.animcurveView.keyPoint(1, 1));
     // Key 2 is at t=1; go well past it, hold, and look at the page while refused.
     const past = await page.evaluate(() => window.animcurveView.toPage(1.3, 0.5));
@@ -279,8 +285,7 @@ test("a move past a neighbour is refused, shown, and leaves the file unchanged",
 });
 
 test("a failed save says why and loses nothing; the next save works", async () => {
-  const dir = workdir(join(testdata, "demo.anim"));
-  const file = join(dir, "demo.anim");
+  const { dir, file } = demoCopy();
   return withServer(file, [], async (server) => {
     const page = await open(server);
     await page.evaluate(() => window.animcurveView.select([0]));
@@ -359,8 +364,7 @@ function rawRequest(port, { method = "GET", path = "/", headers = {}, body = "" 
 }
 
 test("the server answers only its own page, refuses bad saves, and stops on Ctrl-C", async () => {
-  const dir = workdir(join(testdata, "demo.anim"));
-  const file = join(dir, "demo.anim");
+  const { file } = demoCopy();
   const original = readFileSync(file);
   const server = await serve(file);
   const host = `127.0.0.1:${server.port}`;

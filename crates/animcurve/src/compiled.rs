@@ -189,7 +189,9 @@ impl CompiledClip {
             (GRID_CELLS_PER_SEGMENT * segments.max(1)).min(GRID_CELLS_MAX),
         );
         let grid_scale = if b > a { cells as f64 / (b - a) } else { 0.0 };
-        let grid: Vec<GridCell> = (0..cells)
+        // Each cell with the segment at its start, and whether a second knot falls inside it
+        // (the grid was capped; the search then scans).
+        let (grid, crowded): (Vec<GridCell>, Vec<bool>) = (0..cells)
             .map(|j| {
                 let start = a + j as f64 / grid_scale;
                 let end = a + (j + 1) as f64 / grid_scale;
@@ -198,18 +200,14 @@ impl CompiledClip {
                     .saturating_sub(1)
                     .min(segments.saturating_sub(1));
                 let next = knots.get(k + 1).copied().unwrap_or(f64::INFINITY);
-                GridCell {
+                let cell = GridCell {
                     split: if next < end { next } else { f64::INFINITY },
                     segment: k as u32,
-                }
+                };
+                (cell, knots.get(k + 2).is_some_and(|&x| x < end))
             })
-            .collect();
-        let grid_single = (0..cells).all(|j| {
-            let start = a + j as f64 / grid_scale;
-            let end = a + (j + 1) as f64 / grid_scale;
-            let first_inside = knots.partition_point(|&x| x <= start);
-            knots[first_inside..].iter().take_while(|&&x| x < end).count() <= 1
-        });
+            .unzip();
+        let grid_single = !crowded.contains(&true);
         let mut compiled = CompiledClip {
             range,
             knots,

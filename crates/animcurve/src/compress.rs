@@ -973,7 +973,7 @@ fn kept_indices(count: usize, stride: usize) -> Vec<usize> {
 /// Sample `i` reconstructed from kept samples by a Catmull-Rom cubic on their positions.
 fn resampled_value(i: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> f64 {
     let m = i / k; // kept sample at or before i
-    if (m * k).min(count - 1) == i {
+    if kept_position(m, k, count) == i {
         return kept(m);
     }
     KeptSpan::read(m, k, count, kept).value(i)
@@ -985,18 +985,21 @@ fn resampled_value(i: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f6
 fn resampled_pair(i: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> (f64, f64) {
     let next = (i + 1).min(count - 1);
     let m = i / k;
-    if (m * k).min(count - 1) == i {
-        let on_kept = kept(m);
+    if kept_position(m, k, count) == i {
         if next == i {
-            return (on_kept, on_kept);
+            return (kept(m), kept(m));
         }
-        if ((m + 1) * k).min(count - 1) == next {
-            return (on_kept, kept(m + 1));
+        if kept_position(m + 1, k, count) == next {
+            return (kept(m), kept(m + 1));
         }
-        return (on_kept, KeptSpan::read(m, k, count, kept).value(next));
     }
     let span = KeptSpan::read(m, k, count, kept);
     (span.value(i), span.value(next))
+}
+
+/// Where kept sample `m` is among the `count` samples (every `k`-th, and the last).
+fn kept_position(m: usize, k: usize, count: usize) -> usize {
+    (m * k).min(count - 1)
 }
 
 /// The span from kept sample `m` to the next: where they are, their values, and the
@@ -1013,7 +1016,7 @@ struct KeptSpan {
 impl KeptSpan {
     fn read(m: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> KeptSpan {
         let last = count - 1;
-        let pos = |m: usize| (m * k).min(last);
+        let pos = |m: usize| kept_position(m, k, count);
         let n_kept = last.div_ceil(k) + 1;
         let slope = |j: usize| -> f64 {
             let (a, b) = (j.saturating_sub(1), (j + 1).min(n_kept - 1));
