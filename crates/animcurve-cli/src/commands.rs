@@ -116,6 +116,21 @@ pub fn info_table(clip: &Clip) -> String {
 pub fn info(file: &Path) -> Result<()> {
     let clip = load(file)?;
     print!("file: {}\n{}", file.display(), info_table(&clip));
+    let compressed = clip
+        .channels()
+        .iter()
+        .filter(|c| matches!(c, AnyChannel::Compressed(_)))
+        .count();
+    if compressed > 0 {
+        // What a player holds in memory: the channels kept compressed (animcurve::packed).
+        let packed = animcurve::packed::PackedClip::new(&clip);
+        println!(
+            "for playback: {} bytes in memory kept compressed ({} compressed channels), {} bytes a playing instance",
+            packed.bytes(),
+            compressed,
+            packed.cursor().bytes()
+        );
+    }
     Ok(())
 }
 

@@ -265,6 +265,19 @@ fn fit_compress_bake_and_plot_a_small_bvh() {
         .map(|v| v.parse().unwrap())
         .collect();
     assert!((packed[1] - source[1]).abs() <= 0.01, "{packed:?}");
+    // info says what a player keeps in memory, and it is less than the f32 samples.
+    let info = stdout_of(&["info", &p("c.acz")]);
+    let line = info
+        .lines()
+        .find(|l| l.starts_with("for playback: "))
+        .unwrap_or_else(|| panic!("{info}"));
+    let bytes: usize = line["for playback: ".len()..]
+        .split(' ')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(bytes > 0 && line.contains("2 compressed channels"), "{line}");
     let out = stdout_of(&["bake", &p("fit.anim"), "--rate", "30", "-o", &p("b.csv")]);
     // The range ends at 120 x 0.0166667 = 2.000004 s: 62 frames reach it at 30 fps.
     assert!(out.contains("62 frames x 2 channels"), "{out}");

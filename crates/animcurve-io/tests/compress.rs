@@ -32,6 +32,29 @@ fn every_bvh_compresses_within_tolerance_and_round_trips() {
                 }
             }
             assert!(worst <= tol, "{} at {tol}: error {worst}", f.display());
+            // Kept compressed for playback: every frame, in order, the same bits as the
+            // channels, and far smaller than the f32 samples.
+            let playback = animcurve::packed::PackedClip::new(&back);
+            let mut cursor = playback.cursor();
+            let mut row = vec![0.0; n];
+            for frame in 0..b.frames() {
+                let t = frame as f64 * b.frame_time;
+                playback.decode(t, &mut cursor, &mut row).unwrap();
+                for (c, ch) in back.channels().iter().enumerate() {
+                    assert_eq!(
+                        row[c].to_bits(),
+                        ch.evaluate(t).to_bits(),
+                        "{} channel {c} frame {frame}",
+                        f.display()
+                    );
+                }
+            }
+            assert!(
+                playback.bytes() * 3 < raw,
+                "{} at {tol}: {} bytes in memory vs {raw} as f32",
+                f.display(),
+                playback.bytes()
+            );
             assert!(
                 bytes * 2 < raw,
                 "{} at {tol}: {bytes} bytes vs {raw} as f32",
@@ -190,46 +213,112 @@ fn mocap_at_fine_tolerances_goes_predictive_and_round_trips() {
 }
 
 #[test]
-fn whole_frames_decode_to_exactly_what_each_channel_evaluates() {
-    // Channels of every method, two timings, a raw channel among them, times on samples,
-    // between them, outside the range and not finite.
+fn packed_frames_decode_to_exactly_what_each_channel_evaluates() {
+    use animcurve::compress::Method;
+    use animcurve::Extrapolation::*;
+    // Channels of every method, two timings, every extrapolation mode, a raw channel among
+    // them; times on samples, between them, forwards, backwards, jumping, outside the range
+    // and not finite; two cursors playing differently.
     let mut s = 5u64;
     let mut unit = move || {
         s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (s >> 11) as f64 / (1u64 << 53) as f64
     };
+    let modes = [Constant, Linear, Cycle, CycleOffset, Bounce];
     let mut clip = animcurve::Clip::new((0.0, 2.0));
-    for k in 0..12 {
-        let n = 150 + 7 * (k % 3);
+    let mut methods = std::collections::BTreeSet::new();
+    for k in 0..40 {
+        let n = 150 + 37 * (k % 3);
         let period = if k % 2 == 0 { 1.0 / 30.0 } else { 0.04 };
         let values: Vec<f64> = (0..n)
-            .map(|i| match k % 4 {
-                0 => 3.0,
+            .map(|i| match k % 5 {
+                0 => 3.0 + unit() * 1e-4,
                 1 => (i as f64 * 0.1).sin() * 10.0,
                 2 => unit() * 50.0,
+                3 => (i as f64 * 0.02).sin() * 40.0 + (i as f64 * 0.3).cos(),
                 _ => i as f64 * 0.5 + unit() * 0.01,
             })
             .collect();
-        let c = compress(0.0, period, &values, [0.001, 0.01, 0.3][k % 3]).unwrap();
+        let tolerance = [0.001, 0.01, 0.3, 1e-9, 0.05][(k + k / 5) % 5];
+        let c = compress(0.0, period, &values, tolerance)
+            .unwrap()
+            .with_extrapolation(modes[k % 5], modes[(k / 5) % 5]);
+        methods.insert(c.method().code());
         clip.push(format!("c{k}"), c).unwrap();
+    }
+    // Methods the chooser takes less often, built from parts: the bits least significant first.
+    let pack = |fields: &[u64], bits: usize| {
+        let mut out = vec![0u8; (fields.len() * bits).div_ceil(8)];
+        for (i, f) in fields.iter().enumerate() {
+            for b in 0..bits {
+                out[(i * bits + b) / 8] |= (((f >> b) & 1) as u8) << ((i * bits + b) % 8);
+            }
+        }
+        out
+    };
+    let grid: Vec<u64> = (0..200)
+        .map(|i| (2000.0 + (i as f64 * 0.05).sin() * 1900.0) as u64)
+        .collect();
+    let mut deltas = vec![0u64];
+    deltas.extend(grid.windows(2).map(|w| (w[1] as i64 - w[0] as i64) as u64 & 1023));
+    let raw32: Vec<u8> = grid.iter().flat_map(|&g| (g as f32 * 0.25).to_le_bytes()).collect();
+    for (name, method, data) in [
+        ("fixed", Method::Fixed { bits: 12 }, pack(&grid, 12)),
+        ("delta", Method::Delta { bits: 10 }, pack(&deltas, 10)),
+        ("quantize16", Method::Quantize16, pack(&grid, 16)),
+        ("raw32", Method::Raw32, raw32),
+    ] {
+        let c = animcurve::compress::CompressedChannel::from_parts(
+            0.0,
+            0.02,
+            200,
+            method,
+            -3.0,
+            0.01,
+            data,
+            (Cycle, Bounce),
+        )
+        .unwrap();
+        methods.insert(c.method().code());
+        clip.push(name, c).unwrap();
     }
     clip.push(
         "raw",
         animcurve::RawChannel::new(0.0, 30.0, vec![1.0, 2.0, 4.0], animcurve::Interpolation::Linear).unwrap(),
     )
     .unwrap();
-    let decoder = animcurve::compress::FrameDecoder::new(&clip);
+    assert_eq!(methods.len(), 9, "every method is in the clip: {methods:?}");
+    let packed = animcurve::packed::PackedClip::new(&clip);
+    let (mut forward, mut jumping) = (packed.cursor(), packed.cursor());
     let mut frame = vec![0.0; clip.len()];
-    let mut times: Vec<f64> = (0..200).map(|i| -0.3 + i as f64 * 0.0137).collect();
-    times.extend((0..60).map(|f| f as f64 / 30.0));
-    // Backwards, and jumping about.
+    let mut times: Vec<f64> = (0..400).map(|i| -0.3 + i as f64 * 0.0137).collect();
+    times.extend((0..200).map(|f| f as f64 / 30.0));
+    times.extend((0..200).map(|f| f as f64 * 0.04));
+    // Backwards, and jumping about, and far outside (cycled copies).
     times.extend((0..60).rev().map(|f| f as f64 / 30.0 + 0.004));
-    times.extend((0..40).map(|i| ((i * 37) % 61) as f64 / 30.0));
-    times.extend([f64::NAN, f64::INFINITY, -f64::INFINITY, 1e9]);
-    for t in times {
-        decoder.decode(t, &mut frame);
+    times.extend((0..80).map(|i| ((i * 37) % 61) as f64 / 30.0));
+    times.extend((0..80).map(|i| -20.0 + i as f64 * 0.77));
+    times.extend([f64::NAN, f64::INFINITY, -f64::INFINITY, 1e9, 0.0, 2.0]);
+    let check = |frame: &[f64], t: f64| {
         for (c, ch) in clip.channels().iter().enumerate() {
-            assert_eq!(frame[c].to_bits(), ch.evaluate(t).to_bits(), "channel {c} at t={t}");
+            assert_eq!(
+                frame[c].to_bits(),
+                ch.evaluate(t).to_bits(),
+                "{} at t={t}",
+                clip.names()[c]
+            );
         }
+    };
+    for (i, &t) in times.iter().enumerate() {
+        packed.decode(t, &mut forward, &mut frame).unwrap();
+        check(&frame, t);
+        let other = times[(i * 7919) % times.len()];
+        packed.decode(other, &mut jumping, &mut frame).unwrap();
+        check(&frame, other);
     }
+    // A frame of the wrong length is refused; a cursor of another clip is reset, not trusted.
+    assert!(packed.decode(0.5, &mut forward, &mut frame[1..]).is_err());
+    let mut stranger = animcurve::packed::PackedClip::new(&clip).cursor();
+    packed.decode(0.5, &mut stranger, &mut frame).unwrap();
+    check(&frame, 0.5);
 }

@@ -201,16 +201,21 @@ fn pack(values: impl Iterator<Item = u64>, bits: u8, count: usize) -> Vec<u8> {
 /// Bits written least significant first, bytes filled in order: the one writer of every
 /// bit-packed method (fixed-width values and the Rice stream).
 #[derive(Default)]
-struct BitWriter {
+pub(crate) struct BitWriter {
     out: Vec<u8>,
     acc: u64,
     filled: u32,
 }
 
 impl BitWriter {
+    /// Bits written so far.
+    pub(crate) fn len(&self) -> usize {
+        8 * self.out.len() + self.filled as usize
+    }
+
     /// The low `bits` bits of `value` (at most 40 at a time, so the accumulator never
     /// overflows).
-    fn put(&mut self, value: u64, bits: u32) {
+    pub(crate) fn put(&mut self, value: u64, bits: u32) {
         debug_assert!(bits <= 40);
         self.acc |= (value & ((1u64 << bits) - 1)) << self.filled;
         self.filled += bits;
@@ -231,7 +236,7 @@ impl BitWriter {
     }
 
     /// The bytes, the last one padded with zero bits.
-    fn finish(mut self) -> Vec<u8> {
+    pub(crate) fn finish(mut self) -> Vec<u8> {
         if self.filled > 0 {
             self.out.push(self.acc as u8);
         }
@@ -612,9 +617,15 @@ impl CompressedChannel {
                 let grid = rice::decode(&c.data, count, order).map_err(CompressError::Corrupt)?;
                 c.decoded = grid.iter().map(|&q| min + step * q as f64).collect();
             }
-            Method::Delta { bits } => c.decoded = running_sums(&c.data, bits, count, min, step),
+            Method::Delta { bits } => {
+                c.decoded = running_sums(&c.data, bits, count)
+                    .iter()
+                    .map(|&q| min + step * q as f64)
+                    .collect()
+            }
             Method::ResampledDelta { stride, bits } => {
-                c.decoded = running_sums(&c.data, bits, kept_count(count, stride as usize), min, step)
+                let kept = running_sums(&c.data, bits, kept_count(count, stride as usize));
+                c.decoded = kept.iter().map(|&q| min + step * q as f64).collect()
             }
             _ => {}
         }
@@ -725,6 +736,57 @@ impl CompressedChannel {
     }
 }
 
+/// The sample at or before `local` (a time in the sampled range of `count >= 1` samples
+/// from `start`, `period` apart) and the fraction of the way to the next one; times within
+/// rounding of a sample land on it.
+#[inline]
+pub(crate) fn sample_position(start: f64, period: f64, count: usize, local: f64) -> (usize, f64) {
+    // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
+    let f = ((local - start) / period).max(0.0);
+    let below = (f as usize).min(count - 1);
+    let frac = f - below as f64;
+    let snap = 1e-9 * (below as f64).max(1.0); // sample times are rounded: snap onto them
+    if frac <= snap {
+        (below, 0.0)
+    } else if frac >= 1.0 - snap && below + 1 < count {
+        (below + 1, 0.0)
+    } else {
+        (below, frac.min(1.0))
+    }
+}
+
+/// What a playback form needs to keep a channel compressed: its samples (or kept samples) as
+/// indices on its grid, each sample being `min + step * index`.
+pub(crate) enum GridForm {
+    /// Every sample on the grid (fixed point, delta, predictive).
+    Samples(Vec<i64>),
+    /// Every `stride`-th sample and the last on the grid, the cubic in between.
+    Kept { stride: usize, kept: Vec<i64> },
+}
+
+impl CompressedChannel {
+    /// The grid indices behind the samples, for the methods that have them.
+    pub(crate) fn grid_form(&self) -> Option<GridForm> {
+        let n = self.count;
+        let fixed = |bits: u8, count: usize| (0..count).map(|i| unpack(&self.data, bits, i) as i64).collect();
+        Some(match self.method {
+            Method::Quantize16 => GridForm::Samples(fixed(16, n)),
+            Method::Fixed { bits } => GridForm::Samples(fixed(bits, n)),
+            Method::Delta { bits } => GridForm::Samples(running_sums(&self.data, bits, n)),
+            Method::Predictive { order } => GridForm::Samples(rice::decode(&self.data, n, order).ok()?),
+            Method::Resampled { stride, bits } => GridForm::Kept {
+                stride: stride as usize,
+                kept: fixed(bits, kept_count(n, stride as usize)),
+            },
+            Method::ResampledDelta { stride, bits } => GridForm::Kept {
+                stride: stride as usize,
+                kept: running_sums(&self.data, bits, kept_count(n, stride as usize)),
+            },
+            Method::Constant | Method::Raw32 | Method::Raw64 => return None,
+        })
+    }
+}
+
 impl KeyRange for CompressedChannel {
     type Cursor = ();
 
@@ -750,25 +812,14 @@ impl CompressedChannel {
     /// The sample at or before `local` (a time in the sampled range) and the fraction of the
     /// way to the next one; times within rounding of a sample land on it.
     #[inline]
-    fn position(&self, local: f64) -> (usize, f64) {
-        // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
-        let f = ((local - self.start) / self.period).max(0.0);
-        let below = (f as usize).min(self.count - 1);
-        let frac = f - below as f64;
-        let snap = 1e-9 * (below as f64).max(1.0); // sample times are rounded: snap onto them
-        if frac <= snap {
-            (below, 0.0)
-        } else if frac >= 1.0 - snap && below + 1 < self.count {
-            (below + 1, 0.0)
-        } else {
-            (below, frac.min(1.0))
-        }
+    pub(crate) fn position(&self, local: f64) -> (usize, f64) {
+        sample_position(self.start, self.period, self.count, local)
     }
 
     /// The value a fraction `u` of the way from sample `i` to the next (on a sample, only
     /// that sample is decoded).
     #[inline]
-    fn value_between(&self, i: usize, u: f64) -> f64 {
+    pub(crate) fn value_between(&self, i: usize, u: f64) -> f64 {
         if u == 0.0 {
             return self.sample_value(i);
         }
@@ -789,153 +840,34 @@ impl CompressedChannel {
     }
 }
 
-/// Whole frames of a clip at once: compressed channels sampled alike (same start, period
-/// and count, the usual case for a mocap clip) share one time-to-sample computation; then
-/// a channel whose samples are decoded in memory (delta, predictive) is one or two loads
-/// and a blend, a constant one its value, and the rest decode as usual. The values are
-/// exactly what each channel's own `evaluate` gives.
-///
-/// ```
-/// use animcurve::compress::{compress, FrameDecoder};
-/// use animcurve::Clip;
-/// let mut clip = Clip::new((0.0, 0.5));
-/// for k in 0..3 {
-///     let v: Vec<f64> = (0..6).map(|i| (i * (k + 1)) as f64).collect();
-///     clip.push(format!("c{k}"), compress(0.0, 0.1, &v, 0.01).unwrap()).unwrap();
-/// }
-/// let decoder = FrameDecoder::new(&clip);
-/// let mut frame = [0.0; 3];
-/// decoder.decode(0.25, &mut frame);
-/// assert_eq!(frame.to_vec(), clip.channels().iter().map(|c| c.evaluate(0.25)).collect::<Vec<_>>());
-/// ```
-#[derive(Clone, Debug)]
-pub struct FrameDecoder<'a> {
-    clip: &'a crate::Clip,
-    groups: Vec<FrameGroup<'a>>,
-    /// Channels of other kinds, evaluated one by one.
-    others: Vec<usize>,
-}
-
-/// Channels sampled alike.
-#[derive(Clone, Debug)]
-struct FrameGroup<'a> {
-    lead: &'a CompressedChannel,
-    /// Output index and decoded samples.
-    arrays: Vec<(usize, &'a [f64])>,
-    /// Output index and value.
-    constants: Vec<(usize, f64)>,
-    /// Output index and channel, decoded through `value_between`.
-    rest: Vec<(usize, &'a CompressedChannel)>,
-}
-
-impl FrameGroup<'_> {
-    /// Every member's output index.
-    fn members(&self) -> impl Iterator<Item = usize> + '_ {
-        let arrays = self.arrays.iter().map(|&(i, _)| i);
-        let constants = self.constants.iter().map(|&(i, _)| i);
-        arrays.chain(constants).chain(self.rest.iter().map(|&(i, _)| i))
-    }
-}
-
-impl<'a> FrameDecoder<'a> {
-    /// Group `clip`'s compressed channels by how they are sampled and stored.
-    pub fn new(clip: &'a crate::Clip) -> FrameDecoder<'a> {
-        let mut d = FrameDecoder {
-            clip,
-            groups: Vec::new(),
-            others: Vec::new(),
-        };
-        let mut keys: Vec<(u64, u64, usize)> = Vec::new();
-        for (i, ch) in clip.channels().iter().enumerate() {
-            let crate::AnyChannel::Compressed(c) = ch else {
-                d.others.push(i);
-                continue;
-            };
-            if c.count == 0 {
-                d.others.push(i);
-                continue;
-            }
-            let key = (c.start.to_bits(), c.period.to_bits(), c.count);
-            let g = match keys.iter().position(|k| *k == key) {
-                Some(g) => g,
-                None => {
-                    keys.push(key);
-                    d.groups.push(FrameGroup {
-                        lead: c,
-                        arrays: Vec::new(),
-                        constants: Vec::new(),
-                        rest: Vec::new(),
-                    });
-                    d.groups.len() - 1
-                }
-            };
-            let group = &mut d.groups[g];
-            match c.method {
-                Method::Delta { .. } | Method::Predictive { .. } if c.decoded.len() == c.count => {
-                    group.arrays.push((i, &c.decoded))
-                }
-                Method::Constant => group.constants.push((i, c.min)),
-                _ => group.rest.push((i, c)),
-            }
-        }
-        d
-    }
-
-    /// Every channel of the clip at `t` into `out` (as long as the clip has channels).
-    pub fn decode(&self, t: f64, out: &mut [f64]) {
-        let channels = self.clip.channels();
-        if out.len() < channels.len() {
-            for (o, c) in out.iter_mut().zip(channels) {
-                *o = c.evaluate(t);
-            }
-            return;
-        }
-        for g in &self.groups {
-            let lead = g.lead;
-            let (t0, t1) = (lead.start, lead.start + (lead.count - 1) as f64 * lead.period);
-            // Inside the sampled range the mapping is the identity for every mode (the same
-            // test evaluate_extrapolated makes); outside, each channel maps on its own.
-            if !(t > t0 && t < t1) {
-                for i in g.members() {
-                    out[i] = channels[i].evaluate(t);
-                }
-                continue;
-            }
-            let (s, u) = lead.position(t);
-            if u == 0.0 {
-                for &(i, a) in &g.arrays {
-                    out[i] = a[s];
-                }
-            } else {
-                for &(i, a) in &g.arrays {
-                    out[i] = a[s] + u * (a[s + 1] - a[s]);
-                }
-            }
-            for &(i, v) in &g.constants {
-                // What value_between gives for equal neighbours (so -0.0 becomes +0.0 between
-                // samples there too).
-                let (a, b) = (v, v);
-                out[i] = if u == 0.0 { a } else { a + u * (b - a) };
-            }
-            for &(i, c) in &g.rest {
-                out[i] = c.value_between(s, u);
-            }
-        }
-        for &i in &self.others {
-            out[i] = channels[i].evaluate(t);
-        }
-    }
-}
-
-/// `start, start + step d[1], start + step (d[1] + d[2]), ...` for `count` packed signed differences.
-fn running_sums(data: &[u8], bits: u8, count: usize, start: f64, step: f64) -> Vec<f64> {
-    let mut v = start;
+/// The running grid index `0, d[1], d[1] + d[2], ...` of `count` packed signed differences:
+/// sample `i` is `start + step * sums[i]`, the same expression as every grid method, so a
+/// playback form that keeps the integers compressed gives the same bits.
+fn running_sums(data: &[u8], bits: u8, count: usize) -> Vec<i64> {
+    let mut q = 0i64;
     (0..count)
         .map(|i| {
             if i > 0 {
-                v += step * signed(unpack(data, bits, i), bits) as f64;
+                q = q.wrapping_add(signed(unpack(data, bits, i), bits));
             }
-            v
+            q
+        })
+        .collect()
+}
+
+/// Differences on a grid of `step` from the first value, each taken from the decoded value
+/// before it (the error fed back, so no drift): the encoder of `delta` and `resampled delta`.
+fn fed_back_deltas(values: impl Iterator<Item = f64>, step: f64) -> Vec<i64> {
+    let mut values = values;
+    let Some(first) = values.next() else {
+        return Vec::new();
+    };
+    let mut q = 0i64;
+    values
+        .map(|v| {
+            let d = ((v - (first + step * q as f64)) / step).round() as i64;
+            q = q.wrapping_add(d);
+            d
         })
         .collect()
 }
@@ -997,6 +929,16 @@ fn resampled_pair(i: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64
     (span.value(i), span.value(next))
 }
 
+/// The slope at kept sample `j` (per sample) is `(kept(b) - kept(a)) / samples` with
+/// these neighbours (one-sided at the ends), or 0 when there is only one kept sample.
+/// `n_kept` is `kept_count(count, k)`.
+#[inline]
+pub(crate) fn kept_slope_between(j: usize, k: usize, count: usize, n_kept: usize) -> Option<(usize, usize, f64)> {
+    let (a, b) = (j.saturating_sub(1), (j + 1).min(n_kept - 1));
+    let pos = |m: usize| kept_position(m, k, count);
+    (b > a).then(|| (a, b, (pos(b) - pos(a)) as f64))
+}
+
 /// Where kept sample `m` is among the `count` samples (every `k`-th, and the last).
 fn kept_position(m: usize, k: usize, count: usize) -> usize {
     (m * k).min(count - 1)
@@ -1004,26 +946,23 @@ fn kept_position(m: usize, k: usize, count: usize) -> usize {
 
 /// The span from kept sample `m` to the next: where they are, their values, and the
 /// slopes per sample from their neighbouring kept samples (one-sided at the ends).
-struct KeptSpan {
+pub(crate) struct KeptSpan {
     p0: usize,
     p1: usize,
-    v0: f64,
-    v1: f64,
-    slope0: f64,
-    slope1: f64,
+    pub(crate) v0: f64,
+    pub(crate) v1: f64,
+    pub(crate) slope0: f64,
+    pub(crate) slope1: f64,
 }
 
 impl KeptSpan {
-    fn read(m: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> KeptSpan {
-        let last = count - 1;
+    pub(crate) fn read(m: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> KeptSpan {
         let pos = |m: usize| kept_position(m, k, count);
-        let n_kept = last.div_ceil(k) + 1;
+        let n_kept = kept_count(count, k);
         let slope = |j: usize| -> f64 {
-            let (a, b) = (j.saturating_sub(1), (j + 1).min(n_kept - 1));
-            if b > a {
-                (kept(b) - kept(a)) / (pos(b) - pos(a)) as f64
-            } else {
-                0.0
+            match kept_slope_between(j, k, count, n_kept) {
+                Some((a, b, samples)) => (kept(b) - kept(a)) / samples,
+                None => 0.0,
             }
         };
         KeptSpan {
@@ -1044,14 +983,24 @@ impl KeptSpan {
         if i == self.p1 {
             return self.v1;
         }
-        let d = (self.p1 - self.p0) as f64;
-        let u = (i - self.p0) as f64 / d;
-        let (u2, u3) = (u * u, u * u * u);
-        (2.0 * u3 - 3.0 * u2 + 1.0) * self.v0
-            + (u3 - 2.0 * u2 + u) * d * self.slope0
-            + (-2.0 * u3 + 3.0 * u2) * self.v1
-            + (u3 - u2) * d * self.slope1
+        let [a, b, c, d] = hermite_phase_weights(i - self.p0, self.p1 - self.p0);
+        a * self.v0 + b * self.slope0 + c * self.v1 + d * self.slope1
     }
+}
+
+/// The weights of a span's end values and slopes (per sample) at sample `j` of `d`: the
+/// cubic Hermite basis, the slope terms scaled by `d`. One formula for every decoder, so
+/// precomputed tables give the same bits as computing them in place.
+pub(crate) fn hermite_phase_weights(j: usize, d: usize) -> [f64; 4] {
+    let d = d as f64;
+    let u = j as f64 / d;
+    let (u2, u3) = (u * u, u * u * u);
+    [
+        2.0 * u3 - 3.0 * u2 + 1.0,
+        (u3 - 2.0 * u2 + u) * d,
+        -2.0 * u3 + 3.0 * u2,
+        (u3 - u2) * d,
+    ]
 }
 
 fn max_error(values: &[f64], decoded: impl Fn(usize) -> f64) -> (f64, usize) {
@@ -1125,13 +1074,7 @@ pub fn compress(start: f64, period: f64, values: &[f64], tolerance: f64) -> Resu
         // Delta with the error fed back: each difference is taken from the decoded previous value.
         if tolerance > 0.0 {
             let step = 2.0 * tolerance;
-            let mut prev = values[0];
-            let mut deltas = Vec::with_capacity(n);
-            for &v in &values[1..] {
-                let d = ((v - prev) / step).round() as i64;
-                prev += step * d as f64;
-                deltas.push(d);
-            }
+            let deltas = fed_back_deltas(values.iter().copied(), step);
             let widest = deltas.iter().map(|d| d.unsigned_abs()).max().unwrap_or(0);
             let bits = (64 - widest.leading_zeros() + 1).clamp(1, 32) as u8;
             if widest < (1u64 << 31) {
@@ -1209,15 +1152,7 @@ pub fn compress(start: f64, period: f64, values: &[f64], tolerance: f64) -> Resu
                     break;
                 }
                 let step = 2.0 * budget;
-                let mut prev = values[idx[0]];
-                let deltas: Vec<i64> = idx[1..]
-                    .iter()
-                    .map(|&i| {
-                        let d = ((values[i] - prev) / step).round() as i64;
-                        prev += step * d as f64;
-                        d
-                    })
-                    .collect();
+                let deltas = fed_back_deltas(idx.iter().map(|&i| values[i]), step);
                 let widest = deltas.iter().map(|d| d.unsigned_abs()).max().unwrap_or(0);
                 if widest >= (1u64 << 31) {
                     break;
