@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Fit and compression quality on every shared BVH (make bench): the table in docs/benchmarks.md.
 
-Runs the release `animcurve fit` and `animcurve compress` at 0.01, 0.1 and 1 (degrees for
-rotations; the same number in the file's own length unit for positions) and reads their
-summary lines.
+Runs the release `animcurve fit` and `animcurve compress` (chosen for size, and with
+`--for-playback`) at 0.01, 0.1 and 1 (degrees for rotations; the same number in the file's own
+length unit for positions) and reads their summary lines.
 """
 import pathlib
 import re
@@ -28,8 +28,12 @@ with tempfile.TemporaryDirectory() as tmp:
             comp = subprocess.run([BIN, "compress", bvh, "-o", f"{tmp}/c.acz", "--tolerance", tol], capture_output=True, text=True, check=True).stdout
             c = re.search(r"-> (\d+) bytes \(([\d.]+)x\), in ([\d.]+) s", comp)
             cerr = re.search(r"error (\S+) at", comp).group(1)
-            rows.append((bvh.name, tol, m.group(1), m.group(3), err, m.group(5), m.group(6), c.group(2), cerr))
-print("| file | tolerance | samples | keys kept | fit max error | fit time (s) | M samples/s (2 threads) | compression ratio vs f32 | compression max error |")
-print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+            play = subprocess.run([BIN, "compress", bvh, "-o", f"{tmp}/p.acz", "--tolerance", tol, "--for-playback"], capture_output=True, text=True, check=True).stdout
+            p = re.search(r"-> (\d+) bytes \(([\d.]+)x\)", play)
+            perr = float(re.search(r"error (\S+) at", play).group(1))
+            assert perr <= float(tol), (bvh, tol, perr)
+            rows.append((bvh.name, tol, m.group(1), m.group(3), err, m.group(5), m.group(6), c.group(2), cerr, p.group(2)))
+print("| file | tolerance | samples | keys kept | fit max error | fit time (s) | M samples/s (2 threads) | compression ratio vs f32 | compression max error | ratio, --for-playback |")
+print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 for r in rows:
-    print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]}% | {float(r[4]):.6f} | {r[5]} | {r[6]} | {r[7]}x | {float(r[8]):.6f} |")
+    print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]}% | {float(r[4]):.6f} | {r[5]} | {r[6]} | {r[7]}x | {float(r[8]):.6f} | {r[9]}x |")

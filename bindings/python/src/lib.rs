@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use animcurve::baked::BakedClip as RsBaked;
 use animcurve::compiled::{CompiledClip as RsCompiled, CompiledContext};
-use animcurve::compress::compress_clip;
+use animcurve::compress::{compress_clip_preferring, Prefer};
 use animcurve::fit::fit_clip;
 use animcurve::{
     AnyChannel, Channel as RsChannel, Clip as RsClip, Cursor, Extrapolation, Interpolation, Key as RsKey, PlayMode,
@@ -703,22 +703,30 @@ impl Clip {
             reports,
         ))
     }
-    /// Compress every channel: returns (clip, reports).
-    #[pyo3(signature = (tolerance, rotation_tolerance = None, rate = 60.0))]
+    /// Compress every channel: returns (clip, reports). `prefer="playback"` leaves out the
+    /// resampled methods, so a player decodes each frame as one row (somewhat larger).
+    #[pyo3(signature = (tolerance, rotation_tolerance = None, rate = 60.0, prefer = "size"))]
     fn compress(
         &self,
         py: Python<'_>,
         tolerance: f64,
         rotation_tolerance: Option<f64>,
         rate: f64,
+        prefer: &str,
     ) -> PyResult<(Clip, Vec<CompressionReport>)> {
+        let prefer = match prefer {
+            "size" => Prefer::Size,
+            "playback" => Prefer::Playback,
+            other => return Err(err(format!("prefer: expected 'size' or 'playback', found '{other}'"))),
+        };
         let clip = self.inner.clone();
         let packed = py
             .detach(|| {
-                compress_clip(
+                compress_clip_preferring(
                     &clip,
                     animcurve::fit::tolerance_by_name(tolerance, rotation_tolerance),
                     1.0 / rate,
+                    prefer,
                     |_| {},
                 )
             })

@@ -37,6 +37,14 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
         assert np.abs(back.evaluate(frames) - source).max() <= 0.1 + 1e-12, name
     with pytest.raises(AnimcurveError, match="fit the clip first"):
         clip.save(tmp_path / "raw.anim")
+    # Chosen for playback: no resampled method, the same tolerance, a bad choice refused.
+    played, preports = clip.compress(1.0, prefer="playback")
+    assert all("resampled" not in r.method and r.max_error <= 1.0 for r in preports)
+    sized = clip.compress(1.0)[1]
+    assert any("resampled" in r.method for r in sized)
+    assert np.abs(played.evaluate(frames) - source).max() <= 1.0 + 1e-12
+    with pytest.raises(AnimcurveError, match="prefer: expected 'size' or 'playback', found 'speed'"):
+        clip.compress(1.0, prefer="speed")
 
 
 def test_compile_bake_and_players():

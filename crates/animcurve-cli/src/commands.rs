@@ -388,6 +388,10 @@ pub struct CompressArgs {
     /// The compressed clip (.acz; see docs/compressed-format.md).
     #[arg(short, long)]
     output: PathBuf,
+    /// Choose for playback speed instead of size: no resampled methods, so a player decodes
+    /// each frame as one row (somewhat larger; the same tolerance).
+    #[arg(long)]
+    for_playback: bool,
     #[command(flatten)]
     accuracy: AccuracyArgs,
 }
@@ -398,7 +402,13 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
     let clip = load(&args.input)?;
     let bar = progress_bar(clip.len(), "compressing");
     let started = std::time::Instant::now();
-    let packed = animcurve::compress::compress_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
+    use animcurve::compress::{compress_clip_preferring, Prefer};
+    let prefer = if args.for_playback {
+        Prefer::Playback
+    } else {
+        Prefer::Size
+    };
+    let packed = compress_clip_preferring(&clip, tolerance_for, 1.0 / args.accuracy.rate, prefer, |_| bar.inc(1))
         .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();

@@ -278,6 +278,24 @@ fn fit_compress_bake_and_plot_a_small_bvh() {
         .parse()
         .unwrap();
     assert!(bytes > 0 && line.contains("2 compressed channels"), "{line}");
+    // Chosen for playback: no resampled method, and still within the tolerance.
+    stdout_of(&[
+        "compress",
+        &p("in.bvh"),
+        "-o",
+        &p("play.acz"),
+        "--tolerance",
+        "0.01",
+        "--for-playback",
+    ]);
+    let info = stdout_of(&["info", &p("play.acz")]);
+    assert!(!info.contains("resampled"), "{info}");
+    let played: Vec<f64> = stdout_of(&["eval", &p("play.acz"), "--times", &t])
+        .split_whitespace()
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect();
+    assert!((played[1] - source[1]).abs() <= 0.01, "{played:?}");
     let out = stdout_of(&["bake", &p("fit.anim"), "--rate", "30", "-o", &p("b.csv")]);
     // The range ends at 120 x 0.0166667 = 2.000004 s: 62 frames reach it at 30 fps.
     assert!(out.contains("62 frames x 2 channels"), "{out}");

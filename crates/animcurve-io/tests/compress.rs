@@ -100,6 +100,34 @@ fn each_method_is_chosen_where_it_is_smallest() {
 }
 
 #[test]
+fn chosen_for_playback_no_channel_is_resampled_and_the_tolerance_holds() {
+    use animcurve::compress::{compress_preferring, Prefer};
+    let smooth: Vec<f64> = (0..400).map(|i| (i as f64 * 0.01).sin() * 30.0).collect();
+    let sized = compress_preferring(0.0, 1.0 / 120.0, &smooth, 0.01, Prefer::Size).unwrap();
+    assert!(
+        matches!(sized.method(), Method::Resampled { .. } | Method::ResampledDelta { .. }),
+        "{}",
+        sized.method()
+    );
+    let played = compress_preferring(0.0, 1.0 / 120.0, &smooth, 0.01, Prefer::Playback).unwrap();
+    assert!(
+        !matches!(
+            played.method(),
+            Method::Resampled { .. } | Method::ResampledDelta { .. }
+        ),
+        "{}",
+        played.method()
+    );
+    let worst = smooth
+        .iter()
+        .enumerate()
+        .map(|(i, v)| (played.sample_value(i) - v).abs())
+        .fold(0.0, f64::max);
+    assert!(worst <= 0.01, "{worst}");
+    assert!(played.bytes() >= sized.bytes());
+}
+
+#[test]
 fn corrupt_files_say_which_byte() {
     let packed = compress_clip(
         &{

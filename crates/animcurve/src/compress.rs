@@ -992,8 +992,10 @@ impl KeptSpan {
 /// cubic Hermite basis, the slope terms scaled by `d`. One formula for every decoder, so
 /// precomputed tables give the same bits as computing them in place.
 pub(crate) fn hermite_phase_weights(j: usize, d: usize) -> [f64; 4] {
-    let d = d as f64;
-    let u = j as f64 / d;
+    // Through i64: the same values (far below 2^53), and one instruction each where an
+    // unsigned conversion is several on baseline x86-64.
+    let d = d as i64 as f64;
+    let u = j as i64 as f64 / d;
     let (u2, u3) = (u * u, u * u * u);
     [
         2.0 * u3 - 3.0 * u2 + 1.0,
@@ -1030,8 +1032,32 @@ fn fixed_bits(range: f64, tol: f64) -> Option<(u8, f64)> {
     Some((bits, step))
 }
 
+/// What the per-channel choice optimizes once the tolerance is met.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Prefer {
+    /// The fewest bytes, every method a candidate (what `compress` does).
+    #[default]
+    Size,
+    /// The fastest whole-frame playback from the compressed form: no `resampled` methods,
+    /// whose cubic costs a span's setup and four multiply-adds a sample, so that
+    /// [`PackedClip`](crate::packed::PackedClip) decodes each frame as one row of grid
+    /// indices. Somewhat larger; the same tolerance guarantee.
+    Playback,
+}
+
 /// Compress samples taken every `period` seconds from `start`, meeting `tolerance`.
 pub fn compress(start: f64, period: f64, values: &[f64], tolerance: f64) -> Result<CompressedChannel, CompressError> {
+    compress_preferring(start, period, values, tolerance, Prefer::Size)
+}
+
+/// [`compress`] with the candidates `prefer` allows.
+pub fn compress_preferring(
+    start: f64,
+    period: f64,
+    values: &[f64],
+    tolerance: f64,
+    prefer: Prefer,
+) -> Result<CompressedChannel, CompressError> {
     if !(tolerance.is_finite() && tolerance >= 0.0) {
         return Err(CompressError::BadTolerance(tolerance));
     }
@@ -1116,7 +1142,11 @@ pub fn compress(start: f64, period: f64, values: &[f64], tolerance: f64) -> Resu
             }
         }
         // A lower frame rate: keep one sample in k where a cubic through the kept ones fits.
-        for k in [2usize, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 48, 64] {
+        let strides: &[usize] = match prefer {
+            Prefer::Size => &[2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 24, 32, 48, 64],
+            Prefer::Playback => &[],
+        };
+        for &k in strides {
             if n < 2 * k {
                 break;
             }
@@ -1202,6 +1232,17 @@ pub fn compress_clip(
     period: f64,
     progress: impl Fn(usize) + Sync,
 ) -> Result<crate::Clip, (String, CompressError)> {
+    compress_clip_preferring(clip, tolerance_for, period, Prefer::Size, progress)
+}
+
+/// [`compress_clip`] with the candidates `prefer` allows.
+pub fn compress_clip_preferring(
+    clip: &crate::Clip,
+    tolerance_for: impl Fn(&str) -> f64 + Sync,
+    period: f64,
+    prefer: Prefer,
+    progress: impl Fn(usize) + Sync,
+) -> Result<crate::Clip, (String, CompressError)> {
     use rayon::prelude::*;
     let results: Vec<Result<CompressedChannel, (String, CompressError)>> = clip
         .names()
@@ -1227,7 +1268,7 @@ pub fn compress_clip(
                 }
             };
             let (before, after) = ch.extrapolation();
-            let out = compress(start, step, &values, tolerance_for(name))
+            let out = compress_preferring(start, step, &values, tolerance_for(name), prefer)
                 .map(|c| c.with_extrapolation(before, after))
                 .map_err(|e| (name.clone(), e));
             progress(i);

@@ -49,8 +49,6 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Indices per segment.
 const SEGMENT: usize = 32;
-/// Segments per stored bit offset of a resampled channel's stream.
-const INDEXED: usize = 4;
 /// Bits of a header's width field (the width less one).
 const WIDTH_BITS: u32 = 6;
 /// The widest field written (the bit writer's limit; wider channels are kept as they are).
@@ -88,13 +86,6 @@ fn word_at(data: &[u8], pos: usize) -> u64 {
 #[inline(always)]
 fn read_unsigned(data: &[u8], pos: usize, bits: u32) -> u64 {
     (word_at(data, pos) >> (pos & 7)) & ((1u64 << bits) - 1)
-}
-
-/// A `bits`-wide (1 to 56) two's complement field at bit `pos`.
-#[inline(always)]
-fn read_signed(data: &[u8], pos: usize, bits: u32) -> i64 {
-    // Shift the field's top bit to bit 63, then back with the sign.
-    ((word_at(data, pos) << (64 - bits - (pos as u32 & 7))) as i64) >> (64 - bits)
 }
 
 /// How a sequence of grid indices is cut into segments: each segment's first index, the
@@ -508,7 +499,7 @@ fn step_row_scalar(data: &[u8], st: &mut RowState) {
 
 #[cfg(target_arch = "x86_64")]
 mod simd {
-    use super::{Blend, KeptGroup, KeptState, RowState, Weights};
+    use super::{Blend, KeptGroup, KeptState, RowState};
     use std::arch::x86_64::*;
 
     /// `Blend::apply` four lanes at a time, each value written to `frame[outs[lane]]`. An
@@ -573,7 +564,7 @@ mod simd {
     }
 
     /// `KeptGroup::write` for every group, four lanes at a time (the same operations in
-    /// the same order as `Weights::apply` and the blend).
+    /// the same order).
     ///
     /// # Safety
     /// avx2 must be present; each state's lane arrays must have its group's channel count
@@ -581,37 +572,28 @@ mod simd {
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn write_kept(groups: &[KeptGroup], states: &[KeptState], frame: &mut [f64]) {
         for (g, st) in groups.iter().zip(states) {
-            let n = g.outs.len();
+            let outs = &g.rows.out;
             // SAFETY (every load below): c + 4 <= the padded length of every lane array.
             let load = |a: &[f64], c: usize| unsafe { _mm256_loadu_pd(a.as_ptr().add(c)) };
-            let value = |w: Weights, c: usize| match w {
-                Weights::Start => load(&st.v0, c),
-                Weights::End => load(&st.v1, c),
-                Weights::Inside([a, b, cc, d]) => {
-                    let ab = _mm256_add_pd(
-                        _mm256_mul_pd(_mm256_set1_pd(a), load(&st.v0, c)),
-                        _mm256_mul_pd(_mm256_set1_pd(b), load(&st.slope0, c)),
-                    );
-                    let abc = _mm256_add_pd(ab, _mm256_mul_pd(_mm256_set1_pd(cc), load(&st.v1, c)));
-                    _mm256_add_pd(abc, _mm256_mul_pd(_mm256_set1_pd(d), load(&st.slope1, c)))
-                }
+            let cubic = |[a, b, cc, d]: [f64; 4], c: usize| {
+                let ab = _mm256_add_pd(
+                    _mm256_mul_pd(_mm256_set1_pd(a), load(&st.v0, c)),
+                    _mm256_mul_pd(_mm256_set1_pd(b), load(&st.slope0, c)),
+                );
+                let abc = _mm256_add_pd(ab, _mm256_mul_pd(_mm256_set1_pd(cc), load(&st.v1, c)));
+                _mm256_add_pd(abc, _mm256_mul_pd(_mm256_set1_pd(d), load(&st.slope1, c)))
             };
             match st.second {
                 None => {
-                    for c in (0..n).step_by(4) {
-                        put4(value(st.first, c), &g.outs, c, frame);
+                    for c in (0..outs.len()).step_by(4) {
+                        put4(cubic(st.first, c), outs, c, frame);
                     }
                 }
                 Some((w, u)) => {
                     let u = _mm256_set1_pd(u);
-                    for c in (0..n).step_by(4) {
-                        let (a, b) = (value(st.first, c), value(w, c));
-                        put4(
-                            _mm256_add_pd(a, _mm256_mul_pd(u, _mm256_sub_pd(b, a))),
-                            &g.outs,
-                            c,
-                            frame,
-                        );
+                    for c in (0..outs.len()).step_by(4) {
+                        let (a, b) = (cubic(st.first, c), cubic(w, c));
+                        put4(_mm256_add_pd(a, _mm256_mul_pd(u, _mm256_sub_pd(b, a))), outs, c, frame);
                     }
                 }
             }
@@ -714,153 +696,36 @@ impl Lanes for Rows {
     }
 }
 
-/// One channel's grid indices as segments of second differences, on its own: the kept
-/// samples of a `resampled` channel, read a span at a time.
-#[derive(Clone, Debug)]
-struct Stream {
-    /// With 8 zero bytes after the last bit.
-    data: Vec<u8>,
-    /// The bit position of every `INDEXED`-th segment header.
-    offsets: Vec<u64>,
-    base: i64,
-    first_bits: u32,
-    step_bits: u32,
-}
-
-/// Where an instance is in one stream: the index it holds, that index and the one before
-/// it, and the next residual's bit position and width.
-#[derive(Clone, Copy, Debug)]
-struct StreamState {
-    q: i64,
-    prev: i64,
-    at: u32,
-    width: u32,
-    pos: u64,
-}
-
-impl Default for StreamState {
-    fn default() -> StreamState {
-        StreamState {
-            q: 0,
-            prev: 0,
-            at: NOWHERE,
-            width: 1,
-            pos: 0,
-        }
-    }
-}
-
-impl Stream {
-    fn build(q: &[i64]) -> Option<Stream> {
-        let seg = Segments::of(q)?;
-        let mut w = BitWriter::default();
-        let mut offsets = Vec::new();
-        for s in 0..seg.first.len() {
-            if s % INDEXED == 0 {
-                offsets.push(w.len() as u64);
-            }
-            seg.header(s, &mut w);
-            for &r in &seg.residuals[s] {
-                w.put(r as u64, seg.widths[s]);
-            }
-        }
-        let mut data = w.finish();
-        data.extend([0u8; 8]);
-        Some(Stream {
-            data,
-            offsets,
-            base: seg.base,
-            first_bits: seg.first_bits,
-            step_bits: seg.step_bits,
-        })
-    }
-
-    fn bytes(&self) -> usize {
-        std::mem::size_of::<Stream>() + self.data.len() + 8 * self.offsets.len()
-    }
-
-    /// Read the header at `pos` into `st` (which then holds the segment's first index).
-    fn enter_segment(&self, st: &mut StreamState, pos: usize, at: usize) {
-        let d = &self.data[..];
-        let first = self.base + read_unsigned(d, pos, self.first_bits) as i64;
-        let pos = pos + self.first_bits as usize;
-        let step = unzigzag(read_unsigned(d, pos, self.step_bits));
-        let pos = pos + self.step_bits as usize;
-        st.width = read_unsigned(d, pos, WIDTH_BITS) as u32 + 1;
-        st.q = first;
-        st.prev = first.wrapping_sub(step);
-        st.pos = (pos + WIDTH_BITS as usize) as u64;
-        st.at = at as u32;
-    }
-
-    /// From the index `st` holds to the next.
-    fn step(&self, st: &mut StreamState) {
-        let next = st.at as usize + 1;
-        if next.is_multiple_of(SEGMENT) {
-            // The next segment's header follows this segment's last residual.
-            self.enter_segment(st, st.pos as usize, next);
-            return;
-        }
-        let residual = read_signed(&self.data, st.pos as usize, st.width);
-        st.pos += st.width as u64;
-        let q = st.q;
-        st.q = q.wrapping_add(q.wrapping_sub(st.prev)).wrapping_add(residual);
-        st.prev = q;
-        st.at = next as u32;
-    }
-
-    /// `st` at the start of the segment holding `target`.
-    fn seek(&self, st: &mut StreamState, target: usize) {
-        let segment = target / SEGMENT;
-        let mut pos = self.offsets.get(segment / INDEXED).copied().unwrap_or(0) as usize;
-        for _ in 0..segment % INDEXED {
-            // Walk a header: its width says how long the segment is.
-            let width_at = pos + (self.first_bits + self.step_bits) as usize;
-            let width = read_unsigned(&self.data, width_at, WIDTH_BITS) as usize + 1;
-            pos = width_at + WIDTH_BITS as usize + (SEGMENT - 1) * width;
-        }
-        self.enter_segment(st, pos, segment * SEGMENT);
-    }
-}
-
-/// A `resampled` channel: its kept samples as a stream, on a grid (`min + step * index`).
-#[derive(Clone, Debug)]
-struct KeptChannel {
-    min: f64,
-    step: f64,
-    stream: Stream,
-    outside: Outside,
-}
-
-/// The `resampled` channels of a group that keep one sample in `stride`: their spans
-/// begin and end at the same samples, so a frame computes the cubic's weights once and
+/// The `resampled` channels of a group that keep one sample in `stride`: their kept
+/// samples are grid indices too, so they are rows over the kept samples; their spans begin
+/// and end at the same samples, so a frame computes the cubic's weights once for them and
 /// then each channel is four multiply-adds, four lanes at a time.
 #[derive(Clone, Debug)]
 struct KeptGroup {
     stride: usize,
     /// Kept samples per channel.
     kept: usize,
-    channels: Vec<KeptChannel>,
-    outs: Vec<usize>,
+    rows: Rows,
 }
 
 /// An instance's place in a `KeptGroup`: the span (samples `p0..=p1`) every channel holds,
-/// and per lane (padded to 4) its end values and slopes there and its stream.
+/// the rows at its last kept sample (and the two indices before those the rows hold), and
+/// per lane (padded to 4) the span's end values and slopes.
 #[derive(Clone, Debug)]
 struct KeptState {
     span: u32,
     p0: usize,
     p1: usize,
+    rows: RowState,
+    older: [Vec<i64>; 2],
     v0: Vec<f64>,
     v1: Vec<f64>,
     slope0: Vec<f64>,
     slope1: Vec<f64>,
-    /// Each channel's stream, with the two indices before the two it holds.
-    streams: Vec<(StreamState, [i64; 2])>,
     /// How the frame being decoded weighs the span: its sample, and the next one with the
     /// fraction of the way to it.
-    first: Weights,
-    second: Option<(Weights, f64)>,
+    first: [f64; 4],
+    second: Option<([f64; 4], f64)>,
     scratch: Scratch,
 }
 
@@ -871,76 +736,75 @@ impl KeptState {
             span: NOWHERE,
             p0: 1,
             p1: 0,
+            rows: RowState::new(channels),
+            older: [vec![0; lanes], vec![0; lanes]],
             v0: vec![0.0; lanes],
             v1: vec![0.0; lanes],
             slope0: vec![0.0; lanes],
             slope1: vec![0.0; lanes],
-            streams: vec![(StreamState::default(), [0; 2]); channels],
-            first: Weights::Start,
+            first: [1.0, 0.0, 0.0, 0.0],
             second: None,
             scratch: Scratch::new(channels),
         }
     }
 
     fn bytes(&self) -> usize {
-        std::mem::size_of::<KeptState>()
-            + self.v0.len() * 4 * 8
-            + self.streams.len() * std::mem::size_of::<(StreamState, [i64; 2])>()
-            + self.scratch.values.len() * 8
-    }
-}
-
-impl KeptChannel {
-    /// The stream at kept sample `c`, the three before it in the window.
-    fn window_to(&self, st: &mut (StreamState, [i64; 2]), c: usize) {
-        let (s, older) = st;
-        let at = s.at as usize;
-        if s.at == NOWHERE || c < at || c - at > 4 {
-            let from = c.saturating_sub(3);
-            self.stream.seek(s, from);
-            while (s.at as usize) < from {
-                self.stream.step(s);
-            }
-        }
-        while (s.at as usize) < c {
-            *older = [older[1], s.prev];
-            self.stream.step(s);
-        }
+        std::mem::size_of::<KeptState>() + self.rows.bytes() + self.v0.len() * 6 * 8 + self.scratch.values.len() * 8
     }
 }
 
 impl KeptGroup {
     fn bytes(&self) -> usize {
-        self.outs.len() * 8
-            + self
-                .channels
-                .iter()
-                .map(|c| std::mem::size_of::<KeptChannel>() - std::mem::size_of::<Stream>() + c.stream.bytes())
-                .sum::<usize>()
+        std::mem::size_of::<KeptGroup>() + self.rows.bytes()
     }
 
-    /// Every channel's values and slopes for span `m` (what `KeptSpan::read` gives: the
+    /// The rows at kept sample `c`, the three before it in the window.
+    fn window_to(&self, st: &mut KeptState, c: usize) {
+        let at = st.rows.at as usize;
+        if st.rows.at == NOWHERE || c < at || c - at > 4 {
+            self.rows.move_to(&mut st.rows, c.saturating_sub(3));
+        }
+        while (st.rows.at as usize) < c {
+            let [older0, older1] = &mut st.older;
+            std::mem::swap(older0, older1);
+            older1.copy_from_slice(&st.rows.prev);
+            let next = st.rows.at as usize + 1;
+            self.rows.move_to(&mut st.rows, next);
+        }
+    }
+
+    /// Every channel's values and slopes for span `m`: what `KeptSpan::read` gives (the
     /// same neighbours, divisions and values).
     fn enter_span(&self, count: usize, st: &mut KeptState, m: usize) {
         let c = (m + 2).min(self.kept - 1);
+        self.window_to(st, c);
         let (k, n) = (self.stride, self.kept);
         let (before, after) = (
             kept_slope_between(m, k, count, n),
             kept_slope_between(m + 1, k, count, n),
         );
-        for (lane, ch) in self.channels.iter().enumerate() {
-            let stream = &mut st.streams[lane];
-            ch.window_to(stream, c);
-            let window = [stream.1[0], stream.1[1], stream.0.prev, stream.0.q];
-            let kept = |j: usize| ch.min + ch.step * window[j + 3 - c] as f64;
+        let rows = &self.rows;
+        let n = rows.out.len();
+        let (o0, o1, prev, q) = (
+            &st.older[0][..n],
+            &st.older[1][..n],
+            &st.rows.prev[..n],
+            &st.rows.q[..n],
+        );
+        let (v0, v1) = (&mut st.v0[..n], &mut st.v1[..n]);
+        let (slope0, slope1) = (&mut st.slope0[..n], &mut st.slope1[..n]);
+        for lane in 0..n {
+            let window = [o0[lane], o1[lane], prev[lane], q[lane]];
+            let (min, step) = (rows.min[lane], rows.step[lane]);
+            let kept = |j: usize| min + step * window[j + 3 - c] as f64;
             let slope = |between: Option<(usize, usize, f64)>| match between {
                 Some((a, b, samples)) => (kept(b) - kept(a)) / samples,
                 None => 0.0,
             };
-            st.v0[lane] = kept(m);
-            st.v1[lane] = kept(m + 1);
-            st.slope0[lane] = slope(before);
-            st.slope1[lane] = slope(after);
+            v0[lane] = kept(m);
+            v1[lane] = kept(m + 1);
+            slope0[lane] = slope(before);
+            slope1[lane] = slope(after);
         }
         st.span = m as u32;
         st.p0 = m * self.stride;
@@ -963,18 +827,25 @@ impl KeptGroup {
                 self.enter_span(count, st, m);
             }
         }
-        st.first = st.weights(s);
-        st.second = (u != 0.0).then(|| (st.weights((s + 1).min(count - 1)), u));
+        // At the span's ends the weights are exactly (1, 0, 0, 0) and (0, 0, 1, 0), and the
+        // sum is exactly the end value: slopes are finite and a kept value `min + step * q`
+        // is never -0.0, so adding the zero terms changes nothing.
+        let d = st.p1 - st.p0;
+        st.first = hermite_phase_weights(s - st.p0, d);
+        st.second = (u != 0.0).then(|| (hermite_phase_weights((s + 1).min(count - 1) - st.p0, d), u));
     }
 
     /// Every channel's value as prepared (what `value_between` gives), into
     /// `out[channel's output index]` or, with `by_lane`, `out[lane]`.
     fn write(&self, st: &KeptState, out: &mut [f64], by_lane: bool) {
-        for (lane, &o) in self.outs.iter().enumerate() {
-            let a = st.first.apply(st, lane);
+        let cubic = |[a, b, c, d]: [f64; 4], lane: usize| {
+            a * st.v0[lane] + b * st.slope0[lane] + c * st.v1[lane] + d * st.slope1[lane]
+        };
+        for (lane, &o) in self.rows.out.iter().enumerate() {
+            let a = cubic(st.first, lane);
             let v = match st.second {
                 None => a,
-                Some((w, u)) => lerp(a, w.apply(st, lane), u),
+                Some((w, u)) => lerp(a, cubic(w, lane), u),
             };
             out[if by_lane { lane } else { o }] = v;
         }
@@ -996,46 +867,10 @@ fn write_kept(groups: &[KeptGroup], states: &[KeptState], frame: &mut [f64]) {
     }
 }
 
-impl KeptState {
-    /// Where sample `i` (in the span held) lies: an end, or inside with the cubic's weights.
-    #[inline(always)]
-    fn weights(&self, i: usize) -> Weights {
-        if i == self.p0 {
-            Weights::Start
-        } else if i == self.p1 {
-            Weights::End
-        } else {
-            Weights::Inside(hermite_phase_weights(i - self.p0, self.p1 - self.p0))
-        }
-    }
-}
-
-/// Where a sample lies in a span: on its first or last kept sample, or inside with the
-/// cubic's weights.
-#[derive(Clone, Copy, Debug)]
-enum Weights {
-    Start,
-    End,
-    Inside([f64; 4]),
-}
-
-impl Weights {
-    #[inline(always)]
-    fn apply(self, st: &KeptState, lane: usize) -> f64 {
-        match self {
-            Weights::Start => st.v0[lane],
-            Weights::End => st.v1[lane],
-            Weights::Inside([a, b, c, d]) => {
-                a * st.v0[lane] + b * st.slope0[lane] + c * st.v1[lane] + d * st.slope1[lane]
-            }
-        }
-    }
-}
-
 impl Lanes for KeptGroup {
     type State = KeptState;
     fn outside(&self, lane: usize) -> Outside {
-        self.channels[lane].outside
+        self.rows.cold[lane].outside
     }
     fn decode_lanes(&self, count: usize, st: &mut KeptState, s: usize, u: f64, values: &mut [f64]) {
         self.prepare(count, st, s, u);
@@ -1125,6 +960,8 @@ impl PackedClip {
     pub fn new(clip: &Clip) -> PackedClip {
         struct Building {
             grids: Vec<GridParts>,
+            /// Resampled channels by stride: the stride, the kept count, the channels.
+            kept: Vec<(usize, usize, Vec<GridParts>)>,
             group: Group,
         }
         let mut building: Vec<Building> = Vec::new();
@@ -1145,6 +982,7 @@ impl PackedClip {
                 keys.push(key);
                 building.push(Building {
                     grids: Vec::new(),
+                    kept: Vec::new(),
                     group: Group {
                         timing: Timing {
                             start,
@@ -1172,28 +1010,14 @@ impl PackedClip {
                     }
                 }
                 Some(GridForm::Kept { stride, kept }) if kept.len() >= 2 => {
-                    if let Some(stream) = Stream::build(&kept) {
+                    if let Some(segments) = Segments::of(&kept) {
                         let n = kept.len();
-                        let groups = &mut b.group.kept;
-                        let k = match groups.iter().position(|k| k.stride == stride) {
-                            Some(k) => k,
-                            None => {
-                                groups.push(KeptGroup {
-                                    stride,
-                                    kept: n,
-                                    channels: Vec::new(),
-                                    outs: Vec::new(),
-                                });
-                                groups.len() - 1
-                            }
-                        };
-                        groups[k].channels.push(KeptChannel {
-                            min,
-                            step,
-                            stream,
-                            outside,
+                        let strides = &mut b.kept;
+                        let k = strides.iter().position(|k| k.0 == stride).unwrap_or_else(|| {
+                            strides.push((stride, n, Vec::new()));
+                            strides.len() - 1
                         });
-                        groups[k].outs.push(out);
+                        strides[k].2.push((out, min, step, outside, segments));
                         continue;
                     }
                 }
@@ -1213,6 +1037,15 @@ impl PackedClip {
             .map(|b| {
                 let mut g = b.group;
                 g.rows = Rows::build(b.grids, g.timing.count);
+                g.kept = b
+                    .kept
+                    .into_iter()
+                    .map(|(stride, kept, channels)| KeptGroup {
+                        stride,
+                        kept,
+                        rows: Rows::build(channels, kept),
+                    })
+                    .collect();
                 g
             })
             .collect();
@@ -1242,7 +1075,7 @@ impl PackedClip {
                 .groups
                 .iter()
                 .map(|g| {
-                    let kept = g.kept.iter().map(|k| KeptState::new(k.channels.len())).collect();
+                    let kept = g.kept.iter().map(|k| KeptState::new(k.rows.out.len())).collect();
                     (RowState::new(g.rows.out.len()), kept)
                 })
                 .collect(),
@@ -1256,7 +1089,7 @@ impl PackedClip {
         let mut total = size_of::<PackedClip>();
         for g in &self.groups {
             total += size_of::<Group>() + g.rows.bytes();
-            total += g.kept.iter().map(|k| size_of::<KeptGroup>() + k.bytes()).sum::<usize>();
+            total += g.kept.iter().map(KeptGroup::bytes).sum::<usize>();
             total += g.constant_outs.len() * (3 * 8 + size_of::<(Extrapolation, Extrapolation)>());
             for (_, c) in &g.direct {
                 total += size_of::<(usize, CompressedChannel)>() + c.bytes();
@@ -1295,8 +1128,8 @@ impl PackedClip {
                 }
                 for (group, st) in g.kept.iter().zip(kept.iter_mut()) {
                     st.scratch.at = None;
-                    for (lane, &out) in group.outs.iter().enumerate() {
-                        let o = group.channels[lane].outside;
+                    for (lane, &out) in group.rows.out.iter().enumerate() {
+                        let o = group.rows.cold[lane].outside;
                         let view = LaneView {
                             lanes: group,
                             timing,
@@ -1402,21 +1235,6 @@ mod tests {
                         assert_eq!(st.prev[c], col[target - 1]);
                     }
                 }
-            }
-        }
-    }
-
-    #[test]
-    fn a_lone_stream_gives_back_every_index() {
-        for q in sequences() {
-            let stream = Stream::build(&q).expect("fits");
-            let mut st = StreamState::default();
-            for target in (0..q.len()).rev().chain(0..q.len()) {
-                stream.seek(&mut st, target);
-                while (st.at as usize) < target {
-                    stream.step(&mut st);
-                }
-                assert_eq!(st.q, q[target], "{target}");
             }
         }
     }
