@@ -418,7 +418,7 @@ impl Rows {
     #[inline]
     fn decode(&self, st: &mut RowState, count: usize, s: usize, u: f64, out: &mut [f64], by_lane: bool) {
         let between = !(u == 0.0 || s + 1 >= count);
-        self.move_to(st, if between { s + 1 } else { s });
+        let target = if between { s + 1 } else { s };
         let mode = if between {
             Blend::Between(u)
         } else if u == 0.0 {
@@ -426,6 +426,7 @@ impl Rows {
         } else {
             Blend::Equal(u)
         };
+        self.move_to(st, target);
         #[cfg(target_arch = "x86_64")]
         if !by_lane && std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: avx2 is present; the lane arrays, `min` and `step` have the padded
@@ -551,6 +552,16 @@ mod simd {
     #[inline]
     #[target_feature(enable = "avx2")]
     fn put4(v: __m256d, outs: &[usize], c: usize, frame: &mut [f64]) {
+        // Four channels in a row of the clip (lanes are in clip order): one store.
+        if let (Some(&first), Some(&last)) = (outs.get(c), outs.get(c + 3)) {
+            if last == first + 3 {
+                if let Some(slots) = frame.get_mut(first..first + 4) {
+                    // SAFETY: four f64 slots in bounds.
+                    unsafe { _mm256_storeu_pd(slots.as_mut_ptr(), v) };
+                    return;
+                }
+            }
+        }
         let mut put = |k: usize, value: f64| {
             if let Some(slot) = outs.get(c + k).and_then(|&o| frame.get_mut(o)) {
                 *slot = value;
