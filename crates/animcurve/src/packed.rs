@@ -720,15 +720,16 @@ struct KeptGroup {
 }
 
 /// An instance's place in a `KeptGroup`: the span (samples `p0..=p1`) every channel holds,
-/// the rows at its last kept sample (and the two indices before those the rows hold), and
-/// per lane (padded to 4) the span's end values and slopes.
+/// the rows at its last kept sample, the values of the last four kept samples read (a ring:
+/// kept sample `i` in slot `i % 4`), and per lane (padded to 4) the span's end values and
+/// slopes.
 #[derive(Clone, Debug)]
 struct KeptState {
     span: u32,
     p0: usize,
     p1: usize,
     rows: RowState,
-    older: [Vec<i64>; 2],
+    ring: [Vec<f64>; 4],
     v0: Vec<f64>,
     v1: Vec<f64>,
     slope0: Vec<f64>,
@@ -748,7 +749,7 @@ impl KeptState {
             p0: 1,
             p1: 0,
             rows: RowState::new(channels),
-            older: [vec![0; lanes], vec![0; lanes]],
+            ring: std::array::from_fn(|_| vec![0.0; lanes]),
             v0: vec![0.0; lanes],
             v1: vec![0.0; lanes],
             slope0: vec![0.0; lanes],
@@ -760,7 +761,7 @@ impl KeptState {
     }
 
     fn bytes(&self) -> usize {
-        std::mem::size_of::<KeptState>() + self.rows.bytes() + self.v0.len() * 6 * 8 + self.scratch.values.len() * 8
+        std::mem::size_of::<KeptState>() + self.rows.bytes() + self.v0.len() * 8 * 8 + self.scratch.values.len() * 8
     }
 }
 
@@ -769,18 +770,27 @@ impl KeptGroup {
         std::mem::size_of::<KeptGroup>() + self.rows.bytes()
     }
 
-    /// The rows at kept sample `c`, the three before it in the window.
+    /// The rows at kept sample `c`, the values of kept samples `c - 3 ..= c` in the ring.
     fn window_to(&self, st: &mut KeptState, c: usize) {
         let at = st.rows.at as usize;
         if st.rows.at == NOWHERE || c < at || c - at > 4 {
             self.rows.move_to(&mut st.rows, c.saturating_sub(3));
+            self.keep_value(st);
         }
         while (st.rows.at as usize) < c {
-            let [older0, older1] = &mut st.older;
-            std::mem::swap(older0, older1);
-            older1.copy_from_slice(&st.rows.prev);
             let next = st.rows.at as usize + 1;
             self.rows.move_to(&mut st.rows, next);
+            self.keep_value(st);
+        }
+    }
+
+    /// The value of the kept sample the rows hold, into its ring slot.
+    #[inline]
+    fn keep_value(&self, st: &mut KeptState) {
+        let slot = &mut st.ring[st.rows.at as usize % 4];
+        let rows = &self.rows;
+        for (((v, &q), &min), &step) in slot.iter_mut().zip(&st.rows.q).zip(&rows.min).zip(&rows.step) {
+            *v = min + step * q as f64;
         }
     }
 
@@ -790,33 +800,20 @@ impl KeptGroup {
         let c = (m + 2).min(self.kept - 1);
         self.window_to(st, c);
         let (k, n) = (self.stride, self.kept);
-        let (before, after) = (
-            kept_slope_between(m, k, count, n),
-            kept_slope_between(m + 1, k, count, n),
-        );
-        let rows = &self.rows;
-        let n = rows.out.len();
-        let (o0, o1, prev, q) = (
-            &st.older[0][..n],
-            &st.older[1][..n],
-            &st.rows.prev[..n],
-            &st.rows.q[..n],
-        );
-        let (v0, v1) = (&mut st.v0[..n], &mut st.v1[..n]);
-        let (slope0, slope1) = (&mut st.slope0[..n], &mut st.slope1[..n]);
-        for lane in 0..n {
-            let window = [o0[lane], o1[lane], prev[lane], q[lane]];
-            let (min, step) = (rows.min[lane], rows.step[lane]);
-            let kept = |j: usize| min + step * window[j + 3 - c] as f64;
-            let slope = |between: Option<(usize, usize, f64)>| match between {
-                Some((a, b, samples)) => (kept(b) - kept(a)) / samples,
-                None => 0.0,
-            };
-            v0[lane] = kept(m);
-            v1[lane] = kept(m + 1);
-            slope0[lane] = slope(before);
-            slope1[lane] = slope(after);
-        }
+        let ring = &st.ring;
+        let at = |i: usize| &ring[i % 4];
+        let slope = |between: Option<(usize, usize, f64)>, out: &mut [f64]| match between {
+            Some((a, b, samples)) => {
+                for ((o, &vb), &va) in out.iter_mut().zip(at(b)).zip(at(a)) {
+                    *o = (vb - va) / samples;
+                }
+            }
+            None => out.fill(0.0),
+        };
+        slope(kept_slope_between(m, k, count, n), &mut st.slope0);
+        slope(kept_slope_between(m + 1, k, count, n), &mut st.slope1);
+        st.v0.copy_from_slice(at(m));
+        st.v1.copy_from_slice(at(m + 1));
         st.span = m as u32;
         st.p0 = m * self.stride;
         st.p1 = (st.p0 + self.stride).min(count - 1);
