@@ -1,22 +1,25 @@
 //! A compressed clip kept compressed in memory for playback, decoded a whole frame at a time.
 //!
 //! [`PackedClip::new`] takes a clip of compressed channels (what `compress_clip` or an `.acz`
-//! file gives) and re-lays each channel's grid indices (every method but `raw32`, `raw64`
-//! and `constant` stores its samples as `min + step * index`) as *segments* of 32 indices:
-//! a header (the first index, the step into it, a bit width) and then the second
-//! differences of the rest, each in that segment's width. Smooth motion has small second
-//! differences, so this stays near the size of the file's Rice code while every index costs
-//! one fixed-width read and two additions to reach from the one before it.
+//! file gives). Every method but `raw32`, `raw64` and `constant` stores its samples as
+//! `min + step * index`; the channels sampled alike are laid out as *rows*: per segment of 32
+//! samples, a header for each channel (the first index, the step into it, a bit width), then
+//! one row per later sample holding every channel's second difference in that channel's width
+//! for the segment. Smooth motion has small second differences, so this stays near the size of
+//! the file's Rice code, while a frame is one row: a fixed-width read and two additions per
+//! channel, four channels at a time. `resampled` channels keep their kept samples as rows too,
+//! one set per stride; channels with one stride share their spans, so a frame computes the
+//! cubic's weights once for them. [`Prefer::Playback`](crate::compress::Prefer) leaves the
+//! resampled methods out when compressing, so every frame is one row.
 //!
-//! Each playing instance owns a [`PackedCursor`]: per channel, the index it last decoded
-//! and where its bits go on. Playback that moves forward steps each stream; any other jump
-//! starts at the segment's header (an offset is stored every four segments), so a random
-//! time costs at most the segment's length in steps.
+//! Each playing instance owns a [`PackedCursor`]: where it is in the rows (and spans). Playing
+//! forward steps a row per frame; any other jump starts at a segment's headers (every segment's
+//! position is stored), so a random time costs at most 31 row steps.
 //!
 //! The values are exactly the channels' own: `decode` gives the same bits as
 //! [`AnyChannel::evaluate`](crate::AnyChannel::evaluate) on the clip it was built from, for
-//! every time (extrapolation included), and `resampled` channels use the same cubic, with
-//! its weights tabulated once per span length.
+//! every time (extrapolation included; a time outside the range decodes the group at the time
+//! the channel's mode maps it to). The AVX2 paths and their scalar twins give the same bits.
 //!
 //! ```
 //! use animcurve::compress::compress;
