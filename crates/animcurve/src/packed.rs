@@ -260,6 +260,11 @@ struct RowState {
     offset: Vec<u64>,
     shift: Vec<u64>,
     sign: Vec<u64>,
+    /// Per lane, its field's place after its chunk's first field, and its width's mask; per
+    /// chunk of four lanes, whether their fields fit one 8-byte read at any bit offset.
+    rel: Vec<u64>,
+    mask: Vec<u64>,
+    whole: Vec<bool>,
     scratch: Scratch,
 }
 
@@ -293,12 +298,15 @@ impl RowState {
             offset: vec![0; lanes],
             shift: vec![63; lanes],
             sign: vec![1; lanes],
+            rel: vec![0; lanes],
+            mask: vec![1; lanes],
+            whole: vec![false; lanes / LANES],
             scratch: Scratch::new(channels),
         }
     }
 
     fn bytes(&self) -> usize {
-        std::mem::size_of::<RowState>() + self.q.len() * 6 * 8 + self.scratch.values.len() * 8
+        std::mem::size_of::<RowState>() + self.q.len() * 8 * 8 + self.whole.len() + self.scratch.values.len() * 8
     }
 }
 
@@ -368,10 +376,22 @@ impl Rows {
             st.offset[c] = offset;
             st.shift[c] = 64 - width;
             st.sign[c] = 1 << (width - 1);
+            st.mask[c] = (1 << width) - 1;
             offset += width;
         }
         for c in self.cold.len()..st.q.len() {
             (st.q[c], st.prev[c]) = (0, 0);
+        }
+        let n = self.cold.len();
+        for (k, whole) in st.whole.iter_mut().enumerate() {
+            let (first, end) = (LANES * k, (LANES * k + LANES).min(n));
+            let start = st.offset[first];
+            let stop = if end < n { st.offset[end] } else { offset };
+            for c in first..end {
+                st.rel[c] = st.offset[c] - start;
+            }
+            // A field starts at most 7 bits into the byte the read begins at.
+            *whole = stop - start + 7 <= 64;
         }
         st.row = pos as u64;
         st.row_bits = offset;
@@ -629,25 +649,34 @@ mod simd {
         let seven = _mm256_set1_epi64x(7);
         let (q, prev) = (st.q.as_mut_ptr(), st.prev.as_mut_ptr());
         let (offset, shift, sign) = (st.offset.as_ptr(), st.shift.as_ptr(), st.sign.as_ptr());
+        let (rel, mask) = (st.rel.as_ptr(), st.mask.as_ptr());
         let mut c = 0;
         while c < n {
             // SAFETY: c + 4 <= n for every array (the caller's contract).
             unsafe {
                 let load = |p: *const u64| _mm256_loadu_si256(p.add(c) as *const __m256i);
-                let pos = _mm256_add_epi64(row, load(offset));
-                // Four scalar loads: faster than a gather on the cores measured.
-                let at = |k: usize| {
-                    let bit = st.row + *offset.add(c + k);
+                let read = |bit: u64| {
                     (base as *const u8)
                         .add((bit >> 3) as usize)
                         .cast::<i64>()
                         .read_unaligned()
                 };
-                let word = _mm256_set_epi64x(at(3), at(2), at(1), at(0));
-                let sh = load(shift);
                 let m = load(sign);
-                let up = _mm256_sllv_epi64(word, _mm256_sub_epi64(sh, _mm256_and_si256(pos, seven)));
-                let field = _mm256_srlv_epi64(up, sh);
+                let field = if st.whole[c / 4] {
+                    // The chunk's four fields are adjacent: one read, each lane shifts its own.
+                    let bit = st.row + *offset.add(c);
+                    let word = _mm256_set1_epi64x(read(bit));
+                    let at = _mm256_add_epi64(load(rel), _mm256_set1_epi64x((bit & 7) as i64));
+                    _mm256_and_si256(_mm256_srlv_epi64(word, at), load(mask))
+                } else {
+                    // Four scalar loads: faster than a gather on the cores measured.
+                    let pos = _mm256_add_epi64(row, load(offset));
+                    let at = |k: usize| read(st.row + *offset.add(c + k));
+                    let word = _mm256_set_epi64x(at(3), at(2), at(1), at(0));
+                    let sh = load(shift);
+                    let up = _mm256_sllv_epi64(word, _mm256_sub_epi64(sh, _mm256_and_si256(pos, seven)));
+                    _mm256_srlv_epi64(up, sh)
+                };
                 let residual = _mm256_sub_epi64(_mm256_xor_si256(field, m), m);
                 let now = _mm256_loadu_si256(q.add(c) as *const __m256i);
                 let before = _mm256_loadu_si256(prev.add(c) as *const __m256i);
@@ -1269,9 +1298,14 @@ mod tests {
             eprintln!("skipped: no avx2 here, only the scalar path runs");
             return;
         }
-        let q: Vec<i64> = (0..150)
-            .map(|i| ((i as f64 * 0.13).sin() * 90000.0) as i64 - 7)
-            .collect();
+        // Wide residuals (each lane read on its own) and narrow ones (four lanes in one read).
+        for scale in [90000.0, 40.0] {
+            vector_and_scalar_agree_on((0..150).map(|i| ((i as f64 * 0.13).sin() * scale) as i64 - 7).collect());
+        }
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    fn vector_and_scalar_agree_on(q: Vec<i64>) {
         let cols: Vec<Vec<i64>> = (0..7)
             .map(|k| q.iter().map(|v| v * (k + 1) - k * 1000).collect())
             .collect();
@@ -1300,6 +1334,10 @@ mod tests {
         let (mut a, mut b) = (RowState::new(7), RowState::new(7));
         rows.enter_segment(&mut a, 0);
         rows.enter_segment(&mut b, 0);
+        assert!(
+            a.whole.iter().any(|&w| w) || q.iter().any(|v| v.abs() > 1000),
+            "narrow rows read whole"
+        );
         for i in 1..32 {
             unsafe { simd::step_row(&rows.data, &mut a) };
             a.row += a.row_bits;
