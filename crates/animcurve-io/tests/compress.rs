@@ -350,3 +350,58 @@ fn packed_frames_decode_to_exactly_what_each_channel_evaluates() {
     packed.decode(0.5, &mut stranger, &mut frame).unwrap();
     check(&frame, 0.5);
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+    /// Any samples (1 to 120 of them: one segment, a part of one, several), any tolerance, both
+    /// choices, any extrapolation: whole frames through `PackedClip` are each channel's
+    /// `evaluate`, bit for bit, at times on, between and outside the samples, in any order.
+    #[test]
+    fn packed_frames_are_evaluate_for_any_samples(
+        columns in proptest::collection::vec(
+            (1usize..120, -50.0f64..50.0, 0.0f64..3.0, 0.0f64..0.3, 0usize..4),
+            1..6,
+        ),
+        tolerance in proptest::sample::select(vec![0.0, 1e-6, 0.003, 0.05, 0.5]),
+        playback in proptest::bool::ANY,
+        modes in (0usize..5, 0usize..5),
+        times in proptest::collection::vec(-3.0f64..6.0, 1..40),
+    ) {
+        use animcurve::compress::{compress_preferring, Prefer};
+        use animcurve::Extrapolation::*;
+        let all = [Constant, Linear, Cycle, CycleOffset, Bounce];
+        let mut clip = animcurve::Clip::new((0.0, 1.0));
+        // Two timings: even columns one, odd another.
+        for (k, &(n, offset, slope, wiggle, shape)) in columns.iter().enumerate() {
+            let period = if k % 2 == 0 { 1.0 / 30.0 } else { 0.045 };
+            let n = if k % 2 == 0 { columns[0].0 } else { n };
+            let values: Vec<f64> = (0..n)
+                .map(|i| {
+                    let x = i as f64;
+                    match shape {
+                        0 => offset,
+                        1 => offset + slope * x,
+                        2 => offset + (x * wiggle).sin() * 20.0,
+                        _ => offset + ((i * 7919) % 13) as f64 * wiggle,
+                    }
+                })
+                .collect();
+            let prefer = if playback { Prefer::Playback } else { Prefer::Size };
+            let c = compress_preferring(0.25, period, &values, tolerance, prefer)
+                .unwrap()
+                .with_extrapolation(all[modes.0], all[modes.1]);
+            clip.push(format!("c{k}"), c).unwrap();
+        }
+        let packed = animcurve::packed::PackedClip::new(&clip);
+        let mut cursor = packed.cursor();
+        let mut frame = vec![0.0; clip.len()];
+        let mut order: Vec<f64> = times.clone();
+        order.extend((0..60).map(|f| 0.25 + f as f64 / 30.0));
+        for t in order {
+            packed.decode(t, &mut cursor, &mut frame).unwrap();
+            for (c, ch) in clip.channels().iter().enumerate() {
+                proptest::prop_assert_eq!(frame[c].to_bits(), ch.evaluate(t).to_bits(), "channel {} at t={}", c, t);
+            }
+        }
+    }
+}
