@@ -30,6 +30,15 @@ fn stdout_of(args: &[&str]) -> String {
     String::from_utf8(out.stdout).unwrap()
 }
 
+/// `animcurve eval FILE --times T`: every channel's value at the one time.
+fn values_at(file: &str, t: &str) -> Vec<f64> {
+    stdout_of(&["eval", file, "--times", t])
+        .split_whitespace()
+        .skip(1)
+        .map(|v| v.parse().unwrap())
+        .collect()
+}
+
 /// Runs a command that must fail and returns its one-line message.
 fn error_of(args: &[&str]) -> String {
     let out = run(args);
@@ -235,16 +244,8 @@ fn fit_compress_bake_and_plot_a_small_bvh() {
     // The fit, evaluated at a frame, is within the tolerance of the source.
     let frame = 33;
     let t = format!("{}", frame as f64 * 0.0166667);
-    let fitted: Vec<f64> = stdout_of(&["eval", &p("fit.anim"), "--times", &t])
-        .split_whitespace()
-        .skip(1)
-        .map(|v| v.parse().unwrap())
-        .collect();
-    let source: Vec<f64> = stdout_of(&["eval", &p("in.bvh"), "--times", &t])
-        .split_whitespace()
-        .skip(1)
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let fitted = values_at(&p("fit.anim"), &t);
+    let source = values_at(&p("in.bvh"), &t);
     assert!(
         (fitted[1] - source[1]).abs() <= 0.01 && (fitted[0] - source[0]).abs() <= 0.001,
         "{fitted:?} vs {source:?}"
@@ -259,11 +260,7 @@ fn fit_compress_bake_and_plot_a_small_bvh() {
         "--verbose",
     ]);
     assert!(out.contains("hip.Zrotation") && out.contains("wrote"), "{out}");
-    let packed: Vec<f64> = stdout_of(&["eval", &p("c.acz"), "--times", &t])
-        .split_whitespace()
-        .skip(1)
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let packed = values_at(&p("c.acz"), &t);
     assert!((packed[1] - source[1]).abs() <= 0.01, "{packed:?}");
     // info says what a player keeps in memory, and it is less than the f32 samples.
     let info = stdout_of(&["info", &p("c.acz")]);
@@ -290,11 +287,7 @@ fn fit_compress_bake_and_plot_a_small_bvh() {
     ]);
     let info = stdout_of(&["info", &p("play.acz")]);
     assert!(!info.contains("resampled"), "{info}");
-    let played: Vec<f64> = stdout_of(&["eval", &p("play.acz"), "--times", &t])
-        .split_whitespace()
-        .skip(1)
-        .map(|v| v.parse().unwrap())
-        .collect();
+    let played = values_at(&p("play.acz"), &t);
     assert!((played[1] - source[1]).abs() <= 0.01, "{played:?}");
     let out = stdout_of(&["bake", &p("fit.anim"), "--rate", "30", "-o", &p("b.csv")]);
     // The range ends at 120 x 0.0166667 = 2.000004 s: 62 frames reach it at 30 fps.

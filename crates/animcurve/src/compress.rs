@@ -244,10 +244,20 @@ impl BitWriter {
     }
 }
 
+/// A signed number as an unsigned one, small magnitudes small: 0, -1, 1, -2, ... as 0, 1, 2, 3.
+pub(crate) fn zigzag(r: i64) -> u64 {
+    ((r << 1) ^ (r >> 63)) as u64
+}
+
+/// The inverse of [`zigzag`].
+pub(crate) fn unzigzag(z: u64) -> i64 {
+    ((z >> 1) as i64) ^ -((z & 1) as i64)
+}
+
 /// `bits` (at most 56) bits of `data` from bit `start` on, least significant first; bits
 /// past the end read as zero. The one reader of every bit-packed method.
 #[inline]
-fn read_bits(data: &[u8], start: usize, bits: u32) -> u64 {
+pub(crate) fn read_bits(data: &[u8], start: usize, bits: u32) -> u64 {
     // One unaligned 8-byte read covers up to 56 bits at any bit offset.
     let byte = start / 8;
     let mut word = [0u8; 8];
@@ -429,13 +439,7 @@ mod rice {
         }
     }
 
-    fn zigzag(r: i64) -> u64 {
-        ((r << 1) ^ (r >> 63)) as u64
-    }
-
-    fn unzigzag(z: u64) -> i64 {
-        ((z >> 1) as i64) ^ -((z & 1) as i64)
-    }
+    use super::{unzigzag, zigzag};
 
     /// The prediction of sample `i >= 1` from the ones before it.
     pub(super) fn prediction(q: &[i64], i: usize, order: u8) -> i64 {
@@ -615,17 +619,12 @@ impl CompressedChannel {
         match method {
             Method::Predictive { order } => {
                 let grid = rice::decode(&c.data, count, order).map_err(CompressError::Corrupt)?;
-                c.decoded = grid.iter().map(|&q| min + step * q as f64).collect();
+                c.decoded = on_grid(min, step, &grid);
             }
-            Method::Delta { bits } => {
-                c.decoded = running_sums(&c.data, bits, count)
-                    .iter()
-                    .map(|&q| min + step * q as f64)
-                    .collect()
-            }
+            Method::Delta { bits } => c.decoded = on_grid(min, step, &running_sums(&c.data, bits, count)),
             Method::ResampledDelta { stride, bits } => {
                 let kept = running_sums(&c.data, bits, kept_count(count, stride as usize));
-                c.decoded = kept.iter().map(|&q| min + step * q as f64).collect()
+                c.decoded = on_grid(min, step, &kept)
             }
             _ => {}
         }
@@ -741,18 +740,7 @@ impl CompressedChannel {
 /// rounding of a sample land on it.
 #[inline]
 pub(crate) fn sample_position(start: f64, period: f64, count: usize, local: f64) -> (usize, f64) {
-    // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
-    let f = ((local - start) / period).max(0.0);
-    let below = (f as usize).min(count - 1);
-    let frac = f - below as f64;
-    let snap = 1e-9 * (below as f64).max(1.0); // sample times are rounded: snap onto them
-    if frac <= snap {
-        (below, 0.0)
-    } else if frac >= 1.0 - snap && below + 1 < count {
-        (below + 1, 0.0)
-    } else {
-        (below, frac.min(1.0))
-    }
+    crate::raw::snap_to_sample(((local - start) / period).max(0.0), count)
 }
 
 /// What a playback form needs to keep a channel compressed: its samples (or kept samples) as
@@ -812,7 +800,7 @@ impl CompressedChannel {
     /// The sample at or before `local` (a time in the sampled range) and the fraction of the
     /// way to the next one; times within rounding of a sample land on it.
     #[inline]
-    pub(crate) fn position(&self, local: f64) -> (usize, f64) {
+    fn position(&self, local: f64) -> (usize, f64) {
         sample_position(self.start, self.period, self.count, local)
     }
 
@@ -838,6 +826,12 @@ impl CompressedChannel {
         };
         a + u * (b - a)
     }
+}
+
+/// The values of grid indices: `min + step * index`, the one expression every grid method
+/// decodes with (so the packed playback form gives the same bits).
+fn on_grid(min: f64, step: f64, indices: &[i64]) -> Vec<f64> {
+    indices.iter().map(|&q| min + step * q as f64).collect()
 }
 
 /// The running grid index `0, d[1], d[1] + d[2], ...` of `count` packed signed differences:
@@ -946,17 +940,17 @@ fn kept_position(m: usize, k: usize, count: usize) -> usize {
 
 /// The span from kept sample `m` to the next: where they are, their values, and the
 /// slopes per sample from their neighbouring kept samples (one-sided at the ends).
-pub(crate) struct KeptSpan {
+struct KeptSpan {
     p0: usize,
     p1: usize,
-    pub(crate) v0: f64,
-    pub(crate) v1: f64,
-    pub(crate) slope0: f64,
-    pub(crate) slope1: f64,
+    v0: f64,
+    v1: f64,
+    slope0: f64,
+    slope1: f64,
 }
 
 impl KeptSpan {
-    pub(crate) fn read(m: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> KeptSpan {
+    fn read(m: usize, k: usize, count: usize, kept: &impl Fn(usize) -> f64) -> KeptSpan {
         let pos = |m: usize| kept_position(m, k, count);
         let n_kept = kept_count(count, k);
         let slope = |j: usize| -> f64 {
@@ -989,8 +983,8 @@ impl KeptSpan {
 }
 
 /// The weights of a span's end values and slopes (per sample) at sample `j` of `d`: the
-/// cubic Hermite basis, the slope terms scaled by `d`. One formula for every decoder, so
-/// precomputed tables give the same bits as computing them in place.
+/// cubic Hermite basis, the slope terms scaled by `d`. One formula for every decoder, so the
+/// packed form's weights, computed once per stride, give the same bits as `KeptSpan::value`.
 pub(crate) fn hermite_phase_weights(j: usize, d: usize) -> [f64; 4] {
     // Through i64: the same values (far below 2^53), and one instruction each where an
     // unsigned conversion is several on baseline x86-64.

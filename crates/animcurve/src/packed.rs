@@ -45,7 +45,8 @@
 
 use crate::clip::{AnyChannel, Clip, ClipError};
 use crate::compress::{
-    hermite_phase_weights, kept_slope_between, sample_position, BitWriter, CompressedChannel, GridForm, Method,
+    hermite_phase_weights, kept_slope_between, read_bits, sample_position, unzigzag, zigzag, BitWriter,
+    CompressedChannel, GridForm, Method,
 };
 use crate::extrapolation::{evaluate_extrapolated, Ends, Extrapolation, KeyRange, Query};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -62,33 +63,9 @@ fn bits_for(v: u64) -> u32 {
     64 - v.leading_zeros()
 }
 
-fn zigzag(v: i64) -> u64 {
-    ((v << 1) ^ (v >> 63)) as u64
-}
-
-fn unzigzag(z: u64) -> i64 {
-    ((z >> 1) as i64) ^ -((z & 1) as i64)
-}
-
 /// Bits of a two's complement field that holds `v`.
 fn signed_bits(v: i64) -> u32 {
     bits_for((v ^ (v >> 63)) as u64) + 1
-}
-
-#[inline(always)]
-fn word_at(data: &[u8], pos: usize) -> u64 {
-    let byte = pos >> 3;
-    // Always in bounds: the data ends with 8 zero bytes past its last bit.
-    match data.get(byte..byte + 8) {
-        Some(w) => u64::from_le_bytes(w.try_into().unwrap_or([0; 8])),
-        None => 0,
-    }
-}
-
-/// `bits` (0 to 56) unsigned bits at bit `pos`.
-#[inline(always)]
-fn read_unsigned(data: &[u8], pos: usize, bits: u32) -> u64 {
-    (word_at(data, pos) >> (pos & 7)) & ((1u64 << bits) - 1)
 }
 
 /// How a sequence of grid indices is cut into segments: each segment's first index, the
@@ -265,6 +242,13 @@ struct RowState {
     rel: Vec<u64>,
     mask: Vec<u64>,
     whole: Vec<bool>,
+}
+
+/// An instance's place in a group's grid rows, and the frame decoded there for times
+/// outside the range.
+#[derive(Clone, Debug)]
+struct GridState {
+    rows: RowState,
     scratch: Scratch,
 }
 
@@ -301,12 +285,11 @@ impl RowState {
             rel: vec![0; lanes],
             mask: vec![1; lanes],
             whole: vec![false; lanes / LANES],
-            scratch: Scratch::new(channels),
         }
     }
 
     fn bytes(&self) -> usize {
-        std::mem::size_of::<RowState>() + self.q.len() * 8 * 8 + self.whole.len() + self.scratch.values.len() * 8
+        std::mem::size_of::<RowState>() + self.q.len() * 8 * 8 + self.whole.len()
     }
 }
 
@@ -365,11 +348,11 @@ impl Rows {
         let mut pos = self.segments[s] as usize;
         let mut offset = 0u64;
         for (c, cold) in self.cold.iter().enumerate() {
-            let first = cold.base + read_unsigned(data, pos, cold.first_bits as u32) as i64;
+            let first = cold.base + read_bits(data, pos, cold.first_bits as u32) as i64;
             pos += cold.first_bits as usize;
-            let step = unzigzag(read_unsigned(data, pos, cold.step_bits as u32));
+            let step = unzigzag(read_bits(data, pos, cold.step_bits as u32));
             pos += cold.step_bits as usize;
-            let width = read_unsigned(data, pos, WIDTH_BITS) + 1;
+            let width = read_bits(data, pos, WIDTH_BITS) + 1;
             pos += WIDTH_BITS as usize;
             st.q[c] = first;
             st.prev[c] = first.wrapping_sub(step);
@@ -463,20 +446,21 @@ impl Rows {
     }
 }
 
-/// `frame[outs[i]] = values[i]`: the channels' values in clip order.
-#[inline(always)]
-fn scatter(frame: &mut [f64], outs: &[usize], values: &[f64]) {
-    for (&o, &v) in outs.iter().zip(values) {
-        if let Some(slot) = frame.get_mut(o) {
-            *slot = v;
-        }
-    }
-}
-
 /// A fraction `u` of the way from `a` to `b`, as `value_between` computes it.
 #[inline(always)]
 fn lerp(a: f64, b: f64, u: f64) -> f64 {
     a + u * (b - a)
+}
+
+/// A constant channel's value a fraction `u` past a sample: `v + u (v - v)` as
+/// `value_between` computes it for equal neighbours (so `-0.0` becomes `+0.0` between samples).
+#[inline(always)]
+fn held(v: f64, u: f64) -> f64 {
+    if u == 0.0 {
+        v
+    } else {
+        lerp(v, v, u)
+    }
 }
 
 /// How a frame's two samples make its value (`CompressedChannel::value_between`).
@@ -509,10 +493,9 @@ fn step_row_scalar(data: &[u8], st: &mut RowState) {
     let (q, prev) = (&mut st.q[..n], &mut st.prev[..n]);
     let (offset, shift) = (&st.offset[..n], &st.shift[..n]);
     for c in 0..n {
-        let pos = row + offset[c] as usize;
         let sh = shift[c] as u32;
         // The field's top bit to bit 63, then back with the sign.
-        let residual = ((word_at(data, pos) << (sh - (pos as u32 & 7))) as i64) >> sh;
+        let residual = ((read_bits(data, row + offset[c] as usize, 64 - sh) << sh) as i64) >> sh;
         let now = q[c];
         q[c] = now.wrapping_add(now.wrapping_sub(prev[c])).wrapping_add(residual);
         prev[c] = now;
@@ -559,15 +542,21 @@ mod simd {
                     Blend::On => b,
                     Blend::Between(u) => {
                         let p = _mm256_loadu_si256(st.prev.as_ptr().add(c) as *const __m256i);
-                        let a = _mm256_add_pd(lo, _mm256_mul_pd(scale, exact(p)));
-                        _mm256_add_pd(a, _mm256_mul_pd(_mm256_set1_pd(u), _mm256_sub_pd(b, a)))
+                        lerp4(_mm256_add_pd(lo, _mm256_mul_pd(scale, exact(p))), b, u)
                     }
-                    Blend::Equal(u) => _mm256_add_pd(b, _mm256_mul_pd(_mm256_set1_pd(u), _mm256_sub_pd(b, b))),
+                    Blend::Equal(u) => lerp4(b, b, u),
                 }
             };
             put4(v, outs, c, frame);
             c += 4;
         }
+    }
+
+    /// `super::lerp` four lanes at a time: `a + u (b - a)`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn lerp4(a: __m256d, b: __m256d, u: f64) -> __m256d {
+        _mm256_add_pd(a, _mm256_mul_pd(_mm256_set1_pd(u), _mm256_sub_pd(b, a)))
     }
 
     /// Write four lanes of `v` to `frame[outs[c..]]` (fewer at the end), straight from
@@ -624,19 +613,17 @@ mod simd {
                     }
                 }
                 Some((w, u)) => {
-                    let u = _mm256_set1_pd(u);
                     for c in (0..outs.len()).step_by(4) {
-                        let (a, b) = (cubic(st.first, c), cubic(w, c));
-                        put4(_mm256_add_pd(a, _mm256_mul_pd(u, _mm256_sub_pd(b, a))), outs, c, frame);
+                        put4(lerp4(cubic(st.first, c), cubic(w, c), u), outs, c, frame);
                     }
                 }
             }
         }
     }
 
-    /// `step_row_scalar` four lanes at a time: gather each lane's 8 bytes, shift its field
-    /// into place, sign-extend with the lane's sign bit (`(x ^ m) - m`), then the same
-    /// integer update.
+    /// `step_row_scalar` four lanes at a time: read the four fields (one 8-byte read when they
+    /// fit in it, else one each), shift each into place, sign-extend with the lane's sign bit
+    /// (`(x ^ m) - m`), then the same integer update.
     ///
     /// # Safety
     /// avx2 must be present; the lane arrays must have one length, a multiple of 4; every
@@ -727,14 +714,14 @@ impl<L: Lanes> KeyRange for LaneView<'_, L> {
 }
 
 impl Lanes for Rows {
-    type State = RowState;
+    type State = GridState;
     fn outside(&self, lane: usize) -> Outside {
         self.cold[lane].outside
     }
-    fn decode_lanes(&self, count: usize, st: &mut RowState, s: usize, u: f64, values: &mut [f64]) {
-        self.decode(st, count, s, u, values, true)
+    fn decode_lanes(&self, count: usize, st: &mut GridState, s: usize, u: f64, values: &mut [f64]) {
+        self.decode(&mut st.rows, count, s, u, values, true)
     }
-    fn scratch(st: &mut RowState) -> &mut Scratch {
+    fn scratch(st: &mut GridState) -> &mut Scratch {
         &mut st.scratch
     }
 }
@@ -936,12 +923,7 @@ impl KeyRange for ConstantView<'_> {
     }
     fn in_range(&self, local: f64, _: Query, _: &mut ()) -> f64 {
         let (_, u) = self.timing.position(local);
-        let v = self.value;
-        if u == 0.0 {
-            v
-        } else {
-            lerp(v, v, u)
-        }
+        held(self.value, u)
     }
 }
 
@@ -951,12 +933,9 @@ struct Group {
     timing: Timing,
     rows: Rows,
     kept: Vec<KeptGroup>,
-    /// Constant channels: where they go, their value on a sample and between samples
-    /// (`v + u (v - v)`, so `-0.0` becomes `+0.0` there as in `value_between`), and the
-    /// channels for times outside the range.
+    /// Constant channels: where they go, their value, and their extrapolation modes.
     constant_outs: Vec<usize>,
-    constant_on: Vec<f64>,
-    constant_between: Vec<f64>,
+    constant_values: Vec<f64>,
     constant_modes: Vec<(Extrapolation, Extrapolation)>,
     /// `raw32` and `raw64` channels (and any too wide for the rows), read as they are.
     direct: Vec<(usize, CompressedChannel)>,
@@ -977,7 +956,7 @@ pub struct PackedClip {
 #[derive(Clone, Debug, Default)]
 pub struct PackedCursor {
     id: u64,
-    groups: Vec<(RowState, Vec<KeptState>)>,
+    groups: Vec<(GridState, Vec<KeptState>)>,
 }
 
 impl PackedCursor {
@@ -987,7 +966,9 @@ impl PackedCursor {
             + self
                 .groups
                 .iter()
-                .map(|(rows, kept)| rows.bytes() + kept.iter().map(KeptState::bytes).sum::<usize>())
+                .map(|(grid, kept)| {
+                    grid.rows.bytes() + 8 * grid.scratch.values.len() + kept.iter().map(KeptState::bytes).sum::<usize>()
+                })
                 .sum::<usize>()
     }
 }
@@ -1032,8 +1013,7 @@ impl PackedClip {
                         rows: Rows::default(),
                         kept: Vec::new(),
                         constant_outs: Vec::new(),
-                        constant_on: Vec::new(),
-                        constant_between: Vec::new(),
+                        constant_values: Vec::new(),
                         constant_modes: Vec::new(),
                         direct: Vec::new(),
                     },
@@ -1065,8 +1045,7 @@ impl PackedClip {
             }
             if method == Method::Constant {
                 b.group.constant_outs.push(out);
-                b.group.constant_on.push(min);
-                b.group.constant_between.push(lerp(min, min, 0.5));
+                b.group.constant_values.push(min);
                 b.group.constant_modes.push(c.extrapolation());
             } else {
                 b.group.direct.push((out, c.clone()));
@@ -1116,7 +1095,12 @@ impl PackedClip {
                 .iter()
                 .map(|g| {
                     let kept = g.kept.iter().map(|k| KeptState::new(k.rows.out.len())).collect();
-                    (RowState::new(g.rows.out.len()), kept)
+                    let n = g.rows.out.len();
+                    let grid = GridState {
+                        rows: RowState::new(n),
+                        scratch: Scratch::new(n),
+                    };
+                    (grid, kept)
                 })
                 .collect(),
         }
@@ -1130,7 +1114,7 @@ impl PackedClip {
         for g in &self.groups {
             total += size_of::<Group>() + g.rows.bytes();
             total += g.kept.iter().map(KeptGroup::bytes).sum::<usize>();
-            total += g.constant_outs.len() * (3 * 8 + size_of::<(Extrapolation, Extrapolation)>());
+            total += g.constant_outs.len() * (2 * 8 + size_of::<(Extrapolation, Extrapolation)>());
             for (_, c) in &g.direct {
                 total += size_of::<(usize, CompressedChannel)>() + c.bytes();
             }
@@ -1151,12 +1135,12 @@ impl PackedClip {
         if cursor.id != self.id || cursor.groups.len() != self.groups.len() {
             *cursor = self.cursor();
         }
-        for (g, (rows, kept)) in self.groups.iter().zip(cursor.groups.iter_mut()) {
+        for (g, (grid, kept)) in self.groups.iter().zip(cursor.groups.iter_mut()) {
             let timing = &g.timing;
             // Inside the sampled range every extrapolation mode is the identity (the test
             // evaluate_extrapolated makes first); outside, each channel maps on its own.
             if !(t > timing.start && t < timing.end()) {
-                rows.scratch.at = None;
+                grid.scratch.at = None;
                 for (lane, &out) in g.rows.out.iter().enumerate() {
                     let o = g.rows.cold[lane].outside;
                     let view = LaneView {
@@ -1164,7 +1148,7 @@ impl PackedClip {
                         timing,
                         lane,
                     };
-                    frame[out] = evaluate_extrapolated(&view, o.before, o.after, t, Query::Value, rows);
+                    frame[out] = evaluate_extrapolated(&view, o.before, o.after, t, Query::Value, grid);
                 }
                 for (group, st) in g.kept.iter().zip(kept.iter_mut()) {
                     st.scratch.at = None;
@@ -1180,7 +1164,7 @@ impl PackedClip {
                 }
                 for (c, &out) in g.constant_outs.iter().enumerate() {
                     let view = ConstantView {
-                        value: g.constant_on[c],
+                        value: g.constant_values[c],
                         timing,
                     };
                     let (before, after) = g.constant_modes[c];
@@ -1192,13 +1176,14 @@ impl PackedClip {
                 continue;
             }
             let (s, u) = timing.position(t);
-            g.rows.decode(rows, timing.count, s, u, frame, false);
+            g.rows.decode(&mut grid.rows, timing.count, s, u, frame, false);
             for (group, st) in g.kept.iter().zip(kept.iter_mut()) {
                 group.prepare(timing.count, st, s, u);
             }
             write_kept(&g.kept, kept, frame);
-            let constants = if u == 0.0 { &g.constant_on } else { &g.constant_between };
-            scatter(frame, &g.constant_outs, constants);
+            for (&out, &v) in g.constant_outs.iter().zip(&g.constant_values) {
+                frame[out] = held(v, u);
+            }
             for (out, c) in &g.direct {
                 frame[*out] = c.value_between(s, u);
             }

@@ -212,19 +212,7 @@ impl RawChannel {
     /// Where `local` falls: sample index `i` and fraction `u` in `[0, 1)`, snapped onto a
     /// sample when within 1e-9 of it (sample times are rounded; the snap keeps them exact).
     fn place(&self, local: f64) -> (usize, f64) {
-        let n = self.values.len();
-        // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
-        let f = ((local - self.start) * self.rate).max(0.0);
-        let below = (f as usize).min(n - 1);
-        let frac = f - below as f64;
-        let snap = 1e-9 * (below as f64).max(1.0);
-        if frac <= snap {
-            (below, 0.0)
-        } else if frac >= 1.0 - snap && below + 1 < n {
-            (below + 1, 0.0)
-        } else {
-            (below, frac.min(1.0))
-        }
+        snap_to_sample(((local - self.start) * self.rate).max(0.0), self.values.len())
     }
 
     /// Catmull-Rom slope at sample `i`, in value per sample (what `smooth` interpolation uses).
@@ -291,5 +279,23 @@ impl KeyRange for RawChannel {
             Query::Value | Query::ValueLeft => self.on_span(i, u, false),
             Query::Derivative | Query::DerivativeLeft => self.on_span(i, u, true),
         }
+    }
+}
+
+/// A position `f >= 0` counted in samples, among `count >= 1` of them: the sample at or before
+/// it and the fraction of the way to the next, snapped onto a sample within 1e-9 of it (sample
+/// times are rounded; the snap keeps them exact). Shared by every sampled channel kind.
+#[inline]
+pub(crate) fn snap_to_sample(f: f64, count: usize) -> (usize, f64) {
+    // Truncation rather than floor()/round(), which are library calls on baseline x86-64.
+    let below = (f as usize).min(count - 1);
+    let frac = f - below as f64;
+    let snap = 1e-9 * (below as f64).max(1.0);
+    if frac <= snap {
+        (below, 0.0)
+    } else if frac >= 1.0 - snap && below + 1 < count {
+        (below + 1, 0.0)
+    } else {
+        (below, frac.min(1.0))
     }
 }
