@@ -258,12 +258,19 @@ pub(crate) fn unzigzag(z: u64) -> i64 {
 /// past the end read as zero. The one reader of every bit-packed method.
 #[inline]
 pub(crate) fn read_bits(data: &[u8], start: usize, bits: u32) -> u64 {
-    // One unaligned 8-byte read covers up to 56 bits at any bit offset.
+    // One unaligned 8-byte read covers up to 56 bits at any bit offset; only the last bytes
+    // of the data take the copy (a variable-length copy is a library call).
     let byte = start / 8;
-    let mut word = [0u8; 8];
-    let available = data.len().saturating_sub(byte).min(8);
-    word[..available].copy_from_slice(&data[byte..byte + available]);
-    (u64::from_le_bytes(word) >> (start % 8)) & ((1u64 << bits) - 1)
+    let word = match data.get(byte..byte + 8) {
+        Some(eight) => u64::from_le_bytes(eight.try_into().unwrap_or([0; 8])),
+        None => {
+            let mut word = [0u8; 8];
+            let tail = data.get(byte..).unwrap_or(&[]);
+            word[..tail.len()].copy_from_slice(tail);
+            u64::from_le_bytes(word)
+        }
+    };
+    (word >> (start % 8)) & ((1u64 << bits) - 1)
 }
 
 #[cfg(test)]
