@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use animcurve::skeleton::Skeleton;
 use animcurve::{format::write_f64, format_f64, AnyChannel, Channel, Clip, Query, TangentRule};
 use animcurve_io::anim;
+use animcurve_io::registry::{output_format, Format};
 use animcurve_io::table::{self, json_number};
 use animcurve_io::FormatError;
 
@@ -27,22 +28,10 @@ fn message(text: impl Into<String>) -> CliError {
     CliError::Message(text.into())
 }
 
-/// Load any file the project reads as a clip, by extension.
+/// Load any file the project reads as a clip, by its content (the registry of
+/// `animcurve-io`; the extension does not matter).
 pub fn load(path: &Path) -> Result<Clip> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("anim") => Ok(animcurve_io::anim_to_clip(&anim::load(path)?)),
-        Some("bvh") => Ok(animcurve_io::bvh::load(path)?.to_clip()?),
-        Some("acz") => Ok(animcurve_io::acz::load(path)?),
-        _ => Err(message(format!(
-            "{}: unknown file type (expected .anim, .bvh or .acz)",
-            path.display()
-        ))),
-    }
+    Ok(animcurve_io::registry::load_clip(path)?)
 }
 
 fn distinct_rules(ch: &Channel) -> String {
@@ -248,7 +237,7 @@ pub struct AccuracyArgs {
     #[arg(long, allow_hyphen_values = true)]
     rotation_tolerance: Option<f64>,
     /// Sample rate for keyframe inputs (frames per second).
-    #[arg(long, default_value_t = 60.0)]
+    #[arg(long, default_value_t = 60.0, allow_hyphen_values = true)]
     rate: f64,
     /// Print every channel's row, not only the summary.
     #[arg(long)]
@@ -259,12 +248,7 @@ impl AccuracyArgs {
     /// Checked: the tolerance for a channel by name (rotations may have their own).
     fn tolerance_for(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
         check_tolerances(self.tolerance, self.rotation_tolerance)?;
-        if !(self.rate.is_finite() && self.rate > 0.0) {
-            return Err(message(format!(
-                "--rate: expected frames per second > 0, found {}",
-                self.rate
-            )));
-        }
+        check_rate(self.rate)?;
         Ok(animcurve::fit::tolerance_by_name(
             self.tolerance,
             self.rotation_tolerance,
@@ -286,6 +270,7 @@ pub struct FitArgs {
 
 /// `animcurve fit`.
 pub fn fit(args: &FitArgs) -> Result<()> {
+    output_format(&args.output, "fit", &[Format::Anim])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
     let clip = load(&args.input)?;
     let bar = progress_bar(clip.len(), "fitting");
@@ -360,10 +345,25 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     Ok(())
 }
 
+/// A rate in frames per second that sampling can use: positive, finite, and with a
+/// period (1 / rate) that is finite too.
+fn check_rate(rate: f64) -> Result<()> {
+    if !(rate.is_finite() && rate > 0.0 && (1.0 / rate).is_finite()) {
+        return Err(message(format!(
+            "--rate: expected frames per second, a finite number > 0, found {}",
+            format_f64(rate)
+        )));
+    }
+    Ok(())
+}
+
 fn check_tolerances(tolerance: f64, rotation: Option<f64>) -> Result<()> {
     for (flag, v) in [("--tolerance", Some(tolerance)), ("--rotation-tolerance", rotation)] {
         if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(message(format!("{flag}: expected a tolerance >= 0, found {v}")));
+            return Err(message(format!(
+                "{flag}: expected a finite tolerance >= 0, found {}",
+                format_f64(v)
+            )));
         }
     }
     Ok(())
@@ -398,6 +398,7 @@ pub struct CompressArgs {
 
 /// `animcurve compress`.
 pub fn compress(args: &CompressArgs) -> Result<()> {
+    output_format(&args.output, "compress", &[Format::Acz])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
     let clip = load(&args.input)?;
     let bar = progress_bar(clip.len(), "compressing");
@@ -470,7 +471,7 @@ pub struct BakeArgs {
     /// The input (.anim, .bvh or .acz).
     input: PathBuf,
     /// Frames per second.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     rate: f64,
     /// The output: .csv (time, then one column per channel) or .bvh (needs --like).
     #[arg(short, long)]
@@ -482,38 +483,15 @@ pub struct BakeArgs {
 
 /// `animcurve bake`.
 pub fn bake(args: &BakeArgs) -> Result<()> {
-    if !(args.rate.is_finite() && args.rate > 0.0) {
-        return Err(message(format!(
-            "--rate: expected frames per second > 0, found {}",
-            args.rate
-        )));
-    }
+    check_rate(args.rate)?;
+    let format = output_format(&args.output, "bake", &[Format::Csv, Format::Bvh])?;
     let clip = load(&args.input)?;
-    let ext = args
-        .output
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    match ext.as_deref() {
-        Some("csv") => {
-            let baked = animcurve::baked::BakedClip::bake(&clip, args.rate).map_err(|e| message(e.to_string()))?;
-            let mut out = String::from("time");
-            for n in clip.names() {
-                out.push(',');
-                out.push_str(n);
-            }
-            out.push('\n');
+    match format {
+        Format::Csv => {
+            let baked = animcurve::baked::BakedClip::bake(&clip, args.rate)
+                .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
             // Values straight from the channels (the baked f32 block is for playback).
-            let (start, _) = clip.range();
-            for f in 0..baked.frames() {
-                let t = start + f as f64 / args.rate;
-                write_f64(&mut out, t);
-                for ch in clip.channels() {
-                    out.push(',');
-                    write_f64(&mut out, ch.evaluate(t));
-                }
-                out.push('\n');
-            }
+            let out = table::baked_csv(&clip, args.rate, baked.frames());
             animcurve_io::write_atomic(&args.output, out.as_bytes())?;
             println!(
                 "{} frames x {} channels at {} fps; wrote {}",
@@ -523,7 +501,7 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
                 args.output.display()
             );
         }
-        Some("bvh") => {
+        _ => {
             let like = args
                 .like
                 .as_ref()
@@ -554,12 +532,6 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
                 args.output.display()
             );
         }
-        _ => {
-            return Err(message(format!(
-                "{}: expected a .csv or .bvh output",
-                args.output.display()
-            )))
-        }
     }
     Ok(())
 }
@@ -582,6 +554,12 @@ pub struct PlotArgs {
 
 /// `animcurve plot`.
 pub fn plot(args: &PlotArgs) -> Result<()> {
+    if !args.output.extension().is_some_and(|e| e.eq_ignore_ascii_case("png")) {
+        return Err(message(format!(
+            "{}: plot writes .png pictures; name the output with that extension",
+            args.output.display()
+        )));
+    }
     let clip = load(&args.input)?;
     let index = select_channels(&clip, std::slice::from_ref(&args.channel), &args.input)?[0];
     let ch = &clip.channels()[index];

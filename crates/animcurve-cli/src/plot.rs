@@ -18,6 +18,77 @@ fn register_font() {
     });
 }
 
+/// The largest magnitude a plot axis may reach. Past it, plotters' tick arithmetic
+/// overflows and never ends; a value beyond it is refused with this number in the message.
+pub const MAX_DRAWN: f64 = 1e150;
+
+/// The padded axis `lo .. hi` for finite data in `lo .. hi` (`pad` of its width on each
+/// side), widened when it is a single value, or refused when it cannot be drawn (nothing
+/// finite, or past [`MAX_DRAWN`]).
+fn axis(lo: f64, hi: f64, pad: f64, what: &str) -> Result<(f64, f64), String> {
+    if !(lo <= hi) {
+        return Err(format!("no finite {what} to draw"));
+    }
+    if lo < -MAX_DRAWN || hi > MAX_DRAWN {
+        return Err(format!(
+            "{what} reach {}, past the +-{} a plot can draw",
+            animcurve::format_f64(if lo < -MAX_DRAWN { lo } else { hi }),
+            animcurve::format_f64(MAX_DRAWN)
+        ));
+    }
+    // A flat curve still gets an axis: a width relative to its size, so that 1e20 + 0.5
+    // is not 1e20 again.
+    let least = 1e-9f64.max(lo.abs().max(hi.abs()) * 1e-9);
+    let (lo, hi) = if hi - lo < least {
+        let half = 0.5f64.max(lo.abs().max(hi.abs()) * 1e-6);
+        (lo - half, hi + half)
+    } else {
+        (lo, hi)
+    };
+    let p = pad * (hi - lo);
+    Ok((lo - p, hi + p))
+}
+
+/// The smallest and largest finite number of `values` (`(inf, -inf)` when none is).
+fn finite_bounds(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)))
+}
+
+/// A curve cut where it is not finite, so only drawable pieces reach plotters.
+fn finite_pieces(points: Vec<(f64, f64)>) -> Vec<Vec<(f64, f64)>> {
+    let mut pieces = vec![Vec::new()];
+    for p in points {
+        if p.0.is_finite() && p.1.is_finite() {
+            if let Some(last) = pieces.last_mut() {
+                last.push(p);
+            }
+        } else if pieces.last().is_some_and(|l| !l.is_empty()) {
+            pieces.push(Vec::new());
+        }
+    }
+    pieces.retain(|p| !p.is_empty());
+    pieces
+}
+
+/// Render with `draw` into a temporary PNG beside `path`, then rename it over `path`, so a
+/// failure (a full disk) leaves an existing picture whole.
+fn save_png(path: &Path, draw: impl FnOnce(&Path) -> Result<(), String>) -> Result<(), String> {
+    let mut refused = None;
+    let saved = animcurve_io::write_atomic_with(path, |tmp| {
+        draw(tmp).map_err(|e| {
+            refused = Some(e);
+            std::io::Error::other("not drawn")
+        })
+    });
+    match (refused, saved) {
+        (Some(why), _) => Err(format!("{why}; nothing was written")),
+        (None, Err(e)) => Err(e.to_string()),
+        (None, Ok(())) => Ok(()),
+    }
+}
+
 /// Points of the curve over `[t0, t1]`, with vertical segments at jumps and step ends.
 fn curve_points(ch: &Channel, t0: f64, t1: f64, samples: usize) -> Vec<(f64, f64)> {
     let mut times: Vec<f64> = (0..=samples)
@@ -40,6 +111,10 @@ fn curve_points(ch: &Channel, t0: f64, t1: f64, samples: usize) -> Vec<(f64, f64
 
 /// Draw one panel per channel into a PNG at `path`.
 pub fn plot_channels(path: &Path, title: &str, channels: &[(&str, &Channel)]) -> Result<(), String> {
+    save_png(path, |path| draw_channels(path, title, channels))
+}
+
+fn draw_channels(path: &Path, title: &str, channels: &[(&str, &Channel)]) -> Result<(), String> {
     register_font();
     let panel_height = 230u32;
     let height = 60 + panel_height * channels.len().max(1) as u32;
@@ -59,6 +134,7 @@ type Area<'a> = DrawingArea<BitMapBackend<'a>, plotters::coord::Shift>;
 
 fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn std::error::Error>> {
     let (k0, k1) = ch.key_range().unwrap_or((0.0, 1.0));
+    axis(k0, k1, 0.0, "key times")?;
     let period = if k1 > k0 { k1 - k0 } else { 1.0 };
     // Show two periods of extrapolation on each side.
     let (v0, v1) = (k0 - 1.0 * period, k1 + 2.0 * period);
@@ -66,13 +142,8 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
     let before = curve_points(ch, v0, k0, SAMPLES_PER_SPAN * n_spans);
     let inside = curve_points(ch, k0, k1, SAMPLES_PER_SPAN * n_spans);
     let after = curve_points(ch, k1, v1, SAMPLES_PER_SPAN * n_spans * 2);
-    let all = before.iter().chain(&inside).chain(&after).map(|p| p.1);
-    let (mut lo, mut hi) = all.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
-    if !(lo.is_finite() && hi.is_finite()) || hi - lo < 1e-9 {
-        lo -= 0.5;
-        hi += 0.5;
-    }
-    let pad = 0.08 * (hi - lo);
+    let (lo, hi) = finite_bounds(before.iter().chain(&inside).chain(&after).map(|p| p.1));
+    let (lo, hi) = axis(lo, hi, 0.08, "values")?;
     let caption = format!(
         "{name}: {} keys, before {}, after {}",
         ch.len(),
@@ -84,7 +155,7 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
         .margin(8)
         .x_label_area_size(28)
         .y_label_area_size(60)
-        .build_cartesian_2d(v0..v1, (lo - pad)..(hi + pad))?;
+        .build_cartesian_2d(v0..v1, lo..hi)?;
     chart
         .configure_mesh()
         .light_line_style(RGBColor(235, 235, 235))
@@ -93,9 +164,11 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
         .draw()?;
     let curve = RGBColor(31, 119, 180);
     let extrap = RGBColor(120, 160, 200);
-    chart.draw_series(LineSeries::new(inside, curve.stroke_width(2)))?;
-    for part in [before, after] {
-        chart.draw_series(DashedLineSeries::new(part, 6, 4, extrap.stroke_width(2)))?;
+    for piece in finite_pieces(inside) {
+        chart.draw_series(LineSeries::new(piece, curve.stroke_width(2)))?;
+    }
+    for piece in finite_pieces(before).into_iter().chain(finite_pieces(after)) {
+        chart.draw_series(DashedLineSeries::new(piece, 6, 4, extrap.stroke_width(2)))?;
     }
     // Tangent handles: a third of the neighbouring span, as graph editors draw them.
     let handle = RGBColor(214, 39, 40);
@@ -124,6 +197,15 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
 /// A contact sheet: `frames` stick figures of `skeleton` posed at `times`, side view
 /// (z forward to the right, y up), each cell centred on the root.
 pub fn contact_sheet(
+    path: &Path,
+    title: &str,
+    skeleton: &animcurve::skeleton::Skeleton,
+    poses: &[(f64, Vec<[f64; 3]>)],
+) -> Result<(), String> {
+    save_png(path, |path| draw_contact_sheet(path, title, skeleton, poses))
+}
+
+fn draw_contact_sheet(
     path: &Path,
     title: &str,
     skeleton: &animcurve::skeleton::Skeleton,
@@ -204,28 +286,35 @@ pub fn plot_any(
     ch: &animcurve::AnyChannel,
     samples: Option<&[(f64, f64)]>,
 ) -> Result<(), String> {
+    save_png(path, |path| draw_any(path, title, ch, samples))
+}
+
+fn draw_any(
+    path: &Path,
+    title: &str,
+    ch: &animcurve::AnyChannel,
+    samples: Option<&[(f64, f64)]>,
+) -> Result<(), String> {
     register_font();
     let (k0, k1) = ch
         .key_range()
         .or_else(|| samples.and_then(|s| Some((s.first()?.0, s.last()?.0))))
         .unwrap_or((0.0, 1.0));
-    let pad_t = 0.05 * (k1 - k0).max(1e-3);
-    let (v0, v1) = (k0 - pad_t, k1 + pad_t);
+    let (v0, v1) = axis(k0, k1, 0.05, "times")?;
     let n = 2000;
     let curve: Vec<(f64, f64)> = (0..=n)
         .map(|i| v0 + (v1 - v0) * i as f64 / n as f64)
         .map(|t| (t, ch.evaluate(t)))
         .collect();
-    let ys = curve
-        .iter()
-        .map(|p| p.1)
-        .chain(samples.unwrap_or(&[]).iter().map(|p| p.1));
-    let (mut lo, mut hi) = ys.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), y| (a.min(y), b.max(y)));
-    if !(lo.is_finite() && hi.is_finite()) || hi - lo < 1e-9 {
-        lo -= 0.5;
-        hi += 0.5;
-    }
-    let pad = 0.06 * (hi - lo);
+    let samples: Option<Vec<(f64, f64)>> = samples.map(|s| {
+        s.iter()
+            .copied()
+            .filter(|p| p.0.is_finite() && p.1.is_finite())
+            .collect()
+    });
+    let ys = curve.iter().map(|p| p.1).chain(samples.iter().flatten().map(|p| p.1));
+    let (lo, hi) = finite_bounds(ys);
+    let (lo, hi) = axis(lo, hi, 0.06, "values")?;
     let root = BitMapBackend::new(path, (1400, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let mut chart = ChartBuilder::on(&root)
@@ -233,7 +322,7 @@ pub fn plot_any(
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(70)
-        .build_cartesian_2d(v0..v1, (lo - pad)..(hi + pad))
+        .build_cartesian_2d(v0..v1, lo..hi)
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
@@ -242,23 +331,29 @@ pub fn plot_any(
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| e.to_string())?;
-    if let Some(s) = samples {
+    if let Some(s) = &samples {
         chart
             .draw_series(s.iter().map(|&p| Circle::new(p, 2, RGBColor(150, 150, 150).filled())))
             .map_err(|e| e.to_string())?
             .label("samples")
             .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(150, 150, 150).filled()));
     }
-    chart
-        .draw_series(LineSeries::new(curve, RGBColor(31, 119, 180).stroke_width(2)))
-        .map_err(|e| e.to_string())?
-        .label(ch.kind())
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(31, 119, 180).stroke_width(2)));
+    for (i, piece) in finite_pieces(curve).into_iter().enumerate() {
+        let series = chart
+            .draw_series(LineSeries::new(piece, RGBColor(31, 119, 180).stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+        if i == 0 {
+            series
+                .label(ch.kind())
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(31, 119, 180).stroke_width(2)));
+        }
+    }
     if let Some(k) = ch.as_keyframe() {
         chart
             .draw_series(
                 k.keys()
                     .iter()
+                    .filter(|k| k.time >= v0 && k.time <= v1)
                     .map(|k| Circle::new((k.time, k.value), 4, BLACK.filled())),
             )
             .map_err(|e| e.to_string())?;

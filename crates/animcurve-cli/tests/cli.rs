@@ -123,13 +123,15 @@ fn info_lists_channels_keys_rules_and_extrapolation() {
 fn errors_are_one_clear_line_and_a_failure_code() {
     let file = testdata("line_and_step.anim");
     let bad = testdata("bad_rule.anim");
+    let walker_skel = testdata("walker.skel");
     let table: Vec<(Vec<&str>, String)> = vec![
         (vec!["eval", &bad, "--times", "0"], format!("animcurve: {bad}:7:11: expected a tangent rule (flat, linear, smooth, clamped, mean, step, or a number), found 'smoth'\n")),
         (vec!["eval", "missing.anim", "--times", "0"], "animcurve: missing.anim: no such file\n".to_string()),
         (vec!["eval", &file, "--times", "0,zero"], "animcurve: --times item 2: expected a time in seconds, found 'zero'\n".to_string()),
         (vec!["eval", &file, "--times", "0", "--channel", "2"], format!("animcurve: --channel 2: {file} has 2 channels (0 to 1)\n")),
         (vec!["eval", &file], "animcurve: no times given: use --times 0,0.5,1 or --times-file FILE\n".to_string()),
-        (vec!["info", "clip.xyz"], "animcurve: clip.xyz: unknown file type (expected .anim, .bvh or .acz)\n".to_string()),
+        (vec!["info", "clip.xyz"], "animcurve: clip.xyz: no such file\n".to_string()),
+        (vec!["info", &walker_skel], format!("animcurve: {walker_skel}: this is a skeleton (.skel), not an animation; give it where a skeleton is asked for\n")),
     ];
     for (args, want) in table {
         assert_eq!(error_of(&args), want, "{args:?}");
@@ -320,6 +322,6 @@ fn fit_compress_bake_and_plot_a_small_bvh() {
     assert_eq!(&std::fs::read(p("plot.png")).unwrap()[..4], b"\x89PNG");
     assert!(
         error_of(&["fit", &p("in.bvh"), "-o", &p("x.anim"), "--tolerance", "-1"])
-            .contains("--tolerance: expected a tolerance >= 0, found -1")
+            .contains("--tolerance: expected a finite tolerance >= 0, found -1")
     );
 }

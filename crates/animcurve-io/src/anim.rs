@@ -30,7 +30,7 @@
 
 use std::path::Path;
 
-use animcurve::{format::write_f64, Channel, Extrapolation, Key, TangentRule};
+use animcurve::{format::write_f64, format_f64, Channel, Extrapolation, Key, TangentRule};
 
 use crate::text::{ParseError, Token, Tokens};
 use crate::{read_text, write_atomic, FormatError};
@@ -53,6 +53,14 @@ pub fn load(path: impl AsRef<Path>) -> Result<AnimFile, FormatError> {
 
 /// Write an `.anim` file atomically: a failed save leaves the old file intact.
 pub fn save(path: impl AsRef<Path>, anim: &AnimFile) -> Result<(), FormatError> {
+    if let Some((a, b)) = anim.range.filter(|(a, b)| b < a) {
+        return Err(FormatError::Unsupported(format!(
+            "{}: the range {} .. {} ends before it starts; nothing was written",
+            path.as_ref().display(),
+            format_f64(a),
+            format_f64(b)
+        )));
+    }
     write_atomic(path.as_ref(), to_string(anim).as_bytes())
 }
 
@@ -71,7 +79,11 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
         match t.map(|t| t.text) {
             Some("range") => {
                 let a = tokens.expect_number("the range start")?;
+                let end = tokens.peek();
                 let b = tokens.expect_number("the range end")?;
+                if b < a {
+                    return Err(tokens.error_at(end, format!("a range end at or after the start {}", format_f64(a))));
+                }
                 range = Some((a, b));
             }
             Some("numchannels") => declared = Some(tokens.expect_count("the number of channels")?),

@@ -145,8 +145,20 @@ impl Bvh {
             let values: Vec<f64> = (0..frames).map(|f| self.data[f * n + c]).collect();
             let raw = RawChannel::with_period(0.0, self.frame_time, values, Interpolation::Linear)
                 .map_err(|e| FormatError::Unsupported(format!("channel {name}: {e}")))?;
-            clip.push(name.clone(), raw)
-                .map_err(|e| FormatError::Unsupported(format!("{e} (two BVH joints share a name)")))?;
+            clip.push(name.clone(), raw).map_err(|_| {
+                let joint = name.rsplit_once('.').map_or(name.as_str(), |(j, _)| j);
+                let at: Vec<String> = self
+                    .joints
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, j)| j.name == joint)
+                    .map(|(i, _)| i.to_string())
+                    .collect();
+                FormatError::Unsupported(format!(
+                    "joints {} are all named '{joint}': the channel {name} would be there twice (joint names must be unique to make a clip)",
+                    at.join(", ")
+                ))
+            })?;
         }
         Ok(clip)
     }
@@ -240,43 +252,54 @@ impl Bvh {
     /// The file text, numbers in shortest round-trip form (so import-export-import is exact).
     pub fn to_text(&self) -> String {
         let mut out = String::from("HIERARCHY\n");
-        let children = |p: usize| {
-            self.joints
-                .iter()
-                .enumerate()
-                .filter(move |(_, j)| j.parent == Some(p))
-                .map(|(i, _)| i)
-        };
         fn three(out: &mut String, v: &[f64; 3]) {
             for x in v {
                 out.push(' ');
                 write_f64(out, *x);
             }
         }
-        fn write_joint(bvh: &Bvh, out: &mut String, i: usize, depth: usize, children: &dyn Fn(usize) -> Vec<usize>) {
-            let pad = "\t".repeat(depth);
-            let j = &bvh.joints[i];
+        let mut children: Vec<Vec<usize>> = vec![Vec::new(); self.joints.len()];
+        for (i, j) in self.joints.iter().enumerate() {
+            if let Some(p) = j.parent.filter(|&p| p < i) {
+                children[p].push(i);
+            }
+        }
+        // Depth first with an explicit stack (no recursion, so any depth writes):
+        // `(joint, false)` opens a joint, `(joint, true)` closes it after its children.
+        let mut stack: Vec<(usize, bool)> = if self.joints.is_empty() {
+            Vec::new()
+        } else {
+            vec![(0, false)]
+        };
+        // Indentation stops deepening at 32 tabs: a 20,000-deep chain would otherwise
+        // write 200 MB of tabs (readers ignore white space).
+        const MAX_INDENT: usize = 32;
+        let mut depth = 0usize;
+        while let Some((i, closing)) = stack.pop() {
+            let j = &self.joints[i];
+            if closing {
+                depth -= 1;
+                let pad = "\t".repeat(depth.min(MAX_INDENT));
+                if let Some(e) = &j.end_site {
+                    out.push_str(&format!("{pad}\tEnd Site\n{pad}\t{{\n{pad}\t\tOFFSET"));
+                    three(&mut out, e);
+                    out.push_str(&format!("\n{pad}\t}}\n"));
+                }
+                out.push_str(&format!("{pad}}}\n"));
+                continue;
+            }
+            let pad = "\t".repeat(depth.min(MAX_INDENT));
             out.push_str(&format!(
                 "{pad}{} {}\n{pad}{{\n{pad}\tOFFSET",
                 if j.parent.is_none() { "ROOT" } else { "JOINT" },
                 j.name
             ));
-            three(out, &j.offset);
+            three(&mut out, &j.offset);
             let names: Vec<&str> = j.channels.iter().map(|c| c.name()).collect();
             out.push_str(&format!("\n{pad}\tCHANNELS {} {}\n", j.channels.len(), names.join(" ")));
-            for c in children(i) {
-                write_joint(bvh, out, c, depth + 1, children);
-            }
-            if let Some(e) = &j.end_site {
-                out.push_str(&format!("{pad}\tEnd Site\n{pad}\t{{\n{pad}\t\tOFFSET"));
-                three(out, e);
-                out.push_str(&format!("\n{pad}\t}}\n"));
-            }
-            out.push_str(&format!("{pad}}}\n"));
-        }
-        let kids = |p: usize| children(p).collect::<Vec<_>>();
-        if !self.joints.is_empty() {
-            write_joint(self, &mut out, 0, 0, &kids);
+            depth += 1;
+            stack.push((i, true));
+            stack.extend(children[i].iter().rev().map(|&c| (c, false)));
         }
         out.push_str(&format!("MOTION\nFrames: {}\nFrame Time: ", self.frames()));
         write_f64(&mut out, self.frame_time);
@@ -316,14 +339,14 @@ fn read_offset(tokens: &mut Tokens<'_>) -> Result<[f64; 3], ParseError> {
     ])
 }
 
-fn parse_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<BvhJoint>) -> Result<(), ParseError> {
+/// Read `name { OFFSET x y z` and open a joint under `parent`.
+fn open_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<BvhJoint>) -> Result<usize, ParseError> {
     let name = tokens.expect_any("a joint name")?;
     if name.text == "{" || name.text == "}" {
         return Err(tokens.error_at(Some(name), "a joint name"));
     }
     tokens.expect_word("{")?;
     let offset = read_offset(tokens)?;
-    let index = joints.len();
     joints.push(BvhJoint {
         name: name.text.to_string(),
         parent,
@@ -331,7 +354,15 @@ fn parse_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<
         channels: Vec::new(),
         end_site: None,
     });
-    loop {
+    Ok(joints.len() - 1)
+}
+
+/// The hierarchy after `ROOT`, read with a stack of open joints rather than recursion, so
+/// any depth reads (a 20,000-deep chain once overflowed the stack).
+fn parse_joints(tokens: &mut Tokens<'_>, joints: &mut Vec<BvhJoint>) -> Result<(), ParseError> {
+    const CHANNEL: &str = "a channel (Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation)";
+    let mut open = vec![open_joint(tokens, None, joints)?];
+    while let Some(&index) = open.last() {
         let t = tokens.next_token();
         match t.map(|t| t.text) {
             Some("CHANNELS") => {
@@ -340,28 +371,25 @@ fn parse_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<
                     return Err(tokens.error_at(t, "at most 6 channels a joint"));
                 }
                 for _ in 0..count {
-                    let c = tokens
-                        .expect_any("a channel (Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation)")?;
-                    let channel = BvhChannel::from_word(c.text).ok_or_else(|| {
-                        tokens.error_at(
-                            Some(c),
-                            "a channel (Xposition, Yposition, Zposition, Xrotation, Yrotation, Zrotation)",
-                        )
-                    })?;
+                    let c = tokens.expect_any(CHANNEL)?;
+                    let channel = BvhChannel::from_word(c.text).ok_or_else(|| tokens.error_at(Some(c), CHANNEL))?;
                     joints[index].channels.push(channel);
                 }
             }
-            Some("JOINT") => parse_joint(tokens, Some(index), joints)?,
+            Some("JOINT") => open.push(open_joint(tokens, Some(index), joints)?),
             Some("End") => {
                 tokens.expect_word("Site")?;
                 tokens.expect_word("{")?;
                 joints[index].end_site = Some(read_offset(tokens)?);
                 tokens.expect_word("}")?;
             }
-            Some("}") => return Ok(()),
+            Some("}") => {
+                open.pop();
+            }
             _ => return Err(tokens.error_at(t, "'CHANNELS', 'JOINT', 'End Site' or '}'")),
         }
     }
+    Ok(())
 }
 
 /// Parse BVH text; `file` names it in errors.
@@ -370,7 +398,7 @@ pub fn parse(file: &str, text: &str) -> Result<Bvh, ParseError> {
     tokens.expect_word("HIERARCHY")?;
     tokens.expect_word("ROOT")?;
     let mut joints = Vec::new();
-    parse_joint(&mut tokens, None, &mut joints)?;
+    parse_joints(&mut tokens, &mut joints)?;
     tokens.expect_word("MOTION")?;
     tokens.expect_word("Frames:")?;
     let frames = tokens.expect_count("the number of frames")?;
@@ -378,7 +406,7 @@ pub fn parse(file: &str, text: &str) -> Result<Bvh, ParseError> {
     tokens.expect_word("Time:")?;
     let ft = tokens.expect_any("the frame time in seconds")?;
     let frame_time = parse_finite(ft.text)
-        .filter(|&x| x > 0.0)
+        .filter(|&x| x > 0.0 && (1.0 / x).is_finite())
         .ok_or_else(|| tokens.error_at(Some(ft), "a positive frame time in seconds"))?;
     let n: usize = joints.iter().map(|j| j.channels.len()).sum();
     let names: Vec<String> = joints
@@ -408,7 +436,11 @@ pub fn parse(file: &str, text: &str) -> Result<Bvh, ParseError> {
             };
             let mut err = tokens.error_at(at, format!("{n} numbers in frame {} (one per channel)", *frame));
             err.found = if line.len() > n {
-                format!("{} numbers (the extra one is '{}')", line.len(), line[n].text)
+                format!(
+                    "{} numbers (the extra one is {})",
+                    line.len(),
+                    crate::text::quote_token(line[n].text)
+                )
             } else {
                 format!("{} numbers: the line ends before {}", line.len(), names[line.len()])
             };

@@ -8,6 +8,7 @@
 pub mod acz;
 pub mod anim;
 pub mod bvh;
+pub mod registry;
 pub mod skel;
 pub mod table;
 pub mod text;
@@ -80,23 +81,42 @@ pub fn read_text(path: &Path) -> Result<String, FormatError> {
 
 /// Write `bytes` to `path` through a temporary file in the same folder and a rename,
 /// so that a failure at any point leaves the old file as it was.
+///
+/// Saving onto a symbolic link writes to the file it points to (atomically, the link
+/// kept), as editors do; a chain of links is followed to its end.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
+    write_atomic_with(path, |tmp| {
+        let mut file = std::fs::OpenOptions::new().write(true).truncate(true).open(tmp)?;
+        file.write_all(bytes)
+    })
+}
+
+/// Like [`write_atomic`], for writers that want a path (an image encoder): `write` fills
+/// a temporary file that has the same extension as `path`, which then replaces `path` in
+/// one rename.
+pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> std::io::Result<()>) -> Result<(), FormatError> {
     let fail = |source| FormatError::Write {
         path: path.to_path_buf(),
         source,
     };
-    let dir = match path.parent() {
+    let target = follow_links(path).map_err(fail)?;
+    let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::Builder::new()
+    let suffix = target
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .unwrap_or_default();
+    let tmp = tempfile::Builder::new()
         .prefix(".animcurve-save-")
+        .suffix(&suffix)
         .tempfile_in(dir)
         .map_err(fail)?;
-    tmp.write_all(bytes).map_err(fail)?;
+    write(tmp.path()).map_err(fail)?;
     // A temporary file is private (0600); the saved one keeps the old file's mode, or the
     // usual 0644 when it is new.
-    let mode = std::fs::metadata(path)
+    let mode = std::fs::metadata(&target)
         .map(|m| m.permissions())
         .ok()
         .or_else(new_file_permissions);
@@ -104,8 +124,28 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
         tmp.as_file().set_permissions(mode).map_err(fail)?;
     }
     tmp.as_file().sync_all().map_err(fail)?;
-    tmp.persist(path).map_err(|e| fail(e.error))?;
+    tmp.persist(&target).map_err(|e| fail(e.error))?;
     Ok(())
+}
+
+/// Where a path's chain of symbolic links ends (the path itself when it is no link, or
+/// does not exist yet). A relative link is relative to the folder holding it.
+fn follow_links(path: &Path) -> std::io::Result<PathBuf> {
+    let mut at = path.to_path_buf();
+    // Past 40 links the operating system itself gives up (ELOOP); so do we.
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&at) {
+            Ok(m) if m.file_type().is_symlink() => {
+                let to = std::fs::read_link(&at)?;
+                at = match at.parent() {
+                    Some(dir) if to.is_relative() => dir.join(to),
+                    _ => to,
+                };
+            }
+            _ => return Ok(at),
+        }
+    }
+    Err(std::io::Error::other("more than 40 symbolic links in a chain"))
 }
 
 #[cfg(unix)]
@@ -170,10 +210,8 @@ pub mod shared_data {
 /// An `.anim` file as a [`animcurve::Clip`]: channels named by their index (`"0"`, `"1"`, ...)
 /// and the file's range (or the channels' overall key range).
 pub fn anim_to_clip(anim: &anim::AnimFile) -> animcurve::Clip {
-    let range = anim
-        .range
-        .filter(|r| r.0 <= r.1)
-        .unwrap_or_else(|| anim::overall_range(&anim.channels));
+    // The parser refuses a reversed range, so a declared one is taken as it is.
+    let range = anim.range.unwrap_or_else(|| anim::overall_range(&anim.channels));
     let mut clip = animcurve::Clip::new(range);
     for (i, ch) in anim.channels.iter().enumerate() {
         // Index names are unique by construction.

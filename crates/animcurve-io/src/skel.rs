@@ -43,7 +43,7 @@ pub fn parse(file: &str, text: &str) -> Result<Skeleton, ParseError> {
     let mut tokens = Tokens::new(file, text);
     let mut joints = Vec::new();
     tokens.expect_word("balljoint")?;
-    parse_joint(&mut tokens, None, &mut joints)?;
+    parse_joints(&mut tokens, &mut joints)?;
     tokens.expect_end()?;
     Skeleton::new(joints).map_err(|e| {
         let mut err = tokens.error_at(None, "a valid skeleton");
@@ -60,15 +60,22 @@ fn three(tokens: &mut Tokens<'_>, what: &str) -> Result<[f64; 3], ParseError> {
     ])
 }
 
-fn parse_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<Joint>) -> Result<(), ParseError> {
+/// Read `name {` and open a joint under `parent`.
+fn open_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<Joint>) -> Result<usize, ParseError> {
     let name = tokens.expect_any("a joint name")?;
     if name.text == "{" || name.text == "}" {
         return Err(tokens.error_at(Some(name), "a joint name"));
     }
     tokens.expect_word("{")?;
-    let index = joints.len();
     joints.push(Joint::new(name.text, parent));
-    loop {
+    Ok(joints.len() - 1)
+}
+
+/// The joint tree after the first `balljoint`, read with a stack of open joints rather
+/// than recursion, so any depth reads (a 20,000-deep chain once overflowed the stack).
+fn parse_joints(tokens: &mut Tokens<'_>, joints: &mut Vec<Joint>) -> Result<(), ParseError> {
+    let mut open = vec![open_joint(tokens, None, joints)?];
+    while let Some(&index) = open.last() {
         let t = tokens.next_token();
         match t.map(|t| t.text) {
             Some("offset") => joints[index].offset = three(tokens, "offset")?,
@@ -81,8 +88,10 @@ fn parse_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<
                 let hi = tokens.expect_number(&format!("the maximum of {w}"))?;
                 joints[index].limits[axis] = (lo, hi);
             }
-            Some("balljoint") => parse_joint(tokens, Some(index), joints)?,
-            Some("}") => return Ok(()),
+            Some("balljoint") => open.push(open_joint(tokens, Some(index), joints)?),
+            Some("}") => {
+                open.pop();
+            }
             _ => {
                 return Err(tokens.error_at(
                     t,
@@ -91,4 +100,5 @@ fn parse_joint(tokens: &mut Tokens<'_>, parent: Option<usize>, joints: &mut Vec<
             }
         }
     }
+    Ok(())
 }

@@ -71,3 +71,53 @@ pub fn eval_json(clip: &Clip, selected: &[usize], times: &[f64], query: Query) -
     out.push_str("]}\n");
     out
 }
+
+/// A CSV field as RFC 4180 writes it: as it is, or in double quotes (inner quotes
+/// doubled) when it holds a comma, a quote or a line end.
+pub fn csv_field(out: &mut String, text: &str) {
+    if text.contains([',', '"', '\n', '\r']) {
+        out.push('"');
+        out.push_str(&text.replace('"', "\"\""));
+        out.push('"');
+    } else {
+        out.push_str(text);
+    }
+}
+
+/// The table `animcurve bake` writes: a header `time,name,...`, then one row per frame
+/// `start + f / rate` for `frames` frames, the values straight from the channels.
+pub fn baked_csv(clip: &Clip, rate: f64, frames: usize) -> String {
+    let mut out = String::from("time");
+    for n in clip.names() {
+        out.push(',');
+        csv_field(&mut out, n);
+    }
+    out.push('\n');
+    let (start, _) = clip.range();
+    let mut cursors = vec![Cursor::default(); clip.len()];
+    for f in 0..frames {
+        let t = start + f as f64 / rate;
+        write_f64(&mut out, t);
+        for (ch, cursor) in clip.channels().iter().zip(&mut cursors) {
+            out.push(',');
+            write_f64(&mut out, ch.sample(t, Query::Value, cursor));
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn csv_quotes_only_what_needs_it() {
+        let mut out = String::new();
+        for name in ["hip.Xrotation", "a,b", "say \"hi\"", "two\nlines"] {
+            csv_field(&mut out, name);
+            out.push('|');
+        }
+        assert_eq!(out, "hip.Xrotation|\"a,b\"|\"say \"\"hi\"\"\"|\"two\nlines\"|");
+    }
+}

@@ -126,7 +126,7 @@ impl<'a> Tokens<'a> {
             file: self.file.clone(),
             at: token.map_or(self.last_end, |t| t.at),
             expected: expected.into(),
-            found: token.map_or_else(|| "the end of the file".to_string(), |t| format!("'{}'", t.text)),
+            found: token.map_or_else(|| "the end of the file".to_string(), |t| quote_token(t.text)),
         }
     }
 
@@ -163,6 +163,18 @@ impl<'a> Tokens<'a> {
             None => Ok(()),
             t => Err(self.error_at(t, "the end of the file")),
         }
+    }
+}
+
+/// The most characters of a token an error message quotes.
+pub const QUOTED_CHARS: usize = 40;
+
+/// A token as an error quotes it: in full when short, else its first [`QUOTED_CHARS`]
+/// characters and its length (a 50 MB token must not become a 50 MB message).
+pub fn quote_token(text: &str) -> String {
+    match text.char_indices().nth(QUOTED_CHARS) {
+        None => format!("'{text}'"),
+        Some((cut, _)) => format!("'{}...' (a token of {} bytes)", &text[..cut], text.len()),
     }
 }
 
@@ -207,6 +219,20 @@ mod tests {
         let mut t = Tokens::new("f", "a\u{a0}b\u{2003}\u{85}c");
         let got: Vec<&str> = std::iter::from_fn(|| t.next_token()).map(|k| k.text).collect();
         assert_eq!(got, ["a", "b", "c"]);
+    }
+
+    #[test]
+    fn a_huge_token_is_quoted_short() {
+        let text = format!("x{}", "9".repeat(50_000_000));
+        let mut t = Tokens::new("f", &text);
+        let e = t.expect_number("a number").unwrap_err().to_string();
+        assert!(e.len() < 200, "{} bytes", e.len());
+        assert!(
+            e.ends_with(&format!("'x{}...' (a token of 50000001 bytes)", "9".repeat(39))),
+            "{e}"
+        );
+        assert_eq!(quote_token("short"), "'short'");
+        assert_eq!(quote_token(&"é".repeat(40)), format!("'{}'", "é".repeat(40)));
     }
 
     #[test]

@@ -208,6 +208,8 @@ fn channel() -> impl Strategy<Value = Channel> {
 proptest! {
     #[test]
     fn save_then_load_gives_bit_identical_keys(channels in prop::collection::vec(channel(), 0..4), range in prop::option::of((-1e3f64..1e3, -1e3f64..1e3))) {
+        // The reader refuses a reversed range (and `save` does not write one).
+        let range = range.map(|(x, y): (f64, f64)| (x.min(y), x.max(y)));
         let a = AnimFile { range, channels };
         let back = anim::parse("rt.anim", &anim::to_string(&a)).unwrap();
         prop_assert_eq!(back.channels.len(), a.channels.len());

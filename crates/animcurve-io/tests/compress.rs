@@ -127,6 +127,62 @@ fn chosen_for_playback_no_channel_is_resampled_and_the_tolerance_holds() {
     assert!(played.bytes() >= sized.bytes());
 }
 
+/// A version 1 file of one raw64 channel with these samples, written byte by byte.
+fn raw64_v1(samples: &[f64]) -> Vec<u8> {
+    let mut b = b"ACZ1".to_vec();
+    b.extend(1u32.to_le_bytes());
+    b.extend(0f64.to_le_bytes());
+    b.extend(1f64.to_le_bytes());
+    b.extend(1u16.to_le_bytes());
+    b.push(b'x');
+    b.extend(0f64.to_le_bytes());
+    b.extend(0.5f64.to_le_bytes());
+    b.extend((samples.len() as u32).to_le_bytes());
+    b.extend([0, 4, 6]); // constant before, bounce after, raw64
+    b.extend(0u16.to_le_bytes());
+    b.push(0);
+    b.extend(0f64.to_le_bytes());
+    b.extend(0f64.to_le_bytes());
+    b.extend((8 * samples.len() as u32).to_le_bytes());
+    for v in samples {
+        b.extend(v.to_le_bytes());
+    }
+    b
+}
+
+#[test]
+fn non_finite_samples_are_refused_and_codes_are_fixed_numbers() {
+    let clip = acz::from_bytes("r.acz", &raw64_v1(&[1.0, 2.0, 3.0])).unwrap();
+    // The extrapolation codes are the numbers the format documents, whatever order
+    // `Extrapolation::ALL` lists the modes in: 4 is bounce.
+    assert_eq!(
+        clip.channels()[0].extrapolation(),
+        (animcurve::Extrapolation::Constant, animcurve::Extrapolation::Bounce)
+    );
+    assert_eq!(clip.channels()[0].evaluate(1.25), 2.5);
+    let documented = [
+        (animcurve::Extrapolation::Constant, 0),
+        (animcurve::Extrapolation::Linear, 1),
+        (animcurve::Extrapolation::Cycle, 2),
+        (animcurve::Extrapolation::CycleOffset, 3),
+        (animcurve::Extrapolation::Bounce, 4),
+    ];
+    for (mode, code) in documented {
+        assert_eq!(acz::extrapolation_code(mode), code);
+        assert_eq!(acz::extrapolation_from_code(code), Some(mode));
+    }
+    assert_eq!(acz::extrapolation_from_code(5), None);
+    for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+        let e = acz::from_bytes("r.acz", &raw64_v1(&[1.0, bad, 3.0])).unwrap_err().to_string();
+        assert!(e.contains("r.acz: channel 0 ('x'): sample 1 decodes to") && e.contains("samples must be finite"), "{e}");
+    }
+    // A channel count the bytes cannot hold is refused before anything else.
+    let mut many = raw64_v1(&[1.0]);
+    many[4..8].copy_from_slice(&u32::MAX.to_le_bytes());
+    let e = acz::from_bytes("r.acz", &many).unwrap_err().to_string();
+    assert!(e.contains("byte 4: the file claims 4294967295 channels but its 81 bytes hold at most 1"), "{e}");
+}
+
 #[test]
 fn corrupt_files_say_which_byte() {
     let packed = compress_clip(
@@ -154,21 +210,33 @@ fn corrupt_files_say_which_byte() {
     let err = acz::from_bytes("c.acz", b"NOPE").unwrap_err().to_string();
     assert_eq!(
         err,
-        "c.acz: byte 0: expected the magic 'ACZ1' (an animcurve compressed clip, format version 1), found 4 more bytes"
+        "c.acz: byte 0: expected the magic 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 2 or 1), found 4 more bytes"
     );
-    let mut extra = bytes.clone();
+    // Version 1 is version 2 without the trailing checksum: it still reads, to the same clip.
+    assert_eq!(&bytes[..4], b"ACZ2");
+    let v1 = [b"ACZ1".as_slice(), &bytes[4..bytes.len() - 4]].concat();
+    assert_eq!(acz::from_bytes("c.acz", &v1).unwrap(), acz::from_bytes("c.acz", &bytes).unwrap());
+    // Structure errors, on version 1 (in version 2 the checksum speaks first).
+    let mut extra = v1.clone();
     extra.push(0);
     assert!(acz::from_bytes("c.acz", &extra)
         .unwrap_err()
         .to_string()
         .contains("expected the end of the file, found 1 more bytes"));
-    let mut bad_method = bytes.clone();
+    let mut bad_method = v1.clone();
     let method_at = 4 + 4 + 16 + 2 + 1 + 8 + 8 + 4 + 2;
     bad_method[method_at] = 99;
     assert!(acz::from_bytes("c.acz", &bad_method)
         .unwrap_err()
         .to_string()
         .contains(&format!("byte {method_at}: expected a method code 0-8")));
+    // Every single-bit flip anywhere in a version 2 file is refused as damage.
+    for bit in 0..bytes.len() * 8 {
+        let mut flipped = bytes.clone();
+        flipped[bit / 8] ^= 1 << (bit % 8);
+        let e = acz::from_bytes("c.acz", &flipped).unwrap_err().to_string();
+        assert!(e.contains("the file is damaged") || bit < 32, "bit {bit}: {e}");
+    }
     for cut in [3, 12, bytes.len() - 1] {
         assert!(acz::from_bytes("c.acz", &bytes[..cut]).is_err(), "cut at {cut}");
     }
@@ -271,7 +339,7 @@ fn packed_frames_decode_to_exactly_what_each_channel_evaluates() {
         let c = compress(0.0, period, &values, tolerance)
             .unwrap()
             .with_extrapolation(modes[k % 5], modes[(k / 5) % 5]);
-        methods.insert(c.method().code());
+        methods.insert(animcurve_io::acz::method_code(c.method()));
         clip.push(format!("c{k}"), c).unwrap();
     }
     // Methods the chooser takes less often, built from parts: the bits least significant first.
@@ -307,7 +375,7 @@ fn packed_frames_decode_to_exactly_what_each_channel_evaluates() {
             (Cycle, Bounce),
         )
         .unwrap();
-        methods.insert(c.method().code());
+        methods.insert(animcurve_io::acz::method_code(c.method()));
         clip.push(name, c).unwrap();
     }
     clip.push(

@@ -19,6 +19,7 @@
 //! ```
 
 use crate::clip::{Clip, Pose};
+use crate::limits::MAX_BAKED_VALUES;
 use crate::raw::{Interpolation, RawChannel, RawError};
 
 /// `out = a + w (b - a)`, row by row: a straight vector loop, compiled for AVX2 as well
@@ -73,8 +74,8 @@ pub enum BakeError {
     /// The rate is not positive and finite.
     #[error("the bake rate must be a positive finite number of frames per second, found {0}")]
     BadRate(f64),
-    /// The range would need more frames than this build allows.
-    #[error("baking {seconds} s at {rate} fps needs {frames} frames; the limit is 100,000,000")]
+    /// The range would need more values (frames x channels) than [`MAX_BAKED_VALUES`].
+    #[error("baking {seconds} s at {rate} fps needs {frames} frames of {channels} channels; the limit is {MAX_BAKED_VALUES} values (frames x channels)")]
     TooLong {
         /// The range length.
         seconds: f64,
@@ -82,6 +83,8 @@ pub enum BakeError {
         rate: f64,
         /// The frames it would take.
         frames: f64,
+        /// The clip's channels.
+        channels: usize,
     },
 }
 
@@ -94,15 +97,16 @@ impl BakedClip {
         }
         let (start, end) = clip.range();
         let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
-        if frames_f > 1e8 {
+        let channels = clip.len();
+        if !(frames_f * channels.max(1) as f64 <= MAX_BAKED_VALUES as f64) {
             return Err(BakeError::TooLong {
                 seconds: end - start,
                 rate,
                 frames: frames_f,
+                channels,
             });
         }
         let frames = frames_f as usize;
-        let channels = clip.len();
         let mut data = Vec::with_capacity(frames * channels);
         let mut cursors = vec![crate::Cursor::default(); channels];
         let mut pose = Pose::for_clip(clip);

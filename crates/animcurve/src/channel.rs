@@ -673,16 +673,19 @@ impl Channel {
         let mut key = self.keys[index];
         key.time = time;
         check_key(index, &key)?;
-        let removed = self.remove_key(index)?;
-        match self.insert_key(key) {
-            Ok(i) => Ok(i),
-            Err(e) => {
-                // Put it back where it was so a refused move changes nothing.
-                let back = self.insert_key(removed);
-                debug_assert!(back.is_ok());
-                Err(e)
-            }
+        // Refuse before touching anything: a refused edit changes nothing (re-inserting a
+        // removed key would land it after its twin at a jump, swapping the two).
+        let at_time = self
+            .keys
+            .iter()
+            .enumerate()
+            .filter(|&(i, k)| i != index && k.time == time)
+            .count();
+        if at_time >= 2 {
+            return Err(ChannelError::ThreeKeysAtTime { time });
         }
+        self.remove_key(index)?;
+        self.insert_key(key)
     }
 
     /// Change a key's value.

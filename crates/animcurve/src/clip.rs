@@ -283,6 +283,9 @@ pub enum ClipError {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Clip {
     names: Vec<String>,
+    /// Each name's index, so pushing and finding a channel by name is O(1) at any size
+    /// (a 20,000-joint BVH made pushing quadratic).
+    index: std::collections::HashMap<String, usize>,
     channels: Vec<AnyChannel>,
     range: (f64, f64),
 }
@@ -291,11 +294,7 @@ impl Clip {
     /// An empty clip with a play range. A bad range is replaced by `(0, 0)`; use
     /// [`Clip::with_range`] to have it refused instead.
     pub fn new(range: (f64, f64)) -> Clip {
-        Clip::with_range(range).unwrap_or(Clip {
-            names: Vec::new(),
-            channels: Vec::new(),
-            range: (0.0, 0.0),
-        })
+        Clip::with_range(range).unwrap_or_else(|_| Clip::empty((0.0, 0.0)))
     }
 
     /// An empty clip, refusing a range that is not finite and ordered.
@@ -303,19 +302,25 @@ impl Clip {
         if !(range.0.is_finite() && range.1.is_finite() && range.0 <= range.1) {
             return Err(ClipError::BadRange(range.0.to_string(), range.1.to_string()));
         }
-        Ok(Clip {
+        Ok(Clip::empty(range))
+    }
+
+    fn empty(range: (f64, f64)) -> Clip {
+        Clip {
             names: Vec::new(),
+            index: std::collections::HashMap::new(),
             channels: Vec::new(),
             range,
-        })
+        }
     }
 
     /// Append a channel; its index is the current length.
     pub fn push(&mut self, name: impl Into<String>, channel: impl Into<AnyChannel>) -> Result<usize, ClipError> {
         let name = name.into();
-        if self.names.contains(&name) {
+        if self.index.contains_key(&name) {
             return Err(ClipError::DuplicateName(name));
         }
+        self.index.insert(name.clone(), self.names.len());
         self.names.push(name);
         self.channels.push(channel.into());
         Ok(self.channels.len() - 1)
@@ -353,7 +358,7 @@ impl Clip {
 
     /// The index of the channel named `name`.
     pub fn index_of(&self, name: &str) -> Option<usize> {
-        self.names.iter().position(|n| n == name)
+        self.index.get(name).copied()
     }
 
     /// Mutable access to channel `i` (for editing keys).

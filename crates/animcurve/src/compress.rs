@@ -76,54 +76,6 @@ pub enum Method {
     Raw64,
 }
 
-impl Method {
-    /// A stable code for the file format (docs/compressed-format.md).
-    pub fn code(self) -> u8 {
-        match self {
-            Method::Constant => 0,
-            Method::Quantize16 => 1,
-            Method::Fixed { .. } => 2,
-            Method::Delta { .. } => 3,
-            Method::Resampled { .. } => 4,
-            Method::Raw32 => 5,
-            Method::Raw64 => 6,
-            Method::ResampledDelta { .. } => 7,
-            Method::Predictive { .. } => 8,
-        }
-    }
-
-    /// The method from its code and parameters (`None` for an unknown code, or for
-    /// parameters the method does not use set to anything but what `params` writes, so a
-    /// file reads and writes back byte for byte).
-    pub fn from_code(code: u8, stride: u16, bits: u8) -> Option<Method> {
-        let bits_ok = (1..=32).contains(&bits);
-        let method = match code {
-            0 => Method::Constant,
-            1 => Method::Quantize16,
-            2 if bits_ok => Method::Fixed { bits },
-            3 if bits_ok => Method::Delta { bits },
-            4 if bits_ok && stride >= 2 => Method::Resampled { stride, bits },
-            5 => Method::Raw32,
-            6 => Method::Raw64,
-            7 if bits_ok && stride >= 2 => Method::ResampledDelta { stride, bits },
-            8 if bits == 1 || bits == 2 => Method::Predictive { order: bits },
-            _ => return None,
-        };
-        (method.params() == (stride, bits)).then_some(method)
-    }
-
-    /// `(stride, bits)` as stored in the file (0 where unused).
-    pub fn params(self) -> (u16, u8) {
-        match self {
-            Method::Fixed { bits } | Method::Delta { bits } => (0, bits),
-            Method::Resampled { stride, bits } | Method::ResampledDelta { stride, bits } => (stride, bits),
-            Method::Quantize16 => (0, 16),
-            Method::Predictive { order } => (0, order),
-            _ => (0, 0),
-        }
-    }
-}
-
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
@@ -179,13 +131,19 @@ pub enum CompressError {
     /// A sample is not finite.
     #[error("sample {0} is not a finite number")]
     BadSample(usize),
+    /// Resampling the channel at the given period would take too many samples.
+    #[error(transparent)]
+    TooManySamples(#[from] crate::limits::TooManySamples),
     /// Stored data that does not describe a channel (when reading a file).
     #[error("{0}")]
     Corrupt(String),
 }
 
-/// Bytes a channel's header takes in the file format besides its name (see docs).
-pub const HEADER_BYTES: usize = 8 + 8 + 4 + 1 + 1 + 1 + 2 + 1 + 8 + 8 + 4;
+/// Bytes a channel's description takes besides its name and data (timing, count, modes,
+/// method and parameters, origin, step, data length): part of what a compressed channel
+/// costs, so [`CompressedChannel::bytes`] counts it. `animcurve-io`'s `.acz` writer lays
+/// these fields out and checks at compile time that its header is this size.
+pub const DESCRIPTION_BYTES: usize = 46;
 
 /// Fixed-width little-endian bit packing: `count` values of `bits` bits each.
 fn pack(values: impl Iterator<Item = u64>, bits: u8, count: usize) -> Vec<u8> {
@@ -584,6 +542,12 @@ impl CompressedChannel {
                 "min {min} and step {step} must be finite"
             )));
         }
+        if count > crate::limits::MAX_SAMPLES {
+            return Err(CompressError::Corrupt(format!(
+                "{count} samples claimed; the limit is {} a channel",
+                crate::limits::MAX_SAMPLES
+            )));
+        }
         let needed = match method {
             Method::Constant => 0,
             Method::Quantize16 => (count * 16).div_ceil(8),
@@ -635,6 +599,12 @@ impl CompressedChannel {
             }
             _ => {}
         }
+        if let Some(index) = (0..count).find(|&i| !c.sample_value(i).is_finite()) {
+            return Err(CompressError::Corrupt(format!(
+                "sample {index} decodes to {}; samples must be finite",
+                c.sample_value(index)
+            )));
+        }
         c.report.bytes = c.bytes();
         if count > 0 {
             let (p0, p1) = (c.sample_value(0), c.sample_value(count - 1));
@@ -654,14 +624,24 @@ impl CompressedChannel {
         self.method
     }
 
-    /// Bytes stored: the header of the file format and the packed data.
+    /// Bytes stored in the file: the channel's header and its packed data, what the
+    /// compression ratio counts. This is not what the channel holds in memory: the methods
+    /// without random access (delta, resampled delta, predictive) also keep their samples
+    /// decoded as `f64` from the moment they are loaded; see [`memory_bytes`](Self::memory_bytes).
     pub fn bytes(&self) -> usize {
-        HEADER_BYTES
+        DESCRIPTION_BYTES
             + if self.method == Method::Constant {
                 0
             } else {
                 self.data.len()
             }
+    }
+
+    /// Bytes this channel holds in memory: the packed data plus, for the methods decoded
+    /// at load (delta, resampled delta, predictive), 8 bytes per decoded sample. A player
+    /// that wants the compressed size in memory plays a [`PackedClip`](crate::packed::PackedClip).
+    pub fn memory_bytes(&self) -> usize {
+        std::mem::size_of::<Self>() + self.data.len() + 8 * self.decoded.len()
     }
 
     /// The report made when compressing (max error measured then).
@@ -1260,7 +1240,7 @@ pub fn compress_clip_preferring(
                 ),
                 other => {
                     let (a, b) = other.key_range().unwrap_or(clip.range());
-                    let count = (((b - a) / period) + 1e-9).floor() as usize + 1;
+                    let count = crate::limits::samples_over(b - a, period).map_err(|e| (name.clone(), e.into()))?;
                     (
                         a,
                         period,

@@ -97,10 +97,16 @@ fn function(name: &str) -> Option<(usize, Op)> {
     }
 }
 
+/// How deeply a formula may nest (parentheses, unary signs, powers, function calls). The
+/// parser recurses once per level, so the limit is checked before each step down: a long
+/// run of `(` or `-` is refused, not a stack overflow.
+pub const MAX_NESTING: usize = 200;
+
 struct Parser<'a> {
     src: &'a str,
     pos: usize,
     program: Vec<Op>,
+    nesting: usize,
 }
 
 impl Parser<'_> {
@@ -182,7 +188,18 @@ impl Parser<'_> {
         }
     }
 
+    /// Every recursion of the grammar passes through here, so the nesting is counted here.
     fn unary(&mut self) -> Result<(), ExpressionError> {
+        if self.nesting >= MAX_NESTING {
+            return Err(self.error(&format!("a formula nested at most {MAX_NESTING} deep")));
+        }
+        self.nesting += 1;
+        let result = self.unary_inner();
+        self.nesting -= 1;
+        result
+    }
+
+    fn unary_inner(&mut self) -> Result<(), ExpressionError> {
         if self.eat('-') {
             self.unary()?;
             self.program.push(Op::Neg);
@@ -310,6 +327,7 @@ impl ExpressionChannel {
             src: source,
             pos: 0,
             program: Vec::new(),
+            nesting: 0,
         };
         p.expr()?;
         if p.peek().is_some() {
@@ -497,6 +515,23 @@ mod tests {
             .unwrap_err()
             .to_string()
             .contains("nested at most 32 deep"));
+    }
+
+    #[test]
+    fn long_runs_of_nesting_are_refused_before_they_recurse() {
+        // Found when fuzzing from Python: a million '(' overflowed the stack.
+        for src in [
+            "(".repeat(1_000_000),
+            "-".repeat(1_000_000) + "1",
+            "2^".repeat(1_000_000) + "2",
+            "sin(".repeat(1_000_000),
+        ] {
+            let e = ExpressionChannel::parse(&src).unwrap_err();
+            assert!(e.expected.contains("nested at most 200 deep"), "{e}");
+        }
+        // Within the limit, nesting still works (and only the value stack is bounded).
+        let ok = format!("{}t{}", "(".repeat(150), ")".repeat(150));
+        assert_eq!(ExpressionChannel::parse(&ok).unwrap().evaluate(2.0), 2.0);
     }
 
     #[test]

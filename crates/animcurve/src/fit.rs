@@ -82,6 +82,9 @@ pub enum FitError {
         /// What is wrong.
         what: String,
     },
+    /// Resampling the channel at the given period would take too many samples.
+    #[error(transparent)]
+    TooManySamples(#[from] crate::limits::TooManySamples),
 }
 
 /// Hermite basis at `u`: (h00, h10, h01, h11), the slope terms still to be scaled by D.
@@ -434,7 +437,7 @@ pub fn fit_clip(
                 }
                 other => {
                     let (a, b) = other.key_range().unwrap_or(clip.range());
-                    let count = (((b - a) / period) + 1e-9).floor() as usize + 1;
+                    let count = crate::limits::samples_over(b - a, period).map_err(|e| (name.clone(), e.into()))?;
                     (0..count)
                         .map(|k| a + k as f64 * period)
                         .map(|t| (t, other.evaluate(t)))

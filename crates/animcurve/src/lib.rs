@@ -32,6 +32,7 @@ pub mod extrapolation;
 pub mod fit;
 pub mod format;
 pub mod key;
+pub mod limits;
 pub mod packed;
 pub mod raw;
 pub mod skeleton;

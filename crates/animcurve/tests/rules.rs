@@ -235,6 +235,19 @@ fn move_key_re_sorts_and_a_refused_move_changes_nothing() {
 }
 
 #[test]
+fn a_refused_move_of_a_jumps_first_key_keeps_the_jump_in_order() {
+    // Keys 1 and 2 are a jump at t=1 (1 then 5); t=2 is a jump already, so moving key 1
+    // there is refused. Removing it and putting it back would land it after its twin.
+    let keys = [(0.0, 0.0), (1.0, 1.0), (1.0, 5.0), (2.0, 2.0), (2.0, 9.0)].map(|(t, v)| Key::new(t, v));
+    let mut ch = Channel::from_keys(keys).unwrap();
+    let before = ch.clone();
+    assert_eq!(ch.move_key(1, 2.0), Err(ChannelError::ThreeKeysAtTime { time: 2.0 }));
+    assert_eq!(ch, before);
+    assert_eq!(ch.evaluate_left(1.0), before.evaluate_left(1.0));
+    assert_eq!(ch.keys()[1].value, 1.0);
+}
+
+#[test]
 fn edits_refuse_missing_keys_and_bad_numbers() {
     let mut ch = Channel::from_keys([Key::new(0.0, 0.0)]).unwrap();
     assert_eq!(

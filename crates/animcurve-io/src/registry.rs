@@ -1,0 +1,240 @@
+//! One format registry for every front end (CLI, Python, the browser document): a file
+//! is recognized by its content (magic bytes, first token), never by its name; the
+//! extension of an output path only chooses the writer, and a writer asked for an
+//! extension it does not write refuses before anything is written.
+//!
+//! ```
+//! use animcurve_io::registry::{detect, Format};
+//! assert_eq!(detect(b"HIERARCHY\nROOT hip"), Some(Format::Bvh));
+//! assert_eq!(detect(b"  animation {"), Some(Format::Anim));
+//! assert_eq!(detect(b"ACZ2...."), Some(Format::Acz));
+//! assert_eq!(detect(b"PNG"), None);
+//! let e = animcurve_io::registry::output_format("out.bin".as_ref(), "compress", &[Format::Acz]).unwrap_err();
+//! assert_eq!(e.to_string(), "out.bin: compress writes .acz files; name the output with that extension (it has '.bin')");
+//! ```
+
+use std::fmt;
+use std::path::Path;
+
+use animcurve::Clip;
+
+use crate::{acz, anim, bvh, read_bytes, FormatError};
+
+/// The file formats the project reads or writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// The course's keyframe text (`animation {`).
+    Anim,
+    /// The course's skeleton text (`balljoint`).
+    Skel,
+    /// Biovision motion capture (`HIERARCHY`).
+    Bvh,
+    /// The project's compressed clip (`ACZ2`, `ACZ1`).
+    Acz,
+    /// Comma-separated samples (written by `bake`; not read).
+    Csv,
+}
+
+impl Format {
+    /// Every format, in the order messages list them.
+    pub const ALL: [Format; 5] = [Format::Anim, Format::Bvh, Format::Acz, Format::Skel, Format::Csv];
+
+    /// The extension its files are named with.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Anim => "anim",
+            Format::Skel => "skel",
+            Format::Bvh => "bvh",
+            Format::Acz => "acz",
+            Format::Csv => "csv",
+        }
+    }
+
+    /// How its content starts, as messages say it.
+    fn signature(self) -> &'static str {
+        match self {
+            Format::Anim => "an .anim text starting with 'animation'",
+            Format::Skel => "a .skel text starting with 'balljoint'",
+            Format::Bvh => "a BVH text starting with 'HIERARCHY'",
+            Format::Acz => "an .acz starting with 'ACZ2' or 'ACZ1'",
+            Format::Csv => "a CSV table",
+        }
+    }
+}
+
+impl fmt::Display for Format {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, ".{}", self.extension())
+    }
+}
+
+/// The format of a file's content: the `.acz` magic, or the first word of a text (after
+/// white space and a UTF-8 byte order mark). `None` when it is none of the readable ones.
+pub fn detect(bytes: &[u8]) -> Option<Format> {
+    if bytes.starts_with(b"ACZ2") || bytes.starts_with(b"ACZ1") {
+        return Some(Format::Acz);
+    }
+    let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+    let start = text.iter().position(|b| !b.is_ascii_whitespace())?;
+    let word: Vec<u8> = text[start..]
+        .iter()
+        .take(16)
+        .take_while(|b| b.is_ascii_alphanumeric())
+        .copied()
+        .collect();
+    match word.as_slice() {
+        b"HIERARCHY" => Some(Format::Bvh),
+        b"animation" => Some(Format::Anim),
+        b"balljoint" => Some(Format::Skel),
+        _ => None,
+    }
+}
+
+/// A file's content, parsed by the format its content shows.
+#[derive(Clone, Debug)]
+pub enum Loaded {
+    /// An `.anim` file.
+    Anim(anim::AnimFile),
+    /// A BVH file (its hierarchy is kept for writing BVH back and for its rig).
+    Bvh(bvh::Bvh),
+    /// An `.acz` clip.
+    Acz(Clip),
+}
+
+impl Loaded {
+    /// The format it was read as.
+    pub fn format(&self) -> Format {
+        match self {
+            Loaded::Anim(_) => Format::Anim,
+            Loaded::Bvh(_) => Format::Bvh,
+            Loaded::Acz(_) => Format::Acz,
+        }
+    }
+
+    /// As a clip: `.anim` channels named by index, BVH channels `joint.channel`; errors
+    /// name `file`.
+    pub fn to_clip(&self, file: &str) -> Result<Clip, FormatError> {
+        match self {
+            Loaded::Anim(a) => Ok(crate::anim_to_clip(a)),
+            Loaded::Bvh(b) => b
+                .to_clip()
+                .map_err(|e| FormatError::Unsupported(format!("{file}: {e}"))),
+            Loaded::Acz(c) => Ok(c.clone()),
+        }
+    }
+}
+
+/// Parse bytes by their content; `file` names them in errors. `.skel` content is refused
+/// here (a skeleton is not a clip: see [`crate::skel`]).
+pub fn parse(file: &str, bytes: &[u8]) -> Result<Loaded, FormatError> {
+    let text = || {
+        std::str::from_utf8(bytes).map_err(|e| {
+            FormatError::Unsupported(format!(
+                "{file}: not UTF-8 text (first bad byte at offset {})",
+                e.valid_up_to()
+            ))
+        })
+    };
+    match detect(bytes) {
+        Some(Format::Acz) => Ok(Loaded::Acz(acz::from_bytes(file, bytes)?)),
+        Some(Format::Bvh) => Ok(Loaded::Bvh(bvh::parse(file, text()?)?)),
+        Some(Format::Anim) => Ok(Loaded::Anim(anim::parse(file, text()?)?)),
+        Some(Format::Skel) => Err(FormatError::Unsupported(format!(
+            "{file}: this is a skeleton (.skel), not an animation; give it where a skeleton is asked for"
+        ))),
+        Some(Format::Csv) | None => Err(unknown_content(file, bytes)),
+    }
+}
+
+fn unknown_content(file: &str, bytes: &[u8]) -> FormatError {
+    let readable: Vec<&str> = [Format::Anim, Format::Bvh, Format::Acz]
+        .iter()
+        .map(|f| f.signature())
+        .collect();
+    let head: String = String::from_utf8_lossy(&bytes[..bytes.len().min(24)])
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
+    FormatError::Unsupported(format!(
+        "{file}: not a file animcurve reads (expected {}); it starts with '{}'",
+        readable.join(", "),
+        head.trim_end()
+    ))
+}
+
+/// Read a file by its content.
+pub fn load(path: &Path) -> Result<Loaded, FormatError> {
+    parse(&path.display().to_string(), &read_bytes(path)?)
+}
+
+/// Read any file the project reads as a clip, by its content.
+pub fn load_clip(path: &Path) -> Result<Clip, FormatError> {
+    load(path)?.to_clip(&path.display().to_string())
+}
+
+/// The format `command` writes to `path`, chosen by its extension among `writes`; any
+/// other extension (or none) is refused, naming what the command writes.
+pub fn output_format(path: &Path, command: &str, writes: &[Format]) -> Result<Format, FormatError> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    if let Some(f) = writes.iter().find(|f| ext.as_deref() == Some(f.extension())) {
+        return Ok(*f);
+    }
+    let names: Vec<String> = writes.iter().map(|f| f.to_string()).collect();
+    let list = match names.as_slice() {
+        [one] => format!("{one} files; name the output with that extension"),
+        [init @ .., last] => format!(
+            "{} or {last} files; name the output with one of those extensions",
+            init.join(", ")
+        ),
+        [] => "nothing".to_string(),
+    };
+    let has = ext.map_or_else(|| "no extension".to_string(), |e| format!("'.{e}'"));
+    Err(FormatError::Unsupported(format!(
+        "{}: {command} writes {list} (it has {has})",
+        path.display()
+    )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn content_decides_not_the_name() {
+        assert_eq!(detect(b"\xEF\xBB\xBF\r\n\tHIERARCHY"), Some(Format::Bvh));
+        assert_eq!(detect(b"animation{"), Some(Format::Anim));
+        assert_eq!(detect(b"balljoint root {"), Some(Format::Skel));
+        assert_eq!(detect(b"ACZ1"), Some(Format::Acz));
+        assert_eq!(detect(b""), None);
+        assert_eq!(detect(b"animations {"), None);
+        assert_eq!(detect(b"   "), None);
+        let e = parse("x.anim", b"\x89PNG\r\n\x1a\n").unwrap_err().to_string();
+        assert!(
+            e.starts_with("x.anim: not a file animcurve reads (expected an .anim text"),
+            "{e}"
+        );
+        assert!(e.ends_with("it starts with '\u{fffd}PNG'"), "{e}");
+        let e = parse("walker.anim", b"balljoint r { }").unwrap_err().to_string();
+        assert!(e.contains("this is a skeleton"), "{e}");
+    }
+
+    #[test]
+    fn writers_take_only_their_extensions() {
+        let two = [Format::Csv, Format::Bvh];
+        assert_eq!(output_format(Path::new("a/b.CSV"), "bake", &two).unwrap(), Format::Csv);
+        let e = output_format(Path::new("x.anim"), "bake", &two)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "x.anim: bake writes .csv or .bvh files; name the output with one of those extensions (it has '.anim')"
+        );
+        let e = output_format(Path::new("out"), "fit", &[Format::Anim])
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "out: fit writes .anim files; name the output with that extension (it has no extension)"
+        );
+    }
+}

@@ -1,0 +1,56 @@
+//! Sizes the library refuses to go past, so that a tiny file or one bad argument cannot
+//! ask for gigabytes. Every size that comes from a file or an argument is checked here
+//! before anything is allocated; the errors name the limit.
+
+/// The most samples one channel may hold or be resampled to: 2^24 (16,777,216), 38 hours
+/// at 120 fps. Raw and compressed channels, fitting at a rate and resampling all check it.
+pub const MAX_SAMPLES: usize = 1 << 24;
+
+/// The most values (frames x channels) one baked clip may hold: 2^26 (67,108,864),
+/// 256 MiB of `f32`.
+pub const MAX_BAKED_VALUES: usize = 1 << 26;
+
+/// How many samples `count` of `what` a span of `seconds` takes at `period` seconds a
+/// sample (`floor(seconds / period) + 1`), refused past [`MAX_SAMPLES`] or when the
+/// numbers cannot give a count (not finite, period not positive).
+pub fn samples_over(seconds: f64, period: f64) -> Result<usize, TooManySamples> {
+    let count = (seconds / period + 1e-9).floor() + 1.0;
+    if !(period.is_finite() && period > 0.0 && seconds.is_finite() && count.is_finite()) || count > MAX_SAMPLES as f64 {
+        return Err(TooManySamples { seconds, period, count });
+    }
+    Ok(count.max(1.0) as usize)
+}
+
+/// A resampling that would need more samples than [`MAX_SAMPLES`].
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error(
+    "{} s at one sample every {} s needs {} samples; the limit is {MAX_SAMPLES} a channel",
+    format_f64(*.seconds), format_f64(*.period), format_f64(.count.floor())
+)]
+pub struct TooManySamples {
+    /// The span's length.
+    pub seconds: f64,
+    /// Seconds per sample.
+    pub period: f64,
+    /// The samples it would take.
+    pub count: f64,
+}
+
+use crate::format::format_f64;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn counts_are_floor_plus_one_and_refused_past_the_limit() {
+        assert_eq!(samples_over(1.0, 0.25), Ok(5));
+        assert_eq!(samples_over(0.0, 0.1), Ok(1));
+        assert!(samples_over(1e12, 0.01).is_err());
+        assert!(samples_over(1.0, 1e-300).is_err());
+        assert!(samples_over(f64::NAN, 0.1).is_err());
+        assert!(samples_over(1.0, 0.0).is_err());
+        let e = samples_over(1e10, 1.0).unwrap_err().to_string();
+        assert!(e.contains("the limit is 16777216"), "{e}");
+    }
+}
