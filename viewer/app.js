@@ -5,10 +5,10 @@
 // turns mouse and keys into calls. `window.animcurveView` is the page's scripting
 // interface (used by the browser tests, handy in the console).
 
-import init, { Viewer, format_number } from "/pkg/animcurve_wasm.js";
+import init, {
+  Viewer, format_number, tangent_rule_words, incoming_rule_words, extrapolation_words,
+} from "/pkg/animcurve_wasm.js";
 
-const RULES = ["flat", "linear", "smooth", "fixed", "step", "clamped", "mean"];
-const EXTRAPOLATIONS = ["constant", "linear", "cycle", "cycle_offset", "bounce"];
 const PALETTE = ["#5aa9ff", "#ff8a5b", "#5fd08a", "#d77cff", "#ffd25b", "#4fd6d6", "#ff6b9a",
   "#a3c85a", "#8f9bff", "#e0a46b", "#6be0a8", "#ff9de2"];
 const MARGIN = { left: 64, top: 26, right: 12, bottom: 22 };
@@ -77,10 +77,11 @@ async function start() {
     $("fps").value = String(fps);
   }
   state.fps = +$("fps").value;
-  fillSelect($("extrap-before"), EXTRAPOLATIONS);
-  fillSelect($("extrap-after"), EXTRAPOLATIONS);
-  fillSelect($("rule-in"), RULES.filter((r) => r !== "step"));
-  fillSelect($("rule-out"), RULES);
+  // The words come from the core, so the menus cannot drift from what it accepts.
+  fillSelect($("extrap-before"), extrapolation_words());
+  fillSelect($("extrap-after"), extrapolation_words());
+  fillSelect($("rule-in"), incoming_rule_words());
+  fillSelect($("rule-out"), tangent_rule_words());
   refreshChannels();
   const n = state.channels.length;
   const initial = n <= 8 ? [...Array(n).keys()] : [0, 1, 2].filter((i) => i < n);
@@ -202,11 +203,28 @@ function scales() {
   return { sx: r.w / (state.view.t1 - state.view.t0), sy: r.h / (state.view.v1 - state.view.v0) };
 }
 
+// The largest magnitude the view takes. Past it a span overflows (hi - lo is Infinity),
+// grid steps vanish beside their values and the page once threw and drew nothing.
+const MAX_VIEW = 1e150;
+
+// `[lo, hi]` clamped to what can be drawn, widened when it is one value (relative to its
+// size, so 1e20 gets a visible span), then padded by `padBefore`/`padAfter` of its width.
+function viewRange(lo, hi, padBefore, padAfter) {
+  lo = Math.max(-MAX_VIEW, Math.min(MAX_VIEW, lo));
+  hi = Math.max(-MAX_VIEW, Math.min(MAX_VIEW, hi));
+  const size = Math.max(Math.abs(lo), Math.abs(hi));
+  if (!(hi - lo >= Math.max(1e-9, size * 1e-9))) {
+    const half = Math.max(1, size * 1e-6);
+    lo -= half;
+    hi += half;
+  }
+  const w = hi - lo;
+  return [lo - padBefore * w, hi + padAfter * w];
+}
+
 function frameAll() {
   const [a, b] = state.viewer.range();
-  const len = b > a ? b - a : 1;
-  const t0 = a - 0.25 * len;
-  const t1 = b + 1.25 * len;
+  const [t0, t1] = viewRange(a, b, 0.25, 1.25);
   let lo = Infinity;
   let hi = -Infinity;
   const r = plotRect();
@@ -229,12 +247,8 @@ function frameAll() {
     lo = -1;
     hi = 1;
   }
-  if (hi - lo < 1e-9) {
-    lo -= 1;
-    hi += 1;
-  }
-  const pad = 0.1 * (hi - lo);
-  state.view = { t0, t1, v0: lo - pad, v1: hi + pad };
+  const [v0, v1] = viewRange(lo, hi, 0.1, 0.1);
+  state.view = { t0, t1, v0, v1 };
   draw();
 }
 
@@ -342,7 +356,9 @@ function drawGrid(ctx, r, W, H) {
   const vStep = niceStep(60 / sy);
   ctx.textAlign = "right";
   ctx.textBaseline = "middle";
-  for (let v = Math.ceil(state.view.v0 / vStep) * vStep; v <= state.view.v1; v += vStep) {
+  // Each loop is capped: far from zero, v + step can equal v.
+  let lines = 0;
+  for (let v = Math.ceil(state.view.v0 / vStep) * vStep; v <= state.view.v1 && lines++ < 200; v += vStep) {
     const y = Math.round(vy(v)) + 0.5;
     ctx.strokeStyle = Math.abs(v) < vStep * 1e-6 ? css("--grid-strong") : css("--grid");
     ctx.beginPath();
@@ -356,7 +372,8 @@ function drawGrid(ctx, r, W, H) {
   const tStep = niceStep(90 / sx);
   ctx.textAlign = "center";
   ctx.textBaseline = "top";
-  for (let t = Math.ceil(state.view.t0 / tStep) * tStep; t <= state.view.t1; t += tStep) {
+  lines = 0;
+  for (let t = Math.ceil(state.view.t0 / tStep) * tStep; t <= state.view.t1 && lines++ < 200; t += tStep) {
     const x = Math.round(tx(t)) + 0.5;
     ctx.strokeStyle = css("--grid");
     ctx.beginPath();
@@ -389,7 +406,8 @@ function drawGrid(ctx, r, W, H) {
   ctx.fillStyle = css("--muted");
   ctx.textBaseline = "top";
   ctx.beginPath();
-  for (let f = f0; f <= f1; f += every) {
+  lines = 0;
+  for (let f = f0; f <= f1 && lines++ < 2000; f += every) {
     const x = Math.round(tx(f / state.fps)) + 0.5;
     const major = f % (every * 5) === 0;
     ctx.moveTo(x, r.y - 2);

@@ -203,6 +203,27 @@ test("draws every selected curve, reads values at the cursor equal to the CLI", 
   });
 });
 
+test("values and times near +-1e308 draw without throwing; menus list the core's words", async () => {
+  const dir = mkdtempSync(join(tmpdir(), "animcurve-view-"));
+  const file = join(dir, "huge.anim");
+  writeFileSync(file, "animation {\n  range 0 1\n  numchannels 2\n" +
+    "  channel {\n    extrapolate linear linear\n    keys 2 {\n      0 -1.7e308 linear linear\n      1 1.7e308 linear linear\n    }\n  }\n" +
+    "  channel {\n    extrapolate constant constant\n    keys 2 {\n      -1.7e308 0 flat flat\n      1.7e308 1e300 flat flat\n    }\n  }\n}\n");
+  return withServer(file, [], async (server) => {
+    const page = await open(server);
+    await page.waitForTimeout(200);
+    assert.deepEqual(page.problems, [], "no exception on the page");
+    assert.equal(await page.getAttribute("#graph", "data-curves"), "2");
+    const view = await page.evaluate(() => window.animcurveView.state.view);
+    for (const v of Object.values(view)) assert.ok(Number.isFinite(v), `a finite view: ${JSON.stringify(view)}`);
+    // The menus: every word the core knows, in its order, step only outgoing.
+    const outgoing = await page.locator("#rule-out option").allTextContents();
+    const incoming = await page.locator("#rule-in option").allTextContents();
+    assert.deepEqual(outgoing, ["flat", "linear", "smooth", "fixed", "step", "clamped", "mean"]);
+    assert.deepEqual(incoming, outgoing.filter((w) => w !== "step"));
+  });
+});
+
 async function drag(page, from, to) {
   await page.mouse.move(from.x, from.y);
   await page.mouse.down();

@@ -17,10 +17,10 @@ from conftest import ROOT, cli
         (lambda: Channel([(0, 0)], before="sideways"), "expected an extrapolation mode"),
         (lambda: Channel.expression("sin(t"), r"column 6: expected '\)' closing sin"),
         (lambda: Channel.from_numpy([1.0, float("inf")], rate=10), "sample 1 must be a finite number"),
-        (lambda: Channel.from_numpy([1.0], rate=-1), "sample rate must be a positive"),
+        (lambda: Channel.from_numpy([1.0], rate=-1), "rate: expected frames per second, a finite number > 0, found -1"),
         (lambda: Clip([("a", Channel()), ("a", Channel())]), "already in the clip"),
         (lambda: Clip(range=(1.0, 0.0)), "a clip range must be finite"),
-        (lambda: Clip({"a": Channel([(0, 0)])}).fit(-1.0), "tolerance must be a finite number"),
+        (lambda: Clip({"a": Channel([(0, 0)])}).fit(-1.0), "tolerance: expected a finite tolerance >= 0, found -1"),
         (lambda: Clip({"a": Channel([(0, 0)])}).bake(0.0), "bake rate must be a positive"),
     ],
 )

@@ -247,8 +247,7 @@ pub struct AccuracyArgs {
 impl AccuracyArgs {
     /// Checked: the tolerance for a channel by name (rotations may have their own).
     fn tolerance_for(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
-        check_tolerances(self.tolerance, self.rotation_tolerance)?;
-        check_rate(self.rate)?;
+        animcurve::fit::check_accuracy(self.tolerance, self.rotation_tolerance, self.rate).map_err(flag_error)?;
         Ok(animcurve::fit::tolerance_by_name(
             self.tolerance,
             self.rotation_tolerance,
@@ -345,28 +344,13 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     Ok(())
 }
 
-/// A rate in frames per second that sampling can use: positive, finite, and with a
-/// period (1 / rate) that is finite too.
-fn check_rate(rate: f64) -> Result<()> {
-    if !(rate.is_finite() && rate > 0.0 && (1.0 / rate).is_finite()) {
-        return Err(message(format!(
-            "--rate: expected frames per second, a finite number > 0, found {}",
-            format_f64(rate)
-        )));
-    }
-    Ok(())
+/// A bad accuracy argument, named as the command line spells it (`--rotation-tolerance`).
+fn flag_error(e: animcurve::fit::BadArgument) -> CliError {
+    message(format!("--{}: {}", e.name.replace('_', "-"), e.message()))
 }
 
-fn check_tolerances(tolerance: f64, rotation: Option<f64>) -> Result<()> {
-    for (flag, v) in [("--tolerance", Some(tolerance)), ("--rotation-tolerance", rotation)] {
-        if let Some(v) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
-            return Err(message(format!(
-                "{flag}: expected a finite tolerance >= 0, found {}",
-                format_f64(v)
-            )));
-        }
-    }
-    Ok(())
+fn check_rate(rate: f64) -> Result<()> {
+    animcurve::fit::check_rate(rate).map_err(flag_error)
 }
 
 fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {

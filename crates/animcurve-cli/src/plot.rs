@@ -26,7 +26,7 @@ pub const MAX_DRAWN: f64 = 1e150;
 /// side), widened when it is a single value, or refused when it cannot be drawn (nothing
 /// finite, or past [`MAX_DRAWN`]).
 fn axis(lo: f64, hi: f64, pad: f64, what: &str) -> Result<(f64, f64), String> {
-    if !(lo <= hi) {
+    if lo.is_nan() || hi.is_nan() || lo > hi {
         return Err(format!("no finite {what} to draw"));
     }
     if lo < -MAX_DRAWN || hi > MAX_DRAWN {

@@ -3,17 +3,19 @@
 //! It listens on 127.0.0.1 only, serves the page and the WebAssembly build of the core from
 //! inside the binary, hands the page the file's bytes, and writes edits back atomically.
 //! Requests must name this server as their `Host` (and, for saves, their `Origin`), so a web
-//! page elsewhere cannot reach it through DNS rebinding or a cross-site form.
+//! page elsewhere cannot reach it through DNS rebinding or a cross-site form. Each request is
+//! served on its own thread (at most [`MAX_IN_FLIGHT`] at once), so a client that is slow to
+//! send its body blocks nobody else.
 
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 use std::time::Duration;
 
 use tiny_http::{Header, Method, Request, Response, Server};
 
-use crate::commands::{load, CliError};
+use crate::commands::CliError;
 
 /// Arguments of `animcurve view`.
 #[derive(clap::Args, Debug)]
@@ -45,6 +47,20 @@ const WASM: Option<(&str, &[u8])> = None;
 /// few megabytes).
 const SAVE_LIMIT: usize = 256 << 20;
 
+/// Requests served at once. Each has its own thread, so a client that declares a body and
+/// sends it slowly (or never) holds only its own; past this many, a request is answered
+/// 503 at once instead of waiting behind them.
+const MAX_IN_FLIGHT: usize = 32;
+
+/// Counts a request in flight for as long as it lives (also when its handler panics).
+struct InFlight(Arc<AtomicUsize>);
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        self.0.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
 fn header(name: &str, value: &str) -> Header {
     // Both are ASCII constants or numbers here, which tiny_http always accepts.
     Header::from_bytes(name.as_bytes(), value.as_bytes()).expect("ASCII header")
@@ -63,6 +79,8 @@ fn error_reply(status: u16, text: &str) -> Response<std::io::Cursor<Vec<u8>>> {
 
 struct Session {
     file: PathBuf,
+    /// The file's content is `.anim` (whatever its name): only that is saved back.
+    editable: bool,
     skel: Option<PathBuf>,
     port: u16,
 }
@@ -71,10 +89,6 @@ impl Session {
     fn base_name(p: &Path) -> String {
         p.file_name()
             .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
-    }
-
-    fn is_anim(&self) -> bool {
-        self.file.extension().is_some_and(|e| e.eq_ignore_ascii_case("anim"))
     }
 
     /// True when the request names this server (loopback, this port).
@@ -117,7 +131,7 @@ impl Session {
                         "file": Session::base_name(&self.file),
                         "path": self.file.display().to_string(),
                         "skel": self.skel.as_deref().map(Session::base_name),
-                        "editable": self.is_anim(),
+                        "editable": self.editable,
                     }),
                 ),
                 (Method::Get, "/api/file") => file_reply(&self.file),
@@ -141,7 +155,7 @@ impl Session {
     }
 
     fn save(&self, req: &mut Request) -> Response<std::io::Cursor<Vec<u8>>> {
-        if !self.is_anim() {
+        if !self.editable {
             return error_reply(400, "only .anim files are saved; this one is shown read-only");
         }
         let mut body = Vec::new();
@@ -198,7 +212,8 @@ fn file_reply(path: &Path) -> Response<std::io::Cursor<Vec<u8>>> {
 /// `animcurve view FILE [--skel SKEL] [--port N]`: serve until Ctrl-C.
 pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     // Refuse a bad file now, in the terminal, rather than later in the page.
-    load(&args.file)?;
+    let loaded = animcurve_io::registry::load(&args.file)?;
+    loaded.to_clip(&args.file.display().to_string())?;
     if let Some(skel) = &args.skel {
         animcurve_io::skel::load(skel)?;
     }
@@ -218,18 +233,35 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     let flag = Arc::clone(&stop);
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
         .map_err(|e| CliError::Message(format!("cannot catch Ctrl-C: {e}")))?;
-    let session = Session {
+    let session = Arc::new(Session {
         file: args.file.clone(),
+        editable: loaded.format() == animcurve_io::registry::Format::Anim,
         skel: args.skel.clone(),
         port,
-    };
+    });
+    let in_flight = Arc::new(AtomicUsize::new(0));
     println!(
         "animcurve view: {} at http://127.0.0.1:{port}/ (Ctrl-C to stop)",
         args.file.display()
     );
     while !stop.load(Ordering::SeqCst) {
         match server.recv_timeout(Duration::from_millis(100)) {
-            Ok(Some(req)) => session.handle(req),
+            Ok(Some(req)) => {
+                if in_flight.fetch_add(1, Ordering::SeqCst) >= MAX_IN_FLIGHT {
+                    in_flight.fetch_sub(1, Ordering::SeqCst);
+                    let _ = req.respond(error_reply(503, "busy: too many requests at once; try again"));
+                    continue;
+                }
+                let guard = InFlight(Arc::clone(&in_flight));
+                let session = Arc::clone(&session);
+                let spawned = std::thread::Builder::new().name("view-request".into()).spawn(move || {
+                    let _guard = guard;
+                    session.handle(req);
+                });
+                if let Err(e) = spawned {
+                    eprintln!("animcurve view: cannot start a thread for a request: {e}");
+                }
+            }
             Ok(None) => {}
             Err(e) => return Err(CliError::Message(format!("the server stopped: {e}"))),
         }

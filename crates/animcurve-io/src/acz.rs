@@ -25,9 +25,12 @@
 //! let bytes = animcurve_io::acz::to_bytes(&clip).unwrap();
 //! let back = animcurve_io::acz::from_bytes("x.acz", &bytes).unwrap();
 //! assert_eq!(back.channels()[0].evaluate(0.2), clip.channels()[0].evaluate(0.2));
+//! // A cut file fails its checksum; as version 1 (no checksum) it says what is missing.
 //! let err = animcurve_io::acz::from_bytes("x.acz", &bytes[..30]).unwrap_err();
-//! // Header 24 bytes, name length 2, name 1: the start time begins at byte 27.
-//! assert_eq!(err.to_string(), "x.acz: byte 27: expected the start time (8 bytes), found the end of the file");
+//! assert!(err.to_string().ends_with("the file is damaged"), "{err}");
+//! let v1 = [b"ACZ1".as_slice(), &bytes[4..30]].concat();
+//! let err = animcurve_io::acz::from_bytes("x.acz", &v1).unwrap_err();
+//! assert_eq!(err.to_string(), "x.acz: byte 4: the file claims 1 channels but its 30 bytes hold at most 0");
 //! let mut flipped = bytes.clone();
 //! flipped[40] ^= 4;
 //! let err = animcurve_io::acz::from_bytes("x.acz", &flipped).unwrap_err();

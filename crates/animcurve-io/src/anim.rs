@@ -64,7 +64,21 @@ pub fn save(path: impl AsRef<Path>, anim: &AnimFile) -> Result<(), FormatError> 
     write_atomic(path.as_ref(), to_string(anim).as_bytes())
 }
 
-const RULE_WORDS: &str = "a tangent rule (flat, linear, smooth, clamped, mean, step, or a number)";
+/// What a tangent position in the file may hold: a rule word (`fixed` is written as its
+/// slope, so it is not a word here) or a number.
+fn rule_words(incoming: bool) -> String {
+    let rules = TangentRule::ALL
+        .into_iter()
+        .filter(|r| *r != TangentRule::Fixed && !(incoming && *r == TangentRule::Step));
+    if incoming {
+        format!(
+            "an incoming tangent rule ({}, or a number; 'step' is outgoing only)",
+            TangentRule::words(rules)
+        )
+    } else {
+        format!("a tangent rule ({}, or a number)", TangentRule::words(rules))
+    }
+}
 
 /// Parse `.anim` text; `file` names it in errors.
 pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
@@ -202,17 +216,17 @@ fn parse_keys<'a>(tokens: &mut Tokens<'a>) -> Result<Vec<(Key, Token<'a>)>, Pars
 }
 
 fn parse_tangent(tokens: &mut Tokens<'_>, incoming: bool) -> Result<(TangentRule, f64), ParseError> {
-    let t = tokens.expect_any(RULE_WORDS)?;
+    // The words are built only for a message, never per key.
+    let Some(t) = tokens.next_token() else {
+        return Err(tokens.error_at(None, rule_words(false)));
+    };
     if let Some(slope) = crate::text::parse_finite(t.text) {
         return Ok((TangentRule::Fixed, slope));
     }
     match TangentRule::from_name(t.text) {
-        Some(TangentRule::Step) if incoming => Err(tokens.error_at(
-            Some(t),
-            "an incoming tangent rule (flat, linear, smooth, clamped, mean, or a number; 'step' is outgoing only)",
-        )),
+        Some(TangentRule::Step) if incoming => Err(tokens.error_at(Some(t), rule_words(true))),
         Some(rule) if rule != TangentRule::Fixed => Ok((rule, 0.0)),
-        _ => Err(tokens.error_at(Some(t), RULE_WORDS)),
+        _ => Err(tokens.error_at(Some(t), rule_words(false))),
     }
 }
 

@@ -96,7 +96,7 @@ fn bad_input_says_where_and_what() {
         ("animation {\n numchannels 1\n channel { keys 0 { } }\n channel { keys 0 { } } }", "e.anim:4:2: expected '}' after 1 channels (numchannels 1), found 'channel'"),
         ("animation { channel { keys 2 {\n 0 1 flat flat\n } } }", "e.anim:3:2: expected key 2 of 2 (keys 2), the block closed early, found '}'"),
         ("animation { channel { keys 1 {\n 0 1 flat flat\n 1 2 flat flat } } }", "e.anim:3:2: expected '}' after 1 keys (keys 1), found '1'"),
-        ("animation { channel { keys 1 {\n  0 1 smoth flat } } }", "e.anim:2:7: expected a tangent rule (flat, linear, smooth, clamped, mean, step, or a number), found 'smoth'"),
+        ("animation { channel { keys 1 {\n  0 1 smoth flat } } }", "e.anim:2:7: expected a tangent rule (flat, linear, smooth, step, clamped, mean, or a number), found 'smoth'"),
         ("animation { channel { keys 1 {\n  0 1 step flat } } }", "e.anim:2:7: expected an incoming tangent rule (flat, linear, smooth, clamped, mean, or a number; 'step' is outgoing only), found 'step'"),
         ("animation { channel { extrapolate cycle wobble } }", "e.anim:1:41: expected an extrapolation mode (constant, linear, cycle, cycle_offset or bounce), found 'wobble'"),
         ("animation { channel 3 { } }", "e.anim:1:21: expected '{' or channel index 0, found '3'"),

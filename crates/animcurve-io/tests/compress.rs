@@ -173,14 +173,22 @@ fn non_finite_samples_are_refused_and_codes_are_fixed_numbers() {
     }
     assert_eq!(acz::extrapolation_from_code(5), None);
     for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
-        let e = acz::from_bytes("r.acz", &raw64_v1(&[1.0, bad, 3.0])).unwrap_err().to_string();
-        assert!(e.contains("r.acz: channel 0 ('x'): sample 1 decodes to") && e.contains("samples must be finite"), "{e}");
+        let e = acz::from_bytes("r.acz", &raw64_v1(&[1.0, bad, 3.0]))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("r.acz: channel 0 ('x'): sample 1 decodes to") && e.contains("samples must be finite"),
+            "{e}"
+        );
     }
     // A channel count the bytes cannot hold is refused before anything else.
     let mut many = raw64_v1(&[1.0]);
     many[4..8].copy_from_slice(&u32::MAX.to_le_bytes());
     let e = acz::from_bytes("r.acz", &many).unwrap_err().to_string();
-    assert!(e.contains("byte 4: the file claims 4294967295 channels but its 81 bytes hold at most 1"), "{e}");
+    assert!(
+        e.contains("byte 4: the file claims 4294967295 channels but its 81 bytes hold at most 1"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -215,7 +223,10 @@ fn corrupt_files_say_which_byte() {
     // Version 1 is version 2 without the trailing checksum: it still reads, to the same clip.
     assert_eq!(&bytes[..4], b"ACZ2");
     let v1 = [b"ACZ1".as_slice(), &bytes[4..bytes.len() - 4]].concat();
-    assert_eq!(acz::from_bytes("c.acz", &v1).unwrap(), acz::from_bytes("c.acz", &bytes).unwrap());
+    assert_eq!(
+        acz::from_bytes("c.acz", &v1).unwrap(),
+        acz::from_bytes("c.acz", &bytes).unwrap()
+    );
     // Structure errors, on version 1 (in version 2 the checksum speaks first).
     let mut extra = v1.clone();
     extra.push(0);

@@ -4,7 +4,7 @@
 use animcurve::skeleton::Skeleton;
 use animcurve::{AnyChannel, Channel, Clip, Extrapolation, Key, Query, TangentRule};
 use animcurve_io::anim::{self, AnimFile};
-use animcurve_io::bvh::{self, Bvh};
+use animcurve_io::bvh::Bvh;
 
 /// Why the viewer refused something; the text is shown to the user as is.
 #[derive(Debug, Clone, PartialEq)]
@@ -72,25 +72,16 @@ pub struct Document {
 const UNDO_LIMIT: usize = 500;
 
 impl Document {
-    /// Open a file's bytes; the extension of `file_name` picks the format.
+    /// Open a file's bytes; their content picks the format (the registry of `animcurve-io`,
+    /// as the CLI and Python read), `file_name` only names it in messages.
     pub fn open(file_name: &str, bytes: &[u8]) -> Result<Document> {
-        let ext = file_name.rsplit('.').next().unwrap_or("").to_ascii_lowercase();
-        let text = || std::str::from_utf8(bytes).map_err(|e| Refusal(format!("{file_name}: not UTF-8 text ({e})")));
-        let (format, anim_range, clip, rig) = match ext.as_str() {
-            "anim" => {
-                let a = anim::parse(file_name, text()?).map_err(|e| Refusal(e.to_string()))?;
-                (SourceFormat::Anim, a.range, animcurve_io::anim_to_clip(&a), None)
-            }
-            "bvh" => {
-                let b = bvh::parse(file_name, text()?).map_err(|e| Refusal(e.to_string()))?;
-                let clip = b.to_clip().map_err(|e| Refusal(format!("{file_name}: {e}")))?;
-                (SourceFormat::Bvh, None, clip, Some(Rig::Bvh(b)))
-            }
-            "acz" => {
-                let clip = animcurve_io::acz::from_bytes(file_name, bytes).map_err(|e| Refusal(e.to_string()))?;
-                (SourceFormat::Acz, None, clip, None)
-            }
-            _ => return refuse(format!("{file_name}: unknown file type (expected .anim, .bvh or .acz)")),
+        use animcurve_io::registry::{self, Loaded};
+        let loaded = registry::parse(file_name, bytes).map_err(|e| Refusal(e.to_string()))?;
+        let clip = loaded.to_clip(file_name).map_err(|e| Refusal(e.to_string()))?;
+        let (format, anim_range, rig) = match loaded {
+            Loaded::Anim(a) => (SourceFormat::Anim, a.range, None),
+            Loaded::Bvh(b) => (SourceFormat::Bvh, None, Some(Rig::Bvh(b))),
+            Loaded::Acz(_) => (SourceFormat::Acz, None, None),
         };
         Ok(Document {
             file_name: file_name.to_string(),
@@ -287,16 +278,10 @@ impl Document {
         Ok(())
     }
 
-    /// Set key `k`'s rules by name (flat, linear, smooth, fixed, step, clamped, mean). `fixed`
+    /// Set key `k`'s rules by name ([`TangentRule::ALL`]'s words). `fixed`
     /// keeps the slopes the key has now.
     pub fn set_rules(&mut self, i: usize, k: usize, rule_in: &str, rule_out: &str) -> Result<()> {
-        let parse = |w: &str| {
-            TangentRule::from_name(w).ok_or_else(|| {
-                Refusal(format!(
-                    "unknown tangent rule '{w}' (expected flat, linear, smooth, fixed, step, clamped or mean)"
-                ))
-            })
-        };
+        let parse = |w: &str| w.parse::<TangentRule>().map_err(|e| Refusal(e.to_string()));
         let (rin, rout) = (parse(rule_in)?, parse(rule_out)?);
         self.edit(i, |ch| {
             let key = *ch

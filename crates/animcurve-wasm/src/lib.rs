@@ -273,3 +273,30 @@ impl Viewer {
 pub fn format_number(x: f64) -> String {
     format_f64(x)
 }
+
+/// Every tangent rule's word, in the core's order (the page's menus ask here rather than
+/// keeping their own list).
+#[wasm_bindgen]
+pub fn tangent_rule_words() -> Vec<String> {
+    animcurve::TangentRule::ALL
+        .iter()
+        .map(|r| r.name().to_string())
+        .collect()
+}
+
+/// The rules an incoming side may take (all but `step`).
+#[wasm_bindgen]
+pub fn incoming_rule_words() -> Vec<String> {
+    animcurve::TangentRule::incoming()
+        .map(|r| r.name().to_string())
+        .collect()
+}
+
+/// Every extrapolation mode's word, in the core's order.
+#[wasm_bindgen]
+pub fn extrapolation_words() -> Vec<String> {
+    animcurve::Extrapolation::ALL
+        .iter()
+        .map(|e| e.name().to_string())
+        .collect()
+}

@@ -69,7 +69,10 @@ fn rules_extrapolation_add_and_delete_go_through_the_channel_rules() {
     let err = doc.set_rules(0, 1, "step", "flat").unwrap_err().0;
     assert!(err.contains("outgoing rule only"), "{err}");
     let err = doc.set_rules(0, 1, "wobbly", "flat").unwrap_err().0;
-    assert!(err.contains("unknown tangent rule 'wobbly'"), "{err}");
+    assert_eq!(
+        err,
+        "expected a tangent rule (flat, linear, smooth, fixed, step, clamped, mean), found 'wobbly'"
+    );
 
     doc.set_extrapolation(0, "bounce", "cycle_offset").unwrap();
     let ch = doc.clip().channels()[0].as_keyframe().unwrap();
@@ -126,7 +129,10 @@ fn bvh_and_compressed_files_open_read_only() {
     let doc = Document::open("tiny.acz", &acz).unwrap();
     assert!(!doc.editable());
     let err = Document::open("x.txt", b"hello").unwrap_err().0;
-    assert!(err.contains("unknown file type"), "{err}");
+    assert!(err.starts_with("x.txt: not a file animcurve reads"), "{err}");
+    // The content decides, as in the CLI: a compressed clip named .anim opens read-only.
+    let doc = Document::open("renamed.anim", &acz).unwrap();
+    assert!(!doc.editable());
     let err = Document::open("bad.anim", b"animation { range 0 1 numchannels x")
         .unwrap_err()
         .0;

@@ -98,7 +98,8 @@ impl BakedClip {
         let (start, end) = clip.range();
         let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
         let channels = clip.len();
-        if !(frames_f * channels.max(1) as f64 <= MAX_BAKED_VALUES as f64) {
+        let values = frames_f * channels.max(1) as f64;
+        if values.is_nan() || values > MAX_BAKED_VALUES as f64 {
             return Err(BakeError::TooLong {
                 seconds: end - start,
                 rate,

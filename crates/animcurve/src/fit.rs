@@ -410,6 +410,55 @@ pub fn tolerance_by_name(tolerance: f64, rotation: Option<f64>) -> impl Fn(&str)
     }
 }
 
+/// An accuracy argument that cannot work, named as the library calls it (`tolerance`,
+/// `rotation_tolerance`, `rate`); each front end spells the name its own way (`--rate`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BadArgument {
+    /// The argument's name.
+    pub name: &'static str,
+    /// What it must be.
+    pub expected: &'static str,
+    /// What it was.
+    pub found: f64,
+}
+
+impl BadArgument {
+    /// The message after the argument's name: `expected ..., found ...`.
+    pub fn message(&self) -> String {
+        format!("expected {}, found {}", self.expected, crate::format_f64(self.found))
+    }
+}
+
+/// Check the arguments that fitting and compressing a clip share: tolerances finite and
+/// `>= 0`, a sample rate (per second) finite and `> 0` whose period `1 / rate` is finite.
+pub fn check_accuracy(tolerance: f64, rotation_tolerance: Option<f64>, rate: f64) -> Result<(), BadArgument> {
+    for (name, v) in [
+        ("tolerance", Some(tolerance)),
+        ("rotation_tolerance", rotation_tolerance),
+    ] {
+        if let Some(found) = v.filter(|v| !(v.is_finite() && *v >= 0.0)) {
+            return Err(BadArgument {
+                name,
+                expected: "a finite tolerance >= 0",
+                found,
+            });
+        }
+    }
+    check_rate(rate)
+}
+
+/// Check a sample rate in frames per second (fitting, compressing, baking).
+pub fn check_rate(rate: f64) -> Result<(), BadArgument> {
+    if !(rate.is_finite() && rate > 0.0 && (1.0 / rate).is_finite()) {
+        return Err(BadArgument {
+            name: "rate",
+            expected: "frames per second, a finite number > 0",
+            found: rate,
+        });
+    }
+    Ok(())
+}
+
 /// Fit every channel of a clip in parallel: raw channels from their samples, other kinds
 /// sampled every `period` seconds over their key range (or the clip's range).
 /// `tolerance_for(name)` gives each channel's tolerance. Returns the fitted clip (same

@@ -87,6 +87,29 @@ impl TangentRule {
     pub fn from_name(word: &str) -> Option<TangentRule> {
         TangentRule::ALL.into_iter().find(|r| r.name() == word)
     }
+
+    /// The rules that may end a key's incoming side (all but `step`, which is outgoing only).
+    pub fn incoming() -> impl Iterator<Item = TangentRule> {
+        TangentRule::ALL.into_iter().filter(|r| *r != TangentRule::Step)
+    }
+
+    /// The words of `rules`, comma separated (`"flat, linear, smooth"`): the one place
+    /// messages and menus get the rule words from.
+    pub fn words(rules: impl IntoIterator<Item = TangentRule>) -> String {
+        rules.into_iter().map(TangentRule::name).collect::<Vec<_>>().join(", ")
+    }
+}
+
+/// A word that names no tangent rule.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a tangent rule ({words}), found '{0}'", words = TangentRule::words(TangentRule::ALL))]
+pub struct UnknownRule(pub String);
+
+impl std::str::FromStr for TangentRule {
+    type Err = UnknownRule;
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        TangentRule::from_name(word).ok_or_else(|| UnknownRule(word.to_string()))
+    }
 }
 
 impl fmt::Display for TangentRule {

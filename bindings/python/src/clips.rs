@@ -1,0 +1,409 @@
+//! Clips and their playback forms: `Clip` (fit, compress, compile, bake, play),
+//! `CompiledClip`, `BakedClip`, `Player`, and the reports of fitting and compressing.
+
+use std::sync::Arc;
+
+use animcurve::baked::BakedClip as RsBaked;
+use animcurve::compiled::{CompiledClip as RsCompiled, CompiledContext};
+use animcurve::compress::{compress_clip_preferring, Prefer};
+use animcurve::fit::fit_clip;
+use animcurve::{AnyChannel, Clip as RsClip, Cursor, PlayMode, Player as RsPlayer, Pose, Query};
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn};
+use pyo3::exceptions::{PyIndexError, PyKeyError, PyTypeError};
+use pyo3::prelude::*;
+
+use crate::channels::{Channel, DETACH_ABOVE};
+use crate::errors::{argument_err, err};
+
+/// What a fit achieved on one channel.
+#[pyclass(module = "animcurve._animcurve", frozen, get_all)]
+pub(crate) struct FitReport {
+    channel: String,
+    samples: usize,
+    keys: usize,
+    jumps: usize,
+    max_error: f64,
+    worst_time: f64,
+    tolerance: f64,
+    key_percent: f64,
+}
+
+#[pymethods]
+impl FitReport {
+    fn __repr__(&self) -> String {
+        format!(
+            "FitReport(channel='{}', samples={}, keys={}, max_error={}, tolerance={})",
+            self.channel, self.samples, self.keys, self.max_error, self.tolerance
+        )
+    }
+}
+
+/// What compression achieved on one channel.
+#[pyclass(module = "animcurve._animcurve", frozen, get_all)]
+pub(crate) struct CompressionReport {
+    channel: String,
+    method: String,
+    bytes: usize,
+    raw_f32_bytes: usize,
+    ratio: f64,
+    max_error: f64,
+    worst_time: f64,
+}
+
+#[pymethods]
+impl CompressionReport {
+    fn __repr__(&self) -> String {
+        format!(
+            "CompressionReport(channel='{}', method='{}', bytes={}, ratio={:.2}, max_error={})",
+            self.channel, self.method, self.bytes, self.ratio, self.max_error
+        )
+    }
+}
+
+/// Named channels and a play range.
+///
+/// >>> from animcurve import Channel, Clip, Key
+/// >>> clip = Clip({"x": Channel([Key(0, 0), Key(1, 1)]), "y": Channel.expression("2*t")}, range=(0.0, 1.0))
+/// >>> clip.evaluate([0.0, 0.5]).tolist()
+/// [[0.0, 0.0], [0.5, 1.0]]
+/// >>> clip["y"].evaluate(2.0)
+/// 4.0
+#[pyclass(module = "animcurve._animcurve")]
+pub(crate) struct Clip {
+    pub(crate) inner: Arc<RsClip>,
+    /// The hierarchy of the BVH it was read from, so it can be written back as BVH.
+    pub(crate) bvh: Option<animcurve_io::bvh::Bvh>,
+}
+
+pub(crate) fn clip_with(inner: RsClip) -> Clip {
+    Clip {
+        inner: Arc::new(inner),
+        bvh: None,
+    }
+}
+
+#[pymethods]
+impl Clip {
+    #[new]
+    #[pyo3(signature = (channels = None, range = None))]
+    fn new(channels: Option<&Bound<'_, PyAny>>, range: Option<(f64, f64)>) -> PyResult<Clip> {
+        let mut pairs: Vec<(String, AnyChannel)> = Vec::new();
+        if let Some(obj) = channels {
+            let items = if obj.hasattr("items")? {
+                obj.call_method0("items")?
+            } else {
+                obj.clone()
+            };
+            for item in items.try_iter()? {
+                let (name, ch): (String, Channel) = item?.extract()?;
+                pairs.push((name, ch.inner));
+            }
+        }
+        let range = range.unwrap_or_else(|| {
+            pairs
+                .iter()
+                .filter_map(|(_, c)| c.key_range())
+                .fold(None, |acc: Option<(f64, f64)>, r| {
+                    Some(acc.map_or(r, |a| (a.0.min(r.0), a.1.max(r.1))))
+                })
+                .unwrap_or((0.0, 0.0))
+        });
+        let mut clip = RsClip::with_range(range).map_err(err)?;
+        for (name, ch) in pairs {
+            clip.push(name, ch).map_err(err)?;
+        }
+        Ok(clip_with(clip))
+    }
+    fn __len__(&self) -> usize {
+        self.inner.len()
+    }
+    fn __getitem__(&self, key: &Bound<'_, PyAny>) -> PyResult<Channel> {
+        let index = if let Ok(i) = key.extract::<isize>() {
+            let n = self.inner.len() as isize;
+            let j = if i < 0 { i + n } else { i };
+            if j < 0 || j >= n {
+                return Err(PyIndexError::new_err(format!(
+                    "channel {i} out of range: the clip has {n} channels"
+                )));
+            }
+            j as usize
+        } else {
+            let name: String = key.extract()?;
+            self.inner
+                .index_of(&name)
+                .ok_or_else(|| PyKeyError::new_err(format!("no channel named '{name}'")))?
+        };
+        Ok(Channel {
+            inner: self.inner.channels()[index].clone(),
+        })
+    }
+    #[getter]
+    fn names(&self) -> Vec<String> {
+        self.inner.names().to_vec()
+    }
+    #[getter]
+    fn range(&self) -> (f64, f64) {
+        self.inner.range()
+    }
+    fn __repr__(&self) -> String {
+        format!("Clip({} channels, range={:?})", self.inner.len(), self.inner.range())
+    }
+    /// Values at `times` as an array of shape (len(times), len(clip)).
+    fn evaluate<'py>(&self, py: Python<'py>, times: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let np = py.import("numpy")?;
+        let arr: PyReadonlyArrayDyn<'py, f64> = np
+            .call_method1("ascontiguousarray", (times, "float64"))?
+            .call_method1("ravel", ())?
+            .extract()?;
+        let ts = arr
+            .as_slice()
+            .map_err(|_| PyTypeError::new_err("expected an array of times"))?;
+        let n = self.inner.len();
+        let clip = &self.inner;
+        let run = || {
+            let mut out = vec![0.0; ts.len() * n];
+            let mut cursors = vec![Cursor::default(); n];
+            for (row, &t) in out.chunks_mut(n.max(1)).zip(ts) {
+                for ((o, ch), cur) in row.iter_mut().zip(clip.channels()).zip(cursors.iter_mut()) {
+                    *o = ch.sample(t, Query::Value, cur);
+                }
+            }
+            out
+        };
+        let out = if ts.len() * n > DETACH_ABOVE {
+            py.detach(run)
+        } else {
+            run()
+        };
+        PyArray1::from_vec(py, out).reshape([ts.len(), n])
+    }
+    /// Write the clip: .anim (keyframe channels), .acz (compressed), .bvh (clips read from
+    /// BVH), chosen by the extension; any other extension is refused.
+    fn save(&self, path: std::path::PathBuf) -> PyResult<()> {
+        crate::formats::save(self, &path)
+    }
+    /// Fit keyframes to every channel: returns (clip, reports).
+    #[pyo3(signature = (tolerance, rotation_tolerance = None, rate = 60.0))]
+    fn fit(
+        &self,
+        py: Python<'_>,
+        tolerance: f64,
+        rotation_tolerance: Option<f64>,
+        rate: f64,
+    ) -> PyResult<(Clip, Vec<FitReport>)> {
+        animcurve::fit::check_accuracy(tolerance, rotation_tolerance, rate).map_err(argument_err)?;
+        let clip = self.inner.clone();
+        let (fitted, reports) = py
+            .detach(|| {
+                fit_clip(
+                    &clip,
+                    animcurve::fit::tolerance_by_name(tolerance, rotation_tolerance),
+                    1.0 / rate,
+                    |_| {},
+                )
+            })
+            .map_err(|(name, e)| err(format!("channel {name}: {e}")))?;
+        let reports = self
+            .inner
+            .names()
+            .iter()
+            .zip(reports)
+            .map(|(n, r)| FitReport {
+                channel: n.clone(),
+                samples: r.samples,
+                keys: r.keys,
+                jumps: r.jumps,
+                max_error: r.max_error,
+                worst_time: r.worst_time,
+                tolerance: r.tolerance,
+                key_percent: r.key_percent(),
+            })
+            .collect();
+        Ok((
+            Clip {
+                inner: Arc::new(fitted),
+                bvh: self.bvh.clone(),
+            },
+            reports,
+        ))
+    }
+    /// Compress every channel: returns (clip, reports). `prefer="playback"` leaves out the
+    /// resampled methods, so a player decodes each frame as one row (somewhat larger).
+    #[pyo3(signature = (tolerance, rotation_tolerance = None, rate = 60.0, prefer = "size"))]
+    fn compress(
+        &self,
+        py: Python<'_>,
+        tolerance: f64,
+        rotation_tolerance: Option<f64>,
+        rate: f64,
+        prefer: &str,
+    ) -> PyResult<(Clip, Vec<CompressionReport>)> {
+        let prefer = match prefer {
+            "size" => Prefer::Size,
+            "playback" => Prefer::Playback,
+            other => return Err(err(format!("prefer: expected 'size' or 'playback', found '{other}'"))),
+        };
+        animcurve::fit::check_accuracy(tolerance, rotation_tolerance, rate).map_err(argument_err)?;
+        let clip = self.inner.clone();
+        let packed = py
+            .detach(|| {
+                compress_clip_preferring(
+                    &clip,
+                    animcurve::fit::tolerance_by_name(tolerance, rotation_tolerance),
+                    1.0 / rate,
+                    prefer,
+                    |_| {},
+                )
+            })
+            .map_err(|(name, e)| err(format!("channel {name}: {e}")))?;
+        let reports = packed
+            .names()
+            .iter()
+            .zip(packed.channels())
+            .filter_map(|(n, c)| match c {
+                AnyChannel::Compressed(cc) => {
+                    let r = cc.report();
+                    Some(CompressionReport {
+                        channel: n.clone(),
+                        method: r.method.to_string(),
+                        bytes: r.bytes,
+                        raw_f32_bytes: r.raw_f32_bytes,
+                        ratio: r.ratio(),
+                        max_error: r.max_error,
+                        worst_time: cc.timing().0 + r.worst_sample as f64 * cc.timing().1,
+                    })
+                }
+                _ => None,
+            })
+            .collect();
+        Ok((
+            Clip {
+                inner: Arc::new(packed),
+                bvh: self.bvh.clone(),
+            },
+            reports,
+        ))
+    }
+    /// The read-only playback form.
+    fn compile(&self) -> CompiledClip {
+        let compiled = RsCompiled::compile(&self.inner);
+        let ctx = compiled.context();
+        CompiledClip { inner: compiled, ctx }
+    }
+    /// Sample into poses at `rate` frames per second.
+    fn bake(&self, rate: f64) -> PyResult<BakedClip> {
+        Ok(BakedClip {
+            inner: RsBaked::bake(&self.inner, rate).map_err(err)?,
+        })
+    }
+    /// A player of this clip with its own time, speed and mode ("once", "loop", "pingpong").
+    #[pyo3(signature = (speed = 1.0, mode = "once"))]
+    fn player(&self, speed: f64, mode: &str) -> PyResult<Player> {
+        let m = match mode {
+            "once" => PlayMode::Once,
+            "loop" => PlayMode::Loop,
+            "pingpong" | "ping-pong" => PlayMode::PingPong,
+            other => {
+                return Err(err(format!(
+                    "expected a play mode (once, loop, pingpong), found '{other}'"
+                )))
+            }
+        };
+        Ok(Player {
+            inner: RsPlayer::new(self.inner.clone()).with_speed(speed).with_mode(m),
+        })
+    }
+}
+
+/// The compiled playback form (f32 values), with one instance's context inside.
+#[pyclass(module = "animcurve._animcurve")]
+pub(crate) struct CompiledClip {
+    pub(crate) inner: RsCompiled,
+    pub(crate) ctx: CompiledContext,
+}
+
+#[pymethods]
+impl CompiledClip {
+    /// Values at `times` as float32, shape (len(times), channels).
+    fn sample<'py>(&mut self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.inner.len();
+        let mut out = vec![0.0f32; times.len() * n];
+        for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
+            self.inner.sample(&mut self.ctx, t, row);
+        }
+        PyArray1::from_vec(py, out).reshape([times.len(), n])
+    }
+    /// Bytes of the shared tables.
+    #[getter]
+    fn bytes(&self) -> usize {
+        self.inner.bytes()
+    }
+}
+
+/// A clip baked into poses (frames x channels, float32).
+#[pyclass(module = "animcurve._animcurve")]
+pub(crate) struct BakedClip {
+    pub(crate) inner: RsBaked,
+}
+
+#[pymethods]
+impl BakedClip {
+    #[getter]
+    fn frames(&self) -> usize {
+        self.inner.frames()
+    }
+    #[getter]
+    fn rate(&self) -> f64 {
+        self.inner.rate()
+    }
+    /// The frames as a (frames, channels) float32 array.
+    fn to_numpy<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.inner.len();
+        let data: Vec<f32> = (0..self.inner.frames())
+            .flat_map(|f| self.inner.frame(f).unwrap_or(&[]).to_vec())
+            .collect();
+        PyArray1::from_vec(py, data).reshape([self.inner.frames(), n])
+    }
+    /// Values at `times` (the two nearest frames interpolated), shape (len(times), channels).
+    fn sample<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
+        let n = self.inner.len();
+        let mut out = vec![0.0f32; times.len() * n];
+        for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
+            self.inner.sample(t, row);
+        }
+        PyArray1::from_vec(py, out).reshape([times.len(), n])
+    }
+    /// Back to a clip of raw channels.
+    fn to_clip(&self) -> PyResult<Clip> {
+        Ok(clip_with(self.inner.to_clip().map_err(err)?))
+    }
+}
+
+/// One instance playing a shared clip.
+#[pyclass(module = "animcurve._animcurve")]
+pub(crate) struct Player {
+    pub(crate) inner: RsPlayer,
+}
+
+#[pymethods]
+impl Player {
+    /// Move forward by dt seconds of wall time (times the speed).
+    fn advance(&mut self, dt: f64) {
+        self.inner.advance(dt);
+    }
+    /// Jump to a position in clip seconds (before the play mode maps it).
+    fn seek(&mut self, position: f64) {
+        self.inner.seek(position);
+    }
+    /// The clip time shown now.
+    #[getter]
+    fn clip_time(&self) -> f64 {
+        self.inner.clip_time()
+    }
+    /// The pose now, one value per channel.
+    fn evaluate<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let mut pose = Pose::default();
+        self.inner.evaluate(&mut pose);
+        PyArray1::from_vec(py, pose.values)
+    }
+}

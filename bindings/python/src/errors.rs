@@ -1,0 +1,49 @@
+//! The one place Python errors are made: `AnimcurveError` (a `ValueError`) for what the
+//! library refuses, `FileNotFoundError` for a missing file, `TypeError` for a wrong kind of
+//! argument; and the words a Python argument is parsed from.
+
+use animcurve::fit::BadArgument;
+use animcurve::{Extrapolation, Query, TangentRule};
+use animcurve_io::FormatError;
+use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
+use pyo3::prelude::*;
+
+pyo3::create_exception!(
+    _animcurve,
+    AnimcurveError,
+    PyValueError,
+    "An animcurve error: a bad file, argument, time or edit. Derives from ValueError."
+);
+
+pub(crate) fn err(e: impl std::fmt::Display) -> PyErr {
+    AnimcurveError::new_err(e.to_string())
+}
+
+pub(crate) fn format_err(e: FormatError) -> PyErr {
+    match e {
+        FormatError::NotFound { .. } => PyFileNotFoundError::new_err(e.to_string()),
+        other => err(other),
+    }
+}
+
+/// A bad accuracy argument, named as the Python keyword (`rotation_tolerance: expected ...`).
+pub(crate) fn argument_err(e: BadArgument) -> PyErr {
+    err(format!("{}: {}", e.name, e.message()))
+}
+
+pub(crate) fn rule(name: &str) -> PyResult<TangentRule> {
+    name.parse().map_err(err)
+}
+
+pub(crate) fn mode(name: &str) -> PyResult<Extrapolation> {
+    name.parse().map_err(err)
+}
+
+pub(crate) fn query(left: bool, derivative: bool) -> Query {
+    match (derivative, left) {
+        (false, false) => Query::Value,
+        (false, true) => Query::ValueLeft,
+        (true, false) => Query::Derivative,
+        (true, true) => Query::DerivativeLeft,
+    }
+}

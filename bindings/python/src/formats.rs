@@ -1,0 +1,65 @@
+//! Files: reading by content through `animcurve-io`'s registry (the CLI's and the
+//! browser's way), writing by the extension asked for.
+
+use std::sync::Arc;
+
+use animcurve_io::registry::{self, Format, Loaded};
+use pyo3::prelude::*;
+
+use crate::clips::Clip;
+use crate::errors::{err, format_err};
+
+/// Read a clip: .anim, .bvh or .acz, recognized by content (whatever the file's name).
+#[pyfunction]
+pub(crate) fn load(path: std::path::PathBuf) -> PyResult<Clip> {
+    let loaded = registry::load(&path).map_err(format_err)?;
+    let clip = loaded.to_clip(&path.display().to_string()).map_err(format_err)?;
+    Ok(Clip {
+        inner: Arc::new(clip),
+        bvh: match loaded {
+            Loaded::Bvh(b) => Some(b),
+            _ => None,
+        },
+    })
+}
+
+/// Write `clip` to `path` in the format its extension names (.anim, .acz, .bvh).
+pub(crate) fn save(clip: &Clip, path: &std::path::Path) -> PyResult<()> {
+    match registry::output_format(path, "Clip.save", &[Format::Anim, Format::Acz, Format::Bvh]).map_err(format_err)? {
+        Format::Anim => {
+            let channels = clip
+                .inner
+                .names()
+                .iter()
+                .zip(clip.inner.channels())
+                .map(|(n, c)| {
+                    c.as_keyframe().cloned().ok_or_else(|| {
+                        err(format!(
+                            "channel '{n}' is {}; fit the clip first (Clip.fit) to save it as .anim",
+                            c.kind()
+                        ))
+                    })
+                })
+                .collect::<PyResult<Vec<_>>>()?;
+            animcurve_io::anim::save(
+                path,
+                &animcurve_io::anim::AnimFile {
+                    range: Some(clip.inner.range()),
+                    channels,
+                },
+            )
+            .map_err(format_err)
+        }
+        Format::Acz => animcurve_io::acz::save(path, &clip.inner).map_err(format_err),
+        _ => {
+            let template = clip
+                .bvh
+                .as_ref()
+                .ok_or_else(|| err("only a clip read from a BVH file can be written as BVH (it needs a hierarchy)"))?;
+            let out = template
+                .with_motion_from(&clip.inner, template.frame_time)
+                .map_err(format_err)?;
+            animcurve_io::bvh::save(path, &out).map_err(format_err)
+        }
+    }
+}
