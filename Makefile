@@ -82,15 +82,17 @@ bench:
 	$(CARGO) build --release -q -p animcurve-cli
 	$(PYTHON) scripts/quality_table.py
 
-# Each fuzz target for FUZZ_SECONDS (default 300 s).
+# Each fuzz target for FUZZ_SECONDS (default 300 s), or for FUZZ_RUNS inputs when that is
+# set (the figure docs/benchmarks.md quotes: `make fuzz FUZZ_RUNS=10000000`). Corpora start
+# from fuzz/seeds (small, committed) and the project's testdata.
+FUZZ_TARGETS := anim_parse evaluate bvh_parse acz_read skel_parse expression_parse registry_load
+FUZZ_LIMIT = $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS),-max_total_time=$(FUZZ_SECONDS))
 fuzz:
 	@command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked
-	mkdir -p fuzz/corpus/anim_parse fuzz/corpus/evaluate
-	cd fuzz && $(CARGO) fuzz run --sanitizer none anim_parse corpus/anim_parse ../testdata -- -max_total_time=$(FUZZ_SECONDS)
-	cd fuzz && $(CARGO) fuzz run --sanitizer none evaluate -- -max_total_time=$(FUZZ_SECONDS)
-	mkdir -p fuzz/corpus/bvh_parse fuzz/corpus/acz_read
-	cd fuzz && $(CARGO) fuzz run --sanitizer none bvh_parse corpus/bvh_parse ../testdata -- -max_total_time=$(FUZZ_SECONDS)
-	cd fuzz && $(CARGO) fuzz run --sanitizer none acz_read corpus/acz_read ../testdata -- -max_total_time=$(FUZZ_SECONDS)
+	for t in $(FUZZ_TARGETS); do \
+		mkdir -p fuzz/corpus/$$t fuzz/seeds/$$t && \
+		(cd fuzz && $(CARGO) +nightly fuzz run --sanitizer none $$t corpus/$$t seeds/$$t ../testdata -- $(FUZZ_LIMIT) -rss_limit_mb=2048 -max_len=65536) || exit 1; \
+	done
 
 clean:
 	$(CARGO) clean

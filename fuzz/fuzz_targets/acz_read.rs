@@ -1,15 +1,25 @@
 //! Any bytes given to the .acz reader: an error or a clip, never a panic or a huge
-//! allocation; a clip it accepts evaluates anywhere and writes back to the same bytes.
+//! allocation; a clip it accepts evaluates anywhere and writes back to the same bytes
+//! (a version 1 file writes back as version 2: the same body, a new magic and a checksum).
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
     if let Ok(clip) = animcurve_io::acz::from_bytes("fuzz.acz", data) {
-        assert_eq!(animcurve_io::acz::to_bytes(&clip).expect("a read clip writes"), data);
-        for ch in clip.channels() {
-            for t in [-1.0, 0.0, 0.5, 3.0, 1e9, f64::NAN, f64::INFINITY] {
+        let written = animcurve_io::acz::to_bytes(&clip).expect("a read clip writes");
+        if data.starts_with(b"ACZ2") {
+            assert_eq!(written, data);
+        } else {
+            assert_eq!(&written[4..written.len() - 4], &data[4..]);
+        }
+        let packed = animcurve::packed::PackedClip::new(&clip);
+        let mut cursor = packed.cursor();
+        let mut frame = vec![0.0; clip.len()];
+        for t in [-1.0, 0.0, 0.5, 3.0, 1e9, f64::NAN, f64::INFINITY] {
+            for ch in clip.channels() {
                 let _ = ch.evaluate(t);
             }
+            let _ = packed.decode(t, &mut cursor, &mut frame);
         }
     }
 });

@@ -202,7 +202,7 @@ impl Clip {
                     |_| {},
                 )
             })
-            .map_err(|(name, e)| err(format!("channel {name}: {e}")))?;
+            .map_err(err)?;
         let reports = self
             .inner
             .names()
@@ -255,7 +255,7 @@ impl Clip {
                     |_| {},
                 )
             })
-            .map_err(|(name, e)| err(format!("channel {name}: {e}")))?;
+            .map_err(err)?;
         let reports = packed
             .names()
             .iter()

@@ -275,7 +275,7 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     let bar = progress_bar(clip.len(), "fitting");
     let started = std::time::Instant::now();
     let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
-        .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
+        .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let channels: Vec<Channel> = fitted
@@ -394,7 +394,7 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
         Prefer::Size
     };
     let packed = compress_clip_preferring(&clip, tolerance_for, 1.0 / args.accuracy.rate, prefer, |_| bar.inc(1))
-        .map_err(|(name, e)| message(format!("{}: channel {name}: {e}", args.input.display())))?;
+        .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     animcurve_io::acz::save(&args.output, &packed)?;

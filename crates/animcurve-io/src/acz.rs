@@ -39,7 +39,7 @@
 
 use std::path::Path;
 
-use animcurve::compress::{CompressedChannel, Method};
+use animcurve::compress::{CompressedChannel, CompressedParts, Method};
 use animcurve::{AnyChannel, Clip, Extrapolation};
 
 use crate::{write_atomic, FormatError};
@@ -284,8 +284,17 @@ pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Clip, FormatError> {
         let step = r.f64("the step")?;
         let data_len = r.u32("the data length")? as usize;
         let data = r.take(data_len, "the channel data")?.to_vec();
-        let c = CompressedChannel::from_parts(start, period, samples, method, min, step, data, (before, after))
-            .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i} ('{name}'): {e}")))?;
+        let c = CompressedChannel::from_stored(CompressedParts {
+            start,
+            period,
+            count: samples,
+            method,
+            min,
+            step,
+            data,
+            extrapolation: (before, after),
+        })
+        .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i} ('{name}'): {e}")))?;
         clip.push(name, c)
             .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i}: {e}")))?;
     }

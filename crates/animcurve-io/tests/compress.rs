@@ -262,16 +262,16 @@ fn predictive_rice_decodes_a_stream_written_by_hand() {
     let data = vec![0, 0, 0, 0, 0x21, 0x29];
     let ends = (animcurve::Extrapolation::Constant, animcurve::Extrapolation::Constant);
     let open = |count: usize, order: u8, data: &[u8]| {
-        CompressedChannel::from_parts(
-            0.0,
-            0.1,
+        CompressedChannel::from_stored(animcurve::compress::CompressedParts {
+            start: 0.0,
+            period: 0.1,
             count,
-            Method::Predictive { order },
-            1.0,
-            0.5,
-            data.to_vec(),
-            ends,
-        )
+            method: Method::Predictive { order },
+            min: 1.0,
+            step: 0.5,
+            data: data.to_vec(),
+            extrapolation: ends,
+        })
     };
     let decoded = |c: &CompressedChannel| (0..4).map(|i| c.sample_value(i)).collect::<Vec<_>>();
     assert_eq!(decoded(&open(4, 2, &data).unwrap()), vec![1.0, 1.5, 2.5, 2.5]);
@@ -375,16 +375,16 @@ fn packed_frames_decode_to_exactly_what_each_channel_evaluates() {
         ("quantize16", Method::Quantize16, pack(&grid, 16)),
         ("raw32", Method::Raw32, raw32),
     ] {
-        let c = animcurve::compress::CompressedChannel::from_parts(
-            0.0,
-            0.02,
-            200,
+        let c = animcurve::compress::CompressedChannel::from_stored(animcurve::compress::CompressedParts {
+            start: 0.0,
+            period: 0.02,
+            count: 200,
             method,
-            -3.0,
-            0.01,
+            min: -3.0,
+            step: 0.01,
             data,
-            (Cycle, Bounce),
-        )
+            extrapolation: (Cycle, Bounce),
+        })
         .unwrap();
         methods.insert(animcurve_io::acz::method_code(c.method()));
         clip.push(name, c).unwrap();

@@ -22,21 +22,37 @@
 //! ```
 #![warn(missing_docs)]
 
-pub mod baked;
+// The model: keys, channels of every kind, clips, the one time mapping. Both sides use it.
 pub mod channel;
 pub mod clip;
-pub mod compiled;
-pub mod compress;
+pub mod compressed;
 pub mod expression;
 pub mod extrapolation;
-pub mod fit;
 pub mod format;
 pub mod key;
 pub mod limits;
-pub mod packed;
 pub mod raw;
 pub mod skeleton;
 pub mod time;
+
+// Building (fit, compress, compile, bake, pack) and playing (sample, decode): data flows
+// from the model through `offline` into the `runtime` forms, never back.
+pub mod offline;
+pub mod runtime;
+
+pub use offline::fit;
+pub use runtime::{baked, compiled, packed};
+
+/// Compression under a tolerance: the chooser and encoders ([`offline::compress`]) and the
+/// compressed channel kind they produce ([`compressed`]), under the one name they had.
+pub mod compress {
+    pub use crate::compressed::{
+        CompressError, CompressedChannel, CompressedParts, CompressionReport, Method, DESCRIPTION_BYTES,
+    };
+    pub use crate::offline::compress::{
+        compress, compress_clip, compress_clip_preferring, compress_preferring, Prefer,
+    };
+}
 
 pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
 pub use clip::{play_time, step_players, AnyChannel, Clip, ClipError, PlayMode, Player, Pose};

@@ -468,9 +468,9 @@ pub fn fit_clip(
     tolerance_for: impl Fn(&str) -> f64 + Sync,
     period: f64,
     progress: impl Fn(usize) + Sync,
-) -> Result<(crate::Clip, Vec<FitReport>), (String, FitError)> {
+) -> Result<(crate::Clip, Vec<FitReport>), super::ChannelFailure<FitError>> {
     use rayon::prelude::*;
-    let results: Vec<Result<(Channel, FitReport), (String, FitError)>> = clip
+    let results: Vec<Result<(Channel, FitReport), super::ChannelFailure<FitError>>> = clip
         .names()
         .par_iter()
         .zip(clip.channels().par_iter())
@@ -486,14 +486,15 @@ pub fn fit_clip(
                 }
                 other => {
                     let (a, b) = other.key_range().unwrap_or(clip.range());
-                    let count = crate::limits::samples_over(b - a, period).map_err(|e| (name.clone(), e.into()))?;
+                    let count = crate::limits::samples_over(b - a, period)
+                        .map_err(|e| super::ChannelFailure::new(name, e.into()))?;
                     (0..count)
                         .map(|k| a + k as f64 * period)
                         .map(|t| (t, other.evaluate(t)))
                         .unzip()
                 }
             };
-            let out = fit(&times, &values, tolerance_for(name)).map_err(|e| (name.clone(), e));
+            let out = fit(&times, &values, tolerance_for(name)).map_err(|e| super::ChannelFailure::new(name, e));
             progress(i);
             out
         })
