@@ -2,6 +2,7 @@
 //! allocation; a clip it accepts evaluates anywhere and writes back to the same bytes
 //! (a version 1 file writes back as version 2: the same body, a new magic and a checksum).
 #![no_main]
+use animcurve::Playback;
 use libfuzzer_sys::fuzz_target;
 
 fuzz_target!(|data: &[u8]| {
@@ -13,13 +14,13 @@ fuzz_target!(|data: &[u8]| {
             assert_eq!(&written[4..written.len() - 4], &data[4..]);
         }
         let packed = animcurve::packed::PackedClip::new(&clip);
-        let mut cursor = packed.cursor();
+        let mut cursor = packed.instance();
         let mut frame = vec![0.0; clip.len()];
         for t in [-1.0, 0.0, 0.5, 3.0, 1e9, f64::NAN, f64::INFINITY] {
             for ch in clip.channels() {
                 let _ = ch.evaluate(t);
             }
-            let _ = packed.decode(t, &mut cursor, &mut frame);
+            let _ = packed.pose_at(t, &mut cursor, &mut frame);
         }
     }
 });

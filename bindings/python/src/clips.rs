@@ -1,10 +1,11 @@
 //! Clips and their playback forms: `Clip` (fit, compress, compile, bake, play),
 //! `CompiledClip`, `BakedClip`, `Player`, and the reports of fitting and compressing.
 
+use animcurve::Playback;
 use std::sync::Arc;
 
 use animcurve::baked::BakedClip as RsBaked;
-use animcurve::compiled::{CompiledClip as RsCompiled, CompiledContext};
+use animcurve::compiled::{CompiledClip as RsCompiled, CompiledInstance};
 use animcurve::compress::{compress_clip_preferring, Prefer};
 use animcurve::fit::fit_clip;
 use animcurve::{AnyChannel, Clip as RsClip, Cursor, PlayMode, Player as RsPlayer, Pose, Query};
@@ -287,7 +288,7 @@ impl Clip {
     /// The read-only playback form.
     fn compile(&self) -> CompiledClip {
         let compiled = RsCompiled::compile(&self.inner);
-        let ctx = compiled.context();
+        let ctx = compiled.instance();
         CompiledClip { inner: compiled, ctx }
     }
     /// Sample into poses at `rate` frames per second.
@@ -319,7 +320,7 @@ impl Clip {
 #[pyclass(module = "animcurve._animcurve")]
 pub(crate) struct CompiledClip {
     pub(crate) inner: RsCompiled,
-    pub(crate) ctx: CompiledContext,
+    pub(crate) ctx: CompiledInstance,
 }
 
 #[pymethods]
@@ -329,7 +330,7 @@ impl CompiledClip {
         let n = self.inner.len();
         let mut out = vec![0.0f32; times.len() * n];
         for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
-            self.inner.sample(&mut self.ctx, t, row);
+            self.inner.pose_at(t, &mut self.ctx, row).map_err(err)?;
         }
         PyArray1::from_vec(py, out).reshape([times.len(), n])
     }

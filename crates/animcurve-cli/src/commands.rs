@@ -1,5 +1,6 @@
 //! The subcommands. Each returns `Err` with a message meant for the user.
 
+use animcurve::Playback;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -117,7 +118,7 @@ pub fn info(file: &Path) -> Result<()> {
             "for playback: {} bytes in memory kept compressed ({} compressed channels), {} bytes a playing instance",
             packed.bytes(),
             compressed,
-            packed.cursor().bytes()
+            packed.instance().bytes()
         );
     }
     Ok(())

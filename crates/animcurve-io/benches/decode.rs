@@ -9,6 +9,7 @@
 use animcurve::compress::{compress_clip_preferring, Prefer};
 use animcurve::fit::fit_clip;
 use animcurve::packed::PackedClip;
+use animcurve::Playback;
 use animcurve::{AnyChannel, Clip, Cursor};
 use criterion::measurement::WallTime;
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkGroup, Criterion, Throughput};
@@ -49,14 +50,14 @@ fn packed_benches(
         stream.bytes(),
         raw_bytes as f64 / stream.bytes() as f64,
         raw_bytes as f64 / file as f64,
-        stream.cursor().bytes()
+        stream.instance().bytes()
     );
     for (order, times) in [("sequential", times), ("random", shuffled)] {
-        let mut cursor = stream.cursor();
+        let mut cursor = stream.instance();
         group.bench_function(format!("{name}_{order}/{tol}"), |b| {
             b.iter(|| {
                 for (row, &t) in out.chunks_mut(n).zip(times.iter()) {
-                    stream.decode(t, &mut cursor, row).unwrap();
+                    stream.pose_at(t, &mut cursor, row).unwrap();
                 }
                 black_box(&out);
             })

@@ -2,18 +2,19 @@
 
 use animcurve::compiled::CompiledClip;
 use animcurve::Clip;
+use animcurve::Playback;
 use animcurve_io::{anim, anim_to_clip, bvh, shared_data};
 
 /// Every channel within the compiled form's bound at `times`; returns the worst error.
 fn check(clip: &Clip, name: &str) -> f64 {
     let compiled = CompiledClip::compile(clip);
-    let mut ctx = compiled.context();
+    let mut ctx = compiled.instance();
     let mut pose = vec![0.0f32; compiled.len()];
     let (a, b) = clip.range();
     let mut worst: f64 = 0.0;
     for i in 0..=997 {
         let t = a + (b - a) * (i as f64 / 997.0) * 1.2 - 0.1 * (b - a);
-        compiled.sample(&mut ctx, t, &mut pose);
+        compiled.pose_at(t, &mut ctx, &mut pose).unwrap();
         for (c, ch) in clip.channels().iter().enumerate() {
             let want = ch.evaluate(t);
             let err = (pose[c] as f64 - want).abs();

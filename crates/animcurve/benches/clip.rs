@@ -6,7 +6,8 @@
 //! The bytes of each form are printed once at the start.
 
 use animcurve::baked::BakedClip;
-use animcurve::compiled::{CompiledClip, CompiledContext};
+use animcurve::compiled::{CompiledClip, CompiledInstance};
+use animcurve::Playback;
 use animcurve::{play_time, Channel, Clip, Cursor, Extrapolation, Key, PlayMode, Pose};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -117,7 +118,7 @@ fn bench(c: &mut Criterion) {
         "bytes: channels {} (keys + spans + search index), compiled {} (+ {} per instance context), baked {} ({} frames)",
         channel_bytes(&clip),
         compiled.bytes(),
-        compiled.context().bytes(),
+        compiled.instance().bytes(),
         baked.bytes(),
         baked.frames()
     );
@@ -126,7 +127,7 @@ fn bench(c: &mut Criterion) {
     let start: Vec<f64> = (0..PLAYERS).map(|_| rng.unit() * 4.0).collect();
     let mut cursors = vec![vec![Cursor::default(); CHANNELS]; PLAYERS];
     let mut poses = vec![Pose::zeros(CHANNELS); PLAYERS];
-    let mut contexts: Vec<CompiledContext> = (0..PLAYERS).map(|_| compiled.context()).collect();
+    let mut contexts: Vec<CompiledInstance> = (0..PLAYERS).map(|_| compiled.instance()).collect();
     let mut out32 = vec![vec![0.0f32; CHANNELS]; PLAYERS];
     let mut pose_block = vec![0.0f32; CHANNELS * PLAYERS];
     // A stand-in second part for forms with one piece of per-instance state.
@@ -194,9 +195,9 @@ fn bench(c: &mut Criterion) {
                 1,
                 out32,
                 1,
-                |ts: &[f64], ctx: &mut [CompiledContext], out: &mut [Vec<f32>]| {
+                |ts: &[f64], ctx: &mut [CompiledInstance], out: &mut [Vec<f32>]| {
                     for ((c, p), &t) in ctx.iter_mut().zip(out.iter_mut()).zip(ts) {
-                        compiled.sample(c, t, p);
+                        compiled.pose_at(t, c, p).unwrap();
                     }
                 }
             );
@@ -219,7 +220,9 @@ fn bench(c: &mut Criterion) {
                 1,
                 pose_block,
                 CHANNELS,
-                |ts: &[f64], ctx: &mut [CompiledContext], out: &mut [f32]| { compiled.sample_many(ctx, ts, out) }
+                |ts: &[f64], ctx: &mut [CompiledInstance], out: &mut [f32]| {
+                    compiled.poses_at(ts, ctx, out).unwrap()
+                }
             );
             form!(
                 "baked_batch",

@@ -41,7 +41,13 @@ pub mod offline;
 pub mod runtime;
 
 pub use offline::fit;
-pub use runtime::{baked, compiled, packed};
+pub use runtime::{compiled, packed};
+
+/// The array-of-poses form ([`runtime::baked`]) and the error of baking it ([`offline::bake`]).
+pub mod baked {
+    pub use crate::offline::bake::BakeError;
+    pub use crate::runtime::baked::*;
+}
 
 /// Compression under a tolerance: the chooser and encoders ([`offline::compress`]) and the
 /// compressed channel kind they produce ([`compressed`]), under the one name they had.
@@ -61,6 +67,7 @@ pub use extrapolation::{evaluate_extrapolated, locate, Ends, Extrapolation, KeyR
 pub use format::format_f64;
 pub use key::{Key, TangentRule};
 pub use raw::{Interpolation, RawChannel, RawError};
+pub use runtime::{Playback, PlaybackError};
 
 /// The README's Rust example, compiled and run as a doctest so it cannot go stale.
 #[cfg(doctest)]

@@ -1,5 +1,6 @@
 //! Clips, players, the compiled and baked forms.
 
+use animcurve::Playback;
 use std::sync::Arc;
 
 use animcurve::baked::BakedClip;
@@ -98,12 +99,12 @@ proptest! {
     #[test]
     fn compiled_matches_the_f64_channels(clip in clip_with_formula(any::<bool>()), times in prop::collection::vec(-20.0f64..30.0, 1..80), sequential in any::<bool>()) {
         let compiled = CompiledClip::compile(&clip);
-        let mut ctx = compiled.context();
+        let mut ctx = compiled.instance();
         let mut pose = vec![0.0f32; compiled.len()];
         let mut times = times;
         if sequential { times.sort_by(f64::total_cmp); }
         for t in times {
-            compiled.sample(&mut ctx, t, &mut pose);
+            compiled.pose_at(t, &mut ctx, &mut pose).unwrap();
             for (ch, &v) in clip.channels().iter().zip(&pose) {
                 prop_assert!(close_enough(ch, t, v), "{} at t={}: compiled {} vs f64 {}", ch.kind(), t, v, ch.evaluate(t));
             }
@@ -121,13 +122,13 @@ proptest! {
         let c = compiled.len();
         let mut times = times;
         if sequential { times.sort_by(f64::total_cmp); }
-        let mut contexts = vec![compiled.context(); times.len()];
+        let mut contexts = vec![compiled.instance(); times.len()];
         let mut batch = vec![0.0f32; times.len() * c];
-        compiled.sample_many(&mut contexts, &times, &mut batch);
-        let mut ctx = compiled.context();
+        compiled.poses_at(&times, &mut contexts, &mut batch).unwrap();
+        let mut ctx = compiled.instance();
         for (k, &t) in times.iter().enumerate() {
             let mut one = vec![0.0f32; c];
-            compiled.sample(&mut ctx, t, &mut one);
+            compiled.pose_at(t, &mut ctx, &mut one).unwrap();
             for j in 0..c {
                 prop_assert_eq!(batch[k * c + j].to_bits(), one[j].to_bits(), "time {} channel {}", t, j);
             }
@@ -308,13 +309,13 @@ fn compiled_search_with_crowded_knots() {
     let mut times: Vec<f64> = (0..=4000).map(|i| i as f64 * 0.0005).collect();
     times.extend((0..300).map(|i| 0.2999 + i as f64 * 1e-6));
     times.extend(keys.iter().map(|k| k.0));
-    let mut contexts = vec![compiled.context(); times.len()];
+    let mut contexts = vec![compiled.instance(); times.len()];
     let mut batch = vec![0.0f32; times.len()];
-    compiled.sample_many(&mut contexts, &times, &mut batch);
-    let mut ctx = compiled.context();
+    compiled.poses_at(&times, &mut contexts, &mut batch).unwrap();
+    let mut ctx = compiled.instance();
     for (&t, &b) in times.iter().zip(&batch) {
         let mut one = [0.0f32];
-        compiled.sample(&mut ctx, t, &mut one);
+        compiled.pose_at(t, &mut ctx, &mut one).unwrap();
         let want = ch.evaluate(t);
         assert_eq!(b.to_bits(), one[0].to_bits(), "t = {t}");
         assert!(

@@ -4,6 +4,8 @@
 //! packing). It reads the model (keys, channels, clips) and writes the model's compressed
 //! channels and the runtime's forms; nothing in the model or the runtime calls back here.
 
+pub mod bake;
+pub mod compile;
 pub mod compress;
 pub mod fit;
 pub mod pack;

@@ -4,8 +4,8 @@
 //! The seed's trade-off, measured in `docs/benchmarks.md`: baked poses are the fastest
 //! to play (two rows and a lerp) and the largest to store; channels are the smallest.
 //! Evaluation interpolates the two nearest frames linearly and holds the first and
-//! last frame outside the baked range. [`BakedClip::to_clip`] gives raw sampled
-//! channels back (the input of curve fitting).
+//! last frame outside the baked range. Baking and [`BakedClip::to_clip`] (raw sampled
+//! channels back, the input of curve fitting) are the offline side, [`crate::offline::bake`].
 //!
 //! ```
 //! use animcurve::{baked::BakedClip, Channel, Clip, Key};
@@ -18,9 +18,7 @@
 //! assert!((pose[0] - 1.1).abs() < 1e-6);
 //! ```
 
-use crate::clip::{Clip, Pose};
-use crate::limits::MAX_BAKED_VALUES;
-use crate::raw::{Interpolation, RawChannel, RawError};
+use crate::runtime::PlaybackError;
 
 /// `out = a + w (b - a)`, row by row: a straight vector loop, compiled for AVX2 as well
 /// as the baseline and picked at run time (no fused multiply-add, so the bits agree).
@@ -60,72 +58,15 @@ fn sample_rows(baked: &BakedClip, times: &[f64], poses: &mut [f32]) {
 /// A clip baked into poses at a fixed rate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BakedClip {
-    names: Vec<String>,
-    start: f64,
-    rate: f64,
-    frames: usize,
-    channels: usize,
-    data: Vec<f32>,
-}
-
-/// Why a bake was refused.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum BakeError {
-    /// The rate is not positive and finite.
-    #[error("the bake rate must be a positive finite number of frames per second, found {0}")]
-    BadRate(f64),
-    /// The range would need more values (frames x channels) than [`MAX_BAKED_VALUES`].
-    #[error("baking {seconds} s at {rate} fps needs {frames} frames of {channels} channels; the limit is {MAX_BAKED_VALUES} values (frames x channels)")]
-    TooLong {
-        /// The range length.
-        seconds: f64,
-        /// The rate.
-        rate: f64,
-        /// The frames it would take.
-        frames: f64,
-        /// The clip's channels.
-        channels: usize,
-    },
+    pub(crate) names: Vec<String>,
+    pub(crate) start: f64,
+    pub(crate) rate: f64,
+    pub(crate) frames: usize,
+    pub(crate) channels: usize,
+    pub(crate) data: Vec<f32>,
 }
 
 impl BakedClip {
-    /// Sample `clip` over its range at `rate` frames per second (frame `i` at `start + i / rate`,
-    /// the last frame at or after the range end).
-    pub fn bake(clip: &Clip, rate: f64) -> Result<BakedClip, BakeError> {
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(BakeError::BadRate(rate));
-        }
-        let (start, end) = clip.range();
-        let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
-        let channels = clip.len();
-        let values = frames_f * channels.max(1) as f64;
-        if values.is_nan() || values > MAX_BAKED_VALUES as f64 {
-            return Err(BakeError::TooLong {
-                seconds: end - start,
-                rate,
-                frames: frames_f,
-                channels,
-            });
-        }
-        let frames = frames_f as usize;
-        let mut data = Vec::with_capacity(frames * channels);
-        let mut cursors = vec![crate::Cursor::default(); channels];
-        let mut pose = Pose::for_clip(clip);
-        for f in 0..frames {
-            let t = start + f as f64 / rate;
-            let _ = clip.evaluate_with(t, &mut cursors, &mut pose);
-            data.extend(pose.values.iter().map(|&v| v as f32));
-        }
-        Ok(BakedClip {
-            names: clip.names().to_vec(),
-            start,
-            rate,
-            frames,
-            channels,
-            data,
-        })
-    }
-
     /// Number of frames.
     pub fn frames(&self) -> usize {
         self.frames
@@ -210,19 +151,34 @@ impl BakedClip {
         }
         sample_rows(self, times, poses);
     }
+}
 
-    /// The baked frames as a clip of raw channels (linear interpolation), for fitting.
-    pub fn to_clip(&self) -> Result<Clip, RawError> {
-        let end = self.start + (self.frames.saturating_sub(1)) as f64 / self.rate;
-        let mut clip = Clip::new((self.start, end));
-        for (c, name) in self.names.iter().enumerate() {
-            let values: Vec<f64> = (0..self.frames)
-                .map(|f| self.data[f * self.channels + c] as f64)
-                .collect();
-            let raw = RawChannel::new(self.start, self.rate, values, Interpolation::Linear)?;
-            // Names were unique in the baked clip, so this cannot collide.
-            let _ = clip.push(name.clone(), raw);
-        }
-        Ok(clip)
+/// A baked clip's per-instance state: none (a time is all it needs); the type is there so
+/// every playback form has the same shape.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct BakedInstance;
+
+impl crate::runtime::Playback for BakedClip {
+    type Instance = BakedInstance;
+    type Value = f32;
+
+    fn channels(&self) -> usize {
+        self.channels
+    }
+
+    fn instance(&self) -> BakedInstance {
+        BakedInstance
+    }
+
+    fn pose_at(&self, t: f64, _: &mut BakedInstance, pose: &mut [f32]) -> Result<(), PlaybackError> {
+        PlaybackError::check("the pose", self.channels, pose.len())?;
+        self.sample(t, pose);
+        Ok(())
+    }
+
+    fn poses_at(&self, times: &[f64], instances: &mut [BakedInstance], poses: &mut [f32]) -> Result<(), PlaybackError> {
+        PlaybackError::check_batch(self.channels, times.len(), instances.len(), poses.len())?;
+        self.sample_many(times, poses);
+        Ok(())
     }
 }

@@ -1,13 +1,14 @@
 //! The compiled playback form of a clip: read-only, compact, fast to sample.
 //!
-//! [`CompiledClip::compile`] is the only way in. It cuts the clip's play range at every
+//! [`CompiledClip::compile`] (the offline side, [`crate::offline::compile`]) is the only way in. It cuts the clip's play range at every
 //! time where any channel has a key (or a sample, or a key of a cycled copy): between two
 //! such *knots* every channel is a single cubic, which its values and slopes at the two
 //! ends give exactly (the Hermite form). The table stores, segment by segment, those four
 //! numbers for every channel as `f32`, channel after channel (structure of arrays). So a
 //! time needs one segment search and one set of Hermite weights for the whole clip, and
 //! each channel is then four multiply-adds on contiguous data, eight channels at a time.
-//! Each instance owns a [`CompiledContext`]: the segment it was last on, 4 bytes.
+//! Each instance owns a [`CompiledInstance`]: the segment it was last on, 4 bytes (whatever
+//! the number of channels). It plays through [`Playback`](crate::runtime::Playback).
 //!
 //! What the table cannot hold exactly is evaluated on the channels themselves, in `f64`:
 //! times outside the play range, times exactly on a knot (so keys, jumps and seams have
@@ -21,26 +22,22 @@
 //! clip.push("x", Channel::from_keys([Key::new(0.0, 0.0), Key::new(0.5, 1.0), Key::new(1.0, 0.0)])
 //!     .unwrap().with_extrapolation(Cycle, Cycle)).unwrap();
 //! let compiled = CompiledClip::compile(&clip);
-//! let mut ctx = compiled.context();
+//! use animcurve::runtime::Playback;
+//! let mut instance = compiled.instance();
 //! let mut pose = vec![0.0f32; compiled.len()];
-//! compiled.sample(&mut ctx, 10.25, &mut pose);
+//! compiled.pose_at(10.25, &mut instance, &mut pose).unwrap();
 //! assert!((pose[0] as f64 - clip.channels()[0].evaluate(10.25)).abs() < 1e-6);
-//! compiled.sample(&mut ctx, 0.3, &mut pose);
+//! compiled.pose_at(0.3, &mut instance, &mut pose).unwrap();
 //! assert!((pose[0] as f64 - clip.channels()[0].evaluate(0.3)).abs() < 1e-6);
 //! ```
 
-use crate::channel::Cursor;
-use crate::clip::{AnyChannel, Clip};
-use crate::extrapolation::Query;
-
-/// The table never grows past this many bytes; channels that would push it further are
-/// evaluated exactly instead.
-const TABLE_LIMIT_BYTES: usize = 256 << 20;
+use crate::clip::AnyChannel;
+use crate::runtime::PlaybackError;
 
 /// The weights of the three stored changes at `u` in `[0, 1]`: the value is
 /// `p0 + w[0] (p1 - p0) + w[1] m0 + w[2] m1` (the Hermite form with `p1` written as a change).
 #[inline(always)]
-fn hermite_weights(u: f64) -> [f32; 3] {
+pub(crate) fn hermite_weights(u: f64) -> [f32; 3] {
     let (u2, u3) = (u * u, u * u * u);
     [
         (3.0 * u2 - 2.0 * u3) as f32, // p1 - p0
@@ -52,207 +49,72 @@ fn hermite_weights(u: f64) -> [f32; 3] {
 /// One channel's value from its four stored numbers: the same `f32` operations, in the
 /// same order, as the vector loop in [`blend`].
 #[inline(always)]
-fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: [f32; 3]) -> f32 {
+pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: [f32; 3]) -> f32 {
     p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
 }
 
 /// A clip compiled for playback. Build it with [`CompiledClip::compile`].
 #[derive(Clone, Debug)]
 pub struct CompiledClip {
-    range: (f64, f64),
+    pub(crate) range: (f64, f64),
     /// Sorted knot times, the play range's ends included; segment `k` is the open interval
     /// `(knots[k], knots[k + 1])`.
-    knots: Vec<f64>,
+    pub(crate) knots: Vec<f64>,
     /// `1 / (knots[k + 1] - knots[k])`.
-    inv_len: Vec<f64>,
+    pub(crate) inv_len: Vec<f64>,
     /// A uniform grid over the play range, cells no longer than the shortest segment (within
     /// a cap), so a random time costs a multiply, one cell and one comparison.
-    grid: Vec<GridCell>,
-    grid_scale: f64,
+    pub(crate) grid: Vec<GridCell>,
+    pub(crate) grid_scale: f64,
     /// No grid cell holds more than one knot (the grid was not capped), so the cell and
     /// its split name the segment without a scan.
-    grid_single: bool,
+    pub(crate) grid_single: bool,
     /// Per segment `4 * channels` numbers: every channel's `p0`, then `p1 - p0`, `m0`, `m1`.
     /// Storing the change rather than `p1` keeps the `f32` rounding proportional to how much
     /// the curve moves in the segment, not to how large its values are.
-    table: Vec<f32>,
+    pub(crate) table: Vec<f32>,
     /// The channels, for what the table does not hold.
-    channels: Vec<AnyChannel>,
+    pub(crate) channels: Vec<AnyChannel>,
     /// Channels always evaluated exactly (formulas, too many knots, failed the check).
-    exact: Vec<usize>,
+    pub(crate) exact: Vec<usize>,
 }
 
 /// One cell of the segment grid: the segment holding the cell's start, and the next knot
 /// if it falls inside the cell (`+inf` otherwise): past it, the following segment.
 #[derive(Clone, Copy, Debug)]
-struct GridCell {
-    split: f64,
-    segment: u32,
+pub(crate) struct GridCell {
+    pub(crate) split: f64,
+    pub(crate) segment: u32,
 }
 
 /// The grid has at most this many cells per segment (and per clip): beyond it, cells may
 /// hold several knots and a short scan finishes the search.
-const GRID_CELLS_PER_SEGMENT: usize = 16;
-const GRID_CELLS_MAX: usize = 1 << 20;
+pub(crate) const GRID_CELLS_PER_SEGMENT: usize = 16;
+pub(crate) const GRID_CELLS_MAX: usize = 1 << 20;
 
 /// One instance's playback state for a [`CompiledClip`]: the segment it was last on.
 /// The clip itself stays shared and read-only. Any context works with any clip (a
 /// segment index is always checked against the clip's own knots before use).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct CompiledContext {
+pub struct CompiledInstance {
     segment: u32,
 }
 
-impl CompiledContext {
+/// The former name of [`CompiledInstance`].
+#[deprecated(
+    since = "0.2.0",
+    note = "renamed `CompiledInstance`: every playback form calls its per-instance state an instance"
+)]
+pub type CompiledContext = CompiledInstance;
+
+impl CompiledInstance {
     /// Bytes this context holds.
     pub fn bytes(&self) -> usize {
         std::mem::size_of::<Self>()
     }
 }
 
-/// The stored numbers of `ch` on `(a, b)`: the right value at `a`, the change to the left
-/// value at `b`, and the slopes at both ends scaled by the length.
-fn hermite_numbers(ch: &AnyChannel, a: f64, b: f64) -> [f64; 4] {
-    let d = b - a;
-    let mut cur = Cursor::default();
-    let p0 = ch.sample(a, Query::Value, &mut cur);
-    [
-        p0,
-        ch.sample(b, Query::ValueLeft, &mut cur) - p0,
-        ch.sample(a, Query::Derivative, &mut cur) * d,
-        ch.sample(b, Query::DerivativeLeft, &mut cur) * d,
-    ]
-}
-
-/// The bound every tabulated value is held to (the one the property test checks).
-fn within_bound(got: f64, exact: f64) -> bool {
-    (got - exact).abs() <= 1e-5 * exact.abs() + 1e-6
-}
-
 impl CompiledClip {
-    /// Compile a clip: the only way to the playback form.
-    pub fn compile(clip: &Clip) -> CompiledClip {
-        let range = clip.range();
-        let n = clip.len();
-        let channels = clip.channels().to_vec();
-        let mut exact: Vec<usize> = Vec::new();
-        let (a, b) = range;
-        let max_segments = TABLE_LIMIT_BYTES / (16 * n.max(1));
-        let mut knots: Vec<f64> = vec![a, b];
-        if a < b {
-            for (c, ch) in channels.iter().enumerate() {
-                if matches!(ch, AnyChannel::Expression(_)) {
-                    exact.push(c);
-                    continue;
-                }
-                match ch.breakpoints(a, b, max_segments) {
-                    Some(points) => {
-                        let mut merged = Vec::with_capacity(knots.len() + points.len());
-                        merged.extend_from_slice(&knots);
-                        merged.extend(points);
-                        merged.sort_by(f64::total_cmp);
-                        merged.dedup();
-                        if merged.len() > max_segments + 1 {
-                            exact.push(c);
-                        } else {
-                            knots = merged;
-                        }
-                    }
-                    None => exact.push(c),
-                }
-            }
-        }
-        knots.dedup();
-        let segments = knots.len().saturating_sub(1);
-        let inv_len: Vec<f64> = knots.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        let mut table = vec![0.0f32; segments * 4 * n];
-        for (k, w) in knots.windows(2).enumerate() {
-            let row = &mut table[k * 4 * n..(k + 1) * 4 * n];
-            for (c, ch) in channels.iter().enumerate() {
-                if exact.contains(&c) {
-                    continue;
-                }
-                let h = hermite_numbers(ch, w[0], w[1]);
-                for (j, v) in h.iter().enumerate() {
-                    row[j * n + c] = *v as f32;
-                }
-            }
-        }
-        let shortest = knots.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
-        let wanted = if shortest > 0.0 {
-            ((b - a) / shortest).ceil()
-        } else {
-            1.0
-        };
-        let cells = (wanted as usize).clamp(
-            segments.max(1),
-            (GRID_CELLS_PER_SEGMENT * segments.max(1)).min(GRID_CELLS_MAX),
-        );
-        let grid_scale = if b > a { cells as f64 / (b - a) } else { 0.0 };
-        // Each cell with the segment at its start, and whether a second knot falls inside it
-        // (the grid was capped; the search then scans).
-        let (grid, crowded): (Vec<GridCell>, Vec<bool>) = (0..cells)
-            .map(|j| {
-                let start = a + j as f64 / grid_scale;
-                let end = a + (j + 1) as f64 / grid_scale;
-                let k = knots
-                    .partition_point(|&x| x <= start)
-                    .saturating_sub(1)
-                    .min(segments.saturating_sub(1));
-                let next = knots.get(k + 1).copied().unwrap_or(f64::INFINITY);
-                let cell = GridCell {
-                    split: if next < end { next } else { f64::INFINITY },
-                    segment: k as u32,
-                };
-                (cell, knots.get(k + 2).is_some_and(|&x| x < end))
-            })
-            .unzip();
-        let grid_single = !crowded.contains(&true);
-        let mut compiled = CompiledClip {
-            range,
-            knots,
-            inv_len,
-            grid,
-            grid_scale,
-            grid_single,
-            table,
-            channels,
-            exact,
-        };
-        compiled.check();
-        compiled
-    }
-
-    /// Hold every tabulated segment to the bound at its quarter points; a channel that
-    /// misses anywhere (a knot a rounding away from its true place, a value too large for
-    /// `f32`) is evaluated exactly from then on.
-    fn check(&mut self) {
-        let n = self.channels.len();
-        let mut failed: Vec<usize> = Vec::new();
-        for k in 0..self.inv_len.len() {
-            let (a, b) = (self.knots[k], self.knots[k + 1]);
-            for u in [0.125, 0.25, 0.5, 0.75, 0.875] {
-                let t = a + (b - a) * u;
-                if !(t > a && t < b) {
-                    continue;
-                }
-                let w = hermite_weights((t - a) * self.inv_len[k]);
-                for c in 0..n {
-                    if self.exact.contains(&c) || failed.contains(&c) {
-                        continue;
-                    }
-                    let row = &self.table[k * 4 * n..(k + 1) * 4 * n];
-                    let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
-                    if !within_bound(got as f64, self.channels[c].evaluate(t)) {
-                        failed.push(c);
-                    }
-                }
-            }
-        }
-        self.exact.extend(failed);
-        self.exact.sort_unstable();
-    }
-
     /// Number of channels.
     pub fn len(&self) -> usize {
         self.channels.len()
@@ -283,20 +145,21 @@ impl CompiledClip {
     }
 
     /// A fresh per-instance context.
-    pub fn context(&self) -> CompiledContext {
-        CompiledContext::default()
+    #[deprecated(since = "0.2.0", note = "use `Playback::instance`")]
+    pub fn context(&self) -> CompiledInstance {
+        CompiledInstance::default()
     }
 
     /// The segment strictly containing `t`, trying the context's and the next one first.
     #[inline(always)]
-    fn segment(&self, ctx: &mut CompiledContext, t: f64) -> Option<usize> {
+    fn segment(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         self.segment_from_context(ctx, t)
             .or_else(|| self.segment_from_grid(ctx, t))
     }
 
     /// The context's segment or the next one, if either holds `t`.
     #[inline(always)]
-    fn segment_from_context(&self, ctx: &mut CompiledContext, t: f64) -> Option<usize> {
+    fn segment_from_context(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
         let k = ctx.segment as usize;
         if inside(k) {
@@ -311,7 +174,7 @@ impl CompiledClip {
 
     /// The segment holding `t` found through the grid (the context is set to it).
     #[inline(always)]
-    fn segment_from_grid(&self, ctx: &mut CompiledContext, t: f64) -> Option<usize> {
+    fn segment_from_grid(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
         // NaN fails the range test and lands in the exact path.
         let (a, b) = (self.knots[0], self.knots[self.knots.len() - 1]);
@@ -341,7 +204,16 @@ impl CompiledClip {
 
     /// Fill `pose` (one `f32` per channel, at most [`len`](Self::len) are written) for clip
     /// time `t`, using and updating `ctx`.
-    pub fn sample(&self, ctx: &mut CompiledContext, t: f64, pose: &mut [f32]) {
+    #[deprecated(
+        since = "0.2.0",
+        note = "use `Playback::pose_at(t, instance, pose)`, the one shape of every playback form"
+    )]
+    pub fn sample(&self, ctx: &mut CompiledInstance, t: f64, pose: &mut [f32]) {
+        self.sample_into(ctx, t, pose)
+    }
+
+    #[inline(always)]
+    fn sample_into(&self, ctx: &mut CompiledInstance, t: f64, pose: &mut [f32]) {
         let n = self.channels.len();
         if pose.len() < n {
             // A short pose: the exact path fills what fits.
@@ -357,7 +229,12 @@ impl CompiledClip {
     /// `contexts` one context per time. The same numbers as [`sample`](Self::sample) per
     /// instance; done in groups, first every instance's segment and weights (independent
     /// searches the processor overlaps), then the rows.
-    pub fn sample_many(&self, contexts: &mut [CompiledContext], times: &[f64], poses: &mut [f32]) {
+    #[deprecated(since = "0.2.0", note = "use `Playback::poses_at(times, instances, poses)`")]
+    pub fn sample_many(&self, contexts: &mut [CompiledInstance], times: &[f64], poses: &mut [f32]) {
+        self.sample_many_into(contexts, times, poses)
+    }
+
+    fn sample_many_into(&self, contexts: &mut [CompiledInstance], times: &[f64], poses: &mut [f32]) {
         const GROUP: usize = 32;
         let n = self.len();
         if n == 0 {
@@ -471,5 +348,35 @@ fn blend_row(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
     let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
     for c in 0..n {
         pose[c] = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
+    }
+}
+
+impl crate::runtime::Playback for CompiledClip {
+    type Instance = CompiledInstance;
+    type Value = f32;
+
+    fn channels(&self) -> usize {
+        self.len()
+    }
+
+    fn instance(&self) -> CompiledInstance {
+        CompiledInstance::default()
+    }
+
+    fn pose_at(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> Result<(), PlaybackError> {
+        PlaybackError::check("the pose", self.len(), pose.len())?;
+        self.sample_into(instance, t, pose);
+        Ok(())
+    }
+
+    fn poses_at(
+        &self,
+        times: &[f64],
+        instances: &mut [CompiledInstance],
+        poses: &mut [f32],
+    ) -> Result<(), PlaybackError> {
+        PlaybackError::check_batch(self.len(), times.len(), instances.len(), poses.len())?;
+        self.sample_many_into(instances, times, poses);
+        Ok(())
     }
 }

@@ -12,7 +12,7 @@
 //! cubic's weights once for them. [`Prefer::Playback`](crate::compress::Prefer) leaves the
 //! resampled methods out when compressing, so every frame is one row.
 //!
-//! Each playing instance owns a [`PackedCursor`]: where it is in the rows (and spans). Playing
+//! Each playing instance owns a [`PackedInstance`] (through [`Playback`](crate::runtime::Playback)): where it is in the rows (and spans). Playing
 //! forward steps a row per frame; any other jump starts at a segment's headers (every segment's
 //! position is stored), so a random time costs at most 31 row steps.
 //!
@@ -31,11 +31,12 @@
 //!     clip.push(format!("c{k}"), compress(0.0, 1.0 / 60.0, &v, 0.01).unwrap()).unwrap();
 //! }
 //! let packed = PackedClip::new(&clip);
-//! let mut cursor = packed.cursor();
+//! use animcurve::runtime::Playback;
+//! let mut instance = packed.instance();
 //! let mut frame = [0.0; 3];
 //! for f in 0..120 {
 //!     let t = f as f64 / 60.0;
-//!     packed.decode(t, &mut cursor, &mut frame).unwrap();
+//!     packed.pose_at(t, &mut instance, &mut frame).unwrap();
 //!     for (c, ch) in clip.channels().iter().enumerate() {
 //!         assert_eq!(frame[c].to_bits(), ch.evaluate(t).to_bits());
 //!     }
@@ -54,6 +55,7 @@ pub(crate) use rows::*;
 use crate::clip::{AnyChannel, ClipError};
 use crate::compressed::{sample_position, CompressedChannel};
 use crate::extrapolation::{evaluate_extrapolated, Ends, Extrapolation, KeyRange, Query};
+use crate::runtime::PlaybackError;
 use std::sync::atomic::AtomicU64;
 
 /// Indices per segment.
@@ -217,15 +219,22 @@ pub struct PackedClip {
 /// One playing instance's bookkeeping for a [`PackedClip`]: where it is in each group's
 /// rows and spans.
 #[derive(Clone, Debug, Default)]
-pub struct PackedCursor {
+pub struct PackedInstance {
     pub(crate) id: u64,
     pub(crate) groups: Vec<(GridState, Vec<KeptState>)>,
 }
 
-impl PackedCursor {
+/// The former name of [`PackedInstance`].
+#[deprecated(
+    since = "0.2.0",
+    note = "renamed `PackedInstance`: every playback form calls its per-instance state an instance"
+)]
+pub type PackedCursor = PackedInstance;
+
+impl PackedInstance {
     /// Bytes this cursor holds.
     pub fn bytes(&self) -> usize {
-        std::mem::size_of::<PackedCursor>()
+        std::mem::size_of::<PackedInstance>()
             + self
                 .groups
                 .iter()
@@ -250,8 +259,13 @@ impl PackedClip {
     }
 
     /// A cursor for one playing instance (shareable clip, one cursor each).
-    pub fn cursor(&self) -> PackedCursor {
-        PackedCursor {
+    #[deprecated(since = "0.2.0", note = "use `Playback::instance`")]
+    pub fn cursor(&self) -> PackedInstance {
+        self.new_instance()
+    }
+
+    fn new_instance(&self) -> PackedInstance {
+        PackedInstance {
             id: self.id,
             groups: self
                 .groups
@@ -287,16 +301,21 @@ impl PackedClip {
 
     /// Every channel at `t` into `frame` (one value per channel, in the clip's order),
     /// moving `cursor` there. A cursor made for another clip is reset first.
-    pub fn decode(&self, t: f64, cursor: &mut PackedCursor, frame: &mut [f64]) -> Result<(), ClipError> {
-        if frame.len() != self.channels {
-            return Err(ClipError::WrongLength {
-                what: "the frame",
-                expected: self.channels,
-                found: frame.len(),
-            });
-        }
+    #[deprecated(
+        since = "0.2.0",
+        note = "use `Playback::pose_at(t, instance, frame)`, the one shape of every playback form"
+    )]
+    pub fn decode(&self, t: f64, cursor: &mut PackedInstance, frame: &mut [f64]) -> Result<(), ClipError> {
+        self.decode_into(t, cursor, frame).map_err(|e| match e {
+            PlaybackError::WrongLength { what, expected, found } => ClipError::WrongLength { what, expected, found },
+        })
+    }
+
+    #[inline(always)]
+    fn decode_into(&self, t: f64, cursor: &mut PackedInstance, frame: &mut [f64]) -> Result<(), PlaybackError> {
+        PlaybackError::check("the frame", self.channels, frame.len())?;
         if cursor.id != self.id || cursor.groups.len() != self.groups.len() {
-            *cursor = self.cursor();
+            *cursor = self.new_instance();
         }
         for (g, (grid, kept)) in self.groups.iter().zip(cursor.groups.iter_mut()) {
             let timing = &g.timing;
@@ -355,5 +374,22 @@ impl PackedClip {
             frame[*out] = c.evaluate(t);
         }
         Ok(())
+    }
+}
+
+impl crate::runtime::Playback for PackedClip {
+    type Instance = PackedInstance;
+    type Value = f64;
+
+    fn channels(&self) -> usize {
+        self.channels
+    }
+
+    fn instance(&self) -> PackedInstance {
+        self.new_instance()
+    }
+
+    fn pose_at(&self, t: f64, instance: &mut PackedInstance, pose: &mut [f64]) -> Result<(), PlaybackError> {
+        self.decode_into(t, instance, pose)
     }
 }
