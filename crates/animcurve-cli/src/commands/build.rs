@@ -1,0 +1,304 @@
+//! Making new data from a clip: `fit`, `compress`, `bake`.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use animcurve::{format_f64, AnyChannel, Channel, Clip};
+use animcurve_io::anim;
+use animcurve_io::registry::{output_format, Format};
+use animcurve_io::table::{self};
+
+use super::*;
+
+/// The accuracy options `fit` and `compress` share.
+#[derive(clap::Args, Debug)]
+pub struct AccuracyArgs {
+    /// Maximum absolute error for every channel (positions: the file's units).
+    #[arg(long, allow_hyphen_values = true)]
+    tolerance: f64,
+    /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
+    #[arg(long, allow_hyphen_values = true)]
+    rotation_tolerance: Option<f64>,
+    /// Sample rate for keyframe inputs (frames per second).
+    #[arg(long, default_value_t = 60.0, allow_hyphen_values = true)]
+    rate: f64,
+    /// Print every channel's row, not only the summary.
+    #[arg(long)]
+    verbose: bool,
+}
+
+impl AccuracyArgs {
+    /// Checked: the tolerance for a channel by name (rotations may have their own).
+    fn tolerance_for(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
+        animcurve::fit::check_accuracy(self.tolerance, self.rotation_tolerance, self.rate).map_err(flag_error)?;
+        Ok(animcurve::fit::tolerance_by_name(
+            self.tolerance,
+            self.rotation_tolerance,
+        ))
+    }
+}
+
+/// Arguments of `animcurve fit`.
+#[derive(clap::Args, Debug)]
+pub struct FitArgs {
+    /// The input (.bvh or .anim).
+    input: PathBuf,
+    /// The fitted keyframes (.anim; channels in the input's order and units).
+    #[arg(short, long)]
+    output: PathBuf,
+    #[command(flatten)]
+    accuracy: AccuracyArgs,
+}
+
+/// `animcurve fit`.
+pub fn fit(args: &FitArgs) -> Result<()> {
+    output_format(&args.output, "fit", &[Format::Anim])?;
+    let tolerance_for = args.accuracy.tolerance_for()?;
+    let clip = load(&args.input)?;
+    let bar = progress_bar(clip.len(), "fitting");
+    let started = std::time::Instant::now();
+    let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
+        .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+    let seconds = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    let channels: Vec<Channel> = fitted
+        .channels()
+        .iter()
+        .filter_map(|c| c.as_keyframe().cloned())
+        .collect();
+    anim::save(
+        &args.output,
+        &animcurve_io::anim::AnimFile {
+            range: Some(fitted.range()),
+            channels,
+        },
+    )?;
+    let samples: usize = reports.iter().map(|r| r.samples).sum();
+    let keys: usize = reports.iter().map(|r| r.keys).sum();
+    let worst = reports.iter().zip(clip.names()).max_by(|a, b| {
+        (a.0.max_error / a.0.tolerance.max(1e-300)).total_cmp(&(b.0.max_error / b.0.tolerance.max(1e-300)))
+    });
+    let mut out = String::new();
+    if args.accuracy.verbose {
+        let _ = writeln!(
+            out,
+            "{:<32} {:>8} {:>7} {:>8} {:>12} {:>10}",
+            "channel", "samples", "keys", "% kept", "max error", "tolerance"
+        );
+        for (name, r) in clip.names().iter().zip(&reports) {
+            let _ = writeln!(
+                out,
+                "{:<32} {:>8} {:>7} {:>7.2}% {:>12.6} {:>10}",
+                name,
+                r.samples,
+                r.keys,
+                r.key_percent(),
+                r.max_error,
+                format_f64(r.tolerance)
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "{} channels, {} samples -> {} keys ({:.2}% kept), {} jumps kept, in {:.3} s ({:.2} M samples/s)",
+        reports.len(),
+        samples,
+        keys,
+        if samples > 0 {
+            100.0 * keys as f64 / samples as f64
+        } else {
+            0.0
+        },
+        reports.iter().map(|r| r.jumps).sum::<usize>(),
+        seconds,
+        samples as f64 / seconds.max(1e-9) / 1e6
+    );
+    if let Some((r, name)) = worst {
+        let _ = writeln!(
+            out,
+            "worst: {name}, error {} at t={} (tolerance {})",
+            format_f64(r.max_error),
+            format_f64(r.worst_time),
+            format_f64(r.tolerance)
+        );
+    }
+    let _ = writeln!(out, "wrote {}", args.output.display());
+    print!("{out}");
+    Ok(())
+}
+
+/// A bad accuracy argument, named as the command line spells it (`--rotation-tolerance`).
+pub(crate) fn flag_error(e: animcurve::fit::BadArgument) -> CliError {
+    message(format!("--{}: {}", e.name.replace('_', "-"), e.message()))
+}
+
+pub(crate) fn check_rate(rate: f64) -> Result<()> {
+    animcurve::fit::check_rate(rate).map_err(flag_error)
+}
+
+pub(crate) fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!(
+            "{what} {{bar:40}} {{pos}}/{{len}} channels {{elapsed_precise}}"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// Arguments of `animcurve compress`.
+#[derive(clap::Args, Debug)]
+pub struct CompressArgs {
+    /// The input (.bvh, .anim or .acz).
+    input: PathBuf,
+    /// The compressed clip (.acz; see docs/compressed-format.md).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// Choose for playback speed instead of size: no resampled methods, so a player decodes
+    /// each frame as one row (somewhat larger; the same tolerance).
+    #[arg(long)]
+    for_playback: bool,
+    #[command(flatten)]
+    accuracy: AccuracyArgs,
+}
+
+/// `animcurve compress`.
+pub fn compress(args: &CompressArgs) -> Result<()> {
+    output_format(&args.output, "compress", &[Format::Acz])?;
+    let tolerance_for = args.accuracy.tolerance_for()?;
+    let clip = load(&args.input)?;
+    let bar = progress_bar(clip.len(), "compressing");
+    let started = std::time::Instant::now();
+    use animcurve::compress::{compress_clip_preferring, Prefer};
+    let prefer = if args.for_playback {
+        Prefer::Playback
+    } else {
+        Prefer::Size
+    };
+    let packed = compress_clip_preferring(&clip, tolerance_for, 1.0 / args.accuracy.rate, prefer, |_| bar.inc(1))
+        .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+    let seconds = started.elapsed().as_secs_f64();
+    bar.finish_and_clear();
+    animcurve_io::acz::save(&args.output, &packed)?;
+    let mut out = String::new();
+    let (mut bytes, mut raw, mut samples) = (0usize, 0usize, 0usize);
+    let mut worst: Option<(f64, String, f64)> = None;
+    if args.accuracy.verbose {
+        let _ = writeln!(
+            out,
+            "{:<32} {:<22} {:>8} {:>7} {:>12} {:>10}",
+            "channel", "method", "bytes", "ratio", "max error", "at t"
+        );
+    }
+    for (name, ch) in packed.names().iter().zip(packed.channels()) {
+        let AnyChannel::Compressed(c) = ch else { continue };
+        let r = c.report();
+        let at = c.timing().0 + r.worst_sample as f64 * c.timing().1;
+        bytes += r.bytes;
+        raw += r.raw_f32_bytes;
+        samples += c.len();
+        if worst.as_ref().is_none_or(|w| r.max_error > w.0) {
+            worst = Some((r.max_error, name.clone(), at));
+        }
+        if args.accuracy.verbose {
+            let _ = writeln!(
+                out,
+                "{:<32} {:<22} {:>8} {:>6.2}x {:>12.6} {:>10}",
+                name,
+                r.method.to_string(),
+                r.bytes,
+                r.ratio(),
+                r.max_error,
+                format_f64(at)
+            );
+        }
+    }
+    let _ = writeln!(
+        out,
+        "{} channels, {} samples: {} bytes as f32 -> {} bytes ({:.2}x), in {:.3} s",
+        packed.len(),
+        samples,
+        raw,
+        bytes,
+        raw as f64 / bytes.max(1) as f64,
+        seconds
+    );
+    if let Some((e, name, at)) = worst {
+        let _ = writeln!(out, "worst: {name}, error {} at t={}", format_f64(e), format_f64(at));
+    }
+    let _ = writeln!(out, "wrote {}", args.output.display());
+    print!("{out}");
+    Ok(())
+}
+
+/// Arguments of `animcurve bake`.
+#[derive(clap::Args, Debug)]
+pub struct BakeArgs {
+    /// The input (.anim, .bvh or .acz).
+    input: PathBuf,
+    /// Frames per second.
+    #[arg(long, allow_hyphen_values = true)]
+    rate: f64,
+    /// The output: .csv (time, then one column per channel) or .bvh (needs --like).
+    #[arg(short, long)]
+    output: PathBuf,
+    /// A BVH whose hierarchy the output takes (its channels, in order, are the input's).
+    #[arg(long)]
+    like: Option<PathBuf>,
+}
+
+/// `animcurve bake`.
+pub fn bake(args: &BakeArgs) -> Result<()> {
+    check_rate(args.rate)?;
+    let format = output_format(&args.output, "bake", &[Format::Csv, Format::Bvh])?;
+    let clip = load(&args.input)?;
+    match format {
+        Format::Csv => {
+            let baked = animcurve::baked::BakedClip::bake(&clip, args.rate)
+                .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+            // Values straight from the channels (the baked f32 block is for playback).
+            let out = table::baked_csv(&clip, args.rate, baked.frames());
+            animcurve_io::write_atomic(&args.output, out.as_bytes())?;
+            println!(
+                "{} frames x {} channels at {} fps; wrote {}",
+                baked.frames(),
+                clip.len(),
+                format_f64(args.rate),
+                args.output.display()
+            );
+        }
+        _ => {
+            let like = args
+                .like
+                .as_ref()
+                .ok_or_else(|| message("a .bvh output needs --like FILE.bvh to give its hierarchy"))?;
+            let template = animcurve_io::bvh::load(like)?;
+            // The input's channels in order become the template's channels in order.
+            let names = template.channel_names();
+            if names.len() != clip.len() {
+                return Err(message(format!(
+                    "{} has {} channels but {} has {}",
+                    like.display(),
+                    names.len(),
+                    args.input.display(),
+                    clip.len()
+                )));
+            }
+            let mut renamed = Clip::new(clip.range());
+            for (n, ch) in names.iter().zip(clip.channels()) {
+                let _ = renamed.push(n.clone(), ch.clone());
+            }
+            let out = template.with_motion_from(&renamed, 1.0 / args.rate)?;
+            animcurve_io::bvh::save(&args.output, &out)?;
+            println!(
+                "{} frames x {} channels at {} fps; wrote {}",
+                out.frames(),
+                out.channel_count(),
+                format_f64(args.rate),
+                args.output.display()
+            );
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,203 @@
+//! Reading a clip: `info` and `eval`.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+
+use animcurve::{format_f64, AnyChannel, Channel, Clip, Playback, Query, TangentRule};
+use animcurve_io::table::{self};
+
+use super::*;
+
+pub(crate) fn distinct_rules(ch: &Channel) -> String {
+    let mut seen: Vec<TangentRule> = Vec::new();
+    for k in ch.keys() {
+        for r in [k.rule_in, k.rule_out] {
+            if !seen.contains(&r) {
+                seen.push(r);
+            }
+        }
+    }
+    let names: Vec<&str> = seen.iter().map(|r| r.name()).collect();
+    if names.is_empty() {
+        "-".to_string()
+    } else {
+        names.join(",")
+    }
+}
+
+pub(crate) fn range_text(range: Option<(f64, f64)>) -> String {
+    range.map_or_else(
+        || "-".to_string(),
+        |(a, b)| format!("{} .. {}", format_f64(a), format_f64(b)),
+    )
+}
+
+/// How a channel reads, for `info`: its key count and rules, samples, or formula.
+pub(crate) fn channel_summary(ch: &AnyChannel) -> (usize, String) {
+    match ch {
+        AnyChannel::Keyframe(c) => (c.len(), distinct_rules(c)),
+        AnyChannel::Raw(r) => (
+            r.len(),
+            format!("{}, a sample every {} s", r.interpolation(), format_f64(r.period())),
+        ),
+        AnyChannel::Expression(e) => (0, format!("= {}", e.source())),
+        AnyChannel::Compressed(c) => (c.len(), format!("{}, {} bytes", c.method(), c.bytes())),
+    }
+}
+
+/// The `info` table for a clip's channels.
+pub fn info_table(clip: &Clip) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "range: {}", range_text(Some(clip.range())));
+    let _ = writeln!(out, "channels: {}", clip.len());
+    let width = clip.names().iter().map(|n| n.len()).max().unwrap_or(4).max(4);
+    let _ = writeln!(
+        out,
+        "{:<7} {:<width$} {:<10} {:>5}  {:<13} {:<13} {:<18} rules",
+        "channel", "name", "kind", "keys", "before", "after", "key range"
+    );
+    for (i, (name, ch)) in clip.names().iter().zip(clip.channels()).enumerate() {
+        let (count, how) = channel_summary(ch);
+        let (before, after) = ch.extrapolation();
+        let _ = writeln!(
+            out,
+            "{:<7} {:<width$} {:<10} {:>5}  {:<13} {:<13} {:<18} {}",
+            i,
+            name,
+            ch.kind(),
+            count,
+            before.name(),
+            after.name(),
+            range_text(ch.key_range()),
+            how
+        );
+    }
+    out
+}
+
+/// `animcurve info FILE`.
+pub fn info(file: &Path) -> Result<()> {
+    let clip = load(file)?;
+    print!("file: {}\n{}", file.display(), info_table(&clip));
+    let compressed = clip
+        .channels()
+        .iter()
+        .filter(|c| matches!(c, AnyChannel::Compressed(_)))
+        .count();
+    if compressed > 0 {
+        // What a player holds in memory: the channels kept compressed (animcurve::packed).
+        let packed = animcurve::packed::PackedClip::new(&clip);
+        println!(
+            "for playback: {} bytes in memory kept compressed ({} compressed channels), {} bytes a playing instance",
+            packed.bytes(),
+            compressed,
+            packed.instance().bytes()
+        );
+    }
+    Ok(())
+}
+
+/// Resolve `--channel` words (a name, or an index) against a clip.
+pub(crate) fn select_channels(clip: &Clip, words: &[String], file: &Path) -> Result<Vec<usize>> {
+    if words.is_empty() {
+        return Ok((0..clip.len()).collect());
+    }
+    let n = clip.len();
+    words
+        .iter()
+        .map(|w| {
+            if let Some(i) = clip.index_of(w) {
+                return Ok(i);
+            }
+            match w.parse::<usize>() {
+                Ok(i) if i < n => Ok(i),
+                Ok(i) => Err(message(format!(
+                    "--channel {i}: {} has {n} channels (0 to {})",
+                    file.display(),
+                    n.saturating_sub(1)
+                ))),
+                Err(_) => Err(message(format!(
+                    "--channel {w}: {} has no channel of that name (names look like '{}'; an index works too)",
+                    file.display(),
+                    clip.names().first().map_or("", String::as_str)
+                ))),
+            }
+        })
+        .collect()
+}
+
+/// Arguments of `animcurve eval`.
+#[derive(clap::Args, Debug)]
+pub struct EvalArgs {
+    /// The file to read (.anim).
+    file: PathBuf,
+    /// Comma-separated times in seconds, e.g. 0,0.5,1.25 (NaN and inf are allowed).
+    #[arg(long, allow_hyphen_values = true, value_delimiter = ',')]
+    times: Vec<String>,
+    /// A file with one time per line (blank lines and lines starting with # are skipped).
+    #[arg(long)]
+    times_file: Option<PathBuf>,
+    /// A channel to print, by name or index (repeatable; all channels when absent).
+    #[arg(long = "channel", allow_hyphen_values = true)]
+    channels: Vec<String>,
+    /// Print the derivative (value per second) instead of the value.
+    #[arg(long)]
+    derivative: bool,
+    /// Use the limit from the left (at a jump, the earlier key).
+    #[arg(long)]
+    left: bool,
+    /// Print JSON: {"query", "channels", "rows": [{"time", "values"}]}; non-finite numbers are null.
+    #[arg(long)]
+    json: bool,
+}
+
+pub(crate) fn parse_time(text: &str, origin: &str) -> Result<f64> {
+    text.trim()
+        .parse::<f64>()
+        .map_err(|_| message(format!("{origin}: expected a time in seconds, found '{}'", text.trim())))
+}
+
+pub(crate) fn gather_times(args: &EvalArgs) -> Result<Vec<f64>> {
+    let mut times = Vec::new();
+    for (i, t) in args.times.iter().enumerate() {
+        times.push(parse_time(t, &format!("--times item {}", i + 1))?);
+    }
+    if let Some(path) = &args.times_file {
+        let text = animcurve_io::read_text(path)?;
+        for (n, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            times.push(parse_time(line, &format!("{}:{}", path.display(), n + 1))?);
+        }
+    }
+    if times.is_empty() {
+        return Err(message("no times given: use --times 0,0.5,1 or --times-file FILE"));
+    }
+    Ok(times)
+}
+
+/// `animcurve eval`.
+pub fn eval(args: &EvalArgs) -> Result<()> {
+    let clip = load(&args.file)?;
+    let times = gather_times(args)?;
+    let selected = select_channels(&clip, &args.channels, &args.file)?;
+    let query = match (args.derivative, args.left) {
+        (false, false) => Query::Value,
+        (false, true) => Query::ValueLeft,
+        (true, false) => Query::Derivative,
+        (true, true) => Query::DerivativeLeft,
+    };
+    let out = if args.json {
+        table::eval_json(&clip, &selected, &times, query)
+    } else {
+        table::eval_text(&clip, &selected, &times, query)
+    };
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_all(out.as_bytes())
+        .and_then(|_| stdout.flush())
+        .map_err(|e| message(format!("cannot write the output: {e}")))
+}

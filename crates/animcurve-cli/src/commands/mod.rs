@@ -1,0 +1,38 @@
+//! The subcommands, by what they do: `inspect` (info, eval), `build` (fit, compress,
+//! bake), `draw` (plot, pose, demo). Each returns `Err` with a message meant for the user.
+
+mod build;
+mod draw;
+mod inspect;
+
+pub use build::*;
+pub use draw::*;
+pub use inspect::*;
+
+use std::path::Path;
+
+use animcurve::Clip;
+use animcurve_io::FormatError;
+
+/// A message for the user; the binary prints it after `animcurve: `.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// A file could not be read or written.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// Anything else, already worded for the user.
+    #[error("{0}")]
+    Message(String),
+}
+
+type Result<T> = std::result::Result<T, CliError>;
+
+fn message(text: impl Into<String>) -> CliError {
+    CliError::Message(text.into())
+}
+
+/// Load any file the project reads as a clip, by its content (the registry of
+/// `animcurve-io`; the extension does not matter).
+pub fn load(path: &Path) -> Result<Clip> {
+    Ok(animcurve_io::registry::load_clip(path)?)
+}

@@ -1,0 +1,210 @@
+//! Key edits: insert, remove, move, change a value, rules or tangents. Each edit checks
+//! first and changes nothing when it refuses; then `refresh` recomputes the tangents of the
+//! keys whose neighbours changed and the spans touching them (time edits rebuild the grid).
+
+use super::*;
+
+impl Channel {
+    fn key_index(&self, index: usize) -> Result<(), ChannelError> {
+        if index < self.keys.len() {
+            Ok(())
+        } else {
+            Err(ChannelError::NoSuchKey {
+                index,
+                len: self.keys.len(),
+            })
+        }
+    }
+
+    /// Insert a key in time order and return its index. A key at the time of an
+    /// existing key goes after it (it becomes the later key of a jump); a third key
+    /// at one time is refused.
+    ///
+    /// ```
+    /// use animcurve::{Channel, Key};
+    /// let mut ch = Channel::from_keys([Key::new(0.0, 0.0), Key::new(2.0, 2.0)]).unwrap();
+    /// assert_eq!(ch.insert_key(Key::new(1.0, 5.0)).unwrap(), 1);
+    /// assert_eq!(ch.evaluate(1.0), 5.0);
+    /// ```
+    pub fn insert_key(&mut self, key: Key) -> Result<usize, ChannelError> {
+        let i = self.times[..self.keys.len()].partition_point(|&k| k <= key.time);
+        check_key(i, &key)?;
+        if i >= 2 && self.keys[i - 2].time == key.time {
+            return Err(ChannelError::ThreeKeysAtTime { time: key.time });
+        }
+        self.keys.insert(i, key);
+        self.times.insert(i, key.time);
+        self.spans.insert(i, Span::default());
+        self.reindex_times();
+        self.refresh(i.saturating_sub(1), i + 1);
+        Ok(i)
+    }
+
+    /// Remove key `index` and return it.
+    pub fn remove_key(&mut self, index: usize) -> Result<Key, ChannelError> {
+        self.key_index(index)?;
+        let k = self.keys.remove(index);
+        self.times.remove(index);
+        self.spans.remove(index);
+        self.reindex_times();
+        if !self.keys.is_empty() {
+            self.refresh(index.saturating_sub(1), index);
+        } else {
+            self.ends = None;
+        }
+        Ok(k)
+    }
+
+    /// Change a key's time. It must stay between its neighbours (it may land on a
+    /// neighbour's time, making a jump, unless that would put three keys at one time).
+    pub fn set_time(&mut self, index: usize, time: f64) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let mut probe = self.keys[index];
+        probe.time = time;
+        check_key(index, &probe)?;
+        let old = self.keys[index].time;
+        let pass = |neighbour: usize| ChannelError::WouldPass {
+            index,
+            time: old,
+            new_time: time,
+            neighbour,
+            neighbour_time: self.keys[neighbour].time,
+        };
+        if index > 0 && time < self.keys[index - 1].time {
+            return Err(pass(index - 1));
+        }
+        if index + 1 < self.keys.len() && time > self.keys[index + 1].time {
+            return Err(pass(index + 1));
+        }
+        // Sorted keys: any other key already at `time` is a neighbour or the one beyond it.
+        let lo = index.saturating_sub(2);
+        let hi = (index + 2).min(self.keys.len() - 1);
+        let sharing = (lo..=hi).filter(|&j| j != index && self.keys[j].time == time).count();
+        if sharing >= 2 {
+            return Err(ChannelError::ThreeKeysAtTime { time });
+        }
+        self.keys[index].time = time;
+        self.times[index] = time;
+        self.reindex_times();
+        self.refresh(index.saturating_sub(1), index + 1);
+        Ok(())
+    }
+
+    /// Move a key to any time, re-sorting; returns its new index.
+    pub fn move_key(&mut self, index: usize, time: f64) -> Result<usize, ChannelError> {
+        self.key_index(index)?;
+        let mut key = self.keys[index];
+        key.time = time;
+        check_key(index, &key)?;
+        // Refuse before touching anything: a refused edit changes nothing (re-inserting a
+        // removed key would land it after its twin at a jump, swapping the two).
+        let at_time = self
+            .keys
+            .iter()
+            .enumerate()
+            .filter(|&(i, k)| i != index && k.time == time)
+            .count();
+        if at_time >= 2 {
+            return Err(ChannelError::ThreeKeysAtTime { time });
+        }
+        self.remove_key(index)?;
+        self.insert_key(key)
+    }
+
+    /// Change a key's value.
+    pub fn set_value(&mut self, index: usize, value: f64) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let mut probe = self.keys[index];
+        probe.value = value;
+        check_key(index, &probe)?;
+        self.keys[index].value = value;
+        self.refresh(index.saturating_sub(1), index + 1);
+        Ok(())
+    }
+
+    /// Change a key's rules (tangents are recomputed; `fixed` keeps the stored slope).
+    pub fn set_rules(&mut self, index: usize, rule_in: TangentRule, rule_out: TangentRule) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let mut probe = self.keys[index];
+        probe.rule_in = rule_in;
+        probe.rule_out = rule_out;
+        check_key(index, &probe)?;
+        self.keys[index] = probe;
+        self.refresh(index, index);
+        Ok(())
+    }
+
+    /// Set both tangents; the key's rules become `fixed`.
+    pub fn set_tangents(&mut self, index: usize, tangent_in: f64, tangent_out: f64) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let k = self.keys[index];
+        let fixed = Key::fixed(k.time, k.value, tangent_in, tangent_out);
+        check_key(index, &fixed)?;
+        self.keys[index] = fixed;
+        self.refresh(index, index);
+        Ok(())
+    }
+
+    /// Replace every key's rules (what "set all tangents to ..." does in an editor).
+    pub fn set_all_rules(&mut self, rule_in: TangentRule, rule_out: TangentRule) -> Result<(), ChannelError> {
+        if rule_in == TangentRule::Step {
+            return Err(ChannelError::StepIncoming { index: 0 });
+        }
+        for k in &mut self.keys {
+            k.rule_in = rule_in;
+            k.rule_out = rule_out;
+        }
+        self.rebuild();
+        Ok(())
+    }
+
+    /// The search index over key times: O(keys), so only time edits pay for it.
+    fn reindex_times(&mut self) {
+        self.grid = TimeGrid::build(&self.times[..self.keys.len()]);
+    }
+
+    pub(super) fn rebuild(&mut self) {
+        self.times = self
+            .keys
+            .iter()
+            .map(|k| k.time)
+            .chain([f64::INFINITY; TIME_PAD])
+            .collect();
+        self.reindex_times();
+        self.spans = vec![Span::default(); self.keys.len()];
+        if !self.keys.is_empty() {
+            self.refresh(0, self.keys.len() - 1);
+        } else {
+            self.ends = None;
+        }
+    }
+
+    /// Keys `lo..=hi` changed: recompute their tangents, the spans touching them, the ends.
+    fn refresh(&mut self, lo: usize, hi: usize) {
+        let n = self.keys.len();
+        let hi = hi.min(n - 1);
+        for i in lo..=hi {
+            apply_rules(&mut self.keys, i);
+        }
+        for i in lo.saturating_sub(1)..=hi {
+            self.spans[i] = match self.keys.get(i + 1) {
+                Some(next) => Span::hermite(&self.keys[i], next),
+                None => Span::constant(self.keys[i].value),
+            };
+        }
+        let first = if n > 1 && self.keys[1].time == self.keys[0].time {
+            1
+        } else {
+            0
+        };
+        let last = &self.keys[n - 1];
+        self.ends = Some(Ends::new(
+            self.keys[0].time,
+            last.time,
+            self.keys[first].value,
+            last.value,
+            self.keys[first].tangent_in,
+            last.tangent_out,
+        ));
+    }
+}
