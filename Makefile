@@ -85,7 +85,7 @@ bench:
 # Each fuzz target for FUZZ_SECONDS (default 300 s), or for FUZZ_RUNS inputs when that is
 # set (the figure docs/benchmarks.md quotes: `make fuzz FUZZ_RUNS=10000000`). Corpora start
 # from fuzz/seeds (small, committed) and the project's testdata.
-FUZZ_TARGETS := anim_parse evaluate bvh_parse acz_read skel_parse expression_parse registry_load
+FUZZ_TARGETS ?= anim_parse evaluate bvh_parse acz_read skel_parse expression_parse registry_load
 FUZZ_LIMIT = $(if $(FUZZ_RUNS),-runs=$(FUZZ_RUNS),-max_total_time=$(FUZZ_SECONDS))
 fuzz:
 	@command -v cargo-fuzz >/dev/null || $(CARGO) install cargo-fuzz --locked

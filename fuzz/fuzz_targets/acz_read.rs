@@ -13,6 +13,15 @@ fuzz_target!(|data: &[u8]| {
         } else {
             assert_eq!(&written[4..written.len() - 4], &data[4..]);
         }
+        // Packing is linear in the samples a clip claims (up to 2^24 a channel in a few
+        // bytes); past 100,000 the target checks reading only, so the fuzzer stays fast.
+        let samples: usize = clip.channels().iter().map(|c| match c {
+            animcurve::AnyChannel::Compressed(c) => c.len(),
+            _ => 0,
+        }).sum();
+        if samples > 100_000 {
+            return;
+        }
         let packed = animcurve::packed::PackedClip::new(&clip);
         let mut cursor = packed.instance();
         let mut frame = vec![0.0; clip.len()];

@@ -165,7 +165,7 @@ impl CompressedChannel {
             }
             _ => {}
         }
-        if let Some(index) = (0..count).find(|&i| !c.sample_value(i).is_finite()) {
+        if let Some(index) = c.first_non_finite() {
             return Err(CompressError::Corrupt(format!(
                 "sample {index} decodes to {}; samples must be finite",
                 c.sample_value(index)
@@ -183,6 +183,23 @@ impl CompressedChannel {
             c.ends = Some(Ends::new(start, start + (count - 1) as f64 * period, p0, p1, s0, s1));
         }
         Ok(c)
+    }
+
+    /// The first sample that decodes to NaN or an infinity. Grid methods without prediction
+    /// are bounded by their origin, step and width, so most channels are cleared without a
+    /// scan (a constant channel may claim millions of samples in a few bytes).
+    fn first_non_finite(&self) -> Option<usize> {
+        let bounded = |bits: u8| (self.min.abs() + self.step.abs() * 2f64.powi(bits as i32)).is_finite();
+        let cleared = match self.method {
+            Method::Constant => self.min.is_finite(),
+            Method::Quantize16 => bounded(16),
+            Method::Fixed { bits } => bounded(bits),
+            _ => false,
+        };
+        if cleared {
+            return None;
+        }
+        (0..self.count).find(|&i| !self.sample_value(i).is_finite())
     }
 
     /// This channel with the error its encoder measured over every sample in its report.
