@@ -2,33 +2,8 @@
 //! (channel 0: the line 1 + 2 (t - 1) between t = 1 and 3, cycle_offset before, bounce
 //! after; channel 1: 0 held by a step until a jump 2 -> 4 at t = 1), and its errors.
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn testdata(name: &str) -> String {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../testdata")
-        .join(name)
-        .display()
-        .to_string()
-}
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_animcurve"))
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stdout_of(args: &[&str]) -> String {
-    let out = run(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
+mod common;
+use common::{error_of, stdout_of, testdata};
 
 /// `animcurve eval FILE --times T`: every channel's value at the one time.
 fn values_at(file: &str, t: &str) -> Vec<f64> {
@@ -37,15 +12,6 @@ fn values_at(file: &str, t: &str) -> Vec<f64> {
         .skip(1)
         .map(|v| v.parse().unwrap())
         .collect()
-}
-
-/// Runs a command that must fail and returns its one-line message.
-fn error_of(args: &[&str]) -> String {
-    let out = run(args);
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = String::from_utf8(out.stderr).unwrap();
-    assert!(!err.contains("panicked") && !err.contains("RUST_BACKTRACE"), "{err}");
-    err
 }
 
 #[test]
