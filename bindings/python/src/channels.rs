@@ -4,11 +4,10 @@ use animcurve::{
     AnyChannel, Channel as RsChannel, Cursor, Interpolation, Key as RsKey, Query, RawChannel, TangentRule,
 };
 use numpy::{PyArray1, PyReadonlyArrayDyn, PyUntypedArrayMethods};
-use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyFloat, PyInt, PyTuple};
 
-use crate::errors::{err, mode, query, rule};
+use crate::errors::{err, mode, query, rule, type_err};
 
 /// `(times, values)` arrays.
 type TimesAndValues<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
@@ -103,7 +102,7 @@ fn to_key(obj: &Bound<'_, PyAny>) -> PyResult<RsKey> {
     let t: Bound<'_, PyTuple> = obj
         .cast::<PyTuple>()
         .cloned()
-        .map_err(|_| PyTypeError::new_err("a key is a Key or a tuple (time, value[, rule_in, rule_out])"))?;
+        .map_err(|_| type_err("a key is a Key or a tuple (time, value[, rule_in, rule_out])"))?;
     let time: f64 = t.get_item(0)?.extract()?;
     let value: f64 = t.get_item(1)?.extract()?;
     match t.len() {
@@ -126,7 +125,7 @@ fn to_key(obj: &Bound<'_, PyAny>) -> PyResult<RsKey> {
                 rule_out: rout,
             })
         }
-        n => Err(PyTypeError::new_err(format!("a key tuple has 2 or 4 items, found {n}"))),
+        n => Err(type_err(format!("a key tuple has 2 or 4 items, found {n}"))),
     }
 }
 
@@ -138,9 +137,7 @@ fn map_times<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     if t.is_none() {
         // numpy would make None a NaN time without a word.
-        return Err(PyTypeError::new_err(
-            "expected a time (a float) or an array of times, found None",
-        ));
+        return Err(type_err("expected a time (a float) or an array of times, found None"));
     }
     if t.is_instance_of::<PyFloat>() || t.is_instance_of::<PyInt>() {
         let x: f64 = t.extract()?;
@@ -156,17 +153,15 @@ fn map_times<'py>(
     let arr = np.call_method1("ascontiguousarray", (as_array,))?;
     let arr: PyReadonlyArrayDyn<'py, f64> = arr
         .extract()
-        .map_err(|_| PyTypeError::new_err("expected a float or an array of floats"))?;
-    let input = arr
-        .as_slice()
-        .map_err(|_| PyTypeError::new_err("expected a contiguous array"))?;
+        .map_err(|_| type_err("expected a float or an array of floats"))?;
+    let input = arr.as_slice().map_err(|_| type_err("expected a contiguous array"))?;
     // numpy's `empty` reuses freed memory without zeroing it: no page faults, no memset.
     let result = np.call_method1("empty", (shape.clone(), "float64"))?;
     {
         let mut out: numpy::PyReadwriteArrayDyn<'py, f64> = result.extract()?;
         let out = out
             .as_slice_mut()
-            .map_err(|_| PyTypeError::new_err("numpy.empty gave a non-contiguous array"))?;
+            .map_err(|_| type_err("numpy.empty gave a non-contiguous array"))?;
         if input.len() > DETACH_ABOVE {
             py.detach(|| f(input, out));
         } else {
@@ -280,7 +275,7 @@ impl Channel {
                 }
                 p
             }
-            _ => return Err(PyTypeError::new_err("give exactly one of rate= or period=")),
+            _ => return Err(type_err("give exactly one of rate= or period=")),
         };
         let np = values.py().import("numpy")?;
         let arr: PyReadonlyArrayDyn<'_, f64> = np.call_method1("ascontiguousarray", (values, "float64"))?.extract()?;

@@ -10,11 +10,10 @@ use animcurve::compress::{compress_clip_preferring, Prefer};
 use animcurve::fit::fit_clip;
 use animcurve::{AnyChannel, Clip as RsClip, Cursor, PlayMode, Player as RsPlayer, Pose, Query};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn};
-use pyo3::exceptions::{PyIndexError, PyKeyError, PyTypeError};
 use pyo3::prelude::*;
 
 use crate::channels::{Channel, DETACH_ABOVE};
-use crate::errors::{argument_err, err};
+use crate::errors::{argument_err, err, index_err, key_err, type_err};
 
 /// What a fit achieved on one channel.
 #[pyclass(module = "animcurve._animcurve", frozen, get_all)]
@@ -123,7 +122,7 @@ impl Clip {
             let n = self.inner.len() as isize;
             let j = if i < 0 { i + n } else { i };
             if j < 0 || j >= n {
-                return Err(PyIndexError::new_err(format!(
+                return Err(index_err(format!(
                     "channel {i} out of range: the clip has {n} channels"
                 )));
             }
@@ -132,7 +131,7 @@ impl Clip {
             let name: String = key.extract()?;
             self.inner
                 .index_of(&name)
-                .ok_or_else(|| PyKeyError::new_err(format!("no channel named '{name}'")))?
+                .ok_or_else(|| key_err(format!("no channel named '{name}'")))?
         };
         Ok(Channel {
             inner: self.inner.channels()[index].clone(),
@@ -156,9 +155,7 @@ impl Clip {
             .call_method1("ascontiguousarray", (times, "float64"))?
             .call_method1("ravel", ())?
             .extract()?;
-        let ts = arr
-            .as_slice()
-            .map_err(|_| PyTypeError::new_err("expected an array of times"))?;
+        let ts = arr.as_slice().map_err(|_| type_err("expected an array of times"))?;
         let n = self.inner.len();
         let clip = &self.inner;
         let run = || {

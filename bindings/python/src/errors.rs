@@ -5,7 +5,7 @@
 use animcurve::fit::BadArgument;
 use animcurve::{Extrapolation, Query, TangentRule};
 use animcurve_io::FormatError;
-use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyIndexError, PyKeyError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 pyo3::create_exception!(
@@ -24,6 +24,21 @@ pub(crate) fn format_err(e: FormatError) -> PyErr {
         FormatError::NotFound { .. } => PyFileNotFoundError::new_err(e.to_string()),
         other => err(other),
     }
+}
+
+/// An argument of the wrong Python type.
+pub(crate) fn type_err(text: impl Into<String>) -> PyErr {
+    PyTypeError::new_err(text.into())
+}
+
+/// An index past the end.
+pub(crate) fn index_err(text: impl Into<String>) -> PyErr {
+    PyIndexError::new_err(text.into())
+}
+
+/// A name that is not there.
+pub(crate) fn key_err(text: impl Into<String>) -> PyErr {
+    PyKeyError::new_err(text.into())
 }
 
 /// A bad accuracy argument, named as the Python keyword (`rotation_tolerance: expected ...`).
