@@ -5,12 +5,14 @@
 //! (`AnimcurveError`, a `ValueError`; `FileNotFoundError` for a missing file).
 //!
 //! One module per concept: `channels` (Key, Channel), `clips` (Clip and its playback
-//! forms), `formats` (load and save), `errors` (every error made, and argument words).
+//! forms), `formats` (load and save), `rotations` (Euler angles and quaternions), `errors`
+//! (every error made, and argument words).
 
 mod channels;
 mod clips;
 mod errors;
 mod formats;
+mod rotations;
 
 use pyo3::prelude::*;
 
@@ -32,6 +34,9 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<clips::FitReport>()?;
     m.add_class::<clips::CompressionReport>()?;
     m.add_function(wrap_pyfunction!(formats::load, m)?)?;
+    m.add_function(wrap_pyfunction!(rotations::euler_to_quat, m)?)?;
+    m.add_function(wrap_pyfunction!(rotations::quat_to_euler, m)?)?;
+    m.add_function(wrap_pyfunction!(rotations::euler_filter, m)?)?;
     m.add_function(wrap_pyfunction!(format_float, m)?)?;
     Ok(())
 }

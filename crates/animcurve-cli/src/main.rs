@@ -37,6 +37,8 @@ enum Command {
     Bake(commands::BakeArgs),
     /// Plot one channel (curve, keys, tangents), optionally over another file's samples.
     Plot(commands::PlotArgs),
+    /// Remove 360-degree wraps and 180-degree flips from a BVH's rotation channels.
+    EulerFilter(commands::EulerFilterArgs),
     /// World positions of a skeleton's joints, posed by an animation at a time.
     Pose(commands::PoseArgs),
     /// Open a file in the browser viewer and editor, served on 127.0.0.1.
@@ -62,6 +64,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => commands::fit(&args),
         Command::Compress(args) => commands::compress(&args),
         Command::Bake(args) => commands::bake(&args),
+        Command::EulerFilter(args) => commands::euler_filter(&args),
         Command::Plot(args) => commands::plot(&args),
         Command::View(args) => view::view(&args),
         Command::Demo { out } => commands::demo(&out),

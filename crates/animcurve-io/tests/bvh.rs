@@ -138,3 +138,59 @@ fn stick_figure_of_the_tiny_fixture_by_hand() {
     assert!(close(p[1], [0.0, 4.5, 0.0]));
     assert!(close(p[2], [0.0, 4.5 - 4.0 * c, -4.0 * s]), "{p:?}");
 }
+
+#[test]
+fn the_euler_filter_keeps_every_pose_and_leaves_no_wrap() {
+    let files = shared_data::files("bvh", "bvh");
+    for path in &files {
+        let before = bvh::load(path).unwrap();
+        let mut after = before.clone();
+        after.euler_filter();
+        let n = before.channel_count();
+        for f in 0..before.frames() {
+            let row = |b: &bvh::Bvh| b.data[f * n..(f + 1) * n].to_vec();
+            let (p, q) = (
+                before.joint_positions(&row(&before)),
+                after.joint_positions(&row(&after)),
+            );
+            for (a, b) in p.iter().zip(&q) {
+                for k in 0..3 {
+                    let scale = 1.0 + a[k].abs();
+                    assert!(
+                        (a[k] - b[k]).abs() <= 1e-9 * scale,
+                        "{}: frame {f}: {a:?} vs {b:?}",
+                        path.display()
+                    );
+                }
+            }
+        }
+        // No filtered channel steps by a half turn or more from one frame to the next.
+        let mut first = 0;
+        for j in &after.joints {
+            let rot: Vec<usize> = (0..j.channels.len()).filter(|&c| j.channels[c].is_rotation()).collect();
+            if rot.len() == 3 {
+                for f in 1..after.frames() {
+                    for &c in &rot {
+                        let step = (after.data[f * n + first + c] - after.data[(f - 1) * n + first + c]).abs();
+                        assert!(
+                            step < 180.0,
+                            "{}: {} frame {f}: a step of {step} degrees",
+                            path.display(),
+                            j.name
+                        );
+                    }
+                }
+            }
+            first += j.channels.len();
+        }
+    }
+}
+
+#[test]
+fn the_euler_filter_unrolls_a_hand_written_wrap() {
+    let text = "HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 3\nFrame Time: 0.1\n170 0 0\n179 0 0\n-172 0 0\n";
+    let mut b = bvh::parse("w.bvh", text).unwrap();
+    assert_eq!(b.euler_filter(), 1);
+    assert!((b.data[6] - 188.0).abs() < 1e-9, "{:?}", b.data);
+    assert_eq!(&b.data[..6], &[170.0, 0.0, 0.0, 179.0, 0.0, 0.0]);
+}

@@ -27,8 +27,11 @@ from ._animcurve import (
     FitReport,
     Key,
     Player,
+    euler_filter,
+    euler_to_quat,
     format_float,
     load,
+    quat_to_euler,
 )
 from .plot import plot
 
@@ -42,7 +45,10 @@ __all__ = [
     "FitReport",
     "Key",
     "Player",
+    "euler_filter",
+    "euler_to_quat",
     "format_float",
     "load",
+    "quat_to_euler",
     "plot",
 ]

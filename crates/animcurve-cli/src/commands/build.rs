@@ -25,6 +25,10 @@ pub struct AccuracyArgs {
     /// Print every channel's row, not only the summary.
     #[arg(long)]
     verbose: bool,
+    /// On a BVH input, run the Euler filter first (no 360-degree wraps or 180-degree flips
+    /// in the rotation channels; every frame's rotation kept).
+    #[arg(long)]
+    euler_filter: bool,
 }
 
 impl AccuracyArgs {
@@ -54,7 +58,7 @@ pub struct FitArgs {
 pub fn fit(args: &FitArgs) -> Result<()> {
     output_format(&args.output, "fit", &[Format::Anim])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
-    let clip = load(&args.input)?;
+    let clip = load_filtered(&args.input, args.accuracy.euler_filter)?;
     let bar = progress_bar(clip.len(), "fitting");
     let started = std::time::Instant::now();
     let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
@@ -167,7 +171,7 @@ pub struct CompressArgs {
 pub fn compress(args: &CompressArgs) -> Result<()> {
     output_format(&args.output, "compress", &[Format::Acz])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
-    let clip = load(&args.input)?;
+    let clip = load_filtered(&args.input, args.accuracy.euler_filter)?;
     let bar = progress_bar(clip.len(), "compressing");
     let started = std::time::Instant::now();
     use animcurve::compress::{compress_clip_preferring, Prefer};
@@ -300,5 +304,57 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
             );
         }
     }
+    Ok(())
+}
+
+/// A clip to fit or compress: a BVH input Euler-filtered first when asked.
+fn load_filtered(path: &Path, euler_filter: bool) -> Result<Clip> {
+    if !euler_filter {
+        return load(path);
+    }
+    match animcurve_io::registry::load(path)? {
+        animcurve_io::registry::Loaded::Bvh(mut b) => {
+            b.euler_filter();
+            Ok(b.to_clip().map_err(|e| message(format!("{}: {e}", path.display())))?)
+        }
+        other => Err(message(format!(
+            "--euler-filter: {} is {}, not BVH (the filter works on a BVH's rotation channels)",
+            path.display(),
+            other.format()
+        ))),
+    }
+}
+
+/// Arguments of `animcurve euler-filter`.
+#[derive(clap::Args, Debug)]
+pub struct EulerFilterArgs {
+    /// The BVH to filter.
+    input: PathBuf,
+    /// The filtered BVH (the same hierarchy and frames).
+    #[arg(short, long)]
+    output: PathBuf,
+}
+
+/// `animcurve euler-filter IN.bvh -o OUT.bvh`.
+pub fn euler_filter(args: &EulerFilterArgs) -> Result<()> {
+    output_format(&args.output, "euler-filter", &[Format::Bvh])?;
+    let mut b = match animcurve_io::registry::load(&args.input)? {
+        animcurve_io::registry::Loaded::Bvh(b) => b,
+        other => {
+            return Err(message(format!(
+                "{}: euler-filter reads BVH, this is {}",
+                args.input.display(),
+                other.format()
+            )))
+        }
+    };
+    let changed = b.euler_filter();
+    animcurve_io::bvh::save(&args.output, &b)?;
+    println!(
+        "{changed} of {} angles changed ({} frames); wrote {}",
+        b.data.len(),
+        b.frames(),
+        args.output.display()
+    );
     Ok(())
 }

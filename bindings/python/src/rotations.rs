@@ -1,0 +1,116 @@
+//! Rotations from Python: Euler angles and quaternions as numpy arrays ((N, 3) angles,
+//! (N, 4) quaternions `w x y z`), and the Euler filter.
+
+use animcurve::rotation::{self, EulerOrder};
+use glam::DQuat;
+use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2};
+use pyo3::prelude::*;
+
+use crate::errors::{err, type_err};
+
+/// `values` as rows of `width` numbers: a (N, width) array or one row of `width`.
+fn rows<'py>(values: &Bound<'py, PyAny>, width: usize, what: &str) -> PyResult<Vec<Vec<f64>>> {
+    let np = values.py().import("numpy")?;
+    let arr = np.call_method1("asarray", (values, "float64"))?;
+    let ndim: usize = arr.getattr("ndim")?.extract()?;
+    let arr = if ndim == 1 {
+        arr.call_method1("reshape", (1, -1))?
+    } else {
+        arr
+    };
+    let arr: PyReadonlyArray2<'py, f64> = arr
+        .extract()
+        .map_err(|_| type_err(format!("{what}: expected an array of shape (N, {width}) or ({width},)")))?;
+    let view = arr.as_array();
+    if view.ncols() != width {
+        return Err(err(format!(
+            "{what}: expected {width} numbers a row, found shape {:?}",
+            view.shape()
+        )));
+    }
+    Ok(view.rows().into_iter().map(|r| r.to_vec()).collect())
+}
+
+fn order(text: &str) -> PyResult<EulerOrder> {
+    text.parse().map_err(err)
+}
+
+fn to_array<'py>(py: Python<'py>, rows: Vec<Vec<f64>>, width: usize) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let n = rows.len();
+    numpy::PyArray1::from_vec(py, rows.into_iter().flatten().collect()).reshape([n, width])
+}
+
+/// Quaternions (N, 4) `w x y z` of Euler angles (N, 3) in `order` ("ZXY": intrinsic, as BVH
+/// lists its channels; "zxy": extrinsic).
+#[pyfunction]
+#[pyo3(signature = (angles, order, degrees = false))]
+pub(crate) fn euler_to_quat<'py>(
+    py: Python<'py>,
+    angles: &Bound<'py, PyAny>,
+    order: &str,
+    degrees: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let order = self::order(order)?;
+    let out = rows(angles, 3, "angles")?
+        .into_iter()
+        .map(|r| {
+            let a = if degrees {
+                [r[0].to_radians(), r[1].to_radians(), r[2].to_radians()]
+            } else {
+                [r[0], r[1], r[2]]
+            };
+            let q = rotation::euler_to_quat(a, order);
+            vec![q.w, q.x, q.y, q.z]
+        })
+        .collect();
+    to_array(py, out, 4)
+}
+
+/// Euler angles (N, 3) in `order` of quaternions (N, 4) `w x y z` (any length but zero;
+/// q and -q give the same angles). In gimbal lock the last angle applied is 0.
+#[pyfunction]
+#[pyo3(signature = (quats, order, degrees = false))]
+pub(crate) fn quat_to_euler<'py>(
+    py: Python<'py>,
+    quats: &Bound<'py, PyAny>,
+    order: &str,
+    degrees: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let order = self::order(order)?;
+    let out = rows(quats, 4, "quats")?
+        .into_iter()
+        .enumerate()
+        .map(|(i, r)| {
+            let q = DQuat::from_xyzw(r[1], r[2], r[3], r[0]);
+            let n = q.length();
+            if !(n.is_finite() && n > 0.0) {
+                return Err(err(format!("quats: row {i} is not a rotation (length {n})")));
+            }
+            let e = rotation::quat_to_euler(q, order);
+            Ok(if degrees {
+                e.iter().map(|x| x.to_degrees()).collect()
+            } else {
+                e.to_vec()
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    to_array(py, out, 3)
+}
+
+/// Euler angles (N, 3), frame after frame, with each triple replaced by the equivalent one
+/// nearest the frame before (no 360-degree wraps, no 180-degree flips; every rotation kept).
+#[pyfunction]
+#[pyo3(signature = (angles, degrees = false))]
+pub(crate) fn euler_filter<'py>(
+    py: Python<'py>,
+    angles: &Bound<'py, PyAny>,
+    degrees: bool,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let mut frames: Vec<[f64; 3]> = rows(angles, 3, "angles")?
+        .into_iter()
+        .map(|r| [r[0], r[1], r[2]])
+        .collect();
+    rotation::euler_filter_in(&mut frames, if degrees { 180.0 } else { std::f64::consts::PI });
+    let out = frames.into_iter().map(|f| f.to_vec()).collect();
+    to_array(py, out, 3)
+}

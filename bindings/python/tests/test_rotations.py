@@ -1,0 +1,147 @@
+"""Euler angles and quaternions against scipy.spatial.transform.Rotation, an independent
+implementation: every axis order, intrinsic and extrinsic, near gimbal lock, q and -q, and
+the Euler filter on every shared BVH (the rotation of every frame kept)."""
+import itertools
+import pathlib
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+import animcurve
+
+ORDERS = ["".join(p) for p in itertools.permutations("XYZ")]
+ALL_ORDERS = ORDERS + [o.lower() for o in ORDERS]
+SHARED = pathlib.Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "bvh"
+
+
+def wxyz(r):
+    x, y, z, w = r.as_quat().T
+    return np.stack([w, x, y, z], axis=-1)
+
+
+def same_rotation(a, b, tol):
+    """Unit quaternions a and b (N, 4) are one rotation each: |<a, b>| = 1."""
+    dots = np.abs(np.sum(a * b, axis=-1))
+    return np.all(np.abs(dots - 1.0) < tol)
+
+
+@pytest.mark.parametrize("order", ALL_ORDERS)
+def test_euler_to_quat_is_scipys_rotation(order):
+    rng = np.random.default_rng(1)
+    angles = rng.uniform(-np.pi, np.pi, size=(500, 3))
+    ours = animcurve.euler_to_quat(angles, order)
+    theirs = wxyz(Rotation.from_euler(order, angles))
+    assert same_rotation(ours, theirs, 1e-12)
+    # Degrees are the same rotation.
+    assert np.allclose(animcurve.euler_to_quat(np.degrees(angles), order, degrees=True), ours, atol=1e-12)
+
+
+@pytest.mark.parametrize("order", ALL_ORDERS)
+def test_quat_to_euler_gives_scipys_angles(order):
+    rng = np.random.default_rng(2)
+    r = Rotation.random(500, random_state=3)
+    q = wxyz(r)
+    ours = animcurve.quat_to_euler(q, order)
+    theirs = r.as_euler(order)
+    assert np.max(np.abs(ours - theirs)) < 1e-12
+    # q and -q, and a quaternion of any length, are the same rotation.
+    assert np.max(np.abs(animcurve.quat_to_euler(-q, order) - theirs)) < 1e-12
+    assert np.max(np.abs(animcurve.quat_to_euler(q * rng.uniform(0.1, 10, (500, 1)), order) - theirs)) < 1e-12
+
+
+@pytest.mark.parametrize("order", ALL_ORDERS)
+def test_gimbal_lock_keeps_the_rotation_and_scipys_choice(order):
+    # The middle angle at and within 1e-9 of +-90 degrees.
+    rng = np.random.default_rng(4)
+    outer = rng.uniform(-np.pi, np.pi, size=(200, 2))
+    middle = np.where(rng.uniform(size=200) < 0.5, 1, -1) * (np.pi / 2 - rng.choice([0.0, 1e-12, 1e-9], 200))
+    angles = np.stack([outer[:, 0], middle, outer[:, 1]], axis=-1)
+    q = wxyz(Rotation.from_euler(order, angles))
+    ours = animcurve.quat_to_euler(q, order)
+    # The triple found turns the same way ...
+    assert same_rotation(animcurve.euler_to_quat(ours, order), q, 1e-12)
+    # ... and is the one scipy picks (the last angle applied set to 0).
+    with pytest.warns(UserWarning, match="Gimbal lock"):
+        theirs = Rotation.from_quat(np.roll(q, -1, axis=-1)).as_euler(order)
+    assert np.max(np.abs(ours - theirs)) < 1e-6
+
+
+def test_bad_orders_and_shapes_are_refused():
+    with pytest.raises(animcurve.AnimcurveError, match="expected an Euler order"):
+        animcurve.euler_to_quat([0, 0, 0], "XYX")
+    with pytest.raises(animcurve.AnimcurveError, match="expected 4 numbers a row"):
+        animcurve.quat_to_euler([[1, 0, 0]], "XYZ")
+    with pytest.raises(animcurve.AnimcurveError, match="not a rotation"):
+        animcurve.quat_to_euler([[0, 0, 0, 0]], "XYZ")
+
+
+def test_the_filter_unrolls_wraps_and_flips_and_keeps_every_rotation():
+    # A spin about z through 180 degrees written wrapped, then a flipped branch.
+    angles = np.array([[170.0, 10.0, 5.0], [179.0, 12.0, 5.0], [-172.0, 14.0, 5.0], [-170.0 + 180, 180 - 16.0, 5.0 + 180]])
+    out = animcurve.euler_filter(angles, degrees=True)
+    assert np.allclose(out[:, 0], [170.0, 179.0, 188.0, 190.0])
+    assert np.allclose(out[:, 1], [10.0, 12.0, 14.0, 16.0])
+    for order in ALL_ORDERS:
+        assert same_rotation(animcurve.euler_to_quat(out, order, True), animcurve.euler_to_quat(angles, order, True), 1e-12)
+
+
+def equivalent_near(angles, ref):
+    """Per row, the triple equal to `angles` as a rotation (whole turns, either branch)
+    nearest `ref`, computed here with numpy (independently of the library's filter)."""
+    def unwrap(t):
+        return t + 360.0 * np.round((ref - t) / 360.0)
+
+    same = unwrap(angles)
+    other = unwrap(np.stack([angles[:, 0] + 180, 180 - angles[:, 1], angles[:, 2] + 180], axis=-1))
+    pick = np.sum(np.abs(other - ref), axis=1) < np.sum(np.abs(same - ref), axis=1)
+    return np.where(pick[:, None], other, same)
+
+
+BVH_ORDER = {"Xrotation": "X", "Yrotation": "Y", "Zrotation": "Z"}
+
+
+def bvh_rotations(path):
+    """Each joint's three rotation columns (in file order) and its intrinsic order."""
+    text = path.read_text(errors="replace").split()
+    joints, at = [], 0
+    while at < len(text) and text[at] != "MOTION":
+        if text[at] == "CHANNELS":
+            n = int(text[at + 1])
+            joints.append(text[at + 2 : at + 2 + n])
+            at += 2 + n
+        else:
+            at += 1
+    frames = int(text[at + 2])
+    numbers = np.array(text[at + 6 :], dtype=float).reshape(frames, -1)
+    col, out = 0, []
+    for chans in joints:
+        rot = [i for i, c in enumerate(chans) if c in BVH_ORDER]
+        if len(rot) == 3:
+            out.append(("".join(BVH_ORDER[chans[i]] for i in rot), numbers[:, [col + i for i in rot]]))
+        col += len(chans)
+    return out
+
+
+@pytest.mark.parametrize("path", sorted(SHARED.glob("*.bvh")) if SHARED.is_dir() else [], ids=lambda p: p.name)
+def test_every_shared_bvh_round_trips_and_filters(path):
+    for order, degrees in bvh_rotations(path):
+        q = animcurve.euler_to_quat(degrees, order, degrees=True)
+        back = animcurve.quat_to_euler(q, order, degrees=True)
+        # The same rotation every frame; the same angles up to whole turns off gimbal lock.
+        assert same_rotation(animcurve.euler_to_quat(back, order, True), q, 1e-12)
+        # Off gimbal lock the angles are the file's, up to whole turns and the other branch
+        # (a + 180, 180 - b, c + 180): the equivalent of `back` nearest the file's triple.
+        off_lock = np.abs(np.cos(np.radians(back[:, 1]))) > 1e-6
+        near = equivalent_near(back, degrees)
+        assert np.max(np.abs(near - degrees)[off_lock], initial=0) < 1e-9
+        filtered = animcurve.euler_filter(back, degrees=True)
+        assert same_rotation(animcurve.euler_to_quat(filtered, order, True), q, 1e-12)
+        # After the filter no frame jumps by more than the capture's own largest step.
+        assert np.max(np.abs(np.diff(filtered, axis=0)), initial=0) <= np.max(np.abs(np.diff(degrees, axis=0)), initial=0) + 1e-6
+
+
+def test_shared_data_is_there_or_the_skip_says_why():
+    if not SHARED.is_dir():
+        pytest.skip(f"shared data not found at {SHARED}")
+    assert list(SHARED.glob("*.bvh"))
