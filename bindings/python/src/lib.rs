@@ -34,6 +34,7 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<clips::FitReport>()?;
     m.add_class::<clips::CompressionReport>()?;
     m.add_function(wrap_pyfunction!(formats::load, m)?)?;
+    m.add_class::<rotations::RotationChannel>()?;
     m.add_function(wrap_pyfunction!(rotations::euler_to_quat, m)?)?;
     m.add_function(wrap_pyfunction!(rotations::quat_to_euler, m)?)?;
     m.add_function(wrap_pyfunction!(rotations::euler_filter, m)?)?;

@@ -114,3 +114,99 @@ pub(crate) fn euler_filter<'py>(
     let out = frames.into_iter().map(|f| f.to_vec()).collect();
     to_array(py, out, 3)
 }
+
+/// A rotation channel: unit quaternion keys (N, 4) `w x y z` at times (N,), played through
+/// the same time mapping as every channel. `interpolation`: "linear" (slerp on the shorter
+/// arc), "step", "nlerp", "cubic" (glTF CUBICSPLINE; `tangents` (N, 2, 4): in and out per
+/// key, per second).
+#[pyclass(module = "animcurve._animcurve", from_py_object)]
+#[derive(Clone)]
+pub(crate) struct RotationChannel {
+    inner: rotation::RotationChannel,
+}
+
+fn quat_rows(rows: Vec<Vec<f64>>) -> Vec<DQuat> {
+    rows.into_iter()
+        .map(|r| DQuat::from_xyzw(r[1], r[2], r[3], r[0]))
+        .collect()
+}
+
+#[pymethods]
+impl RotationChannel {
+    #[new]
+    #[pyo3(signature = (times, quats, interpolation = "linear", tangents = None, before = "constant", after = "constant"))]
+    fn new(
+        times: Vec<f64>,
+        quats: &Bound<'_, PyAny>,
+        interpolation: &str,
+        tangents: Option<&Bound<'_, PyAny>>,
+        before: &str,
+        after: &str,
+    ) -> PyResult<RotationChannel> {
+        use rotation::RotationInterpolation as I;
+        let how = match interpolation {
+            "linear" => I::Linear,
+            "step" => I::Step,
+            "nlerp" => I::Nlerp,
+            "cubic" => I::CubicSpline,
+            other => {
+                return Err(err(format!(
+                    "interpolation: expected linear, step, nlerp or cubic, found '{other}'"
+                )))
+            }
+        };
+        let values = quat_rows(rows(quats, 4, "quats")?);
+        let mut ch = rotation::RotationChannel::with_interpolation(times, values, how).map_err(err)?;
+        if let Some(t) = tangents {
+            let np = t.py().import("numpy")?;
+            let flat = np
+                .call_method1("asarray", (t, "float64"))?
+                .call_method1("reshape", (-1, 4))?;
+            let q = quat_rows(rows(&flat, 4, "tangents")?);
+            let pairs = q.chunks_exact(2).map(|p| (p[0], p[1])).collect();
+            ch = ch.with_tangents(pairs).map_err(err)?;
+        } else if how == I::CubicSpline {
+            return Err(err("tangents: interpolation='cubic' needs tangents (N, 2, 4)"));
+        }
+        Ok(RotationChannel {
+            inner: ch.with_extrapolation(crate::errors::mode(before)?, crate::errors::mode(after)?),
+        })
+    }
+
+    /// Rotations (N, 4) `w x y z` at times (N,).
+    fn evaluate<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let out = times
+            .iter()
+            .map(|&t| {
+                let q = self.inner.evaluate(t);
+                vec![q.w, q.x, q.y, q.z]
+            })
+            .collect();
+        to_array(py, out, 4)
+    }
+
+    /// Limits from the left (N, 4) at times (N,): the earlier key of a jump.
+    fn evaluate_left<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let out = times
+            .iter()
+            .map(|&t| {
+                let q = self.inner.evaluate_left(t);
+                vec![q.w, q.x, q.y, q.z]
+            })
+            .collect();
+        to_array(py, out, 4)
+    }
+
+    /// Angular velocities (N, 3) in rad/s in the rotating (local) frame at times (N,).
+    fn angular_velocity<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let out = times
+            .iter()
+            .map(|&t| self.inner.angular_velocity(t).to_array().to_vec())
+            .collect();
+        to_array(py, out, 3)
+    }
+
+    fn __len__(&self) -> usize {
+        self.inner.times().len()
+    }
+}

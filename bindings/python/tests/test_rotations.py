@@ -145,3 +145,72 @@ def test_shared_data_is_there_or_the_skip_says_why():
     if not SHARED.is_dir():
         pytest.skip(f"shared data not found at {SHARED}")
     assert list(SHARED.glob("*.bvh"))
+
+
+def random_keys(n, seed):
+    rng = np.random.default_rng(seed)
+    times = np.cumsum(rng.uniform(0.1, 1.0, n))
+    return times, wxyz(Rotation.random(n, random_state=seed))
+
+
+def test_linear_is_scipys_slerp_and_its_angular_velocity():
+    from scipy.spatial.transform import Slerp
+
+    times, q = random_keys(30, 5)
+    # Flip every other key: q and -q are one rotation, and each span takes the short way.
+    q[::2] *= -1
+    ch = animcurve.RotationChannel(times, q)
+    ts = np.linspace(times[0], times[-1], 997)
+    ours = ch.evaluate(ts)
+    slerp = Slerp(times, Rotation.from_quat(np.roll(q, -1, axis=-1)))
+    assert same_rotation(ours, wxyz(slerp(ts)), 1e-12)
+    # Slerp turns at a constant rate: the relative rotation of the span over its length.
+    mid = 0.5 * (times[:-1] + times[1:])
+    rel = Rotation.from_quat(np.roll(q[:-1], -1, axis=-1)).inv() * Rotation.from_quat(np.roll(q[1:], -1, axis=-1))
+    want = rel.as_rotvec() / np.diff(times)[:, None]
+    assert np.max(np.abs(ch.angular_velocity(mid) - want)) < 1e-12
+
+
+def test_nlerp_stays_within_its_documented_angle_of_slerp():
+    ts = np.linspace(0.0, 1.0, 1001)
+    # The bound, worked out from the two angles: nlerp at u turns 2 atan2(u sin(th/2),
+    # 1 - u + u cos(th/2)), slerp u th; the largest gap is 0.00058 rad for 30 degrees,
+    # 0.0161 for 90, 0.118 for 170.
+    for degrees, bound in [(30.0, 0.00058), (90.0, 0.0161), (170.0, 0.118)]:
+        q = wxyz(Rotation.from_euler("z", [[0.0], [degrees]], degrees=True))
+        lin = animcurve.RotationChannel([0.0, 1.0], q).evaluate(ts)
+        nl = animcurve.RotationChannel([0.0, 1.0], q, interpolation="nlerp").evaluate(ts)
+        angle = 2 * np.arccos(np.clip(np.abs(np.sum(lin * nl, axis=1)), 0, 1))
+        assert angle.max() <= bound, (degrees, angle.max())
+        assert angle[0] < 1e-12 and angle[-1] < 1e-7
+
+
+def test_cubic_is_gltfs_cubicspline():
+    times, q = random_keys(8, 6)
+    rng = np.random.default_rng(7)
+    tangents = rng.normal(size=(8, 2, 4))
+    ch = animcurve.RotationChannel(times, q, interpolation="cubic", tangents=tangents)
+    ts = np.linspace(times[0], times[-1] - 1e-9, 500)
+    # glTF 2.0, appendix C: p(t) = (2t^3 - 3t^2 + 1) v_k + td (t^3 - 2t^2 + t) b_k
+    #   + (-2t^3 + 3t^2) v_k+1 + td (t^3 - t^2) a_k+1, then normalized; written here from the spec.
+    k = np.searchsorted(times, ts, side="right") - 1
+    td = times[k + 1] - times[k]
+    u = ((ts - times[k]) / td)[:, None]
+    p = ((2 * u**3 - 3 * u**2 + 1) * q[k] + td[:, None] * (u**3 - 2 * u**2 + u) * tangents[k, 1]
+         + (-2 * u**3 + 3 * u**2) * q[k + 1] + td[:, None] * (u**3 - u**2) * tangents[k + 1, 0])
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    assert np.max(np.abs(ch.evaluate(ts) - p)) < 1e-12
+    # The angular velocity is the derivative of that curve: a central difference agrees.
+    h = 1e-6
+    a, b = ch.evaluate(ts[1:-1] - h), ch.evaluate(ts[1:-1] + h)
+    numeric = (Rotation.from_quat(np.roll(a, -1, axis=-1)).inv() * Rotation.from_quat(np.roll(b, -1, axis=-1))).as_rotvec() / (2 * h)
+    assert np.max(np.abs(ch.angular_velocity(ts[1:-1]) - numeric)) < 1e-5
+
+
+def test_rotation_channel_refusals_name_the_key():
+    with pytest.raises(animcurve.AnimcurveError, match="key 1: a rotation needs a quaternion of non-zero finite length"):
+        animcurve.RotationChannel([0.0, 1.0], [[1, 0, 0, 0], [0, 0, 0, 0]])
+    with pytest.raises(animcurve.AnimcurveError, match="interpolation: expected linear, step, nlerp or cubic"):
+        animcurve.RotationChannel([0.0], [[1, 0, 0, 0]], interpolation="squad")
+    with pytest.raises(animcurve.AnimcurveError, match="needs tangents"):
+        animcurve.RotationChannel([0.0], [[1, 0, 0, 0]], interpolation="cubic")
