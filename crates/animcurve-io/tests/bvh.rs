@@ -194,3 +194,61 @@ fn the_euler_filter_unrolls_a_hand_written_wrap() {
     assert!((b.data[6] - 188.0).abs() < 1e-9, "{:?}", b.data);
     assert_eq!(&b.data[..6], &[170.0, 0.0, 0.0, 179.0, 0.0, 0.0]);
 }
+
+#[test]
+fn every_shared_bvh_as_rotation_tracks_and_back_keeps_its_angles_and_poses() {
+    use animcurve::rotation::nearest_equivalent_in;
+    for path in &shared_data::files("bvh", "bvh") {
+        let b = bvh::load(path).unwrap();
+        let tracks = b.rotation_tracks().unwrap();
+        assert!(!tracks.is_empty(), "{}", path.display());
+        let back = b.with_rotation_tracks(&tracks);
+        let n = b.channel_count();
+        let (mut worst, mut compared) = (0.0f64, 0usize);
+        let mut first = 0;
+        let columns: Vec<(usize, Vec<usize>)> = b
+            .joints
+            .iter()
+            .map(|j| {
+                let cols = (0..j.channels.len())
+                    .filter(|&c| j.channels[c].is_rotation())
+                    .map(|c| first + c)
+                    .collect();
+                first += j.channels.len();
+                cols
+            })
+            .enumerate()
+            .filter(|(_, c): &(usize, Vec<usize>)| c.len() == 3)
+            .collect();
+        for f in 0..b.frames() {
+            for (_, cols) in &columns {
+                let was = [0, 1, 2].map(|k| b.data[f * n + cols[k]]);
+                let now = [0, 1, 2].map(|k| back.data[f * n + cols[k]]);
+                // Off gimbal lock the triple is the file's, up to whole turns and the branch.
+                if now[1].to_radians().cos().abs() > 1e-6 {
+                    let near = nearest_equivalent_in(now, was, 180.0);
+                    for k in 0..3 {
+                        worst = worst.max((near[k] - was[k]).abs());
+                    }
+                    compared += 1;
+                }
+            }
+            let row = |x: &bvh::Bvh| x.data[f * n..(f + 1) * n].to_vec();
+            for (p, q) in b
+                .joint_positions(&row(&b))
+                .iter()
+                .zip(back.joint_positions(&row(&back)))
+            {
+                for k in 0..3 {
+                    assert!(
+                        (p[k] - q[k]).abs() <= 1e-9 * (1.0 + p[k].abs()),
+                        "{}: frame {f}",
+                        path.display()
+                    );
+                }
+            }
+        }
+        assert!(compared > 0);
+        assert!(worst < 1e-9, "{}: {worst} degrees", path.display());
+    }
+}

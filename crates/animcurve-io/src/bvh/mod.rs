@@ -30,6 +30,9 @@ use glam::{DAffine3, DVec3};
 use crate::text::{parse_finite, ParseError, Token, Tokens};
 use crate::{read_text, write_atomic, FormatError};
 
+mod rotations;
+pub use rotations::RotationTrack;
+
 /// One BVH channel kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum BvhChannel {
@@ -161,36 +164,6 @@ impl Bvh {
             })?;
         }
         Ok(clip)
-    }
-
-    /// Run the Euler filter ([`animcurve::rotation::euler_filter`]) over every joint that
-    /// has three rotation channels: each frame's triple becomes the equivalent one nearest
-    /// the frame before (no 360-degree wraps, no 180-degree flips). Every frame keeps its
-    /// rotation, so joint positions do not change. Returns how many values changed.
-    pub fn euler_filter(&mut self) -> usize {
-        let n = self.channel_count();
-        let frames = self.frames();
-        let mut changed = 0;
-        let mut first = 0;
-        for j in &self.joints {
-            let rot: Vec<usize> = (0..j.channels.len()).filter(|&c| j.channels[c].is_rotation()).collect();
-            if rot.len() == 3 {
-                let col = |f: usize, k: usize| f * n + first + rot[k];
-                let mut triples: Vec<[f64; 3]> = (0..frames).map(|f| [0, 1, 2].map(|k| self.data[col(f, k)])).collect();
-                // In degrees, as the file has them: whole turns and flips stay exact.
-                animcurve::rotation::euler_filter_in(&mut triples, 180.0);
-                for (f, t) in triples.iter().enumerate() {
-                    for (k, &v) in t.iter().enumerate() {
-                        if v != self.data[col(f, k)] {
-                            self.data[col(f, k)] = v;
-                            changed += 1;
-                        }
-                    }
-                }
-            }
-            first += j.channels.len();
-        }
-        changed
     }
 
     /// This skeleton with motion sampled from `clip` every `frame_time` seconds over the
