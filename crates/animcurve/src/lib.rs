@@ -35,6 +35,7 @@ pub mod raw;
 pub mod rotation;
 pub mod skeleton;
 pub mod time;
+pub mod vector;
 
 // Building (fit, compress, compile, bake, pack) and playing (sample, decode): data flows
 // from the model through `offline` into the `runtime` forms, never back.
