@@ -118,7 +118,9 @@ pub(crate) fn euler_filter<'py>(
 /// A rotation channel: unit quaternion keys (N, 4) `w x y z` at times (N,), played through
 /// the same time mapping as every channel. `interpolation`: "linear" (slerp on the shorter
 /// arc), "step", "nlerp", "cubic" (glTF CUBICSPLINE; `tangents` (N, 2, 4): in and out per
-/// key, per second).
+/// key, per second), "spline" (the C1 spline of Kim, Kim and Shin; `rules`: per key an
+/// (in, out) pair of "flat", "linear", "smooth" or an angular velocity [x, y, z] in rad/s;
+/// all "smooth" when absent).
 #[pyclass(module = "animcurve._animcurve", from_py_object)]
 #[derive(Clone)]
 pub(crate) struct RotationChannel {
@@ -131,15 +133,35 @@ fn quat_rows(rows: Vec<Vec<f64>>) -> Vec<DQuat> {
         .collect()
 }
 
+/// A side's rule: a word, or an angular velocity of three numbers.
+fn angular_tangent(obj: &Bound<'_, PyAny>, key: usize) -> PyResult<rotation::AngularTangent> {
+    use rotation::AngularTangent as A;
+    if let Ok(word) = obj.extract::<String>() {
+        return match word.as_str() {
+            "flat" => Ok(A::Flat),
+            "linear" => Ok(A::Linear),
+            "smooth" => Ok(A::Smooth),
+            other => Err(err(format!(
+                "rules: key {key}: expected flat, linear, smooth or an angular velocity [x, y, z], found '{other}'"
+            ))),
+        };
+    }
+    let w: [f64; 3] = obj
+        .extract()
+        .map_err(|_| type_err(format!("rules: key {key}: expected a word or three numbers")))?;
+    Ok(A::Fixed(glam::DVec3::from_array(w)))
+}
+
 #[pymethods]
 impl RotationChannel {
     #[new]
-    #[pyo3(signature = (times, quats, interpolation = "linear", tangents = None, before = "constant", after = "constant"))]
+    #[pyo3(signature = (times, quats, interpolation = "linear", tangents = None, rules = None, before = "constant", after = "constant"))]
     fn new(
         times: Vec<f64>,
         quats: &Bound<'_, PyAny>,
         interpolation: &str,
         tangents: Option<&Bound<'_, PyAny>>,
+        rules: Option<Vec<(Bound<'_, PyAny>, Bound<'_, PyAny>)>>,
         before: &str,
         after: &str,
     ) -> PyResult<RotationChannel> {
@@ -149,9 +171,10 @@ impl RotationChannel {
             "step" => I::Step,
             "nlerp" => I::Nlerp,
             "cubic" => I::CubicSpline,
+            "spline" => I::Spline,
             other => {
                 return Err(err(format!(
-                    "interpolation: expected linear, step, nlerp or cubic, found '{other}'"
+                    "interpolation: expected linear, step, nlerp, cubic or spline, found '{other}'"
                 )))
             }
         };
@@ -167,6 +190,18 @@ impl RotationChannel {
             ch = ch.with_tangents(pairs).map_err(err)?;
         } else if how == I::CubicSpline {
             return Err(err("tangents: interpolation='cubic' needs tangents (N, 2, 4)"));
+        }
+        if how == I::Spline {
+            let n = ch.times().len();
+            let rules = match rules {
+                Some(r) => r
+                    .iter()
+                    .enumerate()
+                    .map(|(k, (a, b))| Ok((angular_tangent(a, k)?, angular_tangent(b, k)?)))
+                    .collect::<PyResult<Vec<_>>>()?,
+                None => vec![(rotation::AngularTangent::Smooth, rotation::AngularTangent::Smooth); n],
+            };
+            ch = ch.with_angular_tangents(rules).map_err(err)?;
         }
         Ok(RotationChannel {
             inner: ch.with_extrapolation(crate::errors::mode(before)?, crate::errors::mode(after)?),

@@ -210,7 +210,24 @@ def test_cubic_is_gltfs_cubicspline():
 def test_rotation_channel_refusals_name_the_key():
     with pytest.raises(animcurve.AnimcurveError, match="key 1: a rotation needs a quaternion of non-zero finite length"):
         animcurve.RotationChannel([0.0, 1.0], [[1, 0, 0, 0], [0, 0, 0, 0]])
-    with pytest.raises(animcurve.AnimcurveError, match="interpolation: expected linear, step, nlerp or cubic"):
+    with pytest.raises(animcurve.AnimcurveError, match="interpolation: expected linear, step, nlerp, cubic or spline"):
         animcurve.RotationChannel([0.0], [[1, 0, 0, 0]], interpolation="squad")
     with pytest.raises(animcurve.AnimcurveError, match="needs tangents"):
         animcurve.RotationChannel([0.0], [[1, 0, 0, 0]], interpolation="cubic")
+
+
+def test_the_spline_passes_through_keys_with_the_velocities_its_rules_give():
+    times, q = random_keys(6, 8)
+    smooth = animcurve.RotationChannel(times, q, interpolation="spline")
+    assert same_rotation(smooth.evaluate(times), q / np.linalg.norm(q, axis=1, keepdims=True), 1e-12)
+    # C1 at inner keys: the velocity just before and just after agree.
+    eps = 1e-9
+    left, right = smooth.angular_velocity(times[1:-1] - eps), smooth.angular_velocity(times[1:-1] + eps)
+    assert np.max(np.abs(left - right)) < 1e-5
+    w = [0.3, -0.2, 0.9]
+    rules = [("flat", "flat"), (w, w)] + [("smooth", "smooth")] * 4
+    ruled = animcurve.RotationChannel(times, q, interpolation="spline", rules=rules)
+    v = ruled.angular_velocity([times[0], times[1]])
+    assert np.allclose(v[0], 0, atol=1e-12) and np.allclose(v[1], w, atol=1e-12)
+    with pytest.raises(animcurve.AnimcurveError, match="rules: key 0: expected flat, linear, smooth"):
+        animcurve.RotationChannel(times, q, interpolation="spline", rules=[("bent", "flat")] * 6)

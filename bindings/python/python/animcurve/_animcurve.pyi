@@ -172,6 +172,7 @@ class RotationChannel:
         quats: ArrayLike,
         interpolation: str = "linear",
         tangents: ArrayLike | None = None,
+        rules: Sequence[tuple[str | Sequence[float], str | Sequence[float]]] | None = None,
         before: str = "constant",
         after: str = "constant",
     ) -> None: ...

@@ -15,6 +15,14 @@
 //!   span, 0.0161 rad (0.92 degrees) for 90, 0.118 rad (6.8 degrees) for 170 (tested).
 //! - `CubicSpline`: glTF's CUBICSPLINE: the components' cubic Hermite with the keys' in and
 //!   out tangents (per second, so scaled by the span), then normalized.
+//! - `Spline`: a C1 rotation spline for keys authored by rule: each side of a key has an
+//!   angular velocity ([`AngularTangent`]: flat = 0, linear = the slerp span's, smooth =
+//!   the time-weighted mean of the two spans', or fixed), and each span is the cumulative
+//!   cubic Bezier of Kim, Kim and Shin (SIGGRAPH 1995): `q_i exp(b1 w1) exp(b2 w2)
+//!   exp(b3 w3)` with `b1 = 1 - (1 - u)^3`, `b2 = 3u^2 - 2u^3`, `b3 = u^3`, `w1` and `w3` a
+//!   third of the span times the out and in velocities, and `w2` what joins them to the
+//!   next key. It passes through the keys with those velocities (local frame), so smooth
+//!   and flat keys are C1; a span whose two sides are smooth in a two-key channel is slerp.
 //!
 //! Outside the keys: `constant` holds the end rotation; `linear` continues the end span's
 //! angular velocity; `cycle`, `bounce` repeat; `cycle_offset` composes copy `k` with the
@@ -40,6 +48,23 @@ pub enum RotationInterpolation {
     Nlerp,
     /// glTF CUBICSPLINE: Hermite of the components with per-key tangents, normalized.
     CubicSpline,
+    /// The C1 spline of Kim, Kim and Shin with per-key angular velocities by rule.
+    Spline,
+}
+
+/// How one side of a key finds its angular velocity in a `Spline` channel (local frame,
+/// rad/s), the rotation form of the scalar tangent rules.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum AngularTangent {
+    /// No turning at the key.
+    Flat,
+    /// The slerp velocity of the span on this side.
+    Linear,
+    /// The time-weighted mean of the two spans' slerp velocities (one span at the ends).
+    #[default]
+    Smooth,
+    /// This angular velocity.
+    Fixed(DVec3),
 }
 
 /// Why a rotation channel was refused.
@@ -88,6 +113,8 @@ pub struct RotationChannel {
     values: Vec<DQuat>,
     /// Per key, the in and out tangents (per second) of `CubicSpline`.
     tangents: Vec<(DQuat, DQuat)>,
+    /// Per key, the in and out angular velocities (local, rad/s) of `Spline`.
+    velocities: Vec<(DVec3, DVec3)>,
     interpolation: RotationInterpolation,
     before: Extrapolation,
     after: Extrapolation,
@@ -162,10 +189,12 @@ impl RotationChannel {
             );
             times.len()
         ];
+        let velocities = vec![(DVec3::ZERO, DVec3::ZERO); times.len()];
         Ok(RotationChannel {
             times,
             values,
             tangents,
+            velocities,
             interpolation,
             before: Extrapolation::Constant,
             after: Extrapolation::Constant,
@@ -184,6 +213,59 @@ impl RotationChannel {
         }
         self.tangents = tangents;
         self.interpolation = RotationInterpolation::CubicSpline;
+        Ok(self)
+    }
+
+    /// The C1 spline with each key's `(in, out)` angular tangent rule.
+    pub fn with_angular_tangents(
+        mut self,
+        rules: Vec<(AngularTangent, AngularTangent)>,
+    ) -> Result<RotationChannel, RotationError> {
+        let n = self.times.len();
+        if rules.len() != n {
+            return Err(RotationError::LengthMismatch {
+                times: n,
+                values: rules.len(),
+                what: "tangent rule pairs",
+            });
+        }
+        // The slerp velocity of span i (local, constant along it), 0 for a jump.
+        let span = |i: usize| {
+            let d = self.times[i + 1] - self.times[i];
+            if d > 0.0 {
+                rotation_vector(self.values[i].conjugate() * self.values[i + 1]) / d
+            } else {
+                DVec3::ZERO
+            }
+        };
+        let spans: Vec<DVec3> = (0..n.saturating_sub(1)).map(span).collect();
+        let duration = |i: usize| self.times[i + 1] - self.times[i];
+        self.velocities = (0..n)
+            .map(|i| {
+                let before = i.checked_sub(1).map(|p| spans[p]);
+                let after = spans.get(i).copied();
+                let smooth = match (before, after) {
+                    (Some(b), Some(a)) => {
+                        let (db, da) = (duration(i - 1), duration(i));
+                        if db + da > 0.0 {
+                            (b * db + a * da) / (db + da)
+                        } else {
+                            DVec3::ZERO
+                        }
+                    }
+                    (Some(v), None) | (None, Some(v)) => v,
+                    (None, None) => DVec3::ZERO,
+                };
+                let side = |rule: AngularTangent, own: Option<DVec3>| match rule {
+                    AngularTangent::Flat => DVec3::ZERO,
+                    AngularTangent::Linear => own.or(before).or(after).unwrap_or(DVec3::ZERO),
+                    AngularTangent::Smooth => smooth,
+                    AngularTangent::Fixed(w) => w,
+                };
+                (side(rules[i].0, before), side(rules[i].1, after))
+            })
+            .collect();
+        self.interpolation = RotationInterpolation::Spline;
         Ok(self)
     }
 
@@ -331,6 +413,23 @@ impl RotationChannel {
                 let dp = (q1 - q0) * (1.0 / d);
                 unit_and_velocity(p, dp)
             }
+            RotationInterpolation::Spline => {
+                let w1 = self.velocities[i].1 * (d / 3.0);
+                let w3 = self.velocities[i + 1].0 * (d / 3.0);
+                let w2 = rotation_vector(from_rotation_vector(-w1) * q0.conjugate() * q1 * from_rotation_vector(-w3));
+                let v = 1.0 - u;
+                let (b1, b2, b3) = (1.0 - v * v * v, 3.0 * u * u - 2.0 * u * u * u, u * u * u);
+                let (db1, db2, db3) = (3.0 * v * v / d, (6.0 * u - 6.0 * u * u) / d, 3.0 * u * u / d);
+                let (a, b, c) = (
+                    from_rotation_vector(w1 * b1),
+                    from_rotation_vector(w2 * b2),
+                    from_rotation_vector(w3 * b3),
+                );
+                // Local velocity of a product of turns about fixed axes: each factor's rate
+                // seen through the factors after it.
+                let w = (b * c).conjugate() * (w1 * db1) + c.conjugate() * (w2 * db2) + w3 * db3;
+                (q0 * a * b * c, w)
+            }
             RotationInterpolation::CubicSpline => {
                 // glTF: the tangents are not flipped; the components are as stored.
                 let (v0, v1) = (self.values[i], self.values[i + 1]);
@@ -444,5 +543,81 @@ mod tests {
             RotationChannel::new(vec![1.0; 3], vec![DQuat::IDENTITY; 3]),
             Err(RotationError::ThreeKeysAtTime { index: 0, .. })
         ));
+    }
+
+    fn keys() -> (Vec<f64>, Vec<DQuat>) {
+        let times = vec![0.0, 0.5, 1.25, 2.0];
+        let values = vec![
+            DQuat::IDENTITY,
+            DQuat::from_euler(glam::EulerRot::ZYX, 0.7, 0.2, -0.4),
+            DQuat::from_euler(glam::EulerRot::ZYX, 1.6, -0.5, 0.3),
+            DQuat::from_euler(glam::EulerRot::ZYX, 2.0, 0.1, 1.2),
+        ];
+        (times, values)
+    }
+
+    /// The local angular velocity from the rotations just before and after `t`.
+    fn numeric_velocity(ch: &RotationChannel, t: f64) -> DVec3 {
+        let h = 1e-6;
+        rotation_vector(ch.evaluate(t - h).conjugate() * ch.evaluate(t + h)) / (2.0 * h)
+    }
+
+    #[test]
+    fn the_spline_of_two_smooth_keys_is_slerp() {
+        let slerp = quarter_turn();
+        let spline = quarter_turn()
+            .with_angular_tangents(vec![(AngularTangent::Smooth, AngularTangent::Smooth); 2])
+            .unwrap();
+        for k in 0..=20 {
+            let t = k as f64 / 20.0;
+            assert!(angle_between(spline.evaluate(t), slerp.evaluate(t)) < 1e-14, "{t}");
+        }
+    }
+
+    #[test]
+    fn smooth_keys_are_c1_and_rules_set_the_velocity_at_keys() {
+        let (times, values) = keys();
+        let smooth = RotationChannel::new(times.clone(), values.clone())
+            .unwrap()
+            .with_angular_tangents(vec![(AngularTangent::Smooth, AngularTangent::Smooth); 4])
+            .unwrap();
+        for (t, q) in times.iter().zip(&values) {
+            assert!(angle_between(smooth.evaluate(*t), *q) < 1e-14, "through the key at {t}");
+        }
+        for &t in &times[1..3] {
+            let (left, right) = (smooth.angular_velocity(t - 1e-9), smooth.angular_velocity(t + 1e-9));
+            assert!((left - right).length() < 1e-6, "C1 at {t}: {left} vs {right}");
+        }
+        // The analytic velocity is the derivative of the curve.
+        for t in [0.1, 0.4, 0.8, 1.5, 1.9] {
+            let (w, n) = (smooth.angular_velocity(t), numeric_velocity(&smooth, t));
+            assert!((w - n).length() < 1e-6, "{t}: {w} vs {n}");
+        }
+        let fixed = DVec3::new(0.5, -1.0, 2.0);
+        let ruled = RotationChannel::new(times, values)
+            .unwrap()
+            .with_angular_tangents(vec![
+                (AngularTangent::Smooth, AngularTangent::Flat),
+                (AngularTangent::Fixed(fixed), AngularTangent::Fixed(fixed)),
+                (AngularTangent::Linear, AngularTangent::Linear),
+                (AngularTangent::Smooth, AngularTangent::Smooth),
+            ])
+            .unwrap();
+        assert!(ruled.angular_velocity(0.0).length() < 1e-12, "flat");
+        assert!(
+            (ruled.angular_velocity(0.5) - fixed).length() < 1e-12,
+            "fixed, out side"
+        );
+        assert!(
+            (numeric_velocity(&ruled, 0.5) - fixed).length() < 1e-5,
+            "fixed, both sides"
+        );
+        // Linear: each side turns as the slerp of its span does.
+        let slerp = RotationChannel::new(vec![0.5, 1.25, 2.0], ruled.values()[1..].to_vec()).unwrap();
+        assert!((ruled.angular_velocity(1.25) - slerp.angular_velocity(1.25)).length() < 1e-12);
+        assert!(
+            (ruled.sample(1.25, Query::DerivativeLeft).1 - slerp.sample(1.25, Query::DerivativeLeft).1).length()
+                < 1e-12
+        );
     }
 }

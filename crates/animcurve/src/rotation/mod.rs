@@ -22,6 +22,6 @@ mod channel;
 mod euler;
 mod filter;
 
-pub use channel::{RotationChannel, RotationError, RotationInterpolation};
+pub use channel::{AngularTangent, RotationChannel, RotationError, RotationInterpolation};
 pub use euler::{euler_to_quat, quat_to_euler, Axis, EulerOrder, Frame, UnknownOrder};
 pub use filter::{euler_filter, euler_filter_in, nearest_equivalent, nearest_equivalent_in};
