@@ -252,3 +252,50 @@ fn every_shared_bvh_as_rotation_tracks_and_back_keeps_its_angles_and_poses() {
         assert!(worst < 1e-9, "{}: {worst} degrees", path.display());
     }
 }
+
+/// Every joint's rotation track of every shared BVH fitted under 0.01, 0.1 and 1 degree:
+/// the bound holds at every frame (checked here again, through the fitted channel), and the
+/// keys kept are printed (`cargo test -p animcurve-io --test bvh rotation_fit -- --nocapture`
+/// gives the figures docs/benchmarks.md quotes).
+#[test]
+fn rotation_fit_of_every_shared_bvh_holds_its_angle_bound() {
+    use animcurve::rotation::{angle_between, fit_rotations, RotationInterpolation};
+    for path in &shared_data::files("bvh", "bvh") {
+        let b = bvh::load(path).unwrap();
+        let tracks = b.rotation_tracks().unwrap();
+        let mut line = format!(
+            "{}: {} tracks x {} frames:",
+            path.file_name().unwrap().to_string_lossy(),
+            tracks.len(),
+            b.frames()
+        );
+        for (how, degrees) in [RotationInterpolation::Linear, RotationInterpolation::Spline]
+            .into_iter()
+            .flat_map(|h| [0.01f64, 0.1, 1.0].map(|d| (h, d)))
+        {
+            let (mut keys, mut samples, mut worst) = (0usize, 0usize, 0.0f64);
+            for t in &tracks {
+                let (fitted, report) =
+                    fit_rotations(t.channel.times(), t.channel.values(), degrees.to_radians(), how).unwrap();
+                for (time, q) in t.channel.times().iter().zip(t.channel.values()) {
+                    let e = angle_between(fitted.evaluate(*time), *q);
+                    assert!(
+                        e <= degrees.to_radians(),
+                        "{}: {}: {e} rad at {time}",
+                        path.display(),
+                        t.name
+                    );
+                    worst = worst.max(e);
+                }
+                keys += report.keys;
+                samples += report.samples;
+            }
+            line += &format!(
+                " {how:?} {degrees} deg: {keys} of {samples} keys ({:.2}%), worst {:.4} deg;",
+                100.0 * keys as f64 / samples.max(1) as f64,
+                worst.to_degrees()
+            );
+        }
+        println!("{line}");
+    }
+}

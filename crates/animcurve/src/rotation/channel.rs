@@ -125,6 +125,11 @@ fn check_rotation(index: usize, q: DQuat) -> Result<DQuat, RotationError> {
     if !(length.is_finite() && length > 0.0) {
         return Err(RotationError::NotARotation { index, length });
     }
+    // A key that is unit to rounding stays as it is, so normalizing is idempotent (a
+    // channel rebuilt from another's keys has the very same keys).
+    if (length - 1.0).abs() <= 4.0 * f64::EPSILON {
+        return Ok(q);
+    }
     Ok(q / length)
 }
 

@@ -21,7 +21,9 @@
 mod channel;
 mod euler;
 mod filter;
+mod fit;
 
 pub use channel::{AngularTangent, RotationChannel, RotationError, RotationInterpolation};
 pub use euler::{euler_to_quat, quat_to_euler, Axis, EulerOrder, Frame, UnknownOrder};
 pub use filter::{euler_filter, euler_filter_in, nearest_equivalent, nearest_equivalent_in};
+pub use fit::{angle_between, fit_rotations, RotationFitReport};

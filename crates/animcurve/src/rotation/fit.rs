@@ -1,0 +1,203 @@
+//! Fitting a rotation track: few keys (a subset of the samples) such that the rotation
+//! angle between the fitted curve and every sample is at most the tolerance,
+//! guaranteed: the bound is checked on the channel as built, through its own evaluation,
+//! against the samples as the channel stores them (normalized).
+//!
+//! Two curves: `Linear` (slerp between kept samples) and `Spline` (the C1 spline, each kept
+//! key with the angular velocity the samples have there: the time-weighted mean of the
+//! slerp velocities of its two sample spans, as `AngularTangent::Fixed`). Either way a span
+//! depends on its two keys only, so keys are chosen by splitting at the worst sample (Douglas-Peucker on the rotation
+//! angle), with an explicit stack rather than recursion, until every span holds; then the
+//! built channel is evaluated at every sample, and any sample rounding pushed past the
+//! tolerance becomes a key too.
+
+use glam::{DQuat, DVec3};
+
+use super::channel::{AngularTangent, RotationChannel, RotationError, RotationInterpolation};
+
+/// What a rotation fit kept and achieved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RotationFitReport {
+    /// Samples given.
+    pub samples: usize,
+    /// Keys kept.
+    pub keys: usize,
+    /// The largest angle (radians) between the fitted curve and a sample.
+    pub max_error: f64,
+    /// The time of that sample.
+    pub worst_time: f64,
+    /// The tolerance asked for (radians).
+    pub tolerance: f64,
+}
+
+/// The angle (radians) of the rotation from `a` to `b`; `atan2`, so exact near 0.
+pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
+    let r = a.conjugate() * b;
+    2.0 * DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs())
+}
+
+/// Keys from `values` sampled at `times` (in order, strictly increasing) so that every
+/// sample is within `tolerance` radians of the fitted channel; `how` is `Linear` or
+/// `Spline` (any other is taken as `Spline`).
+pub fn fit_rotations(
+    times: &[f64],
+    values: &[DQuat],
+    tolerance: f64,
+    how: RotationInterpolation,
+) -> Result<(RotationChannel, RotationFitReport), RotationError> {
+    let n = values.len();
+    let full = RotationChannel::new(times.to_vec(), values.to_vec())?;
+    if let Some(index) = (1..n).find(|&i| times[i] <= times[i - 1]) {
+        return Err(RotationError::BadTime {
+            index,
+            time: times[index],
+        });
+    }
+    let values = full.values().to_vec();
+    let spline = how != RotationInterpolation::Linear;
+    // The samples' own angular velocity at each sample (the smooth rule over all samples).
+    let velocities: Vec<DVec3> = if spline {
+        let smooth = full
+            .clone()
+            .with_angular_tangents(vec![(AngularTangent::Smooth, AngularTangent::Smooth); n])?;
+        times.iter().map(|&t| smooth.angular_velocity(t)).collect()
+    } else {
+        Vec::new()
+    };
+    // The channel through the samples `keys`.
+    let build = |keys: &[usize]| -> Result<RotationChannel, RotationError> {
+        let ch = RotationChannel::new(
+            keys.iter().map(|&i| times[i]).collect(),
+            keys.iter().map(|&i| values[i]).collect(),
+        )?;
+        if spline {
+            ch.with_angular_tangents(
+                keys.iter()
+                    .map(|&i| {
+                        (
+                            AngularTangent::Fixed(velocities[i]),
+                            AngularTangent::Fixed(velocities[i]),
+                        )
+                    })
+                    .collect(),
+            )
+        } else {
+            Ok(ch)
+        }
+    };
+    if n <= 2 || tolerance.is_nan() || tolerance < 0.0 {
+        let report = RotationFitReport {
+            samples: n,
+            keys: n,
+            max_error: 0.0,
+            worst_time: times.first().copied().unwrap_or(0.0),
+            tolerance,
+        };
+        return Ok((full, report));
+    }
+    let mut keep = vec![false; n];
+    keep[0] = true;
+    keep[n - 1] = true;
+    let mut stack = vec![(0usize, n - 1)];
+    while let Some((a, b)) = stack.pop() {
+        let span = build(&[a, b])?;
+        let worst = (a + 1..b)
+            .map(|i| (angle_between(span.evaluate(times[i]), values[i]), i))
+            .fold((0.0, a), |w, e| if e.0 > w.0 { e } else { w });
+        if worst.0 > tolerance {
+            let m = worst.1;
+            keep[m] = true;
+            stack.push((a, m));
+            stack.push((m, b));
+        }
+    }
+    loop {
+        let idx: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
+        let ch = build(&idx)?;
+        let (max_error, at) = (0..n)
+            .map(|i| (angle_between(ch.evaluate(times[i]), values[i]), i))
+            .fold((0.0, 0), |w, e| if e.0 > w.0 { e } else { w });
+        if max_error <= tolerance {
+            let report = RotationFitReport {
+                samples: n,
+                keys: idx.len(),
+                max_error,
+                worst_time: times[at],
+                tolerance,
+            };
+            return Ok((ch, report));
+        }
+        // A key's own error is its rounding: nothing more to keep (never loops).
+        if keep[at] {
+            let report = RotationFitReport {
+                samples: n,
+                keys: idx.len(),
+                max_error,
+                worst_time: times[at],
+                tolerance,
+            };
+            return Ok((ch, report));
+        }
+        keep[at] = true;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_steady_turn_keeps_its_ends_and_a_kink_keeps_its_corner() {
+        let times: Vec<f64> = (0..=20).map(|i| i as f64 * 0.1).collect();
+        let steady: Vec<DQuat> = times.iter().map(|t| DQuat::from_rotation_z(0.5 * t)).collect();
+        let (ch, r) = fit_rotations(&times, &steady, 1e-9, RotationInterpolation::Linear).unwrap();
+        assert_eq!((r.keys, ch.times()), (2, &[0.0, 2.0][..]));
+        // Turn about z, then about x from t = 1: the corner is kept.
+        let kinked: Vec<DQuat> = times
+            .iter()
+            .map(|&t| {
+                if t <= 1.0 {
+                    DQuat::from_rotation_z(t)
+                } else {
+                    DQuat::from_rotation_z(1.0) * DQuat::from_rotation_x(t - 1.0)
+                }
+            })
+            .collect();
+        let (ch, r) = fit_rotations(&times, &kinked, 1e-6, RotationInterpolation::Linear).unwrap();
+        assert!(ch.times().contains(&1.0), "{:?}", ch.times());
+        assert!(r.max_error <= 1e-6 && r.keys == 3, "{r:?}");
+    }
+
+    #[test]
+    fn the_bound_holds_on_noisy_samples_at_every_tolerance() {
+        let times: Vec<f64> = (0..300).map(|i| i as f64 / 60.0).collect();
+        let noisy: Vec<DQuat> = times
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| {
+                let jitter = ((i * 7919) % 97) as f64 * 1e-4;
+                DQuat::from_euler(
+                    glam::EulerRot::ZXY,
+                    (2.0 * t).sin(),
+                    0.3 * t + jitter,
+                    (5.0 * t).cos() * 0.4,
+                )
+            })
+            .collect();
+        for how in [RotationInterpolation::Linear, RotationInterpolation::Spline] {
+            let mut last = usize::MAX;
+            for tol in [1e-6, 1e-4, 1e-3, 1e-2, 1e-1] {
+                let (ch, r) = fit_rotations(&times, &noisy, tol, how).unwrap();
+                for (t, q) in times.iter().zip(&noisy) {
+                    assert!(angle_between(ch.evaluate(*t), *q) <= tol, "{how:?} {tol} at {t}");
+                }
+                assert!(
+                    r.keys <= last.saturating_add(2),
+                    "{how:?}: a looser tolerance keeps about as many keys or fewer"
+                );
+                last = r.keys;
+            }
+            assert!(last < 30, "{how:?}: {last} keys at 0.1 rad");
+        }
+    }
+}
