@@ -133,6 +133,18 @@ fn quat_rows(rows: Vec<Vec<f64>>) -> Vec<DQuat> {
         .collect()
 }
 
+/// `(N, 4)` `w x y z` of `at(t)` for each time.
+fn quats_at<'py>(py: Python<'py>, times: &[f64], at: impl Fn(f64) -> DQuat) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let out = times
+        .iter()
+        .map(|&t| {
+            let q = at(t);
+            vec![q.w, q.x, q.y, q.z]
+        })
+        .collect();
+    to_array(py, out, 4)
+}
+
 /// A side's rule: a word, or an angular velocity of three numbers.
 fn angular_tangent(obj: &Bound<'_, PyAny>, key: usize) -> PyResult<rotation::AngularTangent> {
     use rotation::AngularTangent as A;
@@ -210,26 +222,12 @@ impl RotationChannel {
 
     /// Rotations (N, 4) `w x y z` at times (N,).
     fn evaluate<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let out = times
-            .iter()
-            .map(|&t| {
-                let q = self.inner.evaluate(t);
-                vec![q.w, q.x, q.y, q.z]
-            })
-            .collect();
-        to_array(py, out, 4)
+        quats_at(py, &times, |t| self.inner.evaluate(t))
     }
 
     /// Limits from the left (N, 4) at times (N,): the earlier key of a jump.
     fn evaluate_left<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        let out = times
-            .iter()
-            .map(|&t| {
-                let q = self.inner.evaluate_left(t);
-                vec![q.w, q.x, q.y, q.z]
-            })
-            .collect();
-        to_array(py, out, 4)
+        quats_at(py, &times, |t| self.inner.evaluate_left(t))
     }
 
     /// Angular velocities (N, 3) in rad/s in the rotating (local) frame at times (N,).

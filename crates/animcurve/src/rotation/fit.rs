@@ -117,18 +117,9 @@ pub fn fit_rotations(
         let (max_error, at) = (0..n)
             .map(|i| (angle_between(ch.evaluate(times[i]), values[i]), i))
             .fold((0.0, 0), |w, e| if e.0 > w.0 { e } else { w });
-        if max_error <= tolerance {
-            let report = RotationFitReport {
-                samples: n,
-                keys: idx.len(),
-                max_error,
-                worst_time: times[at],
-                tolerance,
-            };
-            return Ok((ch, report));
-        }
-        // A key's own error is its rounding: nothing more to keep (never loops).
-        if keep[at] {
+        // Done when the bound holds; also when the worst sample is a key already (its
+        // error is the rounding of normalizing; nothing more to keep, so this never loops).
+        if max_error <= tolerance || keep[at] {
             let report = RotationFitReport {
                 samples: n,
                 keys: idx.len(),
