@@ -299,3 +299,23 @@ fn rotation_fit_of_every_shared_bvh_holds_its_angle_bound() {
         println!("{line}");
     }
 }
+
+#[test]
+fn position_channels_add_to_the_offset_or_replace_it() {
+    use animcurve_io::bvh::PositionChannels;
+    // A root at OFFSET (1, 2, 3) with position channels (10, 20, 30), and a child 1 above it.
+    let text = "HIERARCHY\nROOT r\n{\nOFFSET 1 2 3\nCHANNELS 3 Xposition Yposition Zposition\nJOINT c\n{\nOFFSET 0 1 0\nCHANNELS 1 Zrotation\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.1\n10 20 30 0\n";
+    let b = bvh::parse("p.bvh", text).unwrap();
+    let dofs = [10.0, 20.0, 30.0, 0.0];
+    assert_eq!(b.joint_positions(&dofs)[..2], [[11.0, 22.0, 33.0], [11.0, 23.0, 33.0]]);
+    assert_eq!(
+        b.joint_positions_with(&dofs, PositionChannels::ReplaceOffset)[..2],
+        [[10.0, 20.0, 30.0], [10.0, 21.0, 30.0]]
+    );
+    // Where the OFFSET of the joint with position channels is zero, the two agree.
+    let zero = bvh::parse("z.bvh", &text.replace("OFFSET 1 2 3", "OFFSET 0 0 0")).unwrap();
+    assert_eq!(
+        zero.joint_positions(&dofs),
+        zero.joint_positions_with(&dofs, PositionChannels::ReplaceOffset)
+    );
+}

@@ -108,6 +108,16 @@ pub struct BvhJoint {
     pub end_site: Option<[f64; 3]>,
 }
 
+/// How a joint's position channels place it (see [`Bvh::joint_positions`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PositionChannels {
+    /// The joint sits at OFFSET + the channels (Biovision, three.js; this project's rig).
+    #[default]
+    AddToOffset,
+    /// The joint sits at the channels, its OFFSET only its rest place (Blender's armatures).
+    ReplaceOffset,
+}
+
 /// A whole BVH file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Bvh {
@@ -205,11 +215,27 @@ impl Bvh {
     /// rotation channels in file order, in degrees (`Zrotation Xrotation Yrotation` is
     /// `Rz * Rx * Ry`), the convention of the BVH format's authors (Biovision) and of
     /// every importer we know. Missing values read as 0.
+    ///
+    /// Position channels are *added to* the OFFSET ([`PositionChannels::AddToOffset`]), as
+    /// three.js's `BVHLoader` does (its position track is channel + offset). Blender's
+    /// armature importer instead takes them as the joint's position, *replacing* the OFFSET
+    /// (its pose location is channel - rest head); [`joint_positions_with`](Self::joint_positions_with)
+    /// offers that too. The two agree wherever a joint with position channels has a zero
+    /// OFFSET, as the roots of most capture files do.
     pub fn joint_positions(&self, dofs: &[f64]) -> Vec<[f64; 3]> {
+        self.joint_positions_with(dofs, PositionChannels::AddToOffset)
+    }
+
+    /// [`joint_positions`](Self::joint_positions) with position channels read as `how` says.
+    pub fn joint_positions_with(&self, dofs: &[f64], how: PositionChannels) -> Vec<[f64; 3]> {
         let mut world: Vec<DAffine3> = Vec::with_capacity(self.joints.len());
         let mut next = 0;
         for j in &self.joints {
-            let mut translation = DVec3::from_array(j.offset);
+            let has_position = j.channels.iter().any(|c| !c.is_rotation());
+            let mut translation = match how {
+                PositionChannels::ReplaceOffset if has_position => DVec3::ZERO,
+                _ => DVec3::from_array(j.offset),
+            };
             let mut rotation = DAffine3::IDENTITY;
             for c in &j.channels {
                 let v = dofs.get(next).copied().unwrap_or(0.0);
