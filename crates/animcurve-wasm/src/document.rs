@@ -374,14 +374,23 @@ impl Document {
     /// Each drawn point's world position at clip time `t`, with each point's parent.
     pub fn pose(&self, t: f64) -> Result<StickFigure> {
         let dofs: Vec<f64> = self.clip.channels().iter().map(|c| c.evaluate(t)).collect();
-        match &self.rig {
-            None => refuse("no skeleton: open a BVH file or start the viewer with --skel FILE.skel"),
-            Some(Rig::Bvh(b)) => Ok((b.joint_positions(&dofs), b.stick_parents())),
+        // Both formats pose through the core's one rig (animcurve::rig).
+        let rig = match &self.rig {
+            None => return refuse("no skeleton: open a BVH file or start the viewer with --skel FILE.skel"),
+            Some(Rig::Bvh(b)) => b.rig(),
             Some(Rig::Course(s)) => {
-                let p = s.joint_positions(&dofs).map_err(|e| Refusal(e.to_string()))?;
-                Ok((p, s.joints().iter().map(|j| j.parent).collect()))
+                // The course's rig needs every one of its channels (attach_skeleton checks).
+                if dofs.len() < s.dof_count() {
+                    return refuse(format!(
+                        "the skeleton needs {} channels, the clip has {}",
+                        s.dof_count(),
+                        dofs.len()
+                    ));
+                }
+                s.rig()
             }
-        }
+        };
+        Ok(rig.stick_figure(&dofs))
     }
 
     /// What the list shows for channel `i`: its name, or with a course skeleton attached the

@@ -32,6 +32,7 @@ pub mod format;
 pub mod key;
 pub mod limits;
 pub mod raw;
+pub mod rig;
 pub mod rotation;
 pub mod skeleton;
 pub mod time;

@@ -18,7 +18,9 @@
 //! assert!((p[1][0]).abs() < 1e-15 && (p[1][1] - 1.0).abs() < 1e-15);
 //! ```
 
-use glam::{DAffine3, DVec3};
+use glam::DAffine3;
+
+use crate::rig::{Association, PositionChannels, Rig, RigJoint};
 
 /// One ball joint.
 #[derive(Clone, Debug, PartialEq)]
@@ -151,24 +153,51 @@ impl Skeleton {
                 found: dofs.len(),
             });
         }
-        let mut world: Vec<DAffine3> = Vec::with_capacity(self.joints.len());
-        for (i, j) in self.joints.iter().enumerate() {
-            let r = &dofs[3 + 3 * i..6 + 3 * i];
-            let [rx, ry, rz] = [0, 1, 2].map(|a| r[a].clamp(j.limits[a].0, j.limits[a].1.max(j.limits[a].0)));
-            let mut offset = DVec3::from_array(j.offset);
-            if j.parent.is_none() {
-                offset += DVec3::new(dofs[0], dofs[1], dofs[2]);
-            }
-            let local = DAffine3::from_translation(offset)
-                * DAffine3::from_rotation_z(rz)
-                * DAffine3::from_rotation_y(ry)
-                * DAffine3::from_rotation_x(rx);
-            world.push(match j.parent {
-                Some(p) => world[p] * local,
-                None => local,
-            });
+        Ok(self.rig().world_matrices(dofs))
+    }
+
+    /// This skeleton as a [`Rig`]: channels 0-2 translate the root, then each joint in
+    /// file order turns by `Rz * Ry * Rx` of its three channels (x, y, z), clamped to its
+    /// limits, in radians, multiplied as the course's code did ([`Association::Chained`]).
+    pub fn rig(&self) -> Rig {
+        use crate::rig::{Binding, Motion};
+        use crate::rotation::Axis;
+        let joints = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(i, j)| {
+                let mut channels = Vec::with_capacity(6);
+                if j.parent.is_none() {
+                    for (dof, axis) in [Axis::X, Axis::Y, Axis::Z].into_iter().enumerate() {
+                        channels.push(Binding {
+                            motion: Motion::Translate(axis),
+                            dof,
+                        });
+                    }
+                }
+                for (axis, k) in [(Axis::Z, 2), (Axis::Y, 1), (Axis::X, 0)] {
+                    channels.push(Binding {
+                        motion: Motion::Rotate(axis),
+                        dof: 3 + 3 * i + k,
+                    });
+                }
+                RigJoint {
+                    name: j.name.clone(),
+                    parent: j.parent,
+                    offset: j.offset,
+                    channels,
+                    limits: Some(j.limits),
+                    end: None,
+                }
+            })
+            .collect();
+        Rig {
+            joints,
+            degrees: false,
+            positions: PositionChannels::AddToOffset,
+            association: Association::Chained,
         }
-        Ok(world)
     }
 
     /// Each joint's world position for channel values `dofs`.

@@ -93,3 +93,31 @@ fn bad_skeletons_and_poses_are_refused() {
         "the skeleton has 3 joints, so a pose needs 3 + 3 x 3 = 12 channels; found 5"
     );
 }
+
+/// The rig the course's skeleton becomes: a worked two-joint arm, the root translated and
+/// both joints turned, against positions worked by hand.
+#[test]
+fn the_course_skeleton_as_a_rig_poses_as_worked_by_hand() {
+    use animcurve::skeleton::{Joint, Skeleton};
+    use std::f64::consts::FRAC_PI_2;
+    let arm = Skeleton::new(vec![
+        Joint::new("shoulder", None),
+        Joint {
+            offset: [2.0, 0.0, 0.0],
+            limits: [(-0.5, 0.5); 3],
+            ..Joint::new("elbow", Some(0))
+        },
+    ])
+    .unwrap();
+    let rig = arm.rig();
+    assert_eq!(rig.dof_count(), 9);
+    // Root at (1, 0, 0); the shoulder turns a quarter about z: the elbow is 2 up from it.
+    let dofs = [1.0, 0.0, 0.0, 0.0, 0.0, FRAC_PI_2, 0.0, 0.0, 3.0];
+    let p = rig.joint_positions(&dofs);
+    assert!((p[0][0] - 1.0).abs() < 1e-15 && p[0][1].abs() < 1e-15);
+    assert!((p[1][0] - 1.0).abs() < 1e-15 && (p[1][1] - 2.0).abs() < 1e-15, "{p:?}");
+    // The skeleton's own answer is the rig's, bit for bit.
+    assert_eq!(arm.joint_positions(&dofs).unwrap(), p);
+    let (points, parents) = rig.stick_figure(&dofs);
+    assert_eq!((points.len(), parents), (2, vec![None, Some(0)]));
+}

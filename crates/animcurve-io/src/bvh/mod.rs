@@ -24,8 +24,10 @@ use std::fmt;
 use std::path::Path;
 
 use animcurve::format::write_f64;
+pub use animcurve::rig::PositionChannels;
+use animcurve::rig::{Association, Binding, Motion, Rig, RigJoint};
+use animcurve::rotation::Axis;
 use animcurve::{AnyChannel, Clip, Interpolation, RawChannel};
-use glam::{DAffine3, DVec3};
 
 use crate::text::{parse_finite, ParseError, Token, Tokens};
 use crate::{read_text, write_atomic, FormatError};
@@ -106,16 +108,6 @@ pub struct BvhJoint {
     pub channels: Vec<BvhChannel>,
     /// The offset of its `End Site`, if it has one.
     pub end_site: Option<[f64; 3]>,
-}
-
-/// How a joint's position channels place it (see [`Bvh::joint_positions`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum PositionChannels {
-    /// The joint sits at OFFSET + the channels (Biovision, three.js; this project's rig).
-    #[default]
-    AddToOffset,
-    /// The joint sits at the channels, its OFFSET only its rest place (Blender's armatures).
-    ReplaceOffset,
 }
 
 /// A whole BVH file.
@@ -228,54 +220,62 @@ impl Bvh {
 
     /// [`joint_positions`](Self::joint_positions) with position channels read as `how` says.
     pub fn joint_positions_with(&self, dofs: &[f64], how: PositionChannels) -> Vec<[f64; 3]> {
-        let mut world: Vec<DAffine3> = Vec::with_capacity(self.joints.len());
-        let mut next = 0;
-        for j in &self.joints {
-            let has_position = j.channels.iter().any(|c| !c.is_rotation());
-            let mut translation = match how {
-                PositionChannels::ReplaceOffset if has_position => DVec3::ZERO,
-                _ => DVec3::from_array(j.offset),
-            };
-            let mut rotation = DAffine3::IDENTITY;
-            for c in &j.channels {
-                let v = dofs.get(next).copied().unwrap_or(0.0);
-                next += 1;
-                match c {
-                    BvhChannel::Xposition => translation.x += v,
-                    BvhChannel::Yposition => translation.y += v,
-                    BvhChannel::Zposition => translation.z += v,
-                    BvhChannel::Xrotation => rotation *= DAffine3::from_rotation_x(v.to_radians()),
-                    BvhChannel::Yrotation => rotation *= DAffine3::from_rotation_y(v.to_radians()),
-                    BvhChannel::Zrotation => rotation *= DAffine3::from_rotation_z(v.to_radians()),
+        self.rig_with(how).stick_figure(dofs).0
+    }
+
+    /// This hierarchy as a [`Rig`]: each joint's channels bound to the pose values in
+    /// hierarchy order, rotations in degrees in the listed order, position channels added
+    /// to the OFFSET, end sites as end points, multiplied as the BVH code always did
+    /// ([`Association::Grouped`]).
+    pub fn rig(&self) -> Rig {
+        self.rig_with(PositionChannels::AddToOffset)
+    }
+
+    /// [`rig`](Self::rig) with position channels read as `how` says.
+    pub fn rig_with(&self, how: PositionChannels) -> Rig {
+        let mut dof = 0;
+        let joints = self
+            .joints
+            .iter()
+            .map(|j| {
+                let channels = j
+                    .channels
+                    .iter()
+                    .map(|c| {
+                        let motion = match c {
+                            BvhChannel::Xposition => Motion::Translate(Axis::X),
+                            BvhChannel::Yposition => Motion::Translate(Axis::Y),
+                            BvhChannel::Zposition => Motion::Translate(Axis::Z),
+                            BvhChannel::Xrotation => Motion::Rotate(Axis::X),
+                            BvhChannel::Yrotation => Motion::Rotate(Axis::Y),
+                            BvhChannel::Zrotation => Motion::Rotate(Axis::Z),
+                        };
+                        dof += 1;
+                        Binding { motion, dof: dof - 1 }
+                    })
+                    .collect();
+                RigJoint {
+                    name: j.name.clone(),
+                    parent: j.parent,
+                    offset: j.offset,
+                    channels,
+                    limits: None,
+                    end: j.end_site,
                 }
-            }
-            let local = DAffine3::from_translation(translation) * rotation;
-            world.push(match j.parent {
-                Some(p) => world[p] * local,
-                None => local,
-            });
+            })
+            .collect();
+        Rig {
+            joints,
+            degrees: true,
+            positions: how,
+            association: Association::Grouped,
         }
-        let mut out: Vec<[f64; 3]> = world.iter().map(|m| m.translation.to_array()).collect();
-        for (j, m) in self.joints.iter().zip(&world) {
-            if let Some(e) = j.end_site {
-                out.push(m.transform_point3(DVec3::from_array(e)).to_array());
-            }
-        }
-        out
     }
 
     /// The parent of each point [`joint_positions`](Self::joint_positions) returns
     /// (`None` for the root): joints first, then end sites (parented to their joint).
     pub fn stick_parents(&self) -> Vec<Option<usize>> {
-        let mut out: Vec<Option<usize>> = self.joints.iter().map(|j| j.parent).collect();
-        out.extend(
-            self.joints
-                .iter()
-                .enumerate()
-                .filter(|(_, j)| j.end_site.is_some())
-                .map(|(i, _)| Some(i)),
-        );
-        out
+        self.rig().stick_parents()
     }
 
     /// The file text, numbers in shortest round-trip form (so import-export-import is exact).

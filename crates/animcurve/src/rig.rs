@@ -1,0 +1,191 @@
+//! One rig for every format: joints with parents, a rest offset, the channels that move
+//! them (translations and rotations about an axis, each bound to a value of a pose by
+//! index), rotation limits where the format has them, end points to draw to. The course's
+//! `.skel` ([`Rig::from_skeleton`]) and BVH (`animcurve_io::bvh::Bvh::rig`) both become one,
+//! and one forward kinematics gives world matrices and joint positions for all of them.
+//!
+//! A joint's local transform is `T(offset + its translations) * R1 * R2 * ...` with its
+//! rotations in the order it lists them (the course's `T * Rz * Ry * Rx`; BVH's listed order).
+//!
+//! **The same bits as before.** The course's code multiplied `T * Rz * Ry * Rx` left to right;
+//! the BVH code multiplied the rotations first and then `T * (R1 R2 R3)`. In floating point
+//! the two associations can differ in the sign of a zero, so a rig keeps the association of
+//! the format it came from ([`Association`]), and every joint position is bit-identical to
+//! what each format's own code gave.
+
+use glam::{DAffine3, DVec3};
+
+use crate::rotation::Axis;
+
+/// What a channel of a joint does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Motion {
+    /// Translate along the axis (added to the offset, or replacing it: [`PositionChannels`]).
+    Translate(Axis),
+    /// Rotate about the axis.
+    Rotate(Axis),
+}
+
+/// One channel of a joint: what it does, and which value of a pose drives it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Binding {
+    /// Translation or rotation, and about which axis.
+    pub motion: Motion,
+    /// The index of its value in a pose.
+    pub dof: usize,
+}
+
+/// How position channels place a joint that has an offset (BVH readers differ).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PositionChannels {
+    /// The joint sits at OFFSET + the channels (Biovision, three.js; this project's default).
+    #[default]
+    AddToOffset,
+    /// The joint sits at the channels, its OFFSET only its rest place (Blender's armatures).
+    ReplaceOffset,
+}
+
+/// How a joint's local transform is multiplied out (see the module notes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Association {
+    /// `((T * R1) * R2) * R3`: the course's skeleton.
+    #[default]
+    Chained,
+    /// `T * ((R1 * R2) * R3)`: BVH.
+    Grouped,
+}
+
+/// One joint of a rig.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RigJoint {
+    /// Its name (labels may repeat; joints are known by index).
+    pub name: String,
+    /// The parent's index (before this joint), `None` for a root.
+    pub parent: Option<usize>,
+    /// The rest position relative to the parent, in the parent's frame.
+    pub offset: [f64; 3],
+    /// Its channels, in the order they apply.
+    pub channels: Vec<Binding>,
+    /// `(min, max)` of the rotation about x, y and z, when the format limits them.
+    pub limits: Option<[(f64, f64); 3]>,
+    /// A point beyond the joint to draw a bone to (a BVH `End Site`), in its frame.
+    pub end: Option<[f64; 3]>,
+}
+
+/// Joints in order (parents first), and how their channel values read.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rig {
+    /// The joints.
+    pub joints: Vec<RigJoint>,
+    /// Rotation values in degrees (BVH) rather than radians (the course).
+    pub degrees: bool,
+    /// How position channels combine with the offset.
+    pub positions: PositionChannels,
+    /// How a local transform is multiplied out.
+    pub association: Association,
+}
+
+fn rotation(axis: Axis, angle: f64) -> DAffine3 {
+    match axis {
+        Axis::X => DAffine3::from_rotation_x(angle),
+        Axis::Y => DAffine3::from_rotation_y(angle),
+        Axis::Z => DAffine3::from_rotation_z(angle),
+    }
+}
+
+impl Rig {
+    /// Values a pose needs: one past the highest bound index.
+    pub fn dof_count(&self) -> usize {
+        self.joints
+            .iter()
+            .flat_map(|j| j.channels.iter().map(|b| b.dof + 1))
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// World matrices of every joint for pose values `dofs` (a value past the end reads
+    /// as 0).
+    pub fn world_matrices(&self, dofs: &[f64]) -> Vec<DAffine3> {
+        let value = |d: usize| dofs.get(d).copied().unwrap_or(0.0);
+        let mut world: Vec<DAffine3> = Vec::with_capacity(self.joints.len());
+        for j in &self.joints {
+            let translates = j.channels.iter().any(|b| matches!(b.motion, Motion::Translate(_)));
+            let mut translation = match self.positions {
+                PositionChannels::ReplaceOffset if translates => DVec3::ZERO,
+                _ => DVec3::from_array(j.offset),
+            };
+            for b in &j.channels {
+                if let Motion::Translate(axis) = b.motion {
+                    match axis {
+                        Axis::X => translation.x += value(b.dof),
+                        Axis::Y => translation.y += value(b.dof),
+                        Axis::Z => translation.z += value(b.dof),
+                    }
+                }
+            }
+            let angles = j.channels.iter().filter_map(|b| match b.motion {
+                Motion::Rotate(axis) => {
+                    let mut v = value(b.dof);
+                    if let Some(limits) = &j.limits {
+                        let (lo, hi) = limits[axis as usize];
+                        v = v.clamp(lo, hi.max(lo));
+                    }
+                    Some((axis, if self.degrees { v.to_radians() } else { v }))
+                }
+                Motion::Translate(_) => None,
+            });
+            let local = match self.association {
+                Association::Chained => {
+                    angles.fold(DAffine3::from_translation(translation), |m, (a, v)| m * rotation(a, v))
+                }
+                Association::Grouped => {
+                    let mut r = DAffine3::IDENTITY;
+                    for (a, v) in angles {
+                        r *= rotation(a, v);
+                    }
+                    DAffine3::from_translation(translation) * r
+                }
+            };
+            world.push(match j.parent {
+                Some(p) => world[p] * local,
+                None => local,
+            });
+        }
+        world
+    }
+
+    /// Each joint's world position for pose values `dofs`.
+    pub fn joint_positions(&self, dofs: &[f64]) -> Vec<[f64; 3]> {
+        self.world_matrices(dofs)
+            .iter()
+            .map(|m| m.translation.to_array())
+            .collect()
+    }
+
+    /// What a stick figure draws: every joint's position, then every end point's, with each
+    /// point's parent (`None` for a root; an end point's parent is its joint).
+    pub fn stick_figure(&self, dofs: &[f64]) -> (Vec<[f64; 3]>, Vec<Option<usize>>) {
+        let world = self.world_matrices(dofs);
+        let mut points: Vec<[f64; 3]> = world.iter().map(|m| m.translation.to_array()).collect();
+        for (j, m) in self.joints.iter().zip(&world) {
+            if let Some(e) = j.end {
+                points.push(m.transform_point3(DVec3::from_array(e)).to_array());
+            }
+        }
+        (points, self.stick_parents())
+    }
+
+    /// The parent of each point [`stick_figure`](Self::stick_figure) gives: the joints'
+    /// parents, then each end point's joint.
+    pub fn stick_parents(&self) -> Vec<Option<usize>> {
+        let mut parents: Vec<Option<usize>> = self.joints.iter().map(|j| j.parent).collect();
+        parents.extend(
+            self.joints
+                .iter()
+                .enumerate()
+                .filter(|(_, j)| j.end.is_some())
+                .map(|(i, _)| Some(i)),
+        );
+        parents
+    }
+}
