@@ -39,7 +39,7 @@ enum Command {
     Plot(commands::PlotArgs),
     /// Remove 360-degree wraps and 180-degree flips from a BVH's rotation channels.
     EulerFilter(commands::EulerFilterArgs),
-    /// World positions of a skeleton's joints, posed by an animation at a time.
+    /// World positions of a rig's joints (a .skel or a BVH's hierarchy), posed by a clip.
     Pose(commands::PoseArgs),
     /// Open a file in the browser viewer and editor, served on 127.0.0.1.
     View(view::ViewArgs),

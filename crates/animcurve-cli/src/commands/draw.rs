@@ -74,16 +74,82 @@ pub fn plot(args: &PlotArgs) -> Result<()> {
 /// Arguments of `animcurve pose`.
 #[derive(clap::Args, Debug)]
 pub struct PoseArgs {
-    /// The skeleton (.skel).
-    skel: PathBuf,
-    /// The animation driving it (.anim): channels 0-2 root translation, then x, y, z per joint.
-    anim: PathBuf,
+    /// The rig: a course skeleton (.skel) or a BVH (its own hierarchy), known by content.
+    rig: PathBuf,
+    /// The clip driving it (.anim, BVH, .acz, a fit or compress output): its channels in
+    /// order are the rig's values (.skel: 0-2 root translation, then x, y, z per joint;
+    /// BVH: its channels in file order).
+    clip: PathBuf,
     /// The time in seconds.
     #[arg(long, allow_hyphen_values = true)]
-    time: String,
-    /// Print JSON: a list of {"name", "position": [x, y, z]}.
+    time: Option<String>,
+    /// A file with one time per line; every output line then starts with its time:
+    /// `t joint x y z`.
+    #[arg(long)]
+    times_file: Option<PathBuf>,
+    /// Print JSON: a list of {"name", "position": [x, y, z]} (with --times-file, a list of
+    /// {"time", "joints": [...]}).
     #[arg(long)]
     json: bool,
+}
+
+/// A rig as `pose` reads it: its joint names and its world positions for pose values.
+pub enum PoseRig {
+    /// A course skeleton (its needs and errors are the course's).
+    Course(Skeleton),
+    /// A BVH's own hierarchy.
+    Bvh(animcurve_io::bvh::Bvh),
+}
+
+impl PoseRig {
+    /// Read a rig file by its content.
+    pub fn load(path: &Path) -> Result<PoseRig> {
+        let bytes = animcurve_io::read_bytes(path)?;
+        let name = path.display().to_string();
+        match animcurve_io::registry::detect(&bytes) {
+            Some(animcurve_io::registry::Format::Skel) => {
+                let text = String::from_utf8_lossy(&bytes);
+                Ok(PoseRig::Course(animcurve_io::skel::parse(&name, &text).map_err(FormatError::from)?))
+            }
+            Some(animcurve_io::registry::Format::Bvh) => match animcurve_io::registry::parse(&name, &bytes)? {
+                animcurve_io::registry::Loaded::Bvh(b) => Ok(PoseRig::Bvh(b)),
+                _ => Err(message(format!("{name}: not a BVH"))),
+            },
+            _ => Err(message(format!(
+                "{name}: a rig is a course skeleton (.skel, starting with 'balljoint') or a BVH (starting with 'HIERARCHY')"
+            ))),
+        }
+    }
+
+    /// The joint names, in order.
+    pub fn names(&self) -> Vec<String> {
+        match self {
+            PoseRig::Course(s) => s.joints().iter().map(|j| j.name.clone()).collect(),
+            PoseRig::Bvh(b) => b.joints.iter().map(|j| j.name.clone()).collect(),
+        }
+    }
+
+    /// Every joint's world position for pose values `dofs` (the clip's channels at a time);
+    /// too few values is an error naming `clip`.
+    pub fn positions(&self, dofs: &[f64], clip: &Path) -> Result<Vec<[f64; 3]>> {
+        match self {
+            PoseRig::Course(s) => s
+                .joint_positions(dofs)
+                .map_err(|e| message(format!("{}: {e}", clip.display()))),
+            PoseRig::Bvh(b) => {
+                let rig = b.rig();
+                if dofs.len() < rig.dof_count() {
+                    return Err(message(format!(
+                        "{}: the BVH rig takes {} channels (its hierarchy's, in file order); found {}",
+                        clip.display(),
+                        rig.dof_count(),
+                        dofs.len()
+                    )));
+                }
+                Ok(rig.joint_positions(dofs))
+            }
+        }
+    }
 }
 
 /// World positions of every joint of `skeleton` driven by `anim` at `t`.
@@ -94,36 +160,78 @@ pub fn posed_joints(skeleton: &Skeleton, clip: &Clip, t: f64, anim_name: &Path) 
         .map_err(|e| message(format!("{}: {e}", anim_name.display())))
 }
 
-/// `animcurve pose SKEL ANIM --time T`.
-pub fn pose(args: &PoseArgs) -> Result<()> {
-    let skeleton = animcurve_io::skel::load(&args.skel)?;
-    let anim = load(&args.anim)?;
-    let t = parse_time(&args.time, "--time")?;
-    let positions = posed_joints(&skeleton, &anim, t, &args.anim)?;
-    let mut out = String::new();
-    if args.json {
-        out.push('[');
-        for (i, (j, p)) in skeleton.joints().iter().zip(&positions).enumerate() {
-            let name = serde_json::to_string(&j.name).unwrap_or_default();
-            let _ = write!(out, "{}{{\"name\":{name},\"position\":[", if i > 0 { "," } else { "" });
-            for (k, v) in p.iter().enumerate() {
-                if k > 0 {
-                    out.push(',');
-                }
-                json_number(&mut out, *v);
+fn joints_json(out: &mut String, names: &[String], positions: &[[f64; 3]]) {
+    out.push('[');
+    for (i, (name, p)) in names.iter().zip(positions).enumerate() {
+        let name = serde_json::to_string(name).unwrap_or_default();
+        let _ = write!(out, "{}{{\"name\":{name},\"position\":[", if i > 0 { "," } else { "" });
+        for (k, v) in p.iter().enumerate() {
+            if k > 0 {
+                out.push(',');
             }
-            out.push_str("]}");
+            json_number(out, *v);
         }
-        out.push_str("]\n");
-    } else {
-        for (j, p) in skeleton.joints().iter().zip(&positions) {
-            out.push_str(&j.name);
+        out.push_str("]}");
+    }
+    out.push(']');
+}
+
+/// `animcurve pose RIG CLIP --time T` (or `--times-file F`).
+pub fn pose(args: &PoseArgs) -> Result<()> {
+    let rig = PoseRig::load(&args.rig)?;
+    let clip = load(&args.clip)?;
+    let single: Vec<String> = args.time.iter().cloned().collect();
+    let times = times_from(
+        &single,
+        &|_| "--time".to_string(),
+        "--time T",
+        args.times_file.as_deref(),
+    )?;
+    let each_line_timed = args.times_file.is_some();
+    let names = rig.names();
+    let mut cursors = vec![animcurve::Cursor::default(); clip.len()];
+    let mut out = String::new();
+    if args.json && each_line_timed {
+        out.push('[');
+    }
+    for (n, &t) in times.iter().enumerate() {
+        let dofs: Vec<f64> = clip
+            .channels()
+            .iter()
+            .zip(&mut cursors)
+            .map(|(c, cursor)| c.sample(t, animcurve::Query::Value, cursor))
+            .collect();
+        let positions = rig.positions(&dofs, &args.clip)?;
+        if args.json {
+            if each_line_timed {
+                out.push_str(if n > 0 { ",{\"time\":" } else { "{\"time\":" });
+                json_number(&mut out, t);
+                out.push_str(",\"joints\":");
+                joints_json(&mut out, &names, &positions);
+                out.push('}');
+            } else {
+                joints_json(&mut out, &names, &positions);
+            }
+            continue;
+        }
+        for (name, p) in names.iter().zip(&positions) {
+            if each_line_timed {
+                write_f64(&mut out, t);
+                out.push(' ');
+            }
+            out.push_str(name);
             for v in p {
                 out.push(' ');
                 write_f64(&mut out, *v);
             }
             out.push('\n');
         }
+    }
+    if args.json {
+        if each_line_timed {
+            out.push(']');
+        }
+        out.push('\n');
     }
     print!("{out}");
     Ok(())

@@ -159,11 +159,24 @@ pub(crate) fn parse_time(text: &str, origin: &str) -> Result<f64> {
 }
 
 pub(crate) fn gather_times(args: &EvalArgs) -> Result<Vec<f64>> {
+    let item = |i: usize| format!("--times item {}", i + 1);
+    times_from(&args.times, &item, "--times 0,0.5,1", args.times_file.as_deref())
+}
+
+/// Times from a flag's items (`origin(i)` names item `i` in errors) and from a file with
+/// one time a line (blank lines and `#` comments skipped, errors naming `file:line`); none
+/// at all is refused, suggesting `example`.
+pub(crate) fn times_from(
+    items: &[String],
+    origin: &dyn Fn(usize) -> String,
+    example: &str,
+    file: Option<&Path>,
+) -> Result<Vec<f64>> {
     let mut times = Vec::new();
-    for (i, t) in args.times.iter().enumerate() {
-        times.push(parse_time(t, &format!("--times item {}", i + 1))?);
+    for (i, t) in items.iter().enumerate() {
+        times.push(parse_time(t, &origin(i))?);
     }
-    if let Some(path) = &args.times_file {
+    if let Some(path) = file {
         let text = animcurve_io::read_text(path)?;
         for (n, line) in text.lines().enumerate() {
             let line = line.trim();
@@ -174,7 +187,7 @@ pub(crate) fn gather_times(args: &EvalArgs) -> Result<Vec<f64>> {
         }
     }
     if times.is_empty() {
-        return Err(message("no times given: use --times 0,0.5,1 or --times-file FILE"));
+        return Err(message(format!("no times given: use {example} or --times-file FILE")));
     }
     Ok(times)
 }
