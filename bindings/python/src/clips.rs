@@ -294,6 +294,23 @@ impl Clip {
             inner: RsBaked::bake(&self.inner, rate).map_err(err)?,
         })
     }
+    /// For a clip read from BVH: each joint's three rotation channels as one rotation track
+    /// (a key per frame, slerped), by `joint.rotation`, with the Euler order it was listed in
+    /// (intrinsic, e.g. "ZXY"). Empty for other clips.
+    fn rotation_tracks(&self) -> PyResult<Vec<(String, String, crate::rotations::RotationChannel)>> {
+        let Some(b) = &self.bvh else { return Ok(Vec::new()) };
+        Ok(b.rotation_tracks()
+            .map_err(crate::errors::format_err)?
+            .into_iter()
+            .map(|t| {
+                (
+                    t.name,
+                    t.order.to_string(),
+                    crate::rotations::RotationChannel { inner: t.channel },
+                )
+            })
+            .collect())
+    }
     /// A player of this clip with its own time, speed and mode ("once", "loop", "pingpong").
     #[pyo3(signature = (speed = 1.0, mode = "once"))]
     fn player(&self, speed: f64, mode: &str) -> PyResult<Player> {

@@ -124,7 +124,7 @@ pub(crate) fn euler_filter<'py>(
 #[pyclass(module = "animcurve._animcurve", from_py_object)]
 #[derive(Clone)]
 pub(crate) struct RotationChannel {
-    inner: rotation::RotationChannel,
+    pub(crate) inner: rotation::RotationChannel,
 }
 
 fn quat_rows(rows: Vec<Vec<f64>>) -> Vec<DQuat> {

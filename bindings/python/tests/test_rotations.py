@@ -231,3 +231,19 @@ def test_the_spline_passes_through_keys_with_the_velocities_its_rules_give():
     assert np.allclose(v[0], 0, atol=1e-12) and np.allclose(v[1], w, atol=1e-12)
     with pytest.raises(animcurve.AnimcurveError, match="rules: key 0: expected flat, linear, smooth"):
         animcurve.RotationChannel(times, q, interpolation="spline", rules=[("bent", "flat")] * 6)
+
+
+@pytest.mark.parametrize("path", sorted(SHARED.glob("*.bvh"))[:2] if SHARED.is_dir() else [], ids=lambda p: p.name)
+def test_rotation_tracks_of_a_bvh_clip_are_its_angles_as_rotations(path):
+    clip = animcurve.load(path)
+    tracks = clip.rotation_tracks()
+    assert tracks
+    name, order, channel = tracks[0]
+    joint = name[: -len(".rotation")]
+    # The joint's three angle channels, in the listed order, at each frame time.
+    names = [n for n in clip.names if n.startswith(joint + ".") and n.endswith("rotation")]
+    times = np.arange(len(channel)) * (clip.range[1] / max(len(channel) - 1, 1))
+    angles = clip.evaluate(times)[:, [clip.names.index(n) for n in names]]
+    want = wxyz(Rotation.from_euler(order, angles, degrees=True))
+    assert same_rotation(channel.evaluate(times), want, 1e-9)
+    assert animcurve.load(SHARED / "../cse169/sample.anim").rotation_tracks() == []
