@@ -10,7 +10,7 @@ pub const MAX_SAMPLES: usize = 1 << 24;
 /// 256 MiB of `f32`.
 pub const MAX_BAKED_VALUES: usize = 1 << 26;
 
-/// How many samples `count` of `what` a span of `seconds` takes at `period` seconds a
+/// How many samples a span of `seconds` takes at one every `period` seconds
 /// sample (`floor(seconds / period) + 1`), refused past [`MAX_SAMPLES`] or when the
 /// numbers cannot give a count (not finite, period not positive).
 pub fn samples_over(seconds: f64, period: f64) -> Result<usize, TooManySamples> {

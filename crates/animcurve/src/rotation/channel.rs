@@ -109,13 +109,13 @@ pub enum RotationError {
 /// Unit quaternion keys over time (see the module notes).
 #[derive(Clone, Debug, PartialEq)]
 pub struct RotationChannel {
-    times: Vec<f64>,
-    values: Vec<DQuat>,
+    pub(super) times: Vec<f64>,
+    pub(super) values: Vec<DQuat>,
     /// Per key, the in and out tangents (per second) of `CubicSpline`.
     tangents: Vec<(DQuat, DQuat)>,
     /// Per key, the in and out angular velocities (local, rad/s) of `Spline`.
-    velocities: Vec<(DVec3, DVec3)>,
-    interpolation: RotationInterpolation,
+    pub(super) velocities: Vec<(DVec3, DVec3)>,
+    pub(super) interpolation: RotationInterpolation,
     before: Extrapolation,
     after: Extrapolation,
 }
@@ -134,7 +134,7 @@ fn check_rotation(index: usize, q: DQuat) -> Result<DQuat, RotationError> {
 }
 
 /// The rotation vector of `q` (axis times angle, the angle in `[0, pi]`).
-fn rotation_vector(q: DQuat) -> DVec3 {
+pub(super) fn rotation_vector(q: DQuat) -> DVec3 {
     let q = if q.w < 0.0 { -q } else { q };
     let v = DVec3::new(q.x, q.y, q.z);
     let s = v.length();
@@ -145,7 +145,7 @@ fn rotation_vector(q: DQuat) -> DVec3 {
 }
 
 /// The rotation of rotation vector `r`.
-fn from_rotation_vector(r: DVec3) -> DQuat {
+pub(super) fn from_rotation_vector(r: DVec3) -> DQuat {
     let angle = r.length();
     if angle < 1e-300 {
         return DQuat::IDENTITY;
@@ -218,59 +218,6 @@ impl RotationChannel {
         }
         self.tangents = tangents;
         self.interpolation = RotationInterpolation::CubicSpline;
-        Ok(self)
-    }
-
-    /// The C1 spline with each key's `(in, out)` angular tangent rule.
-    pub fn with_angular_tangents(
-        mut self,
-        rules: Vec<(AngularTangent, AngularTangent)>,
-    ) -> Result<RotationChannel, RotationError> {
-        let n = self.times.len();
-        if rules.len() != n {
-            return Err(RotationError::LengthMismatch {
-                times: n,
-                values: rules.len(),
-                what: "tangent rule pairs",
-            });
-        }
-        // The slerp velocity of span i (local, constant along it), 0 for a jump.
-        let span = |i: usize| {
-            let d = self.times[i + 1] - self.times[i];
-            if d > 0.0 {
-                rotation_vector(self.values[i].conjugate() * self.values[i + 1]) / d
-            } else {
-                DVec3::ZERO
-            }
-        };
-        let spans: Vec<DVec3> = (0..n.saturating_sub(1)).map(span).collect();
-        let duration = |i: usize| self.times[i + 1] - self.times[i];
-        self.velocities = (0..n)
-            .map(|i| {
-                let before = i.checked_sub(1).map(|p| spans[p]);
-                let after = spans.get(i).copied();
-                let smooth = match (before, after) {
-                    (Some(b), Some(a)) => {
-                        let (db, da) = (duration(i - 1), duration(i));
-                        if db + da > 0.0 {
-                            (b * db + a * da) / (db + da)
-                        } else {
-                            DVec3::ZERO
-                        }
-                    }
-                    (Some(v), None) | (None, Some(v)) => v,
-                    (None, None) => DVec3::ZERO,
-                };
-                let side = |rule: AngularTangent, own: Option<DVec3>| match rule {
-                    AngularTangent::Flat => DVec3::ZERO,
-                    AngularTangent::Linear => own.or(before).or(after).unwrap_or(DVec3::ZERO),
-                    AngularTangent::Smooth => smooth,
-                    AngularTangent::Fixed(w) => w,
-                };
-                (side(rules[i].0, before), side(rules[i].1, after))
-            })
-            .collect();
-        self.interpolation = RotationInterpolation::Spline;
         Ok(self)
     }
 
@@ -419,21 +366,8 @@ impl RotationChannel {
                 unit_and_velocity(p, dp)
             }
             RotationInterpolation::Spline => {
-                let w1 = self.velocities[i].1 * (d / 3.0);
-                let w3 = self.velocities[i + 1].0 * (d / 3.0);
-                let w2 = rotation_vector(from_rotation_vector(-w1) * q0.conjugate() * q1 * from_rotation_vector(-w3));
-                let v = 1.0 - u;
-                let (b1, b2, b3) = (1.0 - v * v * v, 3.0 * u * u - 2.0 * u * u * u, u * u * u);
-                let (db1, db2, db3) = (3.0 * v * v / d, (6.0 * u - 6.0 * u * u) / d, 3.0 * u * u / d);
-                let (a, b, c) = (
-                    from_rotation_vector(w1 * b1),
-                    from_rotation_vector(w2 * b2),
-                    from_rotation_vector(w3 * b3),
-                );
-                // Local velocity of a product of turns about fixed axes: each factor's rate
-                // seen through the factors after it.
-                let w = (b * c).conjugate() * (w1 * db1) + c.conjugate() * (w2 * db2) + w3 * db3;
-                (q0 * a * b * c, w)
+                let (w1, w3) = (self.velocities[i].1, self.velocities[i + 1].0);
+                super::spline::span(q0, q1, w1, w3, d, u)
             }
             RotationInterpolation::CubicSpline => {
                 // glTF: the tangents are not flipped; the components are as stored.

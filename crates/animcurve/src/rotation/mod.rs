@@ -22,6 +22,7 @@ mod channel;
 mod euler;
 mod filter;
 mod fit;
+mod spline;
 
 pub use channel::{AngularTangent, RotationChannel, RotationError, RotationInterpolation};
 pub use euler::{euler_to_quat, quat_to_euler, Axis, EulerOrder, Frame, UnknownOrder};
