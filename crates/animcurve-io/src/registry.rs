@@ -162,6 +162,52 @@ fn unknown_content(file: &str, bytes: &[u8]) -> FormatError {
     ))
 }
 
+/// A file that can pose a figure, by its content: a course skeleton or a BVH's hierarchy.
+#[derive(Clone, Debug)]
+pub enum LoadedRig {
+    /// A `.skel` file.
+    Skel(animcurve::skeleton::Skeleton),
+    /// A BVH file (its hierarchy is the rig).
+    Bvh(bvh::Bvh),
+}
+
+impl LoadedRig {
+    /// The rig to pose (the core's one forward kinematics).
+    pub fn rig(&self) -> animcurve::rig::Rig {
+        match self {
+            LoadedRig::Skel(s) => s.rig(),
+            LoadedRig::Bvh(b) => b.rig(),
+        }
+    }
+}
+
+/// Parse bytes that hold a rig (`.skel` or BVH, by content); `file` names them in errors.
+pub fn parse_rig(file: &str, bytes: &[u8]) -> Result<LoadedRig, FormatError> {
+    match detect(bytes) {
+        Some(Format::Skel) => {
+            let text = std::str::from_utf8(bytes).map_err(|e| {
+                FormatError::Unsupported(format!(
+                    "{file}: not UTF-8 text (first bad byte at offset {})",
+                    e.valid_up_to()
+                ))
+            })?;
+            Ok(LoadedRig::Skel(crate::skel::parse(file, text)?))
+        }
+        Some(Format::Bvh) => match parse(file, bytes)? {
+            Loaded::Bvh(b) => Ok(LoadedRig::Bvh(b)),
+            _ => Err(unknown_content(file, bytes)),
+        },
+        _ => Err(FormatError::Unsupported(format!(
+            "{file}: a rig is a course skeleton (.skel, starting with 'balljoint') or a BVH (starting with 'HIERARCHY')"
+        ))),
+    }
+}
+
+/// Read a rig file by its content.
+pub fn load_rig(path: &Path) -> Result<LoadedRig, FormatError> {
+    parse_rig(&path.display().to_string(), &read_bytes(path)?)
+}
+
 /// Read a file by its content.
 pub fn load(path: &Path) -> Result<Loaded, FormatError> {
     parse(&path.display().to_string(), &read_bytes(path)?)

@@ -10,6 +10,8 @@ use animcurve_io::table::json_number;
 use animcurve_io::FormatError;
 
 use super::*;
+use animcurve::rig::Rig;
+use animcurve_io::registry::LoadedRig;
 
 /// Arguments of `animcurve plot`.
 #[derive(clap::Args, Debug)]
@@ -93,63 +95,24 @@ pub struct PoseArgs {
     json: bool,
 }
 
-/// A rig as `pose` reads it: its joint names and its world positions for pose values.
-pub enum PoseRig {
-    /// A course skeleton (its needs and errors are the course's).
-    Course(Skeleton),
-    /// A BVH's own hierarchy.
-    Bvh(animcurve_io::bvh::Bvh),
-}
-
-impl PoseRig {
-    /// Read a rig file by its content.
-    pub fn load(path: &Path) -> Result<PoseRig> {
-        let bytes = animcurve_io::read_bytes(path)?;
-        let name = path.display().to_string();
-        match animcurve_io::registry::detect(&bytes) {
-            Some(animcurve_io::registry::Format::Skel) => {
-                let text = String::from_utf8_lossy(&bytes);
-                Ok(PoseRig::Course(animcurve_io::skel::parse(&name, &text).map_err(FormatError::from)?))
-            }
-            Some(animcurve_io::registry::Format::Bvh) => match animcurve_io::registry::parse(&name, &bytes)? {
-                animcurve_io::registry::Loaded::Bvh(b) => Ok(PoseRig::Bvh(b)),
-                _ => Err(message(format!("{name}: not a BVH"))),
-            },
-            _ => Err(message(format!(
-                "{name}: a rig is a course skeleton (.skel, starting with 'balljoint') or a BVH (starting with 'HIERARCHY')"
-            ))),
-        }
+/// Every joint's world position on `rig` for pose values `dofs` (the clip's channels at a
+/// time); too few values is an error naming `clip` (the course's own words for a skeleton).
+/// `posed` is `loaded.rig()`, built once for every time.
+fn rig_positions(loaded: &LoadedRig, posed: &Rig, dofs: &[f64], clip: &Path) -> Result<Vec<[f64; 3]>> {
+    if let LoadedRig::Skel(s) = loaded {
+        return s
+            .joint_positions(dofs)
+            .map_err(|e| message(format!("{}: {e}", clip.display())));
     }
-
-    /// The joint names, in order.
-    pub fn names(&self) -> Vec<String> {
-        match self {
-            PoseRig::Course(s) => s.joints().iter().map(|j| j.name.clone()).collect(),
-            PoseRig::Bvh(b) => b.joints.iter().map(|j| j.name.clone()).collect(),
-        }
+    if dofs.len() < posed.dof_count() {
+        return Err(message(format!(
+            "{}: the BVH rig takes {} channels (its hierarchy's, in file order); found {}",
+            clip.display(),
+            posed.dof_count(),
+            dofs.len()
+        )));
     }
-
-    /// Every joint's world position for pose values `dofs` (the clip's channels at a time);
-    /// too few values is an error naming `clip`.
-    pub fn positions(&self, dofs: &[f64], clip: &Path) -> Result<Vec<[f64; 3]>> {
-        match self {
-            PoseRig::Course(s) => s
-                .joint_positions(dofs)
-                .map_err(|e| message(format!("{}: {e}", clip.display()))),
-            PoseRig::Bvh(b) => {
-                let rig = b.rig();
-                if dofs.len() < rig.dof_count() {
-                    return Err(message(format!(
-                        "{}: the BVH rig takes {} channels (its hierarchy's, in file order); found {}",
-                        clip.display(),
-                        rig.dof_count(),
-                        dofs.len()
-                    )));
-                }
-                Ok(rig.joint_positions(dofs))
-            }
-        }
-    }
+    Ok(posed.joint_positions(dofs))
 }
 
 /// World positions of every joint of `skeleton` driven by `anim` at `t`.
@@ -178,7 +141,7 @@ fn joints_json(out: &mut String, names: &[String], positions: &[[f64; 3]]) {
 
 /// `animcurve pose RIG CLIP --time T` (or `--times-file F`).
 pub fn pose(args: &PoseArgs) -> Result<()> {
-    let rig = PoseRig::load(&args.rig)?;
+    let rig = animcurve_io::registry::load_rig(&args.rig)?;
     let clip = load(&args.clip)?;
     let single: Vec<String> = args.time.iter().cloned().collect();
     let times = times_from(
@@ -188,7 +151,8 @@ pub fn pose(args: &PoseArgs) -> Result<()> {
         args.times_file.as_deref(),
     )?;
     let each_line_timed = args.times_file.is_some();
-    let names = rig.names();
+    let posed = rig.rig();
+    let names: Vec<String> = posed.joints.iter().map(|j| j.name.clone()).collect();
     let mut cursors = vec![animcurve::Cursor::default(); clip.len()];
     let mut out = String::new();
     if args.json && each_line_timed {
@@ -201,7 +165,7 @@ pub fn pose(args: &PoseArgs) -> Result<()> {
             .zip(&mut cursors)
             .map(|(c, cursor)| c.sample(t, animcurve::Query::Value, cursor))
             .collect();
-        let positions = rig.positions(&dofs, &args.clip)?;
+        let positions = rig_positions(&rig, &posed, &dofs, &args.clip)?;
         if args.json {
             if each_line_timed {
                 out.push_str(if n > 0 { ",{\"time\":" } else { "{\"time\":" });

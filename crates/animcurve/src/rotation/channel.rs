@@ -401,16 +401,11 @@ fn unit_and_velocity(p: DQuat, dp: DQuat) -> (DQuat, DVec3) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::rotation::angle_between;
     use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
     fn about_z(angle: f64) -> DQuat {
         DQuat::from_rotation_z(angle)
-    }
-
-    /// The angle of the rotation from `a` to `b` (atan2: exact near 0, where acos is not).
-    fn angle_between(a: DQuat, b: DQuat) -> f64 {
-        let r = a.conjugate() * b;
-        2.0 * DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs())
     }
 
     fn quarter_turn() -> RotationChannel {
