@@ -1,10 +1,8 @@
 //! What the viewer edits: one opened file as a clip, its rig, an undo history, and the
 //! drawing helpers. Plain Rust, so it is tested natively; `lib.rs` only binds it.
 
-use animcurve::skeleton::Skeleton;
 use animcurve::{AnyChannel, Channel, Clip, Extrapolation, Key, Query, TangentRule};
 use animcurve_io::anim::{self, AnimFile};
-use animcurve_io::bvh::Bvh;
 
 /// Why the viewer refused something; the text is shown to the user as is.
 #[derive(Debug, Clone, PartialEq)]
@@ -33,14 +31,9 @@ pub enum SourceFormat {
     Acz,
 }
 
-/// What poses the stick figure.
-#[derive(Debug, Clone)]
-pub enum Rig {
-    /// A course `.skel`, driven by the clip's channels in order.
-    Course(Skeleton),
-    /// The BVH file's own hierarchy.
-    Bvh(Bvh),
-}
+/// What poses the stick figure: a course `.skel` (driven by the clip's channels in order)
+/// or the BVH file's own hierarchy; the registry's one rig type.
+pub use animcurve_io::registry::LoadedRig as Rig;
 
 /// A posed stick figure: each point's world position, and each point's parent.
 pub type StickFigure = (Vec<[f64; 3]>, Vec<Option<usize>>);
@@ -108,7 +101,7 @@ impl Document {
                 self.clip.len()
             ));
         }
-        self.rig = Some(Rig::Course(skeleton));
+        self.rig = Some(Rig::Skel(skeleton));
         Ok(())
     }
 
@@ -375,21 +368,21 @@ impl Document {
     pub fn pose(&self, t: f64) -> Result<StickFigure> {
         let dofs: Vec<f64> = self.clip.channels().iter().map(|c| c.evaluate(t)).collect();
         // Both formats pose through the core's one rig (animcurve::rig).
-        let rig = match &self.rig {
-            None => return refuse("no skeleton: open a BVH file or start the viewer with --skel FILE.skel"),
-            Some(Rig::Bvh(b)) => b.rig(),
-            Some(Rig::Course(s)) => {
-                // The course's rig needs every one of its channels (attach_skeleton checks).
-                if dofs.len() < s.dof_count() {
-                    return refuse(format!(
-                        "the skeleton needs {} channels, the clip has {}",
-                        s.dof_count(),
-                        dofs.len()
-                    ));
-                }
-                s.rig()
-            }
+        let Some(rig) = &self.rig else {
+            return refuse("no skeleton: open a BVH file or start the viewer with --skel FILE.skel");
         };
+        // The course's rig needs every one of its channels (attach_skeleton checks).
+        if let Rig::Skel(s) = rig {
+            if dofs.len() < s.dof_count() {
+                return refuse(format!(
+                    "the skeleton needs {} channels, the clip has {}",
+                    s.dof_count(),
+                    dofs.len()
+                ));
+            }
+        }
+        // Both formats pose through the core's one rig (animcurve::rig).
+        let rig = rig.rig();
         Ok(rig.stick_figure(&dofs))
     }
 
@@ -398,7 +391,7 @@ impl Document {
     pub fn channel_label(&self, i: usize) -> String {
         let name = self.clip.names().get(i).cloned().unwrap_or_default();
         match &self.rig {
-            Some(Rig::Course(s)) if i < s.dof_count() => {
+            Some(Rig::Skel(s)) if i < s.dof_count() => {
                 if i < 3 {
                     format!("root.t{}", ["x", "y", "z"][i])
                 } else {
@@ -414,7 +407,7 @@ impl Document {
     pub fn rig_names(&self) -> Vec<String> {
         match &self.rig {
             None => Vec::new(),
-            Some(Rig::Course(s)) => s.joints().iter().map(|j| j.name.clone()).collect(),
+            Some(Rig::Skel(s)) => s.joints().iter().map(|j| j.name.clone()).collect(),
             Some(Rig::Bvh(b)) => {
                 let mut n: Vec<String> = b.joints.iter().map(|j| j.name.clone()).collect();
                 n.extend(
