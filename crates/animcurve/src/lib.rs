@@ -64,7 +64,7 @@ pub mod compress {
 }
 
 pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
-pub use clip::{play_time, step_players, AnyChannel, Clip, ClipError, PlayMode, Player, Pose};
+pub use clip::{play_time, step_players, AnyChannel, Clip, ClipError, PlayMode, Player, Pose, Track};
 pub use expression::{ExpressionChannel, ExpressionError};
 pub use extrapolation::{evaluate_extrapolated, locate, Ends, Extrapolation, KeyRange, Located, Query};
 pub use format::format_f64;

@@ -13,7 +13,7 @@
 //! the format it came from ([`Association`]), and every joint position is bit-identical to
 //! what each format's own code gave.
 
-use glam::{DAffine3, DVec3};
+use glam::{DAffine3, DQuat, DVec3};
 
 use crate::rotation::Axis;
 
@@ -24,6 +24,8 @@ pub enum Motion {
     Translate(Axis),
     /// Rotate about the axis.
     Rotate(Axis),
+    /// Rotate by a rotation track: the binding's index is into the pose's rotations.
+    Orient,
 }
 
 /// One channel of a joint: what it does, and which value of a pose drives it.
@@ -31,7 +33,7 @@ pub enum Motion {
 pub struct Binding {
     /// Translation or rotation, and about which axis.
     pub motion: Motion,
-    /// The index of its value in a pose.
+    /// The index of its value in a pose: a scalar value, or for [`Motion::Orient`] a rotation.
     pub dof: usize,
 }
 
@@ -94,18 +96,64 @@ fn rotation(axis: Axis, angle: f64) -> DAffine3 {
 }
 
 impl Rig {
-    /// Values a pose needs: one past the highest bound index.
+    /// Scalar values a pose needs: one past the highest bound scalar index.
     pub fn dof_count(&self) -> usize {
+        self.count_where(|m| m != Motion::Orient)
+    }
+
+    /// Rotations a pose needs: one past the highest bound rotation index.
+    pub fn rotation_count(&self) -> usize {
+        self.count_where(|m| m == Motion::Orient)
+    }
+
+    fn count_where(&self, wanted: impl Fn(Motion) -> bool) -> usize {
         self.joints
             .iter()
-            .flat_map(|j| j.channels.iter().map(|b| b.dof + 1))
+            .flat_map(|j| j.channels.iter().filter(|b| wanted(b.motion)).map(|b| b.dof + 1))
             .max()
             .unwrap_or(0)
     }
 
+    /// The same rig driven by rotation tracks: each joint's Euler rotation channels become
+    /// one [`Motion::Orient`] binding (numbered joint by joint, in joint order) and its
+    /// translations are renumbered in order. This is the layout of a clip whose joint
+    /// rotations were converted to rotation tracks (`animcurve_io::bvh::Bvh::rotation_clip`):
+    /// scalar channels for the translations, one track per rotating joint.
+    pub fn with_rotation_tracks(&self) -> Rig {
+        let (mut scalars, mut rotations) = (0, 0);
+        let mut rig = self.clone();
+        for j in &mut rig.joints {
+            let mut channels = Vec::new();
+            for b in &j.channels {
+                match b.motion {
+                    Motion::Translate(_) => {
+                        channels.push(Binding { motion: b.motion, dof: scalars });
+                        scalars += 1;
+                    }
+                    Motion::Rotate(_) | Motion::Orient if !channels.iter().any(|c: &Binding| c.motion == Motion::Orient) => {
+                        channels.push(Binding { motion: Motion::Orient, dof: rotations });
+                        rotations += 1;
+                    }
+                    Motion::Rotate(_) | Motion::Orient => {}
+                }
+            }
+            // Limits are on Euler angles, which a rotation track has none of.
+            j.limits = None;
+            j.channels = channels;
+        }
+        rig
+    }
+
     /// World matrices of every joint for pose values `dofs` (a value past the end reads
-    /// as 0).
+    /// as 0; a rig with rotation tracks reads them as identity: use
+    /// [`world_matrices_with`](Self::world_matrices_with)).
     pub fn world_matrices(&self, dofs: &[f64]) -> Vec<DAffine3> {
+        self.world_matrices_with(dofs, &[])
+    }
+
+    /// World matrices for scalar values `dofs` and rotations `rotations` (a pose's two
+    /// parts); a value or rotation past the end reads as 0 or identity.
+    pub fn world_matrices_with(&self, dofs: &[f64], rotations: &[DQuat]) -> Vec<DAffine3> {
         let value = |d: usize| dofs.get(d).copied().unwrap_or(0.0);
         let mut world: Vec<DAffine3> = Vec::with_capacity(self.joints.len());
         for j in &self.joints {
@@ -123,25 +171,26 @@ impl Rig {
                     }
                 }
             }
-            let angles = j.channels.iter().filter_map(|b| match b.motion {
+            let turns = j.channels.iter().filter_map(|b| match b.motion {
                 Motion::Rotate(axis) => {
                     let mut v = value(b.dof);
                     if let Some(limits) = &j.limits {
                         let (lo, hi) = limits[axis as usize];
                         v = v.clamp(lo, hi.max(lo));
                     }
-                    Some((axis, if self.degrees { v.to_radians() } else { v }))
+                    Some(rotation(axis, if self.degrees { v.to_radians() } else { v }))
                 }
+                Motion::Orient => Some(DAffine3::from_quat(
+                    rotations.get(b.dof).copied().unwrap_or(DQuat::IDENTITY),
+                )),
                 Motion::Translate(_) => None,
             });
             let local = match self.association {
-                Association::Chained => {
-                    angles.fold(DAffine3::from_translation(translation), |m, (a, v)| m * rotation(a, v))
-                }
+                Association::Chained => turns.fold(DAffine3::from_translation(translation), |m, r| m * r),
                 Association::Grouped => {
                     let mut r = DAffine3::IDENTITY;
-                    for (a, v) in angles {
-                        r *= rotation(a, v);
+                    for turn in turns {
+                        r *= turn;
                     }
                     DAffine3::from_translation(translation) * r
                 }
@@ -156,7 +205,12 @@ impl Rig {
 
     /// Each joint's world position for pose values `dofs`.
     pub fn joint_positions(&self, dofs: &[f64]) -> Vec<[f64; 3]> {
-        self.world_matrices(dofs)
+        self.joint_positions_with(dofs, &[])
+    }
+
+    /// Each joint's world position for scalar values and rotations.
+    pub fn joint_positions_with(&self, dofs: &[f64], rotations: &[DQuat]) -> Vec<[f64; 3]> {
+        self.world_matrices_with(dofs, rotations)
             .iter()
             .map(|m| m.translation.to_array())
             .collect()
@@ -165,7 +219,12 @@ impl Rig {
     /// What a stick figure draws: every joint's position, then every end point's, with each
     /// point's parent (`None` for a root; an end point's parent is its joint).
     pub fn stick_figure(&self, dofs: &[f64]) -> (Vec<[f64; 3]>, Vec<Option<usize>>) {
-        let world = self.world_matrices(dofs);
+        self.stick_figure_with(dofs, &[])
+    }
+
+    /// [`stick_figure`](Self::stick_figure) for scalar values and rotations.
+    pub fn stick_figure_with(&self, dofs: &[f64], rotations: &[DQuat]) -> (Vec<[f64; 3]>, Vec<Option<usize>>) {
+        let world = self.world_matrices_with(dofs, rotations);
         let mut points: Vec<[f64; 3]> = world.iter().map(|m| m.translation.to_array()).collect();
         for (j, m) in self.joints.iter().zip(&world) {
             if let Some(e) = j.end {
@@ -187,5 +246,106 @@ impl Rig {
                 .map(|(i, _)| Some(i)),
         );
         parents
+    }
+}
+
+/// Why a clip could not be turned into rotation tracks.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RigError {
+    /// The clip drives fewer values than the rig binds.
+    #[error("the rig binds {needed} channel values but the clip has {found}")]
+    TooFewChannels {
+        /// The rig's [`Rig::dof_count`].
+        needed: usize,
+        /// The clip's channel count.
+        found: usize,
+    },
+    /// The clip (or the rig) already has rotation tracks.
+    #[error("the {0} already has rotation tracks")]
+    AlreadyTracks(&'static str),
+    /// A track could not be built (times out of order, a rotation not finite).
+    #[error("joint {joint}: {error}")]
+    Track {
+        /// The joint's name.
+        joint: String,
+        /// What the track refused.
+        error: crate::rotation::RotationError,
+    },
+    /// Two tracks would have one name.
+    #[error("{0}")]
+    Clip(#[from] crate::clip::ClipError),
+}
+
+impl Rig {
+    /// A joint's rotation from its Euler channels' values: the product of its axis
+    /// rotations in listed order, limits and degrees applied as the forward kinematics does.
+    fn joint_rotation(&self, joint: &RigJoint, dofs: &[f64]) -> DQuat {
+        let mut q = DQuat::IDENTITY;
+        for b in &joint.channels {
+            if let Motion::Rotate(axis) = b.motion {
+                let mut v = dofs.get(b.dof).copied().unwrap_or(0.0);
+                if let Some(limits) = &joint.limits {
+                    let (lo, hi) = limits[axis as usize];
+                    v = v.clamp(lo, hi.max(lo));
+                }
+                let angle = if self.degrees { v.to_radians() } else { v };
+                q *= match axis {
+                    Axis::X => DQuat::from_rotation_x(angle),
+                    Axis::Y => DQuat::from_rotation_y(angle),
+                    Axis::Z => DQuat::from_rotation_z(angle),
+                };
+            }
+        }
+        q
+    }
+
+    /// `clip` (driving this rig by Euler channels) with every rotating joint's angles
+    /// turned into one rotation track named `joint.rotation`, keyed at `times` (slerp
+    /// between), beside the rig that plays it ([`with_rotation_tracks`](Self::with_rotation_tracks)).
+    /// Translation channels are kept as they are, in the rig's order; the clip's range
+    /// is kept. Keying at the clip's own sample times (a BVH's frames) loses nothing there.
+    pub fn rotation_clip(&self, clip: &crate::clip::Clip, times: &[f64]) -> Result<(Rig, crate::clip::Clip), RigError> {
+        use crate::clip::Clip;
+        if clip.rotation_count() > 0 {
+            return Err(RigError::AlreadyTracks("clip"));
+        }
+        if self.rotation_count() > 0 {
+            return Err(RigError::AlreadyTracks("rig"));
+        }
+        if clip.len() < self.dof_count() {
+            return Err(RigError::TooFewChannels {
+                needed: self.dof_count(),
+                found: clip.len(),
+            });
+        }
+        let mut out = Clip::with_range(clip.range())?;
+        for j in &self.joints {
+            for b in &j.channels {
+                if let Motion::Translate(_) = b.motion {
+                    out.push(clip.names()[b.dof].clone(), clip.channels()[b.dof].clone())?;
+                }
+            }
+        }
+        let mut pose = crate::clip::Pose::for_clip(clip);
+        let mut rotations: Vec<Vec<DQuat>> = vec![Vec::with_capacity(times.len()); self.joints.len()];
+        for &t in times {
+            clip.evaluate(t, &mut pose);
+            for (j, joint) in self.joints.iter().enumerate() {
+                if joint.channels.iter().any(|b| matches!(b.motion, Motion::Rotate(_))) {
+                    rotations[j].push(self.joint_rotation(joint, &pose.values));
+                }
+            }
+        }
+        for (joint, values) in self.joints.iter().zip(rotations) {
+            if !joint.channels.iter().any(|b| matches!(b.motion, Motion::Rotate(_))) {
+                continue;
+            }
+            let track = crate::rotation::RotationChannel::new(times.to_vec(), values).map_err(|error| RigError::Track {
+                joint: joint.name.clone(),
+                error,
+            })?;
+            out.push_rotation(format!("{}.rotation", joint.name), track)?;
+        }
+        Ok((self.with_rotation_tracks(), out))
     }
 }
