@@ -27,27 +27,9 @@ pub(crate) fn load(path: std::path::PathBuf) -> PyResult<Clip> {
 pub(crate) fn save(clip: &Clip, path: &std::path::Path) -> PyResult<()> {
     match registry::output_format(path, "Clip.save", &[Format::Anim, Format::Acz, Format::Bvh]).map_err(format_err)? {
         Format::Anim => {
-            let channels = clip
-                .inner
-                .names()
-                .iter()
-                .zip(clip.inner.channels())
-                .map(|(n, c)| {
-                    c.as_keyframe().cloned().ok_or_else(|| {
-                        err(format!(
-                            "channel '{n}' is {}; fit the clip first (Clip.fit) to save it as .anim",
-                            c.kind()
-                        ))
-                    })
-                })
-                .collect::<PyResult<Vec<_>>>()?;
-            animcurve_io::anim::save(
-                path,
-                &animcurve_io::anim::AnimFile {
-                    range: Some(clip.inner.range()),
-                    channels,
-                },
-            )
+            let anim = animcurve_io::anim::from_clip(&clip.inner, None)
+                .map_err(|e| err(format!("{e}; fit the clip first (Clip.fit) to save it as .anim")))?;
+            animcurve_io::anim::save(path, &anim)
             .map_err(format_err)
         }
         Format::Acz => animcurve_io::acz::save(path, &clip.inner).map_err(format_err),

@@ -82,3 +82,125 @@ fn pose_takes_a_bvh_as_its_rig_and_a_times_file() {
     let e = error_of(&["pose", &testdata("demo.anim"), &b, "--time", "0"]);
     assert!(e.contains("a rig is a course skeleton"), "{e}");
 }
+
+/// The rotation angle (degrees) between two `w x y z` quaternions.
+fn angle_degrees(a: [f64; 4], b: [f64; 4]) -> f64 {
+    let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+    (2.0 * dot.abs().min(1.0).acos()).to_degrees()
+}
+
+/// `Rz(z) Rx(x) Ry(y)` (degrees) as `w x y z`, from the axis quaternions by hand.
+fn zxy(z: f64, x: f64, y: f64) -> [f64; 4] {
+    let mul = |a: [f64; 4], b: [f64; 4]| {
+        [
+            a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+            a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+            a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+            a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0],
+        ]
+    };
+    let half = |d: f64| (d.to_radians() / 2.0).sin_cos();
+    let (sz, cz) = half(z);
+    let (sx, cx) = half(x);
+    let (sy, cy) = half(y);
+    mul(mul([cz, 0.0, 0.0, sz], [cx, sx, 0.0, 0.0]), [cy, 0.0, sy, 0.0])
+}
+
+#[test]
+fn fit_with_rotation_tracks_holds_the_angle_and_poses_the_bvh() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("q.anim").display().to_string();
+    let said = stdout_of(&[
+        "fit",
+        &testdata("tiny.bvh"),
+        "--tolerance",
+        "0.001",
+        "--rotation-tolerance",
+        "0.5",
+        "--rotations",
+        "quaternion",
+        "-o",
+        &out,
+    ]);
+    assert!(said.contains("2 rotation tracks, 12 rotations ->"), "{said}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("animation {\n  version 2\n"), "{text}");
+    let info = stdout_of(&["info", &out]);
+    assert!(info.contains("rotation tracks: 2") && info.contains("knee.rotation"), "{info}");
+    // Every frame of the file (Zrotation Xrotation Yrotation, degrees) is within 0.5
+    // degrees of the fitted track, the angle computed here by hand.
+    let bvh = std::fs::read_to_string(testdata("tiny.bvh")).unwrap();
+    let frames: Vec<Vec<f64>> = bvh
+        .lines()
+        .skip_while(|l| !l.starts_with("Frame Time"))
+        .skip(1)
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    for (f, row) in frames.iter().enumerate() {
+        let t = (f as f64 * 0.0333333).to_string();
+        let line = stdout_of(&["eval", &out, "--times", &t, "--channel", "hips.rotation", "--channel", "knee.rotation"]);
+        let n: Vec<f64> = line.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+        for (joint, first) in [(0usize, 3usize), (1, 6)] {
+            let got = [n[4 * joint], n[4 * joint + 1], n[4 * joint + 2], n[4 * joint + 3]];
+            let want = zxy(row[first], row[first + 1], row[first + 2]);
+            let e = angle_degrees(got, want);
+            assert!(e <= 0.5 + 1e-9, "frame {f} joint {joint}: {e} degrees");
+        }
+    }
+    // The same BVH poses from the fitted tracks: the knee's end within the fit's reach of
+    // the file's own pose.
+    let tracked = stdout_of(&["pose", &testdata("tiny.bvh"), &out, "--time", "0.0666666"]);
+    let direct = stdout_of(&["pose", &testdata("tiny.bvh"), &testdata("tiny.bvh"), "--time", "0.0666666"]);
+    let numbers = |s: &str| -> Vec<f64> { s.split_whitespace().filter_map(|x| x.parse().ok()).collect() };
+    let (a, b) = (numbers(&tracked), numbers(&direct));
+    assert_eq!(a.len(), b.len());
+    // 0.5 degrees at two joints over 8.5 units of leg: at most about 0.075 units.
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() < 0.08, "{tracked}\n{direct}");
+    }
+    // A clip of tracks against a rig that has other joints is refused with the counts.
+    let e = error_of(&["pose", &testdata("walker.skel"), &out, "--time", "0"]);
+    assert!(e.contains("with rotation tracks the rig takes"), "{e}");
+    let e = error_of(&["fit", &testdata("demo.anim"), "--tolerance", "0.1", "--rotations", "quaternion", "-o", &out]);
+    assert!(e.contains("--rotations quaternion:") && e.contains("not BVH"), "{e}");
+}
+
+#[test]
+fn eval_prints_rotation_tracks_as_quaternions_or_euler_angles() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("turn.anim");
+    // A quarter turn about z over one second; cycled after.
+    std::fs::write(
+        &file,
+        "animation { version 2 range 0 1 numrotations 1 rotation r { extrapolate constant cycle keys 2 { 0 1 0 0 0 1 0.7071067811865476 0 0 0.7071067811865476 } } }",
+    )
+    .unwrap();
+    let f = file.display().to_string();
+    let row = |args: &[&str]| -> Vec<f64> {
+        let mut all = vec!["eval", f.as_str()];
+        all.extend_from_slice(args);
+        stdout_of(&all).split_whitespace().map(|x| x.parse().unwrap()).collect()
+    };
+    let (s, c) = (22.5f64.to_radians().sin(), 22.5f64.to_radians().cos());
+    let q = row(&["--times", "1.5"]);
+    assert_eq!(q.len(), 5);
+    for (got, want) in q[1..].iter().zip([c, 0.0, 0.0, s]) {
+        assert!((got - want).abs() < 1e-15, "{q:?}");
+    }
+    // Intrinsic ZYX: (45, 0, 0); extrinsic xyz: (0, 0, 45); the rate: pi/2 rad/s about z.
+    let e = row(&["--times", "0.5", "--euler", "ZYX"]);
+    assert!((e[1] - 45.0).abs() < 1e-12 && e[2].abs() < 1e-12 && e[3].abs() < 1e-12, "{e:?}");
+    let e = row(&["--times", "0.5", "--euler", "xyz"]);
+    assert!((e[3] - 45.0).abs() < 1e-12 && e[1].abs() < 1e-12, "{e:?}");
+    let w = row(&["--times", "0.5", "--derivative"]);
+    assert!((w[3] - std::f64::consts::FRAC_PI_2).abs() < 1e-12 && w[1].abs() < 1e-15, "{w:?}");
+    let json = stdout_of(&["eval", &f, "--times", "0", "--json"]);
+    assert_eq!(
+        json,
+        "{\"query\":\"value\",\"channels\":[],\"rotation_tracks\":[\"r\"],\"rows\":[{\"time\":0,\"values\":[],\"rotations\":[[1,0,0,0]]}]}\n"
+    );
+    let e = error_of(&["eval", &f, "--times", "0", "--euler", "XXY"]);
+    assert!(e.contains("--euler XXY: expected an Euler order"), "{e}");
+    let e = error_of(&["eval", &f, "--times", "0", "--euler", "XYZ", "--derivative"]);
+    assert!(e.contains("use one"), "{e}");
+}

@@ -207,15 +207,18 @@ pub mod shared_data {
     }
 }
 
-/// An `.anim` file as a [`animcurve::Clip`]: channels named by their index (`"0"`, `"1"`, ...)
-/// and the file's range (or the channels' overall key range).
+/// An `.anim` file as a [`animcurve::Clip`]: channels named by their names (version 2) or
+/// their index (`"0"`, `"1"`, ...), its rotation tracks, and the file's range (or the
+/// overall key range).
 pub fn anim_to_clip(anim: &anim::AnimFile) -> animcurve::Clip {
-    // The parser refuses a reversed range, so a declared one is taken as it is.
-    let range = anim.range.unwrap_or_else(|| anim::overall_range(&anim.channels));
-    let mut clip = animcurve::Clip::new(range);
+    // The parser refuses a reversed range and names that repeat, so neither can fail here
+    // for a parsed file; a hand-built one with a repeated name loses the repeat.
+    let mut clip = animcurve::Clip::new(anim.play_range());
     for (i, ch) in anim.channels.iter().enumerate() {
-        // Index names are unique by construction.
-        let _ = clip.push(i.to_string(), ch.clone());
+        let _ = clip.push(anim.channel_name(i), ch.clone());
+    }
+    for r in &anim.rotations {
+        let _ = clip.push_rotation(r.name.clone(), r.channel.clone());
     }
     clip
 }

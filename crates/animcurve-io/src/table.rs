@@ -10,18 +10,65 @@
 //! ```
 
 use animcurve::format::write_f64;
+use animcurve::rotation::{quat_to_euler, EulerOrder, RotationChannel};
 use animcurve::{Clip, Cursor, Query};
+
+/// What `eval` prints: scalar channels by index, then rotation tracks by index, and how a
+/// rotation is written.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Selection {
+    /// Scalar channels, in print order.
+    pub scalars: Vec<usize>,
+    /// Rotation tracks, printed after the scalars.
+    pub rotations: Vec<usize>,
+    /// Print rotations as Euler angles of this order (degrees) instead of `w x y z`.
+    pub euler: Option<EulerOrder>,
+}
+
+impl Selection {
+    /// These scalar channels and no rotation tracks.
+    pub fn scalars(scalars: &[usize]) -> Selection {
+        Selection {
+            scalars: scalars.to_vec(),
+            ..Selection::default()
+        }
+    }
+}
+
+/// The numbers a rotation track gives for `query` at `t`: `w x y z` (or, with `euler`,
+/// the three angles in degrees) for a value; the local angular velocity `x y z` in rad/s
+/// for a derivative.
+pub fn rotation_numbers(track: &RotationChannel, t: f64, query: Query, euler: Option<EulerOrder>) -> Vec<f64> {
+    let (q, w) = track.sample(t, query);
+    match (query, euler) {
+        (Query::Derivative | Query::DerivativeLeft, _) => w.to_array().to_vec(),
+        (_, Some(order)) => quat_to_euler(q, order).map(f64::to_degrees).to_vec(),
+        (_, None) => vec![q.w, q.x, q.y, q.z],
+    }
+}
 
 /// One line per time: the time, then each selected channel's value, shortest round-trip
 /// numbers separated by one space. Sequential times reuse one cursor per channel.
 pub fn eval_text(clip: &Clip, selected: &[usize], times: &[f64], query: Query) -> String {
+    eval_text_of(clip, &Selection::scalars(selected), times, query)
+}
+
+/// [`eval_text`] for a selection that may hold rotation tracks: their numbers
+/// ([`rotation_numbers`]) follow the scalar values on each line.
+pub fn eval_text_of(clip: &Clip, selected: &Selection, times: &[f64], query: Query) -> String {
     let mut cursors = vec![Cursor::default(); clip.len()];
     let mut out = String::new();
     for &t in times {
         write_f64(&mut out, t);
-        for &c in selected {
+        for &c in &selected.scalars {
             out.push(' ');
             write_f64(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
+        }
+        for &r in &selected.rotations {
+            for x in rotation_numbers(&clip.rotations()[r], t, query, selected.euler) {
+                out.push(' ');
+                write_f64(&mut out, x);
+            }
         }
         out.push('\n');
     }
@@ -49,24 +96,55 @@ pub fn query_name(query: Query) -> &'static str {
 
 /// `{"query", "channels", "rows": [{"time", "values"}]}` on one line, then a newline.
 pub fn eval_json(clip: &Clip, selected: &[usize], times: &[f64], query: Query) -> String {
+    eval_json_of(clip, &Selection::scalars(selected), times, query)
+}
+
+/// [`eval_json`] for a selection that may hold rotation tracks: then the object also has
+/// `"rotation_tracks"` (their names) and each row `"rotations"` (one array of
+/// [`rotation_numbers`] per track).
+pub fn eval_json_of(clip: &Clip, selected: &Selection, times: &[f64], query: Query) -> String {
     let mut cursors = vec![Cursor::default(); clip.len()];
-    let idx: Vec<String> = selected.iter().map(|c| c.to_string()).collect();
+    let idx: Vec<String> = selected.scalars.iter().map(|c| c.to_string()).collect();
     let mut out = format!(
-        "{{\"query\":\"{}\",\"channels\":[{}],\"rows\":[",
+        "{{\"query\":\"{}\",\"channels\":[{}],",
         query_name(query),
         idx.join(",")
     );
+    if !selected.rotations.is_empty() {
+        let names: Vec<String> = selected
+            .rotations
+            .iter()
+            .map(|&r| serde_json::Value::from(clip.rotation_names()[r].as_str()).to_string())
+            .collect();
+        out.push_str(&format!("\"rotation_tracks\":[{}],", names.join(",")));
+    }
+    out.push_str("\"rows\":[");
     for (r, &t) in times.iter().enumerate() {
         out.push_str(if r == 0 { "{\"time\":" } else { ",{\"time\":" });
         json_number(&mut out, t);
         out.push_str(",\"values\":[");
-        for (j, &c) in selected.iter().enumerate() {
+        for (j, &c) in selected.scalars.iter().enumerate() {
             if j > 0 {
                 out.push(',');
             }
             json_number(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
         }
-        out.push_str("]}");
+        out.push(']');
+        if !selected.rotations.is_empty() {
+            out.push_str(",\"rotations\":[");
+            for (j, &r) in selected.rotations.iter().enumerate() {
+                out.push_str(if j == 0 { "[" } else { ",[" });
+                for (k, x) in rotation_numbers(&clip.rotations()[r], t, query, selected.euler).into_iter().enumerate() {
+                    if k > 0 {
+                        out.push(',');
+                    }
+                    json_number(&mut out, x);
+                }
+                out.push(']');
+            }
+            out.push(']');
+        }
+        out.push('}');
     }
     out.push_str("]}\n");
     out

@@ -124,10 +124,7 @@ fn missing_files_and_failed_saves() {
     let target = dir.path().join("taken.anim");
     std::fs::create_dir(&target).unwrap();
     std::fs::write(target.join("keep.txt"), "precious").unwrap();
-    let clip = AnimFile {
-        range: None,
-        channels: vec![Channel::from_keys([Key::new(0.0, 1.0)]).unwrap()],
-    };
+    let clip = AnimFile::course(None, vec![Channel::from_keys([Key::new(0.0, 1.0)]).unwrap()]);
     let err = anim::save(&target, &clip).unwrap_err().to_string();
     assert!(err.contains("the existing file was left unchanged"), "{err}");
     assert_eq!(std::fs::read_to_string(target.join("keep.txt")).unwrap(), "precious");
@@ -210,7 +207,7 @@ proptest! {
     fn save_then_load_gives_bit_identical_keys(channels in prop::collection::vec(channel(), 0..4), range in prop::option::of((-1e3f64..1e3, -1e3f64..1e3))) {
         // The reader refuses a reversed range (and `save` does not write one).
         let range = range.map(|(x, y): (f64, f64)| (x.min(y), x.max(y)));
-        let a = AnimFile { range, channels };
+        let a = AnimFile::course(range, channels);
         let back = anim::parse("rt.anim", &anim::to_string(&a)).unwrap();
         prop_assert_eq!(back.channels.len(), a.channels.len());
         for (x, y) in a.channels.iter().zip(&back.channels) {

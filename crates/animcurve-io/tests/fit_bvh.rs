@@ -33,10 +33,7 @@ fn every_bvh_fits_within_tolerance_and_survives_a_save() {
                 .collect();
             anim::save(
                 &out,
-                &anim::AnimFile {
-                    range: Some(fitted.range()),
-                    channels,
-                },
+                &anim::AnimFile::course(Some(fitted.range()), channels),
             )
             .unwrap();
             let back = anim_to_clip(&anim::load(&out).unwrap());

@@ -2,7 +2,7 @@
 //! drawing helpers. Plain Rust, so it is tested natively; `lib.rs` only binds it.
 
 use animcurve::{AnyChannel, Channel, Clip, Extrapolation, Key, Query, TangentRule};
-use animcurve_io::anim::{self, AnimFile};
+use animcurve_io::anim;
 
 /// Why the viewer refused something; the text is shown to the user as is.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,20 +138,11 @@ impl Document {
                 self.file_name
             ));
         }
-        let channels = self
-            .clip
-            .channels()
-            .iter()
-            .map(|c| {
-                c.as_keyframe()
-                    .cloned()
-                    .ok_or_else(|| Refusal("a non-keyframe channel in an .anim".into()))
-            })
-            .collect::<Result<Vec<_>>>()?;
-        Ok(anim::to_string(&AnimFile {
-            range: self.anim_range,
-            channels,
-        }))
+        let mut anim =
+            anim::from_clip(&self.clip, None).map_err(|_| Refusal("a non-keyframe channel in an .anim".into()))?;
+        // No range line in the file: the keys' range as edited, as the file had it.
+        anim.range = self.anim_range;
+        Ok(anim::to_string(&anim))
     }
 
     /// Record that the text of [`save_text`](Self::save_text) reached the disk.

@@ -42,6 +42,27 @@ impl AccuracyArgs {
     }
 }
 
+/// How `fit` keeps a BVH's joint rotations.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Rotations {
+    /// As the file's Euler-angle channels, each fitted on its own (a course .anim).
+    #[default]
+    Euler,
+    /// As one rotation track per joint (unit quaternions), fitted on the rotation angle
+    /// (an .anim of version 2).
+    Quaternion,
+}
+
+/// The curve a fitted rotation track follows between its keys.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RotationCurve {
+    /// The C1 rotation spline through each key with the samples' angular velocity.
+    #[default]
+    Spline,
+    /// Slerp between keys.
+    Linear,
+}
+
 /// Arguments of `animcurve fit`.
 #[derive(clap::Args, Debug)]
 pub struct FitArgs {
@@ -52,31 +73,79 @@ pub struct FitArgs {
     output: PathBuf,
     #[command(flatten)]
     accuracy: AccuracyArgs,
+    /// A BVH's joint rotations as Euler channels or as rotation tracks (then
+    /// --rotation-tolerance is the largest rotation angle, in degrees, between the fit
+    /// and any frame).
+    #[arg(long, value_enum, default_value_t)]
+    rotations: Rotations,
+    /// With --rotations quaternion: the curve between a track's keys.
+    #[arg(long, value_enum, default_value_t)]
+    rotation_curve: RotationCurve,
+}
+
+/// A BVH as a clip of position channels and one rotation track per rotating joint, keyed
+/// at its frames (optionally Euler-filtered first, which changes no rotation).
+fn load_rotation_clip(path: &Path, euler_filter: bool) -> Result<Clip> {
+    match animcurve_io::registry::load(path)? {
+        animcurve_io::registry::Loaded::Bvh(mut b) => {
+            if euler_filter {
+                b.euler_filter();
+            }
+            let clip = b.to_clip().map_err(|e| message(format!("{}: {e}", path.display())))?;
+            let times: Vec<f64> = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
+            let (_, tracks) = b
+                .rig()
+                .rotation_clip(&clip, &times)
+                .map_err(|e| message(format!("{}: {e}", path.display())))?;
+            Ok(tracks)
+        }
+        other => Err(message(format!(
+            "--rotations quaternion: {} is {}, not BVH (a BVH's hierarchy says which channels make each joint's rotation)",
+            path.display(),
+            other.format()
+        ))),
+    }
 }
 
 /// `animcurve fit`.
 pub fn fit(args: &FitArgs) -> Result<()> {
     output_format(&args.output, "fit", &[Format::Anim])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
-    let clip = load_filtered(&args.input, args.accuracy.euler_filter)?;
-    let bar = progress_bar(clip.len(), "fitting");
+    let quaternions = args.rotations == Rotations::Quaternion;
+    let clip = if quaternions {
+        load_rotation_clip(&args.input, args.accuracy.euler_filter)?
+    } else {
+        load_filtered(&args.input, args.accuracy.euler_filter)?
+    };
+    let bar = progress_bar(clip.len() + clip.rotation_count(), "fitting");
     let started = std::time::Instant::now();
     let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
         .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+    let (fitted, rotation_reports) = if quaternions {
+        let degrees = args.accuracy.rotation_tolerance.unwrap_or(args.accuracy.tolerance);
+        let how = match args.rotation_curve {
+            RotationCurve::Spline => animcurve::rotation::RotationInterpolation::Spline,
+            RotationCurve::Linear => animcurve::rotation::RotationInterpolation::Linear,
+        };
+        animcurve::fit::fit_rotation_tracks(&fitted, degrees.to_radians(), how, |_| bar.inc(1))
+            .map_err(|e| message(format!("{}: {e}", args.input.display())))?
+    } else {
+        (fitted, Vec::new())
+    };
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
-    let channels: Vec<Channel> = fitted
-        .channels()
-        .iter()
-        .filter_map(|c| c.as_keyframe().cloned())
-        .collect();
-    anim::save(
-        &args.output,
-        &animcurve_io::anim::AnimFile {
-            range: Some(fitted.range()),
-            channels,
-        },
-    )?;
+    let file = if quaternions {
+        // Every channel was just fitted, so every one is keyframes.
+        anim::from_clip(&fitted, None).map_err(|e| message(e.to_string()))?
+    } else {
+        let channels: Vec<Channel> = fitted
+            .channels()
+            .iter()
+            .filter_map(|c| c.as_keyframe().cloned())
+            .collect();
+        animcurve_io::anim::AnimFile::course(Some(fitted.range()), channels)
+    };
+    anim::save(&args.output, &file)?;
     let samples: usize = reports.iter().map(|r| r.samples).sum();
     let keys: usize = reports.iter().map(|r| r.keys).sum();
     let worst = reports.iter().zip(clip.names()).max_by(|a, b| {
@@ -126,9 +195,53 @@ pub fn fit(args: &FitArgs) -> Result<()> {
             format_f64(r.tolerance)
         );
     }
+    if quaternions {
+        rotation_fit_summary(&mut out, &fitted, &rotation_reports, args.accuracy.verbose);
+    }
     let _ = writeln!(out, "wrote {}", args.output.display());
     print!("{out}");
     Ok(())
+}
+
+/// The rotation tracks' rows (with `verbose`) and summary lines of `fit`.
+fn rotation_fit_summary(out: &mut String, fitted: &Clip, reports: &[animcurve::rotation::RotationFitReport], verbose: bool) {
+    let names = fitted.rotation_names();
+    if verbose {
+        let _ = writeln!(
+            out,
+            "{:<32} {:>8} {:>7} {:>8} {:>12} {:>10}",
+            "rotation track", "samples", "keys", "% kept", "max deg", "tolerance"
+        );
+        for (name, r) in names.iter().zip(reports) {
+            let _ = writeln!(
+                out,
+                "{:<32} {:>8} {:>7} {:>7.2}% {:>12.6} {:>10}",
+                name,
+                r.samples,
+                r.keys,
+                100.0 * r.keys as f64 / r.samples.max(1) as f64,
+                r.max_error.to_degrees(),
+                format_f64(r.tolerance.to_degrees())
+            );
+        }
+    }
+    let samples: usize = reports.iter().map(|r| r.samples).sum();
+    let keys: usize = reports.iter().map(|r| r.keys).sum();
+    let _ = writeln!(
+        out,
+        "{} rotation tracks, {samples} rotations -> {keys} keys ({:.2}% kept)",
+        reports.len(),
+        100.0 * keys as f64 / samples.max(1) as f64
+    );
+    if let Some((r, name)) = reports.iter().zip(names).max_by(|a, b| a.0.max_error.total_cmp(&b.0.max_error)) {
+        let _ = writeln!(
+            out,
+            "worst rotation: {name}, {} degrees at t={} (tolerance {} degrees)",
+            format_f64(r.max_error.to_degrees()),
+            format_f64(r.worst_time),
+            format_f64(r.tolerance.to_degrees())
+        );
+    }
 }
 
 /// A bad accuracy argument, named as the command line spells it (`--rotation-tolerance`).

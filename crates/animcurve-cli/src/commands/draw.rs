@@ -115,6 +115,22 @@ fn rig_positions(loaded: &LoadedRig, posed: &Rig, dofs: &[f64], clip: &Path) -> 
     Ok(posed.joint_positions(dofs))
 }
 
+/// Joint positions of a rig driven by a clip of rotation tracks (the rig's Euler
+/// rotations read as one track per rotating joint, in joint order).
+fn track_positions(posed: &Rig, pose: &animcurve::Pose, clip: &Path) -> Result<Vec<[f64; 3]>> {
+    if pose.values.len() < posed.dof_count() || pose.rotations.len() < posed.rotation_count() {
+        return Err(message(format!(
+            "{}: with rotation tracks the rig takes {} channels (its translations) and {} rotation tracks (one per rotating joint, in joint order); found {} and {}",
+            clip.display(),
+            posed.dof_count(),
+            posed.rotation_count(),
+            pose.values.len(),
+            pose.rotations.len()
+        )));
+    }
+    Ok(posed.joint_positions_with(&pose.values, &pose.rotations))
+}
+
 /// World positions of every joint of `skeleton` driven by `anim` at `t`.
 pub fn posed_joints(skeleton: &Skeleton, clip: &Clip, t: f64, anim_name: &Path) -> Result<Vec<[f64; 3]>> {
     let dofs: Vec<f64> = clip.channels().iter().map(|c| c.evaluate(t)).collect();
@@ -151,21 +167,23 @@ pub fn pose(args: &PoseArgs) -> Result<()> {
         args.times_file.as_deref(),
     )?;
     let each_line_timed = args.times_file.is_some();
-    let posed = rig.rig();
+    let tracks = clip.rotation_count() > 0;
+    let posed = if tracks { rig.rig().with_rotation_tracks() } else { rig.rig() };
     let names: Vec<String> = posed.joints.iter().map(|j| j.name.clone()).collect();
     let mut cursors = vec![animcurve::Cursor::default(); clip.len()];
+    let mut pose = animcurve::Pose::for_clip(&clip);
     let mut out = String::new();
     if args.json && each_line_timed {
         out.push('[');
     }
     for (n, &t) in times.iter().enumerate() {
-        let dofs: Vec<f64> = clip
-            .channels()
-            .iter()
-            .zip(&mut cursors)
-            .map(|(c, cursor)| c.sample(t, animcurve::Query::Value, cursor))
-            .collect();
-        let positions = rig_positions(&rig, &posed, &dofs, &args.clip)?;
+        // Cursors made for this clip: the length always matches.
+        let _ = clip.evaluate_with(t, &mut cursors, &mut pose);
+        let positions = if tracks {
+            track_positions(&posed, &pose, &args.clip)?
+        } else {
+            rig_positions(&rig, &posed, &pose.values, &args.clip)?
+        };
         if args.json {
             if each_line_timed {
                 out.push_str(if n > 0 { ",{\"time\":" } else { "{\"time\":" });

@@ -73,6 +73,37 @@ pub fn info_table(clip: &Clip) -> String {
             how
         );
     }
+    if clip.rotation_count() > 0 {
+        out.push_str(&rotation_table(clip));
+    }
+    out
+}
+
+/// The `info` table of a clip's rotation tracks (printed only when it has some).
+fn rotation_table(clip: &Clip) -> String {
+    let mut out = String::new();
+    let _ = writeln!(out, "rotation tracks: {} (eval prints each as w x y z)", clip.rotation_count());
+    let width = clip.rotation_names().iter().map(|n| n.len()).max().unwrap_or(4).max(4);
+    let _ = writeln!(
+        out,
+        "{:<7} {:<width$} {:<12} {:>5}  {:<13} {:<13} key range",
+        "track", "name", "interpolate", "keys", "before", "after"
+    );
+    for (i, (name, r)) in clip.rotation_names().iter().zip(clip.rotations()).enumerate() {
+        let (before, after) = r.extrapolation();
+        let range = r.times().first().zip(r.times().last()).map(|(a, b)| (*a, *b));
+        let _ = writeln!(
+            out,
+            "{:<7} {:<width$} {:<12} {:>5}  {:<13} {:<13} {}",
+            i,
+            name,
+            r.interpolation().name(),
+            r.len(),
+            before.name(),
+            after.name(),
+            range_text(range)
+        );
+    }
     out
 }
 
@@ -98,7 +129,7 @@ pub fn info(file: &Path) -> Result<()> {
     Ok(())
 }
 
-/// Resolve `--channel` words (a name, or an index) against a clip.
+/// Resolve `--channel` words (a name, or an index) against a clip's scalar channels.
 pub(crate) fn select_channels(clip: &Clip, words: &[String], file: &Path) -> Result<Vec<usize>> {
     if words.is_empty() {
         return Ok((0..clip.len()).collect());
@@ -109,6 +140,9 @@ pub(crate) fn select_channels(clip: &Clip, words: &[String], file: &Path) -> Res
         .map(|w| {
             if let Some(i) = clip.index_of(w) {
                 return Ok(i);
+            }
+            if clip.track(w).is_some() {
+                return Err(message(format!("--channel {w}: in {} this is a rotation track, not a channel", file.display())));
             }
             match w.parse::<usize>() {
                 Ok(i) if i < n => Ok(i),
@@ -147,9 +181,34 @@ pub struct EvalArgs {
     /// Use the limit from the left (at a jump, the earlier key).
     #[arg(long)]
     left: bool,
-    /// Print JSON: {"query", "channels", "rows": [{"time", "values"}]}; non-finite numbers are null.
+    /// Print JSON: {"query", "channels", "rows": [{"time", "values"}]}; non-finite numbers are
+    /// null. With rotation tracks also "rotation_tracks" and per row "rotations".
     #[arg(long)]
     json: bool,
+    /// Print rotation tracks as Euler angles in degrees of this order (XYZ ... ZYX
+    /// intrinsic, xyz ... zyx extrinsic) instead of the quaternion w x y z.
+    #[arg(long, value_name = "ORDER")]
+    euler: Option<String>,
+}
+
+/// `--channel` words against both kinds of track: names or scalar indices; all scalar
+/// channels then all rotation tracks when there are none.
+fn select_tracks(clip: &Clip, words: &[String], file: &Path) -> Result<table::Selection> {
+    if words.is_empty() {
+        return Ok(table::Selection {
+            scalars: (0..clip.len()).collect(),
+            rotations: (0..clip.rotation_count()).collect(),
+            euler: None,
+        });
+    }
+    let mut selection = table::Selection::default();
+    for w in words {
+        match clip.track(w) {
+            Some(animcurve::Track::Rotation(r)) => selection.rotations.push(r),
+            _ => selection.scalars.extend(select_channels(clip, std::slice::from_ref(w), file)?),
+        }
+    }
+    Ok(selection)
 }
 
 pub(crate) fn parse_time(text: &str, origin: &str) -> Result<f64> {
@@ -196,7 +255,15 @@ pub(crate) fn times_from(
 pub fn eval(args: &EvalArgs) -> Result<()> {
     let clip = load(&args.file)?;
     let times = gather_times(args)?;
-    let selected = select_channels(&clip, &args.channels, &args.file)?;
+    let mut selected = select_tracks(&clip, &args.channels, &args.file)?;
+    if let Some(order) = &args.euler {
+        if args.derivative {
+            return Err(message(
+                "--euler prints angles and --derivative prints rates (for rotation tracks the angular velocity x y z in rad/s, local frame): use one".to_string(),
+            ));
+        }
+        selected.euler = Some(order.parse().map_err(|e| message(format!("--euler {order}: {e}")))?);
+    }
     let query = match (args.derivative, args.left) {
         (false, false) => Query::Value,
         (false, true) => Query::ValueLeft,
@@ -204,9 +271,9 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         (true, true) => Query::DerivativeLeft,
     };
     let out = if args.json {
-        table::eval_json(&clip, &selected, &times, query)
+        table::eval_json_of(&clip, &selected, &times, query)
     } else {
-        table::eval_text(&clip, &selected, &times, query)
+        table::eval_text_of(&clip, &selected, &times, query)
     };
     let mut stdout = std::io::stdout().lock();
     stdout

@@ -248,6 +248,13 @@ impl Clip {
         &self.rotation_names
     }
 
+    /// Replace rotation track `i` (no-op past the end), keeping its name.
+    pub fn replace_rotation(&mut self, i: usize, track: RotationChannel) {
+        if let Some(r) = self.rotations.get_mut(i) {
+            *r = track;
+        }
+    }
+
     /// The track a name points to, of either kind.
     pub fn track(&self, name: &str) -> Option<Track> {
         self.index.get(name).copied()

@@ -507,5 +507,42 @@ pub fn fit_clip(
         let _ = fitted.push(name.clone(), ch);
         reports.push(report);
     }
+    // Rotation tracks are fitted by their own measure (fit_rotation_tracks); kept here.
+    for (name, track) in clip.rotation_names().iter().zip(clip.rotations()) {
+        let _ = fitted.push_rotation(name.clone(), track.clone());
+    }
+    Ok((fitted, reports))
+}
+
+/// Fit every rotation track of `clip` in parallel to its own keys (the samples) with
+/// [`crate::rotation::fit_rotations`]: every key within `tolerance` radians of the fitted
+/// track, guaranteed. Returns the clip with each track replaced by its fit (scalar
+/// channels as they were) and one report per track.
+pub fn fit_rotation_tracks(
+    clip: &crate::Clip,
+    tolerance: f64,
+    how: crate::rotation::RotationInterpolation,
+    progress: impl Fn(usize) + Sync,
+) -> Result<(crate::Clip, Vec<crate::rotation::RotationFitReport>), super::ChannelFailure<crate::rotation::RotationError>> {
+    use rayon::prelude::*;
+    let fits: Vec<_> = clip
+        .rotations()
+        .par_iter()
+        .enumerate()
+        .map(|(i, track)| {
+            let out = crate::rotation::fit_rotations(track.times(), track.values(), tolerance, how)
+                .map_err(|e| super::ChannelFailure::new(&clip.rotation_names()[i], e));
+            progress(i);
+            out
+        })
+        .collect();
+    let mut fitted = clip.clone();
+    let mut reports = Vec::with_capacity(fits.len());
+    for (i, fit) in fits.into_iter().enumerate() {
+        let (track, report) = fit?;
+        let (before, after) = clip.rotations()[i].extrapolation();
+        fitted.replace_rotation(i, track.with_extrapolation(before, after));
+        reports.push(report);
+    }
     Ok((fitted, reports))
 }

@@ -52,6 +52,34 @@ pub enum RotationInterpolation {
     Spline,
 }
 
+impl RotationInterpolation {
+    /// Every interpolation, in the order messages list them.
+    pub const ALL: [RotationInterpolation; 5] = [
+        RotationInterpolation::Step,
+        RotationInterpolation::Linear,
+        RotationInterpolation::Nlerp,
+        RotationInterpolation::CubicSpline,
+        RotationInterpolation::Spline,
+    ];
+
+    /// Its word in files and on the command line: `step`, `linear`, `nlerp`,
+    /// `cubicspline`, `spline`.
+    pub fn name(self) -> &'static str {
+        match self {
+            RotationInterpolation::Step => "step",
+            RotationInterpolation::Linear => "linear",
+            RotationInterpolation::Nlerp => "nlerp",
+            RotationInterpolation::CubicSpline => "cubicspline",
+            RotationInterpolation::Spline => "spline",
+        }
+    }
+
+    /// The interpolation a word names.
+    pub fn from_name(word: &str) -> Option<RotationInterpolation> {
+        RotationInterpolation::ALL.into_iter().find(|i| i.name() == word)
+    }
+}
+
 /// How one side of a key finds its angular velocity in a `Spline` channel (local frame,
 /// rad/s), the rotation form of the scalar tangent rules.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -238,6 +266,28 @@ impl RotationChannel {
         &self.values
     }
 
+    /// Per key, the `(in, out)` component tangents (per second) a `CubicSpline` channel
+    /// uses (zero for the other interpolations).
+    pub fn tangents(&self) -> &[(DQuat, DQuat)] {
+        &self.tangents
+    }
+
+    /// Per key, the `(in, out)` angular velocities (local frame, rad/s) a `Spline`
+    /// channel passes through (zero for the other interpolations).
+    pub fn velocities(&self) -> &[(DVec3, DVec3)] {
+        &self.velocities
+    }
+
+    /// Number of keys.
+    pub fn len(&self) -> usize {
+        self.times.len()
+    }
+
+    /// True without keys.
+    pub fn is_empty(&self) -> bool {
+        self.times.is_empty()
+    }
+
     /// How it moves between keys.
     pub fn interpolation(&self) -> RotationInterpolation {
         self.interpolation
@@ -270,8 +320,10 @@ impl RotationChannel {
         self.sample(t, Query::Derivative).1
     }
 
-    /// The rotation and the local angular velocity for `query`'s side of `t`.
-    fn sample(&self, t: f64, query: Query) -> (DQuat, DVec3) {
+    /// The rotation and the local angular velocity (rad/s) at `t`, from the side `query`
+    /// names (`Value` and `Derivative` from the right, the `Left` ones from the left; the
+    /// pair is the same for both queries of a side).
+    pub fn sample(&self, t: f64, query: Query) -> (DQuat, DVec3) {
         let nan = DQuat::from_xyzw(f64::NAN, f64::NAN, f64::NAN, f64::NAN);
         let ends = self.unit_ends();
         match locate(ends.as_ref(), self.before, self.after, t, query) {

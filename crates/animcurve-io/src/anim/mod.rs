@@ -18,6 +18,34 @@
 //! be the channel's position. Saving writes shortest round-trip numbers, so saving
 //! then loading gives bit-identical keys.
 //!
+//! # Version 2: names and rotation tracks
+//! A file that starts `version 2` may also name its channels and hold rotation tracks
+//! (see [`rotations`] for their grammar); a course file (no `version`) reads exactly as
+//! before, and a file is written as version 2 only when it has names or tracks, so every
+//! course-shaped clip still saves as a course file.
+//!
+//! ```text
+//! animation {
+//!   version 2
+//!   range 0 1
+//!   numchannels 1
+//!   channel 0 {
+//!     name hip.Yposition             # a name: one token, unique in the file
+//!     extrapolate constant constant
+//!     keys 1 { 0 90 flat flat }
+//!   }
+//!   numrotations 1
+//!   rotation hip.rotation {
+//!     interpolation linear           # step linear nlerp cubicspline spline
+//!     extrapolate constant cycle
+//!     keys 2 {
+//!       0 1 0 0 0                     # time w x y z
+//!       1 0.7071067811865476 0 0 0.7071067811865476
+//!     }
+//!   }
+//! }
+//! ```
+//!
 //! ```
 //! let text = "animation { range 0 1 numchannels 1 channel { extrapolate constant linear \
 //!             keys 2 { 0 0 flat flat 1 1 linear 2.5 } } }";
@@ -35,13 +63,110 @@ use animcurve::{format::write_f64, format_f64, Channel, Extrapolation, Key, Tang
 use crate::text::{ParseError, Token, Tokens};
 use crate::{read_text, write_atomic, FormatError};
 
+pub mod rotations;
+
+pub use rotations::NamedRotation;
+
+/// The newest version this reader knows (`version 2`: names and rotation tracks).
+pub const VERSION: u32 = 2;
+
 /// The contents of an `.anim` file: its declared range and its channels, in order.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct AnimFile {
     /// The `range a b` line (the clip's intended play range), if the file had one.
     pub range: Option<(f64, f64)>,
     /// The channels in file order.
     pub channels: Vec<Channel>,
+    /// The channels' names (version 2), one per channel or none at all; a channel without
+    /// a name is known by its index.
+    pub names: Vec<String>,
+    /// The rotation tracks (version 2), in file order.
+    pub rotations: Vec<NamedRotation>,
+}
+
+impl AnimFile {
+    /// Channels and a range, as a course file has them.
+    pub fn course(range: Option<(f64, f64)>, channels: Vec<Channel>) -> AnimFile {
+        AnimFile {
+            range,
+            channels,
+            ..AnimFile::default()
+        }
+    }
+
+    /// The name channel `i` has in a clip: its own, or its index.
+    pub fn channel_name(&self, i: usize) -> String {
+        self.names
+            .get(i)
+            .filter(|n| !n.is_empty())
+            .cloned()
+            .unwrap_or_else(|| i.to_string())
+    }
+
+    /// The declared range, or else the smallest holding every channel's and track's keys
+    /// (`(0, 0)` when there are none).
+    pub fn play_range(&self) -> (f64, f64) {
+        self.range.unwrap_or_else(|| {
+            let tracks = self
+                .rotations
+                .iter()
+                .filter_map(|r| Some((*r.channel.times().first()?, *r.channel.times().last()?)));
+            self.channels
+                .iter()
+                .filter_map(Channel::key_range)
+                .chain(tracks)
+                .reduce(|a, b| (a.0.min(b.0), a.1.max(b.1)))
+                .unwrap_or((0.0, 0.0))
+        })
+    }
+
+    /// Whether saving it needs version 2.
+    fn needs_version_2(&self) -> bool {
+        !self.rotations.is_empty() || self.names.iter().any(|n| !n.is_empty())
+    }
+}
+
+/// A clip channel an `.anim` file cannot hold.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("channel '{channel}' is {kind}, and an .anim file holds keyframe channels")]
+pub struct NotKeyframes {
+    /// Its name.
+    pub channel: String,
+    /// Its kind ("raw", "expression", "compressed").
+    pub kind: &'static str,
+}
+
+/// The `.anim` contents of a clip of keyframe channels and rotation tracks, with `range`
+/// (the clip's own when `None`). A clip of scalar channels only becomes a course file, as
+/// it always did (channels by index); one with rotation tracks is version 2 anyway, and
+/// keeps its channel names too.
+pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<AnimFile, NotKeyframes> {
+    let channels = clip
+        .names()
+        .iter()
+        .zip(clip.channels())
+        .map(|(n, c)| {
+            c.as_keyframe().cloned().ok_or_else(|| NotKeyframes {
+                channel: n.clone(),
+                kind: c.kind(),
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let named = clip.rotation_count() > 0 && clip.names().iter().enumerate().any(|(i, n)| *n != i.to_string());
+    Ok(AnimFile {
+        range: Some(range.unwrap_or(clip.range())),
+        channels,
+        names: if named { clip.names().to_vec() } else { Vec::new() },
+        rotations: clip
+            .rotation_names()
+            .iter()
+            .zip(clip.rotations())
+            .map(|(name, channel)| NamedRotation {
+                name: name.clone(),
+                channel: channel.clone(),
+            })
+            .collect(),
+    })
 }
 
 /// Read an `.anim` file.
@@ -60,6 +185,14 @@ pub fn save(path: impl AsRef<Path>, anim: &AnimFile) -> Result<(), FormatError> 
             format_f64(a),
             format_f64(b)
         )));
+    }
+    for name in anim.names.iter().chain(anim.rotations.iter().map(|r| &r.name)) {
+        if !name.is_empty() && !rotations::is_name_token(name) {
+            return Err(FormatError::Unsupported(format!(
+                "{}: the name '{name}' cannot be written in an .anim file (a name is one token: no white space or braces); nothing was written",
+                path.as_ref().display()
+            )));
+        }
     }
     write_atomic(path.as_ref(), to_string(anim).as_bytes())
 }
@@ -88,9 +221,36 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
     let mut range = None;
     let mut declared: Option<usize> = None;
     let mut channels = Vec::new();
+    let mut names: Vec<(String, Option<Token<'_>>)> = Vec::new();
+    let mut version = 1;
+    let mut rotation_tracks: Vec<NamedRotation> = Vec::new();
+    let mut declared_rotations: Option<usize> = None;
+    if tokens.peek().map(|t| t.text) == Some("version") {
+        tokens.next_token();
+        let at = tokens.peek();
+        version = tokens.expect_count("a format version")?;
+        if !(1..=VERSION as usize).contains(&version) {
+            return Err(tokens.error_at(
+                at,
+                format!("version 1 or {VERSION} (a newer animcurve may read version {version})"),
+            ));
+        }
+    }
     loop {
         let t = tokens.next_token();
         match t.map(|t| t.text) {
+            Some(word @ ("numrotations" | "rotation")) if version < 2 => {
+                return Err(tokens.error_at(t, format!("'range', 'numchannels', 'channel' or '}}' ('{word}' needs 'version 2' first in the file)")));
+            }
+            Some("numrotations") => {
+                declared_rotations = Some(tokens.expect_count("the number of rotation tracks")?)
+            }
+            Some("rotation") => {
+                if declared_rotations.is_some_and(|n| rotation_tracks.len() == n) {
+                    return Err(tokens.error_at(t, format!("'}}' after {n} rotation tracks (numrotations {n})", n = rotation_tracks.len())));
+                }
+                rotation_tracks.push(rotations::parse_rotation(&mut tokens)?);
+            }
             Some("range") => {
                 let a = tokens.expect_number("the range start")?;
                 let end = tokens.peek();
@@ -112,22 +272,52 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
                         ),
                     ));
                 }
-                channels.push(parse_channel(&mut tokens, channels.len())?);
+                let (channel, name) = parse_channel(&mut tokens, channels.len(), version)?;
+                channels.push(channel);
+                names.push(name.map_or((String::new(), None), |t| (t.text.to_string(), Some(t))));
             }
             Some("}") => {
                 if let Some(n) = declared.filter(|&n| n != channels.len()) {
                     return Err(tokens.error_at(t, format!("channel {} of {n} (numchannels {n})", channels.len())));
                 }
+                if let Some(n) = declared_rotations.filter(|&n| n != rotation_tracks.len()) {
+                    return Err(tokens.error_at(t, format!("rotation track {} of {n} (numrotations {n})", rotation_tracks.len())));
+                }
                 break;
+            }
+            _ if version >= 2 => {
+                return Err(tokens.error_at(t, "'range', 'numchannels', 'channel', 'numrotations', 'rotation' or '}'"))
             }
             _ => return Err(tokens.error_at(t, "'range', 'numchannels', 'channel' or '}'")),
         }
     }
     tokens.expect_end()?;
-    Ok(AnimFile { range, channels })
+    let mut anim = AnimFile {
+        range,
+        channels,
+        names: Vec::new(),
+        rotations: Vec::new(),
+    };
+    if names.iter().any(|(n, _)| !n.is_empty()) {
+        anim.names = names.iter().map(|(n, _)| n.clone()).collect();
+    }
+    // Every name a clip will see, the index ones included, is unique.
+    let mut seen = std::collections::HashMap::new();
+    for i in 0..anim.channels.len() {
+        if let Some(first) = seen.insert(anim.channel_name(i), i) {
+            return Err(tokens.error_at(names[i].1, format!("a name no other channel has (channel {first} is called this)")));
+        }
+    }
+    for r in &rotation_tracks {
+        if seen.insert(r.name.clone(), usize::MAX).is_some() {
+            return Err(tokens.error_at(None, format!("a rotation track name no channel or track has ('{}' is taken)", r.name)));
+        }
+    }
+    anim.rotations = rotation_tracks;
+    Ok(anim)
 }
 
-fn parse_channel(tokens: &mut Tokens<'_>, position: usize) -> Result<Channel, ParseError> {
+fn parse_channel<'a>(tokens: &mut Tokens<'a>, position: usize, version: usize) -> Result<(Channel, Option<Token<'a>>), ParseError> {
     let next = tokens.expect_any("'{' or a channel index")?;
     if next.text != "{" {
         if next.text.parse::<usize>().ok() != Some(position) {
@@ -137,6 +327,7 @@ fn parse_channel(tokens: &mut Tokens<'_>, position: usize) -> Result<Channel, Pa
     }
     let mut extrapolation = (Extrapolation::Constant, Extrapolation::Constant);
     let mut keys = None;
+    let mut name = None;
     loop {
         let t = tokens.next_token();
         match t.map(|t| t.text) {
@@ -144,13 +335,15 @@ fn parse_channel(tokens: &mut Tokens<'_>, position: usize) -> Result<Channel, Pa
                 extrapolation = (parse_extrapolation(tokens)?, parse_extrapolation(tokens)?);
             }
             Some("keys") => keys = Some(parse_keys(tokens)?),
+            Some("name") if version >= 2 => name = Some(rotations::parse_name(tokens)?),
             Some("}") => break,
+            _ if version >= 2 => return Err(tokens.error_at(t, "'name', 'extrapolate', 'keys' or '}'")),
             _ => return Err(tokens.error_at(t, "'extrapolate', 'keys' or '}'")),
         }
     }
     let keys: Vec<(Key, Token<'_>)> = keys.unwrap_or_default();
     Channel::from_keys(keys.iter().map(|(k, _)| *k))
-        .map(|c| c.with_extrapolation(extrapolation.0, extrapolation.1))
+        .map(|c| (c.with_extrapolation(extrapolation.0, extrapolation.1), name))
         .map_err(|e| {
             // The only refusal left after parsing is a third key at one time: point at it.
             let time = match e {
@@ -169,7 +362,7 @@ fn parse_channel(tokens: &mut Tokens<'_>, position: usize) -> Result<Channel, Pa
         })
 }
 
-fn parse_extrapolation(tokens: &mut Tokens<'_>) -> Result<Extrapolation, ParseError> {
+pub(crate) fn parse_extrapolation(tokens: &mut Tokens<'_>) -> Result<Extrapolation, ParseError> {
     let expected = "an extrapolation mode (constant, linear, cycle, cycle_offset or bounce)";
     let t = tokens.expect_any(expected)?;
     t.text.parse().map_err(|_| tokens.error_at(Some(t), expected))
@@ -241,15 +434,22 @@ fn tangent_word(out: &mut String, rule: TangentRule, slope: f64) {
 /// The `.anim` text for `anim`, with shortest round-trip numbers.
 pub fn to_string(anim: &AnimFile) -> String {
     let mut out = String::from("animation {\n");
-    let range = anim.range.unwrap_or_else(|| overall_range(&anim.channels));
+    if anim.needs_version_2() {
+        out.push_str(&format!("  version {VERSION}\n"));
+    }
+    let range = anim.play_range();
     out.push_str("  range ");
     write_f64(&mut out, range.0);
     out.push(' ');
     write_f64(&mut out, range.1);
     out.push_str(&format!("\n  numchannels {}\n", anim.channels.len()));
     for (i, ch) in anim.channels.iter().enumerate() {
+        out.push_str(&format!("  channel {i} {{\n"));
+        if let Some(name) = anim.names.get(i).filter(|n| !n.is_empty()) {
+            out.push_str(&format!("    name {name}\n"));
+        }
         out.push_str(&format!(
-            "  channel {i} {{\n    extrapolate {} {}\n    keys {} {{\n",
+            "    extrapolate {} {}\n    keys {} {{\n",
             ch.before(),
             ch.after(),
             ch.len()
@@ -266,6 +466,12 @@ pub fn to_string(anim: &AnimFile) -> String {
             out.push('\n');
         }
         out.push_str("    }\n  }\n");
+    }
+    if !anim.rotations.is_empty() {
+        out.push_str(&format!("  numrotations {}\n", anim.rotations.len()));
+        for r in &anim.rotations {
+            rotations::write_rotation(&mut out, r);
+        }
     }
     out.push_str("}\n");
     out
