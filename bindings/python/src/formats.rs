@@ -29,8 +29,7 @@ pub(crate) fn save(clip: &Clip, path: &std::path::Path) -> PyResult<()> {
         Format::Anim => {
             let anim = animcurve_io::anim::from_clip(&clip.inner, None)
                 .map_err(|e| err(format!("{e}; fit the clip first (Clip.fit) to save it as .anim")))?;
-            animcurve_io::anim::save(path, &anim)
-            .map_err(format_err)
+            animcurve_io::anim::save(path, &anim).map_err(format_err)
         }
         Format::Acz => animcurve_io::acz::save(path, &clip.inner).map_err(format_err),
         _ => {

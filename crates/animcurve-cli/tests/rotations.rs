@@ -126,7 +126,10 @@ fn fit_with_rotation_tracks_holds_the_angle_and_poses_the_bvh() {
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.starts_with("animation {\n  version 2\n"), "{text}");
     let info = stdout_of(&["info", &out]);
-    assert!(info.contains("rotation tracks: 2") && info.contains("knee.rotation"), "{info}");
+    assert!(
+        info.contains("rotation tracks: 2") && info.contains("knee.rotation"),
+        "{info}"
+    );
     // Every frame of the file (Zrotation Xrotation Yrotation, degrees) is within 0.5
     // degrees of the fitted track, the angle computed here by hand.
     let bvh = std::fs::read_to_string(testdata("tiny.bvh")).unwrap();
@@ -138,7 +141,16 @@ fn fit_with_rotation_tracks_holds_the_angle_and_poses_the_bvh() {
         .collect();
     for (f, row) in frames.iter().enumerate() {
         let t = (f as f64 * 0.0333333).to_string();
-        let line = stdout_of(&["eval", &out, "--times", &t, "--channel", "hips.rotation", "--channel", "knee.rotation"]);
+        let line = stdout_of(&[
+            "eval",
+            &out,
+            "--times",
+            &t,
+            "--channel",
+            "hips.rotation",
+            "--channel",
+            "knee.rotation",
+        ]);
         let n: Vec<f64> = line.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
         for (joint, first) in [(0usize, 3usize), (1, 6)] {
             let got = [n[4 * joint], n[4 * joint + 1], n[4 * joint + 2], n[4 * joint + 3]];
@@ -150,7 +162,13 @@ fn fit_with_rotation_tracks_holds_the_angle_and_poses_the_bvh() {
     // The same BVH poses from the fitted tracks: the knee's end within the fit's reach of
     // the file's own pose.
     let tracked = stdout_of(&["pose", &testdata("tiny.bvh"), &out, "--time", "0.0666666"]);
-    let direct = stdout_of(&["pose", &testdata("tiny.bvh"), &testdata("tiny.bvh"), "--time", "0.0666666"]);
+    let direct = stdout_of(&[
+        "pose",
+        &testdata("tiny.bvh"),
+        &testdata("tiny.bvh"),
+        "--time",
+        "0.0666666",
+    ]);
     let numbers = |s: &str| -> Vec<f64> { s.split_whitespace().filter_map(|x| x.parse().ok()).collect() };
     let (a, b) = (numbers(&tracked), numbers(&direct));
     assert_eq!(a.len(), b.len());
@@ -161,7 +179,16 @@ fn fit_with_rotation_tracks_holds_the_angle_and_poses_the_bvh() {
     // A clip of tracks against a rig that has other joints is refused with the counts.
     let e = error_of(&["pose", &testdata("walker.skel"), &out, "--time", "0"]);
     assert!(e.contains("with rotation tracks the rig takes"), "{e}");
-    let e = error_of(&["fit", &testdata("demo.anim"), "--tolerance", "0.1", "--rotations", "quaternion", "-o", &out]);
+    let e = error_of(&[
+        "fit",
+        &testdata("demo.anim"),
+        "--tolerance",
+        "0.1",
+        "--rotations",
+        "quaternion",
+        "-o",
+        &out,
+    ]);
     assert!(e.contains("--rotations quaternion:") && e.contains("not BVH"), "{e}");
 }
 
@@ -189,11 +216,17 @@ fn eval_prints_rotation_tracks_as_quaternions_or_euler_angles() {
     }
     // Intrinsic ZYX: (45, 0, 0); extrinsic xyz: (0, 0, 45); the rate: pi/2 rad/s about z.
     let e = row(&["--times", "0.5", "--euler", "ZYX"]);
-    assert!((e[1] - 45.0).abs() < 1e-12 && e[2].abs() < 1e-12 && e[3].abs() < 1e-12, "{e:?}");
+    assert!(
+        (e[1] - 45.0).abs() < 1e-12 && e[2].abs() < 1e-12 && e[3].abs() < 1e-12,
+        "{e:?}"
+    );
     let e = row(&["--times", "0.5", "--euler", "xyz"]);
     assert!((e[3] - 45.0).abs() < 1e-12 && e[1].abs() < 1e-12, "{e:?}");
     let w = row(&["--times", "0.5", "--derivative"]);
-    assert!((w[3] - std::f64::consts::FRAC_PI_2).abs() < 1e-12 && w[1].abs() < 1e-15, "{w:?}");
+    assert!(
+        (w[3] - std::f64::consts::FRAC_PI_2).abs() < 1e-12 && w[1].abs() < 1e-15,
+        "{w:?}"
+    );
     let json = stdout_of(&["eval", &f, "--times", "0", "--json"]);
     assert_eq!(
         json,

@@ -134,7 +134,10 @@ pub fn eval_json_of(clip: &Clip, selected: &Selection, times: &[f64], query: Que
             out.push_str(",\"rotations\":[");
             for (j, &r) in selected.rotations.iter().enumerate() {
                 out.push_str(if j == 0 { "[" } else { ",[" });
-                for (k, x) in rotation_numbers(&clip.rotations()[r], t, query, selected.euler).into_iter().enumerate() {
+                for (k, x) in rotation_numbers(&clip.rotations()[r], t, query, selected.euler)
+                    .into_iter()
+                    .enumerate()
+                {
                     if k > 0 {
                         out.push(',');
                     }

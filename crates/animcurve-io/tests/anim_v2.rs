@@ -45,19 +45,29 @@ fn a_version_2_file_plays_its_rotation_track() {
 
 #[test]
 fn course_files_stay_course_files() {
-    let a = AnimFile::course(Some((0.0, 1.0)), vec![Channel::from_keys([Key::new(0.0, 1.0)]).unwrap()]);
+    let a = AnimFile::course(
+        Some((0.0, 1.0)),
+        vec![Channel::from_keys([Key::new(0.0, 1.0)]).unwrap()],
+    );
     let text = anim::to_string(&a);
     assert!(!text.contains("version") && !text.contains("name"), "{text}");
     // A clip of scalar channels with names (a BVH's) saves as a course file too.
     let mut clip = Clip::new((0.0, 1.0));
-    clip.push("hip.Xposition", Channel::from_keys([Key::new(0.0, 1.0)]).unwrap()).unwrap();
+    clip.push("hip.Xposition", Channel::from_keys([Key::new(0.0, 1.0)]).unwrap())
+        .unwrap();
     let text = anim::to_string(&anim::from_clip(&clip, None).unwrap());
     assert!(!text.contains("version") && !text.contains("hip"), "{text}");
     // With a rotation track it is version 2 and keeps the names.
-    clip.push_rotation("hip.rotation", RotationChannel::new(vec![0.0], vec![DQuat::IDENTITY]).unwrap())
-        .unwrap();
+    clip.push_rotation(
+        "hip.rotation",
+        RotationChannel::new(vec![0.0], vec![DQuat::IDENTITY]).unwrap(),
+    )
+    .unwrap();
     let text = anim::to_string(&anim::from_clip(&clip, None).unwrap());
-    assert!(text.starts_with("animation {\n  version 2\n") && text.contains("name hip.Xposition"), "{text}");
+    assert!(
+        text.starts_with("animation {\n  version 2\n") && text.contains("name hip.Xposition"),
+        "{text}"
+    );
     let back = animcurve_io::anim_to_clip(&anim::parse("x.anim", &text).unwrap());
     assert_eq!(back, clip);
 }
@@ -135,18 +145,28 @@ fn track() -> impl Strategy<Value = RotationChannel> {
     )
         .prop_map(|(keys, how, before, after)| {
             let mut t = 0.0;
-            let times: Vec<f64> = keys.iter().map(|k| {
-                t += k.0;
-                t
-            }).collect();
+            let times: Vec<f64> = keys
+                .iter()
+                .map(|k| {
+                    t += k.0;
+                    t
+                })
+                .collect();
             let values = keys.iter().map(|k| k.1).collect();
             let ch = RotationChannel::with_interpolation(times, values, how).unwrap();
             let ch = match how {
-                RotationInterpolation::CubicSpline => ch.with_tangents(keys.iter().map(|k| (k.2, k.3)).collect()).unwrap(),
+                RotationInterpolation::CubicSpline => {
+                    ch.with_tangents(keys.iter().map(|k| (k.2, k.3)).collect()).unwrap()
+                }
                 RotationInterpolation::Spline => ch
                     .with_angular_tangents(
                         keys.iter()
-                            .map(|k| (AngularTangent::Fixed(DVec3::new(k.2.x, k.2.y, k.2.z)), AngularTangent::Smooth))
+                            .map(|k| {
+                                (
+                                    AngularTangent::Fixed(DVec3::new(k.2.x, k.2.y, k.2.z)),
+                                    AngularTangent::Smooth,
+                                )
+                            })
                             .collect(),
                     )
                     .unwrap(),

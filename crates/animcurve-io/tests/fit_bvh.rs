@@ -31,11 +31,7 @@ fn every_bvh_fits_within_tolerance_and_survives_a_save() {
                 .iter()
                 .map(|c| c.as_keyframe().unwrap().clone())
                 .collect();
-            anim::save(
-                &out,
-                &anim::AnimFile::course(Some(fitted.range()), channels),
-            )
-            .unwrap();
+            anim::save(&out, &anim::AnimFile::course(Some(fitted.range()), channels)).unwrap();
             let back = anim_to_clip(&anim::load(&out).unwrap());
             let n = b.channel_count();
             let mut worst = 0.0f64;

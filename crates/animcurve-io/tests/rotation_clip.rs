@@ -37,13 +37,22 @@ fn every_shared_bvh_as_a_clip_of_rotation_tracks_poses_the_same_figure() {
         let (rig, clip) = (b.rig(), b.to_clip().unwrap());
         let times: Vec<f64> = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
         let (track_rig, tracks) = rig.rotation_clip(&clip, &times).unwrap();
-        let rotating = b.joints.iter().filter(|j| j.channels.iter().any(|c| c.is_rotation())).count();
+        let rotating = b
+            .joints
+            .iter()
+            .filter(|j| j.channels.iter().any(|c| c.is_rotation()))
+            .count();
         let translating: usize = b
             .joints
             .iter()
             .map(|j| j.channels.iter().filter(|c| !c.is_rotation()).count())
             .sum();
-        assert_eq!((tracks.rotation_count(), tracks.len()), (rotating, translating), "{}", path.display());
+        assert_eq!(
+            (tracks.rotation_count(), tracks.len()),
+            (rotating, translating),
+            "{}",
+            path.display()
+        );
         assert_eq!(
             (track_rig.rotation_count(), track_rig.dof_count()),
             (rotating, translating)
@@ -64,7 +73,9 @@ fn every_shared_bvh_as_a_clip_of_rotation_tracks_poses_the_same_figure() {
 #[test]
 fn the_course_wasp_walk_as_rotation_tracks_poses_the_same_wasp() {
     let (Some(skel), Some(anim)) = (
-        shared_data::files("cse169", "skel").into_iter().find(|p| p.ends_with("wasp.skel")),
+        shared_data::files("cse169", "skel")
+            .into_iter()
+            .find(|p| p.ends_with("wasp.skel")),
         shared_data::files("cse169/wasp_walk", "anim").into_iter().next(),
     ) else {
         println!("SKIP: no wasp.skel and wasp_walk/*.anim in the shared data");
@@ -92,12 +103,20 @@ fn a_clip_with_tracks_is_refused_a_second_conversion() {
     let (track_rig, tracks) = rig.rig().rotation_clip(&rig.to_clip().unwrap(), &[0.0, 0.5]).unwrap();
     let e = track_rig.rotation_clip(&tracks, &[0.0]).unwrap_err().to_string();
     assert_eq!(e, "the clip already has rotation tracks");
-    let e = rig.rig().rotation_clip(&Clip::new((0.0, 1.0)), &[0.0]).unwrap_err().to_string();
+    let e = rig
+        .rig()
+        .rotation_clip(&Clip::new((0.0, 1.0)), &[0.0])
+        .unwrap_err()
+        .to_string();
     assert_eq!(e, "the rig binds 3 channel values but the clip has 0");
     // Halfway, the end site has turned 45 degrees about z: (-sin 45, cos 45, 0).
     let mut pose = Pose::for_clip(&tracks);
     tracks.evaluate(0.25, &mut pose);
     let (points, _) = track_rig.stick_figure_with(&pose.values, &pose.rotations);
     let h = std::f64::consts::FRAC_1_SQRT_2;
-    assert!((points[1][0] + h).abs() < 1e-15 && (points[1][1] - h).abs() < 1e-15, "{:?}", points[1]);
+    assert!(
+        (points[1][0] + h).abs() < 1e-15 && (points[1][1] - h).abs() < 1e-15,
+        "{:?}",
+        points[1]
+    );
 }

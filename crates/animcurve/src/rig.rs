@@ -127,11 +127,19 @@ impl Rig {
             for b in &j.channels {
                 match b.motion {
                     Motion::Translate(_) => {
-                        channels.push(Binding { motion: b.motion, dof: scalars });
+                        channels.push(Binding {
+                            motion: b.motion,
+                            dof: scalars,
+                        });
                         scalars += 1;
                     }
-                    Motion::Rotate(_) | Motion::Orient if !channels.iter().any(|c: &Binding| c.motion == Motion::Orient) => {
-                        channels.push(Binding { motion: Motion::Orient, dof: rotations });
+                    Motion::Rotate(_) | Motion::Orient
+                        if !channels.iter().any(|c: &Binding| c.motion == Motion::Orient) =>
+                    {
+                        channels.push(Binding {
+                            motion: Motion::Orient,
+                            dof: rotations,
+                        });
                         rotations += 1;
                     }
                     Motion::Rotate(_) | Motion::Orient => {}
@@ -340,10 +348,11 @@ impl Rig {
             if !joint.channels.iter().any(|b| matches!(b.motion, Motion::Rotate(_))) {
                 continue;
             }
-            let track = crate::rotation::RotationChannel::new(times.to_vec(), values).map_err(|error| RigError::Track {
-                joint: joint.name.clone(),
-                error,
-            })?;
+            let track =
+                crate::rotation::RotationChannel::new(times.to_vec(), values).map_err(|error| RigError::Track {
+                    joint: joint.name.clone(),
+                    error,
+                })?;
             out.push_rotation(format!("{}.rotation", joint.name), track)?;
         }
         Ok((self.with_rotation_tracks(), out))

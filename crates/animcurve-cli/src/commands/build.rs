@@ -204,7 +204,12 @@ pub fn fit(args: &FitArgs) -> Result<()> {
 }
 
 /// The rotation tracks' rows (with `verbose`) and summary lines of `fit`.
-fn rotation_fit_summary(out: &mut String, fitted: &Clip, reports: &[animcurve::rotation::RotationFitReport], verbose: bool) {
+fn rotation_fit_summary(
+    out: &mut String,
+    fitted: &Clip,
+    reports: &[animcurve::rotation::RotationFitReport],
+    verbose: bool,
+) {
     let names = fitted.rotation_names();
     if verbose {
         let _ = writeln!(
@@ -233,7 +238,11 @@ fn rotation_fit_summary(out: &mut String, fitted: &Clip, reports: &[animcurve::r
         reports.len(),
         100.0 * keys as f64 / samples.max(1) as f64
     );
-    if let Some((r, name)) = reports.iter().zip(names).max_by(|a, b| a.0.max_error.total_cmp(&b.0.max_error)) {
+    if let Some((r, name)) = reports
+        .iter()
+        .zip(names)
+        .max_by(|a, b| a.0.max_error.total_cmp(&b.0.max_error))
+    {
         let _ = writeln!(
             out,
             "worst rotation: {name}, {} degrees at t={} (tolerance {} degrees)",

@@ -168,7 +168,11 @@ pub fn pose(args: &PoseArgs) -> Result<()> {
     )?;
     let each_line_timed = args.times_file.is_some();
     let tracks = clip.rotation_count() > 0;
-    let posed = if tracks { rig.rig().with_rotation_tracks() } else { rig.rig() };
+    let posed = if tracks {
+        rig.rig().with_rotation_tracks()
+    } else {
+        rig.rig()
+    };
     let names: Vec<String> = posed.joints.iter().map(|j| j.name.clone()).collect();
     let mut cursors = vec![animcurve::Cursor::default(); clip.len()];
     let mut pose = animcurve::Pose::for_clip(&clip);

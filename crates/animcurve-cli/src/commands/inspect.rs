@@ -82,7 +82,11 @@ pub fn info_table(clip: &Clip) -> String {
 /// The `info` table of a clip's rotation tracks (printed only when it has some).
 fn rotation_table(clip: &Clip) -> String {
     let mut out = String::new();
-    let _ = writeln!(out, "rotation tracks: {} (eval prints each as w x y z)", clip.rotation_count());
+    let _ = writeln!(
+        out,
+        "rotation tracks: {} (eval prints each as w x y z)",
+        clip.rotation_count()
+    );
     let width = clip.rotation_names().iter().map(|n| n.len()).max().unwrap_or(4).max(4);
     let _ = writeln!(
         out,
@@ -142,7 +146,10 @@ pub(crate) fn select_channels(clip: &Clip, words: &[String], file: &Path) -> Res
                 return Ok(i);
             }
             if clip.track(w).is_some() {
-                return Err(message(format!("--channel {w}: in {} this is a rotation track, not a channel", file.display())));
+                return Err(message(format!(
+                    "--channel {w}: in {} this is a rotation track, not a channel",
+                    file.display()
+                )));
             }
             match w.parse::<usize>() {
                 Ok(i) if i < n => Ok(i),
@@ -205,7 +212,9 @@ fn select_tracks(clip: &Clip, words: &[String], file: &Path) -> Result<table::Se
     for w in words {
         match clip.track(w) {
             Some(animcurve::Track::Rotation(r)) => selection.rotations.push(r),
-            _ => selection.scalars.extend(select_channels(clip, std::slice::from_ref(w), file)?),
+            _ => selection
+                .scalars
+                .extend(select_channels(clip, std::slice::from_ref(w), file)?),
         }
     }
     Ok(selection)

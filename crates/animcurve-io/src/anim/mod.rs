@@ -240,14 +240,21 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
         let t = tokens.next_token();
         match t.map(|t| t.text) {
             Some(word @ ("numrotations" | "rotation")) if version < 2 => {
-                return Err(tokens.error_at(t, format!("'range', 'numchannels', 'channel' or '}}' ('{word}' needs 'version 2' first in the file)")));
+                return Err(tokens.error_at(
+                    t,
+                    format!("'range', 'numchannels', 'channel' or '}}' ('{word}' needs 'version 2' first in the file)"),
+                ));
             }
-            Some("numrotations") => {
-                declared_rotations = Some(tokens.expect_count("the number of rotation tracks")?)
-            }
+            Some("numrotations") => declared_rotations = Some(tokens.expect_count("the number of rotation tracks")?),
             Some("rotation") => {
                 if declared_rotations.is_some_and(|n| rotation_tracks.len() == n) {
-                    return Err(tokens.error_at(t, format!("'}}' after {n} rotation tracks (numrotations {n})", n = rotation_tracks.len())));
+                    return Err(tokens.error_at(
+                        t,
+                        format!(
+                            "'}}' after {n} rotation tracks (numrotations {n})",
+                            n = rotation_tracks.len()
+                        ),
+                    ));
                 }
                 rotation_tracks.push(rotations::parse_rotation(&mut tokens)?);
             }
@@ -281,12 +288,18 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
                     return Err(tokens.error_at(t, format!("channel {} of {n} (numchannels {n})", channels.len())));
                 }
                 if let Some(n) = declared_rotations.filter(|&n| n != rotation_tracks.len()) {
-                    return Err(tokens.error_at(t, format!("rotation track {} of {n} (numrotations {n})", rotation_tracks.len())));
+                    return Err(tokens.error_at(
+                        t,
+                        format!("rotation track {} of {n} (numrotations {n})", rotation_tracks.len()),
+                    ));
                 }
                 break;
             }
             _ if version >= 2 => {
-                return Err(tokens.error_at(t, "'range', 'numchannels', 'channel', 'numrotations', 'rotation' or '}'"))
+                return Err(tokens.error_at(
+                    t,
+                    "'range', 'numchannels', 'channel', 'numrotations', 'rotation' or '}'",
+                ))
             }
             _ => return Err(tokens.error_at(t, "'range', 'numchannels', 'channel' or '}'")),
         }
@@ -305,19 +318,29 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
     let mut seen = std::collections::HashMap::new();
     for i in 0..anim.channels.len() {
         if let Some(first) = seen.insert(anim.channel_name(i), i) {
-            return Err(tokens.error_at(names[i].1, format!("a name no other channel has (channel {first} is called this)")));
+            return Err(tokens.error_at(
+                names[i].1,
+                format!("a name no other channel has (channel {first} is called this)"),
+            ));
         }
     }
     for r in &rotation_tracks {
         if seen.insert(r.name.clone(), usize::MAX).is_some() {
-            return Err(tokens.error_at(None, format!("a rotation track name no channel or track has ('{}' is taken)", r.name)));
+            return Err(tokens.error_at(
+                None,
+                format!("a rotation track name no channel or track has ('{}' is taken)", r.name),
+            ));
         }
     }
     anim.rotations = rotation_tracks;
     Ok(anim)
 }
 
-fn parse_channel<'a>(tokens: &mut Tokens<'a>, position: usize, version: usize) -> Result<(Channel, Option<Token<'a>>), ParseError> {
+fn parse_channel<'a>(
+    tokens: &mut Tokens<'a>,
+    position: usize,
+    version: usize,
+) -> Result<(Channel, Option<Token<'a>>), ParseError> {
     let next = tokens.expect_any("'{' or a channel index")?;
     if next.text != "{" {
         if next.text.parse::<usize>().ok() != Some(position) {

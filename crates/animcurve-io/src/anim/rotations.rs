@@ -80,10 +80,7 @@ pub(crate) fn parse_rotation(tokens: &mut Tokens<'_>) -> Result<NamedRotation, P
                     .ok_or_else(|| tokens.error_at(Some(w), interpolation_words()))?;
             }
             Some("extrapolate") => {
-                extrapolation = (
-                    super::parse_extrapolation(tokens)?,
-                    super::parse_extrapolation(tokens)?,
-                )
+                extrapolation = (super::parse_extrapolation(tokens)?, super::parse_extrapolation(tokens)?)
             }
             Some("keys") => keys = Some(parse_keys(tokens, how)?),
             Some("}") => break,
@@ -143,7 +140,10 @@ fn parse_keys<'a>(
             if keys.len() != count {
                 return Err(tokens.error_at(
                     t,
-                    format!("rotation key {} of {count} (keys {count}), the block closed early", keys.len() + 1),
+                    format!(
+                        "rotation key {} of {count} (keys {count}), the block closed early",
+                        keys.len() + 1
+                    ),
                 ));
             }
             tokens.next_token();

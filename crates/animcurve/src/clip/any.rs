@@ -97,64 +97,7 @@ impl AnyChannel {
                 AnyChannel::Expression(_) => f64::NAN,
             }
         };
-        if count == 0 || a.is_nan() || b.is_nan() || a > b {
-            return Some(Vec::new());
-        }
-        let (first, last) = (at(0), at(count - 1));
-        let period = last - first;
-        let inside = |t: f64| t >= a && t <= b;
-        let mut out: Vec<f64> = Vec::new();
-        // The key range itself: only the part inside [a, b] (key times are sorted).
-        let (mut lo, mut hi) = (0, count);
-        while lo < hi {
-            let mid = (lo + hi) / 2;
-            if at(mid) < a {
-                lo = mid + 1;
-            } else {
-                hi = mid;
-            }
-        }
-        for i in lo..count {
-            let t = at(i);
-            if t > b {
-                break;
-            }
-            out.push(t);
-            if out.len() > limit {
-                return None;
-            }
-        }
-        let (before, after) = self.extrapolation();
-        let repeats = |e: Extrapolation| !matches!(e, Extrapolation::Constant | Extrapolation::Linear);
-        if period > 0.0 {
-            for (mode, dir) in [(before, -1.0), (after, 1.0)] {
-                let copies = if dir < 0.0 {
-                    (first - a) / period
-                } else {
-                    (b - last) / period
-                };
-                if !repeats(mode) || copies.is_nan() || copies <= 0.0 {
-                    continue;
-                }
-                if copies * count as f64 + out.len() as f64 > limit as f64 {
-                    return None;
-                }
-                for n in 1..=(copies.ceil() as i64) {
-                    let shift = dir * n as f64 * period;
-                    let mirrored = mode == Extrapolation::Bounce && n % 2 == 1;
-                    for i in 0..count {
-                        let local = if mirrored { first + last - at(i) } else { at(i) };
-                        let x = local + shift;
-                        if inside(x) {
-                            out.push(x);
-                        }
-                    }
-                }
-            }
-        }
-        out.sort_by(f64::total_cmp);
-        out.dedup();
-        Some(out)
+        breakpoints_of(count, at, self.extrapolation(), a, b, limit)
     }
 
     /// The keyframe channel, if this is one.
@@ -187,3 +130,73 @@ impl From<ExpressionChannel> for AnyChannel {
     }
 }
 
+/// The breakpoints of a track whose `count` key times are `at(0) <= at(1) <= ...`, played
+/// with `extrapolation` (see [`AnyChannel::breakpoints`]): the one piece every kind of
+/// track (scalar or rotation) shares.
+pub(crate) fn breakpoints_of(
+    count: usize,
+    at: impl Fn(usize) -> f64,
+    extrapolation: (Extrapolation, Extrapolation),
+    a: f64,
+    b: f64,
+    limit: usize,
+) -> Option<Vec<f64>> {
+    if count == 0 || a.is_nan() || b.is_nan() || a > b {
+        return Some(Vec::new());
+    }
+    let (first, last) = (at(0), at(count - 1));
+    let period = last - first;
+    let inside = |t: f64| t >= a && t <= b;
+    let mut out: Vec<f64> = Vec::new();
+    // The key range itself: only the part inside [a, b] (key times are sorted).
+    let (mut lo, mut hi) = (0, count);
+    while lo < hi {
+        let mid = (lo + hi) / 2;
+        if at(mid) < a {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    for i in lo..count {
+        let t = at(i);
+        if t > b {
+            break;
+        }
+        out.push(t);
+        if out.len() > limit {
+            return None;
+        }
+    }
+    let (before, after) = extrapolation;
+    let repeats = |e: Extrapolation| !matches!(e, Extrapolation::Constant | Extrapolation::Linear);
+    if period > 0.0 {
+        for (mode, dir) in [(before, -1.0), (after, 1.0)] {
+            let copies = if dir < 0.0 {
+                (first - a) / period
+            } else {
+                (b - last) / period
+            };
+            if !repeats(mode) || copies.is_nan() || copies <= 0.0 {
+                continue;
+            }
+            if copies * count as f64 + out.len() as f64 > limit as f64 {
+                return None;
+            }
+            for n in 1..=(copies.ceil() as i64) {
+                let shift = dir * n as f64 * period;
+                let mirrored = mode == Extrapolation::Bounce && n % 2 == 1;
+                for i in 0..count {
+                    let local = if mirrored { first + last - at(i) } else { at(i) };
+                    let x = local + shift;
+                    if inside(x) {
+                        out.push(x);
+                    }
+                }
+            }
+        }
+    }
+    out.sort_by(f64::total_cmp);
+    out.dedup();
+    Some(out)
+}

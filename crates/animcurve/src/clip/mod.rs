@@ -45,7 +45,7 @@ use crate::extrapolation::Query;
 use crate::rotation::RotationChannel;
 use crate::vector::VectorChannel;
 
-mod any;
+pub(crate) mod any;
 mod player;
 
 pub use any::AnyChannel;
@@ -201,11 +201,7 @@ impl Clip {
     /// `name.x`, `name.y`, ... ([`VECTOR_SUFFIXES`]), each with its own keys and rules
     /// (the vector contract is the components' contract). Returns the first index. Nothing
     /// is pushed when a component's name is taken.
-    pub fn push_vector<const N: usize>(
-        &mut self,
-        name: &str,
-        channel: VectorChannel<N>,
-    ) -> Result<usize, ClipError> {
+    pub fn push_vector<const N: usize>(&mut self, name: &str, channel: VectorChannel<N>) -> Result<usize, ClipError> {
         let names: Vec<String> = VECTOR_SUFFIXES[..N].iter().map(|s| format!("{name}.{s}")).collect();
         if let Some(taken) = names.iter().find(|n| self.index.contains_key(*n)) {
             return Err(ClipError::DuplicateName(taken.clone()));
@@ -322,4 +318,3 @@ impl Clip {
         Ok(())
     }
 }
-

@@ -145,4 +145,3 @@ pub fn step_players(players: &mut [Player], poses: &mut [Pose], dt: f64) {
         p.evaluate(pose);
     });
 }
-

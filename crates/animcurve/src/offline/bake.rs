@@ -35,7 +35,7 @@ impl BakedClip {
         }
         let (start, end) = clip.range();
         let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
-        let channels = clip.len();
+        let channels = clip.len() + 4 * clip.rotation_count();
         let values = frames_f * channels.max(1) as f64;
         if values.is_nan() || values > MAX_BAKED_VALUES as f64 {
             return Err(BakeError::TooLong {
@@ -47,12 +47,19 @@ impl BakedClip {
         }
         let frames = frames_f as usize;
         let mut data = Vec::with_capacity(frames * channels);
-        let mut cursors = vec![crate::Cursor::default(); channels];
+        let mut cursors = vec![crate::Cursor::default(); clip.len()];
         let mut pose = Pose::for_clip(clip);
+        let mut previous = pose.rotations.clone();
         for f in 0..frames {
             let t = start + f as f64 / rate;
             let _ = clip.evaluate_with(t, &mut cursors, &mut pose);
             data.extend(pose.values.iter().map(|&v| v as f32));
+            // Each frame in the hemisphere of the one before: the lerp takes the short arc.
+            for (q, before) in pose.rotations.iter().zip(&mut previous) {
+                let q = if f > 0 && q.dot(*before) < 0.0 { -*q } else { *q };
+                data.extend([q.w, q.x, q.y, q.z].map(|x| x as f32));
+                *before = q;
+            }
         }
         Ok(BakedClip {
             names: clip.names().to_vec(),
@@ -60,14 +67,36 @@ impl BakedClip {
             rate,
             frames,
             channels,
+            scalars: clip.len(),
+            rotation_names: clip.rotation_names().to_vec(),
             data,
         })
     }
 
-    /// The baked frames as a clip of raw channels (linear interpolation), for fitting.
+    /// The baked frames as a clip of raw channels (linear interpolation), for fitting,
+    /// and rotation tracks keyed at the frames (nlerp, as the baked form plays them).
     pub fn to_clip(&self) -> Result<Clip, RawError> {
         let end = self.start + (self.frames.saturating_sub(1)) as f64 / self.rate;
         let mut clip = Clip::new((self.start, end));
+        let times: Vec<f64> = (0..self.frames).map(|f| self.start + f as f64 / self.rate).collect();
+        for (r, name) in self.rotation_names.iter().enumerate() {
+            let at = |f: usize| &self.data[f * self.channels + self.scalars + 4 * r..][..4];
+            let values = (0..self.frames)
+                .map(|f| {
+                    let q = at(f);
+                    glam::DQuat::from_xyzw(q[1] as f64, q[2] as f64, q[3] as f64, q[0] as f64)
+                })
+                .collect();
+            // Frames of a bake are finite unit quaternions at increasing times; a track that
+            // is not (NaN in the source) is left out rather than failing the scalars.
+            if let Ok(track) = crate::rotation::RotationChannel::with_interpolation(
+                times.clone(),
+                values,
+                crate::rotation::RotationInterpolation::Nlerp,
+            ) {
+                let _ = clip.push_rotation(name.clone(), track);
+            }
+        }
         for (c, name) in self.names.iter().enumerate() {
             let values: Vec<f64> = (0..self.frames)
                 .map(|f| self.data[f * self.channels + c] as f64)

@@ -2,12 +2,101 @@
 //! [`CompiledClip`] (the runtime form, [`crate::runtime::compiled`]), checked against the
 //! `f64` channels before it is handed out.
 
+use glam::DQuat;
+
 use crate::channel::Cursor;
 use crate::clip::{AnyChannel, Clip};
 use crate::extrapolation::Query;
+use crate::rotation::{angle_between, RotationChannel};
 use crate::runtime::compiled::{
     hermite_value, hermite_weights, CompiledClip, GridCell, GRID_CELLS_MAX, GRID_CELLS_PER_SEGMENT,
 };
+
+/// The bound on the angle between a tabulated rotation and the track's own (radians).
+pub(crate) const ROTATION_BOUND: f64 = 1e-5;
+
+/// The stored numbers of a rotation track on `(a, b)`, four per component `w x y z`: the
+/// rotation at `a`, the change to the left limit at `b` (taken in `a`'s hemisphere), and
+/// both ends' derivatives `dq/dt = q (0, w) / 2` scaled by the length.
+fn rotation_hermite_numbers(track: &RotationChannel, a: f64, b: f64) -> [[f64; 4]; 4] {
+    let d = b - a;
+    // Each with its own query: at the key range's ends value and velocity come from
+    // different sides of the contract (the key; the extrapolation's turning).
+    let (q0, w0) = (track.sample(a, Query::Value).0, track.sample(a, Query::Derivative).1);
+    let (mut q1, w1) = (track.sample(b, Query::ValueLeft).0, track.sample(b, Query::DerivativeLeft).1);
+    let mut dq1 = q1 * DQuat::from_xyzw(w1.x, w1.y, w1.z, 0.0) * 0.5;
+    if q0.dot(q1) < 0.0 {
+        q1 = -q1;
+        dq1 = -dq1;
+    }
+    let dq0 = q0 * DQuat::from_xyzw(w0.x, w0.y, w0.z, 0.0) * 0.5;
+    let wxyz = |q: DQuat| [q.w, q.x, q.y, q.z];
+    [wxyz(q0), wxyz(q1 - q0), wxyz(dq0 * d), wxyz(dq1 * d)]
+}
+
+/// The fractions of a segment the check evaluates at.
+const CHECK_AT: [f64; 5] = [0.125, 0.25, 0.5, 0.75, 0.875];
+
+/// Whether `track`'s tabulated numbers on `(a, b)` hold half the bound at the check
+/// points: the error between them can be larger than at them, so the refinement aims
+/// below the bound the final check holds the table to.
+fn rotation_span_holds(track: &RotationChannel, a: f64, b: f64) -> bool {
+    let h = rotation_hermite_numbers(track, a, b);
+    let mut row = [0f32; 16];
+    for (j, part) in h.iter().enumerate() {
+        for (k, v) in part.iter().enumerate() {
+            row[4 * j + k] = *v as f32;
+        }
+    }
+    CHECK_AT.iter().all(|u| {
+        let t = a + (b - a) * u;
+        let got = tabulated_rotation(&row, 4, 0, hermite_weights(*u));
+        // NaN (a rotation the table cannot hold) fails too.
+        !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
+    })
+}
+
+/// `knots` with a segment halved, again and again (up to 12 times), wherever a rotation
+/// track's components are not close enough to a cubic for the table: a turn of more than
+/// about 0.3 rad in a segment, or a sharp change of angular velocity. What still misses
+/// after that is evaluated exactly (the final check).
+fn refine_for_rotations(knots: Vec<f64>, tracks: &[RotationChannel], max_segments: usize) -> Vec<f64> {
+    if tracks.is_empty() {
+        return knots;
+    }
+    let mut out: Vec<f64> = Vec::with_capacity(knots.len());
+    let mut pending: Vec<(f64, f64, u32)> = knots.windows(2).rev().map(|w| (w[0], w[1], 0)).collect();
+    while let Some((a, b, depth)) = pending.pop() {
+        let mid = 0.5 * (a + b);
+        let split = depth < 12
+            && mid > a
+            && mid < b
+            && out.len() + pending.len() < max_segments
+            && !tracks.iter().all(|t| rotation_span_holds(t, a, b));
+        if split {
+            pending.push((mid, b, depth + 1));
+            pending.push((a, mid, depth + 1));
+        } else {
+            out.push(a);
+        }
+    }
+    out.extend(knots.last());
+    out
+}
+
+/// `w x y z` from four stored `f32` numbers' Hermite at weights `w`, normalized.
+fn tabulated_rotation(row: &[f32], columns: usize, first: usize, w: [f32; 3]) -> DQuat {
+    let c = |k: usize| {
+        hermite_value(
+            row[first + k],
+            row[columns + first + k],
+            row[2 * columns + first + k],
+            row[3 * columns + first + k],
+            w,
+        ) as f64
+    };
+    DQuat::from_xyzw(c(1), c(2), c(3), c(0)).normalize()
+}
 
 /// The table never grows past this many bytes; channels that would push it further are
 /// evaluated exactly instead.
@@ -38,46 +127,71 @@ impl CompiledClip {
         let range = clip.range();
         let n = clip.len();
         let channels = clip.channels().to_vec();
+        let rotations = clip.rotations().to_vec();
+        // One column per scalar channel, then four (w x y z) per rotation track.
+        let columns = n + 4 * rotations.len();
         let mut exact: Vec<usize> = Vec::new();
+        let mut exact_rotations: Vec<usize> = Vec::new();
         let (a, b) = range;
-        let max_segments = TABLE_LIMIT_BYTES / (16 * n.max(1));
+        let max_segments = TABLE_LIMIT_BYTES / (16 * columns.max(1));
         let mut knots: Vec<f64> = vec![a, b];
+        // Merge a track's breakpoints into the knots; false when they would be too many.
+        let merge = |points: Option<Vec<f64>>, knots: &mut Vec<f64>| -> bool {
+            let Some(points) = points else { return false };
+            let mut merged = Vec::with_capacity(knots.len() + points.len());
+            merged.extend_from_slice(knots);
+            merged.extend(points);
+            merged.sort_by(f64::total_cmp);
+            merged.dedup();
+            if merged.len() > max_segments + 1 {
+                return false;
+            }
+            *knots = merged;
+            true
+        };
         if a < b {
             for (c, ch) in channels.iter().enumerate() {
-                if matches!(ch, AnyChannel::Expression(_)) {
+                if matches!(ch, AnyChannel::Expression(_)) || !merge(ch.breakpoints(a, b, max_segments), &mut knots) {
                     exact.push(c);
-                    continue;
                 }
-                match ch.breakpoints(a, b, max_segments) {
-                    Some(points) => {
-                        let mut merged = Vec::with_capacity(knots.len() + points.len());
-                        merged.extend_from_slice(&knots);
-                        merged.extend(points);
-                        merged.sort_by(f64::total_cmp);
-                        merged.dedup();
-                        if merged.len() > max_segments + 1 {
-                            exact.push(c);
-                        } else {
-                            knots = merged;
-                        }
-                    }
-                    None => exact.push(c),
+            }
+            for (r, track) in rotations.iter().enumerate() {
+                if !merge(track.breakpoints(a, b, max_segments), &mut knots) {
+                    exact_rotations.push(r);
                 }
             }
         }
         knots.dedup();
+        let tabulated: Vec<RotationChannel> = rotations
+            .iter()
+            .enumerate()
+            .filter(|(r, _)| !exact_rotations.contains(r))
+            .map(|(_, t)| t.clone())
+            .collect();
+        let knots = refine_for_rotations(knots, &tabulated, max_segments);
         let segments = knots.len().saturating_sub(1);
         let inv_len: Vec<f64> = knots.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        let mut table = vec![0.0f32; segments * 4 * n];
+        let mut table = vec![0.0f32; segments * 4 * columns];
         for (k, w) in knots.windows(2).enumerate() {
-            let row = &mut table[k * 4 * n..(k + 1) * 4 * n];
+            let row = &mut table[k * 4 * columns..(k + 1) * 4 * columns];
             for (c, ch) in channels.iter().enumerate() {
                 if exact.contains(&c) {
                     continue;
                 }
                 let h = hermite_numbers(ch, w[0], w[1]);
                 for (j, v) in h.iter().enumerate() {
-                    row[j * n + c] = *v as f32;
+                    row[j * columns + c] = *v as f32;
+                }
+            }
+            for (r, track) in rotations.iter().enumerate() {
+                if exact_rotations.contains(&r) {
+                    continue;
+                }
+                let h = rotation_hermite_numbers(track, w[0], w[1]);
+                for (j, part) in h.iter().enumerate() {
+                    for (k, v) in part.iter().enumerate() {
+                        row[j * columns + n + 4 * r + k] = *v as f32;
+                    }
                 }
             }
         }
@@ -120,7 +234,9 @@ impl CompiledClip {
             grid_single,
             table,
             channels,
+            rotations,
             exact,
+            exact_rotations,
         };
         compiled.check();
         compiled
@@ -131,28 +247,44 @@ impl CompiledClip {
     /// `f32`) is evaluated exactly from then on.
     fn check(&mut self) {
         let n = self.channels.len();
+        let columns = self.columns();
         let mut failed: Vec<usize> = Vec::new();
+        let mut failed_rotations: Vec<usize> = Vec::new();
         for k in 0..self.inv_len.len() {
             let (a, b) = (self.knots[k], self.knots[k + 1]);
-            for u in [0.125, 0.25, 0.5, 0.75, 0.875] {
+            for u in CHECK_AT {
                 let t = a + (b - a) * u;
                 if !(t > a && t < b) {
                     continue;
                 }
                 let w = hermite_weights((t - a) * self.inv_len[k]);
+                let row = &self.table[k * 4 * columns..(k + 1) * 4 * columns];
                 for c in 0..n {
                     if self.exact.contains(&c) || failed.contains(&c) {
                         continue;
                     }
-                    let row = &self.table[k * 4 * n..(k + 1) * 4 * n];
-                    let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
+                    let got = hermite_value(row[c], row[columns + c], row[2 * columns + c], row[3 * columns + c], w);
                     if !within_bound(got as f64, self.channels[c].evaluate(t)) {
                         failed.push(c);
+                    }
+                }
+                for (r, track) in self.rotations.iter().enumerate() {
+                    if self.exact_rotations.contains(&r) || failed_rotations.contains(&r) {
+                        continue;
+                    }
+                    let got = tabulated_rotation(row, columns, n + 4 * r, w);
+                    let error = angle_between(got, track.evaluate(t));
+                    // Half the bound at the check points, as the refinement aimed (the
+                    // error between them is larger); NaN fails too.
+                    if !(error <= 0.5 * ROTATION_BOUND) {
+                        failed_rotations.push(r);
                     }
                 }
             }
         }
         self.exact.extend(failed);
         self.exact.sort_unstable();
+        self.exact_rotations.extend(failed_rotations);
+        self.exact_rotations.sort_unstable();
     }
 }

@@ -523,7 +523,8 @@ pub fn fit_rotation_tracks(
     tolerance: f64,
     how: crate::rotation::RotationInterpolation,
     progress: impl Fn(usize) + Sync,
-) -> Result<(crate::Clip, Vec<crate::rotation::RotationFitReport>), super::ChannelFailure<crate::rotation::RotationError>> {
+) -> Result<(crate::Clip, Vec<crate::rotation::RotationFitReport>), super::ChannelFailure<crate::rotation::RotationError>>
+{
     use rayon::prelude::*;
     let fits: Vec<_> = clip
         .rotations()

@@ -298,6 +298,12 @@ impl RotationChannel {
         (self.before, self.after)
     }
 
+    /// Times in `[a, b]` where the track may bend or jump, over every copy its
+    /// extrapolation makes (as [`crate::AnyChannel::breakpoints`]); `None` past `limit`.
+    pub fn breakpoints(&self, a: f64, b: f64, limit: usize) -> Option<Vec<f64>> {
+        crate::clip::any::breakpoints_of(self.times.len(), |i| self.times[i], (self.before, self.after), a, b, limit)
+    }
+
     /// Unit ends: the time mapping's `cycle_offset` value offset is then the copy number.
     fn unit_ends(&self) -> Option<Ends> {
         let (&t0, &t1) = (self.times.first()?, self.times.last()?);
@@ -321,8 +327,11 @@ impl RotationChannel {
     }
 
     /// The rotation and the local angular velocity (rad/s) at `t`, from the side `query`
-    /// names (`Value` and `Derivative` from the right, the `Left` ones from the left; the
-    /// pair is the same for both queries of a side).
+    /// names (`Value` and `Derivative` from the right, the `Left` ones from the left). The
+    /// rotation is the contract's for a value query and the velocity for a derivative
+    /// query; at the ends of the key range the other half of the pair can differ (the
+    /// rotation at the last key, from the right, is the key; the velocity there is the
+    /// extrapolation's), so ask each with its own query there.
     pub fn sample(&self, t: f64, query: Query) -> (DQuat, DVec3) {
         let nan = DQuat::from_xyzw(f64::NAN, f64::NAN, f64::NAN, f64::NAN);
         let ends = self.unit_ends();
@@ -332,7 +341,8 @@ impl RotationChannel {
             Located::Line { end_time, .. } => {
                 // Outside the range: before it or after it, held or (linear) turning on
                 // at the end span's angular velocity.
-                let before = ends.is_some_and(|e| t < e.t0);
+                // The side `locate` chose: not the after side is the before side.
+                let before = ends.is_some_and(|e| if query.from_below() { t <= e.t1 } else { t < e.t1 });
                 // The end value is the key there (the later one of a jump, as for scalars);
                 // the velocity is that of the span next to it.
                 let (mode, value_side, velocity_side) = if before {
@@ -462,6 +472,22 @@ mod tests {
 
     fn quarter_turn() -> RotationChannel {
         RotationChannel::new(vec![0.0, 1.0], vec![DQuat::IDENTITY, about_z(FRAC_PI_2)]).unwrap()
+    }
+
+    #[test]
+    fn velocities_at_the_range_ends_are_the_extrapolations() {
+        use crate::extrapolation::Query::{Derivative, DerivativeLeft};
+        let w = DVec3::new(0.0, 0.0, FRAC_PI_2);
+        let held = quarter_turn();
+        let turning = quarter_turn().with_extrapolation(Extrapolation::Linear, Extrapolation::Linear);
+        // From outside the range: the extrapolation's rate (0 when held).
+        assert_eq!(held.sample(0.0, DerivativeLeft).1, DVec3::ZERO);
+        assert_eq!(held.sample(1.0, Derivative).1, DVec3::ZERO);
+        assert!((turning.sample(0.0, DerivativeLeft).1 - w).length() < 1e-15);
+        assert!((turning.sample(1.0, Derivative).1 - w).length() < 1e-15);
+        // From inside: the span's.
+        assert!((held.sample(0.0, Derivative).1 - w).length() < 1e-15);
+        assert!((held.sample(1.0, DerivativeLeft).1 - w).length() < 1e-15);
     }
 
     #[test]

@@ -4,7 +4,13 @@
 //! The seed's trade-off, measured in `docs/benchmarks.md`: baked poses are the fastest
 //! to play (two rows and a lerp) and the largest to store; channels are the smallest.
 //! Evaluation interpolates the two nearest frames linearly and holds the first and
-//! last frame outside the baked range. Baking and [`BakedClip::to_clip`] (raw sampled
+//! last frame outside the baked range.
+//!
+//! A rotation track is baked as four values per frame (`w x y z`, after the scalar
+//! channels), each frame's quaternion in the hemisphere of the frame before, so the lerp
+//! of two frames then normalized is the *nlerp* of the shorter arc: at frame times exact
+//! (to `f32`), between them off slerp by at most `2 atan2(u sin(th/2), 1 - u + u cos(th/2)) - u th`
+//! for a frame-to-frame turn `th` (0.00058 rad at 30 degrees a frame; about `th^3 / 32`). Baking and [`BakedClip::to_clip`] (raw sampled
 //! channels back, the input of curve fitting) are the offline side, [`crate::offline::bake`].
 //!
 //! ```
@@ -18,7 +24,7 @@
 //! assert!((pose[0] - 1.1).abs() < 1e-6);
 //! ```
 
-use crate::runtime::PlaybackError;
+use crate::runtime::{normalize_quaternions, PlaybackError};
 
 /// `out = a + w (b - a)`, row by row: a straight vector loop, compiled for AVX2 as well
 /// as the baseline and picked at run time (no fused multiply-add, so the bits agree).
@@ -51,6 +57,7 @@ fn sample_rows(baked: &BakedClip, times: &[f64], poses: &mut [f32]) {
         }
         for (pose, &(row, next, w)) in block.chunks_exact_mut(c).zip(&at) {
             lerp(&baked.data[row..row + c], &baked.data[next..next + c], w, pose);
+            normalize_quaternions(&mut pose[baked.scalars..]);
         }
     }
 }
@@ -62,7 +69,12 @@ pub struct BakedClip {
     pub(crate) start: f64,
     pub(crate) rate: f64,
     pub(crate) frames: usize,
+    /// Values per frame: the scalar channels, then four per rotation track.
     pub(crate) channels: usize,
+    /// The scalar channels (the rotation tracks' values follow).
+    pub(crate) scalars: usize,
+    /// The rotation tracks' names.
+    pub(crate) rotation_names: Vec<String>,
     pub(crate) data: Vec<f32>,
 }
 
@@ -72,9 +84,14 @@ impl BakedClip {
         self.frames
     }
 
-    /// Number of channels per frame.
+    /// Number of values per frame (one per scalar channel, four per rotation track).
     pub fn len(&self) -> usize {
         self.channels
+    }
+
+    /// Number of rotation tracks (their values follow the scalar channels').
+    pub fn rotation_count(&self) -> usize {
+        self.rotation_names.len()
     }
 
     /// True without channels.
@@ -111,6 +128,9 @@ impl BakedClip {
         }
         let (row, next, w) = self.rows_at(t);
         lerp_rows(&self.data[row..row + n], &self.data[next..next + n], w, &mut pose[..n]);
+        if n == self.channels {
+            normalize_quaternions(&mut pose[self.scalars..n]);
+        }
     }
 
     /// Where the two frames around `t` start in `data`, and the weight of the second.

@@ -32,7 +32,8 @@
 //! ```
 
 use crate::clip::AnyChannel;
-use crate::runtime::PlaybackError;
+use crate::rotation::RotationChannel;
+use crate::runtime::{normalize_quaternions, write_rotation, PlaybackError};
 
 /// The weights of the three stored changes at `u` in `[0, 1]`: the value is
 /// `p0 + w[0] (p1 - p0) + w[1] m0 + w[2] m1` (the Hermite form with `p1` written as a change).
@@ -75,8 +76,12 @@ pub struct CompiledClip {
     pub(crate) table: Vec<f32>,
     /// The channels, for what the table does not hold.
     pub(crate) channels: Vec<AnyChannel>,
+    /// The rotation tracks: their components are table columns after the channels.
+    pub(crate) rotations: Vec<RotationChannel>,
     /// Channels always evaluated exactly (formulas, too many knots, failed the check).
     pub(crate) exact: Vec<usize>,
+    /// Rotation tracks always evaluated exactly.
+    pub(crate) exact_rotations: Vec<usize>,
 }
 
 /// One cell of the segment grid: the segment holding the cell's start, and the next knot
@@ -115,14 +120,24 @@ impl CompiledInstance {
 }
 
 impl CompiledClip {
-    /// Number of channels.
+    /// Number of scalar channels.
     pub fn len(&self) -> usize {
         self.channels.len()
     }
 
-    /// True without channels.
+    /// True without channels or rotation tracks.
     pub fn is_empty(&self) -> bool {
-        self.channels.is_empty()
+        self.channels.is_empty() && self.rotations.is_empty()
+    }
+
+    /// Number of rotation tracks.
+    pub fn rotation_count(&self) -> usize {
+        self.rotations.len()
+    }
+
+    /// Values in a pose: one per scalar channel, then four (`w x y z`) per rotation track.
+    pub fn columns(&self) -> usize {
+        self.channels.len() + 4 * self.rotations.len()
     }
 
     /// The clip's play range.
@@ -136,12 +151,17 @@ impl CompiledClip {
         4 * self.table.len()
             + 8 * (self.knots.len() + self.inv_len.len())
             + std::mem::size_of::<GridCell>() * self.grid.len()
-            + 8 * self.exact.len()
+            + 8 * (self.exact.len() + self.exact_rotations.len())
     }
 
     /// How many channels are always evaluated exactly rather than from the table.
     pub fn exact_channels(&self) -> usize {
         self.exact.len()
+    }
+
+    /// How many rotation tracks are always evaluated exactly rather than from the table.
+    pub fn exact_rotations(&self) -> usize {
+        self.exact_rotations.len()
     }
 
     /// A fresh per-instance context.
@@ -214,7 +234,7 @@ impl CompiledClip {
 
     #[inline(always)]
     fn sample_into(&self, ctx: &mut CompiledInstance, t: f64, pose: &mut [f32]) {
-        let n = self.channels.len();
+        let n = self.columns();
         if pose.len() < n {
             // A short pose: the exact path fills what fits.
             self.finish(None, [0.0; 3], t, pose);
@@ -236,7 +256,7 @@ impl CompiledClip {
 
     fn sample_many_into(&self, contexts: &mut [CompiledInstance], times: &[f64], poses: &mut [f32]) {
         const GROUP: usize = 32;
-        let n = self.len();
+        let n = self.columns();
         if n == 0 {
             return;
         }
@@ -268,9 +288,9 @@ impl CompiledClip {
             }
             group_weights(&us, &mut weights);
             let group_poses = &mut poses[first * n..end * n];
-            blend_group(&self.table, &found[..end - first], &weights, group_poses);
+            blend_group(&self.table, &found[..end - first], &weights, self.len(), group_poses);
             // Most groups have nothing left for the channels: skip the pass.
-            if !self.exact.is_empty() || found[..end - first].contains(&None) {
+            if !self.exact.is_empty() || !self.exact_rotations.is_empty() || found[..end - first].contains(&None) {
                 for (j, i) in (first..end).enumerate() {
                     let pose = &mut poses[i * n..(i + 1) * n];
                     self.finish_exact(found[j], times[i], pose);
@@ -283,9 +303,9 @@ impl CompiledClip {
     /// A pose from its segment and weights (or the exact path without a segment).
     #[inline]
     fn finish(&self, segment: Option<usize>, w: [f32; 3], t: f64, pose: &mut [f32]) {
-        let n = self.channels.len();
+        let n = self.columns();
         if let Some(k) = segment {
-            blend(&self.table[k * 4 * n..(k + 1) * 4 * n], w, pose);
+            blend(&self.table[k * 4 * n..(k + 1) * 4 * n], w, self.len(), pose);
         }
         self.finish_exact(segment, t, pose);
     }
@@ -294,15 +314,24 @@ impl CompiledClip {
     /// whole pose without a segment.
     #[inline]
     fn finish_exact(&self, segment: Option<usize>, t: f64, pose: &mut [f32]) {
+        let n = self.channels.len();
         match segment {
             Some(_) => {
                 for &c in &self.exact {
                     pose[c] = self.channels[c].evaluate(t) as f32;
                 }
+                for &r in &self.exact_rotations {
+                    write_rotation(self.rotations[r].evaluate(t), &mut pose[n + 4 * r..n + 4 * r + 4]);
+                }
             }
             None => {
                 for (ch, out) in self.channels.iter().zip(pose.iter_mut()) {
                     *out = ch.evaluate(t) as f32;
+                }
+                // A short pose (the deprecated `sample`) gets what fits.
+                let rest = pose.get_mut(n..).unwrap_or_default();
+                for (track, out) in self.rotations.iter().zip(rest.chunks_exact_mut(4)) {
+                    write_rotation(track.evaluate(t), out);
                 }
             }
         }
@@ -313,11 +342,12 @@ impl CompiledClip {
 /// without a segment are skipped): one run-time CPU dispatch for the group, and the blend
 /// inlined into the loop.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend_group(table: &[f32], found: &[Option<usize>], weights: &[[f32; 3]], poses: &mut [f32]) {
+fn blend_group(table: &[f32], found: &[Option<usize>], weights: &[[f32; 3]], scalars: usize, poses: &mut [f32]) {
     let n = poses.len() / found.len().max(1);
     for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
         if let Some(k) = *segment {
             blend_row(&table[k * 4 * n..(k + 1) * 4 * n], w, pose);
+            normalize_quaternions(&mut pose[scalars..]);
         }
     }
 }
@@ -330,12 +360,14 @@ fn group_weights(us: &[f64; 32], out: &mut [[f32; 3]; 32]) {
     }
 }
 
-/// Every channel's value over one segment's row, eight channels to a vector; compiled for
-/// AVX2 as well as the baseline and picked at run time (no fused multiply-adds, so both
-/// give the bits [`hermite_value`] gives).
+/// Every column's value over one segment's row, eight to a vector, then the rotation
+/// tracks' columns (after the first `scalars`) normalized; compiled for AVX2 as well as
+/// the baseline and picked at run time (no fused multiply-adds, so both give the bits
+/// [`hermite_value`] gives).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
-    blend_row(row, w, pose)
+fn blend(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
+    blend_row(row, w, pose);
+    normalize_quaternions(&mut pose[scalars..]);
 }
 
 /// The body of [`blend`], inlined into each CPU-specific copy of its callers.
@@ -356,7 +388,7 @@ impl crate::runtime::Playback for CompiledClip {
     type Value = f32;
 
     fn channels(&self) -> usize {
-        self.len()
+        self.columns()
     }
 
     fn instance(&self) -> CompiledInstance {
@@ -364,7 +396,7 @@ impl crate::runtime::Playback for CompiledClip {
     }
 
     fn pose_at(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> Result<(), PlaybackError> {
-        PlaybackError::check("the pose", self.len(), pose.len())?;
+        PlaybackError::check("the pose", self.columns(), pose.len())?;
         self.sample_into(instance, t, pose);
         Ok(())
     }
@@ -375,7 +407,7 @@ impl crate::runtime::Playback for CompiledClip {
         instances: &mut [CompiledInstance],
         poses: &mut [f32],
     ) -> Result<(), PlaybackError> {
-        PlaybackError::check_batch(self.len(), times.len(), instances.len(), poses.len())?;
+        PlaybackError::check_batch(self.columns(), times.len(), instances.len(), poses.len())?;
         self.sample_many_into(instances, times, poses);
         Ok(())
     }

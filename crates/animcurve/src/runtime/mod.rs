@@ -33,7 +33,8 @@ pub trait Playback {
     /// The number type of a pose (`f32` for the compiled and baked forms, `f64` for packed).
     type Value: Copy + Default;
 
-    /// Values in a pose: one per channel.
+    /// Values in a pose: one per scalar channel, then four (`w x y z`) per rotation track
+    /// (the compiled and baked forms play rotation tracks; the packed form plays channels).
     fn channels(&self) -> usize;
 
     /// A fresh instance; an instance made for another clip is reset on use, never misread.
@@ -59,6 +60,25 @@ pub trait Playback {
         }
         Ok(())
     }
+}
+
+/// Normalize the quaternions (`w x y z`, one after another) that fill `values`: the
+/// rotation part of a pose after a blend of its components. A zero quaternion stays
+/// zero-divided (NaN), as the f64 path gives NaN for what has no rotation.
+#[inline(always)]
+pub(crate) fn normalize_quaternions(values: &mut [f32]) {
+    for q in values.chunks_exact_mut(4) {
+        let inverse = 1.0 / (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+        for x in q {
+            *x *= inverse;
+        }
+    }
+}
+
+/// A rotation into four `f32` of a pose, `w x y z`.
+#[inline]
+pub(crate) fn write_rotation(q: glam::DQuat, out: &mut [f32]) {
+    out.copy_from_slice(&[q.w as f32, q.x as f32, q.y as f32, q.z as f32]);
 }
 
 /// Why a playback call was refused.
