@@ -77,6 +77,7 @@ bench:
 	rm -rf target/criterion
 	$(CARGO) bench -p animcurve --bench channel
 	$(CARGO) bench -p animcurve --bench clip
+	$(CARGO) bench -p animcurve --bench rotations
 	$(CARGO) bench -p animcurve-io --bench decode
 	$(PYTHON) scripts/bench_table.py
 	$(CARGO) build --release -q -p animcurve-cli

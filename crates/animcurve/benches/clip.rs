@@ -10,9 +10,7 @@ use animcurve::compiled::{CompiledClip, CompiledInstance};
 use animcurve::Playback;
 use animcurve::{play_time, Channel, Clip, Cursor, Extrapolation, Key, PlayMode, Pose};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const CHANNELS: usize = 72;
 const PLAYERS: usize = 1000;
@@ -20,7 +18,7 @@ const PLAYERS: usize = 1000;
 const FRAMES: usize = 30;
 
 mod common;
-use common::Lcg;
+use common::{timed, Lcg, FRAME_SETS};
 
 /// Like wasp_walk.anim: a third of the channels hold one key, the rest 5 to 9 smooth keys
 /// over a 4 s cycle.
@@ -50,64 +48,6 @@ fn channel_bytes(clip: &Clip) -> usize {
         .filter_map(|c| c.as_keyframe())
         .map(|c| c.len() * (std::mem::size_of::<Key>() + std::mem::size_of::<animcurve::Span>() + 8 + 4) + 160)
         .sum()
-}
-
-/// Frames of times kept ready: iterations cycle through them (240 frames of sequential
-/// play, then the clip loops back; or 240 frames of random times).
-const FRAME_SETS: usize = 8;
-
-/// Wall time of `iters` iterations of FRAMES frames, each frame played for every instance
-/// (as a game loop does) by `play(their times, a part, b part)`. `a` and `b` hold
-/// `a_per` and `b_per` items per instance.
-///
-/// One thread is a plain loop. Two take half the instances each, always the same half
-/// (`broadcast` runs once on each pool thread, by index), so an instance's state stays in
-/// one core's cache from frame to frame, as a job system with affinity keeps it; both
-/// threads stay up for the whole run and meet at a spinning barrier after every frame,
-/// as a game's frame does. Timing the whole run, not one wake-up of the pool per
-/// iteration, measures the play and not the scheduler of this virtual machine.
-#[allow(clippy::too_many_arguments)]
-fn timed<A: Send, B: Send>(
-    pool: &rayon::ThreadPool,
-    threads: usize,
-    iters: u64,
-    sets: &[Vec<Vec<f64>>],
-    a: &mut [A],
-    a_per: usize,
-    b: &mut [B],
-    b_per: usize,
-    play: &(impl Fn(&[f64], &mut [A], &mut [B]) + Sync),
-) -> Duration {
-    let frames = || (0..iters as usize).flat_map(|i| sets[i % sets.len()].iter());
-    if threads == 1 {
-        let start = Instant::now();
-        for ts in frames() {
-            play(ts, a, b);
-        }
-        return start.elapsed();
-    }
-    assert_eq!(threads, pool.current_num_threads());
-    let chunk = PLAYERS / threads;
-    let parts: Vec<Mutex<(&mut [A], &mut [B])>> = a
-        .chunks_mut(chunk * a_per)
-        .zip(b.chunks_mut(chunk * b_per))
-        .map(Mutex::new)
-        .collect();
-    let arrived = AtomicUsize::new(0);
-    let start = Instant::now();
-    pool.broadcast(|ctx| {
-        let k = ctx.index();
-        let mut part = parts[k].lock().unwrap();
-        let (a, b) = &mut *part;
-        for (f, ts) in frames().enumerate() {
-            play(&ts[k * chunk..(k + 1) * chunk], a, b);
-            arrived.fetch_add(1, Ordering::AcqRel);
-            while arrived.load(Ordering::Acquire) < (f + 1) * threads {
-                std::hint::spin_loop();
-            }
-        }
-    });
-    start.elapsed()
 }
 
 fn bench(c: &mut Criterion) {
@@ -169,7 +109,7 @@ fn bench(c: &mut Criterion) {
                     group.bench_function(format!("{}/{order}/{threads}t", $name), |bench| {
                         bench.iter_custom(|iters| {
                             let t = timed(
-                                &pool, threads, iters, &sets, &mut $a, $a_per, &mut $b, $b_per, &$play,
+                                &pool, threads, PLAYERS, iters, &sets, &mut $a, $a_per, &mut $b, $b_per, &$play,
                             );
                             black_box((&$a, &$b));
                             t

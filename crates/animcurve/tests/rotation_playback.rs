@@ -28,7 +28,10 @@ fn track() -> impl Strategy<Value = RotationChannel> {
         Extrapolation::Bounce,
     ]);
     (
-        prop::collection::vec((0.05f64..0.6, unit_quat(), -3.0f64..3.0, prop::bool::weighted(0.1)), 1..8),
+        prop::collection::vec(
+            (0.05f64..0.6, unit_quat(), -3.0f64..3.0, prop::bool::weighted(0.1)),
+            1..8,
+        ),
         prop::sample::select(RotationInterpolation::ALL.to_vec()),
         mode.clone(),
         mode,
@@ -47,8 +50,8 @@ fn track() -> impl Strategy<Value = RotationChannel> {
             for i in 2..times.len() {
                 if times[i] == times[i - 2] {
                     times[i] += 0.01;
-                    for later in i + 1..times.len() {
-                        times[later] += 0.01;
+                    for later in &mut times[i + 1..] {
+                        *later += 0.01;
                     }
                 }
             }
@@ -61,7 +64,12 @@ fn track() -> impl Strategy<Value = RotationChannel> {
                 RotationInterpolation::Spline => ch
                     .with_angular_tangents(
                         keys.iter()
-                            .map(|k| (AngularTangent::Smooth, AngularTangent::Fixed(DVec3::new(k.2, 0.5, -k.2))))
+                            .map(|k| {
+                                (
+                                    AngularTangent::Smooth,
+                                    AngularTangent::Fixed(DVec3::new(k.2, 0.5, -k.2)),
+                                )
+                            })
                             .collect(),
                     )
                     .unwrap(),
@@ -73,7 +81,11 @@ fn track() -> impl Strategy<Value = RotationChannel> {
 
 fn clip_of(tracks: &[RotationChannel], range: (f64, f64)) -> Clip {
     let mut clip = Clip::new(range);
-    clip.push("x", Channel::from_keys([Key::new(0.0, 1.0), Key::new(0.7, -2.0)]).unwrap()).unwrap();
+    clip.push(
+        "x",
+        Channel::from_keys([Key::new(0.0, 1.0), Key::new(0.7, -2.0)]).unwrap(),
+    )
+    .unwrap();
     for (i, t) in tracks.iter().enumerate() {
         clip.push_rotation(format!("j{i}.rotation"), t.clone()).unwrap();
     }
@@ -174,7 +186,10 @@ fn scalar_channels_give_the_same_bits_beside_rotation_tracks() {
     let (a, b) = (CompiledClip::compile(&alone), CompiledClip::compile(&both));
     assert_eq!(b.exact_rotations(), 0);
     let (mut pa, mut pb) = (vec![0f32; 3], vec![0f32; 7]);
-    let (ba, bb) = (BakedClip::bake(&alone, 30.0).unwrap(), BakedClip::bake(&both, 30.0).unwrap());
+    let (ba, bb) = (
+        BakedClip::bake(&alone, 30.0).unwrap(),
+        BakedClip::bake(&both, 30.0).unwrap(),
+    );
     for i in 0..=300 {
         let t = i as f64 * 0.01 + 0.003;
         a.pose_at(t, &mut a.instance(), &mut pa).unwrap();
@@ -192,7 +207,11 @@ fn long_turns_are_split_and_stay_within_the_bound() {
     let mut clip = Clip::new((0.0, 2.0));
     let turn = RotationChannel::new(
         vec![0.0, 0.5, 2.0],
-        vec![DQuat::IDENTITY, DQuat::from_rotation_y(2.0), DQuat::from_rotation_x(-1.0)],
+        vec![
+            DQuat::IDENTITY,
+            DQuat::from_rotation_y(2.0),
+            DQuat::from_rotation_x(-1.0),
+        ],
     )
     .unwrap()
     .with_angular_tangents(vec![(AngularTangent::Smooth, AngularTangent::Smooth); 3])

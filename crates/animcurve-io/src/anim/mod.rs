@@ -316,10 +316,10 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
     }
     // Every name a clip will see, the index ones included, is unique.
     let mut seen = std::collections::HashMap::new();
-    for i in 0..anim.channels.len() {
+    for (i, (_, at)) in names.iter().enumerate() {
         if let Some(first) = seen.insert(anim.channel_name(i), i) {
             return Err(tokens.error_at(
-                names[i].1,
+                *at,
                 format!("a name no other channel has (channel {first} is called this)"),
             ));
         }

@@ -1,4 +1,9 @@
-//! What the benchmarks share: a deterministic generator, so every run measures the same data.
+//! What the benchmarks share: a deterministic generator, so every run measures the same
+//! data, and the game-loop harness that times a frame of every instance.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
 
 /// A 64-bit linear congruential generator (Knuth's MMIX constants).
 pub struct Lcg(pub u64);
@@ -12,4 +17,64 @@ impl Lcg {
             .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
+}
+
+/// Frames of times kept ready: iterations cycle through them (240 frames of sequential
+/// play, then the clip loops back; or 240 frames of random times).
+#[allow(dead_code)] // each bench uses its own part
+pub const FRAME_SETS: usize = 8;
+
+/// Wall time of `iters` iterations of a frame set's frames, each frame played for every instance
+/// (as a game loop does) by `play(their times, a part, b part)`. `a` and `b` hold
+/// `a_per` and `b_per` items per instance.
+///
+/// One thread is a plain loop. Two take half the instances each, always the same half
+/// (`broadcast` runs once on each pool thread, by index), so an instance's state stays in
+/// one core's cache from frame to frame, as a job system with affinity keeps it; both
+/// threads stay up for the whole run and meet at a spinning barrier after every frame,
+/// as a game's frame does. Timing the whole run, not one wake-up of the pool per
+/// iteration, measures the play and not the scheduler of this virtual machine.
+#[allow(clippy::too_many_arguments, dead_code)]
+pub fn timed<A: Send, B: Send>(
+    pool: &rayon::ThreadPool,
+    threads: usize,
+    players: usize,
+    iters: u64,
+    sets: &[Vec<Vec<f64>>],
+    a: &mut [A],
+    a_per: usize,
+    b: &mut [B],
+    b_per: usize,
+    play: &(impl Fn(&[f64], &mut [A], &mut [B]) + Sync),
+) -> Duration {
+    let frames = || (0..iters as usize).flat_map(|i| sets[i % sets.len()].iter());
+    if threads == 1 {
+        let start = Instant::now();
+        for ts in frames() {
+            play(ts, a, b);
+        }
+        return start.elapsed();
+    }
+    assert_eq!(threads, pool.current_num_threads());
+    let chunk = players / threads;
+    let parts: Vec<Mutex<(&mut [A], &mut [B])>> = a
+        .chunks_mut(chunk * a_per)
+        .zip(b.chunks_mut(chunk * b_per))
+        .map(Mutex::new)
+        .collect();
+    let arrived = AtomicUsize::new(0);
+    let start = Instant::now();
+    pool.broadcast(|ctx| {
+        let k = ctx.index();
+        let mut part = parts[k].lock().unwrap();
+        let (a, b) = &mut *part;
+        for (f, ts) in frames().enumerate() {
+            play(&ts[k * chunk..(k + 1) * chunk], a, b);
+            arrived.fetch_add(1, Ordering::AcqRel);
+            while arrived.load(Ordering::Acquire) < (f + 1) * threads {
+                std::hint::spin_loop();
+            }
+        }
+    });
+    start.elapsed()
 }

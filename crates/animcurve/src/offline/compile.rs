@@ -9,7 +9,8 @@ use crate::clip::{AnyChannel, Clip};
 use crate::extrapolation::Query;
 use crate::rotation::{angle_between, RotationChannel};
 use crate::runtime::compiled::{
-    hermite_value, hermite_weights, CompiledClip, GridCell, GRID_CELLS_MAX, GRID_CELLS_PER_SEGMENT,
+    hermite_value, hermite_weights, rotation_slot, row_len, CompiledClip, GridCell, GRID_CELLS_MAX,
+    GRID_CELLS_PER_SEGMENT,
 };
 
 /// The bound on the angle between a tabulated rotation and the track's own (radians).
@@ -23,7 +24,10 @@ fn rotation_hermite_numbers(track: &RotationChannel, a: f64, b: f64) -> [[f64; 4
     // Each with its own query: at the key range's ends value and velocity come from
     // different sides of the contract (the key; the extrapolation's turning).
     let (q0, w0) = (track.sample(a, Query::Value).0, track.sample(a, Query::Derivative).1);
-    let (mut q1, w1) = (track.sample(b, Query::ValueLeft).0, track.sample(b, Query::DerivativeLeft).1);
+    let (mut q1, w1) = (
+        track.sample(b, Query::ValueLeft).0,
+        track.sample(b, Query::DerivativeLeft).1,
+    );
     let mut dq1 = q1 * DQuat::from_xyzw(w1.x, w1.y, w1.z, 0.0) * 0.5;
     if q0.dot(q1) < 0.0 {
         q1 = -q1;
@@ -41,16 +45,11 @@ const CHECK_AT: [f64; 5] = [0.125, 0.25, 0.5, 0.75, 0.875];
 /// points: the error between them can be larger than at them, so the refinement aims
 /// below the bound the final check holds the table to.
 fn rotation_span_holds(track: &RotationChannel, a: f64, b: f64) -> bool {
-    let h = rotation_hermite_numbers(track, a, b);
-    let mut row = [0f32; 16];
-    for (j, part) in h.iter().enumerate() {
-        for (k, v) in part.iter().enumerate() {
-            row[4 * j + k] = *v as f32;
-        }
-    }
+    let mut row = vec![0f32; row_len(0, 1)];
+    store_rotation(&mut row, 0, 0, &rotation_hermite_numbers(track, a, b));
     CHECK_AT.iter().all(|u| {
         let t = a + (b - a) * u;
-        let got = tabulated_rotation(&row, 4, 0, hermite_weights(*u));
+        let got = tabulated_rotation(&row, 0, 0, hermite_weights(*u));
         // NaN (a rotation the table cannot hold) fails too.
         !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
     })
@@ -84,18 +83,22 @@ fn refine_for_rotations(knots: Vec<f64>, tracks: &[RotationChannel], max_segment
     out
 }
 
-/// `w x y z` from four stored `f32` numbers' Hermite at weights `w`, normalized.
-fn tabulated_rotation(row: &[f32], columns: usize, first: usize, w: [f32; 3]) -> DQuat {
-    let c = |k: usize| {
-        hermite_value(
-            row[first + k],
-            row[columns + first + k],
-            row[2 * columns + first + k],
-            row[3 * columns + first + k],
-            w,
-        ) as f64
-    };
+/// Rotation track `r`'s rotation from its stored `f32` numbers in `row` (after `scalars`
+/// channels) at weights `w`: the components' Hermite as the runtime computes it,
+/// normalized in `f64`.
+fn tabulated_rotation(row: &[f32], scalars: usize, r: usize, w: [f32; 3]) -> DQuat {
+    let at = |j: usize, k: usize| row[rotation_slot(scalars, r, j, k)];
+    let c = |k: usize| hermite_value(at(0, k), at(1, k), at(2, k), at(3, k), w) as f64;
     DQuat::from_xyzw(c(1), c(2), c(3), c(0)).normalize()
+}
+
+/// Write track `r`'s numbers `h` (per Hermite number, `w x y z`) into `row`.
+fn store_rotation(row: &mut [f32], scalars: usize, r: usize, h: &[[f64; 4]; 4]) {
+    for (j, part) in h.iter().enumerate() {
+        for (k, v) in part.iter().enumerate() {
+            row[rotation_slot(scalars, r, j, k)] = *v as f32;
+        }
+    }
 }
 
 /// The table never grows past this many bytes; channels that would push it further are
@@ -128,12 +131,10 @@ impl CompiledClip {
         let n = clip.len();
         let channels = clip.channels().to_vec();
         let rotations = clip.rotations().to_vec();
-        // One column per scalar channel, then four (w x y z) per rotation track.
-        let columns = n + 4 * rotations.len();
         let mut exact: Vec<usize> = Vec::new();
         let mut exact_rotations: Vec<usize> = Vec::new();
         let (a, b) = range;
-        let max_segments = TABLE_LIMIT_BYTES / (16 * columns.max(1));
+        let max_segments = TABLE_LIMIT_BYTES / (4 * row_len(n, rotations.len()).max(1));
         let mut knots: Vec<f64> = vec![a, b];
         // Merge a track's breakpoints into the knots; false when they would be too many.
         let merge = |points: Option<Vec<f64>>, knots: &mut Vec<f64>| -> bool {
@@ -171,28 +172,28 @@ impl CompiledClip {
         let knots = refine_for_rotations(knots, &tabulated, max_segments);
         let segments = knots.len().saturating_sub(1);
         let inv_len: Vec<f64> = knots.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        let mut table = vec![0.0f32; segments * 4 * columns];
+        let row_len = row_len(n, rotations.len());
+        let mut table = vec![0.0f32; segments * row_len];
         for (k, w) in knots.windows(2).enumerate() {
-            let row = &mut table[k * 4 * columns..(k + 1) * 4 * columns];
+            let row = &mut table[k * row_len..(k + 1) * row_len];
             for (c, ch) in channels.iter().enumerate() {
                 if exact.contains(&c) {
                     continue;
                 }
                 let h = hermite_numbers(ch, w[0], w[1]);
                 for (j, v) in h.iter().enumerate() {
-                    row[j * columns + c] = *v as f32;
+                    row[j * n + c] = *v as f32;
                 }
             }
             for (r, track) in rotations.iter().enumerate() {
-                if exact_rotations.contains(&r) {
-                    continue;
+                if !exact_rotations.contains(&r) {
+                    store_rotation(row, n, r, &rotation_hermite_numbers(track, w[0], w[1]));
                 }
-                let h = rotation_hermite_numbers(track, w[0], w[1]);
-                for (j, part) in h.iter().enumerate() {
-                    for (k, v) in part.iter().enumerate() {
-                        row[j * columns + n + 4 * r + k] = *v as f32;
-                    }
-                }
+            }
+            // Padding lanes of the last block: a unit quaternion standing still, so their
+            // (discarded) lanes compute like the others.
+            for r in rotations.len()..rotations.len().next_multiple_of(8) {
+                store_rotation(row, n, r, &[[1.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]]);
             }
         }
         let shortest = knots.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
@@ -247,7 +248,7 @@ impl CompiledClip {
     /// `f32`) is evaluated exactly from then on.
     fn check(&mut self) {
         let n = self.channels.len();
-        let columns = self.columns();
+        let row_len = row_len(n, self.rotations.len());
         let mut failed: Vec<usize> = Vec::new();
         let mut failed_rotations: Vec<usize> = Vec::new();
         for k in 0..self.inv_len.len() {
@@ -258,12 +259,12 @@ impl CompiledClip {
                     continue;
                 }
                 let w = hermite_weights((t - a) * self.inv_len[k]);
-                let row = &self.table[k * 4 * columns..(k + 1) * 4 * columns];
+                let row = &self.table[k * row_len..(k + 1) * row_len];
                 for c in 0..n {
                     if self.exact.contains(&c) || failed.contains(&c) {
                         continue;
                     }
-                    let got = hermite_value(row[c], row[columns + c], row[2 * columns + c], row[3 * columns + c], w);
+                    let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
                     if !within_bound(got as f64, self.channels[c].evaluate(t)) {
                         failed.push(c);
                     }
@@ -272,11 +273,11 @@ impl CompiledClip {
                     if self.exact_rotations.contains(&r) || failed_rotations.contains(&r) {
                         continue;
                     }
-                    let got = tabulated_rotation(row, columns, n + 4 * r, w);
+                    let got = tabulated_rotation(row, n, r, w);
                     let error = angle_between(got, track.evaluate(t));
                     // Half the bound at the check points, as the refinement aimed (the
                     // error between them is larger); NaN fails too.
-                    if !(error <= 0.5 * ROTATION_BOUND) {
+                    if error.is_nan() || error > 0.5 * ROTATION_BOUND {
                         failed_rotations.push(r);
                     }
                 }

@@ -301,7 +301,14 @@ impl RotationChannel {
     /// Times in `[a, b]` where the track may bend or jump, over every copy its
     /// extrapolation makes (as [`crate::AnyChannel::breakpoints`]); `None` past `limit`.
     pub fn breakpoints(&self, a: f64, b: f64, limit: usize) -> Option<Vec<f64>> {
-        crate::clip::any::breakpoints_of(self.times.len(), |i| self.times[i], (self.before, self.after), a, b, limit)
+        crate::clip::any::breakpoints_of(
+            self.times.len(),
+            |i| self.times[i],
+            (self.before, self.after),
+            a,
+            b,
+            limit,
+        )
     }
 
     /// Unit ends: the time mapping's `cycle_offset` value offset is then the copy number.

@@ -24,7 +24,8 @@
 //! assert!((pose[0] - 1.1).abs() < 1e-6);
 //! ```
 
-use crate::runtime::{normalize_quaternions, PlaybackError};
+use crate::runtime::rotation_lanes;
+use crate::runtime::PlaybackError;
 
 /// `out = a + w (b - a)`, row by row: a straight vector loop, compiled for AVX2 as well
 /// as the baseline and picked at run time (no fused multiply-add, so the bits agree).
@@ -57,7 +58,9 @@ fn sample_rows(baked: &BakedClip, times: &[f64], poses: &mut [f32]) {
         }
         for (pose, &(row, next, w)) in block.chunks_exact_mut(c).zip(&at) {
             lerp(&baked.data[row..row + c], &baked.data[next..next + c], w, pose);
-            normalize_quaternions(&mut pose[baked.scalars..]);
+            if c > baked.scalars {
+                rotation_lanes::normalize(&mut pose[baked.scalars..], rotation_lanes::vector_lanes());
+            }
         }
     }
 }
@@ -128,8 +131,8 @@ impl BakedClip {
         }
         let (row, next, w) = self.rows_at(t);
         lerp_rows(&self.data[row..row + n], &self.data[next..next + n], w, &mut pose[..n]);
-        if n == self.channels {
-            normalize_quaternions(&mut pose[self.scalars..n]);
+        if n == self.channels && n > self.scalars {
+            rotation_lanes::normalize(&mut pose[self.scalars..n], rotation_lanes::vector_lanes());
         }
     }
 

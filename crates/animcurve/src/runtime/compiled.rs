@@ -33,7 +33,8 @@
 
 use crate::clip::AnyChannel;
 use crate::rotation::RotationChannel;
-use crate::runtime::{normalize_quaternions, write_rotation, PlaybackError};
+use crate::runtime::rotation_lanes::{self, BLOCK as ROTATION_BLOCK};
+use crate::runtime::{write_rotation, PlaybackError};
 
 /// The weights of the three stored changes at `u` in `[0, 1]`: the value is
 /// `p0 + w[0] (p1 - p0) + w[1] m0 + w[2] m1` (the Hermite form with `p1` written as a change).
@@ -70,9 +71,11 @@ pub struct CompiledClip {
     /// No grid cell holds more than one knot (the grid was not capped), so the cell and
     /// its split name the segment without a scan.
     pub(crate) grid_single: bool,
-    /// Per segment `4 * channels` numbers: every channel's `p0`, then `p1 - p0`, `m0`, `m1`.
-    /// Storing the change rather than `p1` keeps the `f32` rounding proportional to how much
-    /// the curve moves in the segment, not to how large its values are.
+    /// Per segment a row of [`row_len`](Self::row_len) numbers: every channel's `p0`, then
+    /// `p1 - p0`, `m0`, `m1`; then the rotation tracks' four numbers per component in
+    /// blocks of eight tracks ([`rotation_slot`]). Storing the change rather than `p1`
+    /// keeps the `f32` rounding proportional to how much the curve moves in the segment,
+    /// not to how large its values are.
     pub(crate) table: Vec<f32>,
     /// The channels, for what the table does not hold.
     pub(crate) channels: Vec<AnyChannel>,
@@ -82,6 +85,24 @@ pub struct CompiledClip {
     pub(crate) exact: Vec<usize>,
     /// Rotation tracks always evaluated exactly.
     pub(crate) exact_rotations: Vec<usize>,
+}
+
+// Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`), component-major
+// inside it: for each of the four Hermite numbers, the eight `w`, the eight `x`, `y`, `z`
+// (128 numbers a block). So the blend, the normalization and the interleaving into
+// `w x y z` each work on eight tracks at once, one vector lane per track.
+
+/// Where in a row Hermite number `j` (`p0`, `p1 - p0`, `m0`, `m1`) of component `k`
+/// (`w x y z`) of rotation track `r` is, after `scalars` channels.
+#[inline(always)]
+pub(crate) fn rotation_slot(scalars: usize, r: usize, j: usize, k: usize) -> usize {
+    const B: usize = ROTATION_BLOCK;
+    4 * scalars + 16 * B * (r / B) + 4 * B * j + B * k + r % B
+}
+
+/// Numbers in a row for `scalars` channels and `rotations` tracks (blocks padded to eight).
+pub(crate) fn row_len(scalars: usize, rotations: usize) -> usize {
+    4 * scalars + 16 * ROTATION_BLOCK * rotations.div_ceil(ROTATION_BLOCK)
 }
 
 /// One cell of the segment grid: the segment holding the cell's start, and the next knot
@@ -138,6 +159,11 @@ impl CompiledClip {
     /// Values in a pose: one per scalar channel, then four (`w x y z`) per rotation track.
     pub fn columns(&self) -> usize {
         self.channels.len() + 4 * self.rotations.len()
+    }
+
+    /// Numbers in one segment's row of the table.
+    fn row_len(&self) -> usize {
+        row_len(self.channels.len(), self.rotations.len())
     }
 
     /// The clip's play range.
@@ -288,7 +314,14 @@ impl CompiledClip {
             }
             group_weights(&us, &mut weights);
             let group_poses = &mut poses[first * n..end * n];
-            blend_group(&self.table, &found[..end - first], &weights, self.len(), group_poses);
+            blend_group(
+                &self.table,
+                self.row_len(),
+                &found[..end - first],
+                &weights,
+                self.len(),
+                group_poses,
+            );
             // Most groups have nothing left for the channels: skip the pass.
             if !self.exact.is_empty() || !self.exact_rotations.is_empty() || found[..end - first].contains(&None) {
                 for (j, i) in (first..end).enumerate() {
@@ -303,9 +336,9 @@ impl CompiledClip {
     /// A pose from its segment and weights (or the exact path without a segment).
     #[inline]
     fn finish(&self, segment: Option<usize>, w: [f32; 3], t: f64, pose: &mut [f32]) {
-        let n = self.columns();
+        let row = self.row_len();
         if let Some(k) = segment {
-            blend(&self.table[k * 4 * n..(k + 1) * 4 * n], w, self.len(), pose);
+            blend(&self.table[k * row..(k + 1) * row], w, self.len(), pose);
         }
         self.finish_exact(segment, t, pose);
     }
@@ -342,12 +375,18 @@ impl CompiledClip {
 /// without a segment are skipped): one run-time CPU dispatch for the group, and the blend
 /// inlined into the loop.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend_group(table: &[f32], found: &[Option<usize>], weights: &[[f32; 3]], scalars: usize, poses: &mut [f32]) {
+fn blend_group(
+    table: &[f32],
+    row: usize,
+    found: &[Option<usize>],
+    weights: &[[f32; 3]],
+    scalars: usize,
+    poses: &mut [f32],
+) {
     let n = poses.len() / found.len().max(1);
     for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
         if let Some(k) = *segment {
-            blend_row(&table[k * 4 * n..(k + 1) * 4 * n], w, pose);
-            normalize_quaternions(&mut pose[scalars..]);
+            blend_pose(&table[k * row..(k + 1) * row], w, scalars, pose);
         }
     }
 }
@@ -360,17 +399,33 @@ fn group_weights(us: &[f64; 32], out: &mut [[f32; 3]; 32]) {
     }
 }
 
-/// Every column's value over one segment's row, eight to a vector, then the rotation
-/// tracks' columns (after the first `scalars`) normalized; compiled for AVX2 as well as
-/// the baseline and picked at run time (no fused multiply-adds, so both give the bits
-/// [`hermite_value`] gives).
+/// A whole pose from one segment's row: the first `scalars` values, then the rotation
+/// tracks; compiled for AVX2 as well as the baseline and picked at run time (no fused
+/// multiply-adds, so both give the bits [`hermite_value`] gives).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
-    blend_row(row, w, pose);
-    normalize_quaternions(&mut pose[scalars..]);
+    blend_pose(row, w, scalars, pose)
 }
 
 /// The body of [`blend`], inlined into each CPU-specific copy of its callers.
+#[inline(always)]
+fn blend_pose(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
+    let (values, rotations) = pose.split_at_mut(scalars);
+    blend_row(&row[..4 * scalars], w, values);
+    if rotations.is_empty() {
+        return;
+    }
+    let vector = rotation_lanes::vector_lanes();
+    let blocks = &row[4 * scalars..];
+    for (block, out) in blocks
+        .chunks_exact(16 * ROTATION_BLOCK)
+        .zip(rotations.chunks_mut(4 * ROTATION_BLOCK))
+    {
+        rotation_lanes::hermite_block(block, w, out, vector);
+    }
+}
+
+/// The row of scalar channels, eight to a vector.
 #[inline(always)]
 fn blend_row(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
     let n = pose.len();

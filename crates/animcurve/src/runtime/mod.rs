@@ -5,6 +5,7 @@
 pub mod baked;
 pub mod compiled;
 pub mod packed;
+pub(crate) mod rotation_lanes;
 
 /// The one shape every playback form has: a form is shared and read-only; each playing
 /// instance keeps its own [`Instance`](Playback::Instance) (4 bytes for a compiled clip,
@@ -59,19 +60,6 @@ pub trait Playback {
             self.pose_at(t, instance, pose)?;
         }
         Ok(())
-    }
-}
-
-/// Normalize the quaternions (`w x y z`, one after another) that fill `values`: the
-/// rotation part of a pose after a blend of its components. A zero quaternion stays
-/// zero-divided (NaN), as the f64 path gives NaN for what has no rotation.
-#[inline(always)]
-pub(crate) fn normalize_quaternions(values: &mut [f32]) {
-    for q in values.chunks_exact_mut(4) {
-        let inverse = 1.0 / (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
-        for x in q {
-            *x *= inverse;
-        }
     }
 }
 
