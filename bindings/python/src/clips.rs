@@ -9,7 +9,7 @@ use animcurve::compiled::{CompiledClip as RsCompiled, CompiledInstance};
 use animcurve::compress::{compress_clip_preferring, Prefer};
 use animcurve::fit::fit_clip;
 use animcurve::{AnyChannel, Clip as RsClip, Cursor, PlayMode, Player as RsPlayer, Pose, Query};
-use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArrayDyn};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::channels::{Channel, DETACH_ABOVE};
@@ -141,12 +141,85 @@ impl Clip {
     fn names(&self) -> Vec<String> {
         self.inner.names().to_vec()
     }
+    /// The rotation tracks' names, in order (they are not among `names`, the channels').
+    #[getter]
+    fn rotation_names(&self) -> Vec<String> {
+        self.inner.rotation_names().to_vec()
+    }
+    /// Rotation track `key`: its name, or its index.
+    fn rotation(&self, key: &Bound<'_, PyAny>) -> PyResult<crate::rotations::RotationChannel> {
+        let index = if let Ok(i) = key.extract::<isize>() {
+            let n = self.inner.rotation_count() as isize;
+            let j = if i < 0 { i + n } else { i };
+            if j < 0 || j >= n {
+                return Err(index_err(format!(
+                    "rotation track {i} out of range: the clip has {n} rotation tracks"
+                )));
+            }
+            j as usize
+        } else {
+            let name: String = key.extract()?;
+            match self.inner.track(&name) {
+                Some(animcurve::Track::Rotation(r)) => r,
+                Some(animcurve::Track::Scalar(_)) => {
+                    return Err(key_err(format!("'{name}' is a channel, not a rotation track (use clip['{name}'])")))
+                }
+                None => return Err(key_err(format!("no rotation track named '{name}'"))),
+            }
+        };
+        Ok(crate::rotations::RotationChannel {
+            inner: self.inner.rotations()[index].clone(),
+        })
+    }
+    /// This clip with `track` added as a rotation track called `name`.
+    fn with_rotation(&self, name: String, track: crate::rotations::RotationChannel) -> PyResult<Clip> {
+        let mut clip = (*self.inner).clone();
+        clip.push_rotation(name, track.inner).map_err(err)?;
+        Ok(Clip {
+            inner: Arc::new(clip),
+            bvh: self.bvh.clone(),
+        })
+    }
+    /// Every rotation track at every time: an array (times, tracks, 4) of `w x y z`.
+    fn evaluate_rotations<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        let tracks = self.inner.rotations();
+        let mut out = Vec::with_capacity(times.len() * tracks.len() * 4);
+        for &t in &times {
+            for track in tracks {
+                let q = track.evaluate(t);
+                out.extend([q.w, q.x, q.y, q.z]);
+            }
+        }
+        PyArray1::from_vec(py, out).reshape([times.len(), tracks.len(), 4])
+    }
+    /// For a clip read from BVH: the same motion with each rotating joint's angles as one
+    /// rotation track (`joint.rotation`, a key per frame, slerped) and its translations as
+    /// channels, the layout `animcurve pose` plays with the BVH as the rig.
+    fn to_rotation_tracks(&self) -> PyResult<Clip> {
+        let b = self
+            .bvh
+            .as_ref()
+            .ok_or_else(|| err("only a clip read from a BVH file has a hierarchy to make rotation tracks from"))?;
+        let times: Vec<f64> = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
+        let (_, tracks) = b.rig().rotation_clip(&self.inner, &times).map_err(err)?;
+        Ok(Clip {
+            inner: Arc::new(tracks),
+            bvh: None,
+        })
+    }
     #[getter]
     fn range(&self) -> (f64, f64) {
         self.inner.range()
     }
     fn __repr__(&self) -> String {
-        format!("Clip({} channels, range={:?})", self.inner.len(), self.inner.range())
+        match self.inner.rotation_count() {
+            0 => format!("Clip({} channels, range={:?})", self.inner.len(), self.inner.range()),
+            r => format!(
+                "Clip({} channels, {r} rotation tracks, range={:?})",
+                self.inner.len(),
+                self.inner.range()
+            ),
+        }
     }
     /// Values at `times` as an array of shape (len(times), len(clip)).
     fn evaluate<'py>(&self, py: Python<'py>, times: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyArray2<f64>>> {
@@ -339,9 +412,10 @@ pub(crate) struct CompiledClip {
 
 #[pymethods]
 impl CompiledClip {
-    /// Values at `times` as float32, shape (len(times), channels).
+    /// Values at `times` as float32, shape (len(times), values): one column per channel,
+    /// then four (`w x y z`, unit) per rotation track.
     fn sample<'py>(&mut self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
-        let n = self.inner.len();
+        let n = self.inner.columns();
         let mut out = vec![0.0f32; times.len() * n];
         for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
             self.inner.pose_at(t, &mut self.ctx, row).map_err(err)?;
@@ -379,7 +453,8 @@ impl BakedClip {
             .collect();
         PyArray1::from_vec(py, data).reshape([self.inner.frames(), n])
     }
-    /// Values at `times` (the two nearest frames interpolated), shape (len(times), channels).
+    /// Values at `times` (the two nearest frames interpolated; rotation tracks' four
+    /// columns `w x y z` normalized after, an nlerp), shape (len(times), values).
     fn sample<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.inner.len();
         let mut out = vec![0.0f32; times.len() * n];

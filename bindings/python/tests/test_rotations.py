@@ -247,3 +247,65 @@ def test_rotation_tracks_of_a_bvh_clip_are_its_angles_as_rotations(path):
     want = wxyz(Rotation.from_euler(order, angles, degrees=True))
     assert same_rotation(channel.evaluate(times), want, 1e-9)
     assert animcurve.load(SHARED / "../cse169/sample.anim").rotation_tracks() == []
+
+
+def angles_between(a, b):
+    """Rotation angles (radians) between rows of unit quaternions, by scipy."""
+    ra = Rotation.from_quat(np.roll(a, -1, axis=-1))
+    rb = Rotation.from_quat(np.roll(b, -1, axis=-1))
+    return (ra.inv() * rb).magnitude()
+
+
+def test_a_clip_holds_rotation_tracks_saves_them_and_plays_them(tmp_path):
+    from scipy.spatial.transform import Slerp
+
+    times, q = random_keys(12, 8)
+    clip = animcurve.Clip({"x": animcurve.Channel([animcurve.Key(0, 1)])}, range=(times[0], times[-1]))
+    clip = clip.with_rotation("hip.rotation", animcurve.RotationChannel(times, q))
+    assert clip.rotation_names == ["hip.rotation"] and clip.names == ["x"] and len(clip) == 1
+    assert "1 rotation tracks" in repr(clip)
+    ts = np.linspace(times[0], times[-1], 301)
+    slerp = Slerp(times, Rotation.from_quat(np.roll(q, -1, axis=-1)))
+    got = clip.evaluate_rotations(ts)
+    assert got.shape == (301, 1, 4)
+    assert np.max(angles_between(got[:, 0], wxyz(slerp(ts)))) < 1e-12
+    # Saved as an .anim (version 2) and read back: the same track.
+    path = tmp_path / "tracks.anim"
+    clip.save(path)
+    assert path.read_text().startswith("animation {\n  version 2\n")
+    back = animcurve.load(path)
+    assert back.rotation_names == ["hip.rotation"]
+    assert np.array_equal(back.evaluate_rotations(ts), got)
+    # The compiled form: one column per channel, then w x y z, within 1e-5 rad.
+    compiled = clip.compile().sample(ts)
+    assert compiled.shape == (301, 5)
+    assert np.max(angles_between(compiled[:, 1:].astype(np.float64), got[:, 0])) <= 1e-5
+    baked = clip.bake(30.0).sample(ts)
+    assert np.allclose(np.linalg.norm(baked[:, 1:], axis=1), 1.0, atol=1e-6)
+    with pytest.raises(KeyError, match="'x' is a channel, not a rotation track"):
+        clip.rotation("x")
+    with pytest.raises(IndexError, match="rotation track 3 out of range: the clip has 1 rotation tracks"):
+        clip.rotation(3)
+    with pytest.raises(animcurve.AnimcurveError, match="already in the clip"):
+        clip.with_rotation("x", animcurve.RotationChannel(times, q))
+
+
+@pytest.mark.parametrize("path", sorted(SHARED.glob("*.bvh"))[:1] if SHARED.is_dir() else [], ids=lambda p: p.name)
+def test_a_bvh_clip_as_rotation_tracks_is_scipys_rotation_of_each_frame(path):
+    clip = animcurve.load(path)
+    tracks = clip.to_rotation_tracks()
+    triples = {name: (order, ch) for name, order, ch in clip.rotation_tracks()}
+    assert set(triples) <= set(tracks.rotation_names)
+    frames = len(next(iter(triples.values()))[1])
+    times = np.arange(frames) * (clip.range[1] / (frames - 1))
+    ours = tracks.evaluate_rotations(times)
+    for i, name in enumerate(tracks.rotation_names):
+        if name not in triples:
+            continue
+        order, _ = triples[name]
+        joint = name[: -len(".rotation")]
+        cols = [clip.names.index(n) for n in clip.names if n.startswith(joint + ".") and n.endswith("rotation")]
+        want = wxyz(Rotation.from_euler(order, clip.evaluate(times)[:, cols], degrees=True))
+        assert np.max(angles_between(ours[:, i], want)) < 1e-9, name
+    with pytest.raises(animcurve.AnimcurveError, match="only a clip read from a BVH"):
+        tracks.to_rotation_tracks()
