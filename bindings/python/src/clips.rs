@@ -162,7 +162,9 @@ impl Clip {
             match self.inner.track(&name) {
                 Some(animcurve::Track::Rotation(r)) => r,
                 Some(animcurve::Track::Scalar(_)) => {
-                    return Err(key_err(format!("'{name}' is a channel, not a rotation track (use clip['{name}'])")))
+                    return Err(key_err(format!(
+                        "'{name}' is a channel, not a rotation track (use clip['{name}'])"
+                    )))
                 }
                 None => return Err(key_err(format!("no rotation track named '{name}'"))),
             }

@@ -59,7 +59,7 @@ pub mod compress {
         CompressError, CompressedChannel, CompressedParts, CompressionReport, Method, DESCRIPTION_BYTES,
     };
     pub use crate::offline::compress::{
-        compress, compress_clip, compress_clip_preferring, compress_preferring, Prefer,
+        compress, compress_channel, compress_clip, compress_clip_preferring, compress_preferring, Prefer,
     };
 }
 

@@ -14,8 +14,8 @@ use super::*;
 #[derive(clap::Args, Debug)]
 pub struct AccuracyArgs {
     /// Maximum absolute error for every channel (positions: the file's units).
-    #[arg(long, allow_hyphen_values = true)]
-    tolerance: f64,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "world_tolerance")]
+    tolerance: Option<f64>,
     /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
     #[arg(long, allow_hyphen_values = true)]
     rotation_tolerance: Option<f64>,
@@ -29,16 +29,22 @@ pub struct AccuracyArgs {
     /// in the rotation channels; every frame's rotation kept).
     #[arg(long)]
     euler_filter: bool,
+    /// Instead of --tolerance, for a BVH: the largest distance (file units) any joint, and
+    /// any point --shell units out along a joint's local axes, may move from the source pose
+    /// at any frame; each channel's tolerance is chosen to keep it, and the result measured.
+    #[arg(long, allow_hyphen_values = true, conflicts_with_all = ["tolerance", "rotation_tolerance"])]
+    world_tolerance: Option<f64>,
+    /// With --world-tolerance: the virtual points' distance from their joint (ACL's shell).
+    #[arg(long, default_value_t = 3.0, allow_hyphen_values = true)]
+    shell: f64,
 }
 
 impl AccuracyArgs {
     /// Checked: the tolerance for a channel by name (rotations may have their own).
     fn tolerance_for(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
-        animcurve::fit::check_accuracy(self.tolerance, self.rotation_tolerance, self.rate).map_err(flag_error)?;
-        Ok(animcurve::fit::tolerance_by_name(
-            self.tolerance,
-            self.rotation_tolerance,
-        ))
+        let tolerance = self.tolerance.unwrap_or(0.0);
+        animcurve::fit::check_accuracy(tolerance, self.rotation_tolerance, self.rate).map_err(flag_error)?;
+        Ok(animcurve::fit::tolerance_by_name(tolerance, self.rotation_tolerance))
     }
 }
 
@@ -117,12 +123,42 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     } else {
         load_filtered(&args.input, args.accuracy.euler_filter)?
     };
-    let bar = progress_bar(clip.len() + clip.rotation_count(), "fitting");
+    let period = 1.0 / args.accuracy.rate;
     let started = std::time::Instant::now();
-    let (fitted, reports) = animcurve::fit::fit_clip(&clip, tolerance_for, 1.0 / args.accuracy.rate, |_| bar.inc(1))
-        .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+    let mut world = None;
+    let (fitted, reports) = if let Some(w) = args.accuracy.world_tolerance {
+        if quaternions {
+            return Err(message(
+                "--world-tolerance works on a BVH's Euler channels; use it with --rotations euler".to_string(),
+            ));
+        }
+        let (rig, fitted, reports, report) = super::world::reduce_to_world(
+            &args.input,
+            args.accuracy.euler_filter,
+            w,
+            args.accuracy.shell,
+            |clip, i, t| {
+                animcurve::fit::fit_channel(clip, i, t, period)
+                    .map(|(ch, report)| (AnyChannel::Keyframe(ch), report))
+                    .map_err(|e| format!("channel {}: {e}", clip.names()[i]))
+            },
+        )?;
+        world = Some((rig, report));
+        (fitted, reports)
+    } else {
+        let bar = progress_bar(clip.len() + clip.rotation_count(), "fitting");
+        let fitted = animcurve::fit::fit_clip(&clip, tolerance_for, period, |_| bar.inc(1))
+            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+        bar.finish_and_clear();
+        fitted
+    };
+    let bar = progress_bar(clip.rotation_count(), "fitting rotation tracks");
     let (fitted, rotation_reports) = if quaternions {
-        let degrees = args.accuracy.rotation_tolerance.unwrap_or(args.accuracy.tolerance);
+        let degrees = args
+            .accuracy
+            .rotation_tolerance
+            .or(args.accuracy.tolerance)
+            .unwrap_or(0.0);
         let how = match args.rotation_curve {
             RotationCurve::Spline => animcurve::rotation::RotationInterpolation::Spline,
             RotationCurve::Linear => animcurve::rotation::RotationInterpolation::Linear,
@@ -197,6 +233,9 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     }
     if quaternions {
         rotation_fit_summary(&mut out, &fitted, &rotation_reports, args.accuracy.verbose);
+    }
+    if let Some((rig, report)) = &world {
+        super::world::world_summary(&mut out, rig, report);
     }
     let _ = writeln!(out, "wrote {}", args.output.display());
     print!("{out}");
@@ -293,8 +332,6 @@ pub struct CompressArgs {
 pub fn compress(args: &CompressArgs) -> Result<()> {
     output_format(&args.output, "compress", &[Format::Acz])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
-    let clip = load_filtered(&args.input, args.accuracy.euler_filter)?;
-    let bar = progress_bar(clip.len(), "compressing");
     let started = std::time::Instant::now();
     use animcurve::compress::{compress_clip_preferring, Prefer};
     let prefer = if args.for_playback {
@@ -302,10 +339,31 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
     } else {
         Prefer::Size
     };
-    let packed = compress_clip_preferring(&clip, tolerance_for, 1.0 / args.accuracy.rate, prefer, |_| bar.inc(1))
-        .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+    let period = 1.0 / args.accuracy.rate;
+    let mut world = None;
+    let packed = if let Some(w) = args.accuracy.world_tolerance {
+        let (rig, packed, _, report) = super::world::reduce_to_world(
+            &args.input,
+            args.accuracy.euler_filter,
+            w,
+            args.accuracy.shell,
+            |clip, i, t| {
+                animcurve::compress::compress_channel(clip, i, t, period, prefer)
+                    .map(|c| (AnyChannel::Compressed(c), ()))
+                    .map_err(|e| format!("channel {}: {e}", clip.names()[i]))
+            },
+        )?;
+        world = Some((rig, report));
+        packed
+    } else {
+        let clip = load_filtered(&args.input, args.accuracy.euler_filter)?;
+        let bar = progress_bar(clip.len(), "compressing");
+        let packed = compress_clip_preferring(&clip, tolerance_for, period, prefer, |_| bar.inc(1))
+            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+        bar.finish_and_clear();
+        packed
+    };
     let seconds = started.elapsed().as_secs_f64();
-    bar.finish_and_clear();
     animcurve_io::acz::save(&args.output, &packed)?;
     let mut out = String::new();
     let (mut bytes, mut raw, mut samples) = (0usize, 0usize, 0usize);
@@ -352,6 +410,9 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
     );
     if let Some((e, name, at)) = worst {
         let _ = writeln!(out, "worst: {name}, error {} at t={}", format_f64(e), format_f64(at));
+    }
+    if let Some((rig, report)) = &world {
+        super::world::world_summary(&mut out, rig, report);
     }
     let _ = writeln!(out, "wrote {}", args.output.display());
     print!("{out}");

@@ -4,6 +4,7 @@
 mod build;
 mod draw;
 mod inspect;
+mod world;
 
 pub use build::*;
 pub use draw::*;

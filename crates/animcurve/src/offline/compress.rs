@@ -422,6 +422,38 @@ pub fn compress_clip(
     compress_clip_preferring(clip, tolerance_for, period, Prefer::Size, progress)
 }
 
+/// Channel `index` of `clip` compressed under `tolerance`: a raw or compressed channel
+/// from its samples, any other kind sampled every `period` seconds over its key range
+/// (or the clip's range); its extrapolation kept.
+pub fn compress_channel(
+    clip: &crate::Clip,
+    index: usize,
+    tolerance: f64,
+    period: f64,
+    prefer: Prefer,
+) -> Result<CompressedChannel, CompressError> {
+    let ch = &clip.channels()[index];
+    let (start, step, values): (f64, f64, Vec<f64>) = match ch {
+        crate::AnyChannel::Raw(r) => (r.start(), r.period(), r.values().to_vec()),
+        crate::AnyChannel::Compressed(c) => (
+            c.timing().0,
+            c.timing().1,
+            (0..c.len()).map(|k| c.sample_value(k)).collect(),
+        ),
+        other => {
+            let (a, b) = other.key_range().unwrap_or(clip.range());
+            let count = crate::limits::samples_over(b - a, period)?;
+            (
+                a,
+                period,
+                (0..count).map(|k| other.evaluate(a + k as f64 * period)).collect(),
+            )
+        }
+    };
+    let (before, after) = ch.extrapolation();
+    compress_preferring(start, step, &values, tolerance, prefer).map(|c| c.with_extrapolation(before, after))
+}
+
 /// [`compress_clip`] with the candidates `prefer` allows.
 pub fn compress_clip_preferring(
     clip: &crate::Clip,
@@ -434,30 +466,9 @@ pub fn compress_clip_preferring(
     let results: Vec<Result<CompressedChannel, ChannelFailure<CompressError>>> = clip
         .names()
         .par_iter()
-        .zip(clip.channels().par_iter())
         .enumerate()
-        .map(|(i, (name, ch))| {
-            let (start, step, values): (f64, f64, Vec<f64>) = match ch {
-                crate::AnyChannel::Raw(r) => (r.start(), r.period(), r.values().to_vec()),
-                crate::AnyChannel::Compressed(c) => (
-                    c.timing().0,
-                    c.timing().1,
-                    (0..c.len()).map(|k| c.sample_value(k)).collect(),
-                ),
-                other => {
-                    let (a, b) = other.key_range().unwrap_or(clip.range());
-                    let count =
-                        crate::limits::samples_over(b - a, period).map_err(|e| ChannelFailure::new(name, e.into()))?;
-                    (
-                        a,
-                        period,
-                        (0..count).map(|k| other.evaluate(a + k as f64 * period)).collect(),
-                    )
-                }
-            };
-            let (before, after) = ch.extrapolation();
-            let out = compress_preferring(start, step, &values, tolerance_for(name), prefer)
-                .map(|c| c.with_extrapolation(before, after))
+        .map(|(i, name)| {
+            let out = compress_channel(clip, i, tolerance_for(name), period, prefer)
                 .map_err(|e| ChannelFailure::new(name, e));
             progress(i);
             out

@@ -459,6 +459,35 @@ pub fn check_rate(rate: f64) -> Result<(), BadArgument> {
     Ok(())
 }
 
+/// Fit channel `index` of `clip` under `tolerance`: a raw or compressed channel from its
+/// samples, any other kind sampled every `period` seconds over its key range (or the
+/// clip's range).
+pub fn fit_channel(
+    clip: &crate::Clip,
+    index: usize,
+    tolerance: f64,
+    period: f64,
+) -> Result<(Channel, FitReport), FitError> {
+    let (times, values): (Vec<f64>, Vec<f64>) = match &clip.channels()[index] {
+        crate::AnyChannel::Raw(r) => (0..r.len()).map(|k| (r.sample_time(k), r.values()[k])).unzip(),
+        crate::AnyChannel::Compressed(c) => {
+            let (start, step) = c.timing();
+            (0..c.len())
+                .map(|k| (start + k as f64 * step, c.sample_value(k)))
+                .unzip()
+        }
+        other => {
+            let (a, b) = other.key_range().unwrap_or(clip.range());
+            let count = crate::limits::samples_over(b - a, period)?;
+            (0..count)
+                .map(|k| a + k as f64 * period)
+                .map(|t| (t, other.evaluate(t)))
+                .unzip()
+        }
+    };
+    fit(&times, &values, tolerance)
+}
+
 /// Fit every channel of a clip in parallel: raw channels from their samples, other kinds
 /// sampled every `period` seconds over their key range (or the clip's range).
 /// `tolerance_for(name)` gives each channel's tolerance. Returns the fitted clip (same
@@ -473,28 +502,10 @@ pub fn fit_clip(
     let results: Vec<Result<(Channel, FitReport), super::ChannelFailure<FitError>>> = clip
         .names()
         .par_iter()
-        .zip(clip.channels().par_iter())
         .enumerate()
-        .map(|(i, (name, ch))| {
-            let (times, values): (Vec<f64>, Vec<f64>) = match ch {
-                crate::AnyChannel::Raw(r) => (0..r.len()).map(|k| (r.sample_time(k), r.values()[k])).unzip(),
-                crate::AnyChannel::Compressed(c) => {
-                    let (start, step) = c.timing();
-                    (0..c.len())
-                        .map(|k| (start + k as f64 * step, c.sample_value(k)))
-                        .unzip()
-                }
-                other => {
-                    let (a, b) = other.key_range().unwrap_or(clip.range());
-                    let count = crate::limits::samples_over(b - a, period)
-                        .map_err(|e| super::ChannelFailure::new(name, e.into()))?;
-                    (0..count)
-                        .map(|k| a + k as f64 * period)
-                        .map(|t| (t, other.evaluate(t)))
-                        .unzip()
-                }
-            };
-            let out = fit(&times, &values, tolerance_for(name)).map_err(|e| super::ChannelFailure::new(name, e));
+        .map(|(i, name)| {
+            let out =
+                fit_channel(clip, i, tolerance_for(name), period).map_err(|e| super::ChannelFailure::new(name, e));
             progress(i);
             out
         })

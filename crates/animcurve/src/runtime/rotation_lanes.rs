@@ -93,6 +93,7 @@ pub(crate) fn hermite_block(block: &[f32], w: [f32; 3], out: &mut [f32], vector:
 /// of eight at a time.
 #[inline(always)]
 pub(crate) fn normalize(values: &mut [f32], vector: bool) {
+    let _ = vector;
     for block in values.chunks_mut(4 * BLOCK) {
         #[cfg(target_arch = "x86_64")]
         if vector && block.len() == 4 * BLOCK {
