@@ -82,6 +82,19 @@ async function start() {
   fillSelect($("extrap-after"), extrapolation_words());
   fillSelect($("rule-in"), incoming_rule_words());
   fillSelect($("rule-out"), tangent_rule_words());
+  if (state.viewer.rotation_count() > 0) {
+    // Rotation tracks are drawn as three Euler angle curves each, in the order chosen here.
+    const orders = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "xyz", "xzy", "yxz", "yzx", "zxy", "zyx"];
+    fillSelect($("euler-order"), orders);
+    $("euler-order").value = state.viewer.euler_order();
+    $("euler-label").hidden = false;
+    $("euler-order").addEventListener("change", () => {
+      state.viewer.set_euler_order($("euler-order").value);
+      refreshChannels();
+      renderList();
+      draw();
+    });
+  }
   refreshChannels();
   const n = state.channels.length;
   const initial = n <= 8 ? [...Array(n).keys()] : [0, 1, 2].filter((i) => i < n);

@@ -372,6 +372,34 @@ test("the rig follows the time cursor with the CLI's joint positions; playback r
   });
 });
 
+test("rotation tracks show as Euler curves in the chosen order and pose the BVH they drive", async () => {
+  const dir = workdir(join(testdata, "tiny_turn.anim"), join(testdata, "tiny.bvh"));
+  const anim = join(dir, "tiny_turn.anim");
+  const bvh = join(dir, "tiny.bvh");
+  return withServer(anim, ["--skel", bvh], async (server) => {
+    const page = await open(server);
+    assert.equal(await page.isVisible("#euler-order"), true);
+    assert.equal(await page.inputValue("#euler-order"), "ZXY");
+    const names = () => page.evaluate(() => window.animcurveView.state.channels.map((c) => c.name));
+    assert.deepEqual((await names()).slice(3, 9), ["hips.rotation.Z", "hips.rotation.X", "hips.rotation.Y",
+      "knee.rotation.Z", "knee.rotation.X", "knee.rotation.Y"]);
+    // Halfway through the knee's quarter turn about z: 45 degrees, read through the page.
+    const z = await page.evaluate(() => window.animcurveView.state.viewer.sample(6, 0.5, "value"));
+    assert.ok(Math.abs(z - 45) < 1e-9, `${z}`);
+    await page.selectOption("#euler-order", "XYZ");
+    assert.equal((await names())[8], "knee.rotation.Z");
+    // The stick figure is the CLI's pose of the same files.
+    const pose = await page.evaluate(() => Array.from(window.animcurveView.state.viewer.pose(0.5)));
+    const lines = execFileSync(cli, ["pose", bvh, anim, "--time", "0.5"], { encoding: "utf8" }).trim().split("\n");
+    lines.forEach((l, j) => {
+      const xyz = l.split(" ").slice(-3).map(Number);
+      xyz.forEach((v, k) => assert.ok(Math.abs(pose[3 * j + k] - v) < 1e-12, `joint ${j}: ${pose.slice(3 * j, 3 * j + 3)} vs ${xyz}`));
+    });
+    await page.screenshot({ path: join(shots, "rotation-tracks.png") });
+    assert.deepEqual(page.problems, []);
+  });
+});
+
 function rawRequest(port, { method = "GET", path = "/", headers = {}, body = "" }) {
   return new Promise((resolve, reject) => {
     const req = http.request({ host: "127.0.0.1", port, method, path, headers }, (res) => {

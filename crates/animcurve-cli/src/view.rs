@@ -22,7 +22,8 @@ use crate::commands::CliError;
 pub struct ViewArgs {
     /// The file to view (.anim is editable; .bvh and .acz are shown read-only).
     file: PathBuf,
-    /// A course skeleton (.skel) for the 3-D stick figure of an .anim.
+    /// A rig for the 3-D stick figure of an .anim: a course skeleton (.skel), or the BVH a
+    /// fit came from (its rotation tracks or Euler channels drive the BVH's hierarchy).
     #[arg(long)]
     skel: Option<PathBuf>,
     /// The port on 127.0.0.1 (0 picks a free one).
@@ -215,7 +216,7 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     let loaded = animcurve_io::registry::load(&args.file)?;
     loaded.to_clip(&args.file.display().to_string())?;
     if let Some(skel) = &args.skel {
-        animcurve_io::skel::load(skel)?;
+        animcurve_io::registry::load_rig(skel)?;
     }
     if WASM.is_none() {
         return Err(CliError::Message(

@@ -35,6 +35,8 @@ pub enum SourceFormat {
 /// or the BVH file's own hierarchy; the registry's one rig type.
 pub use animcurve_io::registry::LoadedRig as Rig;
 
+use animcurve::rotation::EulerOrder;
+
 /// A posed stick figure: each point's world position, and each point's parent.
 pub type StickFigure = (Vec<[f64; 3]>, Vec<Option<usize>>);
 
@@ -53,6 +55,10 @@ pub struct Document {
     anim_range: Option<(f64, f64)>,
     clip: Clip,
     rig: Option<Rig>,
+    /// The rotation tracks drawn as Euler angles (degrees, `euler_order`): read-only
+    /// channels numbered after the clip's own.
+    euler: Vec<(String, AnyChannel)>,
+    euler_order: EulerOrder,
     undo: Vec<Snapshot>,
     redo: Vec<Snapshot>,
     drag: Option<Snapshot>,
@@ -76,10 +82,16 @@ impl Document {
             Loaded::Bvh(b) => (SourceFormat::Bvh, None, Some(Rig::Bvh(b))),
             Loaded::Acz(_) => (SourceFormat::Acz, None, None),
         };
+        // BVH's and the CMU captures' order; the page offers the others.
+        let euler_order: EulerOrder = "ZXY"
+            .parse()
+            .map_err(|e: animcurve::rotation::UnknownOrder| Refusal(e.to_string()))?;
         Ok(Document {
             file_name: file_name.to_string(),
             format,
             anim_range,
+            euler: euler_curves(&clip, euler_order),
+            euler_order,
             clip,
             rig,
             undo: Vec::new(),
@@ -90,19 +102,70 @@ impl Document {
         })
     }
 
-    /// Pose the stick figure with a course skeleton (`.skel` text) instead of none.
+    /// Pose the stick figure with a rig: a course skeleton (`.skel` text) or a BVH whose
+    /// hierarchy this file drives (a fit of it, Euler channels or rotation tracks).
     pub fn attach_skeleton(&mut self, file_name: &str, text: &str) -> Result<()> {
-        let skeleton = animcurve_io::skel::parse(file_name, text).map_err(|e| Refusal(e.to_string()))?;
-        if self.clip.len() < skeleton.dof_count() {
+        let rig = animcurve_io::registry::parse_rig(file_name, text.as_bytes()).map_err(|e| Refusal(e.to_string()))?;
+        let posed = self.posed_rig(&rig);
+        if self.clip.len() < posed.dof_count() || self.clip.rotation_count() < posed.rotation_count() {
+            let (what, layout) = match &rig {
+                Rig::Skel(_) if self.clip.rotation_count() > 0 => {
+                    ("skeleton", "3 root translation, then one rotation track per joint")
+                }
+                Rig::Skel(_) => ("skeleton", "3 root translation + 3 per joint"),
+                Rig::Bvh(_) if self.clip.rotation_count() > 0 => {
+                    ("rig", "its translations, then one rotation track per rotating joint")
+                }
+                Rig::Bvh(_) => ("rig", "its hierarchy's, in file order"),
+            };
             return refuse(format!(
-                "{file_name}: the skeleton needs {} channels (3 root translation + 3 per joint), {} has {}",
-                skeleton.dof_count(),
+                "{file_name}: the {what} needs {} channels and {} rotation tracks ({layout}), {} has {} and {}",
+                posed.dof_count(),
+                posed.rotation_count(),
                 self.file_name,
-                self.clip.len()
+                self.clip.len(),
+                self.clip.rotation_count()
             ));
         }
-        self.rig = Some(Rig::Skel(skeleton));
+        self.rig = Some(rig);
         Ok(())
+    }
+
+    /// The rig as this clip drives it: by rotation tracks when it has them.
+    fn posed_rig(&self, rig: &Rig) -> animcurve::rig::Rig {
+        if self.clip.rotation_count() > 0 {
+            rig.rig().with_rotation_tracks()
+        } else {
+            rig.rig()
+        }
+    }
+
+    /// Draw rotation tracks as Euler angles of `order` (`XYZ` ... `ZYX` intrinsic, lower
+    /// case extrinsic).
+    pub fn set_euler_order(&mut self, order: &str) -> Result<()> {
+        self.euler_order = order
+            .parse()
+            .map_err(|e: animcurve::rotation::UnknownOrder| Refusal(e.to_string()))?;
+        self.euler = euler_curves(&self.clip, self.euler_order);
+        Ok(())
+    }
+
+    /// The order rotation tracks are drawn in.
+    pub fn euler_order(&self) -> String {
+        self.euler_order.to_string()
+    }
+
+    /// Channels shown: the clip's, then three Euler curves per rotation track.
+    pub fn shown_len(&self) -> usize {
+        self.clip.len() + self.euler.len()
+    }
+
+    /// Shown channel `i`'s name and channel (a clip channel, or an Euler curve).
+    pub fn shown(&self, i: usize) -> Option<(&str, &AnyChannel)> {
+        match i.checked_sub(self.clip.len()) {
+            None => Some((self.clip.names()[i].as_str(), &self.clip.channels()[i])),
+            Some(k) => self.euler.get(k).map(|(n, c)| (n.as_str(), c)),
+        }
     }
 
     /// The file name it was opened as.
@@ -163,14 +226,19 @@ impl Document {
     }
 
     fn channel(&self, i: usize) -> Result<&AnyChannel> {
-        self.clip
-            .channel(i)
-            .ok_or_else(|| Refusal(format!("no channel {i}: the file has {}", self.clip.len())))
+        self.shown(i)
+            .map(|(_, c)| c)
+            .ok_or_else(|| Refusal(format!("no channel {i}: the file has {}", self.shown_len())))
     }
 
     fn keyframe(&self, i: usize) -> Result<&Channel> {
         if !self.editable() {
             return refuse(format!("{}: this format is shown read-only", self.file_name));
+        }
+        if i >= self.clip.len() && i < self.shown_len() {
+            return refuse(format!(
+                "channel {i} draws a rotation track as an Euler angle; edit the track's keys in the file"
+            ));
         }
         self.channel(i)?
             .as_keyframe()
@@ -357,29 +425,34 @@ impl Document {
 
     /// Each drawn point's world position at clip time `t`, with each point's parent.
     pub fn pose(&self, t: f64) -> Result<StickFigure> {
-        let dofs: Vec<f64> = self.clip.channels().iter().map(|c| c.evaluate(t)).collect();
-        // Both formats pose through the core's one rig (animcurve::rig).
         let Some(rig) = &self.rig else {
             return refuse("no skeleton: open a BVH file or start the viewer with --skel FILE.skel");
         };
-        // The course's rig needs every one of its channels (attach_skeleton checks).
-        if let Rig::Skel(s) = rig {
-            if dofs.len() < s.dof_count() {
-                return refuse(format!(
-                    "the skeleton needs {} channels, the clip has {}",
-                    s.dof_count(),
-                    dofs.len()
-                ));
-            }
+        let mut pose = animcurve::Pose::for_clip(&self.clip);
+        self.clip.evaluate(t, &mut pose);
+        // Both formats pose through the core's one rig (animcurve::rig); attach_skeleton
+        // checked the counts for an attached one, a BVH's own matches by construction.
+        let posed = self.posed_rig(rig);
+        if pose.values.len() < posed.dof_count() || pose.rotations.len() < posed.rotation_count() {
+            return refuse(format!(
+                "the rig needs {} channels and {} rotation tracks, the clip has {} and {}",
+                posed.dof_count(),
+                posed.rotation_count(),
+                pose.values.len(),
+                pose.rotations.len()
+            ));
         }
-        // Both formats pose through the core's one rig (animcurve::rig).
-        let rig = rig.rig();
-        Ok(rig.stick_figure(&dofs))
+        Ok(posed.stick_figure_with(&pose.values, &pose.rotations))
     }
 
     /// What the list shows for channel `i`: its name, or with a course skeleton attached the
     /// degree of freedom it drives (`root.tx`, `hip.rz`, ...).
     pub fn channel_label(&self, i: usize) -> String {
+        if i >= self.clip.len() {
+            return self
+                .shown(i)
+                .map_or_else(String::new, |(n, _)| format!("{n} ({}, degrees)", self.euler_order));
+        }
         let name = self.clip.names().get(i).cloned().unwrap_or_default();
         match &self.rig {
             Some(Rig::Skel(s)) if i < s.dof_count() => {
@@ -569,4 +642,56 @@ fn subdivide(
         out.push(q.0);
         out.push(q.1);
     }
+}
+
+/// Each rotation track of `clip` as three read-only curves of its Euler angles in `order`
+/// (degrees, Euler-filtered so a curve does not wrap at 180), named `track.Z` and so on
+/// after the axes in order: keys at the track's keys and eight points inside each span,
+/// joined by lines (at most 2^16 points a track).
+fn euler_curves(clip: &Clip, order: EulerOrder) -> Vec<(String, AnyChannel)> {
+    use animcurve::rotation::{euler_filter_in, quat_to_euler};
+    let mut out = Vec::new();
+    for (name, track) in clip.rotation_names().iter().zip(clip.rotations()) {
+        let keys = track.times();
+        let per_span = if keys.len() > 1 {
+            (65_536 / keys.len()).clamp(1, 8)
+        } else {
+            1
+        };
+        let mut times: Vec<f64> = Vec::new();
+        for (k, &t) in keys.iter().enumerate() {
+            times.push(t);
+            if let Some(&next) = keys.get(k + 1) {
+                times.extend((1..per_span).map(|j| t + (next - t) * j as f64 / per_span as f64));
+            }
+        }
+        let mut angles: Vec<[f64; 3]> = times
+            .iter()
+            .map(|&t| quat_to_euler(track.evaluate(t), order).map(f64::to_degrees))
+            .collect();
+        euler_filter_in(&mut angles, 180.0);
+        let axes = order.to_string();
+        for (k, axis) in axes.chars().enumerate() {
+            let keys = times
+                .iter()
+                .zip(&angles)
+                .map(|(&t, a)| Key::new(t, a[k]).rules(TangentRule::Linear, TangentRule::Linear));
+            // Times come from a track: finite and in order (a jump keeps its two keys).
+            if let Ok(ch) = Channel::from_keys(keys) {
+                let (before, after) = track.extrapolation();
+                let hold = |e: Extrapolation| {
+                    if e == Extrapolation::Linear {
+                        Extrapolation::Constant
+                    } else {
+                        e
+                    }
+                };
+                out.push((
+                    format!("{name}.{axis}"),
+                    AnyChannel::Keyframe(ch.with_extrapolation(hold(before), hold(after))),
+                ));
+            }
+        }
+    }
+    out
 }

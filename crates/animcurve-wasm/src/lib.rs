@@ -80,15 +80,13 @@ impl Viewer {
         self.doc.frame_period().unwrap_or(0.0)
     }
 
-    /// The channels as JSON: `[{name, label, kind, keys, before, after, range, editable}]`.
+    /// The channels as JSON: `[{name, label, kind, keys, before, after, range, editable}]`:
+    /// the clip's, then three Euler curves per rotation track (kind "rotation", read-only).
     pub fn channels_json(&self) -> String {
-        let clip = self.doc.clip();
-        let list: Vec<serde_json::Value> = clip
-            .names()
-            .iter()
-            .zip(clip.channels())
-            .enumerate()
-            .map(|(i, (name, ch))| {
+        let own = self.doc.clip().len();
+        let list: Vec<serde_json::Value> = (0..self.doc.shown_len())
+            .filter_map(|i| self.doc.shown(i).map(|(name, ch)| (i, name, ch)))
+            .map(|(i, name, ch)| {
                 let count = match ch {
                     AnyChannel::Keyframe(c) => c.len(),
                     AnyChannel::Raw(r) => r.len(),
@@ -99,16 +97,31 @@ impl Viewer {
                 serde_json::json!({
                     "name": name,
                     "label": self.doc.channel_label(i),
-                    "kind": ch.kind(),
+                    "kind": if i < own { ch.kind() } else { "rotation" },
                     "keys": count,
                     "before": before.name(),
                     "after": after.name(),
                     "range": ch.key_range().map(|(a, b)| vec![a, b]),
-                    "editable": self.doc.editable() && ch.as_keyframe().is_some(),
+                    "editable": i < own && self.doc.editable() && ch.as_keyframe().is_some(),
                 })
             })
             .collect();
         serde_json::Value::Array(list).to_string()
+    }
+
+    /// How many rotation tracks the file has (each shown as three Euler curves).
+    pub fn rotation_count(&self) -> usize {
+        self.doc.clip().rotation_count()
+    }
+
+    /// The Euler order rotation tracks are drawn in.
+    pub fn euler_order(&self) -> String {
+        self.doc.euler_order()
+    }
+
+    /// Draw rotation tracks in another Euler order (`XYZ` ... intrinsic, `xyz` ... extrinsic).
+    pub fn set_euler_order(&mut self, order: &str) -> Result<(), JsError> {
+        self.doc.set_euler_order(order).map_err(js)
     }
 
     /// Keys of channel `i` as `[time, value, tangent_in, tangent_out, ...]` (empty for
@@ -140,10 +153,9 @@ impl Viewer {
     /// Channel `i` at time `t` (`query`: value, value_left, derivative, derivative_left).
     pub fn sample(&self, i: usize, t: f64, query_name: &str) -> Result<f64, JsError> {
         let q = query(query_name)?;
-        let ch = self
+        let (_, ch) = self
             .doc
-            .clip()
-            .channel(i)
+            .shown(i)
             .ok_or_else(|| JsError::new(&format!("no channel {i}")))?;
         Ok(ch.sample(t, q, &mut Default::default()))
     }

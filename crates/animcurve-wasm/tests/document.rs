@@ -239,3 +239,45 @@ fn dense_samples_fall_back_to_a_low_high_envelope_per_pixel_that_keeps_spikes() 
         .chunks(2)
         .all(|p| p[1] == 0.0 || p[1] == 50.0 || p[0] > 0.76 && p[0] < 0.78));
 }
+
+const TINY_TURN: &str = include_str!("../../../testdata/tiny_turn.anim");
+
+#[test]
+fn rotation_tracks_are_drawn_as_euler_curves_and_pose_the_rig() {
+    let mut doc = Document::open("tiny_turn.anim", TINY_TURN.as_bytes()).unwrap();
+    // Three channels, then three Euler curves for each of the two tracks.
+    assert_eq!((doc.clip().len(), doc.shown_len()), (3, 9));
+    let name = |doc: &Document, i: usize| doc.shown(i).unwrap().0.to_string();
+    assert_eq!(name(&doc, 6), "knee.rotation.Z");
+    assert_eq!(doc.channel_label(6), "knee.rotation.Z (ZXY, degrees)");
+    // Halfway through a quarter turn about z: 45 degrees on Z, none on the others.
+    let at = |doc: &Document, i: usize, t: f64| doc.shown(i).unwrap().1.evaluate(t);
+    assert!((at(&doc, 6, 0.5) - 45.0).abs() < 1e-9, "{}", at(&doc, 6, 0.5));
+    assert!(at(&doc, 7, 0.5).abs() < 1e-9 && at(&doc, 8, 0.5).abs() < 1e-9);
+    // Another order moves Z to the third curve.
+    doc.set_euler_order("XYZ").unwrap();
+    assert_eq!(name(&doc, 8), "knee.rotation.Z");
+    assert!((at(&doc, 8, 0.5) - 45.0).abs() < 1e-9);
+    assert!(doc
+        .set_euler_order("XXZ")
+        .unwrap_err()
+        .to_string()
+        .contains("expected an Euler order"));
+    // The curves are drawn, not edited; the file saves with its tracks.
+    let e = doc.add_key(8, 0.25).unwrap_err().to_string();
+    assert!(e.contains("draws a rotation track as an Euler angle"), "{e}");
+    let text = doc.save_text().unwrap();
+    assert!(text.contains("rotation knee.rotation {"), "{text}");
+    // Posed with the BVH it drives: the knee's end site (4 below it) turned 45 degrees.
+    doc.attach_skeleton("tiny.bvh", TINY_BVH).unwrap();
+    let (points, _) = doc.pose(0.5).unwrap();
+    let h = 4.0 * std::f64::consts::FRAC_1_SQRT_2;
+    let end = points[2];
+    assert!(
+        (end[0] - h).abs() < 1e-12 && (end[1] - (4.5 - h)).abs() < 1e-12,
+        "{end:?}"
+    );
+    // A rig it does not drive is refused with the counts.
+    let e = doc.attach_skeleton("walker.skel", WALKER_SKEL).unwrap_err().0;
+    assert!(e.contains("the skeleton needs 3 channels and 16 rotation tracks (3 root translation, then one rotation track per joint)"), "{e}");
+}
