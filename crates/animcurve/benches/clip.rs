@@ -8,7 +8,7 @@
 use animcurve::baked::BakedClip;
 use animcurve::compiled::{CompiledClip, CompiledInstance};
 use animcurve::Playback;
-use animcurve::{play_time, Channel, Clip, Cursor, Extrapolation, Key, PlayMode, Pose};
+use animcurve::{Channel, Clip, Cursor, Extrapolation, Key, Pose};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use std::time::Duration;
 
@@ -18,7 +18,7 @@ const PLAYERS: usize = 1000;
 const FRAMES: usize = 30;
 
 mod common;
-use common::{timed, Lcg, FRAME_SETS};
+use common::{frame_sets, timed, Lcg};
 
 /// Like wasp_walk.anim: a third of the channels hold one key, the rest 5 to 9 smooth keys
 /// over a 4 s cycle.
@@ -80,27 +80,7 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements((CHANNELS * PLAYERS * FRAMES) as u64));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     for order in ["sequential", "random"] {
-        let mut r = Lcg(17);
-        let sets: Vec<Vec<Vec<f64>>> = (0..FRAME_SETS)
-            .map(|set| {
-                (0..FRAMES)
-                    .map(|f| {
-                        let frame = (set * FRAMES + f) as f64;
-                        start
-                            .iter()
-                            .map(|&s| {
-                                let position = if order == "sequential" {
-                                    s + frame / 60.0
-                                } else {
-                                    r.unit() * 4.0
-                                };
-                                play_time(PlayMode::Loop, range, position)
-                            })
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect();
+        let sets = frame_sets(&start, range, order, FRAMES);
         for threads in [1usize, 2] {
             // One form: its name, its two parts of per-instance state (items per instance),
             // and how it plays one frame of its instances.

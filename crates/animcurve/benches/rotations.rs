@@ -9,7 +9,7 @@
 use animcurve::baked::BakedClip;
 use animcurve::compiled::{CompiledClip, CompiledInstance};
 use animcurve::rotation::{euler_to_quat, EulerOrder, RotationChannel};
-use animcurve::{play_time, Clip, Cursor, Extrapolation, PlayMode, Playback, Pose};
+use animcurve::{Clip, Cursor, Extrapolation, Playback, Pose};
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
 use std::time::Duration;
 
@@ -19,7 +19,7 @@ const PLAYERS: usize = 1000;
 const FRAMES: usize = 30;
 
 mod common;
-use common::{timed, Lcg, FRAME_SETS};
+use common::{frame_sets, timed, Lcg};
 
 /// Each joint swings on three sines of its own (up to 60 degrees, one to three cycles in
 /// the loop), keyed every 1/30 s, cycled.
@@ -83,27 +83,7 @@ fn bench(c: &mut Criterion) {
     group.throughput(Throughput::Elements((JOINTS * PLAYERS * FRAMES) as u64));
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     for order in ["sequential", "random"] {
-        let mut r = Lcg(17);
-        let sets: Vec<Vec<Vec<f64>>> = (0..FRAME_SETS)
-            .map(|set| {
-                (0..FRAMES)
-                    .map(|f| {
-                        let frame = (set * FRAMES + f) as f64;
-                        start
-                            .iter()
-                            .map(|&s| {
-                                let position = if order == "sequential" {
-                                    s + frame / 60.0
-                                } else {
-                                    r.unit() * 4.0
-                                };
-                                play_time(PlayMode::Loop, range, position)
-                            })
-                            .collect()
-                    })
-                    .collect()
-            })
-            .collect();
+        let sets = frame_sets(&start, range, order, FRAMES);
         for threads in [1usize, 2] {
             macro_rules! form {
                 ($name:literal, $a:ident, $a_per:expr, $b:ident, $b_per:expr, $play:expr) => {

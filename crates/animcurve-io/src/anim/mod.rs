@@ -391,7 +391,14 @@ pub(crate) fn parse_extrapolation(tokens: &mut Tokens<'_>) -> Result<Extrapolati
     t.text.parse().map_err(|_| tokens.error_at(Some(t), expected))
 }
 
-fn parse_keys<'a>(tokens: &mut Tokens<'a>) -> Result<Vec<(Key, Token<'a>)>, ParseError> {
+/// A `keys N { ... }` block after the word `keys`: `N`, the braces, and exactly `N` keys
+/// read by `one` after each key's time token (`what` names a key in messages). Returns each
+/// key with its time token, for errors that point at a key.
+pub(crate) fn keys_block<'a, T>(
+    tokens: &mut Tokens<'a>,
+    what: &str,
+    mut one: impl FnMut(&mut Tokens<'a>, f64) -> Result<T, ParseError>,
+) -> Result<Vec<(T, Token<'a>)>, ParseError> {
     let count = tokens.expect_count("the number of keys")?;
     tokens.expect_word("{")?;
     let mut keys = Vec::with_capacity(count.min(1 << 16));
@@ -402,33 +409,37 @@ fn parse_keys<'a>(tokens: &mut Tokens<'a>) -> Result<Vec<(Key, Token<'a>)>, Pars
                 return Err(tokens.error_at(
                     t,
                     format!(
-                        "key {} of {count} (keys {count}), the block closed early",
+                        "{what} {} of {count} (keys {count}), the block closed early",
                         keys.len() + 1
                     ),
                 ));
             }
             tokens.next_token();
-            break;
+            return Ok(keys);
         }
         if keys.len() == count {
             return Err(tokens.error_at(t, format!("'}}' after {count} keys (keys {count})")));
         }
         let at = tokens.expect_any("a key time")?;
         let time = crate::text::parse_finite(at.text).ok_or_else(|| tokens.error_at(Some(at), "a key time"))?;
+        keys.push((one(tokens, time)?, at));
+    }
+}
+
+fn parse_keys<'a>(tokens: &mut Tokens<'a>) -> Result<Vec<(Key, Token<'a>)>, ParseError> {
+    keys_block(tokens, "key", |tokens, time| {
         let value = tokens.expect_number("a key value")?;
         let (rule_in, tangent_in) = parse_tangent(tokens, true)?;
         let (rule_out, tangent_out) = parse_tangent(tokens, false)?;
-        let key = Key {
+        Ok(Key {
             time,
             value,
             tangent_in,
             tangent_out,
             rule_in,
             rule_out,
-        };
-        keys.push((key, at));
-    }
-    Ok(keys)
+        })
+    })
 }
 
 fn parse_tangent(tokens: &mut Tokens<'_>, incoming: bool) -> Result<(TangentRule, f64), ParseError> {

@@ -130,30 +130,8 @@ fn parse_keys<'a>(
     how: RotationInterpolation,
 ) -> Result<Vec<(Token<'a>, f64, [f64; 12])>, ParseError> {
     const WHAT: [&str; 4] = ["w", "x", "y", "z"];
-    let count = tokens.expect_count("the number of keys")?;
-    tokens.expect_word("{")?;
     let extra = extra_numbers(how);
-    let mut keys = Vec::with_capacity(count.min(1 << 16));
-    loop {
-        let t = tokens.peek();
-        if t.map(|t| t.text) == Some("}") {
-            if keys.len() != count {
-                return Err(tokens.error_at(
-                    t,
-                    format!(
-                        "rotation key {} of {count} (keys {count}), the block closed early",
-                        keys.len() + 1
-                    ),
-                ));
-            }
-            tokens.next_token();
-            return Ok(keys);
-        }
-        if keys.len() == count {
-            return Err(tokens.error_at(t, format!("'}}' after {count} keys (keys {count})")));
-        }
-        let at = tokens.expect_any("a key time")?;
-        let time = crate::text::parse_finite(at.text).ok_or_else(|| tokens.error_at(Some(at), "a key time"))?;
+    let keys = super::keys_block(tokens, "rotation key", |tokens, time| {
         let mut numbers = [0.0; 12];
         for (i, n) in numbers.iter_mut().enumerate().take(4 + extra) {
             let what = match (how, i) {
@@ -165,8 +143,12 @@ fn parse_keys<'a>(
             };
             *n = tokens.expect_number(&what)?;
         }
-        keys.push((at, time, numbers));
-    }
+        Ok((time, numbers))
+    })?;
+    Ok(keys
+        .into_iter()
+        .map(|((time, numbers), at)| (at, time, numbers))
+        .collect())
 }
 
 fn write_numbers(out: &mut String, numbers: &[f64]) {

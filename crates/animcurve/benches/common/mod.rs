@@ -21,8 +21,37 @@ impl Lcg {
 
 /// Frames of times kept ready: iterations cycle through them (240 frames of sequential
 /// play, then the clip loops back; or 240 frames of random times).
+const FRAME_SETS: usize = 8;
+
+/// The frame sets a form plays: per set `frames` frames of every instance's clip time, the
+/// instances starting at `start` and playing on at 60 fps (`"sequential"`), or at random
+/// times (`"random"`), looped into `range`.
 #[allow(dead_code)] // each bench uses its own part
-pub const FRAME_SETS: usize = 8;
+pub fn frame_sets(start: &[f64], range: (f64, f64), order: &str, frames: usize) -> Vec<Vec<Vec<f64>>> {
+    use animcurve::{play_time, PlayMode};
+    let mut r = Lcg(17);
+    let length = range.1 - range.0;
+    (0..FRAME_SETS)
+        .map(|set| {
+            (0..frames)
+                .map(|f| {
+                    let frame = (set * frames + f) as f64;
+                    start
+                        .iter()
+                        .map(|&s| {
+                            let position = if order == "sequential" {
+                                s + frame / 60.0
+                            } else {
+                                range.0 + r.unit() * length
+                            };
+                            play_time(PlayMode::Loop, range, position)
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect()
+}
 
 /// Wall time of `iters` iterations of a frame set's frames, each frame played for every instance
 /// (as a game loop does) by `play(their times, a part, b part)`. `a` and `b` hold
