@@ -86,3 +86,55 @@ fn compress_and_fit_under_a_world_tolerance_report_the_worst_joint() {
     assert!(e.contains("use it with --rotations euler"), "{e}");
     assert!(!std::path::Path::new(&out).exists());
 }
+
+#[test]
+fn compress_with_rotation_vectors_holds_the_angle_and_poses_the_bvh() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("v.acz").display().to_string();
+    stdout_of(&[
+        "compress",
+        &testdata("tiny.bvh"),
+        "--tolerance",
+        "0.001",
+        "--rotation-tolerance",
+        "0.5",
+        "--rotations",
+        "quaternion",
+        "-o",
+        &out,
+    ]);
+    let info = stdout_of(&["info", &out]);
+    assert!(
+        info.contains("knee.rotvec.x") && info.contains("hips.rotvec.z"),
+        "{info}"
+    );
+    // Posed on the BVH it came from: the knee's end site within 0.5 degrees of turn at
+    // both joints (4.5 + 4 units below the hips: at most (8.5 + 4) * 0.5 degrees away).
+    let numbers = |s: String| -> Vec<f64> { s.split_whitespace().filter_map(|x| x.parse().ok()).collect() };
+    for t in ["0", "0.0666666", "0.1666665"] {
+        let a = numbers(stdout_of(&["pose", &testdata("tiny.bvh"), &out, "--time", t]));
+        let b = numbers(stdout_of(&[
+            "pose",
+            &testdata("tiny.bvh"),
+            &testdata("tiny.bvh"),
+            "--time",
+            t,
+        ]));
+        assert_eq!(a.len(), b.len());
+        let reach = 12.5 * 0.5f64.to_radians() + 0.002;
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= reach, "t={t}: {x} vs {y}");
+        }
+    }
+    let said = stdout_of(&[
+        "compress",
+        &testdata("tiny.bvh"),
+        "--world-tolerance",
+        "0.05",
+        "--rotations",
+        "quaternion",
+        "-o",
+        &out,
+    ]);
+    assert!(said.contains("world tolerance 0.05 (shell 3): worst "), "{said}");
+}

@@ -120,3 +120,83 @@ fn a_clip_with_tracks_is_refused_a_second_conversion() {
         points[1]
     );
 }
+
+#[test]
+fn every_shared_bvh_as_rotation_vectors_poses_the_same_figure_and_compresses_under_an_angle() {
+    use animcurve::compress::{compress_channel, Prefer};
+    use animcurve::rig::is_rotation_vector_clip;
+    use animcurve::rotation::{euler_to_quat, exp_map, Axis};
+    let files = shared_data::files("bvh", "bvh");
+    if files.is_empty() {
+        println!("SKIP: no BVH files in the shared data");
+        return;
+    }
+    for path in &files {
+        let b = bvh::load(path).unwrap();
+        let (rig, clip) = (b.rig(), b.to_clip().unwrap());
+        let times: Vec<f64> = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
+        let (vector_rig, vectors) = rig.rotation_vector_clip(&clip, 0.0, b.frame_time, b.frames()).unwrap();
+        assert!(is_rotation_vector_clip(&vectors) && !is_rotation_vector_clip(&clip));
+        assert_eq!(vectors.len(), clip.len());
+        let worst = worst_position_gap(&rig, &clip, &vector_rig, &vectors, &times);
+        assert!(worst <= 1e-9, "{}: {worst}", path.display());
+        // Continuous: no frame-to-frame jump near a full turn in any component.
+        for (name, ch) in vectors.names().iter().zip(vectors.channels()) {
+            if name.contains(".rotvec.") {
+                let steps = times.windows(2).map(|w| (ch.evaluate(w[1]) - ch.evaluate(w[0])).abs());
+                assert!(steps.fold(0.0, f64::max) < 180.0, "{}: {name}", path.display());
+            }
+        }
+        // Each component compressed under tolerance / sqrt(3) (degrees): every frame's
+        // joint rotation within the tolerance of the file's Euler angles, as scipy's
+        // convention builds them (checked here with the core's euler_to_quat).
+        if path.ends_with("test_mocapbank.bvh") || path.ends_with("131_01.bvh") {
+            for degrees in [0.01, 0.1, 1.0] {
+                let n = b.channel_count();
+                let mut first = 0;
+                let mut worst = 0.0f64;
+                for joint in &b.joints {
+                    let rot: Vec<usize> = (0..joint.channels.len())
+                        .filter(|&c| joint.channels[c].is_rotation())
+                        .collect();
+                    if rot.len() == 3 {
+                        let axes: Vec<Axis> = rot
+                            .iter()
+                            .map(|&c| match joint.channels[c] {
+                                bvh::BvhChannel::Xrotation => Axis::X,
+                                bvh::BvhChannel::Yrotation => Axis::Y,
+                                _ => Axis::Z,
+                            })
+                            .collect();
+                        let order = animcurve::rotation::EulerOrder::intrinsic([axes[0], axes[1], axes[2]]);
+                        let packed: Vec<_> = rot
+                            .iter()
+                            .map(|&c| {
+                                compress_channel(&vectors, first + c, degrees / 3f64.sqrt(), b.frame_time, Prefer::Size)
+                                    .unwrap()
+                            })
+                            .collect();
+                        for f in 0..b.frames() {
+                            let t = f as f64 * b.frame_time;
+                            let v =
+                                glam::DVec3::new(packed[0].evaluate(t), packed[1].evaluate(t), packed[2].evaluate(t));
+                            let got = exp_map(v * std::f64::consts::PI / 180.0);
+                            let want = euler_to_quat(
+                                [rot[0], rot[1], rot[2]].map(|c| b.data[f * n + first + c].to_radians()),
+                                order,
+                            );
+                            worst = worst.max(angle_between(got, want));
+                        }
+                    }
+                    first += joint.channels.len();
+                }
+                assert!(
+                    worst.to_degrees() <= degrees * (1.0 + 1e-9),
+                    "{}: {} > {degrees}",
+                    path.display(),
+                    worst.to_degrees()
+                );
+            }
+        }
+    }
+}

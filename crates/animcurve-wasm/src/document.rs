@@ -131,13 +131,9 @@ impl Document {
         Ok(())
     }
 
-    /// The rig as this clip drives it: by rotation tracks when it has them.
+    /// The rig as this clip drives it: by rotation tracks or rotation vectors when it has them.
     fn posed_rig(&self, rig: &Rig) -> animcurve::rig::Rig {
-        if self.clip.rotation_count() > 0 {
-            rig.rig().with_rotation_tracks()
-        } else {
-            rig.rig()
-        }
+        rig.rig().for_clip(&self.clip)
     }
 
     /// Draw rotation tracks as Euler angles of `order` (`XYZ` ... `ZYX` intrinsic, lower

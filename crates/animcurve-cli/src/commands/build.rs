@@ -54,8 +54,8 @@ pub enum Rotations {
     /// As the file's Euler-angle channels, each fitted on its own (a course .anim).
     #[default]
     Euler,
-    /// As one rotation track per joint (unit quaternions), fitted on the rotation angle
-    /// (an .anim of version 2).
+    /// As one rotation per joint, within an angle: `fit` makes rotation tracks (unit
+    /// quaternions; an .anim of version 2), `compress` rotation vectors.
     Quaternion,
 }
 
@@ -135,6 +135,7 @@ pub fn fit(args: &FitArgs) -> Result<()> {
         let (rig, fitted, reports, report) = super::world::reduce_to_world(
             &args.input,
             args.accuracy.euler_filter,
+            false,
             w,
             args.accuracy.shell,
             |clip, i, t| {
@@ -326,6 +327,11 @@ pub struct CompressArgs {
     for_playback: bool,
     #[command(flatten)]
     accuracy: AccuracyArgs,
+    /// A BVH's joint rotations as Euler channels, or as rotation vectors (three channels a
+    /// joint, each within --rotation-tolerance / sqrt(3) degrees, so the rotation is
+    /// within --rotation-tolerance degrees of every frame; `pose` and `view` play them).
+    #[arg(long, value_enum, default_value_t)]
+    rotations: Rotations,
 }
 
 /// `animcurve compress`.
@@ -341,10 +347,12 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
     };
     let period = 1.0 / args.accuracy.rate;
     let mut world = None;
+    let vectors = args.rotations == Rotations::Quaternion;
     let packed = if let Some(w) = args.accuracy.world_tolerance {
         let (rig, packed, _, report) = super::world::reduce_to_world(
             &args.input,
             args.accuracy.euler_filter,
+            vectors,
             w,
             args.accuracy.shell,
             |clip, i, t| {
@@ -354,6 +362,27 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
             },
         )?;
         world = Some((rig, report));
+        packed
+    } else if vectors {
+        // Each rotation-vector component within the angle / sqrt(3): the rotation within it.
+        let (_, clip, _) =
+            super::world::load_rig_and_clip(&args.input, args.accuracy.euler_filter, true, "--rotations quaternion")?;
+        let angle = args
+            .accuracy
+            .rotation_tolerance
+            .or(args.accuracy.tolerance)
+            .unwrap_or(0.0);
+        let by_kind = |name: &str| {
+            if name.contains(".rotvec.") {
+                angle / 3f64.sqrt()
+            } else {
+                tolerance_for(name)
+            }
+        };
+        let bar = progress_bar(clip.len(), "compressing");
+        let packed = compress_clip_preferring(&clip, by_kind, period, prefer, |_| bar.inc(1))
+            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+        bar.finish_and_clear();
         packed
     } else {
         let clip = load_filtered(&args.input, args.accuracy.euler_filter)?;

@@ -167,12 +167,9 @@ pub fn pose(args: &PoseArgs) -> Result<()> {
         args.times_file.as_deref(),
     )?;
     let each_line_timed = args.times_file.is_some();
-    let tracks = clip.rotation_count() > 0;
-    let posed = if tracks {
-        rig.rig().with_rotation_tracks()
-    } else {
-        rig.rig()
-    };
+    // By rotation tracks or rotation vectors when the clip has them (Rig::for_clip).
+    let tracks = clip.rotation_count() > 0 || animcurve::rig::is_rotation_vector_clip(&clip);
+    let posed = rig.rig().for_clip(&clip);
     let names: Vec<String> = posed.joints.iter().map(|j| j.name.clone()).collect();
     let mut cursors = vec![animcurve::Cursor::default(); clip.len()];
     let mut pose = animcurve::Pose::for_clip(&clip);

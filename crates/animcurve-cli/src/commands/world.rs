@@ -11,15 +11,29 @@ use animcurve::{format_f64, AnyChannel, Clip};
 
 use super::*;
 
-/// A BVH's rig, its clip of Euler channels and its frame times.
-pub(crate) fn load_rig_and_clip(path: &Path, euler_filter: bool, flag: &str) -> Result<(Rig, Clip, Vec<f64>)> {
+/// A BVH's rig, its clip (of Euler channels, or with `vectors` of rotation vectors) and
+/// its frame times.
+pub(crate) fn load_rig_and_clip(
+    path: &Path,
+    euler_filter: bool,
+    vectors: bool,
+    flag: &str,
+) -> Result<(Rig, Clip, Vec<f64>)> {
     match animcurve_io::registry::load(path)? {
         animcurve_io::registry::Loaded::Bvh(mut b) => {
             if euler_filter {
                 b.euler_filter();
             }
-            let clip = b.to_clip().map_err(|e| message(format!("{}: {e}", path.display())))?;
+            let failed = |e: &dyn std::fmt::Display| message(format!("{}: {e}", path.display()));
+            let clip = b.to_clip().map_err(|e| failed(&e))?;
             let times = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
+            if vectors {
+                let (rig, clip) = b
+                    .rig()
+                    .rotation_vector_clip(&clip, 0.0, b.frame_time, b.frames())
+                    .map_err(|e| failed(&e))?;
+                return Ok((rig, clip, times));
+            }
             Ok((b.rig(), clip, times))
         }
         other => Err(message(format!(
@@ -35,6 +49,7 @@ pub(crate) fn load_rig_and_clip(path: &Path, euler_filter: bool, flag: &str) -> 
 pub(crate) fn reduce_to_world<X: Send + Clone>(
     path: &Path,
     euler_filter: bool,
+    vectors: bool,
     world: f64,
     shell: f64,
     reduce: impl Fn(&Clip, usize, f64) -> std::result::Result<(AnyChannel, X), String> + Sync,
@@ -47,7 +62,7 @@ pub(crate) fn reduce_to_world<X: Send + Clone>(
     if !(shell.is_finite() && shell > 0.0) {
         return Err(message(format!("--shell: expected a distance > 0, found {shell}")));
     }
-    let (rig, clip, times) = load_rig_and_clip(path, euler_filter, "--world-tolerance")?;
+    let (rig, clip, times) = load_rig_and_clip(path, euler_filter, vectors, "--world-tolerance")?;
     let bar = progress_bar(0, "searching channel tolerances (rounds)");
     let (reduced, extra, report) = reduce_within_world_tolerance(
         &rig,
@@ -71,7 +86,12 @@ pub(crate) fn world_summary(out: &mut String, rig: &Rig, report: &WorldReport) {
         .joints
         .iter()
         .flat_map(|j| j.channels.iter())
-        .filter(|b| matches!(b.motion, animcurve::rig::Motion::Rotate(_)))
+        .filter(|b| {
+            matches!(
+                b.motion,
+                animcurve::rig::Motion::Rotate(_) | animcurve::rig::Motion::RotationVector(_)
+            )
+        })
         .filter_map(|b| report.channel_tolerances.get(b.dof).copied())
         .collect();
     let (lo, hi) = rotations

@@ -137,7 +137,7 @@ fn first_allocation(rig: &Rig, clip: &Clip, times: &[f64], tolerance: f64, shell
         rig.joints[j]
             .channels
             .iter()
-            .any(|b| matches!(b.motion, Motion::Rotate(_)))
+            .any(|b| matches!(b.motion, Motion::Rotate(_) | Motion::RotationVector(_)))
     };
     let mut depth = vec![0usize; n];
     for j in 0..n {
@@ -178,6 +178,15 @@ fn first_allocation(rig: &Rig, clip: &Clip, times: &[f64], tolerance: f64, shell
                 // Three angles compose to at most their sum.
                 Motion::Rotate(_) => {
                     let radians = share / (1.25 * reach[j]) / 3.0;
+                    if rig.degrees {
+                        radians.to_degrees()
+                    } else {
+                        radians
+                    }
+                }
+                // |d| <= sqrt(3) * the largest component error (the exp map is 1-Lipschitz).
+                Motion::RotationVector(_) => {
+                    let radians = share / (1.25 * reach[j]) / 3f64.sqrt();
                     if rig.degrees {
                         radians.to_degrees()
                     } else {

@@ -17,6 +17,10 @@ use glam::{DAffine3, DQuat, DVec3};
 
 use crate::rotation::Axis;
 
+mod convert;
+
+pub use convert::{is_rotation_vector_clip, RigError, ROTATION_VECTOR_SUFFIXES};
+
 /// What a channel of a joint does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Motion {
@@ -26,6 +30,9 @@ pub enum Motion {
     Rotate(Axis),
     /// Rotate by a rotation track: the binding's index is into the pose's rotations.
     Orient,
+    /// One component of the joint's rotation vector (axis times angle, in the rig's angle
+    /// unit): a joint with the three turns by `exp(v)`, where its first one is bound.
+    RotationVector(Axis),
 }
 
 /// One channel of a joint: what it does, and which value of a pose drives it.
@@ -97,6 +104,8 @@ fn rotation(axis: Axis, angle: f64) -> DAffine3 {
 
 impl Rig {
     /// Scalar values a pose needs: one past the highest bound scalar index.
+    ///
+    /// (Rotation vectors are scalar values too: three per joint that has them.)
     pub fn dof_count(&self) -> usize {
         self.count_where(|m| m != Motion::Orient)
     }
@@ -112,44 +121,6 @@ impl Rig {
             .flat_map(|j| j.channels.iter().filter(|b| wanted(b.motion)).map(|b| b.dof + 1))
             .max()
             .unwrap_or(0)
-    }
-
-    /// The same rig driven by rotation tracks: each joint's Euler rotation channels become
-    /// one [`Motion::Orient`] binding (numbered joint by joint, in joint order) and its
-    /// translations are renumbered in order. This is the layout of a clip whose joint
-    /// rotations were converted to rotation tracks (`animcurve_io::bvh::Bvh::rotation_clip`):
-    /// scalar channels for the translations, one track per rotating joint.
-    pub fn with_rotation_tracks(&self) -> Rig {
-        let (mut scalars, mut rotations) = (0, 0);
-        let mut rig = self.clone();
-        for j in &mut rig.joints {
-            let mut channels = Vec::new();
-            for b in &j.channels {
-                match b.motion {
-                    Motion::Translate(_) => {
-                        channels.push(Binding {
-                            motion: b.motion,
-                            dof: scalars,
-                        });
-                        scalars += 1;
-                    }
-                    Motion::Rotate(_) | Motion::Orient
-                        if !channels.iter().any(|c: &Binding| c.motion == Motion::Orient) =>
-                    {
-                        channels.push(Binding {
-                            motion: Motion::Orient,
-                            dof: rotations,
-                        });
-                        rotations += 1;
-                    }
-                    Motion::Rotate(_) | Motion::Orient => {}
-                }
-            }
-            // Limits are on Euler angles, which a rotation track has none of.
-            j.limits = None;
-            j.channels = channels;
-        }
-        rig
     }
 
     /// World matrices of every joint for pose values `dofs` (a value past the end reads
@@ -179,7 +150,19 @@ impl Rig {
                     }
                 }
             }
-            let turns = j.channels.iter().filter_map(|b| match b.motion {
+            // A rotation vector's three components make one turn, where the first is bound.
+            let mut vector = DVec3::ZERO;
+            for b in &j.channels {
+                if let Motion::RotationVector(axis) = b.motion {
+                    let v = value(b.dof);
+                    vector[axis as usize] = if self.degrees { v.to_radians() } else { v };
+                }
+            }
+            let first_vector = j
+                .channels
+                .iter()
+                .position(|b| matches!(b.motion, Motion::RotationVector(_)));
+            let turns = j.channels.iter().enumerate().filter_map(|(k, b)| match b.motion {
                 Motion::Rotate(axis) => {
                     let mut v = value(b.dof);
                     if let Some(limits) = &j.limits {
@@ -191,7 +174,10 @@ impl Rig {
                 Motion::Orient => Some(DAffine3::from_quat(
                     rotations.get(b.dof).copied().unwrap_or(DQuat::IDENTITY),
                 )),
-                Motion::Translate(_) => None,
+                Motion::RotationVector(_) if Some(k) == first_vector => {
+                    Some(DAffine3::from_quat(crate::rotation::exp_map(vector)))
+                }
+                Motion::RotationVector(_) | Motion::Translate(_) => None,
             });
             let local = match self.association {
                 Association::Chained => turns.fold(DAffine3::from_translation(translation), |m, r| m * r),
@@ -254,107 +240,5 @@ impl Rig {
                 .map(|(i, _)| Some(i)),
         );
         parents
-    }
-}
-
-/// Why a clip could not be turned into rotation tracks.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum RigError {
-    /// The clip drives fewer values than the rig binds.
-    #[error("the rig binds {needed} channel values but the clip has {found}")]
-    TooFewChannels {
-        /// The rig's [`Rig::dof_count`].
-        needed: usize,
-        /// The clip's channel count.
-        found: usize,
-    },
-    /// The clip (or the rig) already has rotation tracks.
-    #[error("the {0} already has rotation tracks")]
-    AlreadyTracks(&'static str),
-    /// A track could not be built (times out of order, a rotation not finite).
-    #[error("joint {joint}: {error}")]
-    Track {
-        /// The joint's name.
-        joint: String,
-        /// What the track refused.
-        error: crate::rotation::RotationError,
-    },
-    /// Two tracks would have one name.
-    #[error("{0}")]
-    Clip(#[from] crate::clip::ClipError),
-}
-
-impl Rig {
-    /// A joint's rotation from its Euler channels' values: the product of its axis
-    /// rotations in listed order, limits and degrees applied as the forward kinematics does.
-    fn joint_rotation(&self, joint: &RigJoint, dofs: &[f64]) -> DQuat {
-        let mut q = DQuat::IDENTITY;
-        for b in &joint.channels {
-            if let Motion::Rotate(axis) = b.motion {
-                let mut v = dofs.get(b.dof).copied().unwrap_or(0.0);
-                if let Some(limits) = &joint.limits {
-                    let (lo, hi) = limits[axis as usize];
-                    v = v.clamp(lo, hi.max(lo));
-                }
-                let angle = if self.degrees { v.to_radians() } else { v };
-                q *= match axis {
-                    Axis::X => DQuat::from_rotation_x(angle),
-                    Axis::Y => DQuat::from_rotation_y(angle),
-                    Axis::Z => DQuat::from_rotation_z(angle),
-                };
-            }
-        }
-        q
-    }
-
-    /// `clip` (driving this rig by Euler channels) with every rotating joint's angles
-    /// turned into one rotation track named `joint.rotation`, keyed at `times` (slerp
-    /// between), beside the rig that plays it ([`with_rotation_tracks`](Self::with_rotation_tracks)).
-    /// Translation channels are kept as they are, in the rig's order; the clip's range
-    /// is kept. Keying at the clip's own sample times (a BVH's frames) loses nothing there.
-    pub fn rotation_clip(&self, clip: &crate::clip::Clip, times: &[f64]) -> Result<(Rig, crate::clip::Clip), RigError> {
-        use crate::clip::Clip;
-        if clip.rotation_count() > 0 {
-            return Err(RigError::AlreadyTracks("clip"));
-        }
-        if self.rotation_count() > 0 {
-            return Err(RigError::AlreadyTracks("rig"));
-        }
-        if clip.len() < self.dof_count() {
-            return Err(RigError::TooFewChannels {
-                needed: self.dof_count(),
-                found: clip.len(),
-            });
-        }
-        let mut out = Clip::with_range(clip.range())?;
-        for j in &self.joints {
-            for b in &j.channels {
-                if let Motion::Translate(_) = b.motion {
-                    out.push(clip.names()[b.dof].clone(), clip.channels()[b.dof].clone())?;
-                }
-            }
-        }
-        let mut pose = crate::clip::Pose::for_clip(clip);
-        let mut rotations: Vec<Vec<DQuat>> = vec![Vec::with_capacity(times.len()); self.joints.len()];
-        for &t in times {
-            clip.evaluate(t, &mut pose);
-            for (j, joint) in self.joints.iter().enumerate() {
-                if joint.channels.iter().any(|b| matches!(b.motion, Motion::Rotate(_))) {
-                    rotations[j].push(self.joint_rotation(joint, &pose.values));
-                }
-            }
-        }
-        for (joint, values) in self.joints.iter().zip(rotations) {
-            if !joint.channels.iter().any(|b| matches!(b.motion, Motion::Rotate(_))) {
-                continue;
-            }
-            let track =
-                crate::rotation::RotationChannel::new(times.to_vec(), values).map_err(|error| RigError::Track {
-                    joint: joint.name.clone(),
-                    error,
-                })?;
-            out.push_rotation(format!("{}.rotation", joint.name), track)?;
-        }
-        Ok((self.with_rotation_tracks(), out))
     }
 }

@@ -1,0 +1,277 @@
+//! Turning a clip that drives a rig by Euler channels into the other forms of the same
+//! motion: one rotation track per joint, or one rotation vector per joint (three scalar
+//! channels the compressors take as they are), each beside the rig that plays it.
+
+use glam::{DQuat, DVec3};
+
+use super::{Binding, Motion, Rig, RigJoint};
+use crate::rotation::Axis;
+
+/// The names a joint's rotation-vector channels get: `joint.rotvec.x`, `.y`, `.z`.
+pub const ROTATION_VECTOR_SUFFIXES: [&str; 3] = ["rotvec.x", "rotvec.y", "rotvec.z"];
+
+/// Whether a clip's channels drive joints by rotation vectors (some are named by
+/// [`ROTATION_VECTOR_SUFFIXES`]): then [`Rig::with_rotation_vectors`] plays it.
+pub fn is_rotation_vector_clip(clip: &crate::clip::Clip) -> bool {
+    clip.names().iter().any(|n| n.ends_with(".rotvec.x"))
+}
+
+/// Why a clip could not be turned into rotation tracks.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RigError {
+    /// The clip drives fewer values than the rig binds.
+    #[error("the rig binds {needed} channel values but the clip has {found}")]
+    TooFewChannels {
+        /// The rig's [`Rig::dof_count`].
+        needed: usize,
+        /// The clip's channel count.
+        found: usize,
+    },
+    /// The clip (or the rig) already has rotation tracks.
+    #[error("the {0} already has rotation tracks")]
+    AlreadyTracks(&'static str),
+    /// A track could not be built (times out of order, a rotation not finite).
+    #[error("joint {joint}: {error}")]
+    Track {
+        /// The joint's name.
+        joint: String,
+        /// What the track refused.
+        error: crate::rotation::RotationError,
+    },
+    /// Two tracks would have one name.
+    #[error("{0}")]
+    Clip(#[from] crate::clip::ClipError),
+    /// A rotation-vector channel could not be built (a period that is not positive).
+    #[error("joint {joint}: {error}")]
+    Vector {
+        /// The joint's name.
+        joint: String,
+        /// What the raw channel refused.
+        error: String,
+    },
+}
+
+impl Rig {
+    /// The same rig driven by rotation tracks: each joint's Euler rotation channels become
+    /// one [`Motion::Orient`] binding (numbered joint by joint, in joint order) and its
+    /// translations are renumbered in order. This is the layout of a clip whose joint
+    /// rotations were converted to rotation tracks ([`Rig::rotation_clip`]):
+    /// scalar channels for the translations, one track per rotating joint.
+    pub fn with_rotation_tracks(&self) -> Rig {
+        let (mut scalars, mut rotations) = (0, 0);
+        let mut rig = self.clone();
+        for j in &mut rig.joints {
+            let mut channels = Vec::new();
+            for b in &j.channels {
+                match b.motion {
+                    Motion::Translate(_) => {
+                        channels.push(Binding {
+                            motion: b.motion,
+                            dof: scalars,
+                        });
+                        scalars += 1;
+                    }
+                    Motion::Rotate(_) | Motion::Orient | Motion::RotationVector(_)
+                        if !channels.iter().any(|c: &Binding| c.motion == Motion::Orient) =>
+                    {
+                        channels.push(Binding {
+                            motion: Motion::Orient,
+                            dof: rotations,
+                        });
+                        rotations += 1;
+                    }
+                    Motion::Rotate(_) | Motion::Orient | Motion::RotationVector(_) => {}
+                }
+            }
+            // Limits are on Euler angles, which a rotation track has none of.
+            j.limits = None;
+            j.channels = channels;
+        }
+        rig
+    }
+
+    /// The rig as `clip` drives it: by rotation tracks when it has them, by rotation
+    /// vectors when its channels are named so ([`is_rotation_vector_clip`]), else as it is.
+    pub fn for_clip(&self, clip: &crate::clip::Clip) -> Rig {
+        if clip.rotation_count() > 0 {
+            self.with_rotation_tracks()
+        } else if is_rotation_vector_clip(clip) {
+            self.with_rotation_vectors()
+        } else {
+            self.clone()
+        }
+    }
+
+    /// The same rig driven by rotation vectors: each joint with exactly three rotation
+    /// channels about three axes takes its three values as the components `x y z` of one
+    /// rotation vector instead (same channel indices, so a clip keeps its layout); other
+    /// joints keep their channels.
+    pub fn with_rotation_vectors(&self) -> Rig {
+        let mut rig = self.clone();
+        for j in &mut rig.joints {
+            let rotations: Vec<usize> = (0..j.channels.len())
+                .filter(|&k| matches!(j.channels[k].motion, Motion::Rotate(_)))
+                .collect();
+            if rotations.len() != 3 {
+                continue;
+            }
+            for (axis, &k) in [Axis::X, Axis::Y, Axis::Z].iter().zip(&rotations) {
+                j.channels[k].motion = Motion::RotationVector(*axis);
+            }
+            j.limits = None;
+        }
+        rig
+    }
+
+    /// A joint's rotation from its Euler channels' values: the product of its axis
+    /// rotations in listed order, limits and degrees applied as the forward kinematics does.
+    fn joint_rotation(&self, joint: &RigJoint, dofs: &[f64]) -> DQuat {
+        let mut q = DQuat::IDENTITY;
+        for b in &joint.channels {
+            if let Motion::Rotate(axis) = b.motion {
+                let mut v = dofs.get(b.dof).copied().unwrap_or(0.0);
+                if let Some(limits) = &joint.limits {
+                    let (lo, hi) = limits[axis as usize];
+                    v = v.clamp(lo, hi.max(lo));
+                }
+                let angle = if self.degrees { v.to_radians() } else { v };
+                q *= match axis {
+                    Axis::X => DQuat::from_rotation_x(angle),
+                    Axis::Y => DQuat::from_rotation_y(angle),
+                    Axis::Z => DQuat::from_rotation_z(angle),
+                };
+            }
+        }
+        q
+    }
+
+    /// `clip` (driving this rig by Euler channels) with every rotating joint's angles
+    /// turned into one rotation track named `joint.rotation`, keyed at `times` (slerp
+    /// between), beside the rig that plays it ([`with_rotation_tracks`](Self::with_rotation_tracks)).
+    /// Translation channels are kept as they are, in the rig's order; the clip's range
+    /// is kept. Keying at the clip's own sample times (a BVH's frames) loses nothing there.
+    pub fn rotation_clip(&self, clip: &crate::clip::Clip, times: &[f64]) -> Result<(Rig, crate::clip::Clip), RigError> {
+        use crate::clip::Clip;
+        if clip.rotation_count() > 0 {
+            return Err(RigError::AlreadyTracks("clip"));
+        }
+        if self.rotation_count() > 0 {
+            return Err(RigError::AlreadyTracks("rig"));
+        }
+        if clip.len() < self.dof_count() {
+            return Err(RigError::TooFewChannels {
+                needed: self.dof_count(),
+                found: clip.len(),
+            });
+        }
+        let mut out = Clip::with_range(clip.range())?;
+        for j in &self.joints {
+            for b in &j.channels {
+                if let Motion::Translate(_) = b.motion {
+                    out.push(clip.names()[b.dof].clone(), clip.channels()[b.dof].clone())?;
+                }
+            }
+        }
+        let mut pose = crate::clip::Pose::for_clip(clip);
+        let mut rotations: Vec<Vec<DQuat>> = vec![Vec::with_capacity(times.len()); self.joints.len()];
+        for &t in times {
+            clip.evaluate(t, &mut pose);
+            for (j, joint) in self.joints.iter().enumerate() {
+                if joint.channels.iter().any(|b| matches!(b.motion, Motion::Rotate(_))) {
+                    rotations[j].push(self.joint_rotation(joint, &pose.values));
+                }
+            }
+        }
+        for (joint, values) in self.joints.iter().zip(rotations) {
+            if !joint.channels.iter().any(|b| matches!(b.motion, Motion::Rotate(_))) {
+                continue;
+            }
+            let track =
+                crate::rotation::RotationChannel::new(times.to_vec(), values).map_err(|error| RigError::Track {
+                    joint: joint.name.clone(),
+                    error,
+                })?;
+            out.push_rotation(format!("{}.rotation", joint.name), track)?;
+        }
+        Ok((self.with_rotation_tracks(), out))
+    }
+
+    /// `clip` (driving this rig by Euler channels, sampled every `period` seconds from
+    /// `start`, `frames` of them) with each joint of three rotation channels driven by its
+    /// rotation vector instead: three raw channels `joint.rotvec.x/y/z` in the rig's angle
+    /// unit, at the same indices, continuous through half turns ([`crate::rotation::log_map_near`]),
+    /// linear between frames; beside [`with_rotation_vectors`](Self::with_rotation_vectors).
+    /// Every other channel is kept as it is. At the frames every joint has the rotation the
+    /// Euler angles give; a component error `d` moves the rotation by at most `|d|`.
+    pub fn rotation_vector_clip(
+        &self,
+        clip: &crate::clip::Clip,
+        start: f64,
+        period: f64,
+        frames: usize,
+    ) -> Result<(Rig, crate::clip::Clip), RigError> {
+        use crate::clip::{AnyChannel, Clip, Pose};
+        use crate::raw::{Interpolation, RawChannel};
+        if clip.rotation_count() > 0 {
+            return Err(RigError::AlreadyTracks("clip"));
+        }
+        if clip.len() < self.dof_count() {
+            return Err(RigError::TooFewChannels {
+                needed: self.dof_count(),
+                found: clip.len(),
+            });
+        }
+        let target = self.with_rotation_vectors();
+        let mut channels: Vec<(String, AnyChannel)> = clip
+            .names()
+            .iter()
+            .cloned()
+            .zip(clip.channels().iter().cloned())
+            .collect();
+        let mut pose = Pose::for_clip(clip);
+        let converted: Vec<(usize, Vec<usize>)> = self
+            .joints
+            .iter()
+            .zip(&target.joints)
+            .enumerate()
+            .filter_map(|(j, (from, to))| {
+                let dofs: Vec<usize> = to
+                    .channels
+                    .iter()
+                    .filter(|b| matches!(b.motion, Motion::RotationVector(_)))
+                    .map(|b| b.dof)
+                    .collect();
+                (dofs.len() == 3 && from.channels.len() == to.channels.len()).then_some((j, dofs))
+            })
+            .collect();
+        let mut vectors: Vec<Vec<[f64; 3]>> = vec![Vec::with_capacity(frames); converted.len()];
+        let mut previous = vec![DVec3::ZERO; converted.len()];
+        for f in 0..frames {
+            clip.evaluate(start + f as f64 * period, &mut pose);
+            for (c, (j, _)) in converted.iter().enumerate() {
+                let v = crate::rotation::log_map_near(self.joint_rotation(&self.joints[*j], &pose.values), previous[c]);
+                previous[c] = v;
+                let unit = |x: f64| if self.degrees { x.to_degrees() } else { x };
+                vectors[c].push([unit(v.x), unit(v.y), unit(v.z)]);
+            }
+        }
+        for ((j, dofs), values) in converted.iter().zip(vectors) {
+            for (k, &dof) in dofs.iter().enumerate() {
+                let name = format!("{}.{}", self.joints[*j].name, ROTATION_VECTOR_SUFFIXES[k]);
+                let samples = values.iter().map(|v| v[k]).collect();
+                let raw = RawChannel::with_period(start, period, samples, Interpolation::Linear).map_err(|e| {
+                    RigError::Vector {
+                        joint: self.joints[*j].name.clone(),
+                        error: e.to_string(),
+                    }
+                })?;
+                channels[dof] = (name, AnyChannel::Raw(raw));
+            }
+        }
+        let mut out = Clip::with_range(clip.range())?;
+        for (name, ch) in channels {
+            out.push(name, ch)?;
+        }
+        Ok((target, out))
+    }
+}
