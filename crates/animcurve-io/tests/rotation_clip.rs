@@ -150,7 +150,7 @@ fn every_shared_bvh_as_rotation_vectors_poses_the_same_figure_and_compresses_und
         // Each component compressed under tolerance / sqrt(3) (degrees): every frame's
         // joint rotation within the tolerance of the file's Euler angles, as scipy's
         // convention builds them (checked here with the core's euler_to_quat).
-        if path.ends_with("test_mocapbank.bvh") || path.ends_with("131_01.bvh") {
+        {
             for degrees in [0.01, 0.1, 1.0] {
                 let n = b.channel_count();
                 let mut first = 0;
