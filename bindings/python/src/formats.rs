@@ -12,6 +12,14 @@ use crate::errors::{err, format_err};
 /// Read a clip: .anim, .bvh or .acz, recognized by content (whatever the file's name).
 #[pyfunction]
 pub(crate) fn load(path: std::path::PathBuf) -> PyResult<Clip> {
+    // `walk.glb#Run`: one animation of a glTF, by name or index (the registry's convention).
+    if !path.exists() && path.to_string_lossy().contains('#') {
+        let clip = registry::load_clip(&path).map_err(format_err)?;
+        return Ok(Clip {
+            inner: Arc::new(clip),
+            bvh: None,
+        });
+    }
     let loaded = registry::load(&path).map_err(format_err)?;
     let clip = loaded.to_clip(&path.display().to_string()).map_err(format_err)?;
     Ok(Clip {

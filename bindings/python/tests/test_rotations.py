@@ -309,3 +309,17 @@ def test_a_bvh_clip_as_rotation_tracks_is_scipys_rotation_of_each_frame(path):
         assert np.max(angles_between(ours[:, i], want)) < 1e-9, name
     with pytest.raises(animcurve.AnimcurveError, match="only a clip read from a BVH"):
         tracks.to_rotation_tracks()
+
+
+GLTF = pathlib.Path(__file__).resolve().parents[3] / ".." / "shared" / "data" / "gltf"
+
+
+@pytest.mark.skipif(not (GLTF / "Fox.glb").exists(), reason="no Fox.glb in the shared data")
+def test_gltf_animations_load_by_name_with_their_rotation_tracks():
+    fox = animcurve.load(GLTF / "Fox.glb")
+    run = animcurve.load(f"{GLTF / 'Fox.glb'}#Run")
+    assert fox.rotation_names == run.rotation_names and len(fox.rotation_names) > 10
+    q = run.evaluate_rotations(np.linspace(0, run.range[1], 7))
+    assert np.allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-12)
+    with pytest.raises(animcurve.AnimcurveError, match="no animation 'Jump' .it has 'Survey', 'Walk', 'Run'."):
+        animcurve.load(f"{GLTF / 'Fox.glb'}#Jump")

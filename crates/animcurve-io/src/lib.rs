@@ -8,6 +8,7 @@
 pub mod acz;
 pub mod anim;
 pub mod bvh;
+pub mod gltf;
 pub mod registry;
 pub mod skel;
 pub mod table;

@@ -31,13 +31,22 @@ pub enum Format {
     Bvh,
     /// The project's compressed clip (`ACZ2`, `ACZ1`).
     Acz,
+    /// glTF 2.0: binary (`glTF` magic) or JSON (an object with an `asset`); read only, so far.
+    Gltf,
     /// Comma-separated samples (written by `bake`; not read).
     Csv,
 }
 
 impl Format {
     /// Every format, in the order messages list them.
-    pub const ALL: [Format; 5] = [Format::Anim, Format::Bvh, Format::Acz, Format::Skel, Format::Csv];
+    pub const ALL: [Format; 6] = [
+        Format::Anim,
+        Format::Bvh,
+        Format::Acz,
+        Format::Gltf,
+        Format::Skel,
+        Format::Csv,
+    ];
 
     /// The extension its files are named with.
     pub fn extension(self) -> &'static str {
@@ -46,6 +55,7 @@ impl Format {
             Format::Skel => "skel",
             Format::Bvh => "bvh",
             Format::Acz => "acz",
+            Format::Gltf => "gltf",
             Format::Csv => "csv",
         }
     }
@@ -57,6 +67,7 @@ impl Format {
             Format::Skel => "a .skel text starting with 'balljoint'",
             Format::Bvh => "a BVH text starting with 'HIERARCHY'",
             Format::Acz => "an .acz starting with 'ACZ2' or 'ACZ1'",
+            Format::Gltf => "a glTF (.glb starting with 'glTF', or .gltf JSON with an \"asset\")",
             Format::Csv => "a CSV table",
         }
     }
@@ -74,8 +85,15 @@ pub fn detect(bytes: &[u8]) -> Option<Format> {
     if bytes.starts_with(b"ACZ2") || bytes.starts_with(b"ACZ1") {
         return Some(Format::Acz);
     }
+    if bytes.starts_with(b"glTF") {
+        return Some(Format::Gltf);
+    }
     let text = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     let start = text.iter().position(|b| !b.is_ascii_whitespace())?;
+    // A JSON object with a glTF `asset` (every glTF has one; it may come after the data).
+    if text[start] == b'{' && text[start..].windows(7).any(|w| w == b"\"asset\"") {
+        return Some(Format::Gltf);
+    }
     let word: Vec<u8> = text[start..]
         .iter()
         .take(16)
@@ -99,6 +117,8 @@ pub enum Loaded {
     Bvh(bvh::Bvh),
     /// An `.acz` clip.
     Acz(Clip),
+    /// A glTF file (every animation, its nodes).
+    Gltf(crate::gltf::GltfFile),
 }
 
 impl Loaded {
@@ -108,6 +128,7 @@ impl Loaded {
             Loaded::Anim(_) => Format::Anim,
             Loaded::Bvh(_) => Format::Bvh,
             Loaded::Acz(_) => Format::Acz,
+            Loaded::Gltf(_) => Format::Gltf,
         }
     }
 
@@ -120,6 +141,11 @@ impl Loaded {
                 .to_clip()
                 .map_err(|e| FormatError::Unsupported(format!("{file}: {e}"))),
             Loaded::Acz(c) => Ok(c.clone()),
+            Loaded::Gltf(g) => g
+                .animations
+                .first()
+                .map(|a| a.clip.clone())
+                .ok_or_else(|| FormatError::Unsupported(format!("{file}: this glTF has no animations"))),
         }
     }
 }
@@ -127,6 +153,11 @@ impl Loaded {
 /// Parse bytes by their content; `file` names them in errors. `.skel` content is refused
 /// here (a skeleton is not a clip: see [`crate::skel`]).
 pub fn parse(file: &str, bytes: &[u8]) -> Result<Loaded, FormatError> {
+    parse_in(file, bytes, None)
+}
+
+/// [`parse`], with the folder a glTF's external buffers are read from.
+pub fn parse_in(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<Loaded, FormatError> {
     let text = || {
         std::str::from_utf8(bytes).map_err(|e| {
             FormatError::Unsupported(format!(
@@ -139,6 +170,7 @@ pub fn parse(file: &str, bytes: &[u8]) -> Result<Loaded, FormatError> {
         Some(Format::Acz) => Ok(Loaded::Acz(acz::from_bytes(file, bytes)?)),
         Some(Format::Bvh) => Ok(Loaded::Bvh(bvh::parse(file, text()?)?)),
         Some(Format::Anim) => Ok(Loaded::Anim(anim::parse(file, text()?)?)),
+        Some(Format::Gltf) => Ok(Loaded::Gltf(crate::gltf::parse(file, bytes, folder)?)),
         Some(Format::Skel) => Err(FormatError::Unsupported(format!(
             "{file}: this is a skeleton (.skel), not an animation; give it where a skeleton is asked for"
         ))),
@@ -147,7 +179,7 @@ pub fn parse(file: &str, bytes: &[u8]) -> Result<Loaded, FormatError> {
 }
 
 fn unknown_content(file: &str, bytes: &[u8]) -> FormatError {
-    let readable: Vec<&str> = [Format::Anim, Format::Bvh, Format::Acz]
+    let readable: Vec<&str> = [Format::Anim, Format::Bvh, Format::Acz, Format::Gltf]
         .iter()
         .map(|f| f.signature())
         .collect();
@@ -210,11 +242,33 @@ pub fn load_rig(path: &Path) -> Result<LoadedRig, FormatError> {
 
 /// Read a file by its content.
 pub fn load(path: &Path) -> Result<Loaded, FormatError> {
-    parse(&path.display().to_string(), &read_bytes(path)?)
+    parse_in(&path.display().to_string(), &read_bytes(path)?, path.parent())
 }
 
-/// Read any file the project reads as a clip, by its content.
+/// Read any file the project reads as a clip, by its content. A glTF gives its first
+/// animation; `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks another, when no
+/// file has that whole name.
 pub fn load_clip(path: &Path) -> Result<Clip, FormatError> {
+    let text = path.to_string_lossy();
+    if !path.exists() {
+        if let Some((file, animation)) = text.rsplit_once('#') {
+            let file = Path::new(file);
+            if let Loaded::Gltf(g) = load(file)? {
+                let names: Vec<String> = g.animations.iter().map(|a| format!("'{}'", a.name)).collect();
+                return g.animation(animation).map(|a| a.clip.clone()).ok_or_else(|| {
+                    FormatError::Unsupported(format!(
+                        "{}: no animation '{animation}' (it has {})",
+                        file.display(),
+                        if names.is_empty() {
+                            "none".to_string()
+                        } else {
+                            names.join(", ")
+                        }
+                    ))
+                });
+            }
+        }
+    }
     load(path)?.to_clip(&path.display().to_string())
 }
 

@@ -29,6 +29,8 @@ pub enum SourceFormat {
     Bvh,
     /// The project's compressed format: viewed only.
     Acz,
+    /// glTF (its first animation): viewed only.
+    Gltf,
 }
 
 /// What poses the stick figure: a course `.skel` (driven by the clip's channels in order)
@@ -81,6 +83,7 @@ impl Document {
             Loaded::Anim(a) => (SourceFormat::Anim, a.range, None),
             Loaded::Bvh(b) => (SourceFormat::Bvh, None, Some(Rig::Bvh(b))),
             Loaded::Acz(_) => (SourceFormat::Acz, None, None),
+            Loaded::Gltf(_) => (SourceFormat::Gltf, None, None),
         };
         // BVH's and the CMU captures' order; the page offers the others.
         let euler_order: EulerOrder = "ZXY"

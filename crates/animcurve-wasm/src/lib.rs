@@ -55,6 +55,7 @@ impl Viewer {
             SourceFormat::Anim => "anim",
             SourceFormat::Bvh => "bvh",
             SourceFormat::Acz => "acz",
+            SourceFormat::Gltf => "gltf",
         }
         .into()
     }

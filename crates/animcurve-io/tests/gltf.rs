@@ -1,0 +1,166 @@
+//! glTF import on small files written here by hand: normalized integer outputs decoded as
+//! the specification says, weights by target, and bad files refused with the accessor,
+//! sampler or channel named (never a panic).
+
+use animcurve::rotation::angle_between;
+use animcurve_io::gltf;
+use base64::Engine as _;
+use glam::DQuat;
+
+/// A glTF with one node, one animation of one channel: `times` (f32) and `output` bytes
+/// of `count` elements of `kind` / `component`, `normalized`.
+fn one_channel(
+    path: &str,
+    how: &str,
+    times: &[f32],
+    output: &[u8],
+    kind: &str,
+    component: u32,
+    count: usize,
+) -> String {
+    let mut bytes: Vec<u8> = times.iter().flat_map(|t| t.to_le_bytes()).collect();
+    let offset = bytes.len();
+    bytes.extend_from_slice(output);
+    while !bytes.len().is_multiple_of(4) {
+        bytes.push(0);
+    }
+    // One vertex for the mesh the weights animate (and its two morph targets).
+    let position = bytes.len();
+    bytes.extend_from_slice(&[0u8; 12]);
+    let uri = base64::engine::general_purpose::STANDARD.encode(&bytes);
+    let normalized = component != 5126;
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"nodes":[{{"name":"joint","mesh":0}}],"meshes":[{{"primitives":[{{"attributes":{{"POSITION":2}},"targets":[{{"POSITION":2}},{{"POSITION":2}}]}}],"weights":[0,0]}}],
+        "buffers":[{{"byteLength":{len},"uri":"data:application/octet-stream;base64,{uri}"}}],
+        "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{tl}}},{{"buffer":0,"byteOffset":{offset},"byteLength":{ol}}},{{"buffer":0,"byteOffset":{position},"byteLength":12}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":{n},"type":"SCALAR","min":[{min}],"max":[{max}]}},
+                     {{"bufferView":1,"componentType":{component},"normalized":{normalized},"count":{count},"type":"{kind}"}},
+                     {{"bufferView":2,"componentType":5126,"count":1,"type":"VEC3","min":[0,0,0],"max":[0,0,0]}}],
+        "animations":[{{"name":"a","samplers":[{{"input":0,"output":1,"interpolation":"{how}"}}],"channels":[{{"sampler":0,"target":{{"node":0,"path":"{path}"}}}}]}}]}}"#,
+        len = bytes.len(),
+        tl = 4 * times.len(),
+        ol = output.len(),
+        n = times.len(),
+        min = times[0],
+        max = times[times.len() - 1],
+    )
+}
+
+#[test]
+fn normalized_short_rotations_and_byte_weights_decode_as_the_specification_says() {
+    // Rotations as signed shorts: max(c / 32767, -1); a quarter turn about z is
+    // (0, 0, 23170, 23170) to rounding.
+    let shorts: Vec<u8> = [0i16, 0, 0, 32767, 0, 0, 23170, 23170]
+        .iter()
+        .flat_map(|c| c.to_le_bytes())
+        .collect();
+    let text = one_channel("rotation", "LINEAR", &[0.0, 1.0], &shorts, "VEC4", 5122, 2);
+    let g = gltf::parse("shorts.gltf", text.as_bytes(), None).unwrap();
+    let track = &g.animations[0].clip.rotations()[0];
+    assert!(angle_between(track.evaluate(1.0), DQuat::from_rotation_z(std::f64::consts::FRAC_PI_2)) < 1e-4);
+    assert!(angle_between(track.evaluate(0.5), DQuat::from_rotation_z(std::f64::consts::FRAC_PI_4)) < 1e-4);
+    // Weights as unsigned bytes, two targets a key: c / 255.
+    let text = one_channel("weights", "STEP", &[0.0, 1.0], &[255, 0, 51, 102], "SCALAR", 5121, 4);
+    let g = gltf::parse("bytes.gltf", text.as_bytes(), None).unwrap();
+    let clip = &g.animations[0].clip;
+    assert_eq!(clip.names(), ["joint.weights.0", "joint.weights.1"]);
+    let w = |i: usize, t: f64| clip.channels()[i].evaluate(t);
+    assert_eq!((w(0, 0.5), w(1, 0.5)), (1.0, 0.0));
+    assert!((w(0, 1.0) - 0.2).abs() < 1e-7 && (w(1, 1.0) - 0.4).abs() < 1e-7);
+    // Clamped outside the keys.
+    assert_eq!(w(0, -5.0), 1.0);
+}
+
+#[test]
+fn cubicspline_translations_are_hermite_with_per_second_tangents() {
+    // Two keys 2 s apart, 0 -> 1 on x with out-tangent 1.5 and in-tangent 0 per second:
+    // at u = 1/2, h00 0 + h10 d 1.5 + h01 1 + h11 d 0 = 0.125 * 2 * 1.5 + 0.5 = 0.875.
+    let numbers: [f32; 18] = [
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0,
+    ];
+    let bytes: Vec<u8> = numbers.iter().flat_map(|x| x.to_le_bytes()).collect();
+    let text = one_channel("translation", "CUBICSPLINE", &[0.0, 2.0], &bytes, "VEC3", 5126, 6);
+    let g = gltf::parse("cubic.gltf", text.as_bytes(), None).unwrap();
+    assert!((g.animations[0].clip.channels()[0].evaluate(1.0) - 0.875).abs() < 1e-12);
+}
+
+#[test]
+fn bad_files_are_refused_with_what_and_where() {
+    let floats = |x: &[f32]| -> Vec<u8> { x.iter().flat_map(|v| v.to_le_bytes()).collect() };
+    let cases = [
+        // A CUBICSPLINE output of one value a key (three are needed).
+        (
+            one_channel("translation", "CUBICSPLINE", &[0.0, 1.0], &floats(&[0.0; 6]), "VEC3", 5126, 2),
+            "output accessor 1 has 2 elements for 2 times (6 expected for CubicSpline: in-tangent, value, out-tangent per key)",
+        ),
+        // Times that go back.
+        (
+            one_channel("scale", "LINEAR", &[0.0, 1.0, 0.5], &floats(&[1.0; 9]), "VEC3", 5126, 3),
+            "times must increase, key 2 is 0.5 after 1",
+        ),
+        // An accessor larger than its view.
+        (
+            one_channel("scale", "LINEAR", &[0.0, 1.0], &floats(&[1.0; 6]), "VEC3", 5126, 9),
+            "do not fit its view",
+        ),
+    ];
+    for (text, want) in cases {
+        let e = gltf::parse("bad.gltf", text.as_bytes(), None).unwrap_err().to_string();
+        assert!(e.contains(want) && e.starts_with("bad.gltf: "), "{e}");
+    }
+    // An external buffer without a folder, a GLB without its binary chunk, not glTF at all.
+    let external = r#"{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"data.bin"}]}"#;
+    let e = gltf::parse("x.gltf", external.as_bytes(), None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("buffer 0 is the external file 'data.bin'"), "{e}");
+    let dir = tempfile::tempdir().unwrap();
+    let e = gltf::parse("x.gltf", external.as_bytes(), Some(dir.path()))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("cannot read its file"), "{e}");
+    std::fs::write(dir.path().join("data.bin"), [0u8; 2]).unwrap();
+    let e = gltf::parse("x.gltf", external.as_bytes(), Some(dir.path()))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("buffer 0 declares 4 bytes but holds 2"), "{e}");
+    let e = gltf::parse("x.glb", b"glTF\x02\x00\x00\x00\x0c\x00\x00\x00", None)
+        .unwrap_err()
+        .to_string();
+    assert!(e.starts_with("x.glb: not a valid glTF"), "{e}");
+    for junk in [
+        &b"glTF"[..],
+        b"{\"asset\":",
+        b"{\"asset\":{\"version\":\"2.0\"},\"nodes\":[{\"children\":[0]}]}",
+    ] {
+        // Never a panic, whatever the bytes.
+        let _ = gltf::parse("junk.gltf", junk, None);
+    }
+}
+
+#[test]
+fn the_shared_samples_import_with_their_documented_shape() {
+    let Some(fox) = animcurve_io::shared_data::files("gltf", "glb")
+        .into_iter()
+        .find(|p| p.ends_with("Fox.glb"))
+    else {
+        println!("SKIP: no Fox.glb in the shared data");
+        return;
+    };
+    let g = gltf::load(&fox).unwrap();
+    let names: Vec<&str> = g.animations.iter().map(|a| a.name.as_str()).collect();
+    assert_eq!(names, ["Survey", "Walk", "Run"]);
+    // Rotation tracks on the joints of its 24-joint skin.
+    for a in &g.animations {
+        assert!(a.clip.rotation_count() > 10, "{}: {}", a.name, a.clip.rotation_count());
+    }
+    let clip = animcurve_io::registry::load_clip(&std::path::PathBuf::from(format!("{}#Run", fox.display()))).unwrap();
+    assert_eq!(clip, g.animations[2].clip);
+    let e = animcurve_io::registry::load_clip(&std::path::PathBuf::from(format!("{}#Jump", fox.display())))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.ends_with("no animation 'Jump' (it has 'Survey', 'Walk', 'Run')"),
+        "{e}"
+    );
+}
