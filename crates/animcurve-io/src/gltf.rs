@@ -91,13 +91,33 @@ pub fn load(path: &Path) -> Result<GltfFile, FormatError> {
 /// Parse `.gltf` JSON or `.glb` bytes; `file` names them in errors, `folder` is where
 /// external buffers are looked for (none: only embedded and data-URI buffers).
 pub fn parse(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<GltfFile, FormatError> {
+    // The GLB header's own length, checked here: the `gltf` crate subtracts its 12 bytes
+    // from it unchecked.
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes.get(8..12).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        match declared {
+            Some(n) if n >= 12 => {}
+            Some(n) => {
+                return Err(refused(
+                    file,
+                    format!("the GLB header says the file is {n} bytes, less than the header's own 12"),
+                ))
+            }
+            None => {
+                return Err(refused(
+                    file,
+                    format!("a GLB header is 12 bytes; the file has {}", bytes.len()),
+                ))
+            }
+        }
+    }
     let gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| refused(file, format!("not a valid glTF: {e}")))?;
     let buffers = load_buffers(file, &gltf, folder)?;
     let nodes = nodes(&gltf);
     let mut animations = Vec::new();
     for (a, animation) in gltf.animations().enumerate() {
         let name = animation.name().map_or_else(|| format!("animation{a}"), str::to_string);
-        let clip = animation_clip(file, &name, &animation, &nodes, &buffers)?;
+        let clip = animation_clip(file, &name, &animation, gltf.as_json(), &nodes, &buffers)?;
         animations.push(GltfAnimation { name, clip });
     }
     Ok(GltfFile { nodes, animations })
@@ -205,6 +225,12 @@ fn nodes(gltf: &::gltf::Gltf) -> Vec<GltfNode> {
 /// (the reader would otherwise index past them).
 fn check_accessor(file: &str, accessor: &::gltf::Accessor, buffers: &[Vec<u8>], role: &str) -> Result<(), FormatError> {
     let i = accessor.index();
+    if accessor.sparse().is_some() {
+        return Err(refused(
+            file,
+            format!("accessor {i} ({role}) is sparse, which animations are not read from yet"),
+        ));
+    }
     let Some(view) = accessor.view() else {
         return Err(refused(
             file,
@@ -226,7 +252,12 @@ fn check_accessor(file: &str, accessor: &::gltf::Accessor, buffers: &[Vec<u8>], 
     let element = accessor.size();
     let stride = view.stride().unwrap_or(element);
     let needed = match accessor.count() {
-        0 => Some(0),
+        0 => {
+            return Err(refused(
+                file,
+                format!("accessor {i} ({role}) has no elements (glTF needs at least one)"),
+            ))
+        }
         n => (n - 1)
             .checked_mul(stride)
             .and_then(|x| x.checked_add(element))
@@ -245,6 +276,72 @@ fn check_accessor(file: &str, accessor: &::gltf::Accessor, buffers: &[Vec<u8>], 
     Ok(())
 }
 
+/// The element types the specification allows for a sampler's accessors (the `gltf`
+/// crate's reader assumes them), and strides no shorter than an element.
+fn check_types(
+    file: &str,
+    at: &str,
+    root: &::gltf::json::Root,
+    sampler: &::gltf::json::animation::Sampler,
+    path: &::gltf::json::validation::Checked<::gltf::json::animation::Property>,
+) -> Result<(), FormatError> {
+    use ::gltf::json::accessor::{ComponentType as C, Type as T};
+    use ::gltf::json::animation::Property as P;
+    use ::gltf::json::validation::Checked::Valid;
+    let kind = |index: usize| {
+        let a = &root.accessors[index];
+        match (&a.component_type, &a.type_) {
+            (Valid(c), Valid(t)) => Some((c.0, *t)),
+            _ => None,
+        }
+    };
+    let (input, output) = (sampler.input.value(), sampler.output.value());
+    if kind(input) != Some((C::F32, T::Scalar)) {
+        return Err(refused(
+            file,
+            format!("{at}: input accessor {input} must hold float SCALAR times"),
+        ));
+    }
+    let integers = [C::I8, C::U8, C::I16, C::U16];
+    let ok = match (path, kind(output)) {
+        (Valid(P::Translation | P::Scale), Some((C::F32, T::Vec3))) => true,
+        (Valid(P::Rotation), Some((c, T::Vec4))) => c == C::F32 || integers.contains(&c),
+        (Valid(P::MorphTargetWeights), Some((c, T::Scalar))) => c == C::F32 || integers.contains(&c),
+        _ => false,
+    };
+    if !ok {
+        let wanted = match path {
+            Valid(P::Translation | P::Scale) => "float VEC3",
+            Valid(P::Rotation) => "VEC4 of floats or normalized (unsigned) bytes or shorts",
+            _ => "SCALAR of floats or normalized (unsigned) bytes or shorts",
+        };
+        return Err(refused(
+            file,
+            format!("{at}: output accessor {output} must hold {wanted}"),
+        ));
+    }
+    for index in [input, output] {
+        let a = &root.accessors[index];
+        let element = match (kind(index), a.buffer_view) {
+            (Some((c, t)), Some(_)) => c.size() * t.multiplicity(),
+            _ => continue,
+        };
+        let view = a.buffer_view.map(|v| &root.buffer_views[v.value()]);
+        if let Some(stride) = view.and_then(|v| v.byte_stride) {
+            if stride.0 < element {
+                return Err(refused(
+                    file,
+                    format!(
+                        "{at}: accessor {index}'s view strides {} bytes, less than its {element}-byte elements",
+                        stride.0
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// What one glTF channel animates.
 enum Output {
     Vectors(Vec<[f64; 3]>),
@@ -256,6 +353,7 @@ fn animation_clip(
     file: &str,
     name: &str,
     animation: &::gltf::Animation,
+    root: &::gltf::json::Root,
     nodes: &[GltfNode],
     buffers: &[Vec<u8>],
 ) -> Result<Clip, FormatError> {
@@ -265,8 +363,60 @@ fn animation_clip(
     let mut parts: Vec<(String, PartKind)> = Vec::new();
     for (c, channel) in animation.channels().enumerate() {
         let at = format!("animation '{name}', channel {c}");
+        // The `gltf` crate's validation leaves these unchecked and its accessors unwrap
+        // them: check the JSON first.
+        use ::gltf::json::validation::Checked;
+        let json = &root.animations[animation.index()];
+        let target = &json.channels[c].target;
+        if target.node.value() >= root.nodes.len() {
+            return Err(refused(
+                file,
+                format!(
+                    "{at}: target node {} is not in the file ({} nodes)",
+                    target.node.value(),
+                    root.nodes.len()
+                ),
+            ));
+        }
+        if !matches!(target.path, Checked::Valid(_)) {
+            return Err(refused(
+                file,
+                format!("{at}: the target path is none of translation, rotation, scale, weights"),
+            ));
+        }
+        let sampler_json = &json.samplers[json.channels[c].sampler.value()];
+        if !matches!(sampler_json.interpolation, Checked::Valid(_)) {
+            return Err(refused(
+                file,
+                format!(
+                    "{at}: sampler {}: the interpolation is none of STEP, LINEAR, CUBICSPLINE",
+                    json.channels[c].sampler.value()
+                ),
+            ));
+        }
+        for index in [sampler_json.input.value(), sampler_json.output.value()] {
+            let Some(accessor) = root.accessors.get(index) else {
+                return Err(refused(file, format!("{at}: accessor {index} is not in the file")));
+            };
+            if !matches!(accessor.component_type, Checked::Valid(_)) || !matches!(accessor.type_, Checked::Valid(_)) {
+                return Err(refused(
+                    file,
+                    format!("{at}: accessor {index} has an unknown component or element type"),
+                ));
+            }
+            if accessor
+                .buffer_view
+                .is_some_and(|v| v.value() >= root.buffer_views.len())
+            {
+                return Err(refused(
+                    file,
+                    format!("{at}: accessor {index}'s buffer view is not in the file"),
+                ));
+            }
+        }
+        check_types(file, &at, root, sampler_json, &target.path)?;
         let sampler = channel.sampler();
-        let node = channel.target().node().index();
+        let node = target.node.value();
         check_accessor(file, &sampler.input(), buffers, &format!("{at}: input times"))?;
         check_accessor(file, &sampler.output(), buffers, &format!("{at}: output values"))?;
         let reader = channel.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
