@@ -158,3 +158,61 @@ def test_bad_gltf_files_say_what_and_where(tmp_path, animcurve_bin):
     e = refused(lambda d: d["animations"][0]["samplers"][0].update(input=999))
     assert "not a valid glTF" in e, e
     assert sampler  # the original is untouched
+
+
+def quat_matrix(q):
+    x, y, z, w = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+@pytest.mark.parametrize("name,animation", [("Fox.glb", 2), ("box_animated.gltf", 0), ("SimpleSkin.gltf", 0),
+                                            ("InterpolationTest/interpolation_test.gltf", 4)])
+def test_pose_is_the_node_hierarchy_posed_by_the_specification(name, animation, run_cli):
+    """World positions of every node: T * R * S down the hierarchy, each property the
+    animation's sample where it animates one, the node's own otherwise."""
+    path = SHARED / name
+    if not path.exists():
+        pytest.skip(f"{path} is not in the shared data")
+    doc, buffers = read_gltf(path)
+    nodes = doc["nodes"]
+    parent = {c: i for i, n in enumerate(nodes) for c in n.get("children", [])}
+    anim = doc["animations"][animation]
+    for t in [0.0, 0.37, 1.1]:
+        local = []
+        for i, n in enumerate(nodes):
+            trs = {"translation": np.array(n.get("translation", [0, 0, 0]), dtype=np.float32).astype(float),
+                   "rotation": np.array(n.get("rotation", [0, 0, 0, 1]), dtype=np.float32).astype(float),
+                   "scale": np.array(n.get("scale", [1, 1, 1]), dtype=np.float32).astype(float)}
+            for ch in anim["channels"]:
+                if ch["target"]["node"] == i and ch["target"]["path"] in trs:
+                    s = anim["samplers"][ch["sampler"]]
+                    times = accessor(doc, buffers, s["input"])[:, 0]
+                    values = accessor(doc, buffers, s["output"])
+                    trs[ch["target"]["path"]] = sample(times, values, s.get("interpolation", "LINEAR"), t,
+                                                       ch["target"]["path"] == "rotation")
+            m = np.eye(4)
+            q = trs["rotation"] / np.linalg.norm(trs["rotation"])
+            m[:3, :3] = quat_matrix(q) @ np.diag(trs["scale"])
+            m[:3, 3] = trs["translation"]
+            local.append(m)
+        world = {}
+
+        def world_of(i):
+            if i not in world:
+                world[i] = (world_of(parent[i]) @ local[i]) if i in parent else local[i]
+            return world[i]
+
+        lines = run_cli("pose", path, f"{path}#{animation}", "--time", repr(t)).splitlines()
+        assert len(lines) == len(nodes)
+        names = [n.get("name", f"node{i}") for i, n in enumerate(nodes)]
+        for line in lines:
+            parts = line.split()
+            joint = " ".join(parts[:-3])
+            i = names.index(joint.split("#")[0]) if "#" not in joint else int(joint.split("#")[1])
+            got = np.array([float(x) for x in parts[-3:]])
+            want = world_of(i)[:3, 3]
+            assert np.allclose(got, want, rtol=1e-9, atol=1e-9), (name, t, joint, got, want)

@@ -214,7 +214,15 @@ fn nodes(gltf: &::gltf::Gltf) -> Vec<GltfNode> {
                 name,
                 parent: parent[i],
                 translation: t.map(f64::from),
-                rotation: DQuat::from_xyzw(r[0] as f64, r[1] as f64, r[2] as f64, r[3] as f64),
+                // Normalized, as rotation keys are (f32 data is unit only to its rounding).
+                rotation: {
+                    let q = DQuat::from_xyzw(r[0] as f64, r[1] as f64, r[2] as f64, r[3] as f64);
+                    if q.length() > 0.0 && q.is_finite() {
+                        q.normalize()
+                    } else {
+                        DQuat::IDENTITY
+                    }
+                },
                 scale: s.map(f64::from),
             }
         })
@@ -582,6 +590,78 @@ fn rotation_track(
             let tangents = (0..times.len()).map(|k| (values[3 * k], values[3 * k + 2])).collect();
             RotationChannel::with_interpolation(times.to_vec(), keys, RotationInterpolation::CubicSpline)?
                 .with_tangents(tangents)
+        }
+    }
+}
+
+impl GltfFile {
+    /// The node hierarchy as a rig that `clip` (one of this file's animations, or any clip
+    /// with the same channel names) drives: every node a joint, parents first, its rest
+    /// translation, rotation and scale; `node.translation.*` replace the translation,
+    /// `node.rotation` the rotation, `node.scale.*` the scale, as glTF's `T * R * S`.
+    pub fn rig_for(&self, clip: &Clip) -> animcurve::rig::Rig {
+        use animcurve::rig::{Association, Binding, Motion, PositionChannels, Rig, RigJoint};
+        use animcurve::rotation::Axis;
+        use animcurve::Track;
+        // Parents first: depth first from each root, in file order; a node in a cycle (an
+        // invalid file) is left out.
+        let mut order = Vec::new();
+        let mut placed = vec![None; self.nodes.len()];
+        let children = |p: usize| (0..self.nodes.len()).filter(move |&c| self.nodes[c].parent == Some(p));
+        for root in (0..self.nodes.len()).filter(|&i| self.nodes[i].parent.is_none()) {
+            let mut stack = vec![root];
+            while let Some(n) = stack.pop() {
+                if placed[n].is_some() {
+                    continue;
+                }
+                placed[n] = Some(order.len());
+                order.push(n);
+                let mut kids: Vec<usize> = children(n).collect();
+                kids.reverse();
+                stack.extend(kids);
+            }
+        }
+        let axes = [("x", Axis::X), ("y", Axis::Y), ("z", Axis::Z)];
+        let joints = order
+            .iter()
+            .map(|&n| {
+                let node = &self.nodes[n];
+                let mut channels = Vec::new();
+                for (property, motion) in [
+                    ("translation", Motion::Translate as fn(Axis) -> Motion),
+                    ("scale", Motion::Scale),
+                ] {
+                    for (suffix, axis) in axes {
+                        if let Some(Track::Scalar(dof)) = clip.track(&format!("{}.{property}.{suffix}", node.name)) {
+                            channels.push(Binding {
+                                motion: motion(axis),
+                                dof,
+                            });
+                        }
+                    }
+                }
+                if let Some(Track::Rotation(dof)) = clip.track(&format!("{}.rotation", node.name)) {
+                    channels.push(Binding {
+                        motion: Motion::Orient,
+                        dof,
+                    });
+                }
+                RigJoint {
+                    name: node.name.clone(),
+                    parent: node.parent.and_then(|p| placed[p]),
+                    offset: node.translation,
+                    channels,
+                    rest_rotation: node.rotation,
+                    rest_scale: node.scale,
+                    ..RigJoint::default()
+                }
+            })
+            .collect();
+        Rig {
+            joints,
+            degrees: false,
+            positions: PositionChannels::ReplaceOffset,
+            association: Association::Chained,
         }
     }
 }

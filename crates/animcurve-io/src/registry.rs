@@ -201,20 +201,43 @@ pub enum LoadedRig {
     Skel(animcurve::skeleton::Skeleton),
     /// A BVH file (its hierarchy is the rig).
     Bvh(bvh::Bvh),
+    /// A glTF file (its nodes are the rig).
+    Gltf(crate::gltf::GltfFile),
 }
 
 impl LoadedRig {
-    /// The rig to pose (the core's one forward kinematics).
+    /// The rig to pose (the core's one forward kinematics); a glTF's as its first
+    /// animation drives it.
     pub fn rig(&self) -> animcurve::rig::Rig {
         match self {
             LoadedRig::Skel(s) => s.rig(),
             LoadedRig::Bvh(b) => b.rig(),
+            LoadedRig::Gltf(g) => g.rig_for(
+                &g.animations
+                    .first()
+                    .map(|a| a.clip.clone())
+                    .unwrap_or_else(|| Clip::new((0.0, 0.0))),
+            ),
+        }
+    }
+
+    /// The rig as `clip` drives it: a glTF's nodes bound to `clip`'s channels by name, a
+    /// skeleton's or BVH's by index (by rotation tracks or vectors when the clip has them).
+    pub fn rig_for(&self, clip: &Clip) -> animcurve::rig::Rig {
+        match self {
+            LoadedRig::Gltf(g) => g.rig_for(clip),
+            other => other.rig().for_clip(clip),
         }
     }
 }
 
-/// Parse bytes that hold a rig (`.skel` or BVH, by content); `file` names them in errors.
+/// Parse bytes that hold a rig (`.skel`, BVH or glTF, by content); `file` names them in errors.
 pub fn parse_rig(file: &str, bytes: &[u8]) -> Result<LoadedRig, FormatError> {
+    parse_rig_in(file, bytes, None)
+}
+
+/// [`parse_rig`], with the folder a glTF's external buffers are read from.
+pub fn parse_rig_in(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<LoadedRig, FormatError> {
     match detect(bytes) {
         Some(Format::Skel) => {
             let text = std::str::from_utf8(bytes).map_err(|e| {
@@ -229,15 +252,16 @@ pub fn parse_rig(file: &str, bytes: &[u8]) -> Result<LoadedRig, FormatError> {
             Loaded::Bvh(b) => Ok(LoadedRig::Bvh(b)),
             _ => Err(unknown_content(file, bytes)),
         },
+        Some(Format::Gltf) => Ok(LoadedRig::Gltf(crate::gltf::parse(file, bytes, folder)?)),
         _ => Err(FormatError::Unsupported(format!(
-            "{file}: a rig is a course skeleton (.skel, starting with 'balljoint') or a BVH (starting with 'HIERARCHY')"
+            "{file}: a rig is a course skeleton (.skel, starting with 'balljoint'), a BVH (starting with 'HIERARCHY') or a glTF"
         ))),
     }
 }
 
 /// Read a rig file by its content.
 pub fn load_rig(path: &Path) -> Result<LoadedRig, FormatError> {
-    parse_rig(&path.display().to_string(), &read_bytes(path)?)
+    parse_rig_in(&path.display().to_string(), &read_bytes(path)?, path.parent())
 }
 
 /// Read a file by its content.

@@ -83,7 +83,7 @@ impl Document {
             Loaded::Anim(a) => (SourceFormat::Anim, a.range, None),
             Loaded::Bvh(b) => (SourceFormat::Bvh, None, Some(Rig::Bvh(b))),
             Loaded::Acz(_) => (SourceFormat::Acz, None, None),
-            Loaded::Gltf(_) => (SourceFormat::Gltf, None, None),
+            Loaded::Gltf(g) => (SourceFormat::Gltf, None, Some(Rig::Gltf(g))),
         };
         // BVH's and the CMU captures' order; the page offers the others.
         let euler_order: EulerOrder = "ZXY"
@@ -120,6 +120,7 @@ impl Document {
                     ("rig", "its translations, then one rotation track per rotating joint")
                 }
                 Rig::Bvh(_) => ("rig", "its hierarchy's, in file order"),
+                Rig::Gltf(_) => ("rig", "its nodes' channels, by name"),
             };
             return refuse(format!(
                 "{file_name}: the {what} needs {} channels and {} rotation tracks ({layout}), {} has {} and {}",
@@ -136,7 +137,7 @@ impl Document {
 
     /// The rig as this clip drives it: by rotation tracks or rotation vectors when it has them.
     fn posed_rig(&self, rig: &Rig) -> animcurve::rig::Rig {
-        rig.rig().for_clip(&self.clip)
+        rig.rig_for(&self.clip)
     }
 
     /// Draw rotation tracks as Euler angles of `order` (`XYZ` ... `ZYX` intrinsic, lower
@@ -481,6 +482,7 @@ impl Document {
                 );
                 n
             }
+            Some(rig @ Rig::Gltf(_)) => self.posed_rig(rig).joints.iter().map(|j| j.name.clone()).collect(),
         }
     }
 

@@ -281,3 +281,27 @@ fn rotation_tracks_are_drawn_as_euler_curves_and_pose_the_rig() {
     let e = doc.attach_skeleton("walker.skel", WALKER_SKEL).unwrap_err().0;
     assert!(e.contains("the skeleton needs 3 channels and 16 rotation tracks (3 root translation, then one rotation track per joint)"), "{e}");
 }
+
+#[test]
+fn a_gltf_opens_read_only_and_poses_its_own_nodes() {
+    let Some(fox) = animcurve_io::shared_data::files("gltf", "glb")
+        .into_iter()
+        .find(|p| p.ends_with("Fox.glb"))
+    else {
+        println!("SKIP: no Fox.glb in the shared data");
+        return;
+    };
+    let bytes = std::fs::read(&fox).unwrap();
+    let doc = Document::open("Fox.glb", &bytes).unwrap();
+    assert!(!doc.editable() && doc.clip().rotation_count() > 10);
+    // Its nodes are the rig, posed as the registry's rig for the same clip poses them.
+    let g = animcurve_io::gltf::parse("Fox.glb", &bytes, None).unwrap();
+    let rig = g.rig_for(doc.clip());
+    let mut pose = animcurve::Pose::for_clip(doc.clip());
+    doc.clip().evaluate(0.4, &mut pose);
+    assert_eq!(
+        doc.pose(0.4).unwrap().0,
+        rig.stick_figure_with(&pose.values, &pose.rotations).0
+    );
+    assert_eq!(doc.rig_names().len(), g.nodes.len());
+}

@@ -189,6 +189,7 @@ impl Skeleton {
                     channels,
                     limits: Some(j.limits),
                     end: None,
+                    ..RigJoint::default()
                 }
             })
             .collect();

@@ -168,8 +168,10 @@ pub fn pose(args: &PoseArgs) -> Result<()> {
     )?;
     let each_line_timed = args.times_file.is_some();
     // By rotation tracks or rotation vectors when the clip has them (Rig::for_clip).
-    let tracks = clip.rotation_count() > 0 || animcurve::rig::is_rotation_vector_clip(&clip);
-    let posed = rig.rig().for_clip(&clip);
+    let tracks = clip.rotation_count() > 0
+        || animcurve::rig::is_rotation_vector_clip(&clip)
+        || matches!(rig, LoadedRig::Gltf(_));
+    let posed = rig.rig_for(&clip);
     let names: Vec<String> = posed.joints.iter().map(|j| j.name.clone()).collect();
     let mut cursors = vec![animcurve::Cursor::default(); clip.len()];
     let mut pose = animcurve::Pose::for_clip(&clip);

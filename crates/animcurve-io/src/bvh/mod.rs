@@ -261,6 +261,7 @@ impl Bvh {
                     channels,
                     limits: None,
                     end: j.end_site,
+                    ..RigJoint::default()
                 }
             })
             .collect();

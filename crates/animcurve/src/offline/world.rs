@@ -194,6 +194,8 @@ fn first_allocation(rig: &Rig, clip: &Clip, times: &[f64], tolerance: f64, shell
                     }
                 }
                 Motion::Translate(_) => share / 3f64.sqrt(),
+                // A scale error e moves a carried point by e times its distance.
+                Motion::Scale(_) => share / (1.25 * reach[j]) / 3f64.sqrt(),
                 Motion::Orient => continue,
             };
             if let Some(slot) = out.get_mut(b.dof) {

@@ -64,7 +64,7 @@ impl Rig {
             let mut channels = Vec::new();
             for b in &j.channels {
                 match b.motion {
-                    Motion::Translate(_) => {
+                    Motion::Translate(_) | Motion::Scale(_) => {
                         channels.push(Binding {
                             motion: b.motion,
                             dof: scalars,
@@ -167,7 +167,7 @@ impl Rig {
         let mut out = Clip::with_range(clip.range())?;
         for j in &self.joints {
             for b in &j.channels {
-                if let Motion::Translate(_) = b.motion {
+                if let Motion::Translate(_) | Motion::Scale(_) = b.motion {
                     out.push(clip.names()[b.dof].clone(), clip.channels()[b.dof].clone())?;
                 }
             }

@@ -30,6 +30,9 @@ pub enum Motion {
     Rotate(Axis),
     /// Rotate by a rotation track: the binding's index is into the pose's rotations.
     Orient,
+    /// Scale along the axis (replacing the rest scale's component): local transforms are
+    /// `T * R * S`.
+    Scale(Axis),
     /// One component of the joint's rotation vector (axis times angle, in the rig's angle
     /// unit): a joint with the three turns by `exp(v)`, where its first one is bound.
     RotationVector(Axis),
@@ -79,6 +82,26 @@ pub struct RigJoint {
     pub limits: Option<[(f64, f64); 3]>,
     /// A point beyond the joint to draw a bone to (a BVH `End Site`), in its frame.
     pub end: Option<[f64; 3]>,
+    /// The rotation when no channel rotates the joint (glTF's node rotation; identity for
+    /// the course and BVH).
+    pub rest_rotation: DQuat,
+    /// The scale, per axis, when no channel scales it (glTF's; ones elsewhere).
+    pub rest_scale: [f64; 3],
+}
+
+impl Default for RigJoint {
+    fn default() -> RigJoint {
+        RigJoint {
+            name: String::new(),
+            parent: None,
+            offset: [0.0; 3],
+            channels: Vec::new(),
+            limits: None,
+            end: None,
+            rest_rotation: DQuat::IDENTITY,
+            rest_scale: [1.0; 3],
+        }
+    }
 }
 
 /// Joints in order (parents first), and how their channel values read.
@@ -177,9 +200,17 @@ impl Rig {
                 Motion::RotationVector(_) if Some(k) == first_vector => {
                     Some(DAffine3::from_quat(crate::rotation::exp_map(vector)))
                 }
-                Motion::RotationVector(_) | Motion::Translate(_) => None,
+                Motion::RotationVector(_) | Motion::Translate(_) | Motion::Scale(_) => None,
             });
-            let local = match self.association {
+            let rotated = j
+                .channels
+                .iter()
+                .any(|b| matches!(b.motion, Motion::Rotate(_) | Motion::Orient | Motion::RotationVector(_)));
+            // A rest rotation or scale multiplies only where a format has one (glTF), so the
+            // course's and BVH's matrices keep their bits.
+            let rest = (!rotated && j.rest_rotation != DQuat::IDENTITY).then(|| DAffine3::from_quat(j.rest_rotation));
+            let turns = rest.into_iter().chain(turns);
+            let mut local = match self.association {
                 Association::Chained => turns.fold(DAffine3::from_translation(translation), |m, r| m * r),
                 Association::Grouped => {
                     let mut r = DAffine3::IDENTITY;
@@ -189,6 +220,15 @@ impl Rig {
                     DAffine3::from_translation(translation) * r
                 }
             };
+            let mut scale = DVec3::from_array(j.rest_scale);
+            for b in &j.channels {
+                if let Motion::Scale(axis) = b.motion {
+                    scale[axis as usize] = value(b.dof);
+                }
+            }
+            if scale != DVec3::ONE {
+                local = local * DAffine3::from_scale(scale);
+            }
             world.push(match j.parent {
                 Some(p) => world[p] * local,
                 None => local,
