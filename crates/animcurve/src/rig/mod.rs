@@ -227,7 +227,7 @@ impl Rig {
                 }
             }
             if scale != DVec3::ONE {
-                local = local * DAffine3::from_scale(scale);
+                local *= DAffine3::from_scale(scale);
             }
             world.push(match j.parent {
                 Some(p) => world[p] * local,
