@@ -12,6 +12,7 @@ mod channels;
 mod clips;
 mod errors;
 mod formats;
+mod rigs;
 mod rotations;
 
 use pyo3::prelude::*;
@@ -34,6 +35,8 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<clips::FitReport>()?;
     m.add_class::<clips::CompressionReport>()?;
     m.add_function(wrap_pyfunction!(formats::load, m)?)?;
+    m.add_function(wrap_pyfunction!(rigs::load_rig, m)?)?;
+    m.add_class::<rigs::Rig>()?;
     m.add_class::<rotations::RotationChannel>()?;
     m.add_function(wrap_pyfunction!(rotations::euler_to_quat, m)?)?;
     m.add_function(wrap_pyfunction!(rotations::quat_to_euler, m)?)?;

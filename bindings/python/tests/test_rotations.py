@@ -323,3 +323,31 @@ def test_gltf_animations_load_by_name_with_their_rotation_tracks():
     assert np.allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-12)
     with pytest.raises(animcurve.AnimcurveError, match="no animation 'Jump' .it has 'Survey', 'Walk', 'Run'."):
         animcurve.load(f"{GLTF / 'Fox.glb'}#Jump")
+
+
+def test_rigs_pose_clips_as_the_cli_does(tmp_path):
+    """Python poses through the same rig as `animcurve pose`: the very same numbers."""
+    import os
+    import subprocess
+
+    root = pathlib.Path(__file__).resolve().parents[3]
+    cli = os.environ.get("ANIMCURVE_BIN", str(root / "target" / "debug" / "animcurve"))
+    testdata = root / "testdata"
+    cases = [(testdata / "walker.skel", testdata / "walker.anim"), (testdata / "tiny.bvh", testdata / "tiny.bvh"),
+             (testdata / "tiny.bvh", testdata / "tiny_turn.anim")]
+    if (GLTF / "Fox.glb").exists():
+        cases.append((GLTF / "Fox.glb", f"{GLTF / 'Fox.glb'}#Walk"))
+    for rig_path, clip_path in cases:
+        rig = animcurve.load_rig(rig_path)
+        clip = animcurve.load(clip_path)
+        times = [0.0, 0.3, 0.55]
+        ours = rig.pose(clip, times)
+        assert ours.shape == (3, len(rig.joint_names), 3)
+        assert len(rig.parents) == len(rig.joint_names) and rig.parents[0] == -1
+        for k, t in enumerate(times):
+            lines = subprocess.run([cli, "pose", str(rig_path), str(clip_path), "--time", repr(t)],
+                                   capture_output=True, text=True, check=True).stdout.splitlines()
+            cli_xyz = np.array([[float(x) for x in line.split()[-3:]] for line in lines])
+            assert np.array_equal(ours[k], cli_xyz), (rig_path, clip_path, t)
+    with pytest.raises(animcurve.AnimcurveError, match="the rig takes"):
+        animcurve.load_rig(testdata / "walker.skel").pose(animcurve.load(testdata / "demo.anim"), [0.0])

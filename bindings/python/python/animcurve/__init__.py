@@ -27,11 +27,13 @@ from ._animcurve import (
     FitReport,
     Key,
     Player,
+    Rig,
     RotationChannel,
     euler_filter,
     euler_to_quat,
     format_float,
     load,
+    load_rig,
     quat_to_euler,
 )
 from .plot import plot
@@ -46,11 +48,13 @@ __all__ = [
     "FitReport",
     "Key",
     "Player",
+    "Rig",
     "RotationChannel",
     "euler_filter",
     "euler_to_quat",
     "format_float",
     "load",
+    "load_rig",
     "quat_to_euler",
     "plot",
 ]
