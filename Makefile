@@ -79,6 +79,7 @@ bench:
 	$(CARGO) bench -p animcurve --bench clip
 	$(CARGO) bench -p animcurve --bench rotations
 	$(CARGO) bench -p animcurve-io --bench decode
+	$(CARGO) bench -p animcurve-io --bench gltf_import
 	$(PYTHON) scripts/bench_table.py
 	$(CARGO) build --release -q -p animcurve-cli
 	$(PYTHON) scripts/quality_table.py

@@ -59,6 +59,18 @@ pub struct GltfAnimation {
     pub clip: Clip,
 }
 
+/// A skin: the nodes that are its joints and the matrix that takes the mesh into each
+/// joint's space at bind time (column-major, as the file has it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfSkin {
+    /// Its name, or `skin3` (its index).
+    pub name: String,
+    /// Its joints, as node indices.
+    pub joints: Vec<usize>,
+    /// One inverse bind matrix per joint (identity when the file gives none).
+    pub inverse_bind_matrices: Vec<glam::DMat4>,
+}
+
 /// What an imported glTF file holds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GltfFile {
@@ -66,6 +78,8 @@ pub struct GltfFile {
     pub nodes: Vec<GltfNode>,
     /// Every animation, in file order.
     pub animations: Vec<GltfAnimation>,
+    /// Every skin, in file order (kept for writing back and for skinning; the rig is the nodes).
+    pub skins: Vec<GltfSkin>,
 }
 
 impl GltfFile {
@@ -120,7 +134,77 @@ pub fn parse(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<GltfFile
         let clip = animation_clip(file, &name, &animation, gltf.as_json(), &nodes, &buffers)?;
         animations.push(GltfAnimation { name, clip });
     }
-    Ok(GltfFile { nodes, animations })
+    let skins = skins(file, &gltf, &buffers)?;
+    Ok(GltfFile {
+        nodes,
+        animations,
+        skins,
+    })
+}
+
+/// Every skin with its joints and inverse bind matrices (a MAT4 float accessor, one per joint).
+fn skins(file: &str, gltf: &::gltf::Gltf, buffers: &[Vec<u8>]) -> Result<Vec<GltfSkin>, FormatError> {
+    use ::gltf::json::accessor::{ComponentType as C, Type as T};
+    use ::gltf::json::validation::Checked::Valid;
+    let root = gltf.as_json();
+    let mut out = Vec::new();
+    for (k, skin) in root.skins.iter().enumerate() {
+        let at = format!("skin {k}");
+        let joints: Vec<usize> = skin.joints.iter().map(|j| j.value()).collect();
+        if let Some(bad) = joints.iter().find(|&&j| j >= root.nodes.len()) {
+            return Err(refused(
+                file,
+                format!("{at}: joint node {bad} is not in the file ({} nodes)", root.nodes.len()),
+            ));
+        }
+        let inverse_bind_matrices = match skin.inverse_bind_matrices {
+            None => vec![glam::DMat4::IDENTITY; joints.len()],
+            Some(index) => {
+                let index = index.value();
+                let json = root
+                    .accessors
+                    .get(index)
+                    .ok_or_else(|| refused(file, format!("{at}: accessor {index} is not in the file")))?;
+                let typed = matches!((&json.component_type, &json.type_), (Valid(c), Valid(T::Mat4)) if c.0 == C::F32);
+                if !typed || json.buffer_view.is_some_and(|v| v.value() >= root.buffer_views.len()) {
+                    return Err(refused(
+                        file,
+                        format!("{at}: inverse bind matrices (accessor {index}) must be float MAT4"),
+                    ));
+                }
+                let accessor = gltf
+                    .accessors()
+                    .nth(index)
+                    .ok_or_else(|| refused(file, format!("{at}: accessor {index} is not in the file")))?;
+                check_accessor(file, &accessor, buffers, &format!("{at}: inverse bind matrices"))?;
+                let unreadable = || refused(file, format!("{at}: its inverse bind matrices cannot be read"));
+                let skin = gltf.skins().nth(k).ok_or_else(unreadable)?;
+                let reader = skin.reader(|b| buffers.get(b.index()).map(Vec::as_slice));
+                let matrices: Vec<glam::DMat4> = reader
+                    .read_inverse_bind_matrices()
+                    .ok_or_else(unreadable)?
+                    .map(|m| glam::Mat4::from_cols_array_2d(&m).as_dmat4())
+                    .collect();
+                if matrices.len() != joints.len() {
+                    return Err(refused(
+                        file,
+                        format!(
+                            "{at}: {} inverse bind matrices for {} joints",
+                            matrices.len(),
+                            joints.len()
+                        ),
+                    ));
+                }
+                matrices
+            }
+        };
+        out.push(GltfSkin {
+            name: skin.name.clone().unwrap_or_else(|| format!("skin{k}")),
+            joints,
+            inverse_bind_matrices,
+        });
+    }
+    Ok(out)
 }
 
 /// Every buffer's bytes: the GLB's binary chunk, a data URI, or a file beside this one.

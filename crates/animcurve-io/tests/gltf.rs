@@ -164,3 +164,46 @@ fn the_shared_samples_import_with_their_documented_shape() {
         "{e}"
     );
 }
+
+#[test]
+fn skins_keep_their_joints_and_inverse_bind_matrices() {
+    for (name, joints) in [("Fox.glb", 24usize), ("SimpleSkin.gltf", 2)] {
+        let Some(path) = animcurve_io::shared_data::files("gltf", "")
+            .into_iter()
+            .chain(animcurve_io::shared_data::files("gltf", "glb"))
+            .chain(animcurve_io::shared_data::files("gltf", "gltf"))
+            .find(|p| p.ends_with(name))
+        else {
+            println!("SKIP: no {name} in the shared data");
+            continue;
+        };
+        let g = gltf::load(&path).unwrap();
+        assert_eq!(g.skins.len(), 1, "{name}");
+        let skin = &g.skins[0];
+        assert_eq!(
+            (skin.joints.len(), skin.inverse_bind_matrices.len()),
+            (joints, joints),
+            "{name}"
+        );
+        if name == "SimpleSkin.gltf" {
+            // Both joints' matrices are a translation by (-0.5, -1, 0) (read off the file).
+            for m in &skin.inverse_bind_matrices {
+                assert_eq!(*m, glam::DMat4::from_translation(glam::DVec3::new(-0.5, -1.0, 0.0)));
+            }
+            continue;
+        }
+        // The Fox was bound at rest: each joint's rest world matrix undoes its inverse
+        // bind matrix, their product the identity to the file's f32 rounding.
+        let rig = g.rig_for(&animcurve::Clip::new((0.0, 0.0)));
+        let world = rig.world_matrices(&[]);
+        for (&node, ibm) in skin.joints.iter().zip(&skin.inverse_bind_matrices) {
+            let j = rig.joints.iter().position(|r| r.name == g.nodes[node].name).unwrap();
+            let product = glam::DMat4::from(world[j]) * *ibm;
+            let gap = (product - glam::DMat4::IDENTITY)
+                .to_cols_array()
+                .iter()
+                .fold(0.0f64, |m, x| m.max(x.abs()));
+            assert!(gap < 1e-4, "{name}: joint {}: {gap}", g.nodes[node].name);
+        }
+    }
+}
