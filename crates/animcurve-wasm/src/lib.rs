@@ -7,6 +7,7 @@
 #![warn(missing_docs)]
 
 pub mod document;
+mod euler_curves;
 
 use animcurve::format_f64;
 use animcurve::{AnyChannel, Query};

@@ -1,0 +1,206 @@
+//! A glTF's buffers (the GLB's binary chunk, data URIs, files beside it) and the checks of
+//! accessors and views the `gltf` crate's readers assume.
+
+use std::path::Path;
+
+use base64::Engine as _;
+
+use super::refused;
+use crate::FormatError;
+
+/// Every buffer's bytes: the GLB's binary chunk, a data URI, or a file beside this one.
+pub(super) fn load_buffers(
+    file: &str,
+    gltf: &::gltf::Gltf,
+    folder: Option<&Path>,
+) -> Result<Vec<Vec<u8>>, FormatError> {
+    let mut out = Vec::new();
+    for buffer in gltf.buffers() {
+        let i = buffer.index();
+        let data = match buffer.source() {
+            ::gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
+                refused(
+                    file,
+                    format!("buffer {i} is the GLB's binary chunk, which the file lacks"),
+                )
+            })?,
+            ::gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => {
+                let (_, payload) = uri
+                    .split_once(";base64,")
+                    .ok_or_else(|| refused(file, format!("buffer {i}: a data URI must be base64 (';base64,')")))?;
+                base64::engine::general_purpose::STANDARD
+                    .decode(payload)
+                    .map_err(|e| refused(file, format!("buffer {i}: its data URI is not base64 ({e})")))?
+            }
+            ::gltf::buffer::Source::Uri(uri) => {
+                let folder = folder.ok_or_else(|| {
+                    refused(
+                        file,
+                        format!("buffer {i} is the external file '{uri}', and no folder was given to find it in"),
+                    )
+                })?;
+                let name = percent_decoded(uri);
+                let path = folder.join(&name);
+                std::fs::read(&path).map_err(|e| {
+                    refused(
+                        file,
+                        format!("buffer {i}: cannot read its file '{}' ({e})", path.display()),
+                    )
+                })?
+            }
+        };
+        if data.len() < buffer.length() {
+            return Err(refused(
+                file,
+                format!("buffer {i} declares {} bytes but holds {}", buffer.length(), data.len()),
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// `%20` and friends in a relative URI, decoded.
+fn percent_decoded(uri: &str) -> String {
+    let bytes = uri.as_bytes();
+    let mut out = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' && i + 2 < bytes.len() {
+            if let Ok(b) = u8::from_str_radix(&uri[i + 1..i + 3], 16) {
+                out.push(b);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(bytes[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Check that an accessor's elements lie inside its view and its view inside its buffer
+/// (the reader would otherwise index past them).
+pub(super) fn check_accessor(
+    file: &str,
+    accessor: &::gltf::Accessor,
+    buffers: &[Vec<u8>],
+    role: &str,
+) -> Result<(), FormatError> {
+    let i = accessor.index();
+    if accessor.sparse().is_some() {
+        return Err(refused(
+            file,
+            format!("accessor {i} ({role}) is sparse, which animations are not read from yet"),
+        ));
+    }
+    let Some(view) = accessor.view() else {
+        return Err(refused(
+            file,
+            format!("accessor {i} ({role}) has no buffer view (sparse-only accessors are not read)"),
+        ));
+    };
+    let buffer = &buffers[view.buffer().index()];
+    let view_end = view.offset().checked_add(view.length());
+    if view_end.is_none_or(|end| end > buffer.len()) {
+        return Err(refused(
+            file,
+            format!(
+                "buffer view {} ({role}) runs past its buffer's {} bytes",
+                view.index(),
+                buffer.len()
+            ),
+        ));
+    }
+    let element = accessor.size();
+    let stride = view.stride().unwrap_or(element);
+    let needed = match accessor.count() {
+        0 => {
+            return Err(refused(
+                file,
+                format!("accessor {i} ({role}) has no elements (glTF needs at least one)"),
+            ))
+        }
+        n => (n - 1)
+            .checked_mul(stride)
+            .and_then(|x| x.checked_add(element))
+            .and_then(|x| x.checked_add(accessor.offset())),
+    };
+    if needed.is_none_or(|needed| needed > view.length()) {
+        return Err(refused(
+            file,
+            format!(
+                "accessor {i} ({role}): {} elements of {element} bytes do not fit its view of {} bytes",
+                accessor.count(),
+                view.length()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The element types the specification allows for a sampler's accessors (the `gltf`
+/// crate's reader assumes them), and strides no shorter than an element.
+pub(super) fn check_types(
+    file: &str,
+    at: &str,
+    root: &::gltf::json::Root,
+    sampler: &::gltf::json::animation::Sampler,
+    path: &::gltf::json::validation::Checked<::gltf::json::animation::Property>,
+) -> Result<(), FormatError> {
+    use ::gltf::json::accessor::{ComponentType as C, Type as T};
+    use ::gltf::json::animation::Property as P;
+    use ::gltf::json::validation::Checked::Valid;
+    let kind = |index: usize| {
+        let a = &root.accessors[index];
+        match (&a.component_type, &a.type_) {
+            (Valid(c), Valid(t)) => Some((c.0, *t)),
+            _ => None,
+        }
+    };
+    let (input, output) = (sampler.input.value(), sampler.output.value());
+    if kind(input) != Some((C::F32, T::Scalar)) {
+        return Err(refused(
+            file,
+            format!("{at}: input accessor {input} must hold float SCALAR times"),
+        ));
+    }
+    let integers = [C::I8, C::U8, C::I16, C::U16];
+    let ok = match (path, kind(output)) {
+        (Valid(P::Translation | P::Scale), Some((C::F32, T::Vec3))) => true,
+        (Valid(P::Rotation), Some((c, T::Vec4))) => c == C::F32 || integers.contains(&c),
+        (Valid(P::MorphTargetWeights), Some((c, T::Scalar))) => c == C::F32 || integers.contains(&c),
+        _ => false,
+    };
+    if !ok {
+        let wanted = match path {
+            Valid(P::Translation | P::Scale) => "float VEC3",
+            Valid(P::Rotation) => "VEC4 of floats or normalized (unsigned) bytes or shorts",
+            _ => "SCALAR of floats or normalized (unsigned) bytes or shorts",
+        };
+        return Err(refused(
+            file,
+            format!("{at}: output accessor {output} must hold {wanted}"),
+        ));
+    }
+    for index in [input, output] {
+        let a = &root.accessors[index];
+        let element = match (kind(index), a.buffer_view) {
+            (Some((c, t)), Some(_)) => c.size() * t.multiplicity(),
+            _ => continue,
+        };
+        let view = a.buffer_view.map(|v| &root.buffer_views[v.value()]);
+        if let Some(stride) = view.and_then(|v| v.byte_stride) {
+            if stride.0 < element {
+                return Err(refused(
+                    file,
+                    format!(
+                        "{at}: accessor {index}'s view strides {} bytes, less than its {element}-byte elements",
+                        stride.0
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,260 @@
+//! glTF 2.0 import (`.gltf` with external or data-URI buffers, `.glb`): the container is
+//! the `gltf` crate's; what the animation means is ours.
+//!
+//! Every animation becomes a [`Clip`]: a node's `translation` and `scale` three channels
+//! (`node.translation.x`, ...), `weights` one per morph target (`node.weights.0`, ...),
+//! `rotation` one rotation track (`node.rotation`). Samplers, as the specification says:
+//! - `STEP`: each key held until the next (a channel key with a `step` out-rule; a rotation
+//!   track of `Step` interpolation).
+//! - `LINEAR`: straight lines between keys (keys with `linear` rules); rotations slerp on the
+//!   shorter arc.
+//! - `CUBICSPLINE`: per key an in-tangent, the value and an out-tangent, per second: the
+//!   Hermite of our keys with those fixed slopes, exactly (the span's length scales them in
+//!   both); rotations are the components' Hermite, normalized (`CubicSpline`).
+//! - Rotation keys are normalized first, as every rotation key is (files hold keys a few
+//!   `1e-4` off unit: SimpleSkin's); glTF asks for unit quaternions, so this changes only
+//!   such files, by that much.
+//! - Outside the key range the value is the end key's (the specification clamps): constant
+//!   extrapolation. The clip's range is the animation's first to last key time.
+//!
+//! Normalized integer outputs (rotations and weights as signed or unsigned bytes or
+//! shorts) are decoded as the specification says (`max(c / 127, -1)`, `c / 255`, ...), by
+//! the `gltf` crate's reader. A node without a name is `node3` (its index); names that
+//! repeat get `#index` appended so channel names stay unique.
+//!
+//! Bad files are refused naming the animation, channel, sampler or accessor: counts that
+//! disagree, times that do not increase, a CUBICSPLINE output of the wrong length, missing
+//! or short buffers, views past their buffer.
+
+use std::path::Path;
+
+use animcurve::Clip;
+use glam::DQuat;
+
+use crate::FormatError;
+
+mod animation;
+mod buffers;
+mod skins;
+
+use animation::animation_clip;
+use buffers::load_buffers;
+use skins::skins;
+
+/// A node's rest transform and place in the hierarchy.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfNode {
+    /// Its name as channels call it (unique: see the module notes).
+    pub name: String,
+    /// Its parent node, if any.
+    pub parent: Option<usize>,
+    /// Rest translation.
+    pub translation: [f64; 3],
+    /// Rest rotation.
+    pub rotation: DQuat,
+    /// Rest scale.
+    pub scale: [f64; 3],
+}
+
+/// One animation of a file.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfAnimation {
+    /// Its name, or `animation3` (its index).
+    pub name: String,
+    /// Its channels and rotation tracks.
+    pub clip: Clip,
+}
+
+/// A skin: the nodes that are its joints and the matrix that takes the mesh into each
+/// joint's space at bind time (column-major, as the file has it).
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfSkin {
+    /// Its name, or `skin3` (its index).
+    pub name: String,
+    /// Its joints, as node indices.
+    pub joints: Vec<usize>,
+    /// One inverse bind matrix per joint (identity when the file gives none).
+    pub inverse_bind_matrices: Vec<glam::DMat4>,
+}
+
+/// What an imported glTF file holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GltfFile {
+    /// Every node, in file order.
+    pub nodes: Vec<GltfNode>,
+    /// Every animation, in file order.
+    pub animations: Vec<GltfAnimation>,
+    /// Every skin, in file order (kept for writing back and for skinning; the rig is the nodes).
+    pub skins: Vec<GltfSkin>,
+}
+
+impl GltfFile {
+    /// The animation called `name`, or with that index.
+    pub fn animation(&self, name: &str) -> Option<&GltfAnimation> {
+        self.animations
+            .iter()
+            .find(|a| a.name == name)
+            .or_else(|| name.parse::<usize>().ok().and_then(|i| self.animations.get(i)))
+    }
+}
+
+pub(crate) fn refused(file: &str, what: impl std::fmt::Display) -> FormatError {
+    FormatError::Unsupported(format!("{file}: {what}"))
+}
+
+/// Read a `.gltf` or `.glb` file (external buffers relative to its folder).
+pub fn load(path: &Path) -> Result<GltfFile, FormatError> {
+    let bytes = crate::read_bytes(path)?;
+    parse(&path.display().to_string(), &bytes, path.parent())
+}
+
+/// Parse `.gltf` JSON or `.glb` bytes; `file` names them in errors, `folder` is where
+/// external buffers are looked for (none: only embedded and data-URI buffers).
+pub fn parse(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<GltfFile, FormatError> {
+    // The GLB header's own length, checked here: the `gltf` crate subtracts its 12 bytes
+    // from it unchecked.
+    if bytes.starts_with(b"glTF") {
+        let declared = bytes.get(8..12).map(|b| u32::from_le_bytes([b[0], b[1], b[2], b[3]]));
+        match declared {
+            Some(n) if n >= 12 => {}
+            Some(n) => {
+                return Err(refused(
+                    file,
+                    format!("the GLB header says the file is {n} bytes, less than the header's own 12"),
+                ))
+            }
+            None => {
+                return Err(refused(
+                    file,
+                    format!("a GLB header is 12 bytes; the file has {}", bytes.len()),
+                ))
+            }
+        }
+    }
+    let gltf = ::gltf::Gltf::from_slice(bytes).map_err(|e| refused(file, format!("not a valid glTF: {e}")))?;
+    let buffers = load_buffers(file, &gltf, folder)?;
+    let nodes = nodes(&gltf);
+    let mut animations = Vec::new();
+    for (a, animation) in gltf.animations().enumerate() {
+        let name = animation.name().map_or_else(|| format!("animation{a}"), str::to_string);
+        let clip = animation_clip(file, &name, &animation, gltf.as_json(), &nodes, &buffers)?;
+        animations.push(GltfAnimation { name, clip });
+    }
+    let skins = skins(file, &gltf, &buffers)?;
+    Ok(GltfFile {
+        nodes,
+        animations,
+        skins,
+    })
+}
+
+/// The nodes with unique names and their parents.
+fn nodes(gltf: &::gltf::Gltf) -> Vec<GltfNode> {
+    let count = gltf.nodes().count();
+    let mut parent = vec![None; count];
+    for node in gltf.nodes() {
+        for child in node.children() {
+            parent[child.index()] = Some(node.index());
+        }
+    }
+    let mut seen = std::collections::HashMap::new();
+    gltf.nodes()
+        .map(|node| {
+            let i = node.index();
+            let base = node.name().map_or_else(|| format!("node{i}"), str::to_string);
+            let name = if seen.insert(base.clone(), i).is_some() {
+                format!("{base}#{i}")
+            } else {
+                base
+            };
+            let (t, r, s) = node.transform().decomposed();
+            GltfNode {
+                name,
+                parent: parent[i],
+                translation: t.map(f64::from),
+                // Normalized, as rotation keys are (f32 data is unit only to its rounding).
+                rotation: {
+                    let q = DQuat::from_xyzw(r[0] as f64, r[1] as f64, r[2] as f64, r[3] as f64);
+                    if q.length() > 0.0 && q.is_finite() {
+                        q.normalize()
+                    } else {
+                        DQuat::IDENTITY
+                    }
+                },
+                scale: s.map(f64::from),
+            }
+        })
+        .collect()
+}
+
+impl GltfFile {
+    /// The node hierarchy as a rig that `clip` (one of this file's animations, or any clip
+    /// with the same channel names) drives: every node a joint, parents first, its rest
+    /// translation, rotation and scale; `node.translation.*` replace the translation,
+    /// `node.rotation` the rotation, `node.scale.*` the scale, as glTF's `T * R * S`.
+    pub fn rig_for(&self, clip: &Clip) -> animcurve::rig::Rig {
+        use animcurve::rig::{Association, Binding, Motion, PositionChannels, Rig, RigJoint};
+        use animcurve::rotation::Axis;
+        use animcurve::Track;
+        // Parents first: depth first from each root, in file order; a node in a cycle (an
+        // invalid file) is left out.
+        let mut order = Vec::new();
+        let mut placed = vec![None; self.nodes.len()];
+        let children = |p: usize| (0..self.nodes.len()).filter(move |&c| self.nodes[c].parent == Some(p));
+        for root in (0..self.nodes.len()).filter(|&i| self.nodes[i].parent.is_none()) {
+            let mut stack = vec![root];
+            while let Some(n) = stack.pop() {
+                if placed[n].is_some() {
+                    continue;
+                }
+                placed[n] = Some(order.len());
+                order.push(n);
+                let mut kids: Vec<usize> = children(n).collect();
+                kids.reverse();
+                stack.extend(kids);
+            }
+        }
+        let axes = [("x", Axis::X), ("y", Axis::Y), ("z", Axis::Z)];
+        let joints = order
+            .iter()
+            .map(|&n| {
+                let node = &self.nodes[n];
+                let mut channels = Vec::new();
+                for (property, motion) in [
+                    ("translation", Motion::Translate as fn(Axis) -> Motion),
+                    ("scale", Motion::Scale),
+                ] {
+                    for (suffix, axis) in axes {
+                        if let Some(Track::Scalar(dof)) = clip.track(&format!("{}.{property}.{suffix}", node.name)) {
+                            channels.push(Binding {
+                                motion: motion(axis),
+                                dof,
+                            });
+                        }
+                    }
+                }
+                if let Some(Track::Rotation(dof)) = clip.track(&format!("{}.rotation", node.name)) {
+                    channels.push(Binding {
+                        motion: Motion::Orient,
+                        dof,
+                    });
+                }
+                RigJoint {
+                    name: node.name.clone(),
+                    parent: node.parent.and_then(|p| placed[p]),
+                    offset: node.translation,
+                    channels,
+                    rest_rotation: node.rotation,
+                    rest_scale: node.scale,
+                    ..RigJoint::default()
+                }
+            })
+            .collect();
+        Rig {
+            joints,
+            degrees: false,
+            positions: PositionChannels::ReplaceOffset,
+            association: Association::Chained,
+        }
+    }
+}
