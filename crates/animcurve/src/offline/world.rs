@@ -9,11 +9,13 @@
 //! points it carries by at most `d` times its *reach* (the farthest of its descendants'
 //! points, over the frames), and errors add up along a chain. The first allocation splits
 //! the tolerance evenly over the longest chain (each Euler angle a third of its joint's
-//! share, positions a share each), a bound that holds with room to spare; then one
-//! scale over all channel tolerances is searched (doubling, then halving the interval) for
-//! the largest at which the reduced clip still keeps every point within the tolerance,
-//! *measured* at every frame through the rig's forward kinematics. The result is that
-//! measured bound, never an estimate: the report names the worst joint and frame.
+//! share, each rotation-vector component its share over sqrt(3), positions and scales a
+//! share each), a bound that holds with room to spare; then one scale over all channel
+//! tolerances is searched (doubling, then bisecting) for the largest at which the reduced
+//! clip still keeps every point within the tolerance, and then each joint's channels are
+//! loosened on their own while it still does, every try *measured* at every frame through
+//! the rig's forward kinematics. The result is that measured bound, never an estimate: the
+//! report names the worst joint and frame.
 
 use glam::{DAffine3, DVec3};
 
