@@ -113,8 +113,34 @@ fn rotation_table(clip: &Clip) -> String {
 
 /// `animcurve info FILE`.
 pub fn info(file: &Path) -> Result<()> {
-    let clip = load(file)?;
+    // Read once; a glTF holds several animations: list them, and how to pick one
+    // (`FILE#NAME` names no file, so it goes through the registry's picker).
+    let (clip, animations) = if file.exists() {
+        let loaded = animcurve_io::registry::load(file)?;
+        let clip = loaded.to_clip(&file.display().to_string())?;
+        match loaded {
+            animcurve_io::registry::Loaded::Gltf(g) => (clip, g.animations),
+            _ => (clip, Vec::new()),
+        }
+    } else {
+        (load(file)?, Vec::new())
+    };
     print!("file: {}\n{}", file.display(), info_table(&clip));
+    if !animations.is_empty() {
+        println!(
+            "animations: {} (shown: the first; FILE#NAME or FILE#INDEX picks another)",
+            animations.len()
+        );
+        for (i, a) in animations.iter().enumerate() {
+            println!(
+                "{i:<7} {:<24} {}, {} channels, {} rotation tracks",
+                a.name,
+                range_text(Some(a.clip.range())),
+                a.clip.len(),
+                a.clip.rotation_count()
+            );
+        }
+    }
     let compressed = clip
         .channels()
         .iter()

@@ -1,0 +1,27 @@
+//! glTF on the command line: `info` lists the animations, `FILE#NAME` picks one, `pose`
+//! poses the nodes (hand-calculated on a two-node file the project wrote).
+
+mod common;
+use common::{error_of, stdout_of, testdata};
+
+#[test]
+fn info_lists_animations_and_a_name_picks_one() {
+    let file = testdata("two_animations.gltf");
+    let info = stdout_of(&["info", &file]);
+    assert!(
+        info.contains("animations: 2 (shown: the first; FILE#NAME or FILE#INDEX picks another)"),
+        "{info}"
+    );
+    assert!(info.contains("0       move") && info.contains("1       turn"), "{info}");
+    // move: the root goes from (0, 0, 0) to (1, 2, 3) over half a second, in a straight
+    // line; the tip sits 1 above it.
+    let pose = stdout_of(&["pose", &file, &format!("{file}#move"), "--time", "0.25"]);
+    assert_eq!(pose, "root 0.5 1 1.5\ntip 0.5 2 1.5\n");
+    // turn: a quarter turn about z with zero tangents (CUBICSPLINE): halfway, the
+    // components' Hermite is half of each, normalized: 45 degrees.
+    let q = stdout_of(&["eval", &format!("{file}#1"), "--times", "0.25", "--euler", "XYZ"]);
+    let angles: Vec<f64> = q.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+    assert!((angles[2] - 45.0).abs() < 1e-4 && angles[0].abs() < 1e-9, "{q}");
+    let e = error_of(&["info", &format!("{file}#walk")]);
+    assert!(e.contains("no animation 'walk' (it has 'move', 'turn')"), "{e}");
+}
