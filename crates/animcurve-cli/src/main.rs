@@ -35,6 +35,8 @@ enum Command {
     Compress(commands::CompressArgs),
     /// Sample a clip at a frame rate into a .csv (or a .bvh, given a template hierarchy).
     Bake(commands::BakeArgs),
+    /// Any clip the project reads (BVH, glTF, .acz, .anim) as an editable .anim.
+    Convert(commands::ConvertArgs),
     /// Plot one channel (curve, keys, tangents), optionally over another file's samples.
     Plot(commands::PlotArgs),
     /// Remove 360-degree wraps and 180-degree flips from a BVH's rotation channels.
@@ -64,6 +66,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => commands::fit(&args),
         Command::Compress(args) => commands::compress(&args),
         Command::Bake(args) => commands::bake(&args),
+        Command::Convert(args) => commands::convert(&args),
         Command::EulerFilter(args) => commands::euler_filter(&args),
         Command::Plot(args) => commands::plot(&args),
         Command::View(args) => view::view(&args),

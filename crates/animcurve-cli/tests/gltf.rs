@@ -25,3 +25,39 @@ fn info_lists_animations_and_a_name_picks_one() {
     let e = error_of(&["info", &format!("{file}#walk")]);
     assert!(e.contains("no animation 'walk' (it has 'move', 'turn')"), "{e}");
 }
+
+#[test]
+fn convert_writes_any_clip_as_an_anim_with_its_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let times = "0,0.1,0.25,0.3333,0.5,0.7,-1,2";
+    // A glTF's keyframes and rotation tracks carry over exactly: the same printed numbers.
+    let gltf = format!("{}#turn", testdata("two_animations.gltf"));
+    let out = dir.path().join("turn.anim").display().to_string();
+    let said = stdout_of(&["convert", &gltf, &out]);
+    assert!(
+        said.starts_with("0 channels (0 from samples), 1 rotation tracks -> "),
+        "{said}"
+    );
+    assert_eq!(
+        stdout_of(&["eval", &out, "--times", times]),
+        stdout_of(&["eval", &gltf, "--times", times])
+    );
+    // A capture's linear samples become keys joined by lines: equal to rounding.
+    let out = dir.path().join("tiny.anim").display().to_string();
+    stdout_of(&["convert", &testdata("tiny.bvh"), &out]);
+    let numbers = |s: String| -> Vec<f64> { s.split_whitespace().map(|x| x.parse().unwrap()).collect() };
+    let (a, b) = (
+        numbers(stdout_of(&["eval", &out, "--times", times])),
+        numbers(stdout_of(&["eval", &testdata("tiny.bvh"), "--times", times])),
+    );
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-12 * (1.0 + y.abs()), "{x} vs {y}");
+    }
+    let e = error_of(&[
+        "convert",
+        &testdata("tiny.bvh"),
+        &dir.path().join("x.csv").display().to_string(),
+    ]);
+    assert!(e.contains("convert writes .anim files"), "{e}");
+}

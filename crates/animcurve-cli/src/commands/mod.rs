@@ -2,11 +2,13 @@
 //! bake), `draw` (plot, pose, demo). Each returns `Err` with a message meant for the user.
 
 mod build;
+mod convert;
 mod draw;
 mod inspect;
 mod world;
 
 pub use build::*;
+pub use convert::*;
 pub use draw::*;
 pub use inspect::*;
 
