@@ -129,12 +129,7 @@ impl Rig {
         let mut q = DQuat::IDENTITY;
         for b in &joint.channels {
             if let Motion::Rotate(axis) = b.motion {
-                let mut v = dofs.get(b.dof).copied().unwrap_or(0.0);
-                if let Some(limits) = &joint.limits {
-                    let (lo, hi) = limits[axis as usize];
-                    v = v.clamp(lo, hi.max(lo));
-                }
-                let angle = if self.degrees { v.to_radians() } else { v };
+                let angle = self.euler_angle(joint, axis, dofs.get(b.dof).copied().unwrap_or(0.0));
                 q *= match axis {
                     Axis::X => DQuat::from_rotation_x(angle),
                     Axis::Y => DQuat::from_rotation_y(angle),

@@ -138,6 +138,23 @@ impl Rig {
         self.count_where(|m| m == Motion::Orient)
     }
 
+    /// The angle (radians) a joint's Euler channel about `axis` turns by for pose value
+    /// `v`: clamped to the joint's limits, in the rig's unit.
+    pub(crate) fn euler_angle(&self, joint: &RigJoint, axis: Axis, v: f64) -> f64 {
+        let v = match &joint.limits {
+            Some(limits) => {
+                let (lo, hi) = limits[axis as usize];
+                v.clamp(lo, hi.max(lo))
+            }
+            None => v,
+        };
+        if self.degrees {
+            v.to_radians()
+        } else {
+            v
+        }
+    }
+
     fn count_where(&self, wanted: impl Fn(Motion) -> bool) -> usize {
         self.joints
             .iter()
@@ -186,14 +203,7 @@ impl Rig {
                 .iter()
                 .position(|b| matches!(b.motion, Motion::RotationVector(_)));
             let turns = j.channels.iter().enumerate().filter_map(|(k, b)| match b.motion {
-                Motion::Rotate(axis) => {
-                    let mut v = value(b.dof);
-                    if let Some(limits) = &j.limits {
-                        let (lo, hi) = limits[axis as usize];
-                        v = v.clamp(lo, hi.max(lo));
-                    }
-                    Some(rotation(axis, if self.degrees { v.to_radians() } else { v }))
-                }
+                Motion::Rotate(axis) => Some(rotation(axis, self.euler_angle(j, axis, value(b.dof)))),
                 Motion::Orient => Some(DAffine3::from_quat(
                     rotations.get(b.dof).copied().unwrap_or(DQuat::IDENTITY),
                 )),
