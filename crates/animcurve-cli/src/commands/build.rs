@@ -89,37 +89,19 @@ pub struct FitArgs {
     rotation_curve: RotationCurve,
 }
 
-/// A BVH as a clip of position channels and one rotation track per rotating joint, keyed
-/// at its frames (optionally Euler-filtered first, which changes no rotation).
-fn load_rotation_clip(path: &Path, euler_filter: bool) -> Result<Clip> {
-    match animcurve_io::registry::load(path)? {
-        animcurve_io::registry::Loaded::Bvh(mut b) => {
-            if euler_filter {
-                b.euler_filter();
-            }
-            let clip = b.to_clip().map_err(|e| message(format!("{}: {e}", path.display())))?;
-            let times: Vec<f64> = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
-            let (_, tracks) = b
-                .rig()
-                .rotation_clip(&clip, &times)
-                .map_err(|e| message(format!("{}: {e}", path.display())))?;
-            Ok(tracks)
-        }
-        other => Err(message(format!(
-            "--rotations quaternion: {} is {}, not BVH (a BVH's hierarchy says which channels make each joint's rotation)",
-            path.display(),
-            other.format()
-        ))),
-    }
-}
-
 /// `animcurve fit`.
 pub fn fit(args: &FitArgs) -> Result<()> {
     output_format(&args.output, "fit", &[Format::Anim])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
     let quaternions = args.rotations == Rotations::Quaternion;
     let clip = if quaternions {
-        load_rotation_clip(&args.input, args.accuracy.euler_filter)?
+        let (_, tracks, _) = super::world::load_rig_and_clip(
+            &args.input,
+            args.accuracy.euler_filter,
+            super::world::BvhRotations::Tracks,
+            "--rotations quaternion",
+        )?;
+        tracks
     } else {
         load_filtered(&args.input, args.accuracy.euler_filter)?
     };
@@ -135,13 +117,11 @@ pub fn fit(args: &FitArgs) -> Result<()> {
         let (rig, fitted, reports, report) = super::world::reduce_to_world(
             &args.input,
             args.accuracy.euler_filter,
-            false,
+            super::world::BvhRotations::Euler,
             w,
             args.accuracy.shell,
             |clip, i, t| {
-                animcurve::fit::fit_channel(clip, i, t, period)
-                    .map(|(ch, report)| (AnyChannel::Keyframe(ch), report))
-                    .map_err(|e| format!("channel {}: {e}", clip.names()[i]))
+                animcurve::fit::fit_channel(clip, i, t, period).map(|(ch, report)| (AnyChannel::Keyframe(ch), report))
             },
         )?;
         world = Some((rig, report));
@@ -352,21 +332,28 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
         let (rig, packed, _, report) = super::world::reduce_to_world(
             &args.input,
             args.accuracy.euler_filter,
-            vectors,
+            if vectors {
+                super::world::BvhRotations::Vectors
+            } else {
+                super::world::BvhRotations::Euler
+            },
             w,
             args.accuracy.shell,
             |clip, i, t| {
                 animcurve::compress::compress_channel(clip, i, t, period, prefer)
                     .map(|c| (AnyChannel::Compressed(c), ()))
-                    .map_err(|e| format!("channel {}: {e}", clip.names()[i]))
             },
         )?;
         world = Some((rig, report));
         packed
     } else if vectors {
         // Each rotation-vector component within the angle / sqrt(3): the rotation within it.
-        let (_, clip, _) =
-            super::world::load_rig_and_clip(&args.input, args.accuracy.euler_filter, true, "--rotations quaternion")?;
+        let (_, clip, _) = super::world::load_rig_and_clip(
+            &args.input,
+            args.accuracy.euler_filter,
+            super::world::BvhRotations::Vectors,
+            "--rotations quaternion",
+        )?;
         let angle = args
             .accuracy
             .rotation_tolerance

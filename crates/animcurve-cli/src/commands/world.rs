@@ -11,12 +11,23 @@ use animcurve::{format_f64, AnyChannel, Clip};
 
 use super::*;
 
-/// A BVH's rig, its clip (of Euler channels, or with `vectors` of rotation vectors) and
-/// its frame times.
+/// How a BVH's joint rotations are laid out in the clip [`load_rig_and_clip`] gives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum BvhRotations {
+    /// The file's Euler channels.
+    Euler,
+    /// One rotation track per rotating joint.
+    Tracks,
+    /// Three rotation-vector channels per joint of three rotation channels.
+    Vectors,
+}
+
+/// A BVH's rig and clip (its rotations laid out as `form` says, the rig to match) and its
+/// frame times; `flag` names the option that needs a BVH in the refusal of another file.
 pub(crate) fn load_rig_and_clip(
     path: &Path,
     euler_filter: bool,
-    vectors: bool,
+    form: BvhRotations,
     flag: &str,
 ) -> Result<(Rig, Clip, Vec<f64>)> {
     match animcurve_io::registry::load(path)? {
@@ -26,33 +37,34 @@ pub(crate) fn load_rig_and_clip(
             }
             let failed = |e: &dyn std::fmt::Display| message(format!("{}: {e}", path.display()));
             let clip = b.to_clip().map_err(|e| failed(&e))?;
-            let times = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
-            if vectors {
-                let (rig, clip) = b
+            let times: Vec<f64> = (0..b.frames()).map(|f| f as f64 * b.frame_time).collect();
+            let (rig, clip) = match form {
+                BvhRotations::Euler => (b.rig(), clip),
+                BvhRotations::Tracks => b.rig().rotation_clip(&clip, &times).map_err(|e| failed(&e))?,
+                BvhRotations::Vectors => b
                     .rig()
                     .rotation_vector_clip(&clip, 0.0, b.frame_time, b.frames())
-                    .map_err(|e| failed(&e))?;
-                return Ok((rig, clip, times));
-            }
-            Ok((b.rig(), clip, times))
+                    .map_err(|e| failed(&e))?,
+            };
+            Ok((rig, clip, times))
         }
         other => Err(message(format!(
-            "{flag}: {} is {}, not BVH (a BVH's hierarchy says where every joint is)",
+            "{flag}: {} is {}, not BVH (a BVH's hierarchy says where every joint is and which channels turn it)",
             path.display(),
             other.format()
         ))),
     }
 }
 
-/// Reduce a BVH's channels under `world` (`reduce(clip, channel, tolerance)`), with a
-/// progress bar over the search's rounds.
-pub(crate) fn reduce_to_world<X: Send + Clone>(
+/// Reduce a BVH's channels under `world` (`reduce(clip, channel, tolerance)`; a failure
+/// is reported with the channel's name), with a progress bar over the search's rounds.
+pub(crate) fn reduce_to_world<X: Send + Clone, E: std::fmt::Display>(
     path: &Path,
     euler_filter: bool,
-    vectors: bool,
+    form: BvhRotations,
     world: f64,
     shell: f64,
-    reduce: impl Fn(&Clip, usize, f64) -> std::result::Result<(AnyChannel, X), String> + Sync,
+    reduce: impl Fn(&Clip, usize, f64) -> std::result::Result<(AnyChannel, X), E> + Sync,
 ) -> Result<(Rig, Clip, Vec<X>, WorldReport)> {
     if !(world.is_finite() && world > 0.0) {
         return Err(message(format!(
@@ -62,7 +74,7 @@ pub(crate) fn reduce_to_world<X: Send + Clone>(
     if !(shell.is_finite() && shell > 0.0) {
         return Err(message(format!("--shell: expected a distance > 0, found {shell}")));
     }
-    let (rig, clip, times) = load_rig_and_clip(path, euler_filter, vectors, "--world-tolerance")?;
+    let (rig, clip, times) = load_rig_and_clip(path, euler_filter, form, "--world-tolerance")?;
     let bar = progress_bar(0, "searching channel tolerances (rounds)");
     let (reduced, extra, report) = reduce_within_world_tolerance(
         &rig,
@@ -70,7 +82,7 @@ pub(crate) fn reduce_to_world<X: Send + Clone>(
         &times,
         world,
         shell,
-        |i, t| reduce(&clip, i, t),
+        |i, t| reduce(&clip, i, t).map_err(|e| format!("channel {}: {e}", clip.names()[i])),
         |round| bar.set_position(round as u64),
     )
     .map_err(|e| message(format!("{}: {e}", path.display())))?;
