@@ -4,10 +4,7 @@
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn bench(c: &mut Criterion) {
-    let Some(fox) = animcurve_io::shared_data::files("gltf", "glb")
-        .into_iter()
-        .find(|p| p.ends_with("Fox.glb"))
-    else {
+    let Some(fox) = animcurve_io::shared_data::file("gltf/Fox.glb") else {
         println!("SKIP: no Fox.glb in the shared data");
         return;
     };

@@ -183,6 +183,11 @@ pub mod shared_data {
         }
     }
 
+    /// The shared data file at `path` (e.g. `gltf/Fox.glb`), if it is there.
+    pub fn file(path: &str) -> Option<PathBuf> {
+        dir().map(|d| d.join(path)).filter(|p| p.is_file())
+    }
+
     /// Every file under `sub` of the shared data with extension `ext`, sorted.
     pub fn files(sub: &str, ext: &str) -> Vec<PathBuf> {
         let Some(root) = dir() else { return Vec::new() };

@@ -140,10 +140,7 @@ fn bad_files_are_refused_with_what_and_where() {
 
 #[test]
 fn the_shared_samples_import_with_their_documented_shape() {
-    let Some(fox) = animcurve_io::shared_data::files("gltf", "glb")
-        .into_iter()
-        .find(|p| p.ends_with("Fox.glb"))
-    else {
+    let Some(fox) = animcurve_io::shared_data::file("gltf/Fox.glb") else {
         println!("SKIP: no Fox.glb in the shared data");
         return;
     };
@@ -168,12 +165,7 @@ fn the_shared_samples_import_with_their_documented_shape() {
 #[test]
 fn skins_keep_their_joints_and_inverse_bind_matrices() {
     for (name, joints) in [("Fox.glb", 24usize), ("SimpleSkin.gltf", 2)] {
-        let Some(path) = animcurve_io::shared_data::files("gltf", "")
-            .into_iter()
-            .chain(animcurve_io::shared_data::files("gltf", "glb"))
-            .chain(animcurve_io::shared_data::files("gltf", "gltf"))
-            .find(|p| p.ends_with(name))
-        else {
+        let Some(path) = animcurve_io::shared_data::file(&format!("gltf/{name}")) else {
             println!("SKIP: no {name} in the shared data");
             continue;
         };

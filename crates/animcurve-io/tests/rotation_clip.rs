@@ -73,9 +73,7 @@ fn every_shared_bvh_as_a_clip_of_rotation_tracks_poses_the_same_figure() {
 #[test]
 fn the_course_wasp_walk_as_rotation_tracks_poses_the_same_wasp() {
     let (Some(skel), Some(anim)) = (
-        shared_data::files("cse169", "skel")
-            .into_iter()
-            .find(|p| p.ends_with("wasp.skel")),
+        shared_data::file("cse169/wasp_walk/wasp.skel"),
         shared_data::files("cse169/wasp_walk", "anim").into_iter().next(),
     ) else {
         println!("SKIP: no wasp.skel and wasp_walk/*.anim in the shared data");

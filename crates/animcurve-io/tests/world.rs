@@ -81,10 +81,7 @@ fn every_shared_bvh_fitted_under_a_world_tolerance_keeps_it_at_every_frame() {
 
 #[test]
 fn a_compressed_capture_under_a_world_tolerance_keeps_it() {
-    let Some(path) = shared_data::files("bvh", "bvh")
-        .into_iter()
-        .find(|p| p.ends_with("test_freebvh.bvh"))
-    else {
+    let Some(path) = shared_data::file("bvh/test_freebvh.bvh") else {
         println!("SKIP: no test_freebvh.bvh in the shared data");
         return;
     };

@@ -284,10 +284,7 @@ fn rotation_tracks_are_drawn_as_euler_curves_and_pose_the_rig() {
 
 #[test]
 fn a_gltf_opens_read_only_and_poses_its_own_nodes() {
-    let Some(fox) = animcurve_io::shared_data::files("gltf", "glb")
-        .into_iter()
-        .find(|p| p.ends_with("Fox.glb"))
-    else {
+    let Some(fox) = animcurve_io::shared_data::file("gltf/Fox.glb") else {
         println!("SKIP: no Fox.glb in the shared data");
         return;
     };

@@ -59,7 +59,7 @@ fn rotation_span_holds(track: &RotationChannel, a: f64, b: f64) -> bool {
 /// track's components are not close enough to a cubic for the table: a turn of more than
 /// about 0.3 rad in a segment, or a sharp change of angular velocity. What still misses
 /// after that is evaluated exactly (the final check).
-fn refine_for_rotations(knots: Vec<f64>, tracks: &[RotationChannel], max_segments: usize) -> Vec<f64> {
+fn refine_for_rotations(knots: Vec<f64>, tracks: &[&RotationChannel], max_segments: usize) -> Vec<f64> {
     if tracks.is_empty() {
         return knots;
     }
@@ -163,11 +163,11 @@ impl CompiledClip {
             }
         }
         knots.dedup();
-        let tabulated: Vec<RotationChannel> = rotations
+        let tabulated: Vec<&RotationChannel> = rotations
             .iter()
             .enumerate()
             .filter(|(r, _)| !exact_rotations.contains(r))
-            .map(|(_, t)| t.clone())
+            .map(|(_, t)| t)
             .collect();
         let knots = refine_for_rotations(knots, &tabulated, max_segments);
         let segments = knots.len().saturating_sub(1);
