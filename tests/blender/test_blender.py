@@ -96,3 +96,54 @@ def test_continuous_acceleration_is_animcurves_continuous_rule():
             worst = max(worst, gap)
             assert gap <= 1e-4, f"frame {f}"
     print(f"continuous acceleration: worst relative gap {worst:.1e}")
+
+
+def blender_keys_curve(keys, handle_type, extend="CONSTANT", cyclic=False):
+    """An F-curve of `keys` whose handles Blender computes itself (AUTO / AUTO_CLAMPED), with
+    auto smoothing "None" (Blender 5's preferences default new F-curves to "Continuous
+    Acceleration", animcurve's `continuous`, tested above)."""
+    fc = fcurve_with(keys, handle_type, random.Random(0))
+    fc.auto_smoothing = "NONE"
+    fc.extrapolation = extend
+    if cyclic:
+        fc.modifiers.new("CYCLES")
+    fc.update()
+    return fc
+
+
+@pytest.mark.parametrize("handle_type,rule", [("AUTO", "blender_auto"), ("AUTO_CLAMPED", "blender_auto_clamped")])
+@pytest.mark.parametrize("ends", ["CONSTANT", "LINEAR", "CYCLES"])
+def test_blender_auto_rules_are_blenders_handles(handle_type, rule, ends):
+    """animcurve's `blender_auto` / `blender_auto_clamped` rules, computed by animcurve from
+    the keys alone, against Blender's own AUTO / AUTO_CLAMPED handles: flat ends under
+    constant extrapolation, the one span's slope under linear, and across the loop's seam
+    with a Cycles modifier (animcurve's `loop_tangents` on a `cycle` channel; the loop
+    closes, first value = last value, where Blender's and animcurve's seams agree). Every
+    handle point within 2e-5 of Blender's (its float32 coordinates, up to frame 120), and
+    values within 2e-5 relative over the keys and a quarter of the range beyond each end
+    (float32 times near frame 120 are 7.6e-6 apart)."""
+    rng = random.Random(f"{rule}{ends}")
+    worst, worst_handle = 0.0, 0.0
+    for _ in range(10):
+        frames = sorted(rng.sample(range(1, 120), 7))
+        keys = [(f, rng.uniform(-2, 2)) for f in frames]
+        if ends == "CYCLES":
+            keys[-1] = (keys[-1][0], keys[0][1])
+        fc = blender_keys_curve(keys, handle_type, "LINEAR" if ends == "LINEAR" else "CONSTANT", ends == "CYCLES")
+        mode = {"CONSTANT": "constant", "LINEAR": "linear", "CYCLES": "cycle"}[ends]
+        ch = Channel([Key(f, v, rule, rule) for f, v in keys], before=mode, after=mode, loop_tangents=ends == "CYCLES")
+        for k, kp in zip(ch.keys, fc.keyframe_points):
+            ours_in = (k.time - k.weight_in, k.value - k.tangent_in * k.weight_in)
+            ours_out = (k.time + k.weight_out, k.value + k.tangent_out * k.weight_out)
+            for a, b in [(ours_in, kp.handle_left), (ours_out, kp.handle_right)]:
+                gap = max(abs(a[0] - b[0]), abs(a[1] - b[1]))
+                worst_handle = max(worst_handle, gap)
+                assert gap <= 2e-5, f"{rule} with {ends} ends: key at frame {k.time} handle {a} vs Blender's {tuple(b)}"
+        span = frames[-1] - frames[0]
+        for i in range(600):
+            f = frames[0] - span / 4 + 1.5 * span * i / 599
+            ours, theirs = ch.evaluate(f), fc.evaluate(f)
+            gap = abs(ours - theirs) / max(1.0, abs(theirs))
+            worst = max(worst, gap)
+            assert gap <= 2e-5, f"{rule} with {ends} ends at frame {f}: {ours} vs {theirs}"
+    print(f"{rule} ({ends}): worst handle gap {worst_handle:.1e}, worst relative value gap {worst:.1e}")

@@ -91,7 +91,7 @@ fn errors_are_one_clear_line_and_a_failure_code() {
     let bad = testdata("bad_rule.anim");
     let walker_skel = testdata("walker.skel");
     let table: Vec<(Vec<&str>, String)> = vec![
-        (vec!["eval", &bad, "--times", "0"], format!("animcurve: {bad}:7:11: expected a tangent rule (flat, linear, smooth, step, clamped, mean, auto_ease, continuous, or a number), found 'smoth'\n")),
+        (vec!["eval", &bad, "--times", "0"], format!("animcurve: {bad}:7:11: expected a tangent rule (flat, linear, smooth, step, clamped, mean, auto_ease, continuous, plateau, blender_auto, blender_auto_clamped, or a number), found 'smoth'\n")),
         (vec!["eval", "missing.anim", "--times", "0"], "animcurve: missing.anim: no such file\n".to_string()),
         (vec!["eval", &file, "--times", "0,zero"], "animcurve: --times item 2: expected a time in seconds, found 'zero'\n".to_string()),
         (vec!["eval", &file, "--times", "0", "--channel", "2"], format!("animcurve: --channel 2: {file} has 2 channels (0 to 1)\n")),

@@ -71,7 +71,7 @@ fn rules_extrapolation_add_and_delete_go_through_the_channel_rules() {
     let err = doc.set_rules(0, 1, "wobbly", "flat").unwrap_err().0;
     assert_eq!(
         err,
-        "expected a tangent rule (flat, linear, smooth, fixed, step, clamped, mean, auto_ease, continuous), found 'wobbly'"
+        "expected a tangent rule (flat, linear, smooth, fixed, step, clamped, mean, auto_ease, continuous, plateau, blender_auto, blender_auto_clamped), found 'wobbly'"
     );
 
     doc.set_extrapolation(0, "bounce", "cycle_offset").unwrap();

@@ -186,3 +186,45 @@ fn continuous_keys_are_a_clamped_c2_spline() {
     let fresh = Channel::from_keys([c(0.0, 0.0), c(1.0, 1.0), c(3.0, 1.0)]).unwrap();
     assert_eq!(edited.keys(), fresh.keys());
 }
+
+#[test]
+fn plateau_is_flat_at_ends_and_turning_points_and_never_overshoots() {
+    let keys = [(0.0, 0.0), (1.0, 1.0), (2.0, 3.0), (3.0, 2.0), (4.0, 2.5)];
+    let ch = walk(&keys, TangentRule::Plateau).with_extrapolation(Extrapolation::Linear, Extrapolation::Linear);
+    let k = ch.keys();
+    // Ends flat even with linear extrapolation (so the curve holds past them).
+    assert_eq!((k[0].tangent_out, k[4].tangent_in), (0.0, 0.0));
+    assert_eq!(ch.evaluate(-1.0), 0.0);
+    // Key 1: secants 1 and 2, smooth 1.5, within 3 * min = 3: kept.
+    assert_eq!(k[1].tangent_out, 1.5);
+    // Key 2 is a peak, key 3 a trough: flat.
+    assert_eq!((k[2].tangent_in, k[3].tangent_out), (0.0, 0.0));
+    // No span leaves the values of its keys.
+    for w in keys.windows(2) {
+        let (lo, hi) = (w[0].1.min(w[1].1), w[0].1.max(w[1].1));
+        for i in 0..=100 {
+            let v = ch.evaluate(w[0].0 + (w[1].0 - w[0].0) * i as f64 / 100.0);
+            assert!((lo - 1e-12..=hi + 1e-12).contains(&v), "{v} outside [{lo}, {hi}]");
+        }
+    }
+}
+
+#[test]
+fn blender_rules_set_handle_lengths_and_follow_edits() {
+    let mut ch = walk(&[(0.0, 0.0), (1.0, 1.0), (3.0, 0.0)], TangentRule::BlenderAuto);
+    let k = ch.keys()[1];
+    // Secants 1 and -0.5: mean 0.25; handles 1/2.5614 and 2/2.5614 long.
+    assert_eq!((k.tangent_in, k.tangent_out), (0.25, 0.25));
+    assert_eq!((k.weight_in, k.weight_out), (Some(1.0 / 2.5614), Some(2.0 / 2.5614)));
+    // Constant extrapolation: the ends are flat (Blender's ease at the ends).
+    assert_eq!(ch.keys()[0].tangent_out, 0.0);
+    // Moving the last key lengthens the middle key's outgoing handle.
+    ch.move_key(2, 5.0).unwrap();
+    assert_eq!(ch.keys()[1].weight_out, Some(4.0 / 2.5614));
+    // Linear extrapolation keeps the one span's slope at the ends.
+    ch.set_extrapolation(Extrapolation::Linear, Extrapolation::Linear);
+    assert_eq!(ch.keys()[0].tangent_out, 1.0);
+    // Another rule drops the length the Blender rule set.
+    ch.set_rules(1, TangentRule::Smooth, TangentRule::Smooth).unwrap();
+    assert_eq!((ch.keys()[1].weight_in, ch.keys()[1].weight_out), (None, None));
+}

@@ -126,6 +126,13 @@ impl Channel {
     pub fn set_rules(&mut self, index: usize, rule_in: TangentRule, rule_out: TangentRule) -> Result<(), ChannelError> {
         self.key_index(index)?;
         let mut probe = self.keys[index];
+        // A handle length a Blender rule set goes with the rule.
+        if probe.rule_in.sets_weight() && !rule_in.sets_weight() {
+            probe.weight_in = None;
+        }
+        if probe.rule_out.sets_weight() && !rule_out.sets_weight() {
+            probe.weight_out = None;
+        }
         probe.rule_in = rule_in;
         probe.rule_out = rule_out;
         check_key(index, &probe)?;
@@ -228,9 +235,14 @@ impl Channel {
         let (Some(first), Some(last)) = (self.keys.first(), self.keys.last()) else {
             return Seams::default();
         };
+        let linear = Seams {
+            linear_before: self.before == Extrapolation::Linear,
+            linear_after: self.after == Extrapolation::Linear,
+            ..Seams::default()
+        };
         let period = last.time - first.time;
         if !self.loop_tangents || period <= 0.0 {
-            return Seams::default();
+            return linear;
         }
         let p0 = self.keys.get(1).filter(|k| k.time == first.time).unwrap_or(first).value;
         let step = |mode: Extrapolation| match mode {
@@ -241,6 +253,7 @@ impl Channel {
         Seams {
             before: step(self.before),
             after: step(self.after),
+            ..linear
         }
     }
 
@@ -296,7 +309,7 @@ impl Channel {
             self.refresh_bezier(lo.saturating_sub(1), hi);
         }
         // Across a seam the end keys see each other's neighbours: any edit may move them.
-        if seams != Seams::default() && (lo > 0 || hi < n - 1) {
+        if seams.any() && (lo > 0 || hi < n - 1) {
             for i in [0, n - 1] {
                 apply_rules(&mut self.keys, i, seams);
             }

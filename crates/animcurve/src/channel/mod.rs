@@ -307,8 +307,14 @@ impl Channel {
     pub fn set_extrapolation(&mut self, before: Extrapolation, after: Extrapolation) {
         self.before = before;
         self.after = after;
-        if self.loop_tangents {
-            // The end keys' tangents look across the seams these modes make.
+        let ends = [self.keys.first(), self.keys.last()];
+        let blender_ends = ends
+            .into_iter()
+            .flatten()
+            .any(|k| k.rule_in.sets_weight() || k.rule_out.sets_weight());
+        if self.loop_tangents || blender_ends {
+            // The end keys' tangents look across the seams these modes make (and Blender's
+            // rules flatten an end unless it extrapolates linearly).
             self.rebuild();
         }
     }

@@ -21,6 +21,8 @@
 
 use std::fmt;
 
+pub mod blender;
+
 /// How a key's tangent on one side is found.
 ///
 /// The formulas are those of `docs/semantics.md`: for key i with neighbours i-1 and i+1
@@ -35,6 +37,10 @@ use std::fmt;
 /// | `step` | (outgoing only) the span after the key holds `p[i]` |
 /// | `clamped` | smooth, limited so no span overshoots: 0 where the secants differ in sign or one is 0, else `|slope| <= 3 min(|s_before|, |s_after|)` |
 /// | `mean` | `(s_before + s_after) / 2` |
+/// | `auto_ease` | Maya's and OpenUSD's auto ease (see [`TangentRule::AutoEase`]) |
+/// | `continuous` | solved over a run so the second derivative is continuous |
+/// | `plateau` | `clamped`, but flat at the channel's ends |
+/// | `blender_auto`, `blender_auto_clamped` | Blender's auto handles, slope and length ([`blender`]) |
 ///
 /// A rule that needs a missing neighbour uses the one span that exists; a key alone
 /// has slope 0 for every rule but `fixed`. The two keys of a jump are the last key of
@@ -66,11 +72,21 @@ pub enum TangentRule {
     /// continuous through every key of the run, flat at the channel's ends (a clamped C2
     /// spline). A key is in a run when both its rules are `continuous`; a jump ends a run.
     Continuous,
+    /// Maya's "plateau": the smooth slope, flat at a turning point and at the channel's
+    /// ends, limited so no span leaves the values of its two keys.
+    Plateau,
+    /// Blender's `AUTO` handles: the mean of the two secants, with handles reaching
+    /// `dx / 2.5614` of each span in time (so the key is weighted), flat at a channel end
+    /// whose extrapolation holds the value. See [`blender`].
+    BlenderAuto,
+    /// Blender's `AUTO_CLAMPED`: `blender_auto`, flat at extremes, no handle beyond its
+    /// neighbour's value.
+    BlenderAutoClamped,
 }
 
 impl TangentRule {
     /// Every rule.
-    pub const ALL: [TangentRule; 9] = [
+    pub const ALL: [TangentRule; 12] = [
         TangentRule::Flat,
         TangentRule::Linear,
         TangentRule::Smooth,
@@ -80,6 +96,9 @@ impl TangentRule {
         TangentRule::Mean,
         TangentRule::AutoEase,
         TangentRule::Continuous,
+        TangentRule::Plateau,
+        TangentRule::BlenderAuto,
+        TangentRule::BlenderAutoClamped,
     ];
 
     /// The word used in `.anim` files (`fixed` is written as the slope itself there).
@@ -94,12 +113,20 @@ impl TangentRule {
             TangentRule::Mean => "mean",
             TangentRule::AutoEase => "auto_ease",
             TangentRule::Continuous => "continuous",
+            TangentRule::Plateau => "plateau",
+            TangentRule::BlenderAuto => "blender_auto",
+            TangentRule::BlenderAutoClamped => "blender_auto_clamped",
         }
     }
 
     /// The rule a word names, if any.
     pub fn from_name(word: &str) -> Option<TangentRule> {
         TangentRule::ALL.into_iter().find(|r| r.name() == word)
+    }
+
+    /// Whether the rule sets the handle's length (Blender's) besides its slope.
+    pub fn sets_weight(self) -> bool {
+        matches!(self, TangentRule::BlenderAuto | TangentRule::BlenderAutoClamped)
     }
 
     /// The rules that may end a key's incoming side (all but `step`, which is outgoing only).
@@ -242,6 +269,18 @@ pub(crate) struct Seams {
     pub before: Option<(f64, f64)>,
     /// The copy after it.
     pub after: Option<(f64, f64)>,
+    /// The extrapolation before the range continues the end slope (`linear`): Blender's
+    /// rules keep the first key's slope there instead of flattening it.
+    pub linear_before: bool,
+    /// The same after the range.
+    pub linear_after: bool,
+}
+
+impl Seams {
+    /// Whether either side looks across a seam.
+    pub fn any(&self) -> bool {
+        self.before.is_some() || self.after.is_some()
+    }
 }
 
 /// A key's place: (time, value).
@@ -311,9 +350,27 @@ pub(crate) fn apply_rules(keys: &mut [Key], i: usize, seams: Seams) {
         smooth,
         fraction,
     };
+    let n = keys.len();
     let k = &mut keys[i];
     k.tangent_in = rule_slope(k.rule_in, Side::In, k.tangent_in, &around);
     k.tangent_out = rule_slope(k.rule_out, Side::Out, k.tangent_out, &around);
+    // Blender's rules set the handle's length as well as its slope.
+    let blender = |rule: TangentRule| {
+        let clamped = match rule {
+            TangentRule::BlenderAuto => false,
+            TangentRule::BlenderAutoClamped => true,
+            _ => return None,
+        };
+        let flat_end =
+            (i == 0 && prev.is_none() && !seams.linear_before) || (i + 1 == n && next.is_none() && !seams.linear_after);
+        blender::handles(prev, (t, v), next, clamped, flat_end)
+    };
+    if let Some(h) = blender(k.rule_in) {
+        (k.tangent_in, k.weight_in) = (h.slope_in, Some(h.weight_in));
+    }
+    if let Some(h) = blender(k.rule_out) {
+        (k.tangent_out, k.weight_out) = (h.slope_out, Some(h.weight_out));
+    }
 }
 
 /// Maya's and OpenUSD's auto-ease slope between secants `before` and `after`, the key at
@@ -366,6 +423,13 @@ fn rule_slope(rule: TangentRule, side: Side, given: f64, around: &Neighbours) ->
         },
         // Solved over its run afterwards (`solve_continuous`); the smooth slope until then.
         TangentRule::Continuous => smooth.unwrap_or(0.0),
+        // Flat at the ends (and jumps); at a turning point the clamp gives 0.
+        TangentRule::Plateau => match (before, after, smooth) {
+            (Some(b), Some(a), Some(s)) => clamp_no_overshoot(s, b, a),
+            _ => 0.0,
+        },
+        // Set with the handle lengths in `apply_rules`; 0 for a key alone.
+        TangentRule::BlenderAuto | TangentRule::BlenderAutoClamped => 0.0,
     }
 }
 
