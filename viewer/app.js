@@ -6,7 +6,7 @@
 // interface (used by the browser tests, handy in the console).
 
 import init, {
-  Viewer, format_number, tangent_rule_words, incoming_rule_words, extrapolation_words,
+  Viewer, format_number, tangent_rule_words, incoming_rule_words, extrapolation_words, anti_regression_words,
 } from "/pkg/animcurve_wasm.js";
 
 const PALETTE = ["#5aa9ff", "#ff8a5b", "#5fd08a", "#d77cff", "#ffd25b", "#4fd6d6", "#ff6b9a",
@@ -82,6 +82,7 @@ async function start() {
   fillSelect($("extrap-after"), extrapolation_words());
   fillSelect($("rule-in"), incoming_rule_words());
   fillSelect($("rule-out"), tangent_rule_words());
+  fillSelect($("anti-regression"), anti_regression_words());
   if (state.viewer.rotation_count() > 0) {
     // Rotation tracks are drawn as three Euler angle curves each, in the order chosen here.
     const orders = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX", "xyz", "xzy", "yxz", "yzx", "zxy", "zyx"];
@@ -485,6 +486,7 @@ function drawCurve(ctx, i, stats) {
   stats.curves++;
   if (ch.kind !== "keyframe") return;
   const keys = state.viewer.key_data(i);
+  const weights = state.viewer.key_weights(i);
   const showHandles = active || (state.key && state.key.ch === i);
   for (let k = 0; k < keys.length / 4; k++) {
     const t = keys[4 * k];
@@ -494,8 +496,7 @@ function drawCurve(ctx, i, stats) {
     const isSel = state.key && state.key.ch === i && state.key.k === k;
     if (showHandles && (isSel || keys.length / 4 <= 60)) {
       for (const side of [-1, 1]) {
-        const slope = keys[4 * k + (side < 0 ? 2 : 3)];
-        const h = handlePoint(x, y, slope, side);
+        const h = handleOf(keys, weights, k, side);
         ctx.strokeStyle = isSel ? css("--cursor") : css("--muted");
         ctx.lineWidth = 1;
         ctx.beginPath();
@@ -517,7 +518,17 @@ function drawCurve(ctx, i, stats) {
   }
 }
 
-// Where a tangent handle is drawn: HANDLE_PX pixels from the key along the slope.
+// Where key k's handle on `side` (-1 in, +1 out) is drawn: a weighted side at its Bezier
+// control point (the length is the handle's), any other HANDLE_PX pixels along the slope.
+function handleOf(keys, weights, k, side) {
+  const t = keys[4 * k];
+  const v = keys[4 * k + 1];
+  const slope = keys[4 * k + (side < 0 ? 2 : 3)];
+  const w = weights[2 * k + (side < 0 ? 0 : 1)];
+  if (Number.isFinite(w)) return { x: tx(t + side * w), y: vy(v + side * slope * w), weighted: true };
+  return { ...handlePoint(tx(t), vy(v), slope, side), weighted: false };
+}
+
 function handlePoint(x, y, slope, side) {
   const { sx, sy } = scales();
   const dx = sx;
@@ -596,6 +607,13 @@ function updatePanels() {
     $("extrap-before").value = ch.before;
     $("extrap-after").value = ch.after;
   }
+  const options = ch ? v.tangent_options(state.active) : "";
+  for (const id of ["anti-regression", "loop-tangents"]) $(id).disabled = !chEditable || !options;
+  if (options) {
+    const [mode, looped] = options.split(" ");
+    $("anti-regression").value = mode;
+    $("loop-tangents").checked = looped === "true";
+  }
   const key = state.key;
   const keyIds = ["key-time", "key-value", "rule-in", "rule-out", "delete-key"];
   if (key && state.channels[key.ch] && state.channels[key.ch].kind === "keyframe") {
@@ -610,8 +628,10 @@ function updatePanels() {
     if (document.activeElement !== $("key-value")) $("key-value").value = fmt(data[4 * key.k + 1]);
     $("rule-in").value = rules[0];
     $("rule-out").value = rules[1];
-    $("tangent-in").textContent = `slope in ${fmt(data[4 * key.k + 2])}`;
-    $("tangent-out").textContent = `slope out ${fmt(data[4 * key.k + 3])}`;
+    const weights = v.key_weights(key.ch);
+    const length = (w) => (Number.isFinite(w) ? `, handle ${fmt(w)} s` : "");
+    $("tangent-in").textContent = `slope in ${fmt(data[4 * key.k + 2])}${length(weights[2 * key.k])}`;
+    $("tangent-out").textContent = `slope out ${fmt(data[4 * key.k + 3])}${length(weights[2 * key.k + 1])}`;
     for (const id of keyIds) $(id).disabled = !state.channels[key.ch].editable;
   } else {
     $("key-title").textContent = "none selected";
@@ -673,11 +693,12 @@ function hitHandle(x, y) {
   const key = state.key;
   if (!key || !state.channels[key.ch] || !state.channels[key.ch].editable) return null;
   const keys = state.viewer.key_data(key.ch);
+  const weights = state.viewer.key_weights(key.ch);
   const kx = tx(keys[4 * key.k]);
   const ky = vy(keys[4 * key.k + 1]);
   for (const side of [-1, 1]) {
-    const h = handlePoint(kx, ky, keys[4 * key.k + (side < 0 ? 2 : 3)], side);
-    if (Math.hypot(h.x - x, h.y - y) <= HIT_RADIUS) return { side, kx, ky };
+    const h = handleOf(keys, weights, key.k, side);
+    if (Math.hypot(h.x - x, h.y - y) <= HIT_RADIUS) return { side, kx, ky, weighted: h.weighted };
   }
   return null;
 }
@@ -776,9 +797,13 @@ function onPointerMove(ev) {
     const dy = -(y - d.ky) / sy;
     if (Math.abs(dx) < 1e-12 || Math.sign(dx) !== d.side) return;
     d.slope = dy / dx;
+    // A weighted handle (or any with Alt) follows the pointer in length as well as angle.
+    d.weight = d.weighted || ev.altKey ? Math.abs(dx) : null;
     try {
-      state.viewer.drag_tangent(d.ch, d.k, d.side < 0, d.slope);
-      status(`slope ${d.side < 0 ? "in" : "out"} ${fmt(d.slope)}`);
+      if (d.weight === null) state.viewer.drag_tangent(d.ch, d.k, d.side < 0, d.slope);
+      else state.viewer.drag_handle(d.ch, d.k, d.side < 0, d.slope, d.weight);
+      const length = d.weight === null ? "" : `, length ${fmt(d.weight)} s`;
+      status(`slope ${d.side < 0 ? "in" : "out"} ${fmt(d.slope)}${length}`);
     } catch (e) {
       status(`Refused: ${e.message || e}`, "error");
     }
@@ -807,7 +832,8 @@ function onPointerUp(ev) {
     afterEdit();
   } else if (d.mode === "handle") {
     state.viewer.end_drag(d.moved);
-    if (d.moved) status(`Slope ${d.side < 0 ? "in" : "out"} of key ${d.k} fixed at ${fmt(d.slope)}`, "ok");
+    const length = d.weight == null ? "" : `, handle ${fmt(d.weight)} s long`;
+    if (d.moved) status(`Slope ${d.side < 0 ? "in" : "out"} of key ${d.k} fixed at ${fmt(d.slope)}${length}`, "ok");
     afterEdit();
   } else if (d.mode === "pan" && !d.moved) {
     // A click: pick the curve under the pointer (or clear the key selection).
@@ -1158,6 +1184,8 @@ function bindUi() {
   });
   $("extrap-before").addEventListener("change", () => setExtrapolation());
   $("extrap-after").addEventListener("change", () => setExtrapolation());
+  $("anti-regression").addEventListener("change", setTangentOptions);
+  $("loop-tangents").addEventListener("change", setTangentOptions);
   $("add-key").addEventListener("click", () => addKeyAt(state.active, state.cursor));
   $("delete-key").addEventListener("click", deleteKey);
   $("rule-in").addEventListener("change", setRules);
@@ -1171,6 +1199,14 @@ function setExtrapolation() {
   if (i < 0) return;
   edit(`Extrapolation of ${state.channels[i].name}: ${$("extrap-before").value} / ${$("extrap-after").value}`, () =>
     state.viewer.set_extrapolation(i, $("extrap-before").value, $("extrap-after").value));
+}
+
+function setTangentOptions() {
+  const i = state.active;
+  if (i < 0) return;
+  const [mode, looped] = [$("anti-regression").value, $("loop-tangents").checked];
+  edit(`Tangents of ${state.channels[i].name}: anti-regression ${mode}, loop tangents ${looped ? "on" : "off"}`, () =>
+    state.viewer.set_tangent_options(i, mode, looped));
 }
 
 function setRules() {
@@ -1226,6 +1262,14 @@ window.animcurveView = {
     return { x: rect.left + tx(t), y: rect.top + vy(v) };
   },
   keys: (ch) => Array.from(state.viewer.key_data(ch)),
+  /** Handle lengths [in, out, ...] in seconds, null for the Hermite's third. */
+  weights: (ch) => Array.from(state.viewer.key_weights(ch), (w) => (Number.isFinite(w) ? w : null)),
+  /** Page coordinates of key k's handle on side -1 (in) or +1 (out), as drawn. */
+  handlePoint: (ch, k, side) => {
+    const rect = graph().getBoundingClientRect();
+    const h = handleOf(state.viewer.key_data(ch), state.viewer.key_weights(ch), k, side);
+    return { x: rect.left + h.x, y: rect.top + h.y };
+  },
   /** Shortest round-trip text, as the CLI prints numbers. */
   format: (x) => format_number(x),
   setCursor: (t) => setCursor(t),

@@ -277,6 +277,55 @@ test("drag a key and save; reload finds the edit; undo and redo", async () => {
   });
 });
 
+test("weighted handles: drag a length, Alt-drag weights a handle, tangent options save", async () => {
+  const dir = workdir(join(testdata, "weighted.anim"));
+  const file = join(dir, "weighted.anim");
+  return withServer(file, [], async (server) => {
+    const page = await open(server);
+    const keys = await showChannel(page, 0);
+    // Select key 1 (a click on it), then pull its weighted outgoing handle (0.2 s long).
+    const k1 = await page.evaluate(() => window.animcurveView.keyPoint(0, 1));
+    await page.mouse.click(k1.x, k1.y);
+    const h = await page.evaluate(() => window.animcurveView.handlePoint(0, 1, 1));
+    const to = await page.evaluate(([v]) => window.animcurveView.toPage(1.4, v + 0.2), [keys[5]]);
+    await drag(page, h, to);
+    let w = await page.evaluate(() => window.animcurveView.weights(0));
+    let k = await page.evaluate(() => window.animcurveView.keys(0));
+    assert.ok(Math.abs(w[3] - 0.4) < 0.01, `the handle is now about 0.4 s long: ${w[3]}`);
+    assert.ok(Math.abs(k[7] - 0.5) < 0.05, `and rises 0.2 over it: slope ${k[7]}`);
+    assert.equal(w[2], 0.6, "the other side keeps its length");
+    // Key 2's outgoing side has no length (smooth); Alt-drag gives it one.
+    const k2 = await page.evaluate(() => window.animcurveView.keyPoint(0, 2));
+    await page.mouse.click(k2.x, k2.y);
+    const h2 = await page.evaluate(() => window.animcurveView.handlePoint(0, 2, 1));
+    const to2 = await page.evaluate(([v]) => window.animcurveView.toPage(2.3, v), [keys[9]]);
+    await page.keyboard.down("Alt");
+    await drag(page, h2, to2);
+    await page.keyboard.up("Alt");
+    w = await page.evaluate(() => window.animcurveView.weights(0));
+    k = await page.evaluate(() => window.animcurveView.keys(0));
+    assert.ok(Math.abs(w[5] - 0.3) < 0.01, `Alt-drag weighted the handle: ${w[5]}`);
+    assert.ok(Math.abs(k[11]) < 0.05, `flat: ${k[11]}`);
+    assert.equal(w[4], null, "its incoming side stays unweighted");
+    // The channel's tangent options, from the panel.
+    await page.selectOption("#anti-regression", "contain");
+    await page.check("#loop-tangents");
+    assert.equal(await page.evaluate(() => window.animcurveView.state.viewer.tangent_options(0)), "contain true");
+    await page.click("#save");
+    await page.waitForFunction(() => document.getElementById("status").textContent.startsWith("Saved"));
+    const saved = readFileSync(file, "utf8");
+    assert.match(saved, /anti_regression contain/);
+    assert.match(saved, /tangents loop/);
+    assert.match(saved, /weights - 0\.3/);
+    // The saved file plays as the page does.
+    const times = probeTimes(0, 3);
+    const inPage = await page.evaluate(([t]) => window.animcurveView.evalText([0], t), [times]);
+    assert.equal(cliEval(file, times), inPage);
+    assert.deepEqual(page.problems, []);
+    await page.close();
+  });
+});
+
 test("a move past a neighbour is refused, shown, and leaves the file unchanged", async () => {
   const { file } = demoCopy();
   const original = readFileSync(file);

@@ -1,6 +1,7 @@
 //! What the viewer edits: one opened file as a clip, its rig, an undo history, and the
 //! drawing helpers. Plain Rust, so it is tested natively; `lib.rs` only binds it.
 
+use animcurve::channel::AntiRegression;
 use animcurve::{AnyChannel, Channel, Clip, Extrapolation, Key, Query, TangentRule};
 use animcurve_io::anim;
 
@@ -366,6 +367,29 @@ impl Document {
         fix_slope(ch, k, incoming, slope).inspect_err(|_| *ch = before)
     }
 
+    /// Give one side of key `k` a fixed slope and a handle length in seconds (`None`: the
+    /// Hermite's third) during a drag: what pulling a weighted handle does.
+    pub fn drag_handle(&mut self, i: usize, k: usize, incoming: bool, slope: f64, weight: Option<f64>) -> Result<()> {
+        let before = self.keyframe(i)?.clone();
+        let ch = self.keyframe_mut(i)?;
+        set_handle(ch, k, incoming, slope, weight).inspect_err(|_| *ch = before)
+    }
+
+    /// Set channel `i`'s anti-regression mode (by name) and loop tangents as one step.
+    pub fn set_tangent_options(&mut self, i: usize, anti_regression: &str, loop_tangents: bool) -> Result<()> {
+        let mode = AntiRegression::from_name(anti_regression).ok_or_else(|| {
+            Refusal(format!(
+                "expected an anti-regression mode ({}), found '{anti_regression}'",
+                AntiRegression::ALL.map(AntiRegression::name).join(", ")
+            ))
+        })?;
+        self.edit(i, |ch| {
+            ch.set_anti_regression(mode);
+            ch.set_loop_tangents(loop_tangents);
+            Ok(())
+        })
+    }
+
     /// Set channel `i`'s extrapolation before and after by name.
     pub fn set_extrapolation(&mut self, i: usize, before: &str, after: &str) -> Result<()> {
         let b: Extrapolation = before.parse().map_err(|e| Refusal(format!("before: {e}")))?;
@@ -609,19 +633,14 @@ fn fix_slope(ch: &mut Channel, k: usize, incoming: bool, slope: f64) -> Result<(
         .keys()
         .get(k)
         .ok_or_else(|| Refusal(format!("no key {k}: the channel has {}", ch.len())))?;
-    let (tin, tout) = if incoming {
-        (slope, key.tangent_out)
-    } else {
-        (key.tangent_in, slope)
-    };
-    let (rin, rout) = if incoming {
-        (TangentRule::Fixed, key.rule_out)
-    } else {
-        (key.rule_in, TangentRule::Fixed)
-    };
-    ch.set_tangents(k, tin, tout).map_err(|e| Refusal(e.to_string()))?;
-    // A fixed side keeps its number; the other side's rule is put back as it was.
-    ch.set_rules(k, rin, rout).map_err(|e| Refusal(e.to_string()))
+    // The handle keeps its length: only its angle is dragged.
+    let weight = if incoming { key.weight_in } else { key.weight_out };
+    set_handle(ch, k, incoming, slope, weight)
+}
+
+fn set_handle(ch: &mut Channel, k: usize, incoming: bool, slope: f64, weight: Option<f64>) -> Result<()> {
+    ch.set_handle(k, incoming, slope, weight)
+        .map_err(|e| Refusal(e.to_string()))
 }
 
 /// Split `(p, q)` at its middle until the curve is within `tol` pixels of the chord.

@@ -219,6 +219,41 @@ impl Viewer {
         self.doc.drag_tangent(i, k, incoming, slope).map_err(js)
     }
 
+    /// Set one side's slope and handle length (seconds; NaN: the Hermite's third) during a drag.
+    pub fn drag_handle(&mut self, i: usize, k: usize, incoming: bool, slope: f64, weight: f64) -> Result<(), JsError> {
+        let weight = (!weight.is_nan()).then_some(weight);
+        self.doc.drag_handle(i, k, incoming, slope, weight).map_err(js)
+    }
+
+    /// Handle lengths of channel `i`'s keys as `[weight_in, weight_out, ...]` in seconds,
+    /// NaN for a side without one (the Hermite's third of its span).
+    pub fn key_weights(&self, i: usize) -> Vec<f64> {
+        match self.doc.clip().channel(i).and_then(AnyChannel::as_keyframe) {
+            Some(c) => c
+                .keys()
+                .iter()
+                .flat_map(|k| [k.weight_in.unwrap_or(f64::NAN), k.weight_out.unwrap_or(f64::NAN)])
+                .collect(),
+            None => Vec::new(),
+        }
+    }
+
+    /// Channel `i`'s anti-regression mode and loop tangents as `"keep_ratio false"`
+    /// (empty for channels without keys).
+    pub fn tangent_options(&self, i: usize) -> String {
+        match self.doc.clip().channel(i).and_then(AnyChannel::as_keyframe) {
+            Some(c) => format!("{} {}", c.anti_regression().name(), c.loop_tangents()),
+            None => String::new(),
+        }
+    }
+
+    /// Set a channel's anti-regression mode by name and its loop tangents, one undoable step.
+    pub fn set_tangent_options(&mut self, i: usize, anti_regression: &str, loop_tangents: bool) -> Result<(), JsError> {
+        self.doc
+            .set_tangent_options(i, anti_regression, loop_tangents)
+            .map_err(js)
+    }
+
     /// Set a channel's extrapolation by name.
     pub fn set_extrapolation(&mut self, i: usize, before: &str, after: &str) -> Result<(), JsError> {
         self.doc.set_extrapolation(i, before, after).map_err(js)
@@ -304,6 +339,15 @@ pub fn tangent_rule_words() -> Vec<String> {
 pub fn incoming_rule_words() -> Vec<String> {
     animcurve::TangentRule::incoming()
         .map(|r| r.name().to_string())
+        .collect()
+}
+
+/// Every anti-regression mode's word, in the core's order.
+#[wasm_bindgen]
+pub fn anti_regression_words() -> Vec<String> {
+    animcurve::channel::AntiRegression::ALL
+        .iter()
+        .map(|m| m.name().to_string())
         .collect()
 }
 

@@ -382,7 +382,9 @@ fn parse_channel<'a>(
                     AntiRegression::from_name(t.text).ok_or_else(|| tokens.error_at(Some(t), expected))?;
             }
             Some("}") => break,
-            _ if version >= 2 => return Err(tokens.error_at(t, "'name', 'extrapolate', 'tangents', 'keys' or '}'")),
+            _ if version >= 2 => {
+                return Err(tokens.error_at(t, "'name', 'extrapolate', 'tangents', 'anti_regression', 'keys' or '}'"))
+            }
             _ => return Err(tokens.error_at(t, "'extrapolate', 'keys' or '}'")),
         }
     }

@@ -152,6 +152,38 @@ impl Channel {
         Ok(())
     }
 
+    /// Set one side of key `index` as an animator's handle: a `fixed` slope and a handle
+    /// length in time (`None`: the Hermite's third of the span); the other side stays as
+    /// it was. The channel's anti-regression mode then fixes the length as for any edit.
+    ///
+    /// ```
+    /// use animcurve::{Channel, Key};
+    /// let mut ch = Channel::from_keys([Key::new(0.0, 0.0), Key::new(1.0, 1.0)]).unwrap();
+    /// ch.set_handle(0, false, 0.0, Some(0.5)).unwrap();
+    /// assert_eq!((ch.keys()[0].tangent_out, ch.keys()[0].weight_out), (0.0, Some(0.5)));
+    /// assert!(ch.set_handle(0, false, f64::NAN, None).is_err());
+    /// ```
+    pub fn set_handle(
+        &mut self,
+        index: usize,
+        incoming: bool,
+        slope: f64,
+        weight: Option<f64>,
+    ) -> Result<(), ChannelError> {
+        self.key_index(index)?;
+        let mut probe = self.keys[index];
+        let (rule, tangent, length) = if incoming {
+            (&mut probe.rule_in, &mut probe.tangent_in, &mut probe.weight_in)
+        } else {
+            (&mut probe.rule_out, &mut probe.tangent_out, &mut probe.weight_out)
+        };
+        (*rule, *tangent, *length) = (TangentRule::Fixed, slope, weight);
+        check_key(index, &probe)?;
+        self.keys[index] = probe;
+        self.refresh(index, index);
+        Ok(())
+    }
+
     /// Replace every key's rules (what "set all tangents to ..." does in an editor).
     pub fn set_all_rules(&mut self, rule_in: TangentRule, rule_out: TangentRule) -> Result<(), ChannelError> {
         if rule_in == TangentRule::Step {
