@@ -27,7 +27,17 @@ pub struct BezierSpan {
     x: [f64; 3],
     /// `y(u) = ((y[3] u + y[2]) u + y[1]) u + y[0]`.
     y: [f64; 4],
+    /// The parameter where time is `k / GUIDES` of the span, `k = 0..=GUIDES`, and the
+    /// rate `du/dx` there (infinite at a zero-length handle's end), to float precision:
+    /// the cubic Hermite through the part holding a time is a guess close enough that
+    /// two Newton steps finish the solve (a guess, so float is plenty; 136 bytes a span,
+    /// only for weighted spans).
+    guide_u: [f32; GUIDES + 1],
+    guide_rate: [f32; GUIDES + 1],
 }
+
+/// How many equal parts of time the solve's guide splits a span into.
+const GUIDES: usize = 16;
 
 /// How far the anti-regression fix lands inside the limit, and how far inside the limit a
 /// pair must be to count as fixed (OpenUSD's write and read paddings), in span lengths.
@@ -166,11 +176,24 @@ impl BezierSpan {
         let (l0, l1) = keep_ratio(w0.unwrap_or(third) / duration, w1.unwrap_or(third) / duration);
         let (w0, w1) = (l0 * duration, l1 * duration);
         let x = power_basis([0.0, w0 / duration, 1.0 - w1 / duration, 1.0]);
-        BezierSpan {
+        let mut span = BezierSpan {
             duration,
             x: [x[1], x[2], x[3]],
             y: power_basis([p0, p0 + s0 * w0, p1 - s1 * w1, p1]),
+            guide_u: [0.0; GUIDES + 1],
+            guide_rate: [0.0; GUIDES + 1],
+        };
+        for k in 0..=GUIDES {
+            let target = k as f64 / GUIDES as f64;
+            let u = if k == 0 || k == GUIDES {
+                target
+            } else {
+                span.solve(target, (0.0, 1.0), target)
+            };
+            span.guide_u[k] = u as f32;
+            span.guide_rate[k] = (1.0 / span.time_rate(u)) as f32;
         }
+        span
     }
 
     fn time_at(&self, u: f64) -> f64 {
@@ -195,11 +218,49 @@ impl BezierSpan {
         if target == 0.0 || target == 1.0 {
             return target;
         }
-        // x(u) increases from 0 to 1: keep a bracket, take Newton's step when it stays
-        // inside and at least halves the bracket's worth of progress, else bisect
-        // (Numerical Recipes' rtsafe), so flat stretches of x cannot stall it.
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        let mut u = target;
+        // The guide's part holding `target`: the cubic Hermite through its ends (when
+        // both rates are finite) starts close to the answer.
+        let scaled = target * GUIDES as f64;
+        let k = (scaled as usize).min(GUIDES - 1);
+        let (u0, u1) = (self.guide_u[k] as f64, self.guide_u[k + 1] as f64);
+        let (m0, m1) = (self.guide_rate[k] as f64, self.guide_rate[k + 1] as f64);
+        let s = scaled - k as f64;
+        let guess = if m0.is_finite() && m1.is_finite() {
+            let h = 1.0 / GUIDES as f64;
+            let (s2, s3) = (s * s, s * s * s);
+            (2.0 * s3 - 3.0 * s2 + 1.0) * u0
+                + (s3 - 2.0 * s2 + s) * h * m0
+                + (3.0 * s2 - 2.0 * s3) * u1
+                + (s3 - s2) * h * m1
+        } else {
+            u0 + s * (u1 - u0)
+        };
+        // Two Newton steps sharing the guess's derivative (one division, computed while
+        // x(guess) is): the guess is close, and each step shrinks the error by about the
+        // change of x' since the guess, so two steps leave less than 1e-12 of the
+        // parameter (the accuracy test below checks it; a value is then within 1e-12 of
+        // its span's rise). A large last step (a guess far off, near a zero-length
+        // handle's end) goes to the bracketed solve, which works to a few ulps.
+        let rate = 1.0 / self.time_rate(guess);
+        let u = guess - (self.time_at(guess) - target) * rate;
+        let last = (self.time_at(u) - target) * rate;
+        let u = u - last;
+        if last.abs() <= 1e-9 && (0.0..=1.0).contains(&u) {
+            return u;
+        }
+        self.solve(target, (0.0, 1.0), guess)
+    }
+
+    /// Solve `x(u) = target` within the bracket `(lo, hi)` from `guess`.
+    fn solve(&self, target: f64, (mut lo, mut hi): (f64, f64), guess: f64) -> f64 {
+        // Keep the bracket, take Newton's step when it stays inside and at least halves
+        // the bracket's worth of progress, else bisect (Numerical Recipes' rtsafe), so
+        // flat stretches of x cannot stall it.
+        let mut u = if guess > lo && guess < hi {
+            guess
+        } else {
+            0.5 * (lo + hi)
+        };
         for _ in 0..200 {
             let f = self.time_at(u) - target;
             // Within a few ulps of the time asked (normalized to the span): done.
@@ -307,6 +368,34 @@ mod tests {
         let s = BezierSpan::new(1.0, 0.0, 1.0, Some(3.0), 1.0, 1.0, Some(1.5));
         let xs: Vec<f64> = (0..=1000).map(|i| s.time_at(i as f64 / 1000.0)).collect();
         assert!(xs.windows(2).all(|w| w[1] >= w[0] - 1e-12));
+    }
+
+    #[test]
+    fn the_guided_newton_is_as_accurate_as_the_bracketed_solve() {
+        // Random handle pairs (contained, long, near-zero): the fast path's parameter
+        // within 1e-12 of the bracketed solve's to a few ulps.
+        let mut seed = 7u64;
+        let mut unit = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst = 0.0f64;
+        for case in 0..2000 {
+            let pick = |u: f64| match case % 4 {
+                0 => 0.05 + 0.5 * u,
+                1 => 1.3 * u,
+                2 => 1e-9 * u,
+                _ => u,
+            };
+            let (l0, l1) = (pick(unit()), pick(unit()));
+            let b = BezierSpan::new(2.0, 0.0, 3.0 * unit() - 1.5, Some(2.0 * l0), 1.0, 1.0, Some(2.0 * l1));
+            for j in 1..200 {
+                let target = j as f64 / 200.0 + 1e-3 * unit();
+                let exact = b.solve(target.min(1.0), (0.0, 1.0), 0.5);
+                worst = worst.max((b.parameter(target * 2.0) - exact).abs());
+            }
+        }
+        assert!(worst <= 1e-12, "worst parameter gap {worst:e}");
     }
 
     #[test]

@@ -441,12 +441,12 @@ impl Channel {
     #[inline]
     pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
         let c = cursor.key as usize;
-        if c + 1 < self.keys.len() && self.bezier.is_empty() {
+        if c + 1 < self.keys.len() {
             let (start, end) = (self.times[c], self.times[c + 1]);
             if start <= t && t < end {
                 let x = t - start;
                 let s = &self.spans[c];
-                return if x == 0.0 { s.d } else { s.value(x) };
+                return if x == 0.0 { s.d } else { self.span_value(c, x) };
             }
         }
         self.sample(t, Query::Value, cursor)
