@@ -147,3 +147,28 @@ def test_blender_auto_rules_are_blenders_handles(handle_type, rule, ends):
             worst = max(worst, gap)
             assert gap <= 2e-5, f"{rule} with {ends} ends at frame {f}: {ours} vs {theirs}"
     print(f"{rule} ({ends}): worst handle gap {worst_handle:.1e}, worst relative value gap {worst:.1e}")
+
+
+def test_continuous_acceleration_around_a_cycle_is_the_looped_continuous_rule():
+    """Blender's AUTO handles with Continuous Acceleration and a Cycles modifier (its
+    cycle-aware smoothing) against `continuous` keys on a `cycle` channel with loop
+    tangents: one periodic C2 run. Closed loops (first value = last value); the bound is
+    the other Continuous Acceleration test's 1e-4 (Blender's float32 handle points)."""
+    rng = random.Random(11)
+    worst = 0.0
+    for _ in range(10):
+        frames = sorted(rng.sample(range(1, 120), 7))
+        keys = [(f, rng.uniform(-2, 2)) for f in frames]
+        keys[-1] = (keys[-1][0], keys[0][1])
+        fc = fcurve_with(keys, "AUTO", rng)
+        fc.auto_smoothing = "CONT_ACCEL"
+        fc.modifiers.new("CYCLES")
+        fc.update()
+        ch = Channel([Key(f, v, "continuous", "continuous") for f, v in keys], before="cycle", after="cycle", loop_tangents=True)
+        span = frames[-1] - frames[0]
+        for i in range(600):
+            f = frames[0] - span / 2 + 2 * span * i / 599
+            gap = abs(ch.evaluate(f) - fc.evaluate(f)) / max(1.0, abs(fc.evaluate(f)))
+            worst = max(worst, gap)
+            assert gap <= 1e-4, f"frame {f}: {ch.evaluate(f)} vs {fc.evaluate(f)}"
+    print(f"continuous acceleration around a cycle: worst relative gap {worst:.1e}")

@@ -151,3 +151,28 @@ def test_continuous_keys_are_scipys_clamped_cubic_spline(tmp_path, run_cli):
         ours = np.array([float(line.split()[1]) for line in out.splitlines()])
         want = CubicSpline(times, values, bc_type="clamped")(probe)
         assert np.max(np.abs(ours - want)) <= 1e-9, f"case {case}"
+
+
+def test_looped_continuous_keys_are_scipys_periodic_cubic_spline(tmp_path, run_cli):
+    """Every key `continuous` on a channel that cycles on both sides with loop tangents:
+    one run around the loop, scipy.interpolate.CubicSpline with periodic ends (the
+    closed loop: first value = last value), inside the range and two copies out."""
+    from scipy.interpolate import CubicSpline
+
+    rng = random.Random(8)
+    for case in range(10):
+        times = [float(t) for t in np.cumsum([rng.uniform(0.1, 1.5) for _ in range(3 + case)])]
+        values = [rng.uniform(-2, 2) for _ in times]
+        values[-1] = values[0]
+        body = "\n".join(f"      {t!r} {v!r} continuous continuous" for t, v in zip(times, values))
+        path = tmp_path / f"p{case}.anim"
+        path.write_text(
+            "animation {\n  version 2\n  channel {\n    extrapolate cycle cycle\n    tangents loop\n"
+            f"    keys {len(times)} {{\n{body}\n    }}\n  }}\n}}\n"
+        )
+        period = times[-1] - times[0]
+        probe = np.linspace(times[0] - 2 * period, times[-1] + 2 * period, 301)
+        out = run_cli("eval", path, "--times", ",".join(repr(float(t)) for t in probe))
+        ours = np.array([float(line.split()[1]) for line in out.splitlines()])
+        want = CubicSpline(times, values, bc_type="periodic")(times[0] + np.mod(probe - times[0], period))
+        assert np.max(np.abs(ours - want)) <= 1e-9, f"case {case}: {np.max(np.abs(ours - want))}"

@@ -228,3 +228,33 @@ fn blender_rules_set_handle_lengths_and_follow_edits() {
     ch.set_rules(1, TangentRule::Smooth, TangentRule::Smooth).unwrap();
     assert_eq!((ch.keys()[1].weight_in, ch.keys()[1].weight_out), (None, None));
 }
+
+#[test]
+fn continuous_keys_loop_as_a_periodic_c2_spline() {
+    let keys = [(0.0, 0.0), (0.3, 1.0), (0.5, 0.2), (0.9, -0.7), (1.2, 0.0)];
+    let c = |t, v| Key::with_rules(t, v, TangentRule::Continuous, TangentRule::Continuous);
+    for (mode, rise) in [(Extrapolation::Cycle, 0.0), (Extrapolation::CycleOffset, 0.5)] {
+        // A closed loop for `cycle`; one that rises 0.5 a copy for `cycle_offset`.
+        let ch = Channel::from_keys(keys.iter().map(|&(t, v)| c(t, if t == 1.2 { v + rise } else { v })))
+            .unwrap()
+            .with_extrapolation(mode, mode)
+            .with_loop_tangents(true);
+        // The second derivative on either side of every key, the seam included (at t = 0
+        // the left side is the previous copy's end), from the derivative's change over a
+        // small step.
+        let e = 1e-6;
+        for &(t, _) in &keys[..4] {
+            let left = (ch.derivative_left(t) - ch.derivative_left(t - e)) / e;
+            let right = (ch.derivative(t + e) - ch.derivative(t)) / e;
+            assert!(
+                (left - right).abs() <= 1e-3 * (1.0 + right.abs()),
+                "{mode:?} at {t}: {left} vs {right}"
+            );
+        }
+        // One slope on both sides of the seam.
+        assert!((ch.derivative_left(1.2) - ch.derivative(1.2)).abs() < 1e-12, "{mode:?}");
+    }
+    // Off (or with a side that does not loop), the ends are flat as before.
+    let plain = Channel::from_keys(keys.iter().map(|&(t, v)| c(t, v))).unwrap();
+    assert_eq!(plain.keys()[0].tangent_out, 0.0);
+}

@@ -9,8 +9,9 @@
 //! weighted side is the Hermite cubic and is evaluated as before, bit for bit.
 //!
 //! To evaluate at `t`: solve `x(u) = t` for the Bezier parameter (monotone once each
-//! handle is inside the span: safeguarded Newton, bisection when a step leaves the
-//! bracket, exact at both ends), then `y(u)`. The slope is `y'(u) / x'(u)` (at a
+//! handle is inside the span: two Newton steps from the span's guide of `u(x)`, within
+//! 1e-12; where that is far off, safeguarded Newton with bisection to a few ulps; exact
+//! at both ends), then `y(u)`. The slope is `y'(u) / x'(u)` (at a
 //! zero-length handle's end, where both vanish, the ratio of the second derivatives).
 //! Handles long enough to fold the curve back in time (regressive) are shortened along
 //! their ratio to the non-regression limit when the span is built: OpenUSD's "keep
@@ -23,6 +24,9 @@
 pub struct BezierSpan {
     /// The span's length (seconds).
     pub duration: f64,
+    /// `1 / duration`: the solve multiplies rather than divides (a division is a third
+    /// of a sample's cost here).
+    inv_duration: f64,
     /// `x(u) = ((x[2] u + x[1]) u + x[0]) u`, time as a fraction of the span.
     x: [f64; 3],
     /// `y(u) = ((y[3] u + y[2]) u + y[1]) u + y[0]`.
@@ -178,6 +182,7 @@ impl BezierSpan {
         let x = power_basis([0.0, w0 / duration, 1.0 - w1 / duration, 1.0]);
         let mut span = BezierSpan {
             duration,
+            inv_duration: 1.0 / duration,
             x: [x[1], x[2], x[3]],
             y: power_basis([p0, p0 + s0 * w0, p1 - s1 * w1, p1]),
             guide_u: [0.0; GUIDES + 1],
@@ -214,10 +219,11 @@ impl BezierSpan {
 
     /// The Bezier parameter where the curve is at span-local time `t`.
     fn parameter(&self, t: f64) -> f64 {
-        let target = (t / self.duration).clamp(0.0, 1.0);
-        if target == 0.0 || target == 1.0 {
-            return target;
+        // The span's ends exactly (a product could land an ulp inside).
+        if t <= 0.0 || t >= self.duration {
+            return if t <= 0.0 { 0.0 } else { 1.0 };
         }
+        let target = t * self.inv_duration;
         // The guide's part holding `target`: the cubic Hermite through its ends (when
         // both rates are finite) starts close to the answer.
         let scaled = target * GUIDES as f64;

@@ -319,37 +319,41 @@ impl Channel {
         for i in lo..=hi {
             apply_rules(&mut self.keys, i, seams);
         }
-        for i in lo.saturating_sub(1)..=hi {
-            self.spans[i] = match self.keys.get(i + 1) {
-                Some(next) => Span::hermite(&self.keys[i], next),
-                None => Span::constant(self.keys[i].value),
-            };
+        // Across a seam the end keys see each other's neighbours: any edit may move them.
+        let across = seams.any() && (lo > 0 || hi < n - 1);
+        if across {
+            for i in [0, n - 1] {
+                apply_rules(&mut self.keys, i, seams);
+            }
         }
+        let hermite = |keys: &[Key], i: usize| match keys.get(i + 1) {
+            Some(next) => Span::hermite(&keys[i], next),
+            None => Span::constant(keys[i].value),
+        };
         // Continuous keys are solved over their runs: an edit that touches a run (or the
         // neighbour a run leans on) may move the whole run.
         let near = &self.keys[lo.saturating_sub(1)..(hi + 2).min(n)];
-        if near.iter().any(|k| k.rule_out == TangentRule::Continuous) && crate::key::solve_continuous(&mut self.keys) {
+        let ends = [self.keys[0], self.keys[n - 1]];
+        let continuous = near
+            .iter()
+            .chain(if across { &ends[..] } else { &[] })
+            .any(|k| k.rule_out == TangentRule::Continuous);
+        if continuous && crate::key::solve_continuous(&mut self.keys, seams) {
             for i in 0..n {
-                self.spans[i] = match self.keys.get(i + 1) {
-                    Some(next) => Span::hermite(&self.keys[i], next),
-                    None => Span::constant(self.keys[i].value),
-                };
+                self.spans[i] = hermite(&self.keys, i);
             }
             self.bezier.clear();
             self.refresh_bezier(0, n - 1);
         } else {
-            self.refresh_bezier(lo.saturating_sub(1), hi);
-        }
-        // Across a seam the end keys see each other's neighbours: any edit may move them.
-        if seams.any() && (lo > 0 || hi < n - 1) {
-            for i in [0, n - 1] {
-                apply_rules(&mut self.keys, i, seams);
+            for i in lo.saturating_sub(1)..=hi {
+                self.spans[i] = hermite(&self.keys, i);
             }
-            for i in [0, n.saturating_sub(2)] {
-                if let Some(next) = self.keys.get(i + 1) {
-                    self.spans[i] = Span::hermite(&self.keys[i], next);
+            self.refresh_bezier(lo.saturating_sub(1), hi);
+            if across {
+                for i in [0, n.saturating_sub(2)] {
+                    self.spans[i] = hermite(&self.keys, i);
+                    self.refresh_bezier(i, i);
                 }
-                self.refresh_bezier(i, i);
             }
         }
         let first = if n > 1 && self.keys[1].time == self.keys[0].time {

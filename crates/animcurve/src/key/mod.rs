@@ -448,10 +448,18 @@ fn clamp_no_overshoot(slope: f64, s_before: f64, s_after: f64) -> f64 {
 /// `m[i-1] / h0 + 2 m[i] (1/h0 + 1/h1) + m[i+1] / h1 = 3 (d0 / h0^2 + d1 / h1^2)`
 /// (`d` the value changes), the neighbours outside the run keeping their own slopes, a
 /// channel end flat (Blender's clamped ends). A tridiagonal system, solved by Thomas's
-/// elimination (diagonally dominant, so stable). Returns whether any key was solved.
-pub(crate) fn solve_continuous(keys: &mut [Key]) -> bool {
+/// elimination (diagonally dominant, so stable). A channel whose every key is
+/// `continuous` and which loops on both sides with loop tangents (`seams`) is one run
+/// around the loop instead ([`solve_continuous_loop`]). Returns whether any key was solved.
+pub(crate) fn solve_continuous(keys: &mut [Key], seams: Seams) -> bool {
     let n = keys.len();
     let in_run = |k: &Key| k.rule_in == TangentRule::Continuous && k.rule_out == TangentRule::Continuous;
+    if let (Some((period, step)), Some(_)) = (seams.before, seams.after) {
+        if n >= 3 && keys.iter().all(in_run) && keys.windows(2).all(|w| w[1].time > w[0].time) {
+            solve_continuous_loop(keys, period, step);
+            return true;
+        }
+    }
     let mut solved = false;
     let mut i = 0;
     while i < n {
@@ -509,4 +517,81 @@ pub(crate) fn solve_continuous(keys: &mut [Key]) -> bool {
         }
     }
     solved
+}
+
+/// Every key `continuous` on a channel that loops on both sides with loop tangents: one
+/// run around the loop, the last key the first key of the next copy (one slope for both),
+/// so the second derivative is continuous across the seam too: a periodic C2 spline (for
+/// `cycle` with equal end values, scipy's `CubicSpline(bc_type="periodic")`). The
+/// cyclic tridiagonal system over keys `0..n-1` is solved by Thomas's elimination with
+/// the Sherman-Morrison correction for its two corner entries.
+fn solve_continuous_loop(keys: &mut [Key], period: f64, step: f64) {
+    let m = keys.len() - 1;
+    // Key j's neighbours around the loop: before key 0 is key m-1 one period earlier
+    // (value minus the copy's step), after key m-1 is key m (= key 0 of the next copy).
+    let point = |j: isize| -> (f64, f64) {
+        if j < 0 {
+            let k = &keys[m - 1];
+            (k.time - period, k.value - step)
+        } else {
+            let k = &keys[j as usize];
+            (k.time, k.value)
+        }
+    };
+    let (mut a, mut b, mut c, mut r) = (vec![0.0; m], vec![0.0; m], vec![0.0; m], vec![0.0; m]);
+    for j in 0..m {
+        let (p, k, q) = (point(j as isize - 1), point(j as isize), point(j as isize + 1));
+        let (h0, h1) = (k.0 - p.0, q.0 - k.0);
+        a[j] = 1.0 / h0;
+        c[j] = 1.0 / h1;
+        b[j] = 2.0 * (a[j] + c[j]);
+        r[j] = 3.0 * ((k.1 - p.1) / (h0 * h0) + (q.1 - k.1) / (h1 * h1));
+    }
+    let slopes = if m == 2 {
+        // Two unknowns, each the other's neighbour on both sides: a 2x2 system.
+        let (off0, off1) = (a[0] + c[0], a[1] + c[1]);
+        let det = b[0] * b[1] - off0 * off1;
+        vec![(r[0] * b[1] - off0 * r[1]) / det, (b[0] * r[1] - off1 * r[0]) / det]
+    } else {
+        cyclic_thomas(&a, &b, &c, &r)
+    };
+    for (j, slope) in slopes.iter().enumerate() {
+        keys[j].tangent_in = *slope;
+        keys[j].tangent_out = *slope;
+    }
+    keys[m].tangent_in = slopes[0];
+    keys[m].tangent_out = slopes[0];
+}
+
+/// Solve the cyclic tridiagonal system `a[j] x[j-1] + b[j] x[j] + c[j] x[j+1] = r[j]`
+/// (indices modulo n, n >= 3) by Sherman-Morrison around Thomas's elimination.
+fn cyclic_thomas(a: &[f64], b: &[f64], c: &[f64], r: &[f64]) -> Vec<f64> {
+    let n = b.len();
+    let gamma = -b[0];
+    let mut diag = b.to_vec();
+    diag[0] -= gamma;
+    diag[n - 1] -= a[0] * c[n - 1] / gamma;
+    let thomas = |rhs: &[f64]| {
+        let (mut cp, mut dp) = (vec![0.0; n], vec![0.0; n]);
+        cp[0] = c[0] / diag[0];
+        dp[0] = rhs[0] / diag[0];
+        for j in 1..n {
+            let denom = diag[j] - a[j] * cp[j - 1];
+            cp[j] = c[j] / denom;
+            dp[j] = (rhs[j] - a[j] * dp[j - 1]) / denom;
+        }
+        let mut x = vec![0.0; n];
+        x[n - 1] = dp[n - 1];
+        for j in (0..n - 1).rev() {
+            x[j] = dp[j] - cp[j] * x[j + 1];
+        }
+        x
+    };
+    let x = thomas(r);
+    let mut u = vec![0.0; n];
+    u[0] = gamma;
+    u[n - 1] = c[n - 1];
+    let z = thomas(&u);
+    let factor = (x[0] + a[0] * x[n - 1] / gamma) / (1.0 + z[0] + a[0] * z[n - 1] / gamma);
+    x.iter().zip(&z).map(|(xi, zi)| xi - factor * zi).collect()
 }
