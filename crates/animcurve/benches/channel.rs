@@ -185,6 +185,63 @@ fn bench(c: &mut Criterion) {
     });
     linear.finish();
 
+    // Loops: the 100 s curve played at 60 fps for 1e6 frames through its copies (about
+    // 166 of them) in each cycling mode, forwards and backwards, against the same frames
+    // folded into the key range (in range, a wrap every 6000 frames): the copy a cursor
+    // remembers should make every mode cost what in-range play costs.
+    let mut loops = c.benchmark_group("channel_1000_keys_loops_60fps");
+    loops.sample_size(10);
+    loops.warm_up_time(std::time::Duration::from_millis(500));
+    loops.measurement_time(std::time::Duration::from_secs(2));
+    loops.throughput(Throughput::Elements(SAMPLES as u64));
+    let in_range_frames = ((t1 - t0) * 60.0) as usize;
+    let folded = move |i: usize| t0 + (i % in_range_frames) as f64 / 60.0;
+    let modes = [
+        ("in_range", Extrapolation::Constant, 1.0),
+        ("cycle", Extrapolation::Cycle, 1.0),
+        ("cycle_offset", Extrapolation::CycleOffset, 1.0),
+        ("bounce", Extrapolation::Bounce, 1.0),
+        ("cycle_backwards", Extrapolation::Cycle, -1.0),
+        ("bounce_backwards", Extrapolation::Bounce, -1.0),
+    ];
+    for (name, mode, direction) in modes {
+        let ch = short.clone().with_extrapolation(mode, mode);
+        let time = move |i: usize| {
+            if name == "in_range" {
+                folded(i)
+            } else if direction > 0.0 {
+                t0 + i as f64 / 60.0
+            } else {
+                t1 - i as f64 / 60.0
+            }
+        };
+        loops.bench_function(format!("cursor/{name}"), |b| {
+            b.iter(|| {
+                let mut cursor = Cursor::default();
+                let mut sum = 0.0;
+                for i in 0..SAMPLES {
+                    sum += ch.evaluate_with(time(i), &mut cursor);
+                }
+                black_box(sum)
+            })
+        });
+        loops.bench_function(format!("cursor_batch_blocks_of_1024/{name}"), |b| {
+            let mut block = vec![0.0; 1024];
+            let mut values = vec![0.0; 1024];
+            b.iter(|| {
+                let mut cursor = Cursor::default();
+                for first in (0..SAMPLES).step_by(1024) {
+                    for (k, t) in block.iter_mut().enumerate() {
+                        *t = time(first + k);
+                    }
+                    ch.evaluate_many_with(&block, &mut values, &mut cursor);
+                    black_box(&values);
+                }
+            })
+        });
+    }
+    loops.finish();
+
     // Weighted tangents: the same 100 s curve with every handle 0.2 to 0.6 of its span
     // (Bezier spans, solved for the parameter per sample) beside the Hermite one.
     let weighted = {

@@ -24,11 +24,12 @@
 //! assert!(ch.set_time(0, 1.5).is_err()); // would pass key 1
 //! ```
 
-use crate::extrapolation::{evaluate_extrapolated, Ends, Extrapolation, KeyRange, Query};
+use crate::extrapolation::{evaluate_extrapolated, CopyCache, Ends, Extrapolation, KeyRange, Query};
 use crate::key::{apply_rules, Key, Seams, TangentRule};
 
 mod bezier;
 mod edit;
+mod playback;
 mod search;
 
 pub use search::SpanSearch;
@@ -119,15 +120,23 @@ impl Span {
 /// A cursor tries the key it found last and the next one before falling back to a
 /// binary search, so sequential playback costs a couple of comparisons. Any cursor
 /// works with any channel; a stale one only costs a search.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+///
+/// It also remembers the cycled copy it last played in (a [`CopyCache`]), so sequential
+/// play through `cycle`, `cycle_offset` and `bounce` finds its copy without a division
+/// and crosses a seam as it crosses a key: the same numbers as without it, bit for bit.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Cursor {
     key: u32,
+    copy: CopyCache,
 }
 
 impl Cursor {
     /// A cursor that remembers nothing, so the first look-up goes straight to the grid.
     fn cold() -> Cursor {
-        Cursor { key: u32::MAX }
+        Cursor {
+            key: u32::MAX,
+            copy: CopyCache::default(),
+        }
     }
 }
 
@@ -434,58 +443,6 @@ impl Channel {
         self.sample(t, Query::DerivativeLeft, &mut Cursor::cold())
     }
 
-    /// The value at `t`, using and updating the caller's cursor (fast for sequential times).
-    ///
-    /// The hot case, `t` inside the cursor's span, skips the extrapolation decision:
-    /// a span `[t_i, t_{i+1})` with `i + 1 < len` lies inside the key range.
-    #[inline]
-    pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
-        let c = cursor.key as usize;
-        if c + 1 < self.keys.len() {
-            let (start, end) = (self.times[c], self.times[c + 1]);
-            if start <= t && t < end {
-                let x = t - start;
-                let s = &self.spans[c];
-                return if x == 0.0 { s.d } else { self.span_value(c, x) };
-            }
-        }
-        self.sample(t, Query::Value, cursor)
-    }
-
-    /// The values at many times into `out` (which must be as long as `times`), with the
-    /// caller's cursor. The same numbers as [`evaluate_with`](Self::evaluate_with)
-    /// one at a time, but a run of times inside one span keeps that span in registers,
-    /// which is what sequential playback and baking are made of.
-    ///
-    /// ```
-    /// use animcurve::{Channel, Cursor, Key};
-    /// let ch = Channel::from_keys([Key::new(0.0, 0.0), Key::new(1.0, 1.0)]).unwrap();
-    /// let times = [0.0, 0.25, 0.5, 2.0];
-    /// let mut out = [0.0; 4];
-    /// ch.evaluate_many_with(&times, &mut out, &mut Cursor::default());
-    /// assert_eq!(out, times.map(|t| ch.evaluate(t)));
-    /// ```
-    pub fn evaluate_many_with(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
-        let n = times.len().min(out.len());
-        let (times, out) = (&times[..n], &mut out[..n]);
-        let mut i = 0;
-        while i < n {
-            let c = cursor.key as usize;
-            if c + 1 < self.keys.len() && self.bezier.is_empty() {
-                let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
-                // The run of times inside this span, checked and evaluated eight at a time
-                // (not called for a time outside it: cycled playback would pay the dispatch
-                // for nothing on every sample).
-                if start <= times[i] && times[i] < end {
-                    i += horner_run(&s, start, end, &times[i..], &mut out[i..]);
-                    continue;
-                }
-            }
-            out[i] = self.sample(times[i], Query::Value, cursor);
-            i += 1;
-        }
-    }
-
     /// Any [`Query`] at `t` with the caller's cursor.
     #[inline]
     pub fn sample(&self, t: f64, query: Query, cursor: &mut Cursor) -> f64 {
@@ -549,44 +506,6 @@ impl Channel {
     }
 }
 
-/// Branch-free Horner over a run of times inside one span, compiled for AVX2 as well as
-/// the baseline (picked at run time). Multiplies and adds stay separate (Rust never
-/// fuses them), so every build gives the same bits. A time on the key gives the key's
-/// value exactly.
-/// Evaluate the leading `times` that lie in `[start, end)` with span `s`; returns how many.
-/// Eight at a time the range check is one vector compare (non-short-circuit `&`) and the
-/// cubic is vectorized; the arithmetic is [`Span::value`]'s, so results are bit-identical
-/// to one-at-a-time evaluation (Rust never contracts `a * b + c` into a fused multiply-add).
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn horner_run(s: &Span, start: f64, end: f64, times: &[f64], out: &mut [f64]) -> usize {
-    const LANES: usize = 8;
-    let n = times.len().min(out.len());
-    let mut i = 0;
-    while i + LANES <= n {
-        let t: &[f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
-        let inside = t.iter().fold(true, |acc, &t| acc & (start <= t) & (t < end));
-        if !inside {
-            break;
-        }
-        let o: &mut [f64; LANES] = (&mut out[i..i + LANES]).try_into().expect("LANES values");
-        for k in 0..LANES {
-            let x = t[k] - start;
-            // At a key (x == 0) the key's value bit for bit, so -0.0 stays -0.0; written as a
-            // mask, not a branch, so the eight lanes stay vectorized.
-            let at_key = ((x == 0.0) as u64).wrapping_neg();
-            o[k] = f64::from_bits((s.d.to_bits() & at_key) | (s.value(x).to_bits() & !at_key));
-        }
-        i += LANES;
-    }
-    while i < n && start <= times[i] && times[i] < end {
-        let x = times[i] - start;
-        let v = s.value(x);
-        out[i] = if x == 0.0 { s.d } else { v };
-        i += 1;
-    }
-    i
-}
-
 impl KeyRange for Channel {
     type Cursor = Cursor;
 
@@ -606,7 +525,7 @@ impl KeyRange for Channel {
                 let i = self.find_key_cursor(local, cursor);
                 self.span_slope(i, local - self.times[i])
             }
-            Query::ValueLeft => match self.find_key_left(local) {
+            Query::ValueLeft => match self.find_key_left_cursor(local, cursor) {
                 None => self.keys[0].value,
                 Some(i) => {
                     let end = self.times[i + 1];
@@ -617,7 +536,7 @@ impl KeyRange for Channel {
                     }
                 }
             },
-            Query::DerivativeLeft => match self.find_key_left(local) {
+            Query::DerivativeLeft => match self.find_key_left_cursor(local, cursor) {
                 None => self.span_slope(0, 0.0),
                 Some(i) => self.span_slope(i, local - self.times[i]),
             },

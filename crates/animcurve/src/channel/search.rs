@@ -140,10 +140,35 @@ impl Channel {
                 cursor.key = (c + 1) as u32;
                 return c + 1;
             }
+        } else if c >= 1 && c < self.times.len() && self.times[c - 1] <= local && local < self.times[c] {
+            // Backward play moves on to the span before.
+            cursor.key = (c - 1) as u32;
+            return c - 1;
         }
         let i = self.find_key_grid(local);
         cursor.key = i as u32;
         i
+    }
+
+    /// [`find_key_left`](Self::find_key_left) trying the cursor's span first (a bounce
+    /// copy plays backwards through left limits), and leaving the cursor there.
+    pub(super) fn find_key_left_cursor(&self, local: f64, cursor: &mut Cursor) -> Option<usize> {
+        let c = cursor.key as usize;
+        if c + 1 < self.keys.len() && local <= self.times[c + 1] {
+            if self.times[c] < local {
+                return Some(c);
+            }
+            // Backward play moves on to the span before.
+            if c >= 1 && self.times[c - 1] < local && local <= self.times[c] {
+                cursor.key = (c - 1) as u32;
+                return Some(c - 1);
+            }
+        }
+        let found = self.find_key_left(local);
+        if let Some(i) = found {
+            cursor.key = i as u32;
+        }
+        found
     }
 
     /// Index of the last key with time `< local` (the span arriving at `local`).

@@ -1,0 +1,209 @@
+//! Sequential playback with a cursor: one sample at a time ([`Channel::evaluate_with`])
+//! and many ([`Channel::evaluate_many_with`]). Inside the cursor's span the cubic is
+//! evaluated at once; inside the cursor's cycled copy ([`CopyCache`]) the local time
+//! is found without a division; anything else goes through the extrapolation contract.
+//! Every path gives the numbers `evaluate` gives, bit for bit.
+
+use super::{Channel, Cursor, Span};
+use crate::extrapolation::{CopyPlace, KeyRange, Query};
+
+impl Channel {
+    /// The value at `t`, using and updating the caller's cursor (fast for sequential times).
+    ///
+    /// The hot case, `t` inside the cursor's span, skips the extrapolation decision:
+    /// a span `[t_i, t_{i+1})` with `i + 1 < len` lies inside the key range.
+    #[inline]
+    pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
+        let c = cursor.key as usize;
+        if c + 1 < self.keys.len() {
+            let (start, end) = (self.times[c], self.times[c + 1]);
+            if start <= t && t < end {
+                let x = t - start;
+                let s = &self.spans[c];
+                return if x == 0.0 { s.d } else { self.span_value(c, x) };
+            }
+            // Sequential play moves on to the next span.
+            if c + 2 < self.keys.len() && end <= t && t < self.times[c + 2] {
+                cursor.key += 1;
+                let x = t - end;
+                let s = &self.spans[c + 1];
+                return if x == 0.0 { s.d } else { self.span_value(c + 1, x) };
+            }
+        }
+        self.evaluate_off_span(t, cursor)
+    }
+
+    /// [`evaluate_with`](Self::evaluate_with) for a time outside the cursor's span: in
+    /// the cursor's cycled copy without a division, else through the extrapolation
+    /// contract (which refills the copy).
+    #[inline]
+    fn evaluate_off_span(&self, t: f64, cursor: &mut Cursor) -> f64 {
+        if let Some(e) = &self.ends {
+            if let Some(place) = cursor.copy.place(e, self.before, self.after, t) {
+                return self.copy_value(place, cursor);
+            }
+        }
+        self.evaluate_refilling(t, cursor)
+    }
+
+    /// Through the extrapolation contract, then remember the copy `t` is in.
+    #[inline(never)]
+    fn evaluate_refilling(&self, t: f64, cursor: &mut Cursor) -> f64 {
+        let v = self.sample(t, Query::Value, cursor);
+        if let Some(e) = &self.ends {
+            cursor.copy.fill(e, self.before, self.after, t);
+        }
+        v
+    }
+
+    /// The value at a place in a cycled copy: what `evaluate_extrapolated` does with it.
+    #[inline(always)]
+    fn copy_value(&self, place: CopyPlace, cursor: &mut Cursor) -> f64 {
+        let local = place.local;
+        let c = cursor.key as usize;
+        // The cursor's span first, as in-range play does (a mirrored copy asks for left
+        // limits, which inside a span are its values).
+        let inside = c + 1 < self.keys.len() && {
+            let (start, end) = (self.times[c], self.times[c + 1]);
+            local < end && if place.mirrored { start < local } else { start <= local }
+        };
+        let v = if inside {
+            let x = local - self.times[c];
+            if x == 0.0 {
+                self.spans[c].d
+            } else {
+                self.span_value(c, x)
+            }
+        } else {
+            let query = if place.mirrored { Query::ValueLeft } else { Query::Value };
+            self.in_range(local, query, cursor)
+        };
+        // Not `v + 0.0`, which would turn a key's -0.0 into +0.0.
+        if place.offset == 0.0 {
+            v
+        } else {
+            v + place.offset
+        }
+    }
+
+    /// The values at many times into `out` (which must be as long as `times`), with the
+    /// caller's cursor. The same numbers as [`evaluate_with`](Self::evaluate_with)
+    /// one at a time, but a run of times inside one span keeps that span in registers,
+    /// which is what sequential playback and baking are made of.
+    ///
+    /// ```
+    /// use animcurve::{Channel, Cursor, Key};
+    /// let ch = Channel::from_keys([Key::new(0.0, 0.0), Key::new(1.0, 1.0)]).unwrap();
+    /// let times = [0.0, 0.25, 0.5, 2.0];
+    /// let mut out = [0.0; 4];
+    /// ch.evaluate_many_with(&times, &mut out, &mut Cursor::default());
+    /// assert_eq!(out, times.map(|t| ch.evaluate(t)));
+    /// ```
+    pub fn evaluate_many_with(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
+        let n = times.len().min(out.len());
+        let (times, out) = (&times[..n], &mut out[..n]);
+        let Some(e) = self.ends else {
+            return self.in_range_many(times, out, cursor);
+        };
+        let inside = |t: f64| t >= e.t0 && t <= e.t1;
+        let mut i = 0;
+        while i < n {
+            // A run inside the key range.
+            let run = times[i..].iter().take_while(|&&t| inside(t)).count();
+            if run > 0 {
+                self.in_range_many(&times[i..i + run], &mut out[i..i + run], cursor);
+                i += run;
+                continue;
+            }
+            let Some(place) = cursor.copy.place(&e, self.before, self.after, times[i]) else {
+                out[i] = self.evaluate_off_span(times[i], cursor);
+                i += 1;
+                continue;
+            };
+            if place.mirrored || !self.bezier.is_empty() {
+                out[i] = self.copy_value(place, cursor);
+                i += 1;
+                continue;
+            }
+            // A run inside the cursor's copy: its local times, then the in-range run over
+            // them, then the copy's offset (the same numbers as one at a time).
+            let mut locals = [0.0f64; 64];
+            let mut m = 0;
+            while m < locals.len() && i + m < n {
+                match cursor.copy.place(&e, self.before, self.after, times[i + m]) {
+                    Some(p) => locals[m] = p.local,
+                    None => break,
+                }
+                m += 1;
+            }
+            let values = &mut out[i..i + m];
+            self.in_range_many(&locals[..m], values, cursor);
+            if place.offset != 0.0 {
+                for v in values.iter_mut() {
+                    *v += place.offset;
+                }
+            }
+            i += m;
+        }
+    }
+
+    /// The values at times inside the key range (any time works; those outside go
+    /// through the extrapolation contract one by one).
+    fn in_range_many(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
+        let n = times.len().min(out.len());
+        let mut i = 0;
+        while i < n {
+            let c = cursor.key as usize;
+            if c + 1 < self.keys.len() && self.bezier.is_empty() {
+                let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
+                // The run of times inside this span, checked and evaluated eight at a time
+                // (not called for a time outside it: cycled playback would pay the dispatch
+                // for nothing on every sample).
+                if start <= times[i] && times[i] < end {
+                    i += horner_run(&s, start, end, &times[i..n], &mut out[i..n]);
+                    continue;
+                }
+            }
+            out[i] = self.sample(times[i], Query::Value, cursor);
+            i += 1;
+        }
+    }
+}
+
+/// Branch-free Horner over a run of times inside one span, compiled for AVX2 as well as
+/// the baseline (picked at run time). Multiplies and adds stay separate (Rust never
+/// fuses them), so every build gives the same bits. A time on the key gives the key's
+/// value exactly.
+/// Evaluate the leading `times` that lie in `[start, end)` with span `s`; returns how many.
+/// Eight at a time the range check is one vector compare (non-short-circuit `&`) and the
+/// cubic is vectorized; the arithmetic is [`Span::value`]'s, so results are bit-identical
+/// to one-at-a-time evaluation (Rust never contracts `a * b + c` into a fused multiply-add).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn horner_run(s: &Span, start: f64, end: f64, times: &[f64], out: &mut [f64]) -> usize {
+    const LANES: usize = 8;
+    let n = times.len().min(out.len());
+    let mut i = 0;
+    while i + LANES <= n {
+        let t: &[f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
+        let inside = t.iter().fold(true, |acc, &t| acc & (start <= t) & (t < end));
+        if !inside {
+            break;
+        }
+        let o: &mut [f64; LANES] = (&mut out[i..i + LANES]).try_into().expect("LANES values");
+        for k in 0..LANES {
+            let x = t[k] - start;
+            // At a key (x == 0) the key's value bit for bit, so -0.0 stays -0.0; written as a
+            // mask, not a branch, so the eight lanes stay vectorized.
+            let at_key = ((x == 0.0) as u64).wrapping_neg();
+            o[k] = f64::from_bits((s.d.to_bits() & at_key) | (s.value(x).to_bits() & !at_key));
+        }
+        i += LANES;
+    }
+    while i < n && start <= times[i] && times[i] < end {
+        let x = times[i] - start;
+        let v = s.value(x);
+        out[i] = if x == 0.0 { s.d } else { v };
+        i += 1;
+    }
+    i
+}

@@ -1,0 +1,107 @@
+//! Loops at in-range speed: a cursor that remembers its cycled copy gives the numbers a
+//! cold evaluation gives, bit for bit, for every extrapolation mode, playing forwards and
+//! backwards at steady rates (through many copies and across seams), with jumps and
+//! steps among the keys, one call at a time and in batches.
+
+use animcurve::{Channel, Cursor, Extrapolation, Key, TangentRule};
+use proptest::prelude::*;
+
+fn channel(keys: &[(f64, f64, bool)], before: Extrapolation, after: Extrapolation) -> Channel {
+    let mut t = 0.0;
+    let mut list = Vec::new();
+    for (i, &(gap, value, step)) in keys.iter().enumerate() {
+        // A zero gap after the first key makes a jump (two keys at one time).
+        if i > 0 {
+            t += gap;
+        }
+        let out = if step { TangentRule::Step } else { TangentRule::Smooth };
+        list.push(Key::with_rules(t, value, TangentRule::Smooth, out));
+    }
+    // At most two keys at one time.
+    list.dedup_by(|a, b| a.time == b.time && a.value == b.value);
+    let mut kept: Vec<Key> = Vec::new();
+    for k in list {
+        let same = kept.iter().rev().take_while(|p| p.time == k.time).count();
+        if same < 2 {
+            kept.push(k);
+        }
+    }
+    Channel::from_keys(kept).unwrap().with_extrapolation(before, after)
+}
+
+fn mode() -> impl Strategy<Value = Extrapolation> {
+    prop::sample::select(Extrapolation::ALL.to_vec())
+}
+
+fn same(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, .. ProptestConfig::default() })]
+
+    #[test]
+    fn a_cursor_through_copies_gives_the_cold_numbers(
+        keys in prop::collection::vec((prop_oneof![Just(0.0), 0.01f64..0.7], -3.0f64..3.0, prop::bool::weighted(0.2)), 2..12),
+        before in mode(),
+        after in mode(),
+        start in -40.0f64..40.0,
+        rate in prop_oneof![-0.31f64..0.31, Just(1.0 / 60.0), Just(-1.0 / 60.0), Just(0.1), Just(0.25)],
+        count in 50usize..400,
+    ) {
+        let ch = channel(&keys, before, after);
+        let (t0, t1) = ch.key_range().unwrap();
+        // Steady play, with some times exactly on seams and keys of later copies.
+        let period = t1 - t0;
+        let mut times: Vec<f64> = (0..count).map(|i| start + i as f64 * rate).collect();
+        for k in -3..4 {
+            times.push(t1 + k as f64 * period);
+            times.push(t0 + k as f64 * period + ch.keys()[ch.len() / 2].time - t0);
+        }
+        let mut cursor = Cursor::default();
+        for &t in &times {
+            let (hot, cold) = (ch.evaluate_with(t, &mut cursor), ch.evaluate(t));
+            prop_assert!(same(hot, cold), "{before}/{after} at t={t}: {hot} vs {cold}");
+        }
+        let mut batch = vec![0.0; times.len()];
+        ch.evaluate_many_with(&times, &mut batch, &mut Cursor::default());
+        for (&t, &v) in times.iter().zip(&batch) {
+            prop_assert!(same(v, ch.evaluate(t)), "batch {before}/{after} at t={t}: {v} vs {}", ch.evaluate(t));
+        }
+    }
+}
+
+#[test]
+fn far_copies_and_edits_keep_the_cursor_honest() {
+    let mut ch = channel(
+        &[
+            (0.0, 0.0, false),
+            (0.3, 1.0, false),
+            (0.4, -0.5, true),
+            (0.3, 2.0, false),
+        ],
+        Extrapolation::CycleOffset,
+        Extrapolation::Bounce,
+    );
+    let mut cursor = Cursor::default();
+    for &t in &[
+        1e6 + 0.123,
+        1e6 + 0.124,
+        -1e7 - 0.5,
+        -1e7 - 0.49,
+        5e8 + 0.01,
+        5e8 + 0.02,
+    ] {
+        assert!(same(ch.evaluate_with(t, &mut cursor), ch.evaluate(t)), "t={t}");
+    }
+    // An edit that keeps the period but changes the end value: the cached copy's offset
+    // follows the channel (cycle_offset after now).
+    ch.set_extrapolation(Extrapolation::CycleOffset, Extrapolation::CycleOffset);
+    let t = 3.37;
+    assert!(same(ch.evaluate_with(t, &mut cursor), ch.evaluate(t)));
+    ch.set_value(3, 5.0).unwrap();
+    assert!(same(ch.evaluate_with(t + 0.01, &mut cursor), ch.evaluate(t + 0.01)));
+    // A time edit changes the period: the cursor notices.
+    ch.set_time(3, 1.5).unwrap();
+    assert!(same(ch.evaluate_with(t + 0.02, &mut cursor), ch.evaluate(t + 0.02)));
+}
