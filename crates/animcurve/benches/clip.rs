@@ -157,5 +157,58 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// 1000 instances of the 72-channel clip looping at 60 fps: one player each, against a
+/// mixer of two layers each (the clip and a copy half a cycle on, blended at 0.4), every
+/// frame advancing and writing the pose. One thread.
+fn bench_mixer(c: &mut Criterion) {
+    use animcurve::clip::mixer::{Blend, Mixer};
+    use animcurve::{PlayMode, Player};
+    use std::sync::Arc;
+    let clip = Arc::new(synthetic_clip());
+    let mut group = c.benchmark_group("mixer_72ch_1000_instances");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    group.throughput(Throughput::Elements((CHANNELS * PLAYERS) as u64));
+    let mut rng = Lcg(5);
+    let starts: Vec<f64> = (0..PLAYERS).map(|_| rng.unit() * 4.0).collect();
+    let player = |t: f64| {
+        let mut p = Player::new(clip.clone()).with_mode(PlayMode::Loop);
+        p.seek(t);
+        p
+    };
+    let mut players: Vec<Player> = starts.iter().map(|&t| player(t)).collect();
+    let mut mixers: Vec<Mixer> = starts
+        .iter()
+        .map(|&t| {
+            let mut m = Mixer::new(&clip);
+            m.add_layer(player(t), Blend::Override);
+            m.add_layer(player(t + 2.0), Blend::Override);
+            m.set_weight(1, 0.4).unwrap();
+            m
+        })
+        .collect();
+    let mut poses = vec![Pose::for_clip(&clip); PLAYERS];
+    group.bench_function("one_clip_player", |b| {
+        b.iter(|| {
+            for (p, pose) in players.iter_mut().zip(poses.iter_mut()) {
+                p.advance(1.0 / 60.0);
+                p.evaluate(pose);
+            }
+            black_box(&poses);
+        })
+    });
+    group.bench_function("two_layer_mixer", |b| {
+        b.iter(|| {
+            for (m, pose) in mixers.iter_mut().zip(poses.iter_mut()) {
+                m.advance(1.0 / 60.0);
+                m.evaluate(pose);
+            }
+            black_box(&poses);
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_mixer);
 criterion_main!(benches);

@@ -322,29 +322,29 @@ pub fn evaluate_extrapolated<C: KeyRange + ?Sized>(
 }
 
 /// The cycled copy a cursor last played in, so sequential play through `cycle`,
-/// `cycle_offset` and `bounce` finds its copy without a division: the copy's quotient
-/// `q` of `x / D` as the exact product `q D = hi + lo`, which side and mode it is on, and
-/// the period it was found for.
+/// `cycle_offset` and `bounce` finds its copy without a division: the quotient `q` of
+/// `x / D` (4 bytes; copies past 2^32 are not remembered).
 ///
-/// A time `t` on that side has `x = t - T1` (after) or `T0 - t` (before), as [`locate`]
-/// computes it; `r = (x - hi) - lo` is then the exact remainder whenever `0 < r < D`
-/// (for `q >= 1` such an `x` is within a factor of two of `hi`, so `x - hi` is exact by
-/// Sterbenz's lemma, and rounding is monotone, so a rounded `r` inside `(0, D)` means
-/// the true one is): the very `r` that [`exact_div_rem`] gives, hence the same local
-/// time, query and offset as [`locate`], bit for bit. Anything else (a seam, another
-/// copy, the range, a changed channel) misses and takes [`locate`], which refills it.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// A time `t` outside the range has `x = t - T1` (after) or `T0 - t` (before), as
+/// [`locate`] computes it; with `q D = hi + lo` exactly (Dekker's product),
+/// `r = (x - hi) - lo` is then the exact remainder whenever `0 < r < D` (for `q >= 1` such
+/// an `x` is within a factor of two of `hi`, so `x - hi` is exact by Sterbenz's lemma,
+/// and rounding is monotone, so a rounded `r` inside `(0, D)` means the true one is): the
+/// very `r` that [`exact_div_rem`] gives, hence the same local time, query and offset as
+/// [`locate`], bit for bit. The test needs nothing else remembered, so an edited channel
+/// (another period, other modes or end values) is simply a miss or a hit that is right;
+/// anything else (a seam, another copy, the range) misses and takes [`locate`], which
+/// refills it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CopyCache {
-    hi: f64,
-    lo: f64,
-    /// The copy number (1 for the copy touching the range), negative before the range.
-    copy: f64,
-    /// `D` when it was filled (0: empty).
-    period: f64,
-    /// The mode of the cached side.
-    mode: Extrapolation,
-    /// After the range (else before).
-    after: bool,
+    /// `q`, or `u32::MAX` for none.
+    q: u32,
+}
+
+impl Default for CopyCache {
+    fn default() -> CopyCache {
+        CopyCache { q: u32::MAX }
+    }
 }
 
 /// A time placed in a cycled copy by a [`CopyCache`] hit (only for [`Query::Value`]).
@@ -358,31 +358,50 @@ pub struct CopyPlace {
     pub mirrored: bool,
 }
 
+/// The side of the range a time outside it is on: its distance from that end and the
+/// side's mode (`None` inside the range).
+#[inline(always)]
+fn outside(e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Option<(f64, Extrapolation, bool)> {
+    if t > e.t1 {
+        Some((t - e.t1, after, true))
+    } else if t < e.t0 {
+        Some((e.t0 - t, before, false))
+    } else {
+        None
+    }
+}
+
 impl CopyCache {
     /// Where `t` lands when it is in the cached copy, else `None`.
     #[inline(always)]
     pub fn place(&self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Option<CopyPlace> {
-        let period = e.t1 - e.t0;
-        let (x, mode) = if self.after {
-            (t - e.t1, after)
-        } else {
-            (e.t0 - t, before)
-        };
-        if self.period != period || mode != self.mode || self.period == 0.0 {
+        if self.q == u32::MAX {
             return None;
         }
-        let r = (x - self.hi) - self.lo;
+        let (x, mode, is_after) = outside(e, before, after, t)?;
+        let period = e.t1 - e.t0;
+        if !mode.cycles() || !(period > 0.0) {
+            return None;
+        }
+        let q = self.q as f64;
+        let (hi, lo) = if self.q == 0 {
+            (0.0, 0.0)
+        } else {
+            two_product(q, period)
+        };
+        let r = (x - hi) - lo;
         if !(r > 0.0 && r < period) {
             return None;
         }
-        let k = self.copy;
-        let mirrored = mode == Extrapolation::Bounce && (k.abs() as u64) & 1 == 1;
-        let local = if self.after != mirrored {
+        let copy = q + 1.0;
+        let mirrored = mode == Extrapolation::Bounce && self.q & 1 == 0;
+        let local = if is_after != mirrored {
             (e.t0 + r).min(e.t1)
         } else {
             (e.t1 - r).max(e.t0)
         };
         let offset = if mode == Extrapolation::CycleOffset {
+            let k = if is_after { copy } else { -copy };
             k * (e.p1 - e.p0)
         } else {
             0.0
@@ -398,35 +417,18 @@ impl CopyCache {
     /// cycling side (called after a miss; costs one more remainder).
     #[cold]
     pub fn fill(&mut self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) {
-        let period = e.t1 - e.t0;
-        let (x, mode, is_after) = if t > e.t1 {
-            (t - e.t1, after, true)
-        } else if t < e.t0 {
-            (e.t0 - t, before, false)
-        } else {
+        let Some((x, mode, _)) = outside(e, before, after, t) else {
             return;
         };
-        if !mode.cycles() || period <= 0.0 || !x.is_finite() {
-            return;
-        }
+        let period = e.t1 - e.t0;
         // Only the common path of `exact_div_rem_with` (the same test), off the seams.
-        if !(x < 1e290 && x * e.inv_period < 4503599627370496.0 && period > 1e-290) {
+        if !mode.cycles() || !(x < 1e290 && x * e.inv_period < 4503599627370496.0 && period > 1e-290) {
             return;
         }
         let (q, r) = exact_div_rem_with(x, period, e.inv_period);
-        if r <= 0.0 {
-            return;
+        if r > 0.0 && q < u32::MAX as f64 {
+            self.q = q as u32;
         }
-        let (hi, lo) = if q == 0.0 { (0.0, 0.0) } else { two_product(q, period) };
-        let copy = if is_after { q + 1.0 } else { -(q + 1.0) };
-        *self = CopyCache {
-            hi,
-            lo,
-            copy,
-            period,
-            mode,
-            after: is_after,
-        };
     }
 }
 

@@ -65,7 +65,10 @@ pub mod compress {
 }
 
 pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
-pub use clip::{play_time, step_players, AnyChannel, Clip, ClipError, PlayMode, Player, Pose, Track};
+pub use clip::{
+    play_time, step_players, AnyChannel, Clip, ClipError, Event, Marker, PlayMode, Player, Pose, RootDelta, RootMotion,
+    TooManyEvents, Track,
+};
 pub use expression::{ExpressionChannel, ExpressionError};
 pub use extrapolation::{evaluate_extrapolated, locate, Ends, Extrapolation, KeyRange, Located, Query};
 pub use format::format_f64;

@@ -130,9 +130,10 @@ impl Channel {
             let mut locals = [0.0f64; 64];
             let mut m = 0;
             while m < locals.len() && i + m < n {
+                // (One quotient is a copy on either side: stay on this one's.)
                 match cursor.copy.place(&e, self.before, self.after, times[i + m]) {
-                    Some(p) => locals[m] = p.local,
-                    None => break,
+                    Some(p) if p.offset == place.offset && !p.mirrored => locals[m] = p.local,
+                    _ => break,
                 }
                 m += 1;
             }

@@ -46,10 +46,13 @@ use crate::rotation::RotationChannel;
 use crate::vector::VectorChannel;
 
 pub(crate) mod any;
+mod events;
+pub mod mixer;
 mod player;
 
 pub use any::AnyChannel;
-pub use player::{play_time, step_players, PlayMode, Player};
+pub use events::{Event, Marker, TooManyEvents};
+pub use player::{play_time, step_players, PlayMode, Player, RootDelta, RootMotion};
 
 /// One value per scalar channel of a clip, in the clip's channel order, and one unit
 /// quaternion per rotation track, in track order.
@@ -111,6 +114,9 @@ pub enum ClipError {
     /// A time range that is not two finite numbers in order.
     #[error("a clip range must be finite with start <= end, found [{0}, {1}]")]
     BadRange(String, String),
+    /// A marker outside the clip's range (the message says where).
+    #[error("{0}")]
+    BadMarker(String),
 }
 
 /// An array of named channels and a time range (the range play modes loop over).
@@ -132,6 +138,8 @@ pub struct Clip {
     rotation_names: Vec<String>,
     rotations: Vec<RotationChannel>,
     range: (f64, f64),
+    /// Named times, in time order ([`Clip::add_marker`]).
+    markers: Vec<Marker>,
 }
 
 /// Where a name points in a clip.
@@ -170,6 +178,7 @@ impl Clip {
             rotation_names: Vec::new(),
             rotations: Vec::new(),
             range,
+            markers: Vec::new(),
         }
     }
 

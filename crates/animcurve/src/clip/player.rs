@@ -2,7 +2,7 @@
 
 use std::sync::Arc;
 
-use super::{Clip, Pose};
+use super::{Clip, Event, Pose, TooManyEvents};
 use crate::channel::Cursor;
 use crate::extrapolation::exact_div_rem;
 
@@ -134,6 +134,95 @@ impl Player {
         let t = self.clip_time();
         // Cursor count always matches: the player made them from its own clip.
         let _ = self.clip.evaluate_with(t, &mut self.cursors, pose);
+    }
+}
+
+/// How many whole loops of a `length`-long range lie between the range start and a
+/// position `x` past it (negative before it), as [`play_time`]'s `Loop` counts them:
+/// `play_time` is `start + x - loops * length`.
+fn loops_before(x: f64, length: f64) -> f64 {
+    let (q, r) = exact_div_rem(x.abs(), length);
+    if x >= 0.0 {
+        q
+    } else if r == 0.0 {
+        -q
+    } else {
+        -(q + 1.0)
+    }
+}
+
+/// Which scalar channels carry a character's root motion: up to three translation
+/// components and a heading (a yaw angle channel, in its own units).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RootMotion {
+    /// The channels of the root's x, y and z translation (any may be absent).
+    pub translation: [Option<usize>; 3],
+    /// The channel of the root's heading.
+    pub heading: Option<usize>,
+}
+
+/// How far the root moved over a step, in the clip's space (not turned into the
+/// character's frame: apply the heading as the engine does).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RootDelta {
+    /// Change of each translation channel (0 for an absent one).
+    pub translation: [f64; 3],
+    /// Change of the heading channel (0 when absent).
+    pub heading: f64,
+}
+
+impl Player {
+    /// Move forward by `dt` like [`advance`](Self::advance), reporting every marker the
+    /// step crosses (see [`Clip::crossed_markers`]: in order, each once, across loop wraps,
+    /// ping-pong turns and backwards play) to `each`. A step that would cross more than
+    /// `limit` markers is refused and the player does not move.
+    pub fn advance_with_events(&mut self, dt: f64, limit: u64, each: impl FnMut(Event)) -> Result<u64, TooManyEvents> {
+        let to = self.position + dt * self.speed;
+        let n = self.clip.crossed_markers(self.mode, self.position, to, limit, each)?;
+        self.position = to;
+        Ok(n)
+    }
+
+    /// The root's motion between positions `from` and `to` under this player's mode: each
+    /// channel's change, a `Loop` adding the range's net change (end minus start value)
+    /// once per wrap crossed, so a walk cycle keeps walking (with `cycle_offset`
+    /// extrapolation, whose copies climb by that much too, the accumulation matches the
+    /// channel's own). `PingPong` walks back on its backward legs; `Once` holds at the ends.
+    pub fn root_delta(&self, root: &RootMotion, from: f64, to: f64) -> RootDelta {
+        let clip = &self.clip;
+        let (start, end) = clip.range();
+        let length = end - start;
+        let value = |c: Option<usize>, p: f64| -> f64 {
+            let Some(ch) = c.and_then(|c| clip.channel(c)) else {
+                return 0.0;
+            };
+            let here = ch.evaluate(play_time(self.mode, (start, end), p));
+            if self.mode == PlayMode::Loop && length > 0.0 && p.is_finite() {
+                let loops = loops_before(p - start, length);
+                if loops != 0.0 {
+                    return here + loops * (ch.evaluate(end) - ch.evaluate(start));
+                }
+            }
+            here
+        };
+        let delta = |c: Option<usize>| {
+            if c.is_some() {
+                value(c, to) - value(c, from)
+            } else {
+                0.0
+            }
+        };
+        RootDelta {
+            translation: root.translation.map(delta),
+            heading: delta(root.heading),
+        }
+    }
+
+    /// Move forward by `dt` and return how far the root moved ([`root_delta`](Self::root_delta)).
+    pub fn advance_with_root(&mut self, dt: f64, root: &RootMotion) -> RootDelta {
+        let from = self.position;
+        self.advance(dt);
+        self.root_delta(root, from, self.position)
     }
 }
 
