@@ -380,7 +380,7 @@ impl CopyCache {
         }
         let (x, mode, is_after) = outside(e, before, after, t)?;
         let period = e.t1 - e.t0;
-        if !mode.cycles() || !(period > 0.0) {
+        if !mode.cycles() || period.is_nan() || period <= 0.0 {
             return None;
         }
         let q = self.q as f64;
@@ -422,7 +422,7 @@ impl CopyCache {
         };
         let period = e.t1 - e.t0;
         // Only the common path of `exact_div_rem_with` (the same test), off the seams.
-        if !mode.cycles() || !(x < 1e290 && x * e.inv_period < 4503599627370496.0 && period > 1e-290) {
+        if !(mode.cycles() && x < 1e290 && x * e.inv_period < 4503599627370496.0 && period > 1e-290) {
             return;
         }
         let (q, r) = exact_div_rem_with(x, period, e.inv_period);
