@@ -8,7 +8,7 @@ use animcurve::baked::BakedClip as RsBaked;
 use animcurve::compiled::{CompiledClip as RsCompiled, CompiledInstance};
 use animcurve::compress::{compress_clip_preferring, Prefer};
 use animcurve::fit::fit_clip;
-use animcurve::{AnyChannel, Clip as RsClip, Cursor, PlayMode, Player as RsPlayer, Pose, Query};
+use animcurve::{AnyChannel, Clip as RsClip, Cursor, Query};
 use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
@@ -402,20 +402,22 @@ impl Clip {
     }
     /// A player of this clip with its own time, speed and mode ("once", "loop", "pingpong").
     #[pyo3(signature = (speed = 1.0, mode = "once"))]
-    fn player(&self, speed: f64, mode: &str) -> PyResult<Player> {
-        let m = match mode {
-            "once" => PlayMode::Once,
-            "loop" => PlayMode::Loop,
-            "pingpong" | "ping-pong" => PlayMode::PingPong,
-            other => {
-                return Err(err(format!(
-                    "expected a play mode (once, loop, pingpong), found '{other}'"
-                )))
-            }
-        };
-        Ok(Player {
-            inner: RsPlayer::new(self.inner.clone()).with_speed(speed).with_mode(m),
+    fn player(&self, speed: f64, mode: &str) -> PyResult<crate::players::Player> {
+        crate::players::Player::of(self.inner.clone(), speed, mode)
+    }
+    /// The same clip with a named marker at clip time `time` (within the range).
+    fn with_marker(&self, name: String, time: f64) -> PyResult<Clip> {
+        let mut inner = (*self.inner).clone();
+        inner.add_marker(name, time).map_err(err)?;
+        Ok(Clip {
+            inner: Arc::new(inner),
+            bvh: self.bvh.clone(),
         })
+    }
+    /// The markers as (name, time), in time order.
+    #[getter]
+    fn markers(&self) -> Vec<(String, f64)> {
+        self.inner.markers().iter().map(|m| (m.name.clone(), m.time)).collect()
     }
 }
 
@@ -482,34 +484,5 @@ impl BakedClip {
     /// Back to a clip of raw channels.
     fn to_clip(&self) -> PyResult<Clip> {
         Ok(clip_with(self.inner.to_clip().map_err(err)?))
-    }
-}
-
-/// One instance playing a shared clip.
-#[pyclass(module = "animcurve._animcurve")]
-pub(crate) struct Player {
-    pub(crate) inner: RsPlayer,
-}
-
-#[pymethods]
-impl Player {
-    /// Move forward by dt seconds of wall time (times the speed).
-    fn advance(&mut self, dt: f64) {
-        self.inner.advance(dt);
-    }
-    /// Jump to a position in clip seconds (before the play mode maps it).
-    fn seek(&mut self, position: f64) {
-        self.inner.seek(position);
-    }
-    /// The clip time shown now.
-    #[getter]
-    fn clip_time(&self) -> f64 {
-        self.inner.clip_time()
-    }
-    /// The pose now, one value per channel.
-    fn evaluate<'py>(&mut self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
-        let mut pose = Pose::default();
-        self.inner.evaluate(&mut pose);
-        PyArray1::from_vec(py, pose.values)
     }
 }

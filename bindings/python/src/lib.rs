@@ -5,13 +5,14 @@
 //! (`AnimcurveError`, a `ValueError`; `FileNotFoundError` for a missing file).
 //!
 //! One module per concept: `channels` (Key, Channel), `clips` (Clip and its playback
-//! forms), `formats` (load and save), `rotations` (Euler angles and quaternions), `errors`
+//! forms), `players` (Player, Mixer: events, root motion, blending), `formats` (load and save), `rotations` (Euler angles and quaternions), `errors`
 //! (every error made, and argument words).
 
 mod channels;
 mod clips;
 mod errors;
 mod formats;
+mod players;
 mod rigs;
 mod rotations;
 
@@ -31,7 +32,8 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<clips::Clip>()?;
     m.add_class::<clips::CompiledClip>()?;
     m.add_class::<clips::BakedClip>()?;
-    m.add_class::<clips::Player>()?;
+    m.add_class::<players::Player>()?;
+    m.add_class::<players::Mixer>()?;
     m.add_class::<clips::FitReport>()?;
     m.add_class::<clips::CompressionReport>()?;
     m.add_function(wrap_pyfunction!(formats::load, m)?)?;

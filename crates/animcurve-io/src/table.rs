@@ -56,20 +56,73 @@ pub fn eval_text(clip: &Clip, selected: &[usize], times: &[f64], query: Query) -
 /// [`eval_text`] for a selection that may hold rotation tracks: their numbers
 /// ([`rotation_numbers`]) follow the scalar values on each line.
 pub fn eval_text_of(clip: &Clip, selected: &Selection, times: &[f64], query: Query) -> String {
+    eval_rows_text(clip, selected, &Row::at_times(times), query)
+}
+
+/// One printed row of `eval`: the time printed, the clip time evaluated (a retimed row
+/// evaluates at its warped time) and the factor on rates (the warp's slope: a derivative
+/// is the clip's rate there times it; 1 for plain times).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Row {
+    /// The time printed.
+    pub label: f64,
+    /// The clip time evaluated.
+    pub time: f64,
+    /// Multiplies derivatives (chain rule through a retime).
+    pub rate: f64,
+}
+
+impl Row {
+    /// Rows printing and evaluating each time as it is.
+    pub fn at_times(times: &[f64]) -> Vec<Row> {
+        times
+            .iter()
+            .map(|&t| Row {
+                label: t,
+                time: t,
+                rate: 1.0,
+            })
+            .collect()
+    }
+}
+
+/// The numbers of one row: the selected scalars, then the rotation tracks' numbers.
+fn row_numbers(
+    clip: &Clip,
+    selected: &Selection,
+    row: &Row,
+    query: Query,
+    cursors: &mut [Cursor],
+    mut each: impl FnMut(usize, f64),
+) {
+    let scale = |x: f64| {
+        if query.is_derivative() && row.rate != 1.0 {
+            x * row.rate
+        } else {
+            x
+        }
+    };
+    for (j, &c) in selected.scalars.iter().enumerate() {
+        each(j, scale(clip.channels()[c].sample(row.time, query, &mut cursors[c])));
+    }
+    let first = selected.scalars.len();
+    for (j, &r) in selected.rotations.iter().enumerate() {
+        for x in rotation_numbers(&clip.rotations()[r], row.time, query, selected.euler) {
+            each(first + j, scale(x));
+        }
+    }
+}
+
+/// [`eval_text_of`] for rows that may be retimed.
+pub fn eval_rows_text(clip: &Clip, selected: &Selection, rows: &[Row], query: Query) -> String {
     let mut cursors = vec![Cursor::default(); clip.len()];
     let mut out = String::new();
-    for &t in times {
-        write_f64(&mut out, t);
-        for &c in &selected.scalars {
+    for row in rows {
+        write_f64(&mut out, row.label);
+        row_numbers(clip, selected, row, query, &mut cursors, |_, x| {
             out.push(' ');
-            write_f64(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
-        }
-        for &r in &selected.rotations {
-            for x in rotation_numbers(&clip.rotations()[r], t, query, selected.euler) {
-                out.push(' ');
-                write_f64(&mut out, x);
-            }
-        }
+            write_f64(&mut out, x);
+        });
         out.push('\n');
     }
     out
@@ -104,6 +157,11 @@ pub fn eval_json(clip: &Clip, selected: &[usize], times: &[f64], query: Query) -
 /// `"rotation_tracks"` (their names) and each row `"rotations"` (one array of
 /// [`rotation_numbers`] per track).
 pub fn eval_json_of(clip: &Clip, selected: &Selection, times: &[f64], query: Query) -> String {
+    eval_rows_json(clip, selected, &Row::at_times(times), query)
+}
+
+/// [`eval_json_of`] for rows that may be retimed.
+pub fn eval_rows_json(clip: &Clip, selected: &Selection, rows: &[Row], query: Query) -> String {
     let mut cursors = vec![Cursor::default(); clip.len()];
     let idx: Vec<String> = selected.scalars.iter().map(|c| c.to_string()).collect();
     let names: Vec<String> = selected
@@ -126,32 +184,31 @@ pub fn eval_json_of(clip: &Clip, selected: &Selection, times: &[f64], query: Que
         out.push_str(&format!("\"rotation_tracks\":[{}],", names.join(",")));
     }
     out.push_str("\"rows\":[");
-    for (r, &t) in times.iter().enumerate() {
+    let scalars = selected.scalars.len();
+    for (r, row) in rows.iter().enumerate() {
         out.push_str(if r == 0 { "{\"time\":" } else { ",{\"time\":" });
-        json_number(&mut out, t);
+        json_number(&mut out, row.label);
         out.push_str(",\"values\":[");
-        for (j, &c) in selected.scalars.iter().enumerate() {
-            if j > 0 {
+        // Scalars as a list; each rotation track's numbers as a list of its own.
+        let mut last: Option<usize> = None;
+        row_numbers(clip, selected, row, query, &mut cursors, |j, x| {
+            if j < scalars {
+                if j > 0 {
+                    out.push(',');
+                }
+            } else if last != Some(j) {
+                out.push_str(if j == scalars { "],\"rotations\":[[" } else { "],[" });
+            } else {
                 out.push(',');
             }
-            json_number(&mut out, clip.channels()[c].sample(t, query, &mut cursors[c]));
+            last = Some(j);
+            json_number(&mut out, x);
+        });
+        if scalars == 0 && !selected.rotations.is_empty() && last.is_none() {
+            out.push_str("],\"rotations\":[[");
         }
         out.push(']');
         if !selected.rotations.is_empty() {
-            out.push_str(",\"rotations\":[");
-            for (j, &r) in selected.rotations.iter().enumerate() {
-                out.push_str(if j == 0 { "[" } else { ",[" });
-                for (k, x) in rotation_numbers(&clip.rotations()[r], t, query, selected.euler)
-                    .into_iter()
-                    .enumerate()
-                {
-                    if k > 0 {
-                        out.push(',');
-                    }
-                    json_number(&mut out, x);
-                }
-                out.push(']');
-            }
             out.push(']');
         }
         out.push('}');
@@ -175,16 +232,21 @@ pub fn csv_field(out: &mut String, text: &str) {
 /// The table `animcurve bake` writes: a header `time,name,...`, then one row per frame
 /// `start + f / rate` for `frames` frames, the values straight from the channels.
 pub fn baked_csv(clip: &Clip, rate: f64, frames: usize) -> String {
+    let start = clip.range().0;
+    baked_csv_at(clip, frames, |f| start + f as f64 / rate)
+}
+
+/// [`baked_csv`] with frame `f` at `frame_time(f)` (an exact rate's times).
+pub fn baked_csv_at(clip: &Clip, frames: usize, frame_time: impl Fn(usize) -> f64) -> String {
     let mut out = String::from("time");
     for n in clip.names() {
         out.push(',');
         csv_field(&mut out, n);
     }
     out.push('\n');
-    let (start, _) = clip.range();
     let mut cursors = vec![Cursor::default(); clip.len()];
     for f in 0..frames {
-        let t = start + f as f64 / rate;
+        let t = frame_time(f);
         write_f64(&mut out, t);
         for (ch, cursor) in clip.channels().iter().zip(&mut cursors) {
             out.push(',');

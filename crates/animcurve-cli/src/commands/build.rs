@@ -336,9 +336,10 @@ pub(crate) fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
 pub struct BakeArgs {
     /// The input (.anim, .bvh or .acz).
     input: PathBuf,
-    /// Frames per second.
+    /// Frames per second: a number (frame f at f / rate), or an exact ratio such as
+    /// 30000/1001 or the words ntsc, ntsc24, ntsc60, film, pal (frame f at f den / num).
     #[arg(long, allow_hyphen_values = true)]
-    rate: f64,
+    rate: super::Rate,
     /// The output: .csv (time, then one column per channel) or .bvh (needs --like).
     #[arg(short, long)]
     output: PathBuf,
@@ -349,7 +350,6 @@ pub struct BakeArgs {
 
 /// `animcurve bake`.
 pub fn bake(args: &BakeArgs) -> Result<()> {
-    check_rate(args.rate)?;
     let format = output_format(&args.output, "bake", &[Format::Csv, Format::Bvh])?;
     let clip = load(&args.input)?;
     print!(
@@ -373,9 +373,10 @@ pub(crate) fn write_samples(
     input: &Path,
     output: &Path,
     format: Format,
-    rate: f64,
+    exact: super::Rate,
     like: Option<&Path>,
 ) -> Result<String> {
+    let rate = exact.fps();
     if clip.rotation_count() > 0 {
         return Err(message(format!(
             "{}: {} holds scalar channels and this clip has {} rotation tracks (an .anim, .glb or .usda keeps them)",
@@ -388,13 +389,14 @@ pub(crate) fn write_samples(
         let baked =
             animcurve::baked::BakedClip::bake(clip, rate).map_err(|e| message(format!("{}: {e}", input.display())))?;
         // Values straight from the channels (the baked f32 block is for playback).
-        let out = table::baked_csv(clip, rate, baked.frames());
+        let start = clip.range().0;
+        let out = table::baked_csv_at(clip, baked.frames(), |f| exact.frame_time(start, f as i64));
         animcurve_io::write_atomic(output, out.as_bytes())?;
         return Ok(format!(
             "{} frames x {} channels at {} fps; wrote {}\n",
             baked.frames(),
             clip.len(),
-            format_f64(rate),
+            exact.label(),
             output.display()
         ));
     }

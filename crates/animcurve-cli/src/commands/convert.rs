@@ -141,7 +141,14 @@ fn bvh_output(args: &ConvertArgs, clip: &Clip, rate: f64) -> Result<String> {
         ))
     })?;
     if matches!(rig, LoadedRig::Bvh(_)) && clip.rotation_count() == 0 {
-        return super::build::write_samples(clip, &args.input, &args.output, Format::Bvh, rate, Some(&rig_file));
+        return super::build::write_samples(
+            clip,
+            &args.input,
+            &args.output,
+            Format::Bvh,
+            super::Rate::from_fps(rate).map_err(flag_error)?,
+            Some(&rig_file),
+        );
     }
     let (bvh, notes) = animcurve_io::bvh::Bvh::from_rig(&rig.rig_for(clip), clip, 1.0 / rate)
         .map_err(|e| message(format!("{}: {e}", args.output.display())))?;
@@ -174,7 +181,14 @@ fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
     };
     super::build::check_rate(rate)?;
     if format == Format::Csv {
-        return super::build::write_samples(clip, &args.input, &args.output, format, rate, None);
+        return super::build::write_samples(
+            clip,
+            &args.input,
+            &args.output,
+            format,
+            super::Rate::from_fps(rate).map_err(flag_error)?,
+            None,
+        );
     }
     if format == Format::Bvh {
         return bvh_output(args, clip, rate);

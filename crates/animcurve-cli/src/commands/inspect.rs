@@ -223,6 +223,8 @@ pub struct EvalArgs {
     /// intrinsic, xyz ... zyx extrinsic) instead of the quaternion w x y z.
     #[arg(long, value_name = "ORDER")]
     euler: Option<String>,
+    #[command(flatten)]
+    timing: super::TimeArgs,
 }
 
 /// `--channel` words against both kinds of track: names or scalar indices; all scalar
@@ -290,7 +292,16 @@ pub(crate) fn times_from(
 /// `animcurve eval`.
 pub fn eval(args: &EvalArgs) -> Result<()> {
     let clip = load(&args.file)?;
-    let times = gather_times(args)?;
+    let times = match args.timing.frame_times(clip.range().0)? {
+        Some(frames) if args.times.is_empty() && args.times_file.is_none() => frames,
+        Some(_) => {
+            return Err(message(
+                "--frames gives the times: use it or --times / --times-file, not both",
+            ))
+        }
+        None => gather_times(args)?,
+    };
+    let rows = args.timing.rows(&times)?;
     let mut selected = select_tracks(&clip, &args.channels, &args.file)?;
     if let Some(order) = &args.euler {
         if args.derivative {
@@ -307,9 +318,9 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
         (true, true) => Query::DerivativeLeft,
     };
     let out = if args.json {
-        table::eval_json_of(&clip, &selected, &times, query)
+        table::eval_rows_json(&clip, &selected, &rows, query)
     } else {
-        table::eval_text_of(&clip, &selected, &times, query)
+        table::eval_rows_text(&clip, &selected, &rows, query)
     };
     let mut stdout = std::io::stdout().lock();
     stdout

@@ -6,13 +6,16 @@ mod compress;
 mod convert;
 mod draw;
 mod inspect;
+mod timing;
 mod world;
 
+use build::flag_error;
 pub use build::*;
 pub use compress::*;
 pub use convert::*;
 pub use draw::*;
 pub use inspect::*;
+pub use timing::{Rate, TimeArgs};
 
 use std::path::Path;
 

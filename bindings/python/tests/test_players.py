@@ -1,0 +1,106 @@
+"""Players over numpy arrays: events against a brute-force walk (a play-time formula
+written here), root motion against the channel's own cycle_offset copies, and a mixer
+against the blend formula computed here with numpy."""
+import numpy as np
+import pytest
+
+from animcurve import AnimcurveError, Channel, Clip, Key, Mixer
+
+GRID = 1.0 / 128.0
+
+
+def play_time(mode, start, end, p):
+    length = end - start
+    if mode == "once":
+        return min(max(p, start), end)
+    if mode == "loop":
+        return start + (p - start) % length
+    q, r = divmod(abs(p - start), length)
+    return start + r if int(q) % 2 == 0 else end - r
+
+
+def sits(mode, start, end, p, m):
+    if mode == "once":
+        return p == m
+    if mode == "loop" and m == end:
+        return play_time(mode, start, end, p) == start
+    return play_time(mode, start, end, p) == m
+
+
+@pytest.mark.parametrize("mode", ["once", "loop", "pingpong"])
+def test_events_are_every_marker_crossed_once_in_order(mode):
+    rng = np.random.default_rng(4)
+    for case in range(40):
+        start, end = 0.25, 0.25 + rng.integers(1, 12) / 8.0
+        clip = Clip({"x": Channel([Key(start, 0.0), Key(end, 1.0)])}, range=(start, end))
+        times = sorted(start + min(rng.integers(0, 100) / 64.0, end - start) for _ in range(rng.integers(1, 5)))
+        for i, m in enumerate(times):
+            clip = clip.with_marker(f"m{i}", m)
+        names = [n for n, _ in clip.markers]
+        player = clip.player(mode=mode)
+        player.seek(int(rng.integers(-300, 300)) * GRID)
+        for _ in range(10):
+            steps = int(rng.integers(-250, 250))
+            frm = player.position
+            got = player.advance_with_events(steps * GRID)
+            sign = 1 if steps > 0 else -1
+            want = []
+            for k in range(1, abs(steps) + 1):
+                p = frm + sign * k * GRID
+                for name, m in clip.markers:
+                    if sits(mode, start, end, p, m):
+                        want.append((name, m, p))
+            assert got == want, (mode, case, frm, steps)
+            assert all(n in names for n, _, _ in got)
+
+
+def test_root_motion_and_run_over_an_array_of_steps():
+    walk = Channel([Key(0.0, 0.0), Key(0.4, 0.9), Key(1.0, 2.0)], before="cycle_offset", after="cycle_offset")
+    clip = Clip({"root.tx": walk, "bob": Channel([Key(0.0, 1.0), Key(1.0, 1.0)])}, range=(0.0, 1.0)).with_marker("step", 0.5)
+    player = clip.player(mode="loop")
+    player.seek(0.1)
+    dts = np.full(50, 0.07)
+    out = player.run(dts, translation=["root.tx"])
+    moved = out["root"][:, 0].sum()
+    assert abs(moved - (walk.evaluate(0.1 + 50 * 0.07) - walk.evaluate(0.1))) < 1e-9
+    assert out["poses"].shape == (50, 2)
+    # One footstep per loop: 3.5 s of play from 0.1 crosses 0.5, 1.5, 2.5, 3.5.
+    assert [(e[1], e[3]) for e in out["events"]] == [("step", 0.5), ("step", 1.5), ("step", 2.5), ("step", 3.5)]
+    # Each reported at the step that reaches it.
+    ends = 0.1 + np.cumsum(dts)
+    for step, _, _, position in out["events"]:
+        assert ends[step] >= position and (step == 0 or ends[step - 1] < position)
+    with pytest.raises(AnimcurveError, match="no scalar channel named 'nope'"):
+        player.advance_with_root(0.1, translation=["nope"])
+
+
+def test_a_mixer_is_the_weighted_formula():
+    a = Clip({"x": Channel([Key(0.0, 0.0), Key(0.5, 2.0), Key(1.0, 0.0)]), "y": Channel([Key(0.0, 1.0), Key(1.0, 3.0)])}, range=(0.0, 1.0))
+    b = Clip({"x": Channel([Key(0.0, 5.0), Key(0.7, -1.0)]), "y": Channel([Key(0.0, 0.0), Key(0.7, 1.0)])}, range=(0.0, 0.7))
+    for w in [0.0, 0.3, 1.0]:
+        m = Mixer(a)
+        m.add_layer(a.player(mode="loop"))
+        m.add_layer(b.player(mode="loop", speed=1.5))
+        m.set_weight(1, w)
+        poses = m.run(np.full(40, 0.05))
+        m2 = Mixer(a)
+        m2.add_layer(a.player(mode="loop"))
+        m2.add_layer(b.player(mode="loop", speed=1.5))
+        for k in range(40):
+            m2.advance(0.05)
+            ta, tb = m2.clip_time(0), m2.clip_time(1)
+            va, vb = a.evaluate([ta])[0], b.evaluate([tb])[0]
+            np.testing.assert_allclose(poses[k], (1 - w) * va + w * vb, rtol=0, atol=1e-12)
+    # A mask keeps x from the base; an additive layer adds its change from the reference.
+    m = Mixer(a)
+    m.add_layer(a.player())
+    m.add_layer(b.player(), blend="additive")
+    m.set_mask(1, {"y": 1.0})
+    m.set_weight(1, 0.5)
+    m.advance(0.2)
+    ref = b.evaluate([0.0])[0]
+    got = m.evaluate()
+    want_y = a.evaluate([0.2])[0][1] + 0.5 * (b.evaluate([0.2])[0][1] - ref[1])
+    assert got[0] == a.evaluate([0.2])[0][0] and abs(got[1] - want_y) < 1e-12
+    with pytest.raises(AnimcurveError, match="from 0 to 1, found 2"):
+        m.set_weight(1, 2.0)

@@ -1,0 +1,253 @@
+//! Time control for `eval` and `bake`: frame ranges at exact rates (NTSC included),
+//! retiming by a time-warp channel, and shutter sub-frames for motion blur.
+//!
+//! A rate is a number of frames per second as before (`24`, `12.5`, `29.97`: frame `f`
+//! at `f / rate`) or an exact ratio (`30000/1001`, or the words `ntsc` = 30000/1001,
+//! `ntsc24` = 24000/1001, `ntsc60` = 60000/1001, `film` = 24, `pal` = 25): frame `f` at
+//! `f * den / num`, the nearest double to the exact rational, so frame 1,000,000 at
+//! NTSC is where the broadcast clock says it is.
+
+use std::path::{Path, PathBuf};
+
+use animcurve::time::{shutter_times, FrameRate, Retime};
+use animcurve::{AnyChannel, Channel};
+use animcurve_io::table::Row;
+
+use super::{load, message, Result};
+
+/// The most rows one `eval` prints from `--frames` (times sub-frames).
+const MOST_ROWS: i64 = 10_000_000;
+
+/// A frame rate as the command line gives it (see the module notes).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rate {
+    fps: f64,
+    exact: Option<FrameRate>,
+}
+
+impl Rate {
+    /// A plain rate of `fps` frames per second (frame `f` at `f / fps`), refused unless
+    /// it is a finite number above 0.
+    pub fn from_fps(fps: f64) -> std::result::Result<Rate, animcurve::fit::BadArgument> {
+        animcurve::fit::check_rate(fps)?;
+        Ok(Rate { fps, exact: None })
+    }
+
+    /// Frames per second.
+    pub fn fps(self) -> f64 {
+        self.fps
+    }
+
+    /// The time of frame `f` after `start`.
+    pub fn frame_time(self, start: f64, f: i64) -> f64 {
+        match self.exact {
+            Some(r) => start + r.frame_to_time(f),
+            None => start + f as f64 / self.fps,
+        }
+    }
+
+    /// How the rate is written back (the ratio for exact rates).
+    pub fn label(self) -> String {
+        match self.exact {
+            Some(r) => r.to_string(),
+            None => animcurve::format_f64(self.fps),
+        }
+    }
+}
+
+impl std::str::FromStr for Rate {
+    type Err = String;
+    fn from_str(text: &str) -> std::result::Result<Rate, String> {
+        let word = text.trim();
+        let named = match word {
+            "ntsc" | "ntsc30" => Some(FrameRate::NTSC_30),
+            "ntsc24" => Some(FrameRate::NTSC_24),
+            "ntsc60" => Some(FrameRate::NTSC_60),
+            "film" => Some(FrameRate::FPS_24),
+            "pal" => Some(FrameRate::FPS_25),
+            _ if word.contains('/') => Some(word.parse::<FrameRate>().map_err(|e| e.to_string())?),
+            _ => None,
+        };
+        if let Some(r) = named {
+            return Ok(Rate {
+                fps: r.fps(),
+                exact: Some(r),
+            });
+        }
+        let fps: f64 = word.parse().map_err(|_| {
+            format!("expected a frame rate (a number such as 24 or 29.97, a ratio such as 30000/1001, or ntsc, ntsc24, ntsc60, film, pal), found '{word}'")
+        })?;
+        Rate::from_fps(fps).map_err(|e| e.message())
+    }
+}
+
+/// The frames `A..B` (inclusive, whole numbers, `A <= B`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Frames {
+    first: i64,
+    last: i64,
+}
+
+impl std::str::FromStr for Frames {
+    type Err = String;
+    fn from_str(text: &str) -> std::result::Result<Frames, String> {
+        let bad =
+            || format!("expected frames as FIRST..LAST, whole numbers with FIRST <= LAST (e.g. 0..48), found '{text}'");
+        let (a, b) = text.trim().split_once("..").ok_or_else(bad)?;
+        let (first, last): (i64, i64) = (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        );
+        if first > last {
+            return Err(bad());
+        }
+        Ok(Frames { first, last })
+    }
+}
+
+/// The time flags `eval` takes besides `--times`.
+#[derive(clap::Args, Debug, Default)]
+pub struct TimeArgs {
+    /// Evaluate frames FIRST..LAST (inclusive) at --fps, counted from the clip's start.
+    #[arg(long, value_name = "FIRST..LAST", allow_hyphen_values = true)]
+    frames: Option<Frames>,
+    /// The frame rate for --frames and --shutter: a number (24, 29.97), a ratio
+    /// (30000/1001) or ntsc, ntsc24, ntsc60, film, pal.
+    #[arg(long, value_name = "RATE")]
+    fps: Option<Rate>,
+    /// Retime: evaluate each time t at WARP(t), WARP a channel of another file
+    /// (FILE, its first channel, or FILE:CHANNEL by name or index); rows still print t
+    /// and derivatives are multiplied by the warp's slope.
+    #[arg(long, value_name = "WARP")]
+    retime: Option<String>,
+    /// Motion-blur samples: for each time, --subframes times spread over
+    /// [t + OPEN, t + CLOSE], OPEN and CLOSE in frames of --fps (e.g. -0.25,0.25 for a
+    /// 180-degree shutter centred on the frame); each sample is its own row.
+    #[arg(long, value_name = "OPEN,CLOSE", allow_hyphen_values = true)]
+    shutter: Option<String>,
+    /// How many samples --shutter takes per time (default 4).
+    #[arg(long, value_name = "N")]
+    subframes: Option<usize>,
+}
+
+impl TimeArgs {
+    /// The times `--frames` asks for (after the clip's start), if given.
+    pub fn frame_times(&self, start: f64) -> Result<Option<Vec<f64>>> {
+        let Some(frames) = self.frames else { return Ok(None) };
+        let rate = self
+            .fps
+            .ok_or_else(|| message("--frames counts frames: give their rate with --fps (e.g. --fps 30000/1001)"))?;
+        let count = frames.last - frames.first + 1;
+        let per = self.subframes.unwrap_or(1).max(1) as i64;
+        if count.saturating_mul(per) > MOST_ROWS {
+            return Err(message(format!(
+                "--frames {}..{} asks for {count} frames{}; at most {MOST_ROWS} rows are printed at once",
+                frames.first,
+                frames.last,
+                if per > 1 {
+                    format!(" of {per} sub-frames each")
+                } else {
+                    String::new()
+                }
+            )));
+        }
+        Ok(Some(
+            (frames.first..=frames.last)
+                .map(|f| rate.frame_time(start, f))
+                .collect(),
+        ))
+    }
+
+    /// The rows for `times`: each time, or its shutter samples, evaluated where the warp
+    /// sends it.
+    pub fn rows(&self, times: &[f64]) -> Result<Vec<Row>> {
+        let samples = self.shutter_samples(times)?;
+        let Some(spec) = &self.retime else {
+            return Ok(Row::at_times(&samples));
+        };
+        let retime = Retime {
+            offset: 0.0,
+            scale: 1.0,
+            warp: Some(warp_channel(spec)?),
+        };
+        let warp = retime.warp.as_ref().expect("set above");
+        Ok(samples
+            .iter()
+            .map(|&t| Row {
+                label: t,
+                time: retime.apply(t),
+                rate: retime.scale * warp.derivative(t),
+            })
+            .collect())
+    }
+
+    fn shutter_samples(&self, times: &[f64]) -> Result<Vec<f64>> {
+        let Some(spec) = &self.shutter else {
+            if self.subframes.is_some() {
+                return Err(message(
+                    "--subframes spreads samples over a shutter: give it with --shutter OPEN,CLOSE",
+                ));
+            }
+            return Ok(times.to_vec());
+        };
+        let rate = self
+            .fps
+            .ok_or_else(|| message("--shutter is in frames: give their rate with --fps"))?;
+        let bad = || {
+            message(format!(
+                "--shutter: expected OPEN,CLOSE in frames with OPEN <= CLOSE (e.g. -0.25,0.25), found '{spec}'"
+            ))
+        };
+        let (a, b) = spec.split_once(',').ok_or_else(bad)?;
+        let (open, close): (f64, f64) = (
+            a.trim().parse().map_err(|_| bad())?,
+            b.trim().parse().map_err(|_| bad())?,
+        );
+        if !(open.is_finite() && close.is_finite() && open <= close) {
+            return Err(bad());
+        }
+        let n = self.subframes.unwrap_or(4);
+        if n == 0 || (times.len() as i64).saturating_mul(n as i64) > MOST_ROWS {
+            return Err(message(format!(
+                "--subframes {n}: expected 1 or more, with at most {MOST_ROWS} rows in all ({} times)",
+                times.len()
+            )));
+        }
+        let frame = 1.0 / rate.fps();
+        Ok(times
+            .iter()
+            .flat_map(|&t| shutter_times(t, open * frame, close * frame, n))
+            .collect())
+    }
+}
+
+/// The warp channel `FILE` (its first channel) or `FILE:CHANNEL` names: a keyframe
+/// channel, as [`Retime`] takes.
+fn warp_channel(spec: &str) -> Result<Channel> {
+    // A path may hold a colon (C:\...); a channel follows the last one when the part
+    // before it is a file.
+    let (path, channel) = match spec.rsplit_once(':') {
+        Some((p, c)) if Path::new(p).is_file() => (PathBuf::from(p), Some(c)),
+        _ => (PathBuf::from(spec), None),
+    };
+    let clip = load(&path)?;
+    let index = match channel {
+        None => 0,
+        Some(c) => c
+            .parse::<usize>()
+            .ok()
+            .or_else(|| clip.index_of(c))
+            .ok_or_else(|| message(format!("--retime {spec}: {} has no channel '{c}'", path.display())))?,
+    };
+    match clip.channel(index) {
+        Some(AnyChannel::Keyframe(c)) => Ok(c.clone()),
+        Some(_) => Err(message(format!(
+            "--retime {spec}: channel {index} of {} is not a keyframe channel (a warp is keys and tangents)",
+            path.display()
+        ))),
+        None => Err(message(format!(
+            "--retime {spec}: {} has no channel {index}",
+            path.display()
+        ))),
+    }
+}
