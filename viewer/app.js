@@ -76,7 +76,7 @@ async function start() {
     $("fps").prepend(opt);
     $("fps").value = String(fps);
   }
-  state.fps = +$("fps").value;
+  state.fps = rateOf($("fps").value);
   // The words come from the core, so the menus cannot drift from what it accepts.
   fillSelect($("extrap-before"), extrapolation_words());
   fillSelect($("extrap-after"), extrapolation_words());
@@ -556,6 +556,37 @@ function drawCursor(ctx, r) {
 }
 
 // ---------- readout and panels ----------
+/** A rate from the menu: "30", or an exact ratio "30000/1001" (NTSC). */
+function rateOf(text) {
+  const [num, den] = String(text).split("/").map(Number);
+  return den ? num / den : num;
+}
+
+/**
+ * SMPTE timecode HH:MM:SS:FF of a (fractional) frame at `fps`: frames counted at the
+ * nominal rate (30 for 29.97); 29.97 and 59.94 are drop-frame (";" before the frames:
+ * frame numbers 0 and 1, or 0 to 3, skipped each minute except every tenth), as
+ * broadcast clocks show them. Negative frames are signed.
+ */
+function timecode(frame, fps) {
+  if (!Number.isFinite(frame)) return "--:--:--:--";
+  const nominal = Math.round(fps);
+  const dropFrame = Math.abs(fps - nominal) > 1e-6 && (nominal === 30 || nominal === 60);
+  const sign = frame < 0 ? "-" : "";
+  let f = Math.floor(Math.abs(frame) + 1e-9);
+  if (dropFrame) {
+    const drop = nominal / 15; // 2 at 30, 4 at 60
+    const perTen = nominal * 600 - drop * 9;
+    const perMinute = nominal * 60 - drop;
+    const tens = Math.floor(f / perTen);
+    const rest = f % perTen;
+    f += drop * 9 * tens + (rest > drop ? drop * Math.floor((rest - drop) / perMinute) : 0);
+  }
+  const two = (n) => String(n).padStart(2, "0");
+  const ff = f % nominal;
+  const s = Math.floor(f / nominal);
+  return `${sign}${two(Math.floor(s / 3600))}:${two(Math.floor(s / 60) % 60)}:${two(s % 60)}${dropFrame ? ";" : ":"}${two(ff)}`;
+}
 function setCursor(t, fromScrub = false) {
   if (!Number.isFinite(t)) return;
   state.cursor = t;
@@ -563,7 +594,7 @@ function setCursor(t, fromScrub = false) {
   if (!fromScrub) $("scrub").value = String(b > a ? (t - a) / (b - a) : 0);
   if (document.activeElement !== $("time")) $("time").value = fmt(t);
   const frame = t * state.fps;
-  $("frame-readout").textContent = `frame ${+frame.toFixed(2)} @ ${+state.fps.toFixed(3)} fps`;
+  $("frame-readout").textContent = `frame ${+frame.toFixed(2)} @ ${+state.fps.toFixed(3)} fps · ${timecode(frame, state.fps)}`;
   updateReadout();
   draw();
 }
@@ -1165,7 +1196,7 @@ function bindUi() {
   $("redo").addEventListener("click", redo);
   $("save").addEventListener("click", save);
   $("frame-all").addEventListener("click", frameAll);
-  $("fps").addEventListener("change", () => { state.fps = +$("fps").value; setCursor(state.cursor); });
+  $("fps").addEventListener("change", () => { state.fps = rateOf($("fps").value); setCursor(state.cursor); });
   $("theme").addEventListener("click", () => {
     const next = document.documentElement.dataset.theme === "dark" ? "light" : "dark";
     document.documentElement.dataset.theme = next;
@@ -1262,6 +1293,8 @@ window.animcurveView = {
     return { x: rect.left + tx(t), y: rect.top + vy(v) };
   },
   keys: (ch) => Array.from(state.viewer.key_data(ch)),
+  /** SMPTE timecode of a frame at a rate, as the readout shows it. */
+  timecode: (frame, fps) => timecode(frame, fps),
   /** Handle lengths [in, out, ...] in seconds, null for the Hermite's third. */
   weights: (ch) => Array.from(state.viewer.key_weights(ch), (w) => (Number.isFinite(w) ? w : null)),
   /** Page coordinates of key k's handle on side -1 (in) or +1 (out), as drawn. */

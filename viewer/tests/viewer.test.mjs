@@ -219,7 +219,7 @@ test("values and times near +-1e308 draw without throwing; menus list the core's
     // The menus: every word the core knows, in its order, step only outgoing.
     const outgoing = await page.locator("#rule-out option").allTextContents();
     const incoming = await page.locator("#rule-in option").allTextContents();
-    assert.deepEqual(outgoing, ["flat", "linear", "smooth", "fixed", "step", "clamped", "mean", "auto_ease", "continuous"]);
+    assert.deepEqual(outgoing, ["flat", "linear", "smooth", "fixed", "step", "clamped", "mean", "auto_ease", "continuous", "plateau", "blender_auto", "blender_auto_clamped"]);
     assert.deepEqual(incoming, outgoing.filter((w) => w !== "step"));
   });
 });
@@ -322,6 +322,25 @@ test("weighted handles: drag a length, Alt-drag weights a handle, tangent option
     const inPage = await page.evaluate(([t]) => window.animcurveView.evalText([0], t), [times]);
     assert.equal(cliEval(file, times), inPage);
     assert.deepEqual(page.problems, []);
+    await page.close();
+  });
+});
+
+test("frames and timecode at exact rates, drop-frame at 29.97", async () => {
+  const { file } = demoCopy();
+  return withServer(file, [], async (server) => {
+    const page = await open(server);
+    // SMPTE drop-frame by hand: frames 0 and 1 are skipped each minute but every tenth.
+    const tc = (f, fps) => page.evaluate(([f, fps]) => window.animcurveView.timecode(f, fps), [f, fps]);
+    assert.equal(await tc(1799, 30000 / 1001), "00:00:59;29");
+    assert.equal(await tc(1800, 30000 / 1001), "00:01:00;02");
+    assert.equal(await tc(17982, 30000 / 1001), "00:10:00;00");
+    assert.equal(await tc(86400, 24), "01:00:00:00");
+    assert.equal(await tc(47, 24000 / 1001), "00:00:01:23");
+    await page.selectOption("#fps", "30000/1001");
+    await page.evaluate(() => window.animcurveView.setCursor((1800 * 1001) / 30000));
+    const readout = await page.textContent("#frame-readout");
+    assert.ok(readout.startsWith("frame 1800 @ 29.97 fps · 00:01:00;02"), readout);
     await page.close();
   });
 });
