@@ -84,6 +84,7 @@ python-test: python-package
 	$(CARGO) build -q -p animcurve-cli
 	$(PY) -m pytest -q tests/crosscheck
 	$(PY) -m pytest -q bindings/python/tests
+	$(PY) -m pytest -q tests/batch
 
 bench-python: python-package
 	$(PY) bench/python_bench.py

@@ -8,6 +8,7 @@
 //! forms), `players` (Player, Mixer: events, root motion, blending), `formats` (load and save), `rotations` (Euler angles and quaternions), `errors`
 //! (every error made, and argument words).
 
+mod batch;
 mod channels;
 mod clips;
 mod errors;
@@ -44,5 +45,6 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rotations::quat_to_euler, m)?)?;
     m.add_function(wrap_pyfunction!(rotations::euler_filter, m)?)?;
     m.add_function(wrap_pyfunction!(format_float, m)?)?;
+    m.add_function(wrap_pyfunction!(batch::fit_file, m)?)?;
     Ok(())
 }

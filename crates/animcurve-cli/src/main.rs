@@ -37,6 +37,9 @@ enum Command {
     Bake(commands::BakeArgs),
     /// Any clip the project reads (BVH, glTF, .acz, .anim) as an editable .anim.
     Convert(commands::ConvertArgs),
+    /// Fit, compress or convert a whole motion library: files, folders and list files, in
+    /// parallel, resumable, with a report; the exit status is the number of failed clips.
+    Batch(commands::BatchArgs),
     /// Plot one channel (curve, keys, tangents), optionally over another file's samples.
     Plot(commands::PlotArgs),
     /// Remove 360-degree wraps and 180-degree flips from a BVH's rotation channels.
@@ -59,6 +62,16 @@ fn main() -> ExitCode {
         eprintln!("animcurve: internal error ({info}); please report it with the command you ran");
     }));
     let cli = Cli::parse();
+    if let Command::Batch(args) = &cli.command {
+        return match commands::batch(args) {
+            Ok(0) => ExitCode::SUCCESS,
+            Ok(failed) => ExitCode::from(failed.min(100) as u8),
+            Err(e) => {
+                eprintln!("animcurve: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
     let result = match cli.command {
         Command::Info { file } => commands::info(&file),
         Command::Eval(args) => commands::eval(&args),
@@ -71,6 +84,7 @@ fn main() -> ExitCode {
         Command::Plot(args) => commands::plot(&args),
         Command::View(args) => view::view(&args),
         Command::Demo { out } => commands::demo(&out),
+        Command::Batch(_) => unreachable!("handled above"),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

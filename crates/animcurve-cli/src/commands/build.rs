@@ -1,9 +1,9 @@
 //! Making new data from a clip: `fit`, `bake` (and the accuracy options `compress` shares).
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use animcurve::{format_f64, AnyChannel, Channel, Clip};
+use animcurve::{format_f64, AnyChannel, Clip};
 use animcurve_io::anim;
 use animcurve_io::registry::{output_format, Format};
 use animcurve_io::table::{self};
@@ -11,7 +11,7 @@ use animcurve_io::table::{self};
 use super::*;
 
 /// The accuracy options `fit` and `compress` share.
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct AccuracyArgs {
     /// Maximum absolute error for every channel (positions: the file's units).
     #[arg(long, allow_hyphen_values = true, required_unless_present = "world_tolerance")]
@@ -85,6 +85,13 @@ pub struct FitArgs {
     #[arg(short, long)]
     output: PathBuf,
     #[command(flatten)]
+    options: FitOptions,
+}
+
+/// What `fit` does besides its input and output (`batch fit` takes the same).
+#[derive(clap::Args, Debug, Clone)]
+pub struct FitOptions {
+    #[command(flatten)]
     accuracy: AccuracyArgs,
     /// A BVH's joint rotations as Euler channels or as rotation tracks (then
     /// --rotation-tolerance is the largest rotation angle, in degrees, between the fit
@@ -100,9 +107,32 @@ pub struct FitArgs {
     gltf: super::convert::GltfOutArgs,
 }
 
+/// What one file's `fit`, `compress` or `convert` did: the text the command prints and
+/// the figures `batch` reports.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Outcome {
+    pub text: String,
+    pub channels: usize,
+    /// Samples per channel (0 when the command does not sample).
+    pub frames: usize,
+    /// Keys (fit) or bytes (compress, convert) written.
+    pub size: usize,
+    /// Kept over sampled (fit: keys / samples; compress: bytes / f32 bytes).
+    pub ratio: Option<f64>,
+    /// The largest error, its channel and time.
+    pub worst: Option<(f64, String, f64)>,
+}
+
 /// `animcurve fit`.
 pub fn fit(args: &FitArgs) -> Result<()> {
-    let format = output_format(&args.output, "fit", &[Format::Anim, Format::Gltf])?;
+    print!("{}", fit_file(&args.input, &args.output, &args.options)?.text);
+    Ok(())
+}
+
+/// Fit `input` into `output` (what `fit` and `batch fit` do for one file).
+pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Result<Outcome> {
+    let args = options;
+    let format = output_format(output, "fit", &[Format::Anim, Format::Gltf])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
     let to_gltf = format == Format::Gltf;
     let quaternions = args
@@ -115,14 +145,14 @@ pub fn fit(args: &FitArgs) -> Result<()> {
         == Rotations::Quaternion;
     let clip = if quaternions {
         let (_, tracks, _) = super::world::load_rig_and_clip(
-            &args.input,
+            input,
             args.accuracy.euler_filter,
             super::world::BvhRotations::Tracks,
             "--rotations quaternion",
         )?;
         tracks
     } else {
-        load_filtered(&args.input, args.accuracy.euler_filter)?
+        load_filtered(input, args.accuracy.euler_filter)?
     };
     let period = 1.0 / args.accuracy.rate;
     let started = std::time::Instant::now();
@@ -134,7 +164,7 @@ pub fn fit(args: &FitArgs) -> Result<()> {
             ));
         }
         let (rig, fitted, reports, report) = super::world::reduce_to_world(
-            &args.input,
+            input,
             args.accuracy.euler_filter,
             super::world::BvhRotations::Euler,
             w,
@@ -148,7 +178,7 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     } else {
         let bar = progress_bar(clip.len() + clip.rotation_count(), "fitting");
         let fitted = animcurve::fit::fit_clip(&clip, tolerance_for, period, |_| bar.inc(1))
-            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+            .map_err(|e| message(format!("{}: {e}", input.display())))?;
         bar.finish_and_clear();
         fitted
     };
@@ -167,7 +197,7 @@ pub fn fit(args: &FitArgs) -> Result<()> {
         use animcurve::rotation::RotationInterpolation as How;
         let fit = |how: How| {
             animcurve::fit::fit_rotation_tracks(&fitted, degrees.to_radians(), how, |_| bar.inc(1))
-                .map_err(|e| message(format!("{}: {e}", args.input.display())))
+                .map_err(|e| message(format!("{}: {e}", input.display())))
         };
         match curve {
             RotationCurve::Spline => fit(How::Spline)?,
@@ -176,7 +206,7 @@ pub fn fit(args: &FitArgs) -> Result<()> {
             RotationCurve::Auto => {
                 bar.set_length(2 * clip.rotation_count() as u64);
                 animcurve_io::gltf::export::fit_rotations_for_gltf(&fitted, degrees.to_radians(), |_| bar.inc(1))
-                    .map_err(|e| message(format!("{}: {e}", args.input.display())))?
+                    .map_err(|e| message(format!("{}: {e}", input.display())))?
             }
         }
     } else {
@@ -185,21 +215,16 @@ pub fn fit(args: &FitArgs) -> Result<()> {
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let written = if format == Format::Gltf {
-        super::convert::write_gltf(&args.input, &fitted, &args.output, &args.gltf)?
+        super::convert::write_gltf(input, &fitted, output, &args.gltf)?
     } else {
-        let file = if quaternions {
+        if quaternions {
             // Every channel was just fitted, so every one is keyframes.
-            anim::from_clip(&fitted, None).map_err(|e| message(e.to_string()))?
+            let file = anim::from_clip(&fitted, None).map_err(|e| message(e.to_string()))?;
+            anim::save(output, &file)?;
         } else {
-            let channels: Vec<Channel> = fitted
-                .channels()
-                .iter()
-                .filter_map(|c| c.as_keyframe().cloned())
-                .collect();
-            animcurve_io::anim::AnimFile::course(Some(fitted.range()), channels)
-        };
-        anim::save(&args.output, &file)?;
-        format!("wrote {}\n", args.output.display())
+            anim::save_fitted(output, &fitted)?;
+        }
+        format!("wrote {}\n", output.display())
     };
     let samples: usize = reports.iter().map(|r| r.samples).sum();
     let keys: usize = reports.iter().map(|r| r.keys).sum();
@@ -257,8 +282,21 @@ pub fn fit(args: &FitArgs) -> Result<()> {
         super::world::world_summary(&mut out, rig, report);
     }
     out.push_str(&written);
-    print!("{out}");
-    Ok(())
+    let rotation_keys: usize = rotation_reports.iter().map(|r| r.keys).sum();
+    let rotation_samples: usize = rotation_reports.iter().map(|r| r.samples).sum();
+    Ok(Outcome {
+        text: out,
+        channels: reports.len() + rotation_reports.len(),
+        frames: reports
+            .iter()
+            .map(|r| r.samples)
+            .chain(rotation_reports.iter().map(|r| r.samples))
+            .max()
+            .unwrap_or(0),
+        size: keys + rotation_keys,
+        ratio: Some((keys + rotation_keys) as f64 / (samples + rotation_samples).max(1) as f64),
+        worst: worst.map(|(r, name)| (r.max_error, name.clone(), r.worst_time)),
+    })
 }
 
 /// The rotation tracks' rows (with `verbose`) and summary lines of `fit`.
@@ -320,7 +358,17 @@ pub(crate) fn check_rate(rate: f64) -> Result<()> {
     animcurve::fit::check_rate(rate).map_err(flag_error)
 }
 
+/// Set while `batch` runs: its own bar counts clips, so the single commands' bars hide.
+static QUIET: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+pub(crate) fn set_quiet(quiet: bool) {
+    QUIET.store(quiet, std::sync::atomic::Ordering::Relaxed);
+}
+
 pub(crate) fn progress_bar(len: usize, what: &str) -> indicatif::ProgressBar {
+    if QUIET.load(std::sync::atomic::Ordering::Relaxed) {
+        return indicatif::ProgressBar::hidden();
+    }
     let bar = indicatif::ProgressBar::new(len as u64);
     bar.set_style(
         indicatif::ProgressStyle::with_template(&format!(

@@ -1,12 +1,12 @@
 //! `animcurve compress`: a clip's sampled channels stored under a tolerance (`.acz`).
 
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use animcurve::{format_f64, AnyChannel};
 use animcurve_io::registry::{output_format, Format};
 
-use super::build::{load_filtered, progress_bar, AccuracyArgs, Rotations};
+use super::build::{load_filtered, progress_bar, AccuracyArgs, Outcome, Rotations};
 use super::*;
 
 /// Arguments of `animcurve compress`.
@@ -17,6 +17,13 @@ pub struct CompressArgs {
     /// The compressed clip (.acz; see docs/compressed-format.md).
     #[arg(short, long)]
     output: PathBuf,
+    #[command(flatten)]
+    options: CompressOptions,
+}
+
+/// What `compress` does besides its input and output (`batch compress` takes the same).
+#[derive(clap::Args, Debug, Clone)]
+pub struct CompressOptions {
     /// Choose for playback speed instead of size: no resampled methods, so a player decodes
     /// each frame as one row (somewhat larger; the same tolerance).
     #[arg(long)]
@@ -32,7 +39,14 @@ pub struct CompressArgs {
 
 /// `animcurve compress`.
 pub fn compress(args: &CompressArgs) -> Result<()> {
-    output_format(&args.output, "compress", &[Format::Acz])?;
+    print!("{}", compress_file(&args.input, &args.output, &args.options)?.text);
+    Ok(())
+}
+
+/// Compress `input` into `output` (what `compress` and `batch compress` do for one file).
+pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptions) -> Result<Outcome> {
+    let args = options;
+    output_format(output, "compress", &[Format::Acz])?;
     let tolerance_for = args.accuracy.tolerance_for()?;
     let started = std::time::Instant::now();
     use animcurve::compress::{compress_clip_preferring, Prefer};
@@ -46,7 +60,7 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
     let vectors = args.rotations == Rotations::Quaternion;
     let packed = if let Some(w) = args.accuracy.world_tolerance {
         let (rig, packed, _, report) = super::world::reduce_to_world(
-            &args.input,
+            input,
             args.accuracy.euler_filter,
             if vectors {
                 super::world::BvhRotations::Vectors
@@ -65,7 +79,7 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
     } else if vectors {
         // Each rotation-vector component within the angle / sqrt(3): the rotation within it.
         let (_, clip, _) = super::world::load_rig_and_clip(
-            &args.input,
+            input,
             args.accuracy.euler_filter,
             super::world::BvhRotations::Vectors,
             "--rotations quaternion",
@@ -84,19 +98,19 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
         };
         let bar = progress_bar(clip.len(), "compressing");
         let packed = compress_clip_preferring(&clip, by_kind, period, prefer, |_| bar.inc(1))
-            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+            .map_err(|e| message(format!("{}: {e}", input.display())))?;
         bar.finish_and_clear();
         packed
     } else {
-        let clip = load_filtered(&args.input, args.accuracy.euler_filter)?;
+        let clip = load_filtered(input, args.accuracy.euler_filter)?;
         let bar = progress_bar(clip.len(), "compressing");
         let packed = compress_clip_preferring(&clip, tolerance_for, period, prefer, |_| bar.inc(1))
-            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+            .map_err(|e| message(format!("{}: {e}", input.display())))?;
         bar.finish_and_clear();
         packed
     };
     let seconds = started.elapsed().as_secs_f64();
-    animcurve_io::acz::save(&args.output, &packed)?;
+    animcurve_io::acz::save(output, &packed)?;
     let mut out = String::new();
     let (mut bytes, mut raw, mut samples) = (0usize, 0usize, 0usize);
     let mut worst: Option<(f64, String, f64)> = None;
@@ -140,13 +154,19 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
         raw as f64 / bytes.max(1) as f64,
         seconds
     );
-    if let Some((e, name, at)) = worst {
-        let _ = writeln!(out, "worst: {name}, error {} at t={}", format_f64(e), format_f64(at));
+    if let Some((e, name, at)) = &worst {
+        let _ = writeln!(out, "worst: {name}, error {} at t={}", format_f64(*e), format_f64(*at));
     }
     if let Some((rig, report)) = &world {
         super::world::world_summary(&mut out, rig, report);
     }
-    let _ = writeln!(out, "wrote {}", args.output.display());
-    print!("{out}");
-    Ok(())
+    let _ = writeln!(out, "wrote {}", output.display());
+    Ok(Outcome {
+        text: out,
+        channels: packed.len(),
+        frames: samples / packed.len().max(1),
+        size: bytes,
+        ratio: Some(bytes as f64 / raw.max(1) as f64),
+        worst,
+    })
 }

@@ -12,18 +12,26 @@ use std::path::{Path, PathBuf};
 use animcurve::{format_f64, AnyChannel, Clip};
 use animcurve_io::registry::{output_format, Format};
 
+use super::build::Outcome;
 use super::*;
 
 /// Arguments of `animcurve convert`.
 #[derive(clap::Args, Debug)]
 pub struct ConvertArgs {
     /// The input (any format the project reads; `walk.glb#Run` picks a glTF animation).
-    input: PathBuf,
+    pub(crate) input: PathBuf,
     /// The output: .anim (version 2 when the clip has rotation tracks), .glb / .gltf,
     /// .usda (OpenUSD splines), or sampled at --rate: .csv, .bvh (the hierarchy of a BVH
     /// input or --skel FILE.bvh), .acz (every sample kept exactly; `compress` trades
     /// accuracy for size).
-    output: PathBuf,
+    pub(crate) output: PathBuf,
+    #[command(flatten)]
+    pub(crate) options: ConvertOptions,
+}
+
+/// What `convert` does besides its input and output (`batch convert` takes the same).
+#[derive(clap::Args, Debug, Clone)]
+pub struct ConvertOptions {
     /// Frames per second for the sampled outputs (.csv, .bvh, .acz of a keyframe clip);
     /// default: a BVH input's own frame rate (.acz: 60).
     #[arg(long, allow_hyphen_values = true)]
@@ -42,7 +50,7 @@ pub struct ConvertArgs {
 }
 
 /// What a glTF output needs beyond the clip.
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct GltfOutArgs {
     /// For a glTF output: the rig whose nodes the clip moves (.skel, BVH or glTF), when the
     /// input has none of its own (.anim, .acz); for a .bvh output, the BVH whose hierarchy
@@ -133,7 +141,7 @@ fn sample_rate(clip: &Clip) -> Option<f64> {
 /// sampled into BVH channels ([`animcurve_io::bvh::Bvh::from_rig`]).
 fn bvh_output(args: &ConvertArgs, clip: &Clip, rate: f64) -> Result<String> {
     use animcurve_io::registry::LoadedRig;
-    let rig_file = args.gltf.skel.clone().unwrap_or_else(|| file_of(&args.input));
+    let rig_file = args.options.gltf.skel.clone().unwrap_or_else(|| file_of(&args.input));
     let rig = animcurve_io::registry::load_rig(&rig_file).map_err(|e| {
         message(format!(
             "{}: a .bvh output needs a hierarchy: the input's own or --skel's (.skel, BVH or glTF): {e}",
@@ -169,7 +177,7 @@ fn bvh_output(args: &ConvertArgs, clip: &Clip, rate: f64) -> Result<String> {
 /// The sampled outputs: `.csv` and `.bvh` as `bake` writes them, `.acz` with every sample
 /// kept exactly (tolerance 0: the compressor keeps f64 samples where it must).
 fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
-    let rate = match (args.rate, format) {
+    let rate = match (args.options.rate, format) {
         (Some(r), _) => r,
         (None, Format::Acz) => sample_rate(clip).unwrap_or(60.0),
         (None, _) => sample_rate(clip).ok_or_else(|| {
@@ -232,6 +240,13 @@ fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
 
 /// `animcurve convert`.
 pub fn convert(args: &ConvertArgs) -> Result<()> {
+    print!("{}", convert_file(args)?.text);
+    Ok(())
+}
+
+/// Convert one file (what `convert` and `batch convert` do).
+pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
+    let mut said = String::new();
     let writes = [
         Format::Anim,
         Format::Gltf,
@@ -243,60 +258,62 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
     let format = output_format(&args.output, "convert", &writes)?;
     let clip = load(&args.input)?;
     if matches!(format, Format::Csv | Format::Bvh | Format::Acz) {
-        print!("{}", sampled(args, &clip, format)?);
-        return Ok(());
+        said.push_str(&sampled(args, &clip, format)?);
+        return Ok(outcome(said, &clip, &args.output));
     }
-    if args.rate.is_some() && !args.usd_skel {
+    if args.options.rate.is_some() && !args.options.usd_skel {
         return Err(message(
             "--rate is for the sampled outputs (.csv, .bvh, .acz, .usda with --usd-skel)".to_string(),
         ));
     }
     if format == Format::Gltf {
-        print!("{}", write_gltf(&args.input, &clip, &args.output, &args.gltf)?);
-        return Ok(());
+        said.push_str(&write_gltf(&args.input, &clip, &args.output, &args.options.gltf)?);
+        return Ok(outcome(said, &clip, &args.output));
     }
-    if args.gltf.range.is_some() || (args.gltf.skel.is_some() && !args.usd_skel) {
+    if args.options.gltf.range.is_some() || (args.options.gltf.skel.is_some() && !args.options.usd_skel) {
         return Err(message(
             "--range is for a glTF output (.glb or .gltf), --skel for a glTF, .bvh or --usd-skel output".to_string(),
         ));
     }
-    if format == Format::Usda && args.usd_skel {
-        let rig_file = args.gltf.skel.clone().unwrap_or_else(|| file_of(&args.input));
+    if format == Format::Usda && args.options.usd_skel {
+        let rig_file = args.options.gltf.skel.clone().unwrap_or_else(|| file_of(&args.input));
         let rig = animcurve_io::registry::load_rig(&rig_file)
             .map_err(|e| message(format!("--usd-skel needs a rig, the input's own or --skel's: {e}")))?
             .rig_for(&clip);
-        let fps = args.rate.or_else(|| sample_rate(&clip)).unwrap_or(30.0);
+        let fps = args.options.rate.or_else(|| sample_rate(&clip)).unwrap_or(30.0);
         super::build::check_rate(fps)?;
-        animcurve_io::usda::save_skel(&args.output, &rig, &clip, fps, args.time_codes_per_second)
+        animcurve_io::usda::save_skel(&args.output, &rig, &clip, fps, args.options.time_codes_per_second)
             .map_err(|e| message(format!("{}: {e}", args.output.display())))?;
-        println!(
+        let _ = writeln!(
+            said,
             "{} joints as a UsdSkel skeleton, sampled at {} fps -> {}",
             rig.joints.len(),
             format_f64(fps),
             args.output.display()
         );
-        return Ok(());
+        return Ok(outcome(said, &clip, &args.output));
     }
-    if args.usd_skel {
+    if args.options.usd_skel {
         return Err(message("--usd-skel is for a .usda output".to_string()));
     }
     if format == Format::Usda {
-        let notes = animcurve_io::usda::save(&args.output, &clip, args.time_codes_per_second)
+        let notes = animcurve_io::usda::save(&args.output, &clip, args.options.time_codes_per_second)
             .map_err(|e| message(format!("{}: {e}", args.output.display())))?;
-        println!(
+        let _ = writeln!(
+            said,
             "{} channels as splines, {} rotation tracks as quaternion samples, {} time codes per second -> {}",
             clip.len(),
             clip.rotation_count(),
-            format_f64(args.time_codes_per_second),
+            format_f64(args.options.time_codes_per_second),
             args.output.display()
         );
         for n in notes.iter().take(5) {
-            println!("note: {n}");
+            let _ = writeln!(said, "note: {n}");
         }
         if notes.len() > 5 {
-            println!("note: and {} more the same way", notes.len() - 5);
+            let _ = writeln!(said, "note: and {} more the same way", notes.len() - 5);
         }
-        return Ok(());
+        return Ok(outcome(said, &clip, &args.output));
     }
     let mut out = Clip::with_range(clip.range()).map_err(|e| message(e.to_string()))?;
     let mut notes: Vec<String> = Vec::new();
@@ -318,7 +335,6 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
     }
     let file = animcurve_io::anim::from_clip(&out, None).map_err(|e| message(e.to_string()))?;
     animcurve_io::anim::save(&args.output, &file)?;
-    let mut said = String::new();
     let _ = writeln!(
         said,
         "{} channels ({sampled} from samples), {} rotation tracks -> {}",
@@ -332,6 +348,15 @@ pub fn convert(args: &ConvertArgs) -> Result<()> {
     if notes.len() > 5 {
         let _ = writeln!(said, "note: and {} more channels the same way", notes.len() - 5);
     }
-    print!("{said}");
-    Ok(())
+    Ok(outcome(said, &clip, &args.output))
+}
+
+/// A conversion's outcome: what it said, the clip's tracks and the bytes written.
+fn outcome(text: String, clip: &Clip, output: &Path) -> Outcome {
+    Outcome {
+        text,
+        channels: clip.len() + clip.rotation_count(),
+        size: std::fs::metadata(output).map(|m| m.len() as usize).unwrap_or(0),
+        ..Outcome::default()
+    }
 }

@@ -1,6 +1,7 @@
 //! The subcommands, by what they do: `inspect` (info, eval), `build` (fit, bake),
 //! `compress`, `convert`, `draw` (plot, pose, demo). Each returns `Err` with a message meant for the user.
 
+mod batch;
 mod build;
 mod compress;
 mod convert;
@@ -9,6 +10,7 @@ mod inspect;
 mod timing;
 mod world;
 
+pub use batch::{batch, BatchArgs};
 use build::flag_error;
 pub use build::*;
 pub use compress::*;

@@ -205,6 +205,19 @@ pub fn save(path: impl AsRef<Path>, anim: &AnimFile) -> Result<(), FormatError> 
     write_atomic(path.as_ref(), to_string(anim).as_bytes())
 }
 
+/// Save a clip of fitted scalar channels as the course's `.anim` (its channels in order,
+/// every one keyframes, the clip's range): what `animcurve fit` writes, so every front
+/// end that fits a file writes the same bytes. Channels that are not keyframes are left
+/// out.
+pub fn save_fitted(path: impl AsRef<Path>, fitted: &animcurve::Clip) -> Result<(), FormatError> {
+    let channels: Vec<Channel> = fitted
+        .channels()
+        .iter()
+        .filter_map(|c| c.as_keyframe().cloned())
+        .collect();
+    save(path, &AnimFile::course(Some(fitted.range()), channels))
+}
+
 /// What a tangent position in the file may hold: a rule word (`fixed` is written as its
 /// slope, so it is not a word here) or a number.
 fn rule_words(incoming: bool) -> String {
