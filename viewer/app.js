@@ -29,6 +29,7 @@ const state = {
   cursor: 0,
   playing: false,
   fps: 30,
+  markers: [], // [{name, time}] from the file
   drag: null,
   refused: null, // {x, y, message}
   drawStats: { curves: 0, dashed: 0, points: 0, keys: 0 },
@@ -77,6 +78,7 @@ async function start() {
     $("fps").value = String(fps);
   }
   state.fps = rateOf($("fps").value);
+  state.markers = JSON.parse(state.viewer.markers_json());
   // The words come from the core, so the menus cannot drift from what it accepts.
   fillSelect($("extrap-before"), extrapolation_words());
   fillSelect($("extrap-after"), extrapolation_words());
@@ -429,6 +431,24 @@ function drawGrid(ctx, r, W, H) {
     if (major && perFrame * every * 5 >= 28) ctx.fillText(String(f), x, 2);
   }
   ctx.stroke();
+  // Markers (events) on the ruler: a tick and the name.
+  let shown = 0;
+  ctx.textAlign = "left";
+  for (const m of state.markers) {
+    if (m.time < state.view.t0 || m.time > state.view.t1) continue;
+    const x = Math.round(tx(m.time)) + 0.5;
+    ctx.fillStyle = css("--accent");
+    ctx.beginPath();
+    ctx.moveTo(x - 4, r.y - 12);
+    ctx.lineTo(x + 4, r.y - 12);
+    ctx.lineTo(x, r.y - 4);
+    ctx.closePath();
+    ctx.fill();
+    ctx.fillText(m.name, x + 5, r.y - 22);
+    shown++;
+  }
+  ctx.textAlign = "center";
+  graph().dataset.markers = String(shown);
   // Clip range shading.
   const [a, b] = state.viewer.range();
   ctx.fillStyle = css("--accent");
@@ -1010,12 +1030,41 @@ function togglePlay() {
   }
 }
 
+/**
+ * The markers play passes moving from `from` to `to` (unwrapped times; with `loop`, a
+ * marker sits at m + k (b - a)): each in (from, to] forward or [to, from) backward, in
+ * order, as the core's players report them.
+ */
+function eventsBetween(from, to, loop) {
+  const [a, b] = state.viewer.range();
+  const len = b - a;
+  const forward = to > from;
+  const inside = (x) => (forward ? from < x && x <= to : to <= x && x < from);
+  const out = [];
+  for (const m of state.markers) {
+    if (!loop || !(len > 0)) {
+      if (inside(m.time)) out.push({ name: m.name, time: m.time, at: m.time });
+      continue;
+    }
+    const lo = Math.min(from, to);
+    const hi = Math.max(from, to);
+    for (let k = Math.floor((lo - m.time) / len) - 1, n = 0; k <= Math.ceil((hi - m.time) / len) + 1 && n < 10000; k++, n++) {
+      const x = m.time + k * len;
+      if (inside(x)) out.push({ name: m.name, time: m.time, at: x });
+    }
+  }
+  out.sort((p, q) => (forward ? p.at - q.at : q.at - p.at));
+  return out;
+}
+
 function tick(now) {
   if (!state.playing) return;
   const dt = (now - lastFrame) / 1000;
   lastFrame = now;
   const [a, b] = state.viewer.range();
   let t = state.cursor + dt * +$("speed").value;
+  const passed = eventsBetween(state.cursor, t, $("loop").checked);
+  if (passed.length) status(`event ${passed.map((e) => e.name).join(", ")}`);
   if (b > a) {
     if ($("loop").checked) {
       t = a + ((((t - a) % (b - a)) + (b - a)) % (b - a));
@@ -1293,6 +1342,9 @@ window.animcurveView = {
     return { x: rect.left + tx(t), y: rect.top + vy(v) };
   },
   keys: (ch) => Array.from(state.viewer.key_data(ch)),
+  /** The file's markers, and those play passes from one time to another. */
+  markers: () => state.markers,
+  eventsBetween: (from, to, loop) => eventsBetween(from, to, loop),
   /** SMPTE timecode of a frame at a rate, as the readout shows it. */
   timecode: (frame, fps) => timecode(frame, fps),
   /** Handle lengths [in, out, ...] in seconds, null for the Hermite's third. */

@@ -283,6 +283,13 @@ test("weighted handles: drag a length, Alt-drag weights a handle, tangent option
   return withServer(file, [], async (server) => {
     const page = await open(server);
     const keys = await showChannel(page, 0);
+    // The file's markers are on the ruler, and play reports them as the core does.
+    assert.deepEqual(await page.evaluate(() => window.animcurveView.markers()), [{ name: "step", time: 1 }, { name: "land", time: 2.5 }]);
+    assert.equal(await page.getAttribute("#graph", "data-markers"), "2");
+    const passed = await page.evaluate(() => window.animcurveView.eventsBetween(0.5, 7.0, true).map((e) => `${e.name}@${e.at}`));
+    assert.deepEqual(passed, ["step@1", "land@2.5", "step@4", "land@5.5", "step@7"], "(0.5, 7]: a loop of 3 s");
+    const back = await page.evaluate(() => window.animcurveView.eventsBetween(2.5, 0.5, false).map((e) => e.name));
+    assert.deepEqual(back, ["step"], "backward: [to, from) holds only the step");
     // Select key 1 (a click on it), then pull its weighted outgoing handle (0.2 s long).
     const k1 = await page.evaluate(() => window.animcurveView.keyPoint(0, 1));
     await page.mouse.click(k1.x, k1.y);
@@ -317,6 +324,7 @@ test("weighted handles: drag a length, Alt-drag weights a handle, tangent option
     assert.match(saved, /anti_regression contain/);
     assert.match(saved, /tangents loop/);
     assert.match(saved, /weights - 0\.3/);
+    assert.match(saved, /marker step 1\n  marker land 2\.5/, "the markers are kept");
     // The saved file plays as the page does.
     const times = probeTimes(0, 3);
     const inPage = await page.evaluate(([t]) => window.animcurveView.evalText([0], t), [times]);

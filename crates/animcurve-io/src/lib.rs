@@ -254,5 +254,9 @@ pub fn anim_to_clip(anim: &anim::AnimFile) -> animcurve::Clip {
     for r in &anim.rotations {
         let _ = clip.push_rotation(r.name.clone(), r.channel.clone());
     }
+    // The parser keeps markers within the play range.
+    for (name, time) in &anim.markers {
+        let _ = clip.add_marker(name.clone(), *time);
+    }
     clip
 }

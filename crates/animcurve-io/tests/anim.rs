@@ -225,3 +225,32 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn markers_read_write_and_refuse_times_outside_the_range() {
+    let text = "animation {\n  version 2\n  range 0 2\n  marker step 0.5\n  marker land 2\n  channel {\n    keys 2 {\n      0 0 smooth smooth\n      2 1 smooth smooth\n    }\n  }\n}\n";
+    let anim = animcurve_io::anim::parse("m.anim", text).unwrap();
+    assert_eq!(anim.markers, vec![("step".to_string(), 0.5), ("land".to_string(), 2.0)]);
+    let clip = animcurve_io::anim_to_clip(&anim);
+    assert_eq!(
+        clip.markers()
+            .iter()
+            .map(|m| (m.name.as_str(), m.time))
+            .collect::<Vec<_>>(),
+        vec![("step", 0.5), ("land", 2.0)]
+    );
+    // Saved and read back: the same markers (and version 2 for them).
+    let again = animcurve_io::anim::parse("m.anim", &animcurve_io::anim::to_string(&anim)).unwrap();
+    assert_eq!(again.markers, anim.markers);
+    let late = text.replace("marker land 2", "marker land 2.5");
+    let err = animcurve_io::anim::parse("m.anim", &late).unwrap_err().to_string();
+    assert!(
+        err.contains("m.anim:5:15") && err.contains("within the play range [0, 2]"),
+        "{err}"
+    );
+    let old = text.replace("  version 2\n", "");
+    assert!(animcurve_io::anim::parse("m.anim", &old)
+        .unwrap_err()
+        .to_string()
+        .contains("found 'marker'"));
+}

@@ -140,6 +140,18 @@ impl Viewer {
         }
     }
 
+    /// The clip's markers as JSON, `[{"name": ..., "time": ...}, ...]` in time order.
+    pub fn markers_json(&self) -> String {
+        let list: Vec<serde_json::Value> = self
+            .doc
+            .clip()
+            .markers()
+            .iter()
+            .map(|m| serde_json::json!({ "name": m.name, "time": m.time }))
+            .collect();
+        serde_json::Value::Array(list).to_string()
+    }
+
     /// The rules of channel `i`'s keys as `"in out,in out,..."`.
     pub fn key_rules(&self, i: usize) -> String {
         match self.doc.clip().channel(i).and_then(AnyChannel::as_keyframe) {

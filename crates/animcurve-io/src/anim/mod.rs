@@ -83,6 +83,8 @@ pub struct AnimFile {
     pub names: Vec<String>,
     /// The rotation tracks (version 2), in file order.
     pub rotations: Vec<NamedRotation>,
+    /// Named times (version 2, `marker NAME TIME`), in file order.
+    pub markers: Vec<(String, f64)>,
 }
 
 impl AnimFile {
@@ -124,6 +126,7 @@ impl AnimFile {
     /// Whether saving it needs version 2.
     fn needs_version_2(&self) -> bool {
         !self.rotations.is_empty()
+            || !self.markers.is_empty()
             || self.names.iter().any(|n| !n.is_empty())
             || self.channels.iter().any(Channel::loop_tangents)
             || self
@@ -174,6 +177,7 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
                 channel: channel.clone(),
             })
             .collect(),
+        markers: clip.markers().iter().map(|m| (m.name.clone(), m.time)).collect(),
     })
 }
 
@@ -194,7 +198,13 @@ pub fn save(path: impl AsRef<Path>, anim: &AnimFile) -> Result<(), FormatError> 
             format_f64(b)
         )));
     }
-    for name in anim.names.iter().chain(anim.rotations.iter().map(|r| &r.name)) {
+    let markers = anim.markers.iter().map(|(n, _)| n);
+    for name in anim
+        .names
+        .iter()
+        .chain(anim.rotations.iter().map(|r| &r.name))
+        .chain(markers)
+    {
         if !name.is_empty() && !rotations::is_name_token(name) {
             return Err(FormatError::Unsupported(format!(
                 "{}: the name '{name}' cannot be written in an .anim file (a name is one token: no white space or braces); nothing was written",
@@ -246,6 +256,7 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
     let mut version = 1;
     let mut rotation_tracks: Vec<NamedRotation> = Vec::new();
     let mut declared_rotations: Option<usize> = None;
+    let mut markers: Vec<(String, f64, Option<Token<'_>>)> = Vec::new();
     if tokens.peek().map(|t| t.text) == Some("version") {
         tokens.next_token();
         let at = tokens.peek();
@@ -267,6 +278,12 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
                 ));
             }
             Some("numrotations") => declared_rotations = Some(tokens.expect_count("the number of rotation tracks")?),
+            // `marker NAME TIME`: a named time (an event), within the play range.
+            Some("marker") if version >= 2 => {
+                let name = rotations::parse_name(&mut tokens)?;
+                let at = tokens.peek();
+                markers.push((name.text.to_string(), tokens.expect_number("the marker's time")?, at));
+            }
             Some("rotation") => {
                 if declared_rotations.is_some_and(|n| rotation_tracks.len() == n) {
                     return Err(tokens.error_at(
@@ -319,7 +336,7 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
             _ if version >= 2 => {
                 return Err(tokens.error_at(
                     t,
-                    "'range', 'numchannels', 'channel', 'numrotations', 'rotation' or '}'",
+                    "'range', 'numchannels', 'channel', 'numrotations', 'rotation', 'marker' or '}'",
                 ))
             }
             _ => return Err(tokens.error_at(t, "'range', 'numchannels', 'channel' or '}'")),
@@ -331,6 +348,7 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
         channels,
         names: Vec::new(),
         rotations: Vec::new(),
+        markers: Vec::new(),
     };
     if names.iter().any(|(n, _)| !n.is_empty()) {
         anim.names = names.iter().map(|(n, _)| n.clone()).collect();
@@ -354,6 +372,14 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
         }
     }
     anim.rotations = rotation_tracks;
+    let (start, end) = anim.play_range();
+    for (name, time, at) in markers {
+        if !(start..=end).contains(&time) {
+            let range = format!("[{}, {}]", format_f64(start), format_f64(end));
+            return Err(tokens.error_at(at, format!("a marker time within the play range {range}")));
+        }
+        anim.markers.push((name, time));
+    }
     Ok(anim)
 }
 
@@ -542,6 +568,11 @@ pub fn to_string(anim: &AnimFile) -> String {
     out.push(' ');
     write_f64(&mut out, range.1);
     out.push_str(&format!("\n  numchannels {}\n", anim.channels.len()));
+    for (name, time) in &anim.markers {
+        out.push_str(&format!("  marker {name} "));
+        write_f64(&mut out, *time);
+        out.push('\n');
+    }
     for (i, ch) in anim.channels.iter().enumerate() {
         out.push_str(&format!("  channel {i} {{\n"));
         if let Some(name) = anim.names.get(i).filter(|n| !n.is_empty()) {
