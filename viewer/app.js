@@ -58,6 +58,18 @@ async function start() {
   state.session = session;
   const bytes = new Uint8Array(await (await fetch("/api/file")).arrayBuffer());
   state.viewer = new Viewer(session.file, bytes);
+  if (session.blend) {
+    const blendBytes = new Uint8Array(await (await fetch("/api/blend")).arrayBuffer());
+    state.viewer.attach_blend(session.blend, blendBytes);
+    $("mixer-panel").hidden = false;
+    $("mixer-title").textContent = session.blend;
+    $("blend-weight").value = String(state.viewer.blend_weight());
+    $("blend-weight").addEventListener("input", () => {
+      state.viewer.set_blend_weight(+$("blend-weight").value);
+      updateBlend();
+      drawRig();
+    });
+  }
   if (session.skel) {
     const skelText = await (await fetch("/api/skel")).text();
     try {
@@ -576,6 +588,13 @@ function drawCursor(ctx, r) {
 }
 
 // ---------- readout and panels ----------
+/** The mixer panel's line: the weight and the second clip's time at the cursor. */
+function updateBlend() {
+  if (!state.viewer || !state.viewer.blend_name()) return;
+  const v = state.viewer.blend_values(state.cursor);
+  $("blend-readout").textContent = `weight ${fmt(state.viewer.blend_weight())}, ${state.viewer.blend_name()} at t ${fmt(v[v.length - 1])}`;
+}
+
 /** A rate from the menu: "30", or an exact ratio "30000/1001" (NTSC). */
 function rateOf(text) {
   const [num, den] = String(text).split("/").map(Number);
@@ -615,6 +634,7 @@ function setCursor(t, fromScrub = false) {
   if (document.activeElement !== $("time")) $("time").value = fmt(t);
   const frame = t * state.fps;
   $("frame-readout").textContent = `frame ${+frame.toFixed(2)} @ ${+state.fps.toFixed(3)} fps · ${timecode(frame, state.fps)}`;
+  updateBlend();
   updateReadout();
   draw();
 }
@@ -1147,7 +1167,7 @@ function drawRig() {
   if (!rig) return;
   let p;
   try {
-    p = state.viewer.pose(state.cursor);
+    p = state.viewer.blend_name() ? state.viewer.blend_pose(state.cursor) : state.viewer.pose(state.cursor);
   } catch (e) {
     ctx.fillStyle = css("--danger");
     ctx.fillText(String(e.message || e), 8, 16);
@@ -1344,6 +1364,8 @@ window.animcurveView = {
   keys: (ch) => Array.from(state.viewer.key_data(ch)),
   /** The file's markers, and those play passes from one time to another. */
   markers: () => state.markers,
+  /** The mixer panel's blended values at t (then the second clip's time there). */
+  blendValues: (t) => Array.from(state.viewer.blend_values(t)),
   eventsBetween: (from, to, loop) => eventsBetween(from, to, loop),
   /** SMPTE timecode of a frame at a rate, as the readout shows it. */
   timecode: (frame, fps) => timecode(frame, fps),

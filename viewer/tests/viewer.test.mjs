@@ -410,6 +410,44 @@ test("a failed save says why and loses nothing; the next save works", async () =
   });
 });
 
+test("the mixer panel blends a second clip at the chosen weight, as the formula says", async () => {
+  const dir = workdir(join(testdata, "walker.anim"), join(testdata, "walker.skel"));
+  const anim = join(dir, "walker.anim");
+  const skel = join(dir, "walker.skel");
+  // A second motion of the same rig: every key value doubled.
+  const run = join(dir, "run.anim");
+  writeFileSync(run, readFileSync(anim, "utf8").replace(/^(\s+\S+ )(-?[0-9.]+)( \S+ \S+)$/gm, (_, a, v, b) => `${a}${2 * Number(v)}${b}`));
+  return withServer(anim, ["--skel", skel, "--blend", run], async (server) => {
+    const page = await open(server);
+    assert.ok(await page.isVisible("#mixer-panel"));
+    const times = [0, 0.37, 0.8];
+    const a = cliEval(anim, times).trim().split("\n").map((l) => l.split(" ").slice(1).map(Number));
+    const b = cliEval(run, times).trim().split("\n").map((l) => l.split(" ").slice(1).map(Number));
+    assert.ok(a.some((row, k) => row.some((v, c) => v !== b[k][c])), "the second clip differs from the first");
+    for (const w of [0.3, 1]) {
+      await page.locator("#blend-weight").fill(String(w));
+      for (const [k, t] of times.entries()) {
+        const got = await page.evaluate((tt) => window.animcurveView.blendValues(tt), t);
+        assert.equal(got[got.length - 1], t, "the second clip plays at the first's phase (one length)");
+        for (let c = 0; c < a[k].length; c++) {
+          const want = w === 1 ? b[k][c] : (1 - w) * a[k][c] + w * b[k][c];
+          assert.ok(Math.abs(got[c] - want) <= 1e-12, `w=${w} t=${t} channel ${c}: ${got[c]} vs ${want}`);
+        }
+      }
+    }
+    // At weight 1 the rig stands as the second clip's pose (the CLI's joint positions).
+    const pose = await page.evaluate(() => Array.from(window.animcurveView.state.viewer.blend_pose(0.37)));
+    const lines = execFileSync(cli, ["pose", skel, run, "--time", "0.37"], { encoding: "utf8" }).trim().split("\n");
+    lines.forEach((line, j) => {
+      const xyz = line.split(" ").slice(1).map(Number);
+      for (let c = 0; c < 3; c++) assert.ok(Math.abs(pose[3 * j + c] - xyz[c]) < 1e-9, `joint ${j}`);
+    });
+    assert.match(await page.textContent("#blend-readout"), /weight 1, run.anim at t/);
+    assert.deepEqual(page.problems, []);
+    await page.close();
+  });
+});
+
 test("the rig follows the time cursor with the CLI's joint positions; playback runs", async () => {
   const dir = workdir(join(testdata, "walker.anim"), join(testdata, "walker.skel"));
   const anim = join(dir, "walker.anim");

@@ -26,6 +26,10 @@ pub struct ViewArgs {
     /// fit came from (its rotation tracks or Euler channels drive the BVH's hierarchy).
     #[arg(long)]
     skel: Option<PathBuf>,
+    /// A second clip of the same rig for the mixer panel: blended over the file at a
+    /// weight, at the file's phase (read-only).
+    #[arg(long)]
+    blend: Option<PathBuf>,
     /// The port on 127.0.0.1 (0 picks a free one).
     #[arg(long, default_value_t = 0)]
     port: u16,
@@ -83,6 +87,7 @@ struct Session {
     /// The file's content is `.anim` (whatever its name): only that is saved back.
     editable: bool,
     skel: Option<PathBuf>,
+    blend: Option<PathBuf>,
     port: u16,
 }
 
@@ -132,6 +137,7 @@ impl Session {
                         "file": Session::base_name(&self.file),
                         "path": self.file.display().to_string(),
                         "skel": self.skel.as_deref().map(Session::base_name),
+                        "blend": self.blend.as_deref().map(Session::base_name),
                         "editable": self.editable,
                     }),
                 ),
@@ -139,6 +145,10 @@ impl Session {
                 (Method::Get, "/api/skel") => match &self.skel {
                     Some(p) => file_reply(p),
                     None => error_reply(404, "no skeleton: start the viewer with --skel FILE.skel"),
+                },
+                (Method::Get, "/api/blend") => match &self.blend {
+                    Some(p) => file_reply(p),
+                    None => error_reply(404, "no blend: start the viewer with --blend FILE"),
                 },
                 (Method::Post, "/api/save") => {
                     if self.addressed_to_us(&req, "Origin") {
@@ -218,6 +228,9 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     if let Some(skel) = &args.skel {
         animcurve_io::registry::load_rig(skel)?;
     }
+    if let Some(blend) = &args.blend {
+        animcurve_io::registry::load_clip(blend)?;
+    }
     if WASM.is_none() {
         return Err(CliError::Message(
             "this animcurve was built without the viewer's WebAssembly: run `make viewer`, then rebuild".into(),
@@ -238,6 +251,7 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
         file: args.file.clone(),
         editable: loaded.format() == animcurve_io::registry::Format::Anim,
         skel: args.skel.clone(),
+        blend: args.blend.clone(),
         port,
     });
     let in_flight = Arc::new(AtomicUsize::new(0));

@@ -15,7 +15,7 @@ impl std::fmt::Display for Refusal {
     }
 }
 
-type Result<T> = std::result::Result<T, Refusal>;
+pub(crate) type Result<T> = std::result::Result<T, Refusal>;
 
 fn refuse<T>(text: impl Into<String>) -> Result<T> {
     Err(Refusal(text.into()))
@@ -454,11 +454,16 @@ impl Document {
 
     /// Each drawn point's world position at clip time `t`, with each point's parent.
     pub fn pose(&self, t: f64) -> Result<StickFigure> {
+        let mut pose = animcurve::Pose::for_clip(&self.clip);
+        self.clip.evaluate(t, &mut pose);
+        self.figure_of(&pose)
+    }
+
+    /// The stick figure of a pose in this clip's layout (a blend's, say).
+    pub fn figure_of(&self, pose: &animcurve::Pose) -> Result<StickFigure> {
         let Some(rig) = &self.rig else {
             return refuse("no skeleton: open a BVH file or start the viewer with --skel FILE.skel");
         };
-        let mut pose = animcurve::Pose::for_clip(&self.clip);
-        self.clip.evaluate(t, &mut pose);
         // Both formats pose through the core's one rig (animcurve::rig); attach_skeleton
         // checked the counts for an attached one, a BVH's own matches by construction.
         let posed = self.posed_rig(rig);

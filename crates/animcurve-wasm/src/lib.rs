@@ -6,6 +6,7 @@
 //! turns its results into JavaScript values.
 #![warn(missing_docs)]
 
+mod blend;
 pub mod document;
 mod euler_curves;
 
@@ -23,6 +24,8 @@ fn js(e: Refusal) -> JsError {
 #[wasm_bindgen]
 pub struct Viewer {
     doc: Document,
+    /// The mixer panel's second clip (`view --blend`).
+    blend: Option<blend::Blend>,
 }
 
 fn query(name: &str) -> Result<Query, JsError> {
@@ -42,6 +45,7 @@ impl Viewer {
     pub fn new(file_name: &str, bytes: &[u8]) -> Result<Viewer, JsError> {
         Ok(Viewer {
             doc: Document::open(file_name, bytes).map_err(js)?,
+            blend: None,
         })
     }
 
@@ -326,6 +330,51 @@ impl Viewer {
     /// World positions `[x, y, z, ...]` of the stick figure at clip time `t`.
     pub fn pose(&self, t: f64) -> Result<Vec<f64>, JsError> {
         let (points, _) = self.doc.pose(t).map_err(js)?;
+        Ok(points.into_iter().flatten().collect())
+    }
+
+    /// Open the mixer panel's second clip (the same rig's other motion).
+    pub fn attach_blend(&mut self, file_name: &str, bytes: &[u8]) -> Result<(), JsError> {
+        self.blend = Some(blend::Blend::open(file_name, bytes, self.doc.clip()).map_err(js)?);
+        Ok(())
+    }
+
+    /// The second clip's name, or "" without one.
+    pub fn blend_name(&self) -> String {
+        self.blend.as_ref().map_or_else(String::new, |b| b.name().to_string())
+    }
+
+    /// The second clip's weight (NaN without one).
+    pub fn blend_weight(&self) -> f64 {
+        self.blend.as_ref().map_or(f64::NAN, |b| b.weight())
+    }
+
+    /// Set the second clip's weight (0 to 1).
+    pub fn set_blend_weight(&mut self, weight: f64) -> Result<(), JsError> {
+        match &mut self.blend {
+            Some(b) => b.set_weight(weight).map_err(js),
+            None => Err(JsError::new("no blend: start the viewer with --blend FILE")),
+        }
+    }
+
+    /// The blended channel values at `t`, then the second clip's time there.
+    pub fn blend_values(&self, t: f64) -> Result<Vec<f64>, JsError> {
+        let b = self
+            .blend
+            .as_ref()
+            .ok_or_else(|| JsError::new("no blend: start the viewer with --blend FILE"))?;
+        let (pose, other) = b.pose(self.doc.clip(), t).map_err(js)?;
+        Ok(pose.values.into_iter().chain([other]).collect())
+    }
+
+    /// The blended pose's joint positions at `t` (as `pose`).
+    pub fn blend_pose(&self, t: f64) -> Result<Vec<f64>, JsError> {
+        let b = self
+            .blend
+            .as_ref()
+            .ok_or_else(|| JsError::new("no blend: start the viewer with --blend FILE"))?;
+        let (pose, _) = b.pose(self.doc.clip(), t).map_err(js)?;
+        let (points, _) = self.doc.figure_of(&pose).map_err(js)?;
         Ok(points.into_iter().flatten().collect())
     }
 }
