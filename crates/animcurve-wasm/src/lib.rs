@@ -353,30 +353,32 @@ impl Viewer {
     pub fn set_blend_weight(&mut self, weight: f64) -> Result<(), JsError> {
         match &mut self.blend {
             Some(b) => b.set_weight(weight).map_err(js),
-            None => Err(JsError::new("no blend: start the viewer with --blend FILE")),
+            None => Err(no_blend()),
         }
+    }
+
+    /// The blended pose at `t` and the second clip's time there.
+    fn blended(&self, t: f64) -> Result<(animcurve::Pose, f64), JsError> {
+        let b = self.blend.as_ref().ok_or_else(no_blend)?;
+        b.pose(self.doc.clip(), t).map_err(js)
     }
 
     /// The blended channel values at `t`, then the second clip's time there.
     pub fn blend_values(&self, t: f64) -> Result<Vec<f64>, JsError> {
-        let b = self
-            .blend
-            .as_ref()
-            .ok_or_else(|| JsError::new("no blend: start the viewer with --blend FILE"))?;
-        let (pose, other) = b.pose(self.doc.clip(), t).map_err(js)?;
+        let (pose, other) = self.blended(t)?;
         Ok(pose.values.into_iter().chain([other]).collect())
     }
 
     /// The blended pose's joint positions at `t` (as `pose`).
     pub fn blend_pose(&self, t: f64) -> Result<Vec<f64>, JsError> {
-        let b = self
-            .blend
-            .as_ref()
-            .ok_or_else(|| JsError::new("no blend: start the viewer with --blend FILE"))?;
-        let (pose, _) = b.pose(self.doc.clip(), t).map_err(js)?;
+        let (pose, _) = self.blended(t)?;
         let (points, _) = self.doc.figure_of(&pose).map_err(js)?;
         Ok(points.into_iter().flatten().collect())
     }
+}
+
+fn no_blend() -> JsError {
+    JsError::new("no blend: start the viewer with --blend FILE")
 }
 
 /// Shortest round-trip text for a number, exactly as the CLI prints it.

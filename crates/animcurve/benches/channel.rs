@@ -28,6 +28,23 @@ fn channel(mean_gap: f64) -> Channel {
         .with_extrapolation(Extrapolation::Cycle, Extrapolation::Cycle)
 }
 
+/// A baking loop: 1e6 sequential times `time(i)` in blocks of 1024, the block buffers
+/// reused, so the batch call is measured rather than memory bandwidth.
+fn blocks_of_1024(b: &mut criterion::Bencher, ch: &Channel, time: impl Fn(usize) -> f64) {
+    let mut block = vec![0.0; 1024];
+    let mut values = vec![0.0; 1024];
+    b.iter(|| {
+        let mut cursor = Cursor::default();
+        for first in (0..SAMPLES).step_by(1024) {
+            for (k, t) in block.iter_mut().enumerate() {
+                *t = time(first + k);
+            }
+            ch.evaluate_many_with(&block, &mut values, &mut cursor);
+            black_box(&values);
+        }
+    })
+}
+
 fn bench(c: &mut Criterion) {
     // A 100 s curve (keys ~0.1 s apart) and one long enough that 1e6 frames at 60 fps
     // (16,667 s) stay inside its key range (keys ~16.7 s apart).
@@ -78,18 +95,7 @@ fn bench(c: &mut Criterion) {
     ] {
         let origin = ch.key_range().unwrap().0;
         generated.bench_function(format!("cursor_batch_blocks_of_1024/{name}"), |b| {
-            let mut block = vec![0.0; 1024];
-            let mut values = vec![0.0; 1024];
-            b.iter(|| {
-                let mut cursor = Cursor::default();
-                for first in (0..SAMPLES).step_by(1024) {
-                    for (k, t) in block.iter_mut().enumerate() {
-                        *t = origin + (first + k) as f64 * step;
-                    }
-                    ch.evaluate_many_with(&block, &mut values, &mut cursor);
-                    black_box(&values);
-                }
-            })
+            blocks_of_1024(b, ch, |i| origin + i as f64 * step)
         });
     }
     generated.finish();
@@ -226,18 +232,7 @@ fn bench(c: &mut Criterion) {
             })
         });
         loops.bench_function(format!("cursor_batch_blocks_of_1024/{name}"), |b| {
-            let mut block = vec![0.0; 1024];
-            let mut values = vec![0.0; 1024];
-            b.iter(|| {
-                let mut cursor = Cursor::default();
-                for first in (0..SAMPLES).step_by(1024) {
-                    for (k, t) in block.iter_mut().enumerate() {
-                        *t = time(first + k);
-                    }
-                    ch.evaluate_many_with(&block, &mut values, &mut cursor);
-                    black_box(&values);
-                }
-            })
+            blocks_of_1024(b, &ch, time)
         });
     }
     loops.finish();
