@@ -16,6 +16,7 @@ mod formats;
 mod players;
 mod rigs;
 mod rotations;
+mod timing;
 
 use pyo3::prelude::*;
 
@@ -46,5 +47,8 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(rotations::euler_filter, m)?)?;
     m.add_function(wrap_pyfunction!(format_float, m)?)?;
     m.add_function(wrap_pyfunction!(batch::fit_file, m)?)?;
+    m.add_function(wrap_pyfunction!(timing::frame_times, m)?)?;
+    m.add_function(wrap_pyfunction!(timing::shutter_times, m)?)?;
+    m.add_function(wrap_pyfunction!(timing::retime, m)?)?;
     Ok(())
 }

@@ -104,3 +104,22 @@ def test_a_mixer_is_the_weighted_formula():
     assert got[0] == a.evaluate([0.2])[0][0] and abs(got[1] - want_y) < 1e-12
     with pytest.raises(AnimcurveError, match="from 0 to 1, found 2"):
         m.set_weight(1, 2.0)
+
+
+def test_time_control_exact_rates_shutter_and_retime():
+    from animcurve import frame_times, retime, shutter_times
+
+    # Frame f at f * 1001 / 30000 exactly (the nearest double to the rational).
+    assert frame_times(29, 31, "30000/1001").tolist() == [f * 1001 / 30000 for f in (29, 30, 31)]
+    assert frame_times(0, 2, "ntsc24", start=1.0).tolist() == [1.0 + f * 1001 / 24000 for f in range(3)]
+    assert frame_times(3, 3, 24).tolist() == [0.125]
+    times = shutter_times([2.0], -0.25, 0.25, 24, subframes=4)
+    want = [2.0 - 0.25 / 24 + (0.5 / 24) * (i + 0.5) / 4 for i in range(4)]
+    assert np.allclose(times, want, rtol=0, atol=1e-15)
+    warp = Channel([Key(0.0, 1.0, "linear", "linear"), Key(4.0, 3.0, "linear", "linear")])
+    clip_times, rates = retime([0.0, 1.0, 2.0], warp)
+    assert clip_times.tolist() == [1.0, 1.5, 2.0] and rates.tolist() == [0.5, 0.5, 0.5]
+    with pytest.raises(AnimcurveError, match="frame rate"):
+        frame_times(0, 1, "fast")
+    with pytest.raises(AnimcurveError, match="first <= last"):
+        frame_times(3, 1, 24)

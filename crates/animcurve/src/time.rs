@@ -64,6 +64,25 @@ impl FrameRate {
         self.den as f64 / self.num as f64
     }
 
+    /// The rate a word names: `ntsc` (or `ntsc30`) 30000/1001, `ntsc24` 24000/1001,
+    /// `ntsc60` 60000/1001, `film` 24, `pal` 25: the words every front end takes.
+    ///
+    /// ```
+    /// use animcurve::time::FrameRate;
+    /// assert_eq!(FrameRate::named("ntsc"), Some(FrameRate::NTSC_30));
+    /// assert_eq!(FrameRate::named("fast"), None);
+    /// ```
+    pub fn named(word: &str) -> Option<FrameRate> {
+        match word {
+            "ntsc" | "ntsc30" => Some(FrameRate::NTSC_30),
+            "ntsc24" => Some(FrameRate::NTSC_24),
+            "ntsc60" => Some(FrameRate::NTSC_60),
+            "film" => Some(FrameRate::FPS_24),
+            "pal" => Some(FrameRate::FPS_25),
+            _ => None,
+        }
+    }
+
     /// The time of frame `frame`: `frame * den / num`, the nearest `f64` to the exact
     /// rational (the product is an exact integer below 2^53 for |frame| < 2^53 / den).
     pub fn frame_to_time(self, frame: i64) -> f64 {

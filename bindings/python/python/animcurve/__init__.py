@@ -33,9 +33,12 @@ from ._animcurve import (
     euler_filter,
     euler_to_quat,
     format_float,
+    frame_times,
     load,
     load_rig,
     quat_to_euler,
+    retime,
+    shutter_times,
 )
 from .plot import plot
 
@@ -55,8 +58,11 @@ __all__ = [
     "euler_filter",
     "euler_to_quat",
     "format_float",
+    "frame_times",
     "load",
     "load_rig",
     "quat_to_euler",
+    "retime",
+    "shutter_times",
     "plot",
 ]

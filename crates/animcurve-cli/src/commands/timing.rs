@@ -59,14 +59,10 @@ impl std::str::FromStr for Rate {
     type Err = String;
     fn from_str(text: &str) -> std::result::Result<Rate, String> {
         let word = text.trim();
-        let named = match word {
-            "ntsc" | "ntsc30" => Some(FrameRate::NTSC_30),
-            "ntsc24" => Some(FrameRate::NTSC_24),
-            "ntsc60" => Some(FrameRate::NTSC_60),
-            "film" => Some(FrameRate::FPS_24),
-            "pal" => Some(FrameRate::FPS_25),
-            _ if word.contains('/') => Some(word.parse::<FrameRate>().map_err(|e| e.to_string())?),
-            _ => None,
+        let named = match FrameRate::named(word) {
+            Some(r) => Some(r),
+            None if word.contains('/') => Some(word.parse::<FrameRate>().map_err(|e| e.to_string())?),
+            None => None,
         };
         if let Some(r) = named {
             return Ok(Rate {
