@@ -55,7 +55,7 @@ pub(crate) fn frame_times<'py>(
     start: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
     let rate = Rate::of(fps)?;
-    if first > last || last - first >= 10_000_000 {
+    if first > last || last.saturating_sub(first) >= 10_000_000 {
         return Err(err(format!(
             "frames: expected first <= last and at most 10000000 frames, found {first}..{last}"
         )));

@@ -125,6 +125,15 @@ fn shutter_samples_spread_over_the_open_interval() {
     assert!(error_of(&["eval", &file, "--times", "2", "--shutter", "-0.25,0.25"])
         .contains("--shutter is in frames: give their rate with --fps"));
     assert!(error_of(&["eval", &file, "--times", "2", "--subframes", "3"]).contains("give it with --shutter"));
+    let huge = error_of(&[
+        "eval",
+        &file,
+        "--frames",
+        "-9223372036854775808..9223372036854775807",
+        "--fps",
+        "24",
+    ]);
+    assert!(huge.contains("at most 10000000 rows"), "{huge}");
 }
 
 #[test]

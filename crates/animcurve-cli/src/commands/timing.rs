@@ -133,7 +133,8 @@ impl TimeArgs {
         let rate = self
             .fps
             .ok_or_else(|| message("--frames counts frames: give their rate with --fps (e.g. --fps 30000/1001)"))?;
-        let count = frames.last - frames.first + 1;
+        // (Saturating: the far ends of i64 must be refused, not overflow.)
+        let count = frames.last.saturating_sub(frames.first).saturating_add(1);
         let per = self.subframes.unwrap_or(1).max(1) as i64;
         if count.saturating_mul(per) > MOST_ROWS {
             return Err(message(format!(
