@@ -111,4 +111,21 @@ fn list_files_bad_words_and_clashes_are_refused_or_reported() {
         "1",
     ]);
     assert!(clash.contains("would both write"), "{clash}");
+    // An output folder inside the input folder: a second run does not take its outputs
+    // for inputs.
+    let inner = lib.join("fitted");
+    for _ in 0..2 {
+        let done = run(&[
+            "batch",
+            "fit",
+            lib_s,
+            "-o",
+            inner.to_str().unwrap(),
+            "--tolerance",
+            "0.01",
+        ]);
+        assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
+    }
+    let csv = std::fs::read_to_string(inner.join("batch-report.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 3, "only the two clips: {csv}");
 }

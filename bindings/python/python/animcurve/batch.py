@@ -89,7 +89,9 @@ def fit(
     """
     from dask.distributed import Client, LocalCluster
 
-    clips = clips_in(paths)
+    # The output folder may sit inside an input folder: its files are not inputs.
+    out_root = Path(out_dir).resolve()
+    clips = [c for c in clips_in(paths) if not c.resolve().is_relative_to(out_root)]
     outputs = outputs_for(clips, out_dir, base)
     Path(out_dir).mkdir(parents=True, exist_ok=True)
     own = client is None

@@ -222,7 +222,15 @@ pub fn batch(args: &BatchArgs) -> Result<usize> {
             allowed.join(", ")
         )));
     }
-    let found = gather(&common.inputs, reads(&args.job))?;
+    // The output folder may sit inside an input folder: its files are not inputs.
+    let out_canonical = std::fs::canonicalize(&common.output).ok();
+    let found: Vec<(PathBuf, PathBuf)> = gather(&common.inputs, reads(&args.job))?
+        .into_iter()
+        .filter(|(f, _)| {
+            let inside = |o: &PathBuf| std::fs::canonicalize(f).is_ok_and(|c| c.starts_with(o));
+            !out_canonical.as_ref().is_some_and(inside)
+        })
+        .collect();
     if found.is_empty() {
         return Err(message(format!(
             "no clips found in the inputs (looking for .{} files)",
