@@ -422,7 +422,7 @@ impl CopyCache {
         };
         let period = e.t1 - e.t0;
         // Only the common path of `exact_div_rem_with` (the same test), off the seams.
-        if !(mode.cycles() && x < 1e290 && x * e.inv_period < 4503599627370496.0 && period > 1e-290) {
+        if !(mode.cycles() && on_common_path(x, period, e.inv_period)) {
             return;
         }
         let (q, r) = exact_div_rem_with(x, period, e.inv_period);
@@ -545,9 +545,8 @@ pub fn exact_div_rem(x: f64, p: f64) -> (f64, f64) {
 /// through rounding, which the exact remainder detects and corrects.
 #[inline(always)]
 pub fn exact_div_rem_with(x: f64, p: f64, inv_p: f64) -> (f64, f64) {
-    const SAFE: f64 = 4503599627370496.0; // 2^52: q and q * p stay exact integers
     let ratio = x * inv_p;
-    if !(x < 1e290 && ratio < SAFE && p > 1e-290) {
+    if !on_common_path(x, p, inv_p) {
         let r = x % p;
         return (((x - r) / p).round(), r);
     }
@@ -570,6 +569,13 @@ pub fn exact_div_rem_with(x: f64, p: f64, inv_p: f64) -> (f64, f64) {
         r = rem(q);
     }
     (q, r)
+}
+
+/// Whether [`exact_div_rem_with`] takes its fast path for `x / p`: the quotient below 2^52
+/// (so `q` and `q p` stay exact integers) and no overflow or underflow on the way.
+#[inline(always)]
+fn on_common_path(x: f64, p: f64, inv_p: f64) -> bool {
+    x < 1e290 && x * inv_p < 4503599627370496.0 && p > 1e-290
 }
 
 /// `a * b` as `hi + lo` exactly (Dekker/Veltkamp; no FMA needed).
