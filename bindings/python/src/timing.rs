@@ -1,45 +1,20 @@
 //! Time control from Python: exact frame times (NTSC included), shutter sub-frames, and
 //! retiming by a warp channel, as the CLI's `eval --frames/--shutter/--retime` do.
 
-use animcurve::time::{shutter_times as core_shutter, FrameRate, Retime};
+use animcurve::time::{shutter_times as core_shutter, Retime};
+use animcurve_io::rate::Rate;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
 use crate::errors::err;
 
-/// A rate as Python gives it: a number (frame f at f / fps) or a string ratio or word.
-enum Rate {
-    Fps(f64),
-    Exact(FrameRate),
-}
-
-impl Rate {
-    fn of(fps: &Bound<'_, PyAny>) -> PyResult<Rate> {
-        if let Ok(word) = fps.extract::<String>() {
-            let word = word.trim().to_string();
-            let exact = FrameRate::named(&word)
-                .map(Ok)
-                .unwrap_or_else(|| word.parse::<FrameRate>().map_err(err))?;
-            return Ok(Rate::Exact(exact));
-        }
-        let x: f64 = fps.extract()?;
-        animcurve::fit::check_rate(x).map_err(|e| err(format!("fps: {}", e.message())))?;
-        Ok(Rate::Fps(x))
+/// A rate as Python gives it: a number, or a string as the command line takes it.
+fn rate_of(fps: &Bound<'_, PyAny>) -> PyResult<Rate> {
+    if let Ok(word) = fps.extract::<String>() {
+        return word.parse::<Rate>().map_err(err);
     }
-
-    fn frame_time(&self, f: i64) -> f64 {
-        match self {
-            Rate::Fps(x) => f as f64 / x,
-            Rate::Exact(r) => r.frame_to_time(f),
-        }
-    }
-
-    fn fps(&self) -> f64 {
-        match self {
-            Rate::Fps(x) => *x,
-            Rate::Exact(r) => r.fps(),
-        }
-    }
+    let x: f64 = fps.extract()?;
+    Rate::from_fps(x).map_err(|e| err(format!("fps: {}", e.message())))
 }
 
 /// The times of frames `first..=last` after `start` at `fps`: a number (frame f at
@@ -54,7 +29,7 @@ pub(crate) fn frame_times<'py>(
     fps: &Bound<'py, PyAny>,
     start: f64,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let rate = Rate::of(fps)?;
+    let rate = rate_of(fps)?;
     if first > last || last.saturating_sub(first) >= 10_000_000 {
         return Err(err(format!(
             "frames: expected first <= last and at most 10000000 frames, found {first}..{last}"
@@ -62,7 +37,7 @@ pub(crate) fn frame_times<'py>(
     }
     Ok(PyArray1::from_vec(
         py,
-        (first..=last).map(|f| start + rate.frame_time(f)).collect(),
+        (first..=last).map(|f| rate.frame_time(start, f)).collect(),
     ))
 }
 
@@ -78,7 +53,7 @@ pub(crate) fn shutter_times<'py>(
     fps: &Bound<'py, PyAny>,
     subframes: usize,
 ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-    let frame = 1.0 / Rate::of(fps)?.fps();
+    let frame = 1.0 / rate_of(fps)?.fps();
     if !(open.is_finite() && close.is_finite() && open <= close) || subframes == 0 {
         return Err(err(format!(
             "shutter: expected open <= close (frames) and subframes >= 1, found {open}, {close}, {subframes}"

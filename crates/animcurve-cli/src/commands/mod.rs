@@ -10,6 +10,7 @@ mod inspect;
 mod timing;
 mod world;
 
+pub use animcurve_io::rate::Rate;
 pub use batch::{batch, BatchArgs};
 use build::flag_error;
 pub use build::*;
@@ -17,7 +18,7 @@ pub use compress::*;
 pub use convert::*;
 pub use draw::*;
 pub use inspect::*;
-pub use timing::{Rate, TimeArgs};
+pub use timing::TimeArgs;
 
 use std::path::Path;
 
