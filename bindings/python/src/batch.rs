@@ -41,18 +41,15 @@ pub(crate) fn fit_file<'py>(
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot make the folder: {e}", dir.display()))?;
         }
         animcurve_io::anim::save_fitted(&output, &fitted).map_err(|e| e.to_string())?;
-        let samples: usize = reports.iter().map(|r| r.samples).sum();
-        let keys: usize = reports.iter().map(|r| r.keys).sum();
-        let frames = reports.iter().map(|r| r.samples).max().unwrap_or(0);
-        let worst = reports.iter().zip(clip.names()).max_by(|a, b| {
-            (a.0.max_error / a.0.tolerance.max(1e-300)).total_cmp(&(b.0.max_error / b.0.tolerance.max(1e-300)))
-        });
+        let totals = animcurve::fit::FitReport::totals(&reports);
         Ok(Fitted {
             channels: reports.len(),
-            frames,
-            keys,
-            samples,
-            worst: worst.map(|(r, n)| (r.max_error, n.clone(), r.worst_time)),
+            frames: totals.frames,
+            keys: totals.keys,
+            samples: totals.samples,
+            worst: totals
+                .worst
+                .map(|i| (reports[i].max_error, clip.names()[i].clone(), reports[i].worst_time)),
         })
     });
     let record = PyDict::new(py);

@@ -226,11 +226,9 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         }
         format!("wrote {}\n", output.display())
     };
-    let samples: usize = reports.iter().map(|r| r.samples).sum();
-    let keys: usize = reports.iter().map(|r| r.keys).sum();
-    let worst = reports.iter().zip(clip.names()).max_by(|a, b| {
-        (a.0.max_error / a.0.tolerance.max(1e-300)).total_cmp(&(b.0.max_error / b.0.tolerance.max(1e-300)))
-    });
+    let totals = animcurve::fit::FitReport::totals(&reports);
+    let (samples, keys) = (totals.samples, totals.keys);
+    let worst = totals.worst.map(|i| (&reports[i], &clip.names()[i]));
     let mut out = String::new();
     if args.accuracy.verbose {
         let _ = writeln!(

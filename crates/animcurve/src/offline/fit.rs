@@ -49,7 +49,38 @@ pub struct FitReport {
     pub tolerance: f64,
 }
 
+/// A clip's fit in sum: what `fit` prints and a batch report holds.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FitTotals {
+    /// Samples in, over every channel.
+    pub samples: usize,
+    /// Keys out, over every channel.
+    pub keys: usize,
+    /// The most samples one channel had (the clip's frames).
+    pub frames: usize,
+    /// The channel whose error came nearest its tolerance (its index), if any.
+    pub worst: Option<usize>,
+}
+
 impl FitReport {
+    /// The totals of a clip's reports (one per channel, in channel order).
+    ///
+    /// ```
+    /// use animcurve::fit::FitReport;
+    /// let r = |samples, keys, max_error, tolerance| FitReport { samples, keys, jumps: 0, max_error, worst_time: 0.0, tolerance };
+    /// let t = FitReport::totals(&[r(10, 2, 0.05, 0.1), r(8, 3, 0.009, 0.01)]);
+    /// assert_eq!((t.samples, t.keys, t.frames, t.worst), (18, 5, 10, Some(1)));
+    /// ```
+    pub fn totals(reports: &[FitReport]) -> FitTotals {
+        let ratio = |r: &FitReport| r.max_error / r.tolerance.max(1e-300);
+        FitTotals {
+            samples: reports.iter().map(|r| r.samples).sum(),
+            keys: reports.iter().map(|r| r.keys).sum(),
+            frames: reports.iter().map(|r| r.samples).max().unwrap_or(0),
+            worst: (0..reports.len()).max_by(|&a, &b| ratio(&reports[a]).total_cmp(&ratio(&reports[b]))),
+        }
+    }
+
     /// Keys as a percentage of samples.
     pub fn key_percent(&self) -> f64 {
         if self.samples == 0 {
