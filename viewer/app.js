@@ -1050,31 +1050,9 @@ function togglePlay() {
   }
 }
 
-/**
- * The markers play passes moving from `from` to `to` (unwrapped times; with `loop`, a
- * marker sits at m + k (b - a)): each in (from, to] forward or [to, from) backward, in
- * order, as the core's players report them.
- */
+/** The markers play passes from `from` to `to` (the core's events; `loop`: the range repeating). */
 function eventsBetween(from, to, loop) {
-  const [a, b] = state.viewer.range();
-  const len = b - a;
-  const forward = to > from;
-  const inside = (x) => (forward ? from < x && x <= to : to <= x && x < from);
-  const out = [];
-  for (const m of state.markers) {
-    if (!loop || !(len > 0)) {
-      if (inside(m.time)) out.push({ name: m.name, time: m.time, at: m.time });
-      continue;
-    }
-    const lo = Math.min(from, to);
-    const hi = Math.max(from, to);
-    for (let k = Math.floor((lo - m.time) / len) - 1, n = 0; k <= Math.ceil((hi - m.time) / len) + 1 && n < 10000; k++, n++) {
-      const x = m.time + k * len;
-      if (inside(x)) out.push({ name: m.name, time: m.time, at: x });
-    }
-  }
-  out.sort((p, q) => (forward ? p.at - q.at : q.at - p.at));
-  return out;
+  return JSON.parse(state.viewer.events_between(from, to, loop));
 }
 
 function tick(now) {

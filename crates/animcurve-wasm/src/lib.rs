@@ -156,6 +156,24 @@ impl Viewer {
         serde_json::Value::Array(list).to_string()
     }
 
+    /// The markers play passes from `from` to `to` (`looped`: the clip's play range
+    /// repeating), in order, as the core's players report them: JSON
+    /// `[{"name", "time", "at"}]`, `at` the time where play passed it.
+    pub fn events_between(&self, from: f64, to: f64, looped: bool) -> Result<String, JsError> {
+        let clip = self.doc.clip();
+        let mode = if looped {
+            animcurve::PlayMode::Loop
+        } else {
+            animcurve::PlayMode::Once
+        };
+        let mut list = Vec::new();
+        clip.crossed_markers(mode, from, to, 100_000, |e| {
+            list.push(serde_json::json!({ "name": clip.markers()[e.marker].name, "time": e.time, "at": e.position }));
+        })
+        .map_err(|e| JsError::new(&e.to_string()))?;
+        Ok(serde_json::Value::Array(list).to_string())
+    }
+
     /// The rules of channel `i`'s keys as `"in out,in out,..."`.
     pub fn key_rules(&self, i: usize) -> String {
         match self.doc.clip().channel(i).and_then(AnyChannel::as_keyframe) {
