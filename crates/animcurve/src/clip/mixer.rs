@@ -178,7 +178,6 @@ impl Mixer {
             .collect();
         let mut reference = Pose::for_clip(&clip);
         clip.evaluate(clip.range().0, &mut reference);
-        let aligned = clip.names() == self.names.as_slice() && clip.rotation_names() == self.rotation_names.as_slice();
         self.layers.push(Layer {
             player,
             blend,
@@ -188,11 +187,13 @@ impl Mixer {
             map,
             rotation_map,
             reference,
-            aligned,
+            aligned: false,
             fade: None,
             sync: None,
             scratch: Pose::for_clip(&clip),
         });
+        let layer = self.layers.last_mut().expect("just pushed");
+        layer.aligned = aligned(layer, &self.names, &self.rotation_names);
         self.layers.len() - 1
     }
 
@@ -234,14 +235,12 @@ impl Mixer {
     /// channel and rotation track, by name (a joint's channels share its name's prefix, so
     /// `|n| if n.starts_with("arm") { 1.0 } else { 0.0 }` masks by joint).
     pub fn set_mask(&mut self, i: usize, factor: impl Fn(&str) -> f64) -> Result<(), MixerError> {
-        let (names, rotation_names) = (self.names.clone(), self.rotation_names.clone());
+        self.layer(i)?;
         let clamp = |x: f64| if x.is_nan() { 0.0 } else { x.clamp(0.0, 1.0) };
-        let layer = self.layer(i)?;
-        layer.mask = names.iter().map(|n| clamp(factor(n))).collect();
-        layer.rotation_mask = rotation_names.iter().map(|n| clamp(factor(n))).collect();
-        let clip = layer.player.clip();
-        let full = layer.mask.iter().chain(&layer.rotation_mask).all(|&f| f == 1.0);
-        layer.aligned = full && clip.names() == names.as_slice() && clip.rotation_names() == rotation_names.as_slice();
+        let layer = &mut self.layers[i];
+        layer.mask = self.names.iter().map(|n| clamp(factor(n))).collect();
+        layer.rotation_mask = self.rotation_names.iter().map(|n| clamp(factor(n))).collect();
+        layer.aligned = aligned(layer, &self.names, &self.rotation_names);
         Ok(())
     }
 
@@ -366,63 +365,61 @@ impl Mixer {
             }
             first = false;
             layer.player.evaluate(&mut layer.scratch);
+            let (blend, reference) = (layer.blend, &layer.reference);
             if layer.aligned {
-                let (out, b) = (&mut pose.values[..], &layer.scratch.values[..]);
-                match layer.blend {
-                    Blend::Override if w >= 1.0 => out.copy_from_slice(b),
-                    Blend::Override => {
-                        for (o, &b) in out.iter_mut().zip(b) {
-                            *o = (1.0 - w) * *o + w * b;
-                        }
-                    }
-                    Blend::Additive => {
-                        for ((o, &b), &r) in out.iter_mut().zip(b).zip(&layer.reference.values) {
-                            *o += w * (b - r);
-                        }
-                    }
+                // The layout's channels in order, no mask: slice against slice.
+                let values = pose.values.iter_mut().zip(&layer.scratch.values).zip(&reference.values);
+                for ((out, &b), &r) in values {
+                    *out = mixed(blend, *out, b, r, w);
                 }
             } else {
-                blend_mapped(&mut pose.values, layer);
+                for (i, (out, c)) in pose.values.iter_mut().zip(&layer.map).enumerate() {
+                    let wi = w * layer.mask[i];
+                    if let (Some(c), true) = (*c, wi > 0.0) {
+                        *out = mixed(blend, *out, layer.scratch.values[c], reference.values[c], wi);
+                    }
+                }
             }
             for (i, (out, c)) in pose.rotations.iter_mut().zip(&layer.rotation_map).enumerate() {
-                let Some(c) = *c else { continue };
                 let wi = w * layer.rotation_mask[i];
-                if wi <= 0.0 {
-                    continue;
+                if let (Some(c), true) = (*c, wi > 0.0) {
+                    let (b, r) = (layer.scratch.rotations[c], reference.rotations[c]);
+                    *out = mixed_rotation(blend, rotation_blend, *out, b, r, wi);
                 }
-                let b = layer.scratch.rotations[c];
-                *out = match (layer.blend, rotation_blend) {
-                    (Blend::Override, _) if wi >= 1.0 => b,
-                    (Blend::Override, RotationBlend::Slerp) => slerp(*out, b, wi),
-                    (Blend::Override, RotationBlend::Nlerp) => {
-                        let b = if out.dot(b) < 0.0 { -b } else { b };
-                        (*out * (1.0 - wi) + b * wi).normalize()
-                    }
-                    (Blend::Additive, _) => {
-                        let delta = layer.reference.rotations[c].conjugate() * b;
-                        (*out * slerp(DQuat::IDENTITY, delta, wi)).normalize()
-                    }
-                };
             }
         }
     }
 }
 
-/// A layer's values onto the pose's by the name map and mask (see the module notes).
-fn blend_mapped(values: &mut [f64], layer: &Layer) {
-    let w = layer.weight;
-    for (i, (out, c)) in values.iter_mut().zip(&layer.map).enumerate() {
-        let Some(c) = *c else { continue };
-        let wi = w * layer.mask[i];
-        if wi <= 0.0 {
-            continue;
+/// Whether a layer's clip has exactly the layout's channels and tracks, in order, and no
+/// mask, so its values blend slice against slice.
+fn aligned(layer: &Layer, names: &[String], rotation_names: &[String]) -> bool {
+    let clip = layer.player.clip();
+    let full = layer.mask.iter().chain(&layer.rotation_mask).all(|&f| f == 1.0);
+    full && clip.names() == names && clip.rotation_names() == rotation_names
+}
+
+/// One value through a layer (see the module notes): `a` the pose so far, `b` the
+/// layer's, `r` its reference, `w` its weight there.
+#[inline(always)]
+fn mixed(blend: Blend, a: f64, b: f64, r: f64, w: f64) -> f64 {
+    match blend {
+        Blend::Override if w >= 1.0 => b,
+        Blend::Override => (1.0 - w) * a + w * b,
+        Blend::Additive => a + w * (b - r),
+    }
+}
+
+/// One rotation through a layer, as [`mixed`] for values.
+fn mixed_rotation(blend: Blend, how: RotationBlend, a: DQuat, b: DQuat, r: DQuat, w: f64) -> DQuat {
+    match (blend, how) {
+        (Blend::Override, _) if w >= 1.0 => b,
+        (Blend::Override, RotationBlend::Slerp) => slerp(a, b, w),
+        (Blend::Override, RotationBlend::Nlerp) => {
+            let b = if a.dot(b) < 0.0 { -b } else { b };
+            (a * (1.0 - w) + b * w).normalize()
         }
-        let b = layer.scratch.values[c];
-        *out = match layer.blend {
-            Blend::Override if wi >= 1.0 => b,
-            Blend::Override => (1.0 - wi) * *out + wi * b,
-            Blend::Additive => *out + wi * (b - layer.reference.values[c]),
-        };
+        (Blend::Additive, _) => (a * slerp(DQuat::IDENTITY, r.conjugate() * b, w)).normalize(),
     }
 }
 
