@@ -131,13 +131,12 @@ pub fn fit(args: &FitArgs) -> Result<()> {
 
 /// Fit `input` into `output` (what `fit` and `batch fit` do for one file).
 pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Result<Outcome> {
-    let args = options;
     let format = output_format(output, "fit", &[Format::Anim, Format::Gltf])?;
-    let tolerance_for = args.accuracy.tolerance_for()?;
+    let tolerance_for = options.accuracy.tolerance_for()?;
     let to_gltf = format == Format::Gltf;
-    let quaternions = args
+    let quaternions = options
         .rotations
-        .unwrap_or(if to_gltf && args.accuracy.world_tolerance.is_none() {
+        .unwrap_or(if to_gltf && options.accuracy.world_tolerance.is_none() {
             Rotations::Quaternion
         } else {
             Rotations::Euler
@@ -146,18 +145,18 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let clip = if quaternions {
         let (_, tracks, _) = super::world::load_rig_and_clip(
             input,
-            args.accuracy.euler_filter,
+            options.accuracy.euler_filter,
             super::world::BvhRotations::Tracks,
             "--rotations quaternion",
         )?;
         tracks
     } else {
-        load_filtered(input, args.accuracy.euler_filter)?
+        load_filtered(input, options.accuracy.euler_filter)?
     };
-    let period = 1.0 / args.accuracy.rate;
+    let period = 1.0 / options.accuracy.rate;
     let started = std::time::Instant::now();
     let mut world = None;
-    let (fitted, reports) = if let Some(w) = args.accuracy.world_tolerance {
+    let (fitted, reports) = if let Some(w) = options.accuracy.world_tolerance {
         if quaternions {
             return Err(message(
                 "--world-tolerance works on a BVH's Euler channels; use it with --rotations euler".to_string(),
@@ -165,10 +164,10 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         }
         let (rig, fitted, reports, report) = super::world::reduce_to_world(
             input,
-            args.accuracy.euler_filter,
+            options.accuracy.euler_filter,
             super::world::BvhRotations::Euler,
             w,
-            args.accuracy.shell,
+            options.accuracy.shell,
             |clip, i, t| {
                 animcurve::fit::fit_channel(clip, i, t, period).map(|(ch, report)| (AnyChannel::Keyframe(ch), report))
             },
@@ -184,12 +183,12 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     };
     let bar = progress_bar(clip.rotation_count(), "fitting rotation tracks");
     let (fitted, rotation_reports) = if quaternions {
-        let degrees = args
+        let degrees = options
             .accuracy
             .rotation_tolerance
-            .or(args.accuracy.tolerance)
+            .or(options.accuracy.tolerance)
             .unwrap_or(0.0);
-        let curve = args.rotation_curve.unwrap_or(if to_gltf {
+        let curve = options.rotation_curve.unwrap_or(if to_gltf {
             RotationCurve::Auto
         } else {
             RotationCurve::Spline
@@ -215,7 +214,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let written = if format == Format::Gltf {
-        super::convert::write_gltf(input, &fitted, output, &args.gltf)?
+        super::convert::write_gltf(input, &fitted, output, &options.gltf)?
     } else {
         if quaternions {
             // Every channel was just fitted, so every one is keyframes.
@@ -230,7 +229,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let (samples, keys) = (totals.samples, totals.keys);
     let worst = totals.worst.map(|i| (&reports[i], &clip.names()[i]));
     let mut out = String::new();
-    if args.accuracy.verbose {
+    if options.accuracy.verbose {
         let _ = writeln!(
             out,
             "{:<32} {:>8} {:>7} {:>8} {:>12} {:>10}",
@@ -274,7 +273,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         );
     }
     if quaternions {
-        rotation_fit_summary(&mut out, &fitted, &rotation_reports, args.accuracy.verbose);
+        rotation_fit_summary(&mut out, &fitted, &rotation_reports, options.accuracy.verbose);
     }
     if let Some((rig, report)) = &world {
         super::world::world_summary(&mut out, rig, report);

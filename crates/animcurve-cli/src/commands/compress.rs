@@ -45,30 +45,29 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
 
 /// Compress `input` into `output` (what `compress` and `batch compress` do for one file).
 pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptions) -> Result<Outcome> {
-    let args = options;
     output_format(output, "compress", &[Format::Acz])?;
-    let tolerance_for = args.accuracy.tolerance_for()?;
+    let tolerance_for = options.accuracy.tolerance_for()?;
     let started = std::time::Instant::now();
     use animcurve::compress::{compress_clip_preferring, Prefer};
-    let prefer = if args.for_playback {
+    let prefer = if options.for_playback {
         Prefer::Playback
     } else {
         Prefer::Size
     };
-    let period = 1.0 / args.accuracy.rate;
+    let period = 1.0 / options.accuracy.rate;
     let mut world = None;
-    let vectors = args.rotations == Rotations::Quaternion;
-    let packed = if let Some(w) = args.accuracy.world_tolerance {
+    let vectors = options.rotations == Rotations::Quaternion;
+    let packed = if let Some(w) = options.accuracy.world_tolerance {
         let (rig, packed, _, report) = super::world::reduce_to_world(
             input,
-            args.accuracy.euler_filter,
+            options.accuracy.euler_filter,
             if vectors {
                 super::world::BvhRotations::Vectors
             } else {
                 super::world::BvhRotations::Euler
             },
             w,
-            args.accuracy.shell,
+            options.accuracy.shell,
             |clip, i, t| {
                 animcurve::compress::compress_channel(clip, i, t, period, prefer)
                     .map(|c| (AnyChannel::Compressed(c), ()))
@@ -80,14 +79,14 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
         // Each rotation-vector component within the angle / sqrt(3): the rotation within it.
         let (_, clip, _) = super::world::load_rig_and_clip(
             input,
-            args.accuracy.euler_filter,
+            options.accuracy.euler_filter,
             super::world::BvhRotations::Vectors,
             "--rotations quaternion",
         )?;
-        let angle = args
+        let angle = options
             .accuracy
             .rotation_tolerance
-            .or(args.accuracy.tolerance)
+            .or(options.accuracy.tolerance)
             .unwrap_or(0.0);
         let by_kind = |name: &str| {
             if name.contains(".rotvec.") {
@@ -102,7 +101,7 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
         bar.finish_and_clear();
         packed
     } else {
-        let clip = load_filtered(input, args.accuracy.euler_filter)?;
+        let clip = load_filtered(input, options.accuracy.euler_filter)?;
         let bar = progress_bar(clip.len(), "compressing");
         let packed = compress_clip_preferring(&clip, tolerance_for, period, prefer, |_| bar.inc(1))
             .map_err(|e| message(format!("{}: {e}", input.display())))?;
@@ -114,7 +113,7 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
     let mut out = String::new();
     let (mut bytes, mut raw, mut samples) = (0usize, 0usize, 0usize);
     let mut worst: Option<(f64, String, f64)> = None;
-    if args.accuracy.verbose {
+    if options.accuracy.verbose {
         let _ = writeln!(
             out,
             "{:<32} {:<22} {:>8} {:>7} {:>12} {:>10}",
@@ -131,7 +130,7 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
         if worst.as_ref().is_none_or(|w| r.max_error > w.0) {
             worst = Some((r.max_error, name.clone(), at));
         }
-        if args.accuracy.verbose {
+        if options.accuracy.verbose {
             let _ = writeln!(
                 out,
                 "{:<32} {:<22} {:>8} {:>6.2}x {:>12.6} {:>10}",
