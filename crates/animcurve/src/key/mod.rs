@@ -365,10 +365,17 @@ pub(crate) fn apply_rules(keys: &mut [Key], i: usize, seams: Seams) {
             (i == 0 && prev.is_none() && !seams.linear_before) || (i + 1 == n && next.is_none() && !seams.linear_after);
         blender::handles(prev, (t, v), next, clamped, flat_end)
     };
-    if let Some(h) = blender(k.rule_in) {
+    let handles_in = blender(k.rule_in);
+    // Both sides of one rule share one computation.
+    let handles_out = if k.rule_out == k.rule_in {
+        handles_in
+    } else {
+        blender(k.rule_out)
+    };
+    if let Some(h) = handles_in {
         (k.tangent_in, k.weight_in) = (h.slope_in, Some(h.weight_in));
     }
-    if let Some(h) = blender(k.rule_out) {
+    if let Some(h) = handles_out {
         (k.tangent_out, k.weight_out) = (h.slope_out, Some(h.weight_out));
     }
 }
