@@ -73,21 +73,16 @@ type Pair<'py> = (Bound<'py, PyArray1<f64>>, Bound<'py, PyArray1<f64>>);
 /// factor on rates there (the warp's slope), as `eval --retime` evaluates.
 #[pyfunction]
 pub(crate) fn retime<'py>(py: Python<'py>, times: Vec<f64>, warp: &crate::channels::Channel) -> PyResult<Pair<'py>> {
-    let retime = Retime {
-        offset: 0.0,
-        scale: 1.0,
-        warp: Some(match &warp.inner {
-            animcurve::AnyChannel::Keyframe(c) => c.clone(),
-            other => {
-                return Err(err(format!(
-                    "a warp is a keyframe channel; this one is {}",
-                    other.kind()
-                )))
-            }
-        }),
-    };
-    let w = retime.warp.as_ref().expect("set above");
+    let retime = Retime::by(match &warp.inner {
+        animcurve::AnyChannel::Keyframe(c) => c.clone(),
+        other => {
+            return Err(err(format!(
+                "a warp is a keyframe channel; this one is {}",
+                other.kind()
+            )))
+        }
+    });
     let clip_times: Vec<f64> = times.iter().map(|&t| retime.apply(t)).collect();
-    let rates: Vec<f64> = times.iter().map(|&t| retime.scale * w.derivative(t)).collect();
+    let rates: Vec<f64> = times.iter().map(|&t| retime.rate(t)).collect();
     Ok((PyArray1::from_vec(py, clip_times), PyArray1::from_vec(py, rates)))
 }

@@ -185,6 +185,27 @@ impl Retime {
         }
     }
 
+    /// Clip time = `warp(t)`: the warp channel alone.
+    pub fn by(warp: Channel) -> Retime {
+        Retime {
+            offset: 0.0,
+            scale: 1.0,
+            warp: Some(warp),
+        }
+    }
+
+    /// How fast clip time runs at presentation time `t`: `scale * warp'(t)` (`scale`
+    /// without a warp); a rate of the clip there times this is the retimed rate.
+    ///
+    /// ```
+    /// use animcurve::{time::Retime, Channel, Key, TangentRule::Linear};
+    /// let half = Channel::from_keys([Key::new(0.0, 0.0).rules(Linear, Linear), Key::new(2.0, 1.0).rules(Linear, Linear)]).unwrap();
+    /// assert_eq!(Retime::by(half).rate(1.0), 0.5);
+    /// ```
+    pub fn rate(&self, t: f64) -> f64 {
+        self.warp.as_ref().map_or(self.scale, |w| self.scale * w.derivative(t))
+    }
+
     /// The clip time for presentation time `t`.
     pub fn apply(&self, t: f64) -> f64 {
         let warped = self.warp.as_ref().map_or(t, |w| w.evaluate(t));

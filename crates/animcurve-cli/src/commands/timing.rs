@@ -101,18 +101,13 @@ impl TimeArgs {
         let Some(spec) = &self.retime else {
             return Ok(Row::at_times(&samples));
         };
-        let retime = Retime {
-            offset: 0.0,
-            scale: 1.0,
-            warp: Some(warp_channel(spec)?),
-        };
-        let warp = retime.warp.as_ref().expect("set above");
+        let retime = Retime::by(warp_channel(spec)?);
         Ok(samples
             .iter()
             .map(|&t| Row {
                 label: t,
                 time: retime.apply(t),
-                rate: retime.scale * warp.derivative(t),
+                rate: retime.rate(t),
             })
             .collect())
     }
