@@ -311,15 +311,6 @@ impl Channel {
         }
     }
 
-    /// Recompute the end keys (what changes when the extrapolation does).
-    pub(super) fn refresh_ends(&mut self) {
-        let n = self.keys.len();
-        if n > 0 {
-            self.refresh(0, 0);
-            self.refresh(n - 1, n - 1);
-        }
-    }
-
     /// Keys `lo..=hi` changed: recompute their tangents, the spans touching them, the ends.
     fn refresh(&mut self, lo: usize, hi: usize) {
         let n = self.keys.len();

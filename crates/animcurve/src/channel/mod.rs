@@ -316,9 +316,18 @@ impl Channel {
     pub fn set_extrapolation(&mut self, before: Extrapolation, after: Extrapolation) {
         self.before = before;
         self.after = after;
-        // The end keys' rules may look past the range (across a loop's seam; Blender's
-        // flatten an end unless it extrapolates linearly).
-        self.refresh_ends();
+        let ends = [self.keys.first(), self.keys.last()];
+        let blender_ends = ends
+            .into_iter()
+            .flatten()
+            .any(|k| k.rule_in.sets_weight() || k.rule_out.sets_weight());
+        if self.loop_tangents || blender_ends {
+            // The end keys' tangents look across the seams these modes make (and Blender's
+            // rules flatten an end unless it extrapolates linearly). Only then: rebuilding
+            // applies the authoring anti-regression to the stored weights once more, which
+            // is not a no-op in the fringes of its limit.
+            self.rebuild();
+        }
     }
 
     /// The same channel with loop tangents on or off ([`set_loop_tangents`](Self::set_loop_tangents)).
