@@ -23,6 +23,11 @@ use common::{frame_sets, timed, Lcg};
 /// Like wasp_walk.anim: a third of the channels hold one key, the rest 5 to 9 smooth keys
 /// over a 4 s cycle.
 fn synthetic_clip() -> Clip {
+    synthetic_clip_with(Extrapolation::Cycle)
+}
+
+/// The synthetic clip with its moving channels extrapolated by `mode` on both sides.
+fn synthetic_clip_with(mode: Extrapolation) -> Clip {
     let mut rng = Lcg(3);
     let mut clip = Clip::new((0.0, 4.0));
     for c in 0..CHANNELS {
@@ -33,9 +38,7 @@ fn synthetic_clip() -> Clip {
             let keys: Vec<Key> = (0..n)
                 .map(|k| Key::new(4.0 * k as f64 / (n - 1) as f64, rng.unit() * 2.0 - 1.0))
                 .collect();
-            Channel::from_keys(keys)
-                .unwrap()
-                .with_extrapolation(Extrapolation::Cycle, Extrapolation::Cycle)
+            Channel::from_keys(keys).unwrap().with_extrapolation(mode, mode)
         };
         clip.push(format!("dof{c}"), ch).unwrap();
     }
@@ -210,5 +213,88 @@ fn bench_mixer(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench, bench_mixer);
+/// The compiled clip played through its channels' own extrapolation: 1000 instances at
+/// 60 fps ten copies after the range (forwards, or backwards), times not folded by a
+/// player, against the same frames folded into the range; cycle and bounce clips.
+fn bench_compiled_loops(c: &mut Criterion) {
+    let mut group = c.benchmark_group("compiled_loops_72ch_1000");
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    group.throughput(Throughput::Elements((CHANNELS * PLAYERS * FRAMES) as u64));
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let mut rng = Lcg(9);
+    let start: Vec<f64> = (0..PLAYERS).map(|_| rng.unit() * 4.0).collect();
+    for (name, mode) in [("cycle", Extrapolation::Cycle), ("bounce", Extrapolation::Bounce)] {
+        let clip = synthetic_clip_with(mode);
+        let compiled = CompiledClip::compile(&clip);
+        let mut contexts: Vec<CompiledInstance> = (0..PLAYERS).map(|_| compiled.instance()).collect();
+        let mut pose_block = vec![0.0f32; CHANNELS * PLAYERS];
+        let mut poses = vec![vec![0.0f32; CHANNELS]; PLAYERS];
+        for (play, direction, folded) in [
+            ("in_range", 1.0, true),
+            ("copies", 1.0, false),
+            ("copies_backwards", -1.0, false),
+        ] {
+            let mode = if name == "cycle" {
+                animcurve::PlayMode::Loop
+            } else {
+                animcurve::PlayMode::PingPong
+            };
+            // The same positions either way: ten copies on, folded by a player or not.
+            let sets: Vec<Vec<Vec<f64>>> = (0..8)
+                .map(|set| {
+                    (0..FRAMES)
+                        .map(|f| {
+                            let frame = (set * FRAMES + f) as f64;
+                            start
+                                .iter()
+                                .map(|&s| {
+                                    let t = 40.0 + s + direction * frame / 60.0;
+                                    if folded {
+                                        animcurve::play_time(mode, clip.range(), t)
+                                    } else {
+                                        t
+                                    }
+                                })
+                                .collect()
+                        })
+                        .collect()
+                })
+                .collect();
+            group.bench_function(format!("{name}/{play}/batch"), |bench| {
+                bench.iter_custom(|iters| {
+                    let play = |ts: &[f64], ctx: &mut [CompiledInstance], out: &mut [f32]| {
+                        compiled.poses_at(ts, ctx, out).unwrap()
+                    };
+                    timed(
+                        &pool,
+                        1,
+                        PLAYERS,
+                        iters,
+                        &sets,
+                        &mut contexts,
+                        1,
+                        &mut pose_block,
+                        CHANNELS,
+                        &play,
+                    )
+                })
+            });
+            group.bench_function(format!("{name}/{play}/one_call"), |bench| {
+                bench.iter_custom(|iters| {
+                    let play = |ts: &[f64], ctx: &mut [CompiledInstance], out: &mut [Vec<f32>]| {
+                        for ((c, p), &t) in ctx.iter_mut().zip(out.iter_mut()).zip(ts) {
+                            compiled.pose_at(t, c, p).unwrap();
+                        }
+                    };
+                    timed(&pool, 1, PLAYERS, iters, &sets, &mut contexts, 1, &mut poses, 1, &play)
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench, bench_mixer, bench_compiled_loops);
 criterion_main!(benches);

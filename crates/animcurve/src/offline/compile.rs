@@ -6,12 +6,14 @@ use glam::DQuat;
 
 use crate::channel::Cursor;
 use crate::clip::{AnyChannel, Clip};
+use crate::extrapolation::Extrapolation;
 use crate::extrapolation::Query;
 use crate::rotation::{angle_between, RotationChannel};
 use crate::runtime::compiled::{
     hermite_value, hermite_weights, rotation_slot, row_len, CompiledClip, GridCell, GRID_CELLS_MAX,
     GRID_CELLS_PER_SEGMENT,
 };
+use crate::runtime::fold::{FoldMode, Folds, SideFold};
 
 /// The bound on the angle between a tabulated rotation and the track's own (radians).
 pub(crate) const ROTATION_BOUND: f64 = 1e-5;
@@ -245,9 +247,77 @@ impl CompiledClip {
             rotations,
             exact,
             exact_rotations,
+            folds: Folds::default(),
         };
         compiled.check();
+        compiled.folds = Folds::new(range, compiled.plan_fold(0), compiled.plan_fold(1));
         compiled
+    }
+
+    /// How side `side` (0 before the range, 1 after) folds: into the mode most of the
+    /// tabulated channels and tracks repeat the range with (`cycle` or `bounce` over key
+    /// times exactly the range's ends); those that hold one value fold under either; the
+    /// rest are evaluated exactly there. No fold when nothing would fold.
+    fn plan_fold(&self, side: usize) -> SideFold {
+        let range = Some(self.range);
+        let mut votes: Vec<(FoldMode, bool)> = Vec::new(); // (mode, is a scalar channel)
+        let mut holds = 0;
+        let mut wants = |key_range: Option<(f64, f64)>, modes: (Extrapolation, Extrapolation)| -> Option<FoldMode> {
+            let mode = if side == 0 { modes.0 } else { modes.1 };
+            let linear = modes.0 == Extrapolation::Linear || modes.1 == Extrapolation::Linear;
+            match key_range {
+                None => {
+                    holds += 1;
+                    None
+                }
+                Some((t0, t1)) if t0 == t1 && !linear => {
+                    holds += 1;
+                    None
+                }
+                k if k == range => Some(FoldMode::of(mode)),
+                _ => Some(FoldMode::None),
+            }
+        };
+        let scalars: Vec<(usize, Option<FoldMode>)> = (0..self.channels.len())
+            .filter(|c| !self.exact.contains(c))
+            .map(|c| {
+                let ch = &self.channels[c];
+                (c, wants(ch.key_range(), ch.extrapolation()))
+            })
+            .collect();
+        let tracks: Vec<(usize, Option<FoldMode>)> = (0..self.rotations.len())
+            .filter(|r| !self.exact_rotations.contains(r))
+            .map(|r| {
+                let track = &self.rotations[r];
+                let times = track.times();
+                let key_range = times.first().map(|&t0| (t0, times[times.len() - 1]));
+                (r, wants(key_range, track.extrapolation()))
+            })
+            .collect();
+        votes.extend(scalars.iter().filter_map(|(_, m)| *m).map(|m| (m, true)));
+        votes.extend(tracks.iter().filter_map(|(_, m)| *m).map(|m| (m, false)));
+        let count = |mode: FoldMode| votes.iter().filter(|(m, _)| *m == mode).count();
+        let (cycle, bounce) = (count(FoldMode::Cycle), count(FoldMode::Bounce));
+        // Fold when something repeats the range, or when everything holds one value.
+        if cycle + bounce == 0 && (holds == 0 || !votes.is_empty()) {
+            return SideFold::default();
+        }
+        let mode = if bounce > cycle {
+            FoldMode::Bounce
+        } else {
+            FoldMode::Cycle
+        };
+        let misfits = |list: &[(usize, Option<FoldMode>)]| -> Vec<usize> {
+            list.iter()
+                .filter(|(_, m)| m.is_some_and(|m| m != mode))
+                .map(|(i, _)| *i)
+                .collect()
+        };
+        SideFold {
+            mode,
+            exact: misfits(&scalars),
+            exact_rotations: misfits(&tracks),
+        }
     }
 
     /// Hold every tabulated segment to the bound at its quarter points; a channel that

@@ -7,13 +7,14 @@
 //! numbers for every channel as `f32`, channel after channel (structure of arrays). So a
 //! time needs one segment search and one set of Hermite weights for the whole clip, and
 //! each channel is then four multiply-adds on contiguous data, eight channels at a time.
-//! Each instance owns a [`CompiledInstance`]: the segment it was last on, 4 bytes (whatever
-//! the number of channels). It plays through [`Playback`](crate::runtime::Playback).
+//! Each instance owns a [`CompiledInstance`]: the segment it was last on and the copy of
+//! the range it last played in, 24 bytes (whatever the number of channels). It plays through [`Playback`](crate::runtime::Playback).
 //!
 //! What the table cannot hold exactly is evaluated on the channels themselves, in `f64`:
-//! times outside the play range, times exactly on a knot (so keys, jumps and seams have
-//! the contract's values), NaN and infinities, expression channels, and any channel whose
-//! tabulated segments fail the check made at compile time. Everything else is within
+//! times outside the play range (except copies of it, folded in: [`fold`](crate::runtime::fold)),
+//! times exactly on a knot (so keys, jumps and seams have the contract's values), NaN and
+//! infinities, expression channels, and any channel whose tabulated segments fail the
+//! check made at compile time. Everything else is within
 //! `1e-5` relative plus `1e-6` absolute of the `f64` channels (a property test checks it).
 //!
 //! ```
@@ -33,6 +34,8 @@
 
 use crate::clip::AnyChannel;
 use crate::rotation::RotationChannel;
+pub use crate::runtime::fold::FoldMode;
+use crate::runtime::fold::{CopyMap, Folds, Place};
 use crate::runtime::rotation_lanes::{self, BLOCK as ROTATION_BLOCK};
 use crate::runtime::{write_rotation, PlaybackError};
 
@@ -85,6 +88,8 @@ pub struct CompiledClip {
     pub(crate) exact: Vec<usize>,
     /// Rotation tracks always evaluated exactly.
     pub(crate) exact_rotations: Vec<usize>,
+    /// How times beyond the play range fold into it (and what each side evaluates exactly).
+    pub(crate) folds: Folds,
 }
 
 // Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`), component-major
@@ -118,12 +123,14 @@ pub(crate) struct GridCell {
 pub(crate) const GRID_CELLS_PER_SEGMENT: usize = 16;
 pub(crate) const GRID_CELLS_MAX: usize = 1 << 20;
 
-/// One instance's playback state for a [`CompiledClip`]: the segment it was last on.
-/// The clip itself stays shared and read-only. Any context works with any clip (a
-/// segment index is always checked against the clip's own knots before use).
+/// One instance's playback state for a [`CompiledClip`]: the segment it was last on and,
+/// once it has played beyond the range, the copy it was in (24 bytes in all). The clip
+/// itself stays shared and read-only. Any context works with any clip (a segment index
+/// and a copy are always checked against the clip's own knots and range before use).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CompiledInstance {
     segment: u32,
+    copy: CopyMap,
 }
 
 /// The former name of [`CompiledInstance`].
@@ -190,20 +197,34 @@ impl CompiledClip {
         self.exact_rotations.len()
     }
 
+    /// How a time before the play range (`before`) and after it plays: folded into the
+    /// range from a cycled or mirrored copy, or (`FoldMode::None`) exactly, channel by
+    /// channel. See [`fold`](crate::runtime::fold).
+    pub fn fold_modes(&self) -> (FoldMode, FoldMode) {
+        (self.folds.before.mode, self.folds.after.mode)
+    }
+
+    /// How many scalar channels and rotation tracks a side's copies evaluate exactly
+    /// because they do not repeat the range there (`before`, then `after`).
+    pub fn exact_on_folds(&self) -> [(usize, usize); 2] {
+        [&self.folds.before, &self.folds.after].map(|s| (s.exact.len(), s.exact_rotations.len()))
+    }
+
     /// A fresh per-instance context.
     #[deprecated(since = "0.2.0", note = "use `Playback::instance`")]
     pub fn context(&self) -> CompiledInstance {
         CompiledInstance::default()
     }
 
-    /// The segment strictly containing `t`, trying the context's and the next one first.
+    /// The segment strictly containing `t`, trying the context's and its neighbours first.
     #[inline(always)]
     fn segment(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         self.segment_from_context(ctx, t)
             .or_else(|| self.segment_from_grid(ctx, t))
     }
 
-    /// The context's segment or the next one, if either holds `t`.
+    /// The context's segment, the next or the one before, if one holds `t` (play runs
+    /// backwards through a mirrored copy).
     #[inline(always)]
     fn segment_from_context(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
@@ -211,11 +232,38 @@ impl CompiledClip {
         if inside(k) {
             return Some(k);
         }
-        if inside(k + 1) {
-            ctx.segment = (k + 1) as u32;
-            return Some(k + 1);
+        let step = if inside(k + 1) {
+            k + 1
+        } else if k > 0 && inside(k - 1) {
+            k - 1
+        } else {
+            return None;
+        };
+        ctx.segment = step as u32;
+        Some(step)
+    }
+
+    /// Whether segment `k` may play folded time `local` (from `t`): clear of both knots by
+    /// the fold's rounding slack. Times inside the range are exact and always may.
+    #[inline(always)]
+    fn plays(&self, k: usize, local: f64, t: f64, place: Place) -> bool {
+        if place == Place::Inside {
+            return true;
         }
-        None
+        let slack = Folds::slack(t);
+        local - self.knots[k] > slack && self.knots[k + 1] - local > slack
+    }
+
+    /// The segment and local time for `t`, or `None` for the exact path.
+    #[inline(always)]
+    fn locate(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
+        match self.folds.local(t, &mut ctx.copy) {
+            Some((local, place)) => {
+                let k = self.segment(ctx, local).filter(|&k| self.plays(k, local, t, place));
+                (k.map(|k| (k, local)), place)
+            }
+            None => (None, Place::Inside),
+        }
     }
 
     /// The segment holding `t` found through the grid (the context is set to it).
@@ -263,12 +311,14 @@ impl CompiledClip {
         let n = self.columns();
         if pose.len() < n {
             // A short pose: the exact path fills what fits.
-            self.finish(None, [0.0; 3], t, pose);
+            self.finish(None, [0.0; 3], t, Place::Inside, pose);
             return;
         }
-        let found = self.segment(ctx, t);
-        let w = found.map_or([0.0; 3], |k| hermite_weights((t - self.knots[k]) * self.inv_len[k]));
-        self.finish(found, w, t, &mut pose[..n]);
+        let (found, place) = self.locate(ctx, t);
+        let w = found.map_or([0.0; 3], |(k, local)| {
+            hermite_weights((local - self.knots[k]) * self.inv_len[k])
+        });
+        self.finish(found.map(|(k, _)| k), w, t, place, &mut pose[..n]);
     }
 
     /// Fill one pose per instance: `poses` holds `times.len()` rows of `len()` values, and
@@ -288,28 +338,45 @@ impl CompiledClip {
         }
         let count = contexts.len().min(times.len()).min(poses.len() / n);
         let mut found = [None::<usize>; GROUP];
+        let mut places = [Place::Inside; GROUP];
         let mut sequential = true;
         let mut weights = [[0f32; 3]; GROUP];
         let mut us = [0f64; GROUP];
         let mut first = 0;
         while first < count {
             let end = (first + GROUP).min(count);
+            let mut exact_left = !self.exact.is_empty() || !self.exact_rotations.is_empty();
             for (j, i) in (first..end).enumerate() {
                 let t = times[i];
+                let Some((local, place)) = self.folds.local(t, &mut contexts[i].copy) else {
+                    (found[j], places[j]) = (None, Place::Inside);
+                    exact_left = true;
+                    continue;
+                };
                 // Instances that played on from their last time hit their context; when the
                 // one before did not (times jumped), go straight to the grid.
-                found[j] = if sequential {
-                    let hit = self.segment_from_context(&mut contexts[i], t);
+                let hit = if sequential {
+                    let hit = self.segment_from_context(&mut contexts[i], local);
                     sequential = hit.is_some();
-                    hit.or_else(|| self.segment_from_grid(&mut contexts[i], t))
+                    hit.or_else(|| self.segment_from_grid(&mut contexts[i], local))
                 } else {
-                    let hit = self.segment_from_grid(&mut contexts[i], t);
+                    let hit = self.segment_from_grid(&mut contexts[i], local);
                     // Try the context again now and then, in case playback settled.
                     sequential = i % 16 == 0;
                     hit
                 };
-                if let Some(k) = found[j] {
-                    us[j] = (t - self.knots[k]) * self.inv_len[k];
+                found[j] = hit;
+                places[j] = place;
+                if place != Place::Inside {
+                    found[j] = hit.filter(|&k| self.plays(k, local, t, place));
+                    exact_left |= self
+                        .folds
+                        .side(place)
+                        .is_some_and(|s| !s.exact.is_empty() || !s.exact_rotations.is_empty());
+                }
+                match found[j] {
+                    Some(k) => us[j] = (local - self.knots[k]) * self.inv_len[k],
+                    None => exact_left = true,
                 }
             }
             group_weights(&us, &mut weights);
@@ -323,10 +390,10 @@ impl CompiledClip {
                 group_poses,
             );
             // Most groups have nothing left for the channels: skip the pass.
-            if !self.exact.is_empty() || !self.exact_rotations.is_empty() || found[..end - first].contains(&None) {
+            if exact_left {
                 for (j, i) in (first..end).enumerate() {
                     let pose = &mut poses[i * n..(i + 1) * n];
-                    self.finish_exact(found[j], times[i], pose);
+                    self.finish_exact(found[j], times[i], places[j], pose);
                 }
             }
             first = end;
@@ -335,26 +402,24 @@ impl CompiledClip {
 
     /// A pose from its segment and weights (or the exact path without a segment).
     #[inline]
-    fn finish(&self, segment: Option<usize>, w: [f32; 3], t: f64, pose: &mut [f32]) {
+    fn finish(&self, segment: Option<usize>, w: [f32; 3], t: f64, place: Place, pose: &mut [f32]) {
         let row = self.row_len();
         if let Some(k) = segment {
             blend(&self.table[k * row..(k + 1) * row], w, self.len(), pose);
         }
-        self.finish_exact(segment, t, pose);
+        self.finish_exact(segment, t, place, pose);
     }
 
-    /// What the table left to the channels: the always-exact ones after a blend, or the
-    /// whole pose without a segment.
+    /// What the table left to the channels: the always-exact ones after a blend (and, in a
+    /// folded copy, the ones that do not repeat there), or the whole pose without a segment.
     #[inline]
-    fn finish_exact(&self, segment: Option<usize>, t: f64, pose: &mut [f32]) {
+    fn finish_exact(&self, segment: Option<usize>, t: f64, place: Place, pose: &mut [f32]) {
         let n = self.channels.len();
         match segment {
             Some(_) => {
-                for &c in &self.exact {
-                    pose[c] = self.channels[c].evaluate(t) as f32;
-                }
-                for &r in &self.exact_rotations {
-                    write_rotation(self.rotations[r].evaluate(t), &mut pose[n + 4 * r..n + 4 * r + 4]);
+                self.exact_into(&self.exact, &self.exact_rotations, t, pose);
+                if let Some(side) = self.folds.side(place) {
+                    self.exact_into(&side.exact, &side.exact_rotations, t, pose);
                 }
             }
             None => {
@@ -435,6 +500,20 @@ fn blend_row(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
     let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
     for c in 0..n {
         pose[c] = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
+    }
+}
+
+impl CompiledClip {
+    /// The listed channels and tracks at `t`, exactly, into their places in `pose`.
+    #[inline]
+    fn exact_into(&self, channels: &[usize], tracks: &[usize], t: f64, pose: &mut [f32]) {
+        let n = self.channels.len();
+        for &c in channels {
+            pose[c] = self.channels[c].evaluate(t) as f32;
+        }
+        for &r in tracks {
+            write_rotation(self.rotations[r].evaluate(t), &mut pose[n + 4 * r..n + 4 * r + 4]);
+        }
     }
 }
 

@@ -1,0 +1,177 @@
+//! Playing a compiled clip beyond its play range: when its channels repeat the range (they
+//! cycle or bounce over exactly that range, or hold one value), a time in a copy is folded
+//! into the range and played from the table like any time inside it. An instance keeps the
+//! copy it last played, so a time in it costs one addition, whatever the number of
+//! channels; entering a copy costs a multiply and a floor (no division).
+//!
+//! The folded time `t - n L` is rounded once (the channels' own local time is exact), so it
+//! can sit a few units in the last place from the true one. That moves a smooth value by
+//! far less than the table's bound, but a key or a jump must not be crossed by it: a folded
+//! time within [`SLACK_ULPS`] units of `t` of a knot goes to the exact path, as knots do.
+//! Copies further out than [`MAX_COPIES`] go there too (the rounding grows with `t`).
+//!
+//! Channels that do not repeat the range on a side (a `cycle_offset` channel, whose copies
+//! climb; a channel that cycles over a shorter key range; one whose side is `linear` or
+//! `constant` past keys that move) are evaluated exactly in that side's copies, as
+//! formulas are everywhere.
+
+use crate::extrapolation::Extrapolation;
+
+/// How the clip's copies on one side relate to its range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FoldMode {
+    /// No copies: a time on this side is evaluated exactly, channel by channel.
+    #[default]
+    None,
+    /// Each copy repeats the range.
+    Cycle,
+    /// Copies alternate backwards and forwards (the first one backwards).
+    Bounce,
+}
+
+impl FoldMode {
+    /// The fold a channel's extrapolation on a side asks for, if it repeats the range.
+    pub(crate) fn of(mode: Extrapolation) -> FoldMode {
+        match mode {
+            Extrapolation::Cycle => FoldMode::Cycle,
+            Extrapolation::Bounce => FoldMode::Bounce,
+            _ => FoldMode::None,
+        }
+    }
+}
+
+/// One side's fold: its mode and the channels it cannot fold.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct SideFold {
+    pub(crate) mode: FoldMode,
+    /// Scalar channels evaluated exactly in this side's copies.
+    pub(crate) exact: Vec<usize>,
+    /// Rotation tracks evaluated exactly in this side's copies.
+    pub(crate) exact_rotations: Vec<usize>,
+}
+
+/// Copies further from the range than this are evaluated exactly.
+pub(crate) const MAX_COPIES: f64 = (1u64 << 24) as f64;
+
+/// A folded time this many units in the last place of `t` from a knot is evaluated exactly.
+pub(crate) const SLACK_ULPS: f64 = 8.0;
+
+/// Where a time plays from: inside the range, or folded from a copy on one side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub(crate) enum Place {
+    Inside = 0,
+    Before = 1,
+    After = 2,
+}
+
+/// How one copy maps onto the range: `local = offset + t`, or `offset - t` in a mirrored
+/// copy (the sign flip is exact, so one rounding as for `t - n L`). An instance keeps the
+/// last one it played (`place` 0: none yet). Stored as bits, so an instance stays `Eq`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct CopyMap {
+    /// The [`Place`] (as `u8`) of the side it maps, 0 for none.
+    place: u8,
+    /// The sign bit to flip in `t`: set in a mirrored copy.
+    sign: u64,
+    /// The bits of `offset`.
+    offset: u64,
+}
+
+impl CopyMap {
+    #[inline(always)]
+    fn apply(&self, t: f64) -> f64 {
+        f64::from_bits(self.offset) + f64::from_bits(t.to_bits() ^ self.sign)
+    }
+}
+
+/// Both sides' folds of a range `(a, b)`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub(crate) struct Folds {
+    pub(crate) before: SideFold,
+    pub(crate) after: SideFold,
+    a: f64,
+    b: f64,
+    period: f64,
+    inv_period: f64,
+}
+
+impl Folds {
+    pub(crate) fn new(range: (f64, f64), before: SideFold, after: SideFold) -> Folds {
+        let (a, b) = range;
+        let period = b - a;
+        let usable = period > 0.0 && period.is_finite();
+        let side = |s: SideFold| if usable { s } else { SideFold::default() };
+        Folds {
+            before: side(before),
+            after: side(after),
+            a,
+            b,
+            period,
+            inv_period: if usable { 1.0 / period } else { 0.0 },
+        }
+    }
+
+    /// The side a place's exact channels come from.
+    pub(crate) fn side(&self, place: Place) -> Option<&SideFold> {
+        match place {
+            Place::Inside => None,
+            Place::Before => Some(&self.before),
+            Place::After => Some(&self.after),
+        }
+    }
+
+    /// `t` in the range as it is, or folded from a copy; `None` for what the table cannot
+    /// play (NaN, infinities, a side without a fold, copies too far out). The copy an
+    /// instance played last is tried first: a time in it costs one addition. The folded
+    /// time may land on a knot or outside the open range; the segment search refuses those.
+    #[inline(always)]
+    pub(crate) fn local(&self, t: f64, last: &mut CopyMap) -> Option<(f64, Place)> {
+        if t > self.a && t < self.b {
+            return Some((t, Place::Inside));
+        }
+        let place = if t <= self.a { Place::Before } else { Place::After };
+        if last.place == place as u8 {
+            let local = last.apply(t);
+            if local > self.a && local < self.b {
+                return Some((local, place));
+            }
+        }
+        *last = self.copy_map(t, place)?;
+        Some((last.apply(t), place))
+    }
+
+    /// The map of the copy holding `t` (on side `place`) onto the range.
+    #[inline(never)]
+    fn copy_map(&self, t: f64, place: Place) -> Option<CopyMap> {
+        let side = self.side(place)?;
+        if side.mode == FoldMode::None {
+            return None;
+        }
+        let x = (t - self.a) * self.inv_period;
+        // NaN is refused too.
+        if x.is_nan() || x.abs() > MAX_COPIES {
+            return None;
+        }
+        let copies = x.floor();
+        let shift = copies * self.period;
+        let mirrored = side.mode == FoldMode::Bounce && (copies as i64) & 1 == 1;
+        // Copy n is `(a + n L, b + n L)`; mirrored, it runs from `b` back to `a`.
+        let (offset, sign) = if mirrored {
+            ((self.a + self.b) + shift, 1u64 << 63)
+        } else {
+            (-shift, 0)
+        };
+        Some(CopyMap {
+            place: place as u8,
+            sign,
+            offset: offset.to_bits(),
+        })
+    }
+
+    /// Half-width of the band around a knot a folded time from `t` is kept out of.
+    #[inline(always)]
+    pub(crate) fn slack(t: f64) -> f64 {
+        SLACK_ULPS * f64::EPSILON * t.abs()
+    }
+}
