@@ -210,6 +210,51 @@ fn bench_mixer(c: &mut Criterion) {
             black_box(&poses);
         })
     });
+    // The compiled forms: one clip a frame per instance, against a two-layer compiled
+    // mixer (the clip and a copy half a cycle on, at 0.4); the same clip times each.
+    use animcurve::compiled_mixer::CompiledMixer;
+    let compiled = Arc::new(CompiledClip::compile(&clip));
+    let mut compiled_mixers: Vec<CompiledMixer> = (0..PLAYERS)
+        .map(|_| {
+            let mut m = CompiledMixer::new(compiled.len(), 0);
+            m.add_layer(compiled.clone(), Blend::Override).unwrap();
+            m.add_layer(compiled.clone(), Blend::Override).unwrap();
+            m.set_weight(1, 0.4).unwrap();
+            m
+        })
+        .collect();
+    let mut instances: Vec<Vec<CompiledInstance>> = compiled_mixers.iter().map(|m| m.instances()).collect();
+    let mut out = vec![vec![0f32; CHANNELS]; PLAYERS];
+    let range = clip.range();
+    let mut clock = 0.0;
+    group.bench_function("compiled_one_clip", |b| {
+        b.iter(|| {
+            clock += 1.0 / 60.0;
+            for ((s, instance), pose) in starts.iter().zip(instances.iter_mut()).zip(out.iter_mut()) {
+                let t = animcurve::play_time(PlayMode::Loop, range, s + clock);
+                compiled.pose_at(t, &mut instance[0], pose).unwrap();
+            }
+            black_box(&out);
+        })
+    });
+    group.bench_function("compiled_two_layer_mixer", |b| {
+        b.iter(|| {
+            clock += 1.0 / 60.0;
+            for (((s, m), instance), pose) in starts
+                .iter()
+                .zip(compiled_mixers.iter_mut())
+                .zip(instances.iter_mut())
+                .zip(out.iter_mut())
+            {
+                let t = [
+                    animcurve::play_time(PlayMode::Loop, range, s + clock),
+                    animcurve::play_time(PlayMode::Loop, range, s + clock + 2.0),
+                ];
+                m.pose_at(&t, instance, pose).unwrap();
+            }
+            black_box(&out);
+        })
+    });
     group.finish();
 }
 

@@ -45,7 +45,7 @@ pub mod offline;
 pub mod runtime;
 
 pub use offline::fit;
-pub use runtime::{compiled, packed};
+pub use runtime::{compiled, compiled_mixer, packed};
 
 /// The array-of-poses form ([`runtime::baked`]) and the error of baking it ([`offline::bake`]).
 pub mod baked {

@@ -97,6 +97,14 @@ pub enum MixerError {
         /// The number given.
         found: f64,
     },
+    /// A compiled layer (or mask) whose pose layout is not the mixer's.
+    #[error("the layer has {} channels and {} rotation tracks; the mixer's poses have {} and {}", found.0, found.1, expected.0, expected.1)]
+    Layout {
+        /// The mixer's scalar channels and rotation tracks.
+        expected: (usize, usize),
+        /// The layer's (or the mask's).
+        found: (usize, usize),
+    },
     /// A layer synced to itself or to a layer that follows another (a chain or loop).
     #[error("layer {0} cannot follow layer {1}: a leader must lead its own time")]
     BadSync(usize, usize),

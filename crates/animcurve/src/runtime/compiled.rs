@@ -477,16 +477,48 @@ fn blend(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
 fn blend_pose(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
     let (values, rotations) = pose.split_at_mut(scalars);
     blend_row(&row[..4 * scalars], w, values);
-    if rotations.is_empty() {
+    rotation_blocks(&row[4 * scalars..], w, rotations);
+}
+
+/// The rotation tracks' blocks of a row (after the scalar channels) into `out`.
+#[inline(always)]
+fn rotation_blocks(blocks: &[f32], w: [f32; 3], out: &mut [f32]) {
+    if out.is_empty() {
         return;
     }
     let vector = rotation_lanes::vector_lanes();
-    let blocks = &row[4 * scalars..];
     for (block, out) in blocks
         .chunks_exact(16 * ROTATION_BLOCK)
-        .zip(rotations.chunks_mut(4 * ROTATION_BLOCK))
+        .zip(out.chunks_mut(4 * ROTATION_BLOCK))
     {
         rotation_lanes::hermite_block(block, w, out, vector);
+    }
+}
+
+/// A layer's scalar values blended into `pose` as they are computed (no pose of their
+/// own): `a + weight (h - a)`, or `a + weight (h - r)` with a reference `r`; `h` has the
+/// bits [`hermite_value`] gives, so the result is the two-step blend's to the bit.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn blend_over(row: &[f32], w: [f32; 3], weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
+    let n = pose.len();
+    let (p0, rest) = row[..4 * n].split_at(n);
+    let (dp, rest) = rest.split_at(n);
+    let (m0, m1) = rest.split_at(n);
+    let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
+    match reference {
+        None => {
+            for c in 0..n {
+                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
+                pose[c] += weight * (h - pose[c]);
+            }
+        }
+        Some(r) => {
+            let r = &r[..n];
+            for c in 0..n {
+                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
+                pose[c] += weight * (h - r[c]);
+            }
+        }
     }
 }
 
@@ -504,6 +536,40 @@ fn blend_row(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
 }
 
 impl CompiledClip {
+    /// For a mixer layer: this clip's scalar values at `t` blended into `pose` by `weight`
+    /// (over `reference` for an additive layer) in the pass that computes them, and its
+    /// rotation tracks into `own` (after the scalars). `None`, with nothing written, when
+    /// the time or a channel needs exact evaluation: the caller then takes a whole pose.
+    pub(crate) fn blend_scalars_at(
+        &self,
+        t: f64,
+        ctx: &mut CompiledInstance,
+        weight: f32,
+        reference: Option<&[f32]>,
+        pose: &mut [f32],
+        own: &mut [f32],
+    ) -> Option<()> {
+        if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
+            return None;
+        }
+        let (found, place) = self.locate(ctx, t);
+        let (k, local) = found?;
+        if self
+            .folds
+            .side(place)
+            .is_some_and(|s| !s.exact.is_empty() || !s.exact_rotations.is_empty())
+        {
+            return None;
+        }
+        let w = hermite_weights((local - self.knots[k]) * self.inv_len[k]);
+        let row_len = self.row_len();
+        let row = &self.table[k * row_len..(k + 1) * row_len];
+        let n = self.channels.len();
+        blend_over(row, w, weight, reference, &mut pose[..n]);
+        rotation_blocks(&row[4 * n..], w, &mut own[n..]);
+        Some(())
+    }
+
     /// The listed channels and tracks at `t`, exactly, into their places in `pose`.
     #[inline]
     fn exact_into(&self, channels: &[usize], tracks: &[usize], t: f64, pose: &mut [f32]) {

@@ -4,6 +4,7 @@
 
 pub mod baked;
 pub mod compiled;
+pub mod compiled_mixer;
 pub mod fold;
 pub mod packed;
 pub(crate) mod rotation_lanes;

@@ -1,0 +1,320 @@
+//! Layers of compiled clips on one instance: the runtime twin of [`crate::clip::mixer::Mixer`]
+//! for engines that play [`CompiledClip`]s. Every layer's clip has the same pose layout
+//! (scalar channels, then `w x y z` per rotation track); the engine gives each layer its
+//! own clip time (its players, its sync) and the mixer writes one pose, in `f32`.
+//!
+//! Layers apply in order to a pose that starts as the bottom layer's own (at its weight
+//! over the rest pose: values 0, rotations the identity). A layer's weight `w` (times its
+//! mask's factor for the column, 0 to 1), with `a` the pose so far and `b` the layer's:
+//!
+//! - **override**: a value becomes `a + w (b - a)`; a rotation the normalized
+//!   `a + w (b' - a)`, `b'` in `a`'s hemisphere (nlerp: the `f64` mixer's
+//!   [`RotationBlend::Nlerp`](crate::clip::mixer::RotationBlend::Nlerp)); at `w = 1` the
+//!   layer's own pose exactly, at `w = 0` the pose so far exactly.
+//! - **additive**: a value becomes `a + w (b - r)`, a rotation the normalized `a e`, `e`
+//!   the nlerp from the identity toward `r^-1 b` (shorter arc) by `w`; `r` the layer's
+//!   reference pose (its clip at the range start unless set).
+//!
+//! Each of those is a few `f32` operations a column after the layer's own pose, so two
+//! layers cost about two poses (`docs/benchmarks.md`).
+
+use std::sync::Arc;
+
+use crate::clip::mixer::{Blend, MixerError};
+use crate::runtime::compiled::{CompiledClip, CompiledInstance};
+use crate::runtime::{Playback, PlaybackError};
+
+/// One layer: its clip, how it blends, its weight, mask and reference pose.
+#[derive(Clone, Debug)]
+struct CompiledLayer {
+    clip: Arc<CompiledClip>,
+    blend: Blend,
+    weight: f32,
+    /// Per pose column the factor on the weight (a rotation track's four share one).
+    mask: Option<Vec<f32>>,
+    reference: Vec<f32>,
+}
+
+/// A stack of compiled layers over one instance (see the module notes). Cloning one per
+/// instance shares the clips.
+#[derive(Clone, Debug)]
+pub struct CompiledMixer {
+    scalars: usize,
+    rotations: usize,
+    layers: Vec<CompiledLayer>,
+    /// The layer's own pose, reused each call.
+    scratch: Vec<f32>,
+}
+
+/// `weight` checked to be a finite number in `[0, 1]`.
+fn unit_weight(what: &'static str, weight: f64) -> Result<f32, MixerError> {
+    if weight.is_finite() && (0.0..=1.0).contains(&weight) {
+        Ok(weight as f32)
+    } else {
+        Err(MixerError::Bad {
+            what,
+            expected: "a number from 0 to 1",
+            found: weight,
+        })
+    }
+}
+
+impl CompiledMixer {
+    /// An empty stack for poses of `scalars` channels and `rotations` tracks.
+    pub fn new(scalars: usize, rotations: usize) -> CompiledMixer {
+        CompiledMixer {
+            scalars,
+            rotations,
+            layers: Vec::new(),
+            scratch: vec![0.0; scalars + 4 * rotations],
+        }
+    }
+
+    /// Values in a pose: one per channel, then four per rotation track.
+    pub fn columns(&self) -> usize {
+        self.scalars + 4 * self.rotations
+    }
+
+    /// The number of layers.
+    pub fn len(&self) -> usize {
+        self.layers.len()
+    }
+
+    /// True without layers.
+    pub fn is_empty(&self) -> bool {
+        self.layers.is_empty()
+    }
+
+    /// Put a layer on top at weight 1; its index. Refused when the clip's pose layout is
+    /// not the mixer's.
+    pub fn add_layer(&mut self, clip: Arc<CompiledClip>, blend: Blend) -> Result<usize, MixerError> {
+        if clip.len() != self.scalars || clip.rotation_count() != self.rotations {
+            return Err(MixerError::Layout {
+                expected: (self.scalars, self.rotations),
+                found: (clip.len(), clip.rotation_count()),
+            });
+        }
+        let mut reference = vec![0.0; self.columns()];
+        clip.pose_at(clip.range().0, &mut clip.instance(), &mut reference)
+            .expect("the layout was checked");
+        self.layers.push(CompiledLayer {
+            clip,
+            blend,
+            weight: 1.0,
+            mask: None,
+            reference,
+        });
+        Ok(self.layers.len() - 1)
+    }
+
+    fn layer(&mut self, i: usize) -> Result<&mut CompiledLayer, MixerError> {
+        let n = self.layers.len();
+        self.layers.get_mut(i).ok_or(MixerError::NoLayer(i, n))
+    }
+
+    /// Layer `i`'s weight, 0 to 1.
+    pub fn set_weight(&mut self, i: usize, weight: f64) -> Result<(), MixerError> {
+        let weight = unit_weight("a layer weight", weight)?;
+        self.layer(i)?.weight = weight;
+        Ok(())
+    }
+
+    /// Layer `i`'s weight.
+    pub fn weight(&self, i: usize) -> Option<f64> {
+        self.layers.get(i).map(|l| l.weight as f64)
+    }
+
+    /// Layer `i`'s mask: a factor from 0 to 1 per scalar channel, then per rotation track.
+    pub fn set_mask(&mut self, i: usize, scalars: &[f64], rotations: &[f64]) -> Result<(), MixerError> {
+        let (n, r) = (self.scalars, self.rotations);
+        if scalars.len() != n || rotations.len() != r {
+            return Err(MixerError::Layout {
+                expected: (n, r),
+                found: (scalars.len(), rotations.len()),
+            });
+        }
+        let mut mask = Vec::with_capacity(n + 4 * r);
+        for &f in scalars {
+            mask.push(unit_weight("a mask factor", f)?);
+        }
+        for &f in rotations {
+            mask.extend([unit_weight("a mask factor", f)?; 4]);
+        }
+        self.layer(i)?.mask = Some(mask);
+        Ok(())
+    }
+
+    /// Layer `i`'s reference pose for additive blending: its clip at time `t`.
+    pub fn set_reference_time(&mut self, i: usize, t: f64) -> Result<(), MixerError> {
+        if !t.is_finite() {
+            return Err(MixerError::Bad {
+                what: "a reference time",
+                expected: "a finite number",
+                found: t,
+            });
+        }
+        let layer = self.layer(i)?;
+        let clip = layer.clip.clone();
+        clip.pose_at(t, &mut clip.instance(), &mut layer.reference)
+            .expect("the layout was checked");
+        Ok(())
+    }
+
+    /// One compiled instance per layer, for [`pose_at`](Self::pose_at).
+    pub fn instances(&self) -> Vec<CompiledInstance> {
+        self.layers.iter().map(|l| l.clip.instance()).collect()
+    }
+
+    /// The blended pose with layer `k` at clip time `times[k]`, moving `instances[k]`.
+    pub fn pose_at(
+        &mut self,
+        times: &[f64],
+        instances: &mut [CompiledInstance],
+        pose: &mut [f32],
+    ) -> Result<(), PlaybackError> {
+        PlaybackError::check("the layer times", self.layers.len(), times.len())?;
+        PlaybackError::check("the layer instances", self.layers.len(), instances.len())?;
+        PlaybackError::check("the pose", self.columns(), pose.len())?;
+        let scalars = self.scalars;
+        let mut rest = true;
+        for ((layer, &t), instance) in self.layers.iter().zip(times).zip(instances.iter_mut()) {
+            if layer.weight <= 0.0 {
+                continue;
+            }
+            let full = layer.weight >= 1.0 && layer.mask.is_none() && layer.blend == Blend::Override;
+            if full {
+                // Everything below is replaced: the layer's pose straight into the output.
+                layer.clip.pose_at(t, instance, pose)?;
+                rest = false;
+                continue;
+            }
+            if rest {
+                pose[..scalars].fill(0.0);
+                for q in pose[scalars..].chunks_exact_mut(4) {
+                    q.copy_from_slice(&[1.0, 0.0, 0.0, 0.0]);
+                }
+                rest = false;
+            }
+            let fused = match (&layer.mask, layer.blend) {
+                (None, Blend::Override) => Some(None),
+                (None, Blend::Additive) => Some(Some(&layer.reference[..scalars])),
+                (Some(_), _) => None,
+            };
+            let own = &mut self.scratch;
+            // Unmasked, the values blend as the table gives them; the rotations after.
+            if let Some(reference) = fused {
+                if let Some(()) = layer
+                    .clip
+                    .blend_scalars_at(t, instance, layer.weight, reference, pose, own)
+                {
+                    blend_rotations(layer, own, scalars, pose);
+                    continue;
+                }
+            }
+            layer.clip.pose_at(t, instance, own)?;
+            blend_layer(layer, own, scalars, pose);
+        }
+        if rest {
+            pose[..scalars].fill(0.0);
+            for q in pose[scalars..].chunks_exact_mut(4) {
+                q.copy_from_slice(&[1.0, 0.0, 0.0, 0.0]);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One layer's pose `own` into `pose` (see the module notes).
+fn blend_layer(layer: &CompiledLayer, own: &[f32], scalars: usize, pose: &mut [f32]) {
+    let w = layer.weight;
+    let values = &mut pose[..scalars];
+    let (own_values, ref_values) = (&own[..scalars], &layer.reference[..scalars]);
+    match (&layer.mask, layer.blend) {
+        (None, Blend::Override) => {
+            for (a, &b) in values.iter_mut().zip(own_values) {
+                *a += w * (b - *a);
+            }
+        }
+        (None, Blend::Additive) => {
+            for ((a, &b), &r) in values.iter_mut().zip(own_values).zip(ref_values) {
+                *a += w * (b - r);
+            }
+        }
+        (Some(mask), blend) => {
+            for (c, a) in values.iter_mut().enumerate() {
+                let wc = w * mask[c];
+                *a = value_blend(blend, *a, own_values[c], ref_values[c], wc);
+            }
+        }
+    }
+    blend_rotations(layer, own, scalars, pose);
+}
+
+/// One layer's rotation tracks (after `scalars` in `own`) into `pose`.
+fn blend_rotations(layer: &CompiledLayer, own: &[f32], scalars: usize, pose: &mut [f32]) {
+    let w = layer.weight;
+    let rotations = &mut pose[scalars..];
+    let (own_rotations, ref_rotations) = (&own[scalars..], &layer.reference[scalars..]);
+    let mask = layer.mask.as_deref().map(|m| &m[scalars..]);
+    for (k, ((a, b), r)) in rotations
+        .chunks_exact_mut(4)
+        .zip(own_rotations.chunks_exact(4))
+        .zip(ref_rotations.chunks_exact(4))
+        .enumerate()
+    {
+        let wk = mask.map_or(w, |m| w * m[4 * k]);
+        if wk > 0.0 {
+            let out = rotation_blend(layer.blend, [a[0], a[1], a[2], a[3]], b, r, wk);
+            a.copy_from_slice(&out);
+        }
+    }
+}
+
+/// One value through a layer at weight `w` (the formulas of the module notes).
+#[inline(always)]
+fn value_blend(blend: Blend, a: f32, b: f32, r: f32, w: f32) -> f32 {
+    match blend {
+        Blend::Override if w >= 1.0 => b,
+        Blend::Override => a + w * (b - a),
+        Blend::Additive => a + w * (b - r),
+    }
+}
+
+/// `q` at unit length (`w x y z`).
+fn normalized(q: [f32; 4]) -> [f32; 4] {
+    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
+    q.map(|c| c / n)
+}
+
+/// `p q`, both `w x y z`.
+fn product(p: [f32; 4], q: [f32; 4]) -> [f32; 4] {
+    let [pw, px, py, pz] = p;
+    let [qw, qx, qy, qz] = q;
+    [
+        pw * qw - px * qx - py * qy - pz * qz,
+        pw * qx + px * qw + py * qz - pz * qy,
+        pw * qy - px * qz + py * qw + pz * qx,
+        pw * qz + px * qy - py * qx + pz * qw,
+    ]
+}
+
+/// The nlerp from `a` toward `b` (taken in `a`'s hemisphere) by `w`.
+fn nlerp(a: [f32; 4], b: [f32; 4], w: f32) -> [f32; 4] {
+    let dot: f32 = (0..4).map(|i| a[i] * b[i]).sum();
+    let b = if dot < 0.0 { b.map(|c| -c) } else { b };
+    normalized([0, 1, 2, 3].map(|i| a[i] + w * (b[i] - a[i])))
+}
+
+/// One rotation through a layer at weight `w`.
+fn rotation_blend(blend: Blend, a: [f32; 4], b: &[f32], r: &[f32], w: f32) -> [f32; 4] {
+    let b = [b[0], b[1], b[2], b[3]];
+    match blend {
+        Blend::Override if w >= 1.0 => b,
+        Blend::Override => nlerp(a, b, w),
+        Blend::Additive => {
+            let r_inverse = [r[0], -r[1], -r[2], -r[3]];
+            let change = nlerp([1.0, 0.0, 0.0, 0.0], product(r_inverse, b), w);
+            normalized(product(a, change))
+        }
+    }
+}
