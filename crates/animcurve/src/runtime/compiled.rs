@@ -8,7 +8,7 @@
 //! time needs one segment search and one set of Hermite weights for the whole clip, and
 //! each channel is then four multiply-adds on contiguous data, eight channels at a time.
 //! Each instance owns a [`CompiledInstance`]: the segment it was last on and the copy of
-//! the range it last played in, 24 bytes (whatever the number of channels). It plays through [`Playback`](crate::runtime::Playback).
+//! the range it last played in, 16 bytes (whatever the number of channels). It plays through [`Playback`](crate::runtime::Playback).
 //!
 //! What the table cannot hold exactly is evaluated on the channels themselves, in `f64`:
 //! times outside the play range (except copies of it, folded in: [`fold`](crate::runtime::fold)),
@@ -124,13 +124,17 @@ pub(crate) const GRID_CELLS_PER_SEGMENT: usize = 16;
 pub(crate) const GRID_CELLS_MAX: usize = 1 << 20;
 
 /// One instance's playback state for a [`CompiledClip`]: the segment it was last on and,
-/// once it has played beyond the range, the copy it was in (24 bytes in all). The clip
+/// once it has played beyond the range, the copy it was in (16 bytes in all). The clip
 /// itself stays shared and read-only. Any context works with any clip (a segment index
 /// and a copy are always checked against the clip's own knots and range before use).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CompiledInstance {
     segment: u32,
-    copy: CopyMap,
+    /// The last copy's [`CopyMap`], its fields side by side (the offset as bits, so the
+    /// instance stays `Eq`).
+    copy_place: u8,
+    copy_mirrored: bool,
+    copy_offset: u64,
 }
 
 /// The former name of [`CompiledInstance`].
@@ -141,6 +145,19 @@ pub struct CompiledInstance {
 pub type CompiledContext = CompiledInstance;
 
 impl CompiledInstance {
+    #[inline(always)]
+    pub(crate) fn copy(&self) -> CopyMap {
+        CopyMap {
+            place: self.copy_place,
+            mirrored: self.copy_mirrored,
+            offset: f64::from_bits(self.copy_offset),
+        }
+    }
+
+    pub(crate) fn set_copy(&mut self, map: CopyMap) {
+        (self.copy_place, self.copy_mirrored, self.copy_offset) = (map.place, map.mirrored, map.offset.to_bits());
+    }
+
     /// Bytes this context holds.
     pub fn bytes(&self) -> usize {
         std::mem::size_of::<Self>()
@@ -257,7 +274,28 @@ impl CompiledClip {
     /// The segment and local time for `t`, or `None` for the exact path.
     #[inline(always)]
     fn locate(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
-        match self.folds.local(t, &mut ctx.copy) {
+        // Inside the range as before the folds: the context's segment, then the grid.
+        if let Some(k) = self.segment_from_context(ctx, t) {
+            return (Some((k, t)), Place::Inside);
+        }
+        if self.inside(t) {
+            return (self.segment_from_grid(ctx, t).map(|k| (k, t)), Place::Inside);
+        }
+        self.locate_in_copy(ctx, t)
+    }
+
+    /// Whether `t` is inside the open play range (the table's span).
+    #[inline(always)]
+    fn inside(&self, t: f64) -> bool {
+        t > self.knots[0] && t < self.knots[self.knots.len() - 1]
+    }
+
+    /// [`locate`](Self::locate) for a time outside the range: its copy's segment and
+    /// folded time, or `None` for the exact path. Out of line: the path inside the range
+    /// stays as small as it was.
+    #[inline(never)]
+    fn locate_in_copy(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
+        match self.folds.local(t, ctx) {
             Some((local, place)) => {
                 let k = self.segment(ctx, local).filter(|&k| self.plays(k, local, t, place));
                 (k.map(|k| (k, local)), place)
@@ -348,32 +386,30 @@ impl CompiledClip {
             let mut exact_left = !self.exact.is_empty() || !self.exact_rotations.is_empty();
             for (j, i) in (first..end).enumerate() {
                 let t = times[i];
-                let Some((local, place)) = self.folds.local(t, &mut contexts[i].copy) else {
-                    (found[j], places[j]) = (None, Place::Inside);
-                    exact_left = true;
-                    continue;
-                };
-                // Instances that played on from their last time hit their context; when the
-                // one before did not (times jumped), go straight to the grid.
-                let hit = if sequential {
-                    let hit = self.segment_from_context(&mut contexts[i], local);
-                    sequential = hit.is_some();
-                    hit.or_else(|| self.segment_from_grid(&mut contexts[i], local))
+                let local = if self.inside(t) {
+                    places[j] = Place::Inside;
+                    // Instances that played on from their last time hit their context; when
+                    // the one before did not (times jumped), go straight to the grid.
+                    found[j] = if sequential {
+                        let hit = self.segment_from_context(&mut contexts[i], t);
+                        sequential = hit.is_some();
+                        hit.or_else(|| self.segment_from_grid(&mut contexts[i], t))
+                    } else {
+                        let hit = self.segment_from_grid(&mut contexts[i], t);
+                        // Try the context again now and then, in case playback settled.
+                        sequential = i % 16 == 0;
+                        hit
+                    };
+                    t
                 } else {
-                    let hit = self.segment_from_grid(&mut contexts[i], local);
-                    // Try the context again now and then, in case playback settled.
-                    sequential = i % 16 == 0;
-                    hit
-                };
-                found[j] = hit;
-                places[j] = place;
-                if place != Place::Inside {
-                    found[j] = hit.filter(|&k| self.plays(k, local, t, place));
+                    let (hit, place) = self.locate_in_copy(&mut contexts[i], t);
+                    (found[j], places[j]) = (hit.map(|(k, _)| k), place);
                     exact_left |= self
                         .folds
                         .side(place)
                         .is_some_and(|s| !s.exact.is_empty() || !s.exact_rotations.is_empty());
-                }
+                    hit.map_or(t, |(_, local)| local)
+                };
                 match found[j] {
                     Some(k) => us[j] = (local - self.knots[k]) * self.inv_len[k],
                     None => exact_left = true,
@@ -417,9 +453,13 @@ impl CompiledClip {
         let n = self.channels.len();
         match segment {
             Some(_) => {
-                self.exact_into(&self.exact, &self.exact_rotations, t, pose);
+                if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
+                    self.exact_into(&self.exact, &self.exact_rotations, t, pose);
+                }
                 if let Some(side) = self.folds.side(place) {
-                    self.exact_into(&side.exact, &side.exact_rotations, t, pose);
+                    if !side.exact.is_empty() || !side.exact_rotations.is_empty() {
+                        self.exact_into(&side.exact, &side.exact_rotations, t, pose);
+                    }
                 }
             }
             None => {
@@ -570,8 +610,9 @@ impl CompiledClip {
         Some(())
     }
 
-    /// The listed channels and tracks at `t`, exactly, into their places in `pose`.
-    #[inline]
+    /// The listed channels and tracks at `t`, exactly, into their places in `pose` (out of
+    /// line: most poses have none).
+    #[inline(never)]
     fn exact_into(&self, channels: &[usize], tracks: &[usize], t: f64, pose: &mut [f32]) {
         let n = self.channels.len();
         for &c in channels {

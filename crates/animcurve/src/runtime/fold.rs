@@ -16,6 +16,7 @@
 //! formulas are everywhere.
 
 use crate::extrapolation::Extrapolation;
+use crate::runtime::compiled::CompiledInstance;
 
 /// How the clip's copies on one side relate to its range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -67,21 +68,20 @@ pub(crate) enum Place {
 
 /// How one copy maps onto the range: `local = offset + t`, or `offset - t` in a mirrored
 /// copy (the sign flip is exact, so one rounding as for `t - n L`). An instance keeps the
-/// last one it played (`place` 0: none yet). Stored as bits, so an instance stays `Eq`.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// last one it played (in its own fields, so it stays 16 bytes).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct CopyMap {
     /// The [`Place`] (as `u8`) of the side it maps, 0 for none.
-    place: u8,
-    /// The sign bit to flip in `t`: set in a mirrored copy.
-    sign: u64,
-    /// The bits of `offset`.
-    offset: u64,
+    pub(crate) place: u8,
+    pub(crate) mirrored: bool,
+    pub(crate) offset: f64,
 }
 
 impl CopyMap {
     #[inline(always)]
     fn apply(&self, t: f64) -> f64 {
-        f64::from_bits(self.offset) + f64::from_bits(t.to_bits() ^ self.sign)
+        let sign = u64::from(self.mirrored) << 63;
+        self.offset + f64::from_bits(t.to_bits() ^ sign)
     }
 }
 
@@ -126,19 +126,21 @@ impl Folds {
     /// instance played last is tried first: a time in it costs one addition. The folded
     /// time may land on a knot or outside the open range; the segment search refuses those.
     #[inline(always)]
-    pub(crate) fn local(&self, t: f64, last: &mut CopyMap) -> Option<(f64, Place)> {
+    pub(crate) fn local(&self, t: f64, instance: &mut CompiledInstance) -> Option<(f64, Place)> {
         if t > self.a && t < self.b {
             return Some((t, Place::Inside));
         }
         let place = if t <= self.a { Place::Before } else { Place::After };
+        let last = instance.copy();
         if last.place == place as u8 {
             let local = last.apply(t);
             if local > self.a && local < self.b {
                 return Some((local, place));
             }
         }
-        *last = self.copy_map(t, place)?;
-        Some((last.apply(t), place))
+        let map = self.copy_map(t, place)?;
+        instance.set_copy(map);
+        Some((map.apply(t), place))
     }
 
     /// The map of the copy holding `t` (on side `place`) onto the range.
@@ -157,15 +159,11 @@ impl Folds {
         let shift = copies * self.period;
         let mirrored = side.mode == FoldMode::Bounce && (copies as i64) & 1 == 1;
         // Copy n is `(a + n L, b + n L)`; mirrored, it runs from `b` back to `a`.
-        let (offset, sign) = if mirrored {
-            ((self.a + self.b) + shift, 1u64 << 63)
-        } else {
-            (-shift, 0)
-        };
+        let offset = if mirrored { (self.a + self.b) + shift } else { -shift };
         Some(CopyMap {
             place: place as u8,
-            sign,
-            offset: offset.to_bits(),
+            mirrored,
+            offset,
         })
     }
 
