@@ -291,11 +291,10 @@ impl CompiledClip {
     }
 
     /// [`locate`](Self::locate) for a time outside the range: its copy's segment and
-    /// folded time, or `None` for the exact path. Out of line: the path inside the range
-    /// stays as small as it was.
-    #[inline(never)]
+    /// folded time, or `None` for the exact path.
+    #[inline(always)]
     fn locate_in_copy(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
-        match self.folds.local(t, ctx) {
+        match self.folds.local_outside(t, ctx) {
             Some((local, place)) => {
                 let k = self.segment(ctx, local).filter(|&k| self.plays(k, local, t, place));
                 (k.map(|k| (k, local)), place)

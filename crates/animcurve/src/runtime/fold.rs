@@ -121,15 +121,12 @@ impl Folds {
         }
     }
 
-    /// `t` in the range as it is, or folded from a copy; `None` for what the table cannot
-    /// play (NaN, infinities, a side without a fold, copies too far out). The copy an
-    /// instance played last is tried first: a time in it costs one addition. The folded
+    /// A time outside the open range folded from its copy; `None` for what the table
+    /// cannot play (NaN, infinities, a side without a fold, copies too far out). The copy
+    /// an instance played last is tried first: a time in it costs one addition. The folded
     /// time may land on a knot or outside the open range; the segment search refuses those.
     #[inline(always)]
-    pub(crate) fn local(&self, t: f64, instance: &mut CompiledInstance) -> Option<(f64, Place)> {
-        if t > self.a && t < self.b {
-            return Some((t, Place::Inside));
-        }
+    pub(crate) fn local_outside(&self, t: f64, instance: &mut CompiledInstance) -> Option<(f64, Place)> {
         let place = if t <= self.a { Place::Before } else { Place::After };
         let last = instance.copy();
         if last.place == place as u8 {
