@@ -445,6 +445,18 @@ impl CompiledClip {
     fn bytes(&self) -> usize {
         self.inner.bytes()
     }
+    /// How times before and after the play range play: "cycle" or "bounce" (folded into
+    /// the range from their copy) or "exact" (every channel evaluated in f64).
+    #[getter]
+    fn fold_modes(&self) -> (&'static str, &'static str) {
+        let word = |m: animcurve::compiled::FoldMode| match m {
+            animcurve::compiled::FoldMode::Cycle => "cycle",
+            animcurve::compiled::FoldMode::Bounce => "bounce",
+            animcurve::compiled::FoldMode::None => "exact",
+        };
+        let (before, after) = self.inner.fold_modes();
+        (word(before), word(after))
+    }
 }
 
 /// A clip baked into poses (frames x channels, float32).

@@ -11,6 +11,7 @@
 mod batch;
 mod channels;
 mod clips;
+mod compiled_mixer;
 mod errors;
 mod formats;
 mod players;
@@ -36,6 +37,7 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<clips::BakedClip>()?;
     m.add_class::<players::Player>()?;
     m.add_class::<players::Mixer>()?;
+    m.add_class::<compiled_mixer::CompiledMixer>()?;
     m.add_class::<clips::FitReport>()?;
     m.add_class::<clips::CompressionReport>()?;
     m.add_function(wrap_pyfunction!(formats::load, m)?)?;

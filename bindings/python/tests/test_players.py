@@ -4,7 +4,7 @@ against the blend formula computed here with numpy."""
 import numpy as np
 import pytest
 
-from animcurve import AnimcurveError, Channel, Clip, Key, Mixer
+from animcurve import AnimcurveError, Channel, Clip, CompiledMixer, Key, Mixer
 
 GRID = 1.0 / 128.0
 
@@ -123,3 +123,46 @@ def test_time_control_exact_rates_shutter_and_retime():
         frame_times(0, 1, "fast")
     with pytest.raises(AnimcurveError, match="first <= last"):
         frame_times(3, 1, 24)
+
+
+def test_a_compiled_mixer_is_the_float32_formula_and_folds_copies():
+    a = Clip({"x": Channel([Key(0.0, 0.0), Key(0.5, 2.0), Key(1.0, 0.0)]), "y": Channel([Key(0.0, 1.0), Key(1.0, 3.0)])}, range=(0.0, 1.0))
+    b = Clip({"x": Channel([Key(0.0, 5.0), Key(1.0, -1.0)]), "y": Channel([Key(0.0, 0.0), Key(1.0, 1.0)])}, range=(0.0, 1.0))
+    ca, cb = a.compile(), b.compile()
+    times = np.column_stack([np.linspace(0.01, 0.99, 25), np.linspace(0.9, 0.05, 25)])
+    for w in [0.0, 0.35, 1.0]:
+        m = CompiledMixer(ca)
+        m.add_layer(ca)
+        m.add_layer(cb)
+        m.set_weight(1, w)
+        got = m.sample(times)
+        va, vb = ca.sample(times[:, 0]), cb.sample(times[:, 1])
+        # The same float32 operations: a + w (b - a), bit for bit (w = 1: b itself).
+        want = vb if w == 1.0 else va + np.float32(w) * (vb - va)
+        np.testing.assert_array_equal(got, want)
+        # And the f64 mixer's numbers within the compiled bound.
+        f64 = (1 - w) * a.evaluate(times[:, 0]) + w * b.evaluate(times[:, 1])
+        np.testing.assert_allclose(got, f64, rtol=1e-5, atol=2e-6)
+    m = CompiledMixer(ca)
+    m.add_layer(ca)
+    m.add_layer(cb, blend="additive")
+    m.set_mask(1, [0.0, 1.0])
+    m.set_weight(1, 0.5)
+    got = m.sample(times)
+    ref = cb.sample([0.0])[0]
+    va, vb = ca.sample(times[:, 0]), cb.sample(times[:, 1])
+    np.testing.assert_array_equal(got[:, 0], va[:, 0])
+    np.testing.assert_array_equal(got[:, 1], va[:, 1] + np.float32(0.5) * (vb[:, 1] - ref[1]))
+    with pytest.raises(AnimcurveError, match="2 columns; the mixer has 1 layers"):
+        one = CompiledMixer(ca)
+        one.add_layer(ca)
+        one.sample(times)
+    with pytest.raises(AnimcurveError, match="blend: expected override or additive"):
+        m.add_layer(cb, blend="mix")
+    # Copies beyond the range: folded from the table (the channels do not cycle: exact).
+    assert ca.fold_modes == ("exact", "exact")
+    looping = Clip({"x": Channel([Key(0.0, 0.0), Key(0.5, 2.0), Key(1.0, 0.0)], before="cycle", after="bounce")}, range=(0.0, 1.0))
+    compiled = looping.compile()
+    assert compiled.fold_modes == ("cycle", "bounce")
+    t = np.array([-2.3, 3.4, 12.6])
+    np.testing.assert_allclose(compiled.sample(t)[:, 0], looping.evaluate(t)[:, 0], rtol=1e-5, atol=1e-6)
