@@ -3,6 +3,7 @@
 //! batch call giving the bits of one call at a time.
 
 use animcurve::compiled::{CompiledClip, FoldMode};
+use animcurve::raw::{Interpolation, RawChannel};
 use animcurve::rotation::{angle_between, RotationChannel};
 use animcurve::{AnyChannel, Channel, Clip, Extrapolation, Key, Playback, TangentRule};
 use glam::DQuat;
@@ -55,6 +56,27 @@ fn scalar(a: f64, b: f64) -> impl Strategy<Value = Channel> {
         })
 }
 
+/// Samples over the range (the last one at `b` or a rounding from it), linear or smooth.
+fn raw(a: f64, b: f64) -> impl Strategy<Value = RawChannel> {
+    (
+        prop::collection::vec(-2.0f64..2.0, 2..12),
+        any::<bool>(),
+        mode(),
+        mode(),
+    )
+        .prop_map(move |(values, smooth, before, after)| {
+            let how = if smooth {
+                Interpolation::Smooth
+            } else {
+                Interpolation::Linear
+            };
+            let period = (b - a) / (values.len() - 1) as f64;
+            RawChannel::with_period(a, period, values, how)
+                .unwrap()
+                .with_extrapolation(before, after)
+        })
+}
+
 fn unit_quat() -> impl Strategy<Value = DQuat> {
     (-1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0, -1.0f64..1.0)
         .prop_filter("not too short", |(x, y, z, w)| x * x + y * y + z * z + w * w > 0.01)
@@ -76,12 +98,16 @@ fn looping_clip() -> impl Strategy<Value = Clip> {
         let b = a + length;
         (
             prop::collection::vec(scalar(a, b), 1..9),
+            prop::option::of(raw(a, b)),
             prop::collection::vec(track(a, b), 0..3),
         )
-            .prop_map(move |(channels, tracks)| {
+            .prop_map(move |(channels, samples, tracks)| {
                 let mut clip = Clip::new((a, b));
                 for (i, c) in channels.into_iter().enumerate() {
                     clip.push(format!("c{i}"), c).unwrap();
+                }
+                if let Some(samples) = samples {
+                    clip.push("samples", samples).unwrap();
                 }
                 for (i, t) in tracks.into_iter().enumerate() {
                     clip.push_rotation(format!("r{i}"), t).unwrap();

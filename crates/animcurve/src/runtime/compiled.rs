@@ -267,7 +267,7 @@ impl CompiledClip {
         if place == Place::Inside {
             return true;
         }
-        let slack = Folds::slack(t);
+        let slack = self.folds.slack(t);
         local - self.knots[k] > slack && self.knots[k + 1] - local > slack
     }
 

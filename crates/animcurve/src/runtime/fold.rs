@@ -7,7 +7,9 @@
 //! The folded time `t - n L` is rounded once (the channels' own local time is exact), so it
 //! can sit a few units in the last place from the true one. That moves a smooth value by
 //! far less than the table's bound, but a key or a jump must not be crossed by it: a folded
-//! time within [`SLACK_ULPS`] units of `t` of a knot goes to the exact path, as knots do.
+//! time within [`SLACK_ULPS`] units in the last place of `|t| + |a| + |b|` of a knot goes to
+//! the exact path, as knots do (and then an instance's remembered copy and a fresh fold,
+//! which may name neighbouring copies for a time on a seam, give the same bits).
 //! Copies further out than [`MAX_COPIES`] go there too (the rounding grows with `t`).
 //!
 //! Channels that do not repeat the range on a side (a `cycle_offset` channel, whose copies
@@ -164,9 +166,12 @@ impl Folds {
         })
     }
 
-    /// Half-width of the band around a knot a folded time from `t` is kept out of.
+    /// Half-width of the band around a knot a folded time from `t` is kept out of: the
+    /// fold's roundings are of `n L` and of the sum with `t` (and of `a + b` in a mirrored
+    /// copy), so their size is that of `|t| + |a| + |b|`, not of `t` alone (a seam near
+    /// time 0 of a range far from it).
     #[inline(always)]
-    pub(crate) fn slack(t: f64) -> f64 {
-        SLACK_ULPS * f64::EPSILON * t.abs()
+    pub(crate) fn slack(&self, t: f64) -> f64 {
+        SLACK_ULPS * f64::EPSILON * (t.abs() + self.a.abs() + self.b.abs())
     }
 }
