@@ -186,7 +186,7 @@ impl CompiledClip {
     }
 
     /// Numbers in one segment's row of the table.
-    fn row_len(&self) -> usize {
+    pub(crate) fn row_len(&self) -> usize {
         row_len(self.channels.len(), self.rotations.len())
     }
 
@@ -273,7 +273,7 @@ impl CompiledClip {
 
     /// The segment and local time for `t`, or `None` for the exact path.
     #[inline(always)]
-    fn locate(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
+    pub(crate) fn locate(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
         // Inside the range as before the folds: the context's segment, then the grid.
         if let Some(k) = self.segment_from_context(ctx, t) {
             return (Some((k, t)), Place::Inside);
@@ -403,10 +403,7 @@ impl CompiledClip {
                 } else {
                     let (hit, place) = self.locate_in_copy(&mut contexts[i], t);
                     (found[j], places[j]) = (hit.map(|(k, _)| k), place);
-                    exact_left |= self
-                        .folds
-                        .side(place)
-                        .is_some_and(|s| !s.exact.is_empty() || !s.exact_rotations.is_empty());
+                    exact_left |= self.folds.exact_at(place);
                     hit.map_or(t, |(_, local)| local)
                 };
                 match found[j] {
@@ -455,10 +452,8 @@ impl CompiledClip {
                 if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
                     self.exact_into(&self.exact, &self.exact_rotations, t, pose);
                 }
-                if let Some(side) = self.folds.side(place) {
-                    if !side.exact.is_empty() || !side.exact_rotations.is_empty() {
-                        self.exact_into(&side.exact, &side.exact_rotations, t, pose);
-                    }
+                if let (true, Some(side)) = (self.folds.exact_at(place), self.folds.side(place)) {
+                    self.exact_into(&side.exact, &side.exact_rotations, t, pose);
                 }
             }
             None => {
@@ -521,7 +516,7 @@ fn blend_pose(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
 
 /// The rotation tracks' blocks of a row (after the scalar channels) into `out`.
 #[inline(always)]
-fn rotation_blocks(blocks: &[f32], w: [f32; 3], out: &mut [f32]) {
+pub(crate) fn rotation_blocks(blocks: &[f32], w: [f32; 3], out: &mut [f32]) {
     if out.is_empty() {
         return;
     }
@@ -531,33 +526,6 @@ fn rotation_blocks(blocks: &[f32], w: [f32; 3], out: &mut [f32]) {
         .zip(out.chunks_mut(4 * ROTATION_BLOCK))
     {
         rotation_lanes::hermite_block(block, w, out, vector);
-    }
-}
-
-/// A layer's scalar values blended into `pose` as they are computed (no pose of their
-/// own): `a + weight (h - a)`, or `a + weight (h - r)` with a reference `r`; `h` has the
-/// bits [`hermite_value`] gives, so the result is the two-step blend's to the bit.
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend_over(row: &[f32], w: [f32; 3], weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
-    let n = pose.len();
-    let (p0, rest) = row[..4 * n].split_at(n);
-    let (dp, rest) = rest.split_at(n);
-    let (m0, m1) = rest.split_at(n);
-    let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
-    match reference {
-        None => {
-            for c in 0..n {
-                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
-                pose[c] += weight * (h - pose[c]);
-            }
-        }
-        Some(r) => {
-            let r = &r[..n];
-            for c in 0..n {
-                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
-                pose[c] += weight * (h - r[c]);
-            }
-        }
     }
 }
 
@@ -575,40 +543,6 @@ fn blend_row(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
 }
 
 impl CompiledClip {
-    /// For a mixer layer: this clip's scalar values at `t` blended into `pose` by `weight`
-    /// (over `reference` for an additive layer) in the pass that computes them, and its
-    /// rotation tracks into `own` (after the scalars). `None`, with nothing written, when
-    /// the time or a channel needs exact evaluation: the caller then takes a whole pose.
-    pub(crate) fn blend_scalars_at(
-        &self,
-        t: f64,
-        ctx: &mut CompiledInstance,
-        weight: f32,
-        reference: Option<&[f32]>,
-        pose: &mut [f32],
-        own: &mut [f32],
-    ) -> Option<()> {
-        if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
-            return None;
-        }
-        let (found, place) = self.locate(ctx, t);
-        let (k, local) = found?;
-        if self
-            .folds
-            .side(place)
-            .is_some_and(|s| !s.exact.is_empty() || !s.exact_rotations.is_empty())
-        {
-            return None;
-        }
-        let w = hermite_weights((local - self.knots[k]) * self.inv_len[k]);
-        let row_len = self.row_len();
-        let row = &self.table[k * row_len..(k + 1) * row_len];
-        let n = self.channels.len();
-        blend_over(row, w, weight, reference, &mut pose[..n]);
-        rotation_blocks(&row[4 * n..], w, &mut own[n..]);
-        Some(())
-    }
-
     /// The listed channels and tracks at `t`, exactly, into their places in `pose` (out of
     /// line: most poses have none).
     #[inline(never)]

@@ -21,7 +21,7 @@
 use std::sync::Arc;
 
 use crate::clip::mixer::{Blend, MixerError};
-use crate::runtime::compiled::{CompiledClip, CompiledInstance};
+use crate::runtime::compiled::{hermite_value, hermite_weights, rotation_blocks, CompiledClip, CompiledInstance};
 use crate::runtime::{Playback, PlaybackError};
 
 /// One layer: its clip, how it blends, its weight, mask and reference pose.
@@ -189,10 +189,7 @@ impl CompiledMixer {
                 continue;
             }
             if rest {
-                pose[..scalars].fill(0.0);
-                for q in pose[scalars..].chunks_exact_mut(4) {
-                    q.copy_from_slice(&[1.0, 0.0, 0.0, 0.0]);
-                }
+                rest_pose(scalars, pose);
                 rest = false;
             }
             let fused = match (&layer.mask, layer.blend) {
@@ -215,12 +212,17 @@ impl CompiledMixer {
             blend_layer(layer, own, scalars, pose);
         }
         if rest {
-            pose[..scalars].fill(0.0);
-            for q in pose[scalars..].chunks_exact_mut(4) {
-                q.copy_from_slice(&[1.0, 0.0, 0.0, 0.0]);
-            }
+            rest_pose(scalars, pose);
         }
         Ok(())
+    }
+}
+
+/// The pose layers start from: every value 0, every rotation the identity.
+fn rest_pose(scalars: usize, pose: &mut [f32]) {
+    pose[..scalars].fill(0.0);
+    for q in pose[scalars..].chunks_exact_mut(4) {
+        q.copy_from_slice(&[1.0, 0.0, 0.0, 0.0]);
     }
 }
 
@@ -315,6 +317,66 @@ fn rotation_blend(blend: Blend, a: [f32; 4], b: &[f32], r: &[f32], w: f32) -> [f
             let r_inverse = [r[0], -r[1], -r[2], -r[3]];
             let change = nlerp([1.0, 0.0, 0.0, 0.0], product(r_inverse, b), w);
             normalized(product(a, change))
+        }
+    }
+}
+
+/// The compiled clip's side of a layer: its values blended as the table gives them.
+impl CompiledClip {
+    /// For a mixer layer: this clip's scalar values at `t` blended into `pose` by `weight`
+    /// (over `reference` for an additive layer) in the pass that computes them, and its
+    /// rotation tracks into `own` (after the scalars). `None`, with nothing written, when
+    /// the time or a channel needs exact evaluation: the caller then takes a whole pose.
+    pub(crate) fn blend_scalars_at(
+        &self,
+        t: f64,
+        ctx: &mut CompiledInstance,
+        weight: f32,
+        reference: Option<&[f32]>,
+        pose: &mut [f32],
+        own: &mut [f32],
+    ) -> Option<()> {
+        if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
+            return None;
+        }
+        let (found, place) = self.locate(ctx, t);
+        let (k, local) = found?;
+        if self.folds.exact_at(place) {
+            return None;
+        }
+        let w = hermite_weights((local - self.knots[k]) * self.inv_len[k]);
+        let row_len = self.row_len();
+        let row = &self.table[k * row_len..(k + 1) * row_len];
+        let n = self.channels.len();
+        blend_over(row, w, weight, reference, &mut pose[..n]);
+        rotation_blocks(&row[4 * n..], w, &mut own[n..]);
+        Some(())
+    }
+}
+
+/// A layer's scalar values blended into `pose` as they are computed (no pose of their
+/// own): `a + weight (h - a)`, or `a + weight (h - r)` with a reference `r`; `h` has the
+/// bits [`hermite_value`] gives, so the result is the two-step blend's to the bit.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn blend_over(row: &[f32], w: [f32; 3], weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
+    let n = pose.len();
+    let (p0, rest) = row[..4 * n].split_at(n);
+    let (dp, rest) = rest.split_at(n);
+    let (m0, m1) = rest.split_at(n);
+    let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
+    match reference {
+        None => {
+            for c in 0..n {
+                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
+                pose[c] += weight * (h - pose[c]);
+            }
+        }
+        Some(r) => {
+            let r = &r[..n];
+            for c in 0..n {
+                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
+                pose[c] += weight * (h - r[c]);
+            }
         }
     }
 }

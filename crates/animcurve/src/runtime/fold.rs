@@ -114,6 +114,13 @@ impl Folds {
         }
     }
 
+    /// Whether a time at `place` leaves channels or tracks to exact evaluation.
+    #[inline(always)]
+    pub(crate) fn exact_at(&self, place: Place) -> bool {
+        self.side(place)
+            .is_some_and(|s| !s.exact.is_empty() || !s.exact_rotations.is_empty())
+    }
+
     /// The side a place's exact channels come from.
     pub(crate) fn side(&self, place: Place) -> Option<&SideFold> {
         match place {
