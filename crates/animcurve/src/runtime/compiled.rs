@@ -274,12 +274,13 @@ impl CompiledClip {
     /// The segment and local time for `t`, or `None` for the exact path.
     #[inline(always)]
     pub(crate) fn locate(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
-        // Inside the range as before the folds: the context's segment, then the grid.
-        if let Some(k) = self.segment_from_context(ctx, t) {
-            return (Some((k, t)), Place::Inside);
-        }
+        // Inside the range as before the folds: the context's segment, then the grid. (A
+        // time outside skips the context's probes, which would all miss.)
         if self.inside(t) {
-            return (self.segment_from_grid(ctx, t).map(|k| (k, t)), Place::Inside);
+            let k = self
+                .segment_from_context(ctx, t)
+                .or_else(|| self.segment_from_grid(ctx, t));
+            return (k.map(|k| (k, t)), Place::Inside);
         }
         self.locate_in_copy(ctx, t)
     }

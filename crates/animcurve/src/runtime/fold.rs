@@ -96,6 +96,8 @@ pub(crate) struct Folds {
     b: f64,
     period: f64,
     inv_period: f64,
+    /// `|a| + |b|`, for [`slack`](Self::slack).
+    ends_size: f64,
 }
 
 impl Folds {
@@ -111,6 +113,7 @@ impl Folds {
             b,
             period,
             inv_period: if usable { 1.0 / period } else { 0.0 },
+            ends_size: a.abs() + b.abs(),
         }
     }
 
@@ -179,6 +182,6 @@ impl Folds {
     /// time 0 of a range far from it).
     #[inline(always)]
     pub(crate) fn slack(&self, t: f64) -> f64 {
-        SLACK_ULPS * f64::EPSILON * (t.abs() + self.a.abs() + self.b.abs())
+        SLACK_ULPS * f64::EPSILON * (t.abs() + self.ends_size)
     }
 }
