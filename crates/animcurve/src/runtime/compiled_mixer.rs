@@ -15,8 +15,10 @@
 //!   the nlerp from the identity toward `r^-1 b` (shorter arc) by `w`; `r` the layer's
 //!   reference pose (its clip at the range start unless set).
 //!
-//! Each of those is a few `f32` operations a column after the layer's own pose, so two
-//! layers cost about two poses (`docs/benchmarks.md`).
+//! Each of those is a few `f32` operations a column, done in the pass that computes the
+//! layer's values (and, for the usual stack of a full bottom layer and one layer over it,
+//! in one pass over both rows), so two layers cost less than two poses
+//! (`docs/benchmarks.md`).
 
 use std::sync::Arc;
 
@@ -175,6 +177,9 @@ impl CompiledMixer {
         PlaybackError::check("the layer times", self.layers.len(), times.len())?;
         PlaybackError::check("the layer instances", self.layers.len(), instances.len())?;
         PlaybackError::check("the pose", self.columns(), pose.len())?;
+        if let Some(()) = two_layers_at(self, times, instances, pose) {
+            return Ok(());
+        }
         let scalars = self.scalars;
         let mut rest = true;
         for ((layer, &t), instance) in self.layers.iter().zip(times).zip(instances.iter_mut()) {
@@ -336,6 +341,16 @@ impl CompiledClip {
         pose: &mut [f32],
         own: &mut [f32],
     ) -> Option<()> {
+        let (row, w) = self.table_row_at(t, ctx)?;
+        let n = self.channels.len();
+        blend_over(row, w, weight, reference, &mut pose[..n]);
+        rotation_blocks(&row[4 * n..], w, &mut own[n..]);
+        Some(())
+    }
+
+    /// The table row and Hermite weights that play `t` whole (every channel and track from
+    /// the table), moving `ctx` there; `None` when anything needs exact evaluation.
+    fn table_row_at(&self, t: f64, ctx: &mut CompiledInstance) -> Option<(&[f32], [f32; 3])> {
         if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
             return None;
         }
@@ -346,11 +361,80 @@ impl CompiledClip {
         }
         let w = hermite_weights((local - self.knots[k]) * self.inv_len[k]);
         let row_len = self.row_len();
-        let row = &self.table[k * row_len..(k + 1) * row_len];
-        let n = self.channels.len();
-        blend_over(row, w, weight, reference, &mut pose[..n]);
-        rotation_blocks(&row[4 * n..], w, &mut own[n..]);
-        Some(())
+        Some((&self.table[k * row_len..(k + 1) * row_len], w))
+    }
+}
+
+/// The stack most blends are (a bottom layer in full, one unmasked layer over it) in one
+/// pass over both rows: the values as the two passes give them, to the bit, without the
+/// bottom layer's pose being written and read back. `None` when it is not that stack or
+/// a layer needs exact evaluation (nothing written to `pose` then).
+fn two_layers_at(
+    mixer: &mut CompiledMixer,
+    times: &[f64],
+    instances: &mut [CompiledInstance],
+    pose: &mut [f32],
+) -> Option<()> {
+    let [bottom, top] = &mixer.layers[..] else {
+        return None;
+    };
+    let full = |l: &CompiledLayer| l.weight >= 1.0 && l.mask.is_none() && l.blend == Blend::Override;
+    if !full(bottom) || full(top) || top.mask.is_some() || top.weight <= 0.0 {
+        return None;
+    }
+    let (first, second) = instances.split_at_mut(1);
+    let (row_a, w_a) = bottom.clip.table_row_at(times[0], &mut first[0])?;
+    let (row_b, w_b) = top.clip.table_row_at(times[1], &mut second[0])?;
+    let n = mixer.scalars;
+    let reference = (top.blend == Blend::Additive).then(|| &top.reference[..n]);
+    blend_two(row_a, w_a, row_b, w_b, top.weight, reference, &mut pose[..n]);
+    if mixer.rotations > 0 {
+        rotation_blocks(&row_a[4 * n..], w_a, &mut pose[n..]);
+        rotation_blocks(&row_b[4 * n..], w_b, &mut mixer.scratch[n..]);
+        blend_rotations(top, &mixer.scratch, n, pose);
+    }
+    Some(())
+}
+
+/// A row's `p0`, `p1 - p0`, `m0`, `m1` for its first `n` channels, each `n` long.
+#[inline(always)]
+fn hermite_parts(row: &[f32], n: usize) -> [&[f32]; 4] {
+    let (p0, rest) = row[..4 * n].split_at(n);
+    let (dp, rest) = rest.split_at(n);
+    let (m0, m1) = rest.split_at(n);
+    [&p0[..n], &dp[..n], &m0[..n], &m1[..n]]
+}
+
+/// [`blend_over`] with the pose below being another row's values (`a + weight (b - a)`,
+/// or `a + weight (b - r)`): the same operations, one pass.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn blend_two(
+    a: &[f32],
+    w_a: [f32; 3],
+    b: &[f32],
+    w_b: [f32; 3],
+    weight: f32,
+    reference: Option<&[f32]>,
+    pose: &mut [f32],
+) {
+    let n = pose.len();
+    let ([a0, a1, a2, a3], [b0, b1, b2, b3]) = (hermite_parts(a, n), hermite_parts(b, n));
+    match reference {
+        None => {
+            for c in 0..n {
+                let ha = hermite_value(a0[c], a1[c], a2[c], a3[c], w_a);
+                let hb = hermite_value(b0[c], b1[c], b2[c], b3[c], w_b);
+                pose[c] = ha + weight * (hb - ha);
+            }
+        }
+        Some(r) => {
+            let r = &r[..n];
+            for c in 0..n {
+                let ha = hermite_value(a0[c], a1[c], a2[c], a3[c], w_a);
+                let hb = hermite_value(b0[c], b1[c], b2[c], b3[c], w_b);
+                pose[c] = ha + weight * (hb - r[c]);
+            }
+        }
     }
 }
 
@@ -360,10 +444,7 @@ impl CompiledClip {
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend_over(row: &[f32], w: [f32; 3], weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
     let n = pose.len();
-    let (p0, rest) = row[..4 * n].split_at(n);
-    let (dp, rest) = rest.split_at(n);
-    let (m0, m1) = rest.split_at(n);
-    let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
+    let [p0, dp, m0, m1] = hermite_parts(row, n);
     match reference {
         None => {
             for c in 0..n {
