@@ -35,7 +35,7 @@ impl CompiledMixer {
     #[new]
     fn new(layout: &CompiledClip) -> CompiledMixer {
         CompiledMixer {
-            inner: RsCompiledMixer::new(layout.inner.len(), layout.inner.rotation_count()),
+            inner: RsCompiledMixer::new(&layout.inner),
             instances: Vec::new(),
         }
     }

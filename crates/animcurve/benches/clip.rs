@@ -216,7 +216,7 @@ fn bench_mixer(c: &mut Criterion) {
     let compiled = Arc::new(CompiledClip::compile(&clip));
     let mut compiled_mixers: Vec<CompiledMixer> = (0..PLAYERS)
         .map(|_| {
-            let mut m = CompiledMixer::new(compiled.len(), 0);
+            let mut m = CompiledMixer::new(&compiled);
             m.add_layer(compiled.clone(), Blend::Override).unwrap();
             m.add_layer(compiled.clone(), Blend::Override).unwrap();
             m.set_weight(1, 0.4).unwrap();

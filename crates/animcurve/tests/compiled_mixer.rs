@@ -64,7 +64,7 @@ proptest! {
         reference in 0.0f64..2.0,
     ) {
         let (a, b) = (Arc::new(CompiledClip::compile(&clip(0.1))), Arc::new(CompiledClip::compile(&clip(0.9))));
-        let mut mixer = CompiledMixer::new(3, 2);
+        let mut mixer = CompiledMixer::new(&a);
         mixer.add_layer(a.clone(), Blend::Override).unwrap();
         let blend = if additive { Blend::Additive } else { Blend::Override };
         mixer.add_layer(b.clone(), blend).unwrap();
@@ -113,7 +113,7 @@ proptest! {
     ) {
         let clips = [Arc::new(clip(0.2)), Arc::new(clip(1.3))];
         let blend = if additive { Blend::Additive } else { Blend::Override };
-        let mut compiled = CompiledMixer::new(3, 2);
+        let mut compiled = CompiledMixer::new(&CompiledClip::compile(&clips[0]));
         let mut exact = Mixer::new(&clips[0]).with_rotation_blend(RotationBlend::Nlerp);
         for (k, (clip, time)) in clips.iter().zip([t.0, t.1]).enumerate() {
             let how = if k == 0 { Blend::Override } else { blend };
@@ -145,7 +145,7 @@ proptest! {
 
 #[test]
 fn a_mixer_refuses_what_does_not_fit() {
-    let mut mixer = CompiledMixer::new(3, 2);
+    let mut mixer = CompiledMixer::new(&CompiledClip::compile(&clip(0.0)));
     let mut other = Clip::new((0.0, 1.0));
     other
         .push("x", Channel::from_keys([Key::new(0.0, 1.0)]).unwrap())

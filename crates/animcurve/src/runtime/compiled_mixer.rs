@@ -62,13 +62,15 @@ fn unit_weight(what: &'static str, weight: f64) -> Result<f32, MixerError> {
 }
 
 impl CompiledMixer {
-    /// An empty stack for poses of `scalars` channels and `rotations` tracks.
-    pub fn new(scalars: usize, rotations: usize) -> CompiledMixer {
+    /// An empty stack for poses laid out as `layout`'s (its channels, then its rotation
+    /// tracks); every layer's clip must have that layout.
+    pub fn new(layout: &CompiledClip) -> CompiledMixer {
+        let (scalars, rotations) = (layout.len(), layout.rotation_count());
         CompiledMixer {
             scalars,
             rotations,
             layers: Vec::new(),
-            scratch: vec![0.0; scalars + 4 * rotations],
+            scratch: vec![0.0; layout.columns()],
         }
     }
 
