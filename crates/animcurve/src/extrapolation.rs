@@ -386,6 +386,8 @@ impl CopyCache {
         let q = self.q as f64;
         let (hi, lo) = if self.q == 0 {
             (0.0, 0.0)
+        } else if self.q < 1 << 26 {
+            two_product_short(q, period)
         } else {
             two_product(q, period)
         };
@@ -592,6 +594,18 @@ fn two_product(a: f64, b: f64) -> (f64, f64) {
     let (bh, bl) = split(b);
     let err = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
     (p, err)
+}
+
+/// [`two_product`] for a whole `a` below 2^26, which its split leaves whole (`ah = a`,
+/// `al = 0`): the terms with `al` vanish, so the same product and error in fewer steps.
+#[inline(always)]
+fn two_product_short(a: f64, b: f64) -> (f64, f64) {
+    const SPLIT: f64 = 134217729.0; // 2^27 + 1
+    let p = a * b;
+    let c = SPLIT * b;
+    let bh = c - (c - b);
+    let bl = b - bh;
+    (p, (a * bh - p) + a * bl)
 }
 
 /// `T0 + pos`, exact at both ends and never outside the range.

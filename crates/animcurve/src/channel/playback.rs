@@ -61,13 +61,26 @@ impl Channel {
     fn copy_value(&self, place: CopyPlace, cursor: &mut Cursor) -> f64 {
         let local = place.local;
         let c = cursor.key as usize;
-        // The cursor's span first, as in-range play does (a mirrored copy asks for left
-        // limits, which inside a span are its values).
-        let inside = c + 1 < self.keys.len() && {
-            let (start, end) = (self.times[c], self.times[c + 1]);
-            local < end && if place.mirrored { start < local } else { start <= local }
+        // The cursor's span first, then the next and the one before (a copy played forwards,
+        // backwards, or mirrored, where local time runs back), as in-range play does (a
+        // mirrored copy asks for left limits, which inside a span are its values).
+        let holds = |c: usize| {
+            c + 1 < self.keys.len() && {
+                let (start, end) = (self.times[c], self.times[c + 1]);
+                local < end && if place.mirrored { start < local } else { start <= local }
+            }
         };
-        let v = if inside {
+        let span = if holds(c) {
+            Some(c)
+        } else if holds(c + 1) {
+            Some(c + 1)
+        } else if c > 0 && holds(c - 1) {
+            Some(c - 1)
+        } else {
+            None
+        };
+        let v = if let Some(c) = span {
+            cursor.key = c as u32;
             let x = local - self.times[c];
             if x == 0.0 {
                 self.spans[c].d
