@@ -3,7 +3,6 @@
 
 use std::sync::Arc;
 
-use animcurve::clip::mixer::Blend;
 use animcurve::compiled::CompiledInstance;
 use animcurve::compiled_mixer::CompiledMixer as RsCompiledMixer;
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
@@ -11,6 +10,7 @@ use pyo3::prelude::*;
 
 use crate::clips::CompiledClip;
 use crate::errors::err;
+use crate::players::blend_word;
 
 /// Layers of compiled clips over one instance (override and additive, weights, masks,
 /// reference poses; rotations by nlerp), blended in float32.
@@ -18,14 +18,6 @@ use crate::errors::err;
 pub(crate) struct CompiledMixer {
     inner: RsCompiledMixer,
     instances: Vec<CompiledInstance>,
-}
-
-fn blend_of(word: &str) -> PyResult<Blend> {
-    match word {
-        "override" => Ok(Blend::Override),
-        "additive" => Ok(Blend::Additive),
-        other => Err(err(format!("blend: expected override or additive, found '{other}'"))),
-    }
 }
 
 #[pymethods]
@@ -44,7 +36,7 @@ impl CompiledMixer {
     fn add_layer(&mut self, clip: &CompiledClip, blend: &str) -> PyResult<usize> {
         let i = self
             .inner
-            .add_layer(Arc::new(clip.inner.clone()), blend_of(blend)?)
+            .add_layer(Arc::new(clip.inner.clone()), blend_word(blend)?)
             .map_err(err)?;
         self.instances = self.inner.instances();
         Ok(i)

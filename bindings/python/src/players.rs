@@ -22,6 +22,15 @@ fn word_err(what: &str, expected: &str, found: &str) -> PyErr {
 /// millions).
 const EVENT_LIMIT: u64 = 1_000_000;
 
+/// A layer's blend from its word, for both mixers.
+pub(crate) fn blend_word(word: &str) -> PyResult<Blend> {
+    match word {
+        "override" => Ok(Blend::Override),
+        "additive" => Ok(Blend::Additive),
+        other => Err(word_err("blend", "override or additive", other)),
+    }
+}
+
 fn play_mode(mode: &str) -> PyResult<PlayMode> {
     match mode {
         "once" => Ok(PlayMode::Once),
@@ -217,12 +226,7 @@ impl Mixer {
     /// Add a layer playing a copy of `player` ("override" or "additive"); its index.
     #[pyo3(signature = (player, blend = "override"))]
     fn add_layer(&mut self, player: &Player, blend: &str) -> PyResult<usize> {
-        let blend = match blend {
-            "override" => Blend::Override,
-            "additive" => Blend::Additive,
-            other => return Err(word_err("blend", "override or additive", other)),
-        };
-        Ok(self.inner.add_layer(player.inner.clone(), blend))
+        Ok(self.inner.add_layer(player.inner.clone(), blend_word(blend)?))
     }
     fn set_weight(&mut self, layer: usize, weight: f64) -> PyResult<()> {
         self.inner.set_weight(layer, weight).map_err(err)

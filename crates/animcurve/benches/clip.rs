@@ -18,7 +18,7 @@ const PLAYERS: usize = 1000;
 const FRAMES: usize = 30;
 
 mod common;
-use common::{frame_sets, timed, Lcg};
+use common::{frame_sets, frame_sets_by, timed, Lcg};
 
 /// Like wasp_walk.anim: a third of the channels hold one key, the rest 5 to 9 smooth keys
 /// over a 4 s cycle.
@@ -287,26 +287,14 @@ fn bench_compiled_loops(c: &mut Criterion) {
                 animcurve::PlayMode::PingPong
             };
             // The same positions either way: ten copies on, folded by a player or not.
-            let sets: Vec<Vec<Vec<f64>>> = (0..8)
-                .map(|set| {
-                    (0..FRAMES)
-                        .map(|f| {
-                            let frame = (set * FRAMES + f) as f64;
-                            start
-                                .iter()
-                                .map(|&s| {
-                                    let t = 40.0 + s + direction * frame / 60.0;
-                                    if folded {
-                                        animcurve::play_time(mode, clip.range(), t)
-                                    } else {
-                                        t
-                                    }
-                                })
-                                .collect()
-                        })
-                        .collect()
-                })
-                .collect();
+            let sets = frame_sets_by(&start, FRAMES, |s, frame| {
+                let t = 40.0 + s + direction * frame / 60.0;
+                if folded {
+                    animcurve::play_time(mode, clip.range(), t)
+                } else {
+                    t
+                }
+            });
             group.bench_function(format!("{name}/{play}/batch"), |bench| {
                 bench.iter_custom(|iters| {
                     let play = |ts: &[f64], ctx: &mut [CompiledInstance], out: &mut [f32]| {

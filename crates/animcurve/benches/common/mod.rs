@@ -31,22 +31,25 @@ pub fn frame_sets(start: &[f64], range: (f64, f64), order: &str, frames: usize) 
     use animcurve::{play_time, PlayMode};
     let mut r = Lcg(17);
     let length = range.1 - range.0;
+    frame_sets_by(start, frames, |s, frame| {
+        let position = if order == "sequential" {
+            s + frame / 60.0
+        } else {
+            range.0 + r.unit() * length
+        };
+        play_time(PlayMode::Loop, range, position)
+    })
+}
+
+/// Frame sets with each instance's time at a frame given by `time(its start, frame index)`.
+#[allow(dead_code)] // each bench uses its own part
+pub fn frame_sets_by(start: &[f64], frames: usize, mut time: impl FnMut(f64, f64) -> f64) -> Vec<Vec<Vec<f64>>> {
     (0..FRAME_SETS)
         .map(|set| {
             (0..frames)
                 .map(|f| {
                     let frame = (set * frames + f) as f64;
-                    start
-                        .iter()
-                        .map(|&s| {
-                            let position = if order == "sequential" {
-                                s + frame / 60.0
-                            } else {
-                                range.0 + r.unit() * length
-                            };
-                            play_time(PlayMode::Loop, range, position)
-                        })
-                        .collect()
+                    start.iter().map(|&s| time(s, frame)).collect()
                 })
                 .collect()
         })

@@ -129,7 +129,7 @@ fn smooth_step() -> Channel {
     .expect("two ordered keys")
 }
 
-fn finite(what: &'static str, expected: &'static str, x: f64, ok: bool) -> Result<f64, MixerError> {
+pub(crate) fn finite(what: &'static str, expected: &'static str, x: f64, ok: bool) -> Result<f64, MixerError> {
     if x.is_finite() && ok {
         Ok(x)
     } else {
@@ -139,6 +139,11 @@ fn finite(what: &'static str, expected: &'static str, x: f64, ok: bool) -> Resul
             found: x,
         })
     }
+}
+
+/// `x` as a weight: a finite number from 0 to 1 (both mixers' weights, targets and masks).
+pub(crate) fn unit_weight(what: &'static str, x: f64) -> Result<f64, MixerError> {
+    finite(what, "a number from 0 to 1", x, (0.0..=1.0).contains(&x))
 }
 
 /// `a` turned toward `b` by `w` on the shorter arc.
@@ -227,12 +232,7 @@ impl Mixer {
 
     /// Set layer `i`'s weight (0 to 1), ending any fade on it.
     pub fn set_weight(&mut self, i: usize, weight: f64) -> Result<(), MixerError> {
-        let w = finite(
-            "a layer weight",
-            "a number from 0 to 1",
-            weight,
-            (0.0..=1.0).contains(&weight),
-        )?;
+        let w = unit_weight("a layer weight", weight)?;
         let layer = self.layer(i)?;
         layer.weight = w;
         layer.fade = None;
@@ -264,12 +264,7 @@ impl Mixer {
     /// Fade layer `i`'s weight to `to` over `duration` seconds of mixer time along the ease
     /// curve (a zero duration sets it at once).
     pub fn fade(&mut self, i: usize, to: f64, duration: f64) -> Result<(), MixerError> {
-        let to = finite(
-            "a fade's target weight",
-            "a number from 0 to 1",
-            to,
-            (0.0..=1.0).contains(&to),
-        )?;
+        let to = unit_weight("a fade's target weight", to)?;
         let duration = finite(
             "a fade's duration",
             "a finite number of seconds >= 0",

@@ -260,20 +260,13 @@ impl CompiledClip {
     /// rest are evaluated exactly there. No fold when nothing would fold.
     fn plan_fold(&self, side: usize) -> SideFold {
         let range = Some(self.range);
-        let mut votes: Vec<(FoldMode, bool)> = Vec::new(); // (mode, is a scalar channel)
-        let mut holds = 0;
-        let mut wants = |key_range: Option<(f64, f64)>, modes: (Extrapolation, Extrapolation)| -> Option<FoldMode> {
+        // The mode a channel's side asks for; `None` for one that holds a single value.
+        let wants = |key_range: Option<(f64, f64)>, modes: (Extrapolation, Extrapolation)| -> Option<FoldMode> {
             let mode = if side == 0 { modes.0 } else { modes.1 };
             let linear = modes.0 == Extrapolation::Linear || modes.1 == Extrapolation::Linear;
             match key_range {
-                None => {
-                    holds += 1;
-                    None
-                }
-                Some((t0, t1)) if t0 == t1 && !linear => {
-                    holds += 1;
-                    None
-                }
+                None => None,
+                Some((t0, t1)) if t0 == t1 && !linear => None,
                 k if k == range => Some(FoldMode::of(mode)),
                 _ => Some(FoldMode::None),
             }
@@ -294,12 +287,13 @@ impl CompiledClip {
                 (r, wants(key_range, track.extrapolation()))
             })
             .collect();
-        votes.extend(scalars.iter().filter_map(|(_, m)| *m).map(|m| (m, true)));
-        votes.extend(tracks.iter().filter_map(|(_, m)| *m).map(|m| (m, false)));
-        let count = |mode: FoldMode| votes.iter().filter(|(m, _)| *m == mode).count();
+        let wanted = || scalars.iter().chain(&tracks).map(|(_, m)| *m);
+        let count = |mode: FoldMode| wanted().filter(|&m| m == Some(mode)).count();
         let (cycle, bounce) = (count(FoldMode::Cycle), count(FoldMode::Bounce));
         // Fold when something repeats the range, or when everything holds one value.
-        if cycle + bounce == 0 && (holds == 0 || !votes.is_empty()) {
+        let holds = wanted().filter(Option::is_none).count();
+        let moves = wanted().count() - holds;
+        if cycle + bounce == 0 && (holds == 0 || moves > 0) {
             return SideFold::default();
         }
         let mode = if bounce > cycle {

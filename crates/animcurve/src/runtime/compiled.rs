@@ -453,7 +453,7 @@ impl CompiledClip {
                 if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
                     self.exact_into(&self.exact, &self.exact_rotations, t, pose);
                 }
-                if let (true, Some(side)) = (self.folds.exact_at(place), self.folds.side(place)) {
+                if let Some(side) = self.folds.side(place).filter(|s| s.has_exact()) {
                     self.exact_into(&side.exact, &side.exact_rotations, t, pose);
                 }
             }

@@ -22,7 +22,9 @@
 
 use std::sync::Arc;
 
-use crate::clip::mixer::{Blend, MixerError};
+use glam::Quat;
+
+use crate::clip::mixer::{finite, unit_weight, Blend, MixerError};
 use crate::runtime::compiled::{hermite_value, hermite_weights, rotation_blocks, CompiledClip, CompiledInstance};
 use crate::runtime::{Playback, PlaybackError};
 
@@ -37,6 +39,13 @@ struct CompiledLayer {
     reference: Vec<f32>,
 }
 
+impl CompiledLayer {
+    /// An unmasked override at weight 1: it replaces everything below it.
+    fn is_full(&self) -> bool {
+        self.weight >= 1.0 && self.mask.is_none() && self.blend == Blend::Override
+    }
+}
+
 /// A stack of compiled layers over one instance (see the module notes). Cloning one per
 /// instance shares the clips.
 #[derive(Clone, Debug)]
@@ -46,19 +55,6 @@ pub struct CompiledMixer {
     layers: Vec<CompiledLayer>,
     /// The layer's own pose, reused each call.
     scratch: Vec<f32>,
-}
-
-/// `weight` checked to be a finite number in `[0, 1]`.
-fn unit_weight(what: &'static str, weight: f64) -> Result<f32, MixerError> {
-    if weight.is_finite() && (0.0..=1.0).contains(&weight) {
-        Ok(weight as f32)
-    } else {
-        Err(MixerError::Bad {
-            what,
-            expected: "a number from 0 to 1",
-            found: weight,
-        })
-    }
 }
 
 impl CompiledMixer {
@@ -118,7 +114,7 @@ impl CompiledMixer {
 
     /// Layer `i`'s weight, 0 to 1.
     pub fn set_weight(&mut self, i: usize, weight: f64) -> Result<(), MixerError> {
-        let weight = unit_weight("a layer weight", weight)?;
+        let weight = unit_weight("a layer weight", weight)? as f32;
         self.layer(i)?.weight = weight;
         Ok(())
     }
@@ -139,10 +135,10 @@ impl CompiledMixer {
         }
         let mut mask = Vec::with_capacity(n + 4 * r);
         for &f in scalars {
-            mask.push(unit_weight("a mask factor", f)?);
+            mask.push(unit_weight("a mask factor", f)? as f32);
         }
         for &f in rotations {
-            mask.extend([unit_weight("a mask factor", f)?; 4]);
+            mask.extend([unit_weight("a mask factor", f)? as f32; 4]);
         }
         self.layer(i)?.mask = Some(mask);
         Ok(())
@@ -150,13 +146,7 @@ impl CompiledMixer {
 
     /// Layer `i`'s reference pose for additive blending: its clip at time `t`.
     pub fn set_reference_time(&mut self, i: usize, t: f64) -> Result<(), MixerError> {
-        if !t.is_finite() {
-            return Err(MixerError::Bad {
-                what: "a reference time",
-                expected: "a finite number",
-                found: t,
-            });
-        }
+        let t = finite("a reference time", "a finite number of seconds", t, true)?;
         let layer = self.layer(i)?;
         let clip = layer.clip.clone();
         clip.pose_at(t, &mut clip.instance(), &mut layer.reference)
@@ -179,7 +169,7 @@ impl CompiledMixer {
         PlaybackError::check("the layer times", self.layers.len(), times.len())?;
         PlaybackError::check("the layer instances", self.layers.len(), instances.len())?;
         PlaybackError::check("the pose", self.columns(), pose.len())?;
-        if let Some(()) = two_layers_at(self, times, instances, pose) {
+        if let Some(()) = self.two_layers_at(times, instances, pose) {
             return Ok(());
         }
         let scalars = self.scalars;
@@ -188,8 +178,7 @@ impl CompiledMixer {
             if layer.weight <= 0.0 {
                 continue;
             }
-            let full = layer.weight >= 1.0 && layer.mask.is_none() && layer.blend == Blend::Override;
-            if full {
+            if layer.is_full() {
                 // Everything below is replaced: the layer's pose straight into the output.
                 layer.clip.pose_at(t, instance, pose)?;
                 rest = false;
@@ -233,28 +222,14 @@ fn rest_pose(scalars: usize, pose: &mut [f32]) {
     }
 }
 
-/// One layer's pose `own` into `pose` (see the module notes).
+/// One layer's pose `own` into `pose` (see the module notes): the path of masked layers
+/// and of layers with exactly evaluated channels (the others blend in the pass that
+/// computes them).
 fn blend_layer(layer: &CompiledLayer, own: &[f32], scalars: usize, pose: &mut [f32]) {
-    let w = layer.weight;
-    let values = &mut pose[..scalars];
     let (own_values, ref_values) = (&own[..scalars], &layer.reference[..scalars]);
-    match (&layer.mask, layer.blend) {
-        (None, Blend::Override) => {
-            for (a, &b) in values.iter_mut().zip(own_values) {
-                *a += w * (b - *a);
-            }
-        }
-        (None, Blend::Additive) => {
-            for ((a, &b), &r) in values.iter_mut().zip(own_values).zip(ref_values) {
-                *a += w * (b - r);
-            }
-        }
-        (Some(mask), blend) => {
-            for (c, a) in values.iter_mut().enumerate() {
-                let wc = w * mask[c];
-                *a = value_blend(blend, *a, own_values[c], ref_values[c], wc);
-            }
-        }
+    for (c, a) in pose[..scalars].iter_mut().enumerate() {
+        let wc = layer.mask.as_ref().map_or(layer.weight, |m| layer.weight * m[c]);
+        *a = value_blend(layer.blend, *a, own_values[c], ref_values[c], wc);
     }
     blend_rotations(layer, own, scalars, pose);
 }
@@ -273,8 +248,8 @@ fn blend_rotations(layer: &CompiledLayer, own: &[f32], scalars: usize, pose: &mu
     {
         let wk = mask.map_or(w, |m| w * m[4 * k]);
         if wk > 0.0 {
-            let out = rotation_blend(layer.blend, [a[0], a[1], a[2], a[3]], b, r, wk);
-            a.copy_from_slice(&out);
+            let out = rotation_blend(layer.blend, quat(a), quat(b), quat(r), wk);
+            a.copy_from_slice(&wxyz(out));
         }
     }
 }
@@ -289,42 +264,27 @@ fn value_blend(blend: Blend, a: f32, b: f32, r: f32, w: f32) -> f32 {
     }
 }
 
-/// `q` at unit length (`w x y z`).
-fn normalized(q: [f32; 4]) -> [f32; 4] {
-    let n = (q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]).sqrt();
-    q.map(|c| c / n)
+/// A pose's `w x y z` as a quaternion, and back.
+fn quat(q: &[f32]) -> Quat {
+    Quat::from_xyzw(q[1], q[2], q[3], q[0])
 }
 
-/// `p q`, both `w x y z`.
-fn product(p: [f32; 4], q: [f32; 4]) -> [f32; 4] {
-    let [pw, px, py, pz] = p;
-    let [qw, qx, qy, qz] = q;
-    [
-        pw * qw - px * qx - py * qy - pz * qz,
-        pw * qx + px * qw + py * qz - pz * qy,
-        pw * qy - px * qz + py * qw + pz * qx,
-        pw * qz + px * qy - py * qx + pz * qw,
-    ]
+fn wxyz(q: Quat) -> [f32; 4] {
+    [q.w, q.x, q.y, q.z]
 }
 
 /// The nlerp from `a` toward `b` (taken in `a`'s hemisphere) by `w`.
-fn nlerp(a: [f32; 4], b: [f32; 4], w: f32) -> [f32; 4] {
-    let dot: f32 = (0..4).map(|i| a[i] * b[i]).sum();
-    let b = if dot < 0.0 { b.map(|c| -c) } else { b };
-    normalized([0, 1, 2, 3].map(|i| a[i] + w * (b[i] - a[i])))
+fn nlerp(a: Quat, b: Quat, w: f32) -> Quat {
+    let b = if a.dot(b) < 0.0 { -b } else { b };
+    (a + (b - a) * w).normalize()
 }
 
 /// One rotation through a layer at weight `w`.
-fn rotation_blend(blend: Blend, a: [f32; 4], b: &[f32], r: &[f32], w: f32) -> [f32; 4] {
-    let b = [b[0], b[1], b[2], b[3]];
+fn rotation_blend(blend: Blend, a: Quat, b: Quat, r: Quat, w: f32) -> Quat {
     match blend {
         Blend::Override if w >= 1.0 => b,
         Blend::Override => nlerp(a, b, w),
-        Blend::Additive => {
-            let r_inverse = [r[0], -r[1], -r[2], -r[3]];
-            let change = nlerp([1.0, 0.0, 0.0, 0.0], product(r_inverse, b), w);
-            normalized(product(a, change))
-        }
+        Blend::Additive => (a * nlerp(Quat::IDENTITY, r.conjugate() * b, w)).normalize(),
     }
 }
 
@@ -367,35 +327,31 @@ impl CompiledClip {
     }
 }
 
-/// The stack most blends are (a bottom layer in full, one unmasked layer over it) in one
-/// pass over both rows: the values as the two passes give them, to the bit, without the
-/// bottom layer's pose being written and read back. `None` when it is not that stack or
-/// a layer needs exact evaluation (nothing written to `pose` then).
-fn two_layers_at(
-    mixer: &mut CompiledMixer,
-    times: &[f64],
-    instances: &mut [CompiledInstance],
-    pose: &mut [f32],
-) -> Option<()> {
-    let [bottom, top] = &mixer.layers[..] else {
-        return None;
-    };
-    let full = |l: &CompiledLayer| l.weight >= 1.0 && l.mask.is_none() && l.blend == Blend::Override;
-    if !full(bottom) || full(top) || top.mask.is_some() || top.weight <= 0.0 {
-        return None;
+impl CompiledMixer {
+    /// The stack most blends are (a bottom layer in full, one unmasked layer over it) in
+    /// one pass over both rows: the values as the two passes give them, to the bit,
+    /// without the bottom layer's pose being written and read back. `None` when it is not
+    /// that stack or a layer needs exact evaluation (nothing written to `pose` then).
+    fn two_layers_at(&mut self, times: &[f64], instances: &mut [CompiledInstance], pose: &mut [f32]) -> Option<()> {
+        let [bottom, top] = &self.layers[..] else {
+            return None;
+        };
+        if !bottom.is_full() || top.is_full() || top.mask.is_some() || top.weight <= 0.0 {
+            return None;
+        }
+        let (first, second) = instances.split_at_mut(1);
+        let (row_a, w_a) = bottom.clip.table_row_at(times[0], &mut first[0])?;
+        let (row_b, w_b) = top.clip.table_row_at(times[1], &mut second[0])?;
+        let n = self.scalars;
+        let reference = (top.blend == Blend::Additive).then(|| &top.reference[..n]);
+        blend_two(row_a, w_a, row_b, w_b, top.weight, reference, &mut pose[..n]);
+        if self.rotations > 0 {
+            rotation_blocks(&row_a[4 * n..], w_a, &mut pose[n..]);
+            rotation_blocks(&row_b[4 * n..], w_b, &mut self.scratch[n..]);
+            blend_rotations(top, &self.scratch, n, pose);
+        }
+        Some(())
     }
-    let (first, second) = instances.split_at_mut(1);
-    let (row_a, w_a) = bottom.clip.table_row_at(times[0], &mut first[0])?;
-    let (row_b, w_b) = top.clip.table_row_at(times[1], &mut second[0])?;
-    let n = mixer.scalars;
-    let reference = (top.blend == Blend::Additive).then(|| &top.reference[..n]);
-    blend_two(row_a, w_a, row_b, w_b, top.weight, reference, &mut pose[..n]);
-    if mixer.rotations > 0 {
-        rotation_blocks(&row_a[4 * n..], w_a, &mut pose[n..]);
-        rotation_blocks(&row_b[4 * n..], w_b, &mut mixer.scratch[n..]);
-        blend_rotations(top, &mixer.scratch, n, pose);
-    }
-    Some(())
 }
 
 /// A row's `p0`, `p1 - p0`, `m0`, `m1` for its first `n` channels, each `n` long.

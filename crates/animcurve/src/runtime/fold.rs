@@ -100,6 +100,13 @@ pub(crate) struct Folds {
     ends_size: f64,
 }
 
+impl SideFold {
+    /// Whether this side's copies leave channels or tracks to exact evaluation.
+    pub(crate) fn has_exact(&self) -> bool {
+        !self.exact.is_empty() || !self.exact_rotations.is_empty()
+    }
+}
+
 impl Folds {
     pub(crate) fn new(range: (f64, f64), before: SideFold, after: SideFold) -> Folds {
         let (a, b) = range;
@@ -120,8 +127,7 @@ impl Folds {
     /// Whether a time at `place` leaves channels or tracks to exact evaluation.
     #[inline(always)]
     pub(crate) fn exact_at(&self, place: Place) -> bool {
-        self.side(place)
-            .is_some_and(|s| !s.exact.is_empty() || !s.exact_rotations.is_empty())
+        self.side(place).is_some_and(SideFold::has_exact)
     }
 
     /// The side a place's exact channels come from.
