@@ -9,8 +9,9 @@
 //! weighted side is the Hermite cubic and is evaluated as before, bit for bit.
 //!
 //! To evaluate at `t`: solve `x(u) = t` for the Bezier parameter (monotone once each
-//! handle is inside the span: two Newton steps from the span's guide of `u(x)`, within
-//! 1e-12; where that is far off, safeguarded Newton with bisection to a few ulps; exact
+//! handle is inside the span: one third-order step from the span's guide of `u(x)`,
+//! within 1e-12, the value taken to second order in that step; where the guide is far
+//! off, a Newton step more, or safeguarded Newton with bisection to a few ulps; exact
 //! at both ends), then `y(u)`. The slope is `y'(u) / x'(u)` (at a
 //! zero-length handle's end, where both vanish, the ratio of the second derivatives).
 //! Handles long enough to fold the curve back in time (regressive) are shortened along
@@ -34,10 +35,33 @@ pub struct BezierSpan {
     /// The parameter where time is `k / GUIDES` of the span, `k = 0..=GUIDES`, and the
     /// rate `du/dx` there (infinite at a zero-length handle's end), to float precision:
     /// the cubic Hermite through the part holding a time is a guess close enough that
-    /// two Newton steps finish the solve (a guess, so float is plenty; 136 bytes a span,
-    /// only for weighted spans).
-    guide_u: [f32; GUIDES + 1],
-    guide_rate: [f32; GUIDES + 1],
+    /// one third-order step finishes the solve (a guess, so float is plenty).
+    /// Third, for the part from `k` to `k + 1`, the largest Newton step from its guess
+    /// that one Chebyshev step turns into a parameter and a value within 1e-13
+    /// ([`BezierSpan::step`]); 0 where x' vanishes (a zero-length handle's end), which
+    /// sends every time there to the bracketed solve. Side by side, so what a time
+    /// reads is 24 bytes in a row (204 bytes a span, only for weighted spans).
+    guide: [[f32; 3]; GUIDES + 1],
+}
+
+/// One step of the solve (see [`BezierSpan::step`]).
+struct Step {
+    /// Where it started, and the Newton step `(x - target) / x'` there.
+    guess: f64,
+    newton: f64,
+    /// `x'' / 2x'` at the start.
+    c2: f64,
+    /// The stepped parameter.
+    u: f64,
+    /// Whether the step was small enough to trust (the part's step limit).
+    trusted: bool,
+}
+
+/// Whether a Chebyshev step `n` with `c2`, `c3` at its start leaves the parameter and the
+/// value within 1e-13 (the estimate of [`BezierSpan::step_limit_between`] at one start).
+#[cold]
+fn step_error_is_small(n: f64, c2: f64, c3: f64) -> bool {
+    (n * n * n).abs() * (3.0 * (2.0 * c2 * c2 - c3).abs() + 6.0 * c2.abs() + 1.0) <= 1e-13
 }
 
 /// How many equal parts of time the solve's guide splits a span into.
@@ -185,8 +209,7 @@ impl BezierSpan {
             inv_duration: 1.0 / duration,
             x: [x[1], x[2], x[3]],
             y: power_basis([p0, p0 + s0 * w0, p1 - s1 * w1, p1]),
-            guide_u: [0.0; GUIDES + 1],
-            guide_rate: [0.0; GUIDES + 1],
+            guide: [[0.0; 3]; GUIDES + 1],
         };
         for k in 0..=GUIDES {
             let target = k as f64 / GUIDES as f64;
@@ -195,10 +218,40 @@ impl BezierSpan {
             } else {
                 span.solve(target, (0.0, 1.0), target)
             };
-            span.guide_u[k] = u as f32;
-            span.guide_rate[k] = (1.0 / span.time_rate(u)) as f32;
+            span.guide[k] = [u as f32, (1.0 / span.time_rate(u)) as f32, 0.0];
+        }
+        for k in 0..GUIDES {
+            span.guide[k][2] = span.step_limit_between(span.guide[k][0] as f64, span.guide[k + 1][0] as f64) as f32;
         }
         span
+    }
+
+    /// The largest trusted Newton step for starts between parameters `a` and `b` (and
+    /// a margin around them, for the guess's own error).
+    ///
+    /// From a start with Newton step `n`, the Chebyshev step leaves the parameter about
+    /// `|n|^3 |C|` off, `C = 2 c2^2 - c3` with `ck = x^(k) / (k! x')`; the value taken to
+    /// second order in the step ([`BezierSpan::value`]) is off by about
+    /// `|n|^3 (|y' C| + |y'' c2| + |y'''| / 6)`, at most `|n|^3 (3 |C| + 6 |c2| + 1)` of
+    /// the sum of the cubic's coefficients. Over the interval x' is a quadratic (its
+    /// least value at an end or its vertex) and x'' is linear (its largest size at an
+    /// end), which bound `|c2|` and `|C|`; the limit keeps the larger error below 1e-13.
+    fn step_limit_between(&self, a: f64, b: f64) -> f64 {
+        const MARGIN: f64 = 1e-3;
+        let (a, b) = ((a - MARGIN).max(0.0), (b + MARGIN).min(1.0));
+        let vertex = -self.x[1] / (3.0 * self.x[2]);
+        let mut least_rate = self.time_rate(a).min(self.time_rate(b));
+        if vertex > a && vertex < b {
+            least_rate = least_rate.min(self.time_rate(vertex));
+        }
+        let curvature = |u: f64| (6.0 * self.x[2] * u + 2.0 * self.x[1]).abs();
+        let rate = 1.0 / least_rate;
+        if least_rate <= 1e-6 || !rate.is_finite() {
+            return 0.0;
+        }
+        let c2 = 0.5 * curvature(a).max(curvature(b)) * rate;
+        let c = 2.0 * c2 * c2 + self.x[2].abs() * rate;
+        (1e-13 / (3.0 * c + 6.0 * c2 + 1.0)).cbrt()
     }
 
     fn time_at(&self, u: f64) -> f64 {
@@ -217,19 +270,22 @@ impl BezierSpan {
         (3.0 * self.y[3] * u + 2.0 * self.y[2]) * u + self.y[1]
     }
 
-    /// The Bezier parameter where the curve is at span-local time `t`.
-    fn parameter(&self, t: f64) -> f64 {
-        // The span's ends exactly (a product could land an ulp inside).
-        if t <= 0.0 || t >= self.duration {
-            return if t <= 0.0 { 0.0 } else { 1.0 };
-        }
-        let target = t * self.inv_duration;
-        // The guide's part holding `target`: the cubic Hermite through its ends (when
-        // both rates are finite) starts close to the answer.
+    /// The solve's start at `target` (time as a fraction of the span, inside it) and
+    /// one third-order (Chebyshev) step from there.
+    ///
+    /// The start is the cubic Hermite of the guide's part holding `target` (when both
+    /// its rates are finite), about 1e-5 of the span off. With x, x' and x'' there and
+    /// one division, the step takes that error `e` to about `C e^3` (below 1e-13 when
+    /// the step is within its part's limit); two Newton steps would need a second x
+    /// after the first, a longer chain of dependent operations. Where the step is not
+    /// trusted (a start far off, near a zero-length handle's end), the callers go to the
+    /// bracketed solve. The test of trust is off the value's chain: its branch is
+    /// predicted.
+    #[inline(always)]
+    fn step(&self, target: f64) -> Step {
         let scaled = target * GUIDES as f64;
         let k = (scaled as usize).min(GUIDES - 1);
-        let (u0, u1) = (self.guide_u[k] as f64, self.guide_u[k + 1] as f64);
-        let (m0, m1) = (self.guide_rate[k] as f64, self.guide_rate[k + 1] as f64);
+        let ([u0, m0, limit], [u1, m1, _]) = (self.guide[k].map(f64::from), self.guide[k + 1].map(f64::from));
         let s = scaled - k as f64;
         let guess = if m0.is_finite() && m1.is_finite() {
             let h = 1.0 / GUIDES as f64;
@@ -241,20 +297,55 @@ impl BezierSpan {
         } else {
             u0 + s * (u1 - u0)
         };
-        // Two Newton steps sharing the guess's derivative (one division, computed while
-        // x(guess) is): the guess is close, and each step shrinks the error by about the
-        // change of x' since the guess, so two steps leave less than 1e-12 of the
-        // parameter (the accuracy test below checks it; a value is then within 1e-12 of
-        // its span's rise). A large last step (a guess far off, near a zero-length
-        // handle's end) goes to the bracketed solve, which works to a few ulps.
+        let x = self.time_at(guess);
         let rate = 1.0 / self.time_rate(guess);
-        let u = guess - (self.time_at(guess) - target) * rate;
-        let last = (self.time_at(u) - target) * rate;
-        let u = u - last;
-        if last.abs() <= 1e-9 && (0.0..=1.0).contains(&u) {
-            return u;
+        let d2 = 6.0 * self.x[2] * guess + 2.0 * self.x[1];
+        let newton = (x - target) * rate;
+        let c2 = 0.5 * d2 * rate;
+        let u = guess - newton * (1.0 + c2 * newton);
+        Step {
+            guess,
+            newton,
+            c2,
+            u,
+            // Within the part's limit, or (rarely asked) the estimate at this start is.
+            trusted: newton.abs() <= limit || step_error_is_small(newton, c2, self.x[2] * rate),
         }
-        self.solve(target, (0.0, 1.0), guess)
+    }
+
+    /// The Bezier parameter where the curve is at span-local time `t`.
+    fn parameter(&self, t: f64) -> f64 {
+        // The span's ends exactly (a product could land an ulp inside).
+        if t <= 0.0 || t >= self.duration {
+            return if t <= 0.0 { 0.0 } else { 1.0 };
+        }
+        let target = t * self.inv_duration;
+        let step = self.step(target);
+        if step.trusted && (0.0..=1.0).contains(&step.u) {
+            return step.u;
+        }
+        self.parameter_after_untrusted(target, &step)
+    }
+
+    /// The parameter at `target` where the step was not trusted: one Newton step more
+    /// from the stepped parameter (a start far off but converging, as from a short
+    /// handle's strongly curved end), else the bracketed solve (near a zero-length
+    /// handle's end, where x' vanishes).
+    #[cold]
+    #[inline(never)]
+    fn parameter_after_untrusted(&self, target: f64, step: &Step) -> f64 {
+        let u = step.u;
+        if (0.0..=1.0).contains(&u) {
+            let rate = 1.0 / self.time_rate(u);
+            let newton = (self.time_at(u) - target) * rate;
+            let c2 = 0.5 * (6.0 * self.x[2] * u + 2.0 * self.x[1]) * rate;
+            let polished = u - newton;
+            // Newton's error is about c2 n^2.
+            if newton * newton * c2.abs() <= 1e-14 && (0.0..=1.0).contains(&polished) {
+                return polished;
+            }
+        }
+        self.solve(target, (0.0, 1.0), step.guess)
     }
 
     /// Solve `x(u) = target` within the bracket `(lo, hi)` from `guess`.
@@ -295,10 +386,26 @@ impl BezierSpan {
 
     /// The value at span-local time `t` (`0 <= t <= duration`).
     pub fn value(&self, t: f64) -> f64 {
-        if t <= 0.0 {
-            return self.y[0];
+        if t <= 0.0 || t >= self.duration {
+            return if t <= 0.0 { self.y[0] } else { self.value_at(1.0) };
         }
-        self.value_at(self.parameter(t))
+        let target = t * self.inv_duration;
+        let step = self.step(target);
+        // y at the stepped parameter, to second order in the step n around the start:
+        // y, y' and y'' at the start are computed beside the step, not after it, which
+        // takes the value's cubic off the end of the chain (the error of the expansion
+        // is within the step's limit, [`BezierSpan::step_limit_between`]).
+        let (n, g) = (step.newton, step.guess);
+        let (y0, y1, y2) = (
+            self.value_at(g),
+            self.value_rate(g),
+            6.0 * self.y[3] * g + 2.0 * self.y[2],
+        );
+        let value = y0 - n * y1 - n * n * (step.c2 * y1 - 0.5 * y2);
+        if step.trusted {
+            return value;
+        }
+        self.value_at(self.parameter_after_untrusted(target, &step))
     }
 
     /// The slope (value per second) at span-local time `t`.
@@ -377,15 +484,17 @@ mod tests {
     }
 
     #[test]
-    fn the_guided_newton_is_as_accurate_as_the_bracketed_solve() {
+    fn the_guided_step_is_as_accurate_as_the_bracketed_solve() {
         // Random handle pairs (contained, long, near-zero): the fast path's parameter
-        // within 1e-12 of the bracketed solve's to a few ulps.
+        // within 1e-12 of the bracketed solve's to a few ulps, and its value (taken to
+        // second order in the step) within 1e-12 of the cubic's size from the value there.
         let mut seed = 7u64;
         let mut unit = || {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
             (seed >> 11) as f64 / (1u64 << 53) as f64
         };
-        let mut worst = 0.0f64;
+        let (mut worst_parameter, mut worst_value) = (0.0f64, 0.0f64);
+        let mut trusted = 0;
         for case in 0..2000 {
             let pick = |u: f64| match case % 4 {
                 0 => 0.05 + 0.5 * u,
@@ -395,13 +504,21 @@ mod tests {
             };
             let (l0, l1) = (pick(unit()), pick(unit()));
             let b = BezierSpan::new(2.0, 0.0, 3.0 * unit() - 1.5, Some(2.0 * l0), 1.0, 1.0, Some(2.0 * l1));
+            let size = b.y[1].abs() + b.y[2].abs() + b.y[3].abs();
             for j in 1..200 {
-                let target = j as f64 / 200.0 + 1e-3 * unit();
-                let exact = b.solve(target.min(1.0), (0.0, 1.0), 0.5);
-                worst = worst.max((b.parameter(target * 2.0) - exact).abs());
+                let target = (j as f64 / 200.0 + 1e-3 * unit()).min(1.0);
+                let exact = b.solve(target, (0.0, 1.0), 0.5);
+                worst_parameter = worst_parameter.max((b.parameter(target * 2.0) - exact).abs());
+                worst_value = worst_value.max((b.value(target * 2.0) - b.value_at(exact)).abs() / size);
+                if case % 4 == 0 {
+                    trusted += b.step(target).trusted as usize;
+                }
             }
         }
-        assert!(worst <= 1e-12, "worst parameter gap {worst:e}");
+        assert!(worst_parameter <= 1e-12, "worst parameter gap {worst_parameter:e}");
+        assert!(worst_value <= 1e-12, "worst value gap {worst_value:e}");
+        // For handles inside their span, the one step is the usual path.
+        assert!(trusted > 500 * 199 * 9 / 10, "{trusted} trusted steps of {}", 500 * 199);
     }
 
     #[test]
