@@ -194,7 +194,9 @@ fn bench(c: &mut Criterion) {
     // Loops: the 100 s curve played at 60 fps for 1e6 frames through its copies (about
     // 166 of them) in each cycling mode, forwards and backwards, against the same frames
     // folded into the key range (in range, a wrap every 6000 frames): the copy a cursor
-    // remembers should make every mode cost what in-range play costs.
+    // remembers should make every mode cost what in-range play costs. Every case reads
+    // its times from an array made beforehand, so none pays for computing them (the
+    // fold's remainder would cost in-range play alone about 3 ns a sample).
     let mut loops = c.benchmark_group("channel_1000_keys_loops_60fps");
     loops.sample_size(10);
     loops.warm_up_time(std::time::Duration::from_millis(500));
@@ -212,27 +214,30 @@ fn bench(c: &mut Criterion) {
     ];
     for (name, mode, direction) in modes {
         let ch = short.clone().with_extrapolation(mode, mode);
-        let time = move |i: usize| {
-            if name == "in_range" {
-                folded(i)
-            } else if direction > 0.0 {
-                t0 + i as f64 / 60.0
-            } else {
-                t1 - i as f64 / 60.0
-            }
-        };
+        // (Whole blocks of 1024 for the batch loop: a few times past the million.)
+        let times: Vec<f64> = (0..SAMPLES.next_multiple_of(1024))
+            .map(|i| {
+                if name == "in_range" {
+                    folded(i)
+                } else if direction > 0.0 {
+                    t0 + i as f64 / 60.0
+                } else {
+                    t1 - i as f64 / 60.0
+                }
+            })
+            .collect();
         loops.bench_function(format!("cursor/{name}"), |b| {
             b.iter(|| {
                 let mut cursor = Cursor::default();
                 let mut sum = 0.0;
-                for i in 0..SAMPLES {
-                    sum += ch.evaluate_with(time(i), &mut cursor);
+                for &t in &times[..SAMPLES] {
+                    sum += ch.evaluate_with(t, &mut cursor);
                 }
                 black_box(sum)
             })
         });
         loops.bench_function(format!("cursor_batch_blocks_of_1024/{name}"), |b| {
-            blocks_of_1024(b, &ch, time)
+            blocks_of_1024(b, &ch, |i| times[i])
         });
     }
     loops.finish();

@@ -371,10 +371,25 @@ fn outside(e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Opt
     }
 }
 
+/// The cached copy seen from a time in it: what turns a time on its side into a local
+/// time (one piece for [`CopyCache::place`] and [`CopyCache::locals`], so both give the
+/// same bits).
+#[derive(Clone, Copy)]
+struct CopyFrame {
+    is_after: bool,
+    mirrored: bool,
+    /// The copy's start from the range's end, `q (T1 - T0)`, exactly as `hi + lo`.
+    hi: f64,
+    lo: f64,
+    period: f64,
+    offset: f64,
+}
+
 impl CopyCache {
-    /// Where `t` lands when it is in the cached copy, else `None`.
+    /// The cached copy's frame when `t` is on a cycling side (its distance from that
+    /// side's end beside it), else `None`.
     #[inline(always)]
-    pub fn place(&self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Option<CopyPlace> {
+    fn frame(&self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Option<(CopyFrame, f64)> {
         if self.q == u32::MAX {
             return None;
         }
@@ -391,28 +406,70 @@ impl CopyCache {
         } else {
             two_product(q, period)
         };
-        let r = (x - hi) - lo;
-        if !(r > 0.0 && r < period) {
-            return None;
-        }
-        let copy = q + 1.0;
-        let mirrored = mode == Extrapolation::Bounce && self.q & 1 == 0;
-        let local = if is_after != mirrored {
-            (e.t0 + r).min(e.t1)
-        } else {
-            (e.t1 - r).max(e.t0)
-        };
         let offset = if mode == Extrapolation::CycleOffset {
+            let copy = q + 1.0;
             let k = if is_after { copy } else { -copy };
             k * (e.p1 - e.p0)
         } else {
             0.0
         };
+        let frame = CopyFrame {
+            is_after,
+            mirrored: mode == Extrapolation::Bounce && self.q & 1 == 0,
+            hi,
+            lo,
+            period,
+            offset,
+        };
+        Some((frame, x))
+    }
+
+    /// Where `t` lands when it is in the cached copy, else `None`.
+    #[inline(always)]
+    pub fn place(&self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Option<CopyPlace> {
+        let (f, x) = self.frame(e, before, after, t)?;
+        let r = (x - f.hi) - f.lo;
+        if !(r > 0.0 && r < f.period) {
+            return None;
+        }
+        let local = if f.is_after != f.mirrored {
+            (e.t0 + r).min(e.t1)
+        } else {
+            (e.t1 - r).max(e.t0)
+        };
         Some(CopyPlace {
             local,
-            offset,
-            mirrored,
+            offset: f.offset,
+            mirrored: f.mirrored,
         })
+    }
+
+    /// For times whose first is in the cached copy: the local times of the leading ones
+    /// in that copy into `out` (as [`place`](Self::place) gives them, bit for bit), and how
+    /// many, with the copy's offset and whether it is mirrored (0 when the first is not
+    /// in it). Eight at a time, vectorized.
+    pub fn locals(
+        &self,
+        e: &Ends,
+        before: Extrapolation,
+        after: Extrapolation,
+        times: &[f64],
+        out: &mut [f64],
+    ) -> (usize, CopyPlace) {
+        let none = CopyPlace {
+            local: 0.0,
+            offset: 0.0,
+            mirrored: false,
+        };
+        let Some((f, _)) = times.first().and_then(|&t| self.frame(e, before, after, t)) else {
+            return (0, none);
+        };
+        let place = CopyPlace {
+            mirrored: f.mirrored,
+            offset: f.offset,
+            ..none
+        };
+        (locals_in_copy(e.t0, e.t1, &f, times, out), place)
     }
 
     /// Remember the copy `t` is in, when it is strictly inside a cycled copy of a
@@ -432,6 +489,65 @@ impl CopyCache {
             self.q = q as u32;
         }
     }
+}
+
+/// The leading `times` inside the copy framed by `f`, their local times into `out`; how
+/// many. The arithmetic is [`CopyCache::place`]'s, lane by lane (no fused operations),
+/// so the same bits; each side and direction its own loop.
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn locals_in_copy(t0: f64, t1: f64, f: &CopyFrame, times: &[f64], out: &mut [f64]) -> usize {
+    let (hi, lo, period) = (f.hi, f.lo, f.period);
+    let inside = |r: f64| r > 0.0 && r < period;
+    match (f.is_after, f.is_after != f.mirrored) {
+        (true, true) => locals_run(times, out, |t| {
+            let r = ((t - t1) - hi) - lo;
+            (inside(r), (t0 + r).min(t1))
+        }),
+        (true, false) => locals_run(times, out, |t| {
+            let r = ((t - t1) - hi) - lo;
+            (inside(r), (t1 - r).max(t0))
+        }),
+        (false, true) => locals_run(times, out, |t| {
+            let r = ((t0 - t) - hi) - lo;
+            (inside(r), (t0 + r).min(t1))
+        }),
+        (false, false) => locals_run(times, out, |t| {
+            let r = ((t0 - t) - hi) - lo;
+            (inside(r), (t1 - r).max(t0))
+        }),
+    }
+}
+
+/// `local` over the leading times for which it says they are inside, eight at a time
+/// while all eight are.
+#[inline(always)]
+fn locals_run(times: &[f64], out: &mut [f64], local: impl Fn(f64) -> (bool, f64)) -> usize {
+    const LANES: usize = 8;
+    let n = times.len().min(out.len());
+    let mut i = 0;
+    while i + LANES <= n {
+        let t: &[f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
+        let o: &mut [f64; LANES] = (&mut out[i..i + LANES]).try_into().expect("LANES locals");
+        let mut inside = true;
+        for k in 0..LANES {
+            let (ok, l) = local(t[k]);
+            inside &= ok;
+            o[k] = l;
+        }
+        if !inside {
+            break;
+        }
+        i += LANES;
+    }
+    while i < n {
+        let (ok, l) = local(times[i]);
+        if !ok {
+            break;
+        }
+        out[i] = l;
+        i += 1;
+    }
+    i
 }
 
 #[derive(Clone, Copy, PartialEq, Eq)]

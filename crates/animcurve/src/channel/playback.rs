@@ -128,33 +128,31 @@ impl Channel {
                 i += run;
                 continue;
             }
-            let Some(place) = cursor.copy.place(&e, self.before, self.after, times[i]) else {
+            // A run inside the cursor's copy: its local times, then the in-range run over
+            // them (one at a time in a mirrored copy, which asks for left limits, or with
+            // weighted spans), then the copy's offset (the same numbers as one at a time).
+            let mut locals = [0.0f64; 64];
+            let end = n.min(i + locals.len());
+            let (m, copy) = cursor
+                .copy
+                .locals(&e, self.before, self.after, &times[i..end], &mut locals);
+            if m == 0 {
                 out[i] = self.evaluate_off_span(times[i], cursor);
                 i += 1;
                 continue;
-            };
-            if place.mirrored || !self.bezier.is_empty() {
-                out[i] = self.copy_value(place, cursor);
-                i += 1;
-                continue;
             }
-            // A run inside the cursor's copy: its local times, then the in-range run over
-            // them, then the copy's offset (the same numbers as one at a time).
-            let mut locals = [0.0f64; 64];
-            let mut m = 0;
-            while m < locals.len() && i + m < n {
-                // (One quotient is a copy on either side: stay on this one's.)
-                match cursor.copy.place(&e, self.before, self.after, times[i + m]) {
-                    Some(p) if p.offset == place.offset && !p.mirrored => locals[m] = p.local,
-                    _ => break,
+            if copy.mirrored || !self.bezier.is_empty() {
+                for (o, &local) in out[i..i + m].iter_mut().zip(&locals[..m]) {
+                    *o = self.copy_value(CopyPlace { local, ..copy }, cursor);
                 }
-                m += 1;
+                i += m;
+                continue;
             }
             let values = &mut out[i..i + m];
             self.in_range_many(&locals[..m], values, cursor);
-            if place.offset != 0.0 {
+            if copy.offset != 0.0 {
                 for v in values.iter_mut() {
-                    *v += place.offset;
+                    *v += copy.offset;
                 }
             }
             i += m;
