@@ -119,6 +119,9 @@ impl Channel {
             return self.in_range_many(times, out, cursor);
         };
         let inside = |t: f64| t >= e.t0 && t <= e.t1;
+        // Local times of a run in a copy (a batch's worth: the run's set-up is paid once
+        // per copy crossed, not per few dozen samples).
+        let mut locals = [0.0f64; 1024];
         let mut i = 0;
         while i < n {
             // A run inside the key range.
@@ -131,7 +134,6 @@ impl Channel {
             // A run inside the cursor's copy: its local times, then the in-range run over
             // them (one at a time in a mirrored copy, which asks for left limits, or with
             // weighted spans), then the copy's offset (the same numbers as one at a time).
-            let mut locals = [0.0f64; 64];
             let end = n.min(i + locals.len());
             let (m, copy) = cursor
                 .copy
