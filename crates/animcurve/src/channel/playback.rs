@@ -14,6 +14,10 @@ impl Channel {
     /// a span `[t_i, t_{i+1})` with `i + 1 < len` lies inside the key range.
     #[inline]
     pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
+        // A cursor in a cycled copy stays there for a while: its copy first.
+        if cursor.copy.is_set() {
+            return self.evaluate_off_span(t, cursor);
+        }
         let c = cursor.key as usize;
         if c + 1 < self.keys.len() {
             let (start, end) = (self.times[c], self.times[c + 1]);

@@ -117,10 +117,23 @@ impl CopyCache {
         if !(r > 0.0 && r < f.period) {
             return None;
         }
+        // `min` and `max` as branches (taken only when rounding reaches past the end):
+        // the same bits for a number that is not NaN, without a NaN-aware blend on the
+        // local time's chain.
         let local = if f.is_after != f.mirrored {
-            (e.t0 + r).min(e.t1)
+            let v = e.t0 + r;
+            if v > e.t1 {
+                e.t1
+            } else {
+                v
+            }
         } else {
-            (e.t1 - r).max(e.t0)
+            let v = e.t1 - r;
+            if v < e.t0 {
+                e.t0
+            } else {
+                v
+            }
         };
         Some(CopyPlace {
             local,
@@ -157,10 +170,17 @@ impl CopyCache {
         (locals_in_copy(e.t0, e.t1, &f, times, out), place)
     }
 
+    /// Whether a copy is remembered.
+    #[inline(always)]
+    pub fn is_set(&self) -> bool {
+        self.q != u32::MAX
+    }
+
     /// Remember the copy `t` is in, when it is strictly inside a cycled copy of a
-    /// cycling side (called after a miss; costs one more remainder).
+    /// cycling side, else nothing (called after a miss; costs one more remainder).
     #[cold]
     pub fn fill(&mut self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) {
+        self.q = u32::MAX;
         let Some((x, mode, _)) = outside(e, before, after, t) else {
             return;
         };
