@@ -28,20 +28,24 @@ pub struct BezierSpan {
     /// `1 / duration`: the solve multiplies rather than divides (a division is a third
     /// of a sample's cost here).
     inv_duration: f64,
+    /// `GUIDES / duration`: the guide's part straight from the time (not after the
+    /// fraction of the span, one product less on the solve's chain).
+    parts_per_second: f64,
     /// `x(u) = ((x[2] u + x[1]) u + x[0]) u`, time as a fraction of the span.
     x: [f64; 3],
     /// `y(u) = ((y[3] u + y[2]) u + y[1]) u + y[0]`.
     y: [f64; 4],
-    /// The parameter where time is `k / GUIDES` of the span, `k = 0..=GUIDES`, and the
-    /// rate `du/dx` there (infinite at a zero-length handle's end), to float precision:
-    /// the cubic Hermite through the part holding a time is a guess close enough that
-    /// one third-order step finishes the solve (a guess, so float is plenty).
-    /// Third, for the part from `k` to `k + 1`, the largest Newton step from its guess
-    /// that one Chebyshev step turns into a parameter and a value within 1e-13
-    /// ([`BezierSpan::step`]); 0 where x' vanishes (a zero-length handle's end), which
-    /// sends every time there to the bracketed solve. Side by side, so what a time
-    /// reads is 24 bytes in a row (204 bytes a span, only for weighted spans).
-    guide: [[f32; 3]; GUIDES + 1],
+    /// Per part `k` of the span's time (from `k / GUIDES` to `(k + 1) / GUIDES`), the
+    /// parameter there as a cubic of the position `s` in the part (`c0 + s (c1 + s (c2 +
+    /// s c3))`: the cubic Hermite through the parameters and rates `du/dx` at the part's
+    /// ends, or the chord where a rate is infinite, at a zero-length handle's end), to
+    /// float precision: a guess close enough that one third-order step finishes the
+    /// solve (a guess, so float is plenty). Fifth, the largest Newton step from that
+    /// guess that one Chebyshev step turns into a parameter and a value within 1e-13
+    /// ([`BezierSpan::step`]); 0 where x' vanishes, which sends every time there to the
+    /// bracketed solve. Side by side, so what a time reads is 20 bytes in a row (320
+    /// bytes a span, only for weighted spans).
+    guide: [[f32; 5]; GUIDES],
 }
 
 /// One step of the solve (see [`BezierSpan::step`]).
@@ -49,8 +53,9 @@ struct Step {
     /// Where it started, and the Newton step `(x - target) / x'` there.
     guess: f64,
     newton: f64,
-    /// `x'' / 2x'` at the start.
-    c2: f64,
+    /// `x'' / 2` and `1 / x'` at the start.
+    half_curvature: f64,
+    rate: f64,
     /// The stepped parameter.
     u: f64,
     /// Whether the step was small enough to trust (the part's step limit).
@@ -207,21 +212,31 @@ impl BezierSpan {
         let mut span = BezierSpan {
             duration,
             inv_duration: 1.0 / duration,
+            parts_per_second: GUIDES as f64 / duration,
             x: [x[1], x[2], x[3]],
             y: power_basis([p0, p0 + s0 * w0, p1 - s1 * w1, p1]),
-            guide: [[0.0; 3]; GUIDES + 1],
+            guide: [[0.0; 5]; GUIDES],
         };
-        for k in 0..=GUIDES {
+        let mut ends = [(0.0, 0.0); GUIDES + 1];
+        for (k, end) in ends.iter_mut().enumerate() {
             let target = k as f64 / GUIDES as f64;
             let u = if k == 0 || k == GUIDES {
                 target
             } else {
                 span.solve(target, (0.0, 1.0), target)
             };
-            span.guide[k] = [u as f32, (1.0 / span.time_rate(u)) as f32, 0.0];
+            *end = (u, 1.0 / span.time_rate(u));
         }
         for k in 0..GUIDES {
-            span.guide[k][2] = span.step_limit_between(span.guide[k][0] as f64, span.guide[k + 1][0] as f64) as f32;
+            let ((u0, m0), (u1, m1)) = (ends[k], ends[k + 1]);
+            let [c0, c1, c2, c3] = if m0.is_finite() && m1.is_finite() {
+                let (m0, m1) = (m0 / GUIDES as f64, m1 / GUIDES as f64);
+                [u0, m0, 3.0 * (u1 - u0) - 2.0 * m0 - m1, 2.0 * (u0 - u1) + m0 + m1]
+            } else {
+                [u0, u1 - u0, 0.0, 0.0]
+            };
+            let limit = span.step_limit_between(u0, u1);
+            span.guide[k] = [c0, c1, c2, c3, limit].map(|c| c as f32);
         }
         span
     }
@@ -270,11 +285,28 @@ impl BezierSpan {
         (3.0 * self.y[3] * u + 2.0 * self.y[2]) * u + self.y[1]
     }
 
-    /// The solve's start at `target` (time as a fraction of the span, inside it) and
-    /// one third-order (Chebyshev) step from there.
+    /// Ask for the guide's cache lines while the part holding a time is being found
+    /// (which waits on the span's own fields): a span met for the first time, as in
+    /// playback that steps over keys or seeks, then costs one memory wait, not two.
+    #[inline(always)]
+    fn prefetch_guide(&self) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let base = self.guide.as_ptr() as *const i8;
+            for line in (0..std::mem::size_of_val(&self.guide)).step_by(64) {
+                // SAFETY: a prefetch has no effect on memory and cannot fault; the
+                // addresses are inside `self.guide`.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(base.add(line)) };
+            }
+        }
+    }
+
+    /// The solve's start at span-local time `t` inside the span (`target` its fraction
+    /// of the span) and one third-order (Chebyshev) step from there.
     ///
-    /// The start is the cubic Hermite of the guide's part holding `target` (when both
-    /// its rates are finite), about 1e-5 of the span off. With x, x' and x'' there and
+    /// The start is the guide's cubic for the part holding `t`, about 1e-5 of the span
+    /// off. With x, x' and x'' there and
     /// one division, the step takes that error `e` to about `C e^3` (below 1e-13 when
     /// the step is within its part's limit); two Newton steps would need a second x
     /// after the first, a longer chain of dependent operations. Where the step is not
@@ -282,31 +314,28 @@ impl BezierSpan {
     /// bracketed solve. The test of trust is off the value's chain: its branch is
     /// predicted.
     #[inline(always)]
-    fn step(&self, target: f64) -> Step {
-        let scaled = target * GUIDES as f64;
+    fn step(&self, t: f64, target: f64) -> Step {
+        self.prefetch_guide();
+        let scaled = t * self.parts_per_second;
         let k = (scaled as usize).min(GUIDES - 1);
-        let ([u0, m0, limit], [u1, m1, _]) = (self.guide[k].map(f64::from), self.guide[k + 1].map(f64::from));
+        let [a0, a1, a2, a3, limit] = self.guide[k].map(f64::from);
         let s = scaled - k as f64;
-        let guess = if m0.is_finite() && m1.is_finite() {
-            let h = 1.0 / GUIDES as f64;
-            let (s2, s3) = (s * s, s * s * s);
-            (2.0 * s3 - 3.0 * s2 + 1.0) * u0
-                + (s3 - 2.0 * s2 + s) * h * m0
-                + (3.0 * s2 - 2.0 * s3) * u1
-                + (s3 - s2) * h * m1
-        } else {
-            u0 + s * (u1 - u0)
-        };
-        let x = self.time_at(guess);
-        let rate = 1.0 / self.time_rate(guess);
-        let d2 = 6.0 * self.x[2] * guess + 2.0 * self.x[1];
-        let newton = (x - target) * rate;
-        let c2 = 0.5 * d2 * rate;
+        // Powers side by side (Estrin's scheme) rather than Horner's chain: the same
+        // polynomials in fewer dependent steps, the chain being what a sample waits on.
+        let s2 = s * s;
+        let guess = (a0 + a1 * s) + s2 * (a2 + a3 * s);
+        let (g2, x) = (guess * guess, self.x);
+        let time = (x[0] * guess + x[1] * g2) + x[2] * (g2 * guess);
+        let rate = 1.0 / ((x[0] + 2.0 * x[1] * guess) + 3.0 * x[2] * g2);
+        let half_curvature = x[1] + 3.0 * x[2] * guess;
+        let newton = (time - target) * rate;
+        let c2 = half_curvature * rate;
         let u = guess - newton * (1.0 + c2 * newton);
         Step {
             guess,
             newton,
-            c2,
+            half_curvature,
+            rate,
             u,
             // Within the part's limit, or (rarely asked) the estimate at this start is.
             trusted: newton.abs() <= limit || step_error_is_small(newton, c2, self.x[2] * rate),
@@ -320,7 +349,7 @@ impl BezierSpan {
             return if t <= 0.0 { 0.0 } else { 1.0 };
         }
         let target = t * self.inv_duration;
-        let step = self.step(target);
+        let step = self.step(t, target);
         if step.trusted && (0.0..=1.0).contains(&step.u) {
             return step.u;
         }
@@ -390,18 +419,20 @@ impl BezierSpan {
             return if t <= 0.0 { self.y[0] } else { self.value_at(1.0) };
         }
         let target = t * self.inv_duration;
-        let step = self.step(target);
+        let step = self.step(t, target);
         // y at the stepped parameter, to second order in the step n around the start:
         // y, y' and y'' at the start are computed beside the step, not after it, which
         // takes the value's cubic off the end of the chain (the error of the expansion
         // is within the step's limit, [`BezierSpan::step_limit_between`]).
-        let (n, g) = (step.newton, step.guess);
-        let (y0, y1, y2) = (
-            self.value_at(g),
-            self.value_rate(g),
-            6.0 * self.y[3] * g + 2.0 * self.y[2],
-        );
-        let value = y0 - n * y1 - n * n * (step.c2 * y1 - 0.5 * y2);
+        // `y(g) - n y'(g) - n^2 (c2 y'(g) - y''(g) / 2)`, its products arranged so that
+        // only the last few wait for the step.
+        let (n, g, y) = (step.newton, step.guess, self.y);
+        let g2 = g * g;
+        let y0 = (y[0] + y[1] * g) + g2 * (y[2] + y[3] * g);
+        let y1 = (y[1] + 2.0 * y[2] * g) + 3.0 * y[3] * g2;
+        let half_y2 = y[2] + 3.0 * y[3] * g;
+        let second = (step.half_curvature * y1) * step.rate - half_y2;
+        let value = (y0 - n * y1) - (n * n) * second;
         if step.trusted {
             return value;
         }
@@ -511,7 +542,7 @@ mod tests {
                 worst_parameter = worst_parameter.max((b.parameter(target * 2.0) - exact).abs());
                 worst_value = worst_value.max((b.value(target * 2.0) - b.value_at(exact)).abs() / size);
                 if case % 4 == 0 {
-                    trusted += b.step(target).trusted as usize;
+                    trusted += b.step(target * 2.0, target).trusted as usize;
                 }
             }
         }
