@@ -10,9 +10,8 @@
 //!
 //! To evaluate at `t`: solve `x(u) = t` for the Bezier parameter (monotone once each
 //! handle is inside the span: one third-order step from the span's guide of `u(x)`,
-//! within 1e-12, the value taken to second order in that step; where the guide is far
-//! off, a Newton step more, or safeguarded Newton with bisection to a few ulps; exact
-//! at both ends), then `y(u)`. The slope is `y'(u) / x'(u)` (at a
+//! within 1e-12; where the guide is far off, a Newton step more, or safeguarded Newton
+//! with bisection to a few ulps; exact at both ends), then `y(u)`. The slope is `y'(u) / x'(u)` (at a
 //! zero-length handle's end, where both vanish, the ratio of the second derivatives).
 //! Handles long enough to fold the curve back in time (regressive) are shortened along
 //! their ratio to the non-regression limit when the span is built: OpenUSD's "keep
@@ -50,12 +49,8 @@ pub struct BezierSpan {
 
 /// One step of the solve (see [`BezierSpan::step`]).
 struct Step {
-    /// Where it started, and the Newton step `(x - target) / x'` there.
+    /// Where it started.
     guess: f64,
-    newton: f64,
-    /// `x'' / 2` and `1 / x'` at the start.
-    half_curvature: f64,
-    rate: f64,
     /// The stepped parameter.
     u: f64,
     /// Whether the step was small enough to trust (the part's step limit).
@@ -66,7 +61,7 @@ struct Step {
 /// value within 1e-13 (the estimate of [`BezierSpan::step_limit_between`] at one start).
 #[cold]
 fn step_error_is_small(n: f64, c2: f64, c3: f64) -> bool {
-    (n * n * n).abs() * (3.0 * (2.0 * c2 * c2 - c3).abs() + 6.0 * c2.abs() + 1.0) <= 1e-13
+    (n * n * n).abs() * (3.0 * (2.0 * c2 * c2 - c3).abs() + 1.0) <= 1e-13
 }
 
 /// How many equal parts of time the solve's guide splits a span into.
@@ -245,12 +240,12 @@ impl BezierSpan {
     /// a margin around them, for the guess's own error).
     ///
     /// From a start with Newton step `n`, the Chebyshev step leaves the parameter about
-    /// `|n|^3 |C|` off, `C = 2 c2^2 - c3` with `ck = x^(k) / (k! x')`; the value taken to
-    /// second order in the step ([`BezierSpan::value`]) is off by about
-    /// `|n|^3 (|y' C| + |y'' c2| + |y'''| / 6)`, at most `|n|^3 (3 |C| + 6 |c2| + 1)` of
-    /// the sum of the cubic's coefficients. Over the interval x' is a quadratic (its
-    /// least value at an end or its vertex) and x'' is linear (its largest size at an
-    /// end), which bound `|c2|` and `|C|`; the limit keeps the larger error below 1e-13.
+    /// `|n|^3 |C|` off, `C = 2 c2^2 - c3` with `ck = x^(k) / (k! x')`, and so the value
+    /// at most `|y'|` times that, `|y'|` being at most 3 times the sum of the value
+    /// cubic's coefficients. Over the interval x' is a quadratic (its least value at an
+    /// end or its vertex) and x'' is linear (its largest size at an end), which bound
+    /// `|c2|` and `|C|`; the limit keeps `|n|^3 (3 |C| + 1)` below 1e-13 (the 1 for a
+    /// straight x, where `C` is 0).
     fn step_limit_between(&self, a: f64, b: f64) -> f64 {
         const MARGIN: f64 = 1e-3;
         let (a, b) = ((a - MARGIN).max(0.0), (b + MARGIN).min(1.0));
@@ -266,7 +261,7 @@ impl BezierSpan {
         }
         let c2 = 0.5 * curvature(a).max(curvature(b)) * rate;
         let c = 2.0 * c2 * c2 + self.x[2].abs() * rate;
-        (1e-13 / (3.0 * c + 6.0 * c2 + 1.0)).cbrt()
+        (1e-13 / (3.0 * c + 1.0)).cbrt()
     }
 
     fn time_at(&self, u: f64) -> f64 {
@@ -333,9 +328,6 @@ impl BezierSpan {
         let u = guess - newton * (1.0 + c2 * newton);
         Step {
             guess,
-            newton,
-            half_curvature,
-            rate,
             u,
             // Within the part's limit, or (rarely asked) the estimate at this start is.
             trusted: newton.abs() <= limit || step_error_is_small(newton, c2, self.x[2] * rate),
@@ -348,6 +340,12 @@ impl BezierSpan {
         if t <= 0.0 || t >= self.duration {
             return if t <= 0.0 { 0.0 } else { 1.0 };
         }
+        self.parameter_inside(t)
+    }
+
+    /// [`parameter`](Self::parameter) for `0 < t < duration`.
+    #[inline(always)]
+    fn parameter_inside(&self, t: f64) -> f64 {
         let target = t * self.inv_duration;
         let step = self.step(t, target);
         if step.trusted && (0.0..=1.0).contains(&step.u) {
@@ -418,25 +416,11 @@ impl BezierSpan {
         if t <= 0.0 || t >= self.duration {
             return if t <= 0.0 { self.y[0] } else { self.value_at(1.0) };
         }
-        let target = t * self.inv_duration;
-        let step = self.step(t, target);
-        // y at the stepped parameter, to second order in the step n around the start:
-        // y, y' and y'' at the start are computed beside the step, not after it, which
-        // takes the value's cubic off the end of the chain (the error of the expansion
-        // is within the step's limit, [`BezierSpan::step_limit_between`]).
-        // `y(g) - n y'(g) - n^2 (c2 y'(g) - y''(g) / 2)`, its products arranged so that
-        // only the last few wait for the step.
-        let (n, g, y) = (step.newton, step.guess, self.y);
-        let g2 = g * g;
-        let y0 = (y[0] + y[1] * g) + g2 * (y[2] + y[3] * g);
-        let y1 = (y[1] + 2.0 * y[2] * g) + 3.0 * y[3] * g2;
-        let half_y2 = y[2] + 3.0 * y[3] * g;
-        let second = (step.half_curvature * y1) * step.rate - half_y2;
-        let value = (y0 - n * y1) - (n * n) * second;
-        if step.trusted {
-            return value;
-        }
-        self.value_at(self.parameter_after_untrusted(target, &step))
+        // y by Estrin's scheme (its powers side by side): fewer dependent steps than
+        // Horner's, after a solve that is already a long chain.
+        let (u, y) = (self.parameter_inside(t), self.y);
+        let u2 = u * u;
+        (y[0] + y[1] * u) + u2 * (y[2] + y[3] * u)
     }
 
     /// The slope (value per second) at span-local time `t`.
@@ -517,8 +501,8 @@ mod tests {
     #[test]
     fn the_guided_step_is_as_accurate_as_the_bracketed_solve() {
         // Random handle pairs (contained, long, near-zero): the fast path's parameter
-        // within 1e-12 of the bracketed solve's to a few ulps, and its value (taken to
-        // second order in the step) within 1e-12 of the cubic's size from the value there.
+        // within 1e-12 of the bracketed solve's to a few ulps, and its value within 1e-12
+        // of the cubic's size from the value there.
         let mut seed = 7u64;
         let mut unit = || {
             seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
