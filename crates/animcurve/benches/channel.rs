@@ -267,7 +267,14 @@ fn bench(c: &mut Criterion) {
     bezier.warm_up_time(std::time::Duration::from_millis(500));
     bezier.measurement_time(std::time::Duration::from_secs(2));
     bezier.throughput(Throughput::Elements(SAMPLES as u64));
-    for (name, times) in [("steps_0.25s", frames(t0, 0.25)), ("random", random.clone())] {
+    // Steady play inside the range too (60 fps, a cursor on a span for about six
+    // samples): what a weighted span costs when no search hides it.
+    let in_range_60fps: Vec<f64> = (0..SAMPLES).map(|i| t0 + (i % 6000) as f64 / 60.0).collect();
+    for (name, times) in [
+        ("steps_0.25s", frames(t0, 0.25)),
+        ("random", random.clone()),
+        ("in_range_60fps", in_range_60fps),
+    ] {
         for (kind, ch) in [("hermite", &short), ("weighted", &weighted)] {
             bezier.bench_function(format!("cursor/{kind}/{name}"), |b| {
                 b.iter(|| {
