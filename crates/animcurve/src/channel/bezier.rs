@@ -11,8 +11,9 @@
 //! To evaluate at `t`: solve `x(u) = t` for the Bezier parameter (monotone once each
 //! handle is inside the span: one third-order step from the span's guide of `u(x)`,
 //! within 1e-12; where the guide is far off, a Newton step more, or safeguarded Newton
-//! with bisection to a few ulps; exact at both ends), then `y(u)`. The slope is `y'(u) / x'(u)` (at a
-//! zero-length handle's end, where both vanish, the ratio of the second derivatives).
+//! with bisection to a few ulps; exact at both ends), then `y(u)`. The slope is
+//! `y'(u) / x'(u)` (at a zero-length handle's end, where both vanish, the ratio of the
+//! second derivatives).
 //! Handles long enough to fold the curve back in time (regressive) are shortened along
 //! their ratio to the non-regression limit when the span is built: OpenUSD's "keep
 //! ratio", which is what its evaluation does, so such a curve plays the same in both.
@@ -301,10 +302,10 @@ impl BezierSpan {
     /// of the span) and one third-order (Chebyshev) step from there.
     ///
     /// The start is the guide's cubic for the part holding `t`, about 1e-5 of the span
-    /// off. With x, x' and x'' there and
-    /// one division, the step takes that error `e` to about `C e^3` (below 1e-13 when
-    /// the step is within its part's limit); two Newton steps would need a second x
-    /// after the first, a longer chain of dependent operations. Where the step is not
+    /// off. With x, x' and x'' there and one division, the step takes that error `e` to
+    /// about `C e^3` (below 1e-13 when the step is within its part's limit); two Newton
+    /// steps would need a second x after the first, a longer chain of dependent
+    /// operations. Where the step is not
     /// trusted (a start far off, near a zero-length handle's end), the callers go to the
     /// bracketed solve. The test of trust is off the value's chain: its branch is
     /// predicted.

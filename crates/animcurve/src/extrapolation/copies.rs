@@ -1,7 +1,7 @@
 //! The cycled copy a cursor remembers ([`CopyCache`]): sequential play through
 //! `cycle`, `cycle_offset` and `bounce` finds its copy and local time without a
 //! division, one time at a time ([`CopyCache::place`]) or a run at a time
-//! ([`CopyCache::locals`]), with the numbers [`locate`](super::locate)(super::locate) gives.
+//! ([`CopyCache::locals`]), with the numbers [`locate`](super::locate) gives.
 
 use super::remainder::{exact_div_rem_with, on_common_path, two_product, two_product_short};
 use super::{Ends, Extrapolation};
@@ -11,15 +11,15 @@ use super::{Ends, Extrapolation};
 /// `x / D` (4 bytes; copies past 2^32 are not remembered).
 ///
 /// A time `t` outside the range has `x = t - T1` (after) or `T0 - t` (before), as
-/// [`locate`](super::locate) computes it; with `q D = hi + lo` exactly (Dekker's product),
-/// `r = (x - hi) - lo` is then the exact remainder whenever `0 < r < D` (for `q >= 1` such
-/// an `x` is within a factor of two of `hi`, so `x - hi` is exact by Sterbenz's lemma,
-/// and rounding is monotone, so a rounded `r` inside `(0, D)` means the true one is): the
-/// very `r` that [`exact_div_rem`](super::exact_div_rem) gives, hence the same local time, query and offset as
-/// [`locate`](super::locate), bit for bit. The test needs nothing else remembered, so an edited channel
-/// (another period, other modes or end values) is simply a miss or a hit that is right;
-/// anything else (a seam, another copy, the range) misses and takes [`locate`](super::locate), which
-/// refills it.
+/// [`locate`](super::locate) computes it; with `q D = hi + lo` exactly (Dekker's
+/// product), `r = (x - hi) - lo` is then the exact remainder whenever `0 < r < D` (for
+/// `q >= 1` such an `x` is within a factor of two of `hi`, so `x - hi` is exact by
+/// Sterbenz's lemma, and rounding is monotone, so a rounded `r` inside `(0, D)` means the
+/// true one is): the very `r` that [`exact_div_rem`](super::exact_div_rem) gives, hence
+/// the same local time, query and offset as [`locate`](super::locate), bit for bit. The
+/// test needs nothing else remembered, so an edited channel (another period, other modes
+/// or end values) is simply a miss or a hit that is right; anything else (a seam, another
+/// copy, the range) misses and takes [`locate`](super::locate), which refills it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CopyCache {
     /// `q`, or `u32::MAX` for none.
@@ -32,7 +32,8 @@ impl Default for CopyCache {
     }
 }
 
-/// A time placed in a cycled copy by a [`CopyCache`] hit (only for [`Query::Value`](super::Query::Value)).
+/// A time placed in a cycled copy by a [`CopyCache`] hit (only for
+/// [`Query::Value`](super::Query::Value)).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CopyPlace {
     /// The time inside `[T0, T1]`.
@@ -53,6 +54,28 @@ fn outside(e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Opt
         Some((e.t0 - t, before, false))
     } else {
         None
+    }
+}
+
+/// `v`, or `limit` where rounding took `v` past it: a plain comparison, not a NaN-aware
+/// `min` (`v` is never NaN here), so the local time's chain has no blend on it; the one
+/// clamp of [`CopyCache::place`] and [`CopyCache::locals`], so both give the same bits.
+#[inline(always)]
+fn at_most(v: f64, limit: f64) -> f64 {
+    if v > limit {
+        limit
+    } else {
+        v
+    }
+}
+
+/// `v`, or `limit` where rounding took `v` below it (see [`at_most`]).
+#[inline(always)]
+fn at_least(v: f64, limit: f64) -> f64 {
+    if v < limit {
+        limit
+    } else {
+        v
     }
 }
 
@@ -117,23 +140,10 @@ impl CopyCache {
         if !(r > 0.0 && r < f.period) {
             return None;
         }
-        // `min` and `max` as branches (taken only when rounding reaches past the end):
-        // the same bits for a number that is not NaN, without a NaN-aware blend on the
-        // local time's chain.
         let local = if f.is_after != f.mirrored {
-            let v = e.t0 + r;
-            if v > e.t1 {
-                e.t1
-            } else {
-                v
-            }
+            at_most(e.t0 + r, e.t1)
         } else {
-            let v = e.t1 - r;
-            if v < e.t0 {
-                e.t0
-            } else {
-                v
-            }
+            at_least(e.t1 - r, e.t0)
         };
         Some(CopyPlace {
             local,
@@ -206,19 +216,19 @@ fn locals_in_copy(t0: f64, t1: f64, f: &CopyFrame, times: &[f64], out: &mut [f64
     match (f.is_after, f.is_after != f.mirrored) {
         (true, true) => locals_run(times, out, |t| {
             let r = ((t - t1) - hi) - lo;
-            (inside(r), (t0 + r).min(t1))
+            (inside(r), at_most(t0 + r, t1))
         }),
         (true, false) => locals_run(times, out, |t| {
             let r = ((t - t1) - hi) - lo;
-            (inside(r), (t1 - r).max(t0))
+            (inside(r), at_least(t1 - r, t0))
         }),
         (false, true) => locals_run(times, out, |t| {
             let r = ((t0 - t) - hi) - lo;
-            (inside(r), (t0 + r).min(t1))
+            (inside(r), at_most(t0 + r, t1))
         }),
         (false, false) => locals_run(times, out, |t| {
             let r = ((t0 - t) - hi) - lo;
-            (inside(r), (t1 - r).max(t0))
+            (inside(r), at_least(t1 - r, t0))
         }),
     }
 }
