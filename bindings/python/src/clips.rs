@@ -375,7 +375,10 @@ impl Clip {
     fn compile(&self) -> CompiledClip {
         let compiled = RsCompiled::compile(&self.inner);
         let ctx = compiled.instance();
-        CompiledClip { inner: compiled, ctx }
+        CompiledClip {
+            inner: Arc::new(compiled),
+            ctx,
+        }
     }
     /// Sample into poses at `rate` frames per second.
     fn bake(&self, rate: f64) -> PyResult<BakedClip> {
@@ -421,10 +424,11 @@ impl Clip {
     }
 }
 
-/// The compiled playback form (f32 values), with one instance's context inside.
+/// The compiled playback form (f32 values), with one instance's context inside. The
+/// tables are shared (mixer layers hold the same ones, not copies).
 #[pyclass(module = "animcurve._animcurve")]
 pub(crate) struct CompiledClip {
-    pub(crate) inner: RsCompiled,
+    pub(crate) inner: Arc<RsCompiled>,
     pub(crate) ctx: CompiledInstance,
 }
 

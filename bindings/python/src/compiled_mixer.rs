@@ -36,7 +36,7 @@ impl CompiledMixer {
     fn add_layer(&mut self, clip: &CompiledClip, blend: &str) -> PyResult<usize> {
         let i = self
             .inner
-            .add_layer(Arc::new(clip.inner.clone()), blend_word(blend)?)
+            .add_layer(Arc::clone(&clip.inner), blend_word(blend)?)
             .map_err(err)?;
         self.instances = self.inner.instances();
         Ok(i)
