@@ -9,8 +9,7 @@ use animcurve::baked::BakedClip;
 use animcurve::compiled::{CompiledClip, CompiledInstance};
 use animcurve::Playback;
 use animcurve::{Channel, Clip, Cursor, Extrapolation, Key, Pose};
-use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use std::time::Duration;
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 const CHANNELS: usize = 72;
 const PLAYERS: usize = 1000;
@@ -18,7 +17,7 @@ const PLAYERS: usize = 1000;
 const FRAMES: usize = 30;
 
 mod common;
-use common::{frame_sets, frame_sets_by, timed, Lcg};
+use common::{frame_group, frame_sets, frame_sets_by, timed, Lcg};
 
 /// Like wasp_walk.anim: a third of the channels hold one key, the rest 5 to 9 smooth keys
 /// over a 4 s cycle.
@@ -76,11 +75,7 @@ fn bench(c: &mut Criterion) {
     // A stand-in second part for forms with one piece of per-instance state.
     let mut unit = vec![(); PLAYERS];
 
-    let mut group = c.benchmark_group("clip_72ch_1000_players");
-    group.sample_size(20);
-    group.warm_up_time(Duration::from_millis(500));
-    group.measurement_time(Duration::from_secs(2));
-    group.throughput(Throughput::Elements((CHANNELS * PLAYERS * FRAMES) as u64));
+    let mut group = frame_group(c, "clip_72ch_1000_players", CHANNELS * PLAYERS * FRAMES);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     for order in ["sequential", "random"] {
         let sets = frame_sets(&start, range, order, FRAMES);
@@ -168,11 +163,7 @@ fn bench_mixer(c: &mut Criterion) {
     use animcurve::{PlayMode, Player};
     use std::sync::Arc;
     let clip = Arc::new(synthetic_clip());
-    let mut group = c.benchmark_group("mixer_72ch_1000_instances");
-    group.sample_size(20);
-    group.warm_up_time(Duration::from_millis(500));
-    group.measurement_time(Duration::from_secs(2));
-    group.throughput(Throughput::Elements((CHANNELS * PLAYERS) as u64));
+    let mut group = frame_group(c, "mixer_72ch_1000_instances", CHANNELS * PLAYERS);
     let mut rng = Lcg(5);
     let starts: Vec<f64> = (0..PLAYERS).map(|_| rng.unit() * 4.0).collect();
     let player = |t: f64| {
@@ -262,11 +253,7 @@ fn bench_mixer(c: &mut Criterion) {
 /// 60 fps ten copies after the range (forwards, or backwards), times not folded by a
 /// player, against the same frames folded into the range; cycle and bounce clips.
 fn bench_compiled_loops(c: &mut Criterion) {
-    let mut group = c.benchmark_group("compiled_loops_72ch_1000");
-    group.sample_size(20);
-    group.warm_up_time(Duration::from_millis(500));
-    group.measurement_time(Duration::from_secs(2));
-    group.throughput(Throughput::Elements((CHANNELS * PLAYERS * FRAMES) as u64));
+    let mut group = frame_group(c, "compiled_loops_72ch_1000", CHANNELS * PLAYERS * FRAMES);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let mut rng = Lcg(9);
     let start: Vec<f64> = (0..PLAYERS).map(|_| rng.unit() * 4.0).collect();

@@ -10,8 +10,7 @@ use animcurve::baked::BakedClip;
 use animcurve::compiled::{CompiledClip, CompiledInstance};
 use animcurve::rotation::{euler_to_quat, EulerOrder, RotationChannel};
 use animcurve::{Clip, Cursor, Extrapolation, Playback, Pose};
-use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use std::time::Duration;
+use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 const JOINTS: usize = 50;
 const PLAYERS: usize = 1000;
@@ -19,7 +18,7 @@ const PLAYERS: usize = 1000;
 const FRAMES: usize = 30;
 
 mod common;
-use common::{frame_sets, timed, Lcg};
+use common::{frame_group, frame_sets, timed, Lcg};
 
 /// Each joint swings on three sines of its own (up to 60 degrees, one to three cycles in
 /// the loop), keyed every 1/30 s, cycled.
@@ -76,11 +75,7 @@ fn bench(c: &mut Criterion) {
     let mut pose_block = vec![0.0f32; values * PLAYERS];
     let mut unit = vec![(); PLAYERS];
 
-    let mut group = c.benchmark_group("rotations_50j_1000_players");
-    group.sample_size(20);
-    group.warm_up_time(Duration::from_millis(500));
-    group.measurement_time(Duration::from_secs(2));
-    group.throughput(Throughput::Elements((JOINTS * PLAYERS * FRAMES) as u64));
+    let mut group = frame_group(c, "rotations_50j_1000_players", JOINTS * PLAYERS * FRAMES);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
     for order in ["sequential", "random"] {
         let sets = frame_sets(&start, range, order, FRAMES);

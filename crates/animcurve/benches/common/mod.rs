@@ -19,6 +19,23 @@ impl Lcg {
     }
 }
 
+/// A group of frame benchmarks as every game-loop bench sets it up: 20 samples, half a
+/// second of warm-up, two seconds measured, `elements` channel- or joint-samples an
+/// iteration.
+#[allow(dead_code)] // each bench uses its own part
+pub fn frame_group<'a>(
+    c: &'a mut criterion::Criterion,
+    name: &str,
+    elements: usize,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut group = c.benchmark_group(name);
+    group.sample_size(20);
+    group.warm_up_time(Duration::from_millis(500));
+    group.measurement_time(Duration::from_secs(2));
+    group.throughput(criterion::Throughput::Elements(elements as u64));
+    group
+}
+
 /// Frames of times kept ready: iterations cycle through them (240 frames of sequential
 /// play, then the clip loops back; or 240 frames of random times).
 const FRAME_SETS: usize = 8;

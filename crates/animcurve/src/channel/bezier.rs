@@ -58,11 +58,13 @@ struct Step {
     trusted: bool,
 }
 
-/// Whether a Chebyshev step `n` with `c2`, `c3` at its start leaves the parameter and the
-/// value within 1e-13 (the estimate of [`BezierSpan::step_limit_between`] at one start).
+/// The largest Newton step `n` whose Chebyshev step leaves the parameter and the value
+/// within 1e-13 where `|C| = |2 c2^2 - c3|` is at most `c`: `|n|^3 (3 c + 1) <= 1e-13`
+/// (see [`BezierSpan::step_limit_between`]). Cold: evaluation asks it only where a
+/// step is past its part's stored limit.
 #[cold]
-fn step_error_is_small(n: f64, c2: f64, c3: f64) -> bool {
-    (n * n * n).abs() * (3.0 * (2.0 * c2 * c2 - c3).abs() + 1.0) <= 1e-13
+fn step_limit(c: f64) -> f64 {
+    (1e-13 / (3.0 * c + 1.0)).cbrt()
 }
 
 /// How many equal parts of time the solve's guide splits a span into.
@@ -255,14 +257,14 @@ impl BezierSpan {
         if vertex > a && vertex < b {
             least_rate = least_rate.min(self.time_rate(vertex));
         }
-        let curvature = |u: f64| (6.0 * self.x[2] * u + 2.0 * self.x[1]).abs();
+        let curvature = |u: f64| self.time_curvature(u).abs();
         let rate = 1.0 / least_rate;
         if least_rate <= 1e-6 || !rate.is_finite() {
             return 0.0;
         }
         let c2 = 0.5 * curvature(a).max(curvature(b)) * rate;
         let c = 2.0 * c2 * c2 + self.x[2].abs() * rate;
-        (1e-13 / (3.0 * c + 1.0)).cbrt()
+        step_limit(c)
     }
 
     fn time_at(&self, u: f64) -> f64 {
@@ -271,6 +273,11 @@ impl BezierSpan {
 
     fn time_rate(&self, u: f64) -> f64 {
         (3.0 * self.x[2] * u + 2.0 * self.x[1]) * u + self.x[0]
+    }
+
+    /// `x''(u)`.
+    fn time_curvature(&self, u: f64) -> f64 {
+        6.0 * self.x[2] * u + 2.0 * self.x[1]
     }
 
     fn value_at(&self, u: f64) -> f64 {
@@ -331,7 +338,7 @@ impl BezierSpan {
             guess,
             u,
             // Within the part's limit, or (rarely asked) the estimate at this start is.
-            trusted: newton.abs() <= limit || step_error_is_small(newton, c2, self.x[2] * rate),
+            trusted: newton.abs() <= limit || newton.abs() <= step_limit((2.0 * c2 * c2 - x[2] * rate).abs()),
         }
     }
 
@@ -366,7 +373,7 @@ impl BezierSpan {
         if (0.0..=1.0).contains(&u) {
             let rate = 1.0 / self.time_rate(u);
             let newton = (self.time_at(u) - target) * rate;
-            let c2 = 0.5 * (6.0 * self.x[2] * u + 2.0 * self.x[1]) * rate;
+            let c2 = 0.5 * self.time_curvature(u) * rate;
             let polished = u - newton;
             // Newton's error is about c2 n^2.
             if newton * newton * c2.abs() <= 1e-14 && (0.0..=1.0).contains(&polished) {
@@ -433,7 +440,7 @@ impl BezierSpan {
         }
         // A zero-length handle at this end: x' and y' vanish together; their ratio is
         // the ratio of the second derivatives there.
-        let ddx = 6.0 * self.x[2] * u + 2.0 * self.x[1];
+        let ddx = self.time_curvature(u);
         let ddy = 6.0 * self.y[3] * u + 2.0 * self.y[2];
         if ddx.abs() > 1e-300 {
             ddy / (ddx * self.duration)

@@ -98,7 +98,7 @@ impl CopyCache {
     /// side's end beside it), else `None`.
     #[inline(always)]
     fn frame(&self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) -> Option<(CopyFrame, f64)> {
-        if self.q == u32::MAX {
+        if !self.is_set() {
             return None;
         }
         let (x, mode, is_after) = outside(e, before, after, t)?;

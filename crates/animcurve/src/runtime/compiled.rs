@@ -277,12 +277,16 @@ impl CompiledClip {
         // Inside the range as before the folds: the context's segment, then the grid. (A
         // time outside skips the context's probes, which would all miss.)
         if self.inside(t) {
-            let k = self
-                .segment_from_context(ctx, t)
-                .or_else(|| self.segment_from_grid(ctx, t));
-            return (k.map(|k| (k, t)), Place::Inside);
+            return (self.segment(ctx, t).map(|k| (k, t)), Place::Inside);
         }
         self.locate_in_copy(ctx, t)
+    }
+
+    /// Whether some channels or tracks are always evaluated exactly (the table failed
+    /// them at compile time, or they are formulas).
+    #[inline(always)]
+    pub(crate) fn has_exact(&self) -> bool {
+        !self.exact.is_empty() || !self.exact_rotations.is_empty()
     }
 
     /// Whether `t` is inside the open play range (the table's span).
@@ -383,7 +387,7 @@ impl CompiledClip {
         let mut first = 0;
         while first < count {
             let end = (first + GROUP).min(count);
-            let mut exact_left = !self.exact.is_empty() || !self.exact_rotations.is_empty();
+            let mut exact_left = self.has_exact();
             for (j, i) in (first..end).enumerate() {
                 let t = times[i];
                 let local = if self.inside(t) {
@@ -450,7 +454,7 @@ impl CompiledClip {
         let n = self.channels.len();
         match segment {
             Some(_) => {
-                if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
+                if self.has_exact() {
                     self.exact_into(&self.exact, &self.exact_rotations, t, pose);
                 }
                 if let Some(side) = self.folds.side(place).filter(|s| s.has_exact()) {

@@ -313,7 +313,7 @@ impl CompiledClip {
     /// The table row and Hermite weights that play `t` whole (every channel and track from
     /// the table), moving `ctx` there; `None` when anything needs exact evaluation.
     fn table_row_at(&self, t: f64, ctx: &mut CompiledInstance) -> Option<(&[f32], [f32; 3])> {
-        if !self.exact.is_empty() || !self.exact_rotations.is_empty() {
+        if self.has_exact() {
             return None;
         }
         let (found, place) = self.locate(ctx, t);
