@@ -129,6 +129,10 @@ proptest! {
             for (r, track) in tracks.iter().enumerate() {
                 let exact = track.evaluate(t);
                 let got = quat_of(&pose[1 + 4 * r..]);
+                // Unit to the f32 rounding (the runtime normalizes with one Newton step,
+                // which the compile-time bound on the table's lengths makes enough).
+                let n: f64 = pose[1 + 4 * r..5 + 4 * r].iter().map(|&x| x as f64 * x as f64).sum();
+                prop_assert!((n - 1.0).abs() <= 5e-7, "track {} at t = {}: length squared {}", r, t, n);
                 let e = angle_between(got, exact);
                 // The f32 rounding of an exact value is itself about 1e-7 rad.
                 prop_assert!(e <= 1e-5, "track {} at t = {}: {} rad ({:?} vs {:?})", r, t, e, got, exact);

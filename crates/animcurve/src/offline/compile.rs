@@ -14,6 +14,7 @@ use crate::runtime::compiled::{
     GRID_CELLS_PER_SEGMENT,
 };
 use crate::runtime::fold::{FoldMode, Folds, SideFold};
+use crate::runtime::rotation_lanes;
 
 /// The bound on the angle between a tabulated rotation and the track's own (radians).
 pub(crate) const ROTATION_BOUND: f64 = 1e-5;
@@ -49,12 +50,13 @@ const CHECK_AT: [f64; 5] = [0.125, 0.25, 0.5, 0.75, 0.875];
 fn rotation_span_holds(track: &RotationChannel, a: f64, b: f64) -> bool {
     let mut row = vec![0f32; row_len(0, 1)];
     store_rotation(&mut row, 0, 0, &rotation_hermite_numbers(track, a, b));
-    CHECK_AT.iter().all(|u| {
-        let t = a + (b - a) * u;
-        let got = tabulated_rotation(&row, 0, 0, hermite_weights(*u));
-        // NaN (a rotation the table cannot hold) fails too.
-        !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
-    })
+    near_unit(&row, 0, 0)
+        && CHECK_AT.iter().all(|u| {
+            let t = a + (b - a) * u;
+            let got = tabulated_rotation(&row, 0, 0, hermite_weights(*u));
+            // NaN (a rotation the table cannot hold) fails too.
+            !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
+        })
 }
 
 /// `knots` with a segment halved, again and again (up to 12 times), wherever a rotation
@@ -90,8 +92,37 @@ fn refine_for_rotations(knots: Vec<f64>, tracks: &[&RotationChannel], max_segmen
 /// normalized in `f64`.
 fn tabulated_rotation(row: &[f32], scalars: usize, r: usize, w: [f32; 3]) -> DQuat {
     let at = |j: usize, k: usize| row[rotation_slot(scalars, r, j, k)];
-    let c = |k: usize| hermite_value(at(0, k), at(1, k), at(2, k), at(3, k), w) as f64;
+    let c = |k: usize| rotation_lanes::component(at(0, k), at(1, k), at(2, k), at(3, k), w) as f64;
     DQuat::from_xyzw(c(1), c(2), c(3), c(0)).normalize()
+}
+
+/// Whether track `r`'s tabulated components in `row` have a length squared within
+/// [`rotation_lanes::TABLE_UNIT`] of 1 at every `u` in `[0, 1]`, so that the runtime's one
+/// Newton step normalizes them. The bound covers the whole segment: the components are a
+/// cubic Bezier curve with control points `P0 = p0`, `P1 = p0 + m0 / 3`, `P2 = p1 - m1 / 3`,
+/// `P3 = p1`, so the length squared is a polynomial of degree 6 whose Bernstein
+/// coefficients `b_k = sum over i + j = k of C(3, i) C(3, j) / C(6, k) Pi.Pj` bound it from
+/// both sides (computed in `f64` from the stored `f32`; the runtime's rounding adds
+/// about `1e-7`).
+fn near_unit(row: &[f32], scalars: usize, r: usize) -> bool {
+    let at = |j: usize| -> [f64; 4] { std::array::from_fn(|k| row[rotation_slot(scalars, r, j, k)] as f64) };
+    let (p0, dp, m0, m1) = (at(0), at(1), at(2), at(3));
+    let control: [[f64; 4]; 4] = [
+        p0,
+        std::array::from_fn(|k| p0[k] + m0[k] / 3.0),
+        std::array::from_fn(|k| p0[k] + dp[k] - m1[k] / 3.0),
+        std::array::from_fn(|k| p0[k] + dp[k]),
+    ];
+    let dot = |i: usize, j: usize| (0..4).map(|k| control[i][k] * control[j][k]).sum::<f64>();
+    const CHOOSE3: [f64; 4] = [1.0, 3.0, 3.0, 1.0];
+    const CHOOSE6: [f64; 7] = [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0];
+    (0..7usize).all(|k| {
+        let b: f64 = (k.saturating_sub(3)..=k.min(3))
+            .map(|i| CHOOSE3[i] * CHOOSE3[k - i] * dot(i, k - i))
+            .sum::<f64>()
+            / CHOOSE6[k];
+        (b - 1.0).abs() <= rotation_lanes::TABLE_UNIT
+    })
 }
 
 /// Write track `r`'s numbers `h` (per Hermite number, `w x y z`) into `row`.
@@ -347,8 +378,9 @@ impl CompiledClip {
                     let got = tabulated_rotation(row, n, r, w);
                     let error = angle_between(got, track.evaluate(t));
                     // Half the bound at the check points, as the refinement aimed (the
-                    // error between them is larger); NaN fails too.
-                    if error.is_nan() || error > 0.5 * ROTATION_BOUND {
+                    // error between them is larger); NaN fails too; and a length the one
+                    // Newton step of the runtime normalizes.
+                    if error.is_nan() || error > 0.5 * ROTATION_BOUND || !near_unit(row, n, r) {
                         failed_rotations.push(r);
                     }
                 }

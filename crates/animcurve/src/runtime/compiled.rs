@@ -94,7 +94,7 @@ pub struct CompiledClip {
 
 // Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`), component-major
 // inside it: for each of the four Hermite numbers, the eight `w`, the eight `x`, `y`, `z`
-// (128 numbers a block). So the blend, the normalization and the interleaving into
+// (128 numbers a block; the eight in `rotation_lanes::lane_of`'s order). So the blend, the normalization and the interleaving into
 // `w x y z` each work on eight tracks at once, one vector lane per track.
 
 /// Where in a row Hermite number `j` (`p0`, `p1 - p0`, `m0`, `m1`) of component `k`
@@ -102,7 +102,7 @@ pub struct CompiledClip {
 #[inline(always)]
 pub(crate) fn rotation_slot(scalars: usize, r: usize, j: usize, k: usize) -> usize {
     const B: usize = ROTATION_BLOCK;
-    4 * scalars + 16 * B * (r / B) + 4 * B * j + B * k + r % B
+    4 * scalars + 16 * B * (r / B) + 4 * B * j + B * k + rotation_lanes::lane_of(r % B)
 }
 
 /// Numbers in a row for `scalars` channels and `rotations` tracks (blocks padded to eight).

@@ -1,31 +1,62 @@
 //! Rotation tracks eight at a time, one vector lane per track: the compiled form's blend
 //! of a block of tabulated components, the baked form's normalization after its lerp, and
 //! the one normalization both use. Each has an AVX2 kernel and a scalar twin that does the
-//! same `f32` operations in the same order (no fused multiply-adds), so both give the same
-//! bits (tested); the twin runs where AVX2 is absent and for a last block of fewer than
-//! eight tracks.
+//! same `f32` operations in the same order, so both give the same bits (tested); the twin
+//! runs where AVX2 and FMA are absent.
 //!
-//! **Normalizing.** What is blended is nearly unit already (a compiled table is within
-//! `1e-5` rad of unit quaternions; a baked lerp of two nearby frames is short by about
-//! `th^2 / 8`), and a square root and a division cost more than the blend itself. So when
-//! every length squared `n` of a block is within [`NEAR_UNIT`] of 1, the scale is two
-//! Newton steps of `1 / sqrt(n)` from 1 (multiplies and adds; relative error below `3e-9`);
-//! otherwise it is `1 / sqrt(n)` itself (a zero quaternion gives NaN, as the `f64` path
-//! gives NaN for what has no rotation).
+//! **Fused multiply-adds.** Unlike the scalar channels' blend (whose bits are the course
+//! system's and stay as they were), these use fused multiply-adds: a component is three of
+//! them from its stored numbers, the length squared four, and the Newton steps fuse too.
+//! That halves the kernel's arithmetic. The twin spells each one `f32::mul_add`, which is
+//! the same correctly rounded operation on every target (one instruction where the
+//! processor has it, the C library's `fmaf` where it has not), so kernel, twin and the
+//! compile-time check ([`component`]) agree to the bit.
+//!
+//! **Normalizing.** What is blended is nearly unit already, and a square root and a
+//! division cost more than the blend itself. A compiled table's components are held, at
+//! compile time, to lengths squared within [`TABLE_UNIT`] of 1 at every time of every
+//! segment (a bound over the whole cubic, not a sampling: `compile`'s
+//! `length_squared_range`), so its scale is one Newton step of `1 / sqrt(n)` from 1,
+//! `1.5 - n / 2`, one fused multiply-add with a relative error below `3/8 TABLE_UNIT^2`
+//! (`2.3e-8`, under half an `f32` ulp). A baked lerp of two frames is short by about
+//! `th^2 / 8`, with no bound on `th`: when every `n` of a block is within [`NEAR_UNIT`] of
+//! 1, its scale is two Newton steps (relative error below `3e-9`); otherwise `1 / sqrt(n)`
+//! itself (a zero quaternion gives NaN, as the `f64` path gives NaN for what has no
+//! rotation).
 
 /// Tracks per block.
 pub(crate) const BLOCK: usize = 8;
 
+/// The vector lane that holds track `i` (0-7) of a block: tracks 0, 2, 4, 6 in the low
+/// half's lanes 0-3, tracks 1, 3, 5, 7 in the high half's. A 4x4 transpose inside each
+/// 128-bit half then leaves `w x y z` of tracks 0 and 1 in the first vector, 2 and 3 in
+/// the second, and so on: the pose's own order, with no shuffle across the halves (those
+/// cost three cycles each on the one shuffle port).
+#[inline(always)]
+pub(crate) const fn lane_of(i: usize) -> usize {
+    i / 2 + 4 * (i % 2)
+}
+
 /// How far from 1 a length squared may be for the Newton steps: the first leaves a
 /// relative error of about `3/8 e^2`, the second squares it again.
 pub(crate) const NEAR_UNIT: f32 = 1.0 / 64.0;
+
+/// How far from 1 a compiled table's length squared may be anywhere in a segment (checked
+/// at compile time), so that one Newton step normalizes it.
+pub(crate) const TABLE_UNIT: f64 = 1.0 / 4096.0;
+
+/// `1 / sqrt(n)` by one Newton step from 1, for `n` within [`TABLE_UNIT`] of 1.
+#[inline(always)]
+fn table_unit_scale(n: f32) -> f32 {
+    (-0.5f32).mul_add(n, 1.5)
+}
 
 /// Whether the AVX2 kernels can run here (the standard library caches the answer).
 #[inline(always)]
 pub(crate) fn vector_lanes() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {
@@ -42,7 +73,7 @@ fn unit_scales(n: [f32; BLOCK], count: usize) -> [f32; BLOCK] {
         *s = if near {
             let half = 0.5 * x;
             let first = 1.5 - half;
-            first * (1.5 - (half * first) * first)
+            first * (-(half * first)).mul_add(first, 1.5)
         } else {
             1.0 / x.sqrt()
         };
@@ -50,31 +81,31 @@ fn unit_scales(n: [f32; BLOCK], count: usize) -> [f32; BLOCK] {
     scale
 }
 
-/// `((w w + x x) + y y) + z z`.
+/// `w w + x x + y y + z z`, fused in that order.
 #[inline(always)]
 fn length_squared(q: [f32; 4]) -> f32 {
-    ((q[0] * q[0] + q[1] * q[1]) + q[2] * q[2]) + q[3] * q[3]
+    q[3].mul_add(q[3], q[2].mul_add(q[2], q[1].mul_add(q[1], q[0] * q[0])))
+}
+
+/// One tabulated component from its four stored numbers at Hermite weights `w`:
+/// `p0 + w0 dp + w1 m0 + w2 m1`, three fused multiply-adds in that order (the kernel's
+/// lanes, the twin and the compile-time check all compute it so).
+#[inline(always)]
+pub(crate) fn component(p0: f32, dp: f32, m0: f32, m1: f32, w: [f32; 3]) -> f32 {
+    w[2].mul_add(m1, w[1].mul_add(m0, w[0].mul_add(dp, p0)))
 }
 
 /// Blend one block of a compiled row (for each Hermite number `p0, dp, m0, m1`, the
 /// eight `w`, the eight `x`, `y`, `z`) at weights `w` into `out`, `w x y z` per track,
-/// normalized; `out` holds up to eight tracks.
+/// normalized by [`table_unit_scale`]; `out` holds up to eight tracks.
 #[inline(always)]
 pub(crate) fn hermite_block(block: &[f32], w: [f32; 3], out: &mut [f32], vector: bool) {
     #[cfg(target_arch = "x86_64")]
     if vector {
         let block = &block[..16 * BLOCK];
-        if out.len() == 4 * BLOCK {
-            // SAFETY: AVX2 is present (`vector`), the block holds 128 numbers and `out` 32.
-            unsafe { avx2::hermite_block(block, w, out) };
-        } else {
-            // The last block of a clip: its padding lanes are computed and dropped.
-            let mut full = [0f32; 4 * BLOCK];
-            // SAFETY: as above, into a full block.
-            unsafe { avx2::hermite_block(block, w, &mut full) };
-            let n = out.len();
-            out.copy_from_slice(&full[..n]);
-        }
+        // SAFETY: AVX2 and FMA are present (`vector`), the block holds 128 numbers; the
+        // kernel writes only `out`'s first `4 * count` numbers.
+        unsafe { avx2::hermite_block(block, w, out) };
         return;
     }
     let _ = vector;
@@ -82,11 +113,16 @@ pub(crate) fn hermite_block(block: &[f32], w: [f32; 3], out: &mut [f32], vector:
     let mut q = [[0f32; 4]; BLOCK];
     for (i, quat) in q.iter_mut().enumerate().take(count) {
         for (k, c) in quat.iter_mut().enumerate() {
-            let at = |j: usize| block[4 * BLOCK * j + BLOCK * k + i];
-            *c = crate::runtime::compiled::hermite_value(at(0), at(1), at(2), at(3), w);
+            let at = |j: usize| block[4 * BLOCK * j + BLOCK * k + lane_of(i)];
+            *c = component(at(0), at(1), at(2), at(3), w);
         }
     }
-    write_normalized(&q, count, out);
+    for (quat, to) in q.iter().zip(out.chunks_exact_mut(4)) {
+        let scale = table_unit_scale(length_squared(*quat));
+        for (x, c) in to.iter_mut().zip(quat) {
+            *x = c * scale;
+        }
+    }
 }
 
 /// Normalize the quaternions (`w x y z`, one after another) that fill `values`, a block
@@ -97,7 +133,7 @@ pub(crate) fn normalize(values: &mut [f32], vector: bool) {
     for block in values.chunks_mut(4 * BLOCK) {
         #[cfg(target_arch = "x86_64")]
         if vector && block.len() == 4 * BLOCK {
-            // SAFETY: AVX2 is present (`vector`) and the block holds 32 numbers.
+            // SAFETY: AVX2 and FMA are present (`vector`) and the block holds 32 numbers.
             unsafe { avx2::normalize_block(block) };
             continue;
         }
@@ -130,30 +166,21 @@ mod avx2 {
     use super::{BLOCK, NEAR_UNIT};
     use std::arch::x86_64::*;
 
-    /// Four vectors of eight lanes, component-major (`w`, `x`, `y`, `z` of eight tracks),
-    /// scaled to unit length as the scalar twin does.
-    #[target_feature(enable = "avx2")]
-    unsafe fn normalized(c: [__m256; 4]) -> [__m256; 4] {
-        // No closures in these kernels: a closure may not inherit the target feature.
-        let n = _mm256_add_ps(
-            _mm256_add_ps(
-                _mm256_add_ps(_mm256_mul_ps(c[0], c[0]), _mm256_mul_ps(c[1], c[1])),
-                _mm256_mul_ps(c[2], c[2]),
-            ),
-            _mm256_mul_ps(c[3], c[3]),
-        );
-        let sign = _mm256_set1_ps(-0.0);
-        let distance = _mm256_andnot_ps(sign, _mm256_sub_ps(n, _mm256_set1_ps(1.0)));
-        let near = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(distance, _mm256_set1_ps(NEAR_UNIT))) == 0xFF;
-        let scale = if near {
-            let three_halves = _mm256_set1_ps(1.5);
-            let half = _mm256_mul_ps(_mm256_set1_ps(0.5), n);
-            let first = _mm256_sub_ps(three_halves, half);
-            let second = _mm256_sub_ps(three_halves, _mm256_mul_ps(_mm256_mul_ps(half, first), first));
-            _mm256_mul_ps(first, second)
-        } else {
-            _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_sqrt_ps(n))
-        };
+    /// `w w + x x + y y + z z` of eight lanes, as `super::length_squared`.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn length_squared(c: [__m256; 4]) -> __m256 {
+        _mm256_fmadd_ps(
+            c[3],
+            c[3],
+            _mm256_fmadd_ps(c[2], c[2], _mm256_fmadd_ps(c[1], c[1], _mm256_mul_ps(c[0], c[0]))),
+        )
+    }
+
+    /// `c` times `scale`, lane by lane.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn scaled(c: [__m256; 4], scale: __m256) -> [__m256; 4] {
         [
             _mm256_mul_ps(c[0], scale),
             _mm256_mul_ps(c[1], scale),
@@ -162,59 +189,55 @@ mod avx2 {
         ]
     }
 
-    /// Component-major lanes to `w x y z` per track: `[q0|q1], [q2|q3], [q4|q5], [q6|q7]`.
-    #[target_feature(enable = "avx2")]
-    unsafe fn interleaved(c: [__m256; 4]) -> [__m256; 4] {
-        let wx_lo = _mm256_unpacklo_ps(c[0], c[1]); // w0 x0 w1 x1 | w4 x4 w5 x5
-        let wx_hi = _mm256_unpackhi_ps(c[0], c[1]); // w2 x2 w3 x3 | w6 x6 w7 x7
-        let yz_lo = _mm256_unpacklo_ps(c[2], c[3]);
-        let yz_hi = _mm256_unpackhi_ps(c[2], c[3]);
-        let q04 = _mm256_shuffle_ps::<0x44>(wx_lo, yz_lo); // q0 | q4
-        let q15 = _mm256_shuffle_ps::<0xEE>(wx_lo, yz_lo); // q1 | q5
-        let q26 = _mm256_shuffle_ps::<0x44>(wx_hi, yz_hi);
-        let q37 = _mm256_shuffle_ps::<0xEE>(wx_hi, yz_hi);
-        [
-            _mm256_permute2f128_ps::<0x20>(q04, q15),
-            _mm256_permute2f128_ps::<0x20>(q26, q37),
-            _mm256_permute2f128_ps::<0x31>(q04, q15),
-            _mm256_permute2f128_ps::<0x31>(q26, q37),
-        ]
+    /// Four vectors of eight lanes, component-major (`w`, `x`, `y`, `z` of eight tracks),
+    /// scaled to unit length as the scalar twin does.
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn normalized(c: [__m256; 4]) -> [__m256; 4] {
+        // No closures in these kernels: a closure may not inherit the target feature.
+        let n = length_squared(c);
+        let sign = _mm256_set1_ps(-0.0);
+        let distance = _mm256_andnot_ps(sign, _mm256_sub_ps(n, _mm256_set1_ps(1.0)));
+        let near = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(distance, _mm256_set1_ps(NEAR_UNIT))) == 0xFF;
+        let scale = if near {
+            let three_halves = _mm256_set1_ps(1.5);
+            let half = _mm256_mul_ps(_mm256_set1_ps(0.5), n);
+            let first = _mm256_sub_ps(three_halves, half);
+            let second = _mm256_fnmadd_ps(_mm256_mul_ps(half, first), first, three_halves);
+            _mm256_mul_ps(first, second)
+        } else {
+            _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_sqrt_ps(n))
+        };
+        scaled(c, scale)
     }
 
-    /// The inverse of [`interleaved`].
-    #[target_feature(enable = "avx2")]
-    unsafe fn component_major(o: [__m256; 4]) -> [__m256; 4] {
-        let q04 = _mm256_permute2f128_ps::<0x20>(o[0], o[2]);
-        let q15 = _mm256_permute2f128_ps::<0x31>(o[0], o[2]);
-        let q26 = _mm256_permute2f128_ps::<0x20>(o[1], o[3]);
-        let q37 = _mm256_permute2f128_ps::<0x31>(o[1], o[3]);
-        // q04 = w0 x0 y0 z0 | w4 x4 y4 z4, q15 = w1 x1 y1 z1 | w5 ...
-        let a = _mm256_unpacklo_ps(q04, q15); // w0 w1 x0 x1 | w4 w5 x4 x5
-        let b = _mm256_unpackhi_ps(q04, q15); // y0 y1 z0 z1 | y4 y5 z4 z5
-        let c = _mm256_unpacklo_ps(q26, q37); // w2 w3 x2 x3 | w6 w7 x6 x7
-        let d = _mm256_unpackhi_ps(q26, q37);
-        let (a, b, c, d) = (
-            _mm256_castps_pd(a),
-            _mm256_castps_pd(b),
-            _mm256_castps_pd(c),
-            _mm256_castps_pd(d),
-        );
-        // w0 w1 w2 w3 | w4 w5 w6 w7 and so on.
+    /// Component-major lanes (in [`super::lane_of`]'s order) to `w x y z` per track,
+    /// tracks 0 and 1 in the first vector: a 4x4 transpose inside each 128-bit half.
+    /// It is its own inverse, so it also takes eight quaternions `w x y z` to lanes.
+    #[target_feature(enable = "avx2,fma")]
+    unsafe fn transposed(c: [__m256; 4]) -> [__m256; 4] {
+        let ab_lo = _mm256_unpacklo_ps(c[0], c[1]); // a0 b0 a1 b1 | a4 b4 a5 b5
+        let ab_hi = _mm256_unpackhi_ps(c[0], c[1]); // a2 b2 a3 b3 | a6 b6 a7 b7
+        let cd_lo = _mm256_unpacklo_ps(c[2], c[3]);
+        let cd_hi = _mm256_unpackhi_ps(c[2], c[3]);
         [
-            _mm256_castpd_ps(_mm256_unpacklo_pd(a, c)),
-            _mm256_castpd_ps(_mm256_unpackhi_pd(a, c)),
-            _mm256_castpd_ps(_mm256_unpacklo_pd(b, d)),
-            _mm256_castpd_ps(_mm256_unpackhi_pd(b, d)),
+            _mm256_shuffle_ps::<0x44>(ab_lo, cd_lo), // a0 b0 c0 d0 | a4 b4 c4 d4
+            _mm256_shuffle_ps::<0xEE>(ab_lo, cd_lo), // lanes 1 and 5
+            _mm256_shuffle_ps::<0x44>(ab_hi, cd_hi), // lanes 2 and 6
+            _mm256_shuffle_ps::<0xEE>(ab_hi, cd_hi), // lanes 3 and 7
         ]
     }
 
     /// [`super::hermite_block`] on eight tracks.
     ///
+    /// Writes `out`'s first `min(len, 32)` numbers rounded down to whole quaternions (the
+    /// last block of a clip: its padding lanes are computed and not stored).
+    ///
     /// # Safety
-    /// AVX2 must be present; `block` holds 128 numbers and `out` 32.
-    #[target_feature(enable = "avx2")]
+    /// AVX2 and FMA must be present; `block` holds 128 numbers.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
     pub(super) unsafe fn hermite_block(block: &[f32], w: [f32; 3], out: &mut [f32]) {
-        debug_assert!(block.len() == 16 * BLOCK && out.len() == 4 * BLOCK);
+        debug_assert!(block.len() == 16 * BLOCK);
         let (w0, w1, w2) = (_mm256_set1_ps(w[0]), _mm256_set1_ps(w[1]), _mm256_set1_ps(w[2]));
         let mut c = [_mm256_setzero_ps(); 4];
         for (k, component) in c.iter_mut().enumerate() {
@@ -228,20 +251,24 @@ mod avx2 {
                     _mm256_loadu_ps(at.add(12 * BLOCK)),
                 )
             };
-            // hermite_value: p0 + ((w0 dp + w1 m0) + w2 m1).
-            *component = _mm256_add_ps(
-                p0,
-                _mm256_add_ps(
-                    _mm256_add_ps(_mm256_mul_ps(w0, dp), _mm256_mul_ps(w1, m0)),
-                    _mm256_mul_ps(w2, m1),
-                ),
-            );
+            // super::component: p0 + w0 dp + w1 m0 + w2 m1, fused in that order.
+            *component = _mm256_fmadd_ps(w2, m1, _mm256_fmadd_ps(w1, m0, _mm256_fmadd_ps(w0, dp, p0)));
         }
-        // SAFETY: AVX2 is present (the caller's contract); `out` holds 32 numbers.
+        // super::table_unit_scale: 1.5 - n / 2, fused.
+        let scale = _mm256_fnmadd_ps(_mm256_set1_ps(0.5), length_squared(c), _mm256_set1_ps(1.5));
+        let o = transposed(scaled(c, scale));
+        let wanted = 4 * (out.len() / 4).min(BLOCK);
+        // SAFETY: AVX2 is present (the caller's contract); each vector is stored whole
+        // only when its eight numbers are inside `wanted`, else through a mask of them.
         unsafe {
-            let o = interleaved(normalized(c));
             for (j, v) in o.into_iter().enumerate() {
-                _mm256_storeu_ps(out.as_mut_ptr().add(8 * j), v);
+                let at = out.as_mut_ptr().add(8 * j);
+                if 8 * j + 8 <= wanted {
+                    _mm256_storeu_ps(at, v);
+                } else if 8 * j < wanted {
+                    let first_four = _mm256_setr_epi32(-1, -1, -1, -1, 0, 0, 0, 0);
+                    _mm256_maskstore_ps(at, first_four, v);
+                }
             }
         }
     }
@@ -249,11 +276,11 @@ mod avx2 {
     /// [`super::normalize`] on eight quaternions `w x y z`.
     ///
     /// # Safety
-    /// AVX2 must be present; `block` holds 32 numbers.
-    #[target_feature(enable = "avx2")]
+    /// AVX2 and FMA must be present; `block` holds 32 numbers.
+    #[target_feature(enable = "avx2,fma")]
     pub(super) unsafe fn normalize_block(block: &mut [f32]) {
         debug_assert!(block.len() == 4 * BLOCK);
-        // SAFETY: every load and store is inside the block's 32 numbers; AVX2 is present.
+        // SAFETY: every load and store is inside the block's 32 numbers; AVX2 and FMA are present.
         unsafe {
             let at = block.as_ptr();
             let loaded = [
@@ -262,7 +289,7 @@ mod avx2 {
                 _mm256_loadu_ps(at.add(16)),
                 _mm256_loadu_ps(at.add(24)),
             ];
-            let o = interleaved(normalized(component_major(loaded)));
+            let o = transposed(normalized(transposed(loaded)));
             for (j, v) in o.into_iter().enumerate() {
                 _mm256_storeu_ps(block.as_mut_ptr().add(8 * j), v);
             }
@@ -310,6 +337,18 @@ mod tests {
             hermite_block(&block, w, &mut fast, true);
             hermite_block(&block, w, &mut twin, false);
             assert_eq!(fast.map(f32::to_bits), twin.map(f32::to_bits), "seed {seed}");
+            // A last block of fewer tracks: the same numbers, and nothing written past them.
+            for count in 1..BLOCK {
+                let mut wide = [f32::MAX; 4 * BLOCK];
+                hermite_block(&block, w, &mut wide[..4 * count], true);
+                let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&wide[..4 * count]),
+                    bits(&twin[..4 * count]),
+                    "seed {seed}, {count} tracks"
+                );
+                assert!(wide[4 * count..].iter().all(|&x| x == f32::MAX), "{count} tracks");
+            }
             let mut quats = numbers(seed + 1000, 32);
             let mut copy = quats.clone();
             normalize(&mut quats, true);
