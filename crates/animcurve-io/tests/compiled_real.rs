@@ -45,3 +45,41 @@ fn the_course_walk_and_mocap_compile_within_the_bound() {
         check(&clip, &path.display().to_string());
     }
 }
+
+#[test]
+fn every_shared_bvh_as_rotation_tracks_compiles_within_the_bound() {
+    use animcurve::rotation::angle_between;
+    use glam::DQuat;
+    for (path, b) in shared_data::bvhs() {
+        let (rig, clip) = (b.rig(), b.to_clip().unwrap());
+        let (_, tracks) = rig.rotation_clip(&clip, &b.frame_times()).unwrap();
+        let started = std::time::Instant::now();
+        let compiled = CompiledClip::compile(&tracks);
+        let took = started.elapsed();
+        assert_eq!(compiled.exact_rotations(), 0, "{}", path.display());
+        let (mut ctx, mut pose) = (compiled.instance(), vec![0f32; compiled.channels()]);
+        let (a, z) = tracks.range();
+        let n = tracks.len();
+        let mut worst = 0f64;
+        for i in 1..2000 {
+            let t = a + (z - a) * i as f64 / 2000.0;
+            compiled.pose_at(t, &mut ctx, &mut pose).unwrap();
+            for (r, track) in tracks.rotations().iter().enumerate() {
+                let p = &pose[n + 4 * r..n + 4 * r + 4];
+                let got = DQuat::from_xyzw(p[1] as f64, p[2] as f64, p[3] as f64, p[0] as f64);
+                worst = worst.max(angle_between(got, track.evaluate(t)));
+            }
+        }
+        assert!(worst <= 1e-5, "{}: {worst} rad", path.display());
+        println!(
+            "{}: {} tracks, {:?} rows, {} segments for {} frames, {} bytes, worst {worst:.2e} rad, compiled in {:.0} ms",
+            path.file_name().unwrap().to_string_lossy(),
+            tracks.rotation_count(),
+            compiled.rotation_rows(),
+            compiled.segments(),
+            b.frame_times().len(),
+            compiled.bytes(),
+            took.as_secs_f64() * 1e3
+        );
+    }
+}

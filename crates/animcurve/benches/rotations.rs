@@ -58,8 +58,10 @@ fn bench(c: &mut Criterion) {
     let baked = BakedClip::bake(&clip, 60.0).unwrap();
     assert_eq!(compiled.exact_rotations(), 0, "the table holds every track");
     println!(
-        "bytes: compiled {} (+ {} per instance), baked {} ({} frames)",
+        "bytes: compiled {} ({:?} rows, {} segments; + {} per instance), baked {} ({} frames)",
         compiled.bytes(),
+        compiled.rotation_rows(),
+        compiled.segments(),
         compiled.instance().bytes(),
         baked.bytes(),
         baked.frames()

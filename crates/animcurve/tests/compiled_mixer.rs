@@ -5,7 +5,7 @@
 use std::sync::Arc;
 
 use animcurve::clip::mixer::{Blend, Mixer, MixerError, RotationBlend};
-use animcurve::compiled::CompiledClip;
+use animcurve::compiled::{CompiledClip, RotationRows};
 use animcurve::compiled_mixer::CompiledMixer;
 use animcurve::rotation::{angle_between, RotationChannel};
 use animcurve::{Channel, Clip, Extrapolation, Key, PlayMode, Playback, Player, Pose};
@@ -30,7 +30,15 @@ fn clip(seed: f64) -> Clip {
     }
     for r in 0..2 {
         let q = |k: f64| DQuat::from_euler(glam::EulerRot::ZYX, seed + k, 0.3 * k * (r + 1) as f64, -0.2 * k);
-        let track = RotationChannel::new(vec![0.0, 0.8, 2.0], vec![q(0.0), q(1.0), q(0.4)]).unwrap();
+        // Three keys of large turns (cubic rows), or, for half the seeds, keys every 0.05 s
+        // (linear rows): both kinds of table under the mixer.
+        let track = if (seed * 10.0) as i64 % 2 == 0 {
+            RotationChannel::new(vec![0.0, 0.8, 2.0], vec![q(0.0), q(1.0), q(0.4)]).unwrap()
+        } else {
+            let times: Vec<f64> = (0..=40).map(|i| 0.05 * i as f64).collect();
+            let values = times.iter().map(|t| q(0.5 * (2.0 * t).sin())).collect();
+            RotationChannel::new(times, values).unwrap()
+        };
         clip.push_rotation(format!("j{r}"), track).unwrap();
     }
     clip
@@ -112,6 +120,8 @@ proptest! {
         additive in any::<bool>(),
     ) {
         let clips = [Arc::new(clip(0.2)), Arc::new(clip(1.3))];
+        let rows = clips.iter().map(|c| CompiledClip::compile(c).rotation_rows()).collect::<Vec<_>>();
+        prop_assert_eq!(rows, vec![RotationRows::Cubic, RotationRows::Linear], "a layer of each kind of table");
         let blend = if additive { Blend::Additive } else { Blend::Override };
         let mut compiled = CompiledMixer::new(&CompiledClip::compile(&clips[0]));
         let mut exact = Mixer::new(&clips[0]).with_rotation_blend(RotationBlend::Nlerp);

@@ -3,7 +3,7 @@
 //! giving the very bits they give alone.
 
 use animcurve::baked::BakedClip;
-use animcurve::compiled::CompiledClip;
+use animcurve::compiled::{CompiledClip, RotationRows};
 use animcurve::rotation::{angle_between, AngularTangent, RotationChannel, RotationInterpolation};
 use animcurve::{Channel, Clip, Extrapolation, Key, Playback};
 use glam::{DQuat, DVec3};
@@ -178,17 +178,20 @@ fn scalar_channels_give_the_same_bits_beside_rotation_tracks() {
             )
             .unwrap();
     }
-    // Keys where the channels have theirs, small turns: the same knots, the same table
-    // columns for the scalars.
+    // Keys where the channels have theirs, turns small enough for linear rows without
+    // extra knots: the same knots, the same table columns for the scalars. (Larger turns
+    // add knots for the rotations, and the scalars' rows are then cut there too: other
+    // bits, the same bound.)
     let mut both = alone.clone();
     let turn = RotationChannel::new(
         vec![0.0, 0.3, 1.1, 2.9, 3.0],
-        [0.0, 0.2, 0.05, 0.15, 0.1].map(DQuat::from_rotation_y).to_vec(),
+        [0.0, 0.02, 0.005, 0.015, 0.01].map(DQuat::from_rotation_y).to_vec(),
     )
     .unwrap();
     both.push_rotation("r", turn.clone()).unwrap();
     let (a, b) = (CompiledClip::compile(&alone), CompiledClip::compile(&both));
     assert_eq!(b.exact_rotations(), 0);
+    assert_eq!((b.rotation_rows(), b.segments()), (RotationRows::Linear, a.segments()));
     let (mut pa, mut pb) = (vec![0f32; 3], vec![0f32; 7]);
     let (ba, bb) = (
         BakedClip::bake(&alone, 30.0).unwrap(),
@@ -233,4 +236,65 @@ fn long_turns_are_split_and_stay_within_the_bound() {
         worst = worst.max(angle_between(quat_of(&pose), turn.evaluate(t)));
     }
     assert!(worst <= 1e-5, "{worst}");
+}
+
+/// The worst angle between the compiled clip's first track and `track` over `(a, b)`.
+fn worst_angle(compiled: &CompiledClip, track: &RotationChannel, (a, b): (f64, f64), first: usize) -> f64 {
+    let mut pose = vec![0f32; compiled.channels()];
+    let mut instance = compiled.instance();
+    (1..2000)
+        .map(|i| {
+            let t = a + (b - a) * i as f64 / 2000.0;
+            compiled.pose_at(t, &mut instance, &mut pose).unwrap();
+            angle_between(quat_of(&pose[first..]), track.evaluate(t))
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn the_rows_follow_the_keys() {
+    // A capture: a key every 1/120 s, turning up to 0.01 rad a key. Linear rows hold it
+    // with a segment per key.
+    let mut rng = 1u64;
+    let mut unit = move || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (rng >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    let mut q = DQuat::IDENTITY;
+    let mut keys = Vec::new();
+    for _ in 0..=120 {
+        keys.push(q);
+        let axis = DVec3::new(unit(), unit(), unit()).normalize();
+        q = (DQuat::from_axis_angle(axis, 0.02 * unit()) * q).normalize();
+    }
+    let times: Vec<f64> = (0..=120).map(|k| k as f64 / 120.0).collect();
+    let capture = RotationChannel::new(times, keys).unwrap();
+    let mut clip = Clip::new((0.0, 1.0));
+    clip.push_rotation("r", capture.clone()).unwrap();
+    let compiled = CompiledClip::compile(&clip);
+    assert_eq!(
+        (compiled.rotation_rows(), compiled.segments()),
+        (RotationRows::Linear, 120)
+    );
+    assert!(worst_angle(&compiled, &capture, (0.0, 1.0), 0) <= 1e-5);
+
+    // Sparse keys of fast turns (1.5 rad a second, slerp): linear rows would need more
+    // than four times the cubic rows' knots, past twice their bytes. Cubic rows.
+    let turn = RotationChannel::new(
+        vec![0.0, 1.0, 2.0],
+        vec![
+            DQuat::IDENTITY,
+            DQuat::from_rotation_y(1.5),
+            DQuat::from_rotation_x(-1.5),
+        ],
+    )
+    .unwrap();
+    let mut sparse = Clip::new((0.0, 2.0));
+    sparse.push_rotation("r", turn.clone()).unwrap();
+    let compiled = CompiledClip::compile(&sparse);
+    assert_eq!(
+        (compiled.rotation_rows(), compiled.exact_rotations()),
+        (RotationRows::Cubic, 0)
+    );
+    assert!(worst_angle(&compiled, &turn, (0.0, 2.0), 0) <= 1e-5);
 }

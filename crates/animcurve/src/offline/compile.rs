@@ -2,137 +2,17 @@
 //! [`CompiledClip`] (the runtime form, [`crate::runtime::compiled`]), checked against the
 //! `f64` channels before it is handed out.
 
-use glam::DQuat;
-
 use crate::channel::Cursor;
 use crate::clip::{AnyChannel, Clip};
 use crate::extrapolation::Extrapolation;
 use crate::extrapolation::Query;
+use crate::offline::rotation_rows::{self, near_unit, tabulated_rotation, CHECK_AT, ROTATION_BOUND};
 use crate::rotation::{angle_between, RotationChannel};
 use crate::runtime::compiled::{
-    hermite_value, hermite_weights, rotation_slot, row_len, CompiledClip, GridCell, GRID_CELLS_MAX,
+    hermite_value, hermite_weights, row_len, CompiledClip, GridCell, RotationRows, GRID_CELLS_MAX,
     GRID_CELLS_PER_SEGMENT,
 };
 use crate::runtime::fold::{FoldMode, Folds, SideFold};
-use crate::runtime::rotation_lanes;
-
-/// The bound on the angle between a tabulated rotation and the track's own (radians).
-pub(crate) const ROTATION_BOUND: f64 = 1e-5;
-
-/// The stored numbers of a rotation track on `(a, b)`, four per component `w x y z`: the
-/// rotation at `a`, the change to the left limit at `b` (taken in `a`'s hemisphere), and
-/// both ends' derivatives `dq/dt = q (0, w) / 2` scaled by the length.
-fn rotation_hermite_numbers(track: &RotationChannel, a: f64, b: f64) -> [[f64; 4]; 4] {
-    let d = b - a;
-    // Each with its own query: at the key range's ends value and velocity come from
-    // different sides of the contract (the key; the extrapolation's turning).
-    let (q0, w0) = (track.sample(a, Query::Value).0, track.sample(a, Query::Derivative).1);
-    let (mut q1, w1) = (
-        track.sample(b, Query::ValueLeft).0,
-        track.sample(b, Query::DerivativeLeft).1,
-    );
-    let mut dq1 = q1 * DQuat::from_xyzw(w1.x, w1.y, w1.z, 0.0) * 0.5;
-    if q0.dot(q1) < 0.0 {
-        q1 = -q1;
-        dq1 = -dq1;
-    }
-    let dq0 = q0 * DQuat::from_xyzw(w0.x, w0.y, w0.z, 0.0) * 0.5;
-    let wxyz = |q: DQuat| [q.w, q.x, q.y, q.z];
-    [wxyz(q0), wxyz(q1 - q0), wxyz(dq0 * d), wxyz(dq1 * d)]
-}
-
-/// The fractions of a segment the check evaluates at.
-const CHECK_AT: [f64; 5] = [0.125, 0.25, 0.5, 0.75, 0.875];
-
-/// Whether `track`'s tabulated numbers on `(a, b)` hold half the bound at the check
-/// points: the error between them can be larger than at them, so the refinement aims
-/// below the bound the final check holds the table to.
-fn rotation_span_holds(track: &RotationChannel, a: f64, b: f64) -> bool {
-    let mut row = vec![0f32; row_len(0, 1)];
-    store_rotation(&mut row, 0, 0, &rotation_hermite_numbers(track, a, b));
-    near_unit(&row, 0, 0)
-        && CHECK_AT.iter().all(|u| {
-            let t = a + (b - a) * u;
-            let got = tabulated_rotation(&row, 0, 0, hermite_weights(*u));
-            // NaN (a rotation the table cannot hold) fails too.
-            !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
-        })
-}
-
-/// `knots` with a segment halved, again and again (up to 12 times), wherever a rotation
-/// track's components are not close enough to a cubic for the table: a turn of more than
-/// about 0.3 rad in a segment, or a sharp change of angular velocity. What still misses
-/// after that is evaluated exactly (the final check).
-fn refine_for_rotations(knots: Vec<f64>, tracks: &[&RotationChannel], max_segments: usize) -> Vec<f64> {
-    if tracks.is_empty() {
-        return knots;
-    }
-    let mut out: Vec<f64> = Vec::with_capacity(knots.len());
-    let mut pending: Vec<(f64, f64, u32)> = knots.windows(2).rev().map(|w| (w[0], w[1], 0)).collect();
-    while let Some((a, b, depth)) = pending.pop() {
-        let mid = 0.5 * (a + b);
-        let split = depth < 12
-            && mid > a
-            && mid < b
-            && out.len() + pending.len() < max_segments
-            && !tracks.iter().all(|t| rotation_span_holds(t, a, b));
-        if split {
-            pending.push((mid, b, depth + 1));
-            pending.push((a, mid, depth + 1));
-        } else {
-            out.push(a);
-        }
-    }
-    out.extend(knots.last());
-    out
-}
-
-/// Rotation track `r`'s rotation from its stored `f32` numbers in `row` (after `scalars`
-/// channels) at weights `w`: the components' Hermite as the runtime computes it,
-/// normalized in `f64`.
-fn tabulated_rotation(row: &[f32], scalars: usize, r: usize, w: [f32; 3]) -> DQuat {
-    let at = |j: usize, k: usize| row[rotation_slot(scalars, r, j, k)];
-    let c = |k: usize| rotation_lanes::component(at(0, k), at(1, k), at(2, k), at(3, k), w) as f64;
-    DQuat::from_xyzw(c(1), c(2), c(3), c(0)).normalize()
-}
-
-/// Whether track `r`'s tabulated components in `row` have a length squared within
-/// [`rotation_lanes::TABLE_UNIT`] of 1 at every `u` in `[0, 1]`, so that the runtime's one
-/// Newton step normalizes them. The bound covers the whole segment: the components are a
-/// cubic Bezier curve with control points `P0 = p0`, `P1 = p0 + m0 / 3`, `P2 = p1 - m1 / 3`,
-/// `P3 = p1`, so the length squared is a polynomial of degree 6 whose Bernstein
-/// coefficients `b_k = sum over i + j = k of C(3, i) C(3, j) / C(6, k) Pi.Pj` bound it from
-/// both sides (computed in `f64` from the stored `f32`; the runtime's rounding adds
-/// about `1e-7`).
-fn near_unit(row: &[f32], scalars: usize, r: usize) -> bool {
-    let at = |j: usize| -> [f64; 4] { std::array::from_fn(|k| row[rotation_slot(scalars, r, j, k)] as f64) };
-    let (p0, dp, m0, m1) = (at(0), at(1), at(2), at(3));
-    let control: [[f64; 4]; 4] = [
-        p0,
-        std::array::from_fn(|k| p0[k] + m0[k] / 3.0),
-        std::array::from_fn(|k| p0[k] + dp[k] - m1[k] / 3.0),
-        std::array::from_fn(|k| p0[k] + dp[k]),
-    ];
-    let dot = |i: usize, j: usize| (0..4).map(|k| control[i][k] * control[j][k]).sum::<f64>();
-    const CHOOSE3: [f64; 4] = [1.0, 3.0, 3.0, 1.0];
-    const CHOOSE6: [f64; 7] = [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0];
-    (0..7usize).all(|k| {
-        let b: f64 = (k.saturating_sub(3)..=k.min(3))
-            .map(|i| CHOOSE3[i] * CHOOSE3[k - i] * dot(i, k - i))
-            .sum::<f64>()
-            / CHOOSE6[k];
-        (b - 1.0).abs() <= rotation_lanes::TABLE_UNIT
-    })
-}
-
-/// Write track `r`'s numbers `h` (per Hermite number, `w x y z`) into `row`.
-fn store_rotation(row: &mut [f32], scalars: usize, r: usize, h: &[[f64; 4]; 4]) {
-    for (j, part) in h.iter().enumerate() {
-        for (k, v) in part.iter().enumerate() {
-            row[rotation_slot(scalars, r, j, k)] = *v as f32;
-        }
-    }
-}
 
 /// The table never grows past this many bytes; channels that would push it further are
 /// evaluated exactly instead.
@@ -167,7 +47,8 @@ impl CompiledClip {
         let mut exact: Vec<usize> = Vec::new();
         let mut exact_rotations: Vec<usize> = Vec::new();
         let (a, b) = range;
-        let max_segments = TABLE_LIMIT_BYTES / (4 * row_len(n, rotations.len()).max(1));
+        // Cubic rows are the longer: the limit holds for either kind.
+        let max_segments = TABLE_LIMIT_BYTES / (4 * row_len(n, rotations.len(), RotationRows::Cubic).max(1));
         let mut knots: Vec<f64> = vec![a, b];
         // Merge a track's breakpoints into the knots; false when they would be too many.
         let merge = |points: Option<Vec<f64>>, knots: &mut Vec<f64>| -> bool {
@@ -209,10 +90,10 @@ impl CompiledClip {
             .filter(|(r, _)| !exact_rotations.contains(r))
             .map(|(_, t)| t)
             .collect();
-        let knots = refine_for_rotations(knots, &tabulated, max_segments);
+        let (rotation_rows, knots) = rotation_rows::choose(knots, &tabulated, n, rotations.len(), max_segments);
         let segments = knots.len().saturating_sub(1);
         let inv_len: Vec<f64> = knots.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        let row_len = row_len(n, rotations.len());
+        let row_len = row_len(n, rotations.len(), rotation_rows);
         let mut table = vec![0.0f32; segments * row_len];
         for (k, w) in knots.windows(2).enumerate() {
             let row = &mut table[k * row_len..(k + 1) * row_len];
@@ -227,13 +108,11 @@ impl CompiledClip {
             }
             for (r, track) in rotations.iter().enumerate() {
                 if !exact_rotations.contains(&r) {
-                    store_rotation(row, n, r, &rotation_hermite_numbers(track, w[0], w[1]));
+                    rotation_rows::tabulate(row, n, rotation_rows, r, track, (w[0], w[1]));
                 }
             }
-            // Padding lanes of the last block: a unit quaternion standing still, so their
-            // (discarded) lanes compute like the others.
             for r in rotations.len()..rotations.len().next_multiple_of(8) {
-                store_rotation(row, n, r, &[[1.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]]);
+                rotation_rows::pad(row, n, rotation_rows, r);
             }
         }
         let shortest = knots.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
@@ -276,6 +155,7 @@ impl CompiledClip {
             table,
             channels,
             rotations,
+            rotation_rows,
             exact,
             exact_rotations,
             folds: Folds::default(),
@@ -350,7 +230,7 @@ impl CompiledClip {
     /// `f32`) is evaluated exactly from then on.
     fn check(&mut self) {
         let n = self.channels.len();
-        let row_len = row_len(n, self.rotations.len());
+        let row_len = self.row_len();
         let mut failed: Vec<usize> = Vec::new();
         let mut failed_rotations: Vec<usize> = Vec::new();
         for k in 0..self.inv_len.len() {
@@ -375,12 +255,12 @@ impl CompiledClip {
                     if self.exact_rotations.contains(&r) || failed_rotations.contains(&r) {
                         continue;
                     }
-                    let got = tabulated_rotation(row, n, r, w);
+                    let got = tabulated_rotation(row, n, self.rotation_rows, r, w);
                     let error = angle_between(got, track.evaluate(t));
                     // Half the bound at the check points, as the refinement aimed (the
                     // error between them is larger); NaN fails too; and a length the one
                     // Newton step of the runtime normalizes.
-                    if error.is_nan() || error > 0.5 * ROTATION_BOUND || !near_unit(row, n, r) {
+                    if error.is_nan() || error > 0.5 * ROTATION_BOUND || !near_unit(row, n, self.rotation_rows, r) {
                         failed_rotations.push(r);
                     }
                 }

@@ -9,6 +9,7 @@ pub mod compile;
 pub mod compress;
 pub mod fit;
 pub mod pack;
+mod rotation_rows;
 pub mod world;
 
 use std::fmt;

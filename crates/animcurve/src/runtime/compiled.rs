@@ -39,22 +39,28 @@ use crate::runtime::fold::{CopyMap, Folds, Place};
 use crate::runtime::rotation_lanes::{self, BLOCK as ROTATION_BLOCK};
 use crate::runtime::{write_rotation, PlaybackError};
 
+/// A segment's weights at one time: the three Hermite weights, then the fraction `u`
+/// itself (for rotation tracks tabulated as [`RotationRows::Linear`]).
+pub(crate) type Weights = [f32; 4];
+
 /// The weights of the three stored changes at `u` in `[0, 1]`: the value is
-/// `p0 + w[0] (p1 - p0) + w[1] m0 + w[2] m1` (the Hermite form with `p1` written as a change).
+/// `p0 + w[0] (p1 - p0) + w[1] m0 + w[2] m1` (the Hermite form with `p1` written as a
+/// change); `w[3]` is `u`.
 #[inline(always)]
-pub(crate) fn hermite_weights(u: f64) -> [f32; 3] {
+pub(crate) fn hermite_weights(u: f64) -> Weights {
     let (u2, u3) = (u * u, u * u * u);
     [
         (3.0 * u2 - 2.0 * u3) as f32, // p1 - p0
         (u3 - 2.0 * u2 + u) as f32,   // m0 (slope x segment length)
         (u3 - u2) as f32,             // m1
+        u as f32,
     ]
 }
 
 /// One channel's value from its four stored numbers: the same `f32` operations, in the
 /// same order, as the vector loop in [`blend`].
 #[inline(always)]
-pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: [f32; 3]) -> f32 {
+pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f32 {
     p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
 }
 
@@ -84,6 +90,8 @@ pub struct CompiledClip {
     pub(crate) channels: Vec<AnyChannel>,
     /// The rotation tracks: their components are table columns after the channels.
     pub(crate) rotations: Vec<RotationChannel>,
+    /// How the rotation tracks' blocks are tabulated.
+    pub(crate) rotation_rows: RotationRows,
     /// Channels always evaluated exactly (formulas, too many knots, failed the check).
     pub(crate) exact: Vec<usize>,
     /// Rotation tracks always evaluated exactly.
@@ -93,21 +101,54 @@ pub struct CompiledClip {
 }
 
 // Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`), component-major
-// inside it: for each of the four Hermite numbers, the eight `w`, the eight `x`, `y`, `z`
-// (128 numbers a block; the eight in `rotation_lanes::lane_of`'s order). So the blend, the normalization and the interleaving into
-// `w x y z` each work on eight tracks at once, one vector lane per track.
+// inside it: for each stored number (four Hermite numbers, or two for linear rows), the
+// eight `w`, the eight `x`, `y`, `z` (128 or 64 numbers a block; the eight in
+// `rotation_lanes::lane_of`'s order). So the blend, the normalization and the interleaving
+// into `w x y z` each work on eight tracks at once, one vector lane per track.
 
-/// Where in a row Hermite number `j` (`p0`, `p1 - p0`, `m0`, `m1`) of component `k`
-/// (`w x y z`) of rotation track `r` is, after `scalars` channels.
+/// How a compiled clip tabulates its rotation tracks (every block of a table alike;
+/// [`CompiledClip::compile`] picks one, [`CompiledClip::rotation_rows`] tells which).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum RotationRows {
+    /// Per component the Hermite cubic on the segment (value and velocity at both ends:
+    /// four numbers), normalized: needs few segments, reads 64 bytes a track.
+    #[default]
+    Cubic,
+    /// Per component the rotation at the segment's start and the change to its end (two
+    /// numbers), lerped and normalized, on knots refined until that holds the bound:
+    /// reads 32 bytes a track. Chosen when that refinement holds every track with at most
+    /// twice the cubic table's bytes (dense keys, as captures have, need no extra knots).
+    Linear,
+}
+
+impl RotationRows {
+    /// Numbers stored per component per segment.
+    #[inline(always)]
+    pub(crate) const fn numbers(self) -> usize {
+        match self {
+            RotationRows::Cubic => 4,
+            RotationRows::Linear => 2,
+        }
+    }
+
+    /// Numbers a block of eight tracks takes in a row.
+    #[inline(always)]
+    pub(crate) const fn block_len(self) -> usize {
+        4 * ROTATION_BLOCK * self.numbers()
+    }
+}
+
+/// Where in a row stored number `j` (`p0`, `p1 - p0`, then for cubic rows `m0`, `m1`) of
+/// component `k` (`w x y z`) of rotation track `r` is, after `scalars` channels.
 #[inline(always)]
-pub(crate) fn rotation_slot(scalars: usize, r: usize, j: usize, k: usize) -> usize {
+pub(crate) fn rotation_slot(scalars: usize, rows: RotationRows, r: usize, j: usize, k: usize) -> usize {
     const B: usize = ROTATION_BLOCK;
-    4 * scalars + 16 * B * (r / B) + 4 * B * j + B * k + rotation_lanes::lane_of(r % B)
+    4 * scalars + rows.block_len() * (r / B) + 4 * B * j + B * k + rotation_lanes::lane_of(r % B)
 }
 
 /// Numbers in a row for `scalars` channels and `rotations` tracks (blocks padded to eight).
-pub(crate) fn row_len(scalars: usize, rotations: usize) -> usize {
-    4 * scalars + 16 * ROTATION_BLOCK * rotations.div_ceil(ROTATION_BLOCK)
+pub(crate) fn row_len(scalars: usize, rotations: usize, rows: RotationRows) -> usize {
+    4 * scalars + rows.block_len() * rotations.div_ceil(ROTATION_BLOCK)
 }
 
 /// One cell of the segment grid: the segment holding the cell's start, and the next knot
@@ -187,7 +228,7 @@ impl CompiledClip {
 
     /// Numbers in one segment's row of the table.
     pub(crate) fn row_len(&self) -> usize {
-        row_len(self.channels.len(), self.rotations.len())
+        row_len(self.channels.len(), self.rotations.len(), self.rotation_rows)
     }
 
     /// The clip's play range.
@@ -207,6 +248,16 @@ impl CompiledClip {
     /// How many channels are always evaluated exactly rather than from the table.
     pub fn exact_channels(&self) -> usize {
         self.exact.len()
+    }
+
+    /// Number of segments (table rows).
+    pub fn segments(&self) -> usize {
+        self.inv_len.len()
+    }
+
+    /// How the table holds the rotation tracks (chosen at compile time).
+    pub fn rotation_rows(&self) -> RotationRows {
+        self.rotation_rows
     }
 
     /// How many rotation tracks are always evaluated exactly rather than from the table.
@@ -246,11 +297,11 @@ impl CompiledClip {
     fn segment_from_context(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
         let k = ctx.segment as usize;
-        if inside(k) {
-            return Some(k);
-        }
-        let step = if inside(k + 1) {
-            k + 1
+        // The segment or the next, chosen without a branch: forward play at a steady rate
+        // moves on every few frames, and a branch on it would mispredict each time.
+        let ahead = k + usize::from(self.knots.get(k + 1).is_some_and(|&end| t >= end));
+        let step = if inside(ahead) {
+            ahead
         } else if k > 0 && inside(k - 1) {
             k - 1
         } else {
@@ -353,11 +404,11 @@ impl CompiledClip {
         let n = self.columns();
         if pose.len() < n {
             // A short pose: the exact path fills what fits.
-            self.finish(None, [0.0; 3], t, Place::Inside, pose);
+            self.finish(None, [0.0; 4], t, Place::Inside, pose);
             return;
         }
         let (found, place) = self.locate(ctx, t);
-        let w = found.map_or([0.0; 3], |(k, local)| {
+        let w = found.map_or([0.0; 4], |(k, local)| {
             hermite_weights((local - self.knots[k]) * self.inv_len[k])
         });
         self.finish(found.map(|(k, _)| k), w, t, place, &mut pose[..n]);
@@ -382,7 +433,7 @@ impl CompiledClip {
         let mut found = [None::<usize>; GROUP];
         let mut places = [Place::Inside; GROUP];
         let mut sequential = true;
-        let mut weights = [[0f32; 3]; GROUP];
+        let mut weights = [[0f32; 4]; GROUP];
         let mut us = [0f64; GROUP];
         let mut first = 0;
         while first < count {
@@ -424,6 +475,7 @@ impl CompiledClip {
                 &found[..end - first],
                 &weights,
                 self.len(),
+                self.rotation_rows,
                 group_poses,
             );
             // Most groups have nothing left for the channels: skip the pass.
@@ -439,10 +491,16 @@ impl CompiledClip {
 
     /// A pose from its segment and weights (or the exact path without a segment).
     #[inline]
-    fn finish(&self, segment: Option<usize>, w: [f32; 3], t: f64, place: Place, pose: &mut [f32]) {
+    fn finish(&self, segment: Option<usize>, w: Weights, t: f64, place: Place, pose: &mut [f32]) {
         let row = self.row_len();
         if let Some(k) = segment {
-            blend(&self.table[k * row..(k + 1) * row], w, self.len(), pose);
+            blend(
+                &self.table[k * row..(k + 1) * row],
+                w,
+                self.len(),
+                self.rotation_rows,
+                pose,
+            );
         }
         self.finish_exact(segment, t, place, pose);
     }
@@ -483,21 +541,22 @@ fn blend_group(
     table: &[f32],
     row: usize,
     found: &[Option<usize>],
-    weights: &[[f32; 3]],
+    weights: &[Weights],
     scalars: usize,
+    rows: RotationRows,
     poses: &mut [f32],
 ) {
     let n = poses.len() / found.len().max(1);
     for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
         if let Some(k) = *segment {
-            blend_pose(&table[k * row..(k + 1) * row], w, scalars, pose);
+            blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose);
         }
     }
 }
 
 /// [`hermite_weights`] for a group of instances at once (a vector loop).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn group_weights(us: &[f64; 32], out: &mut [[f32; 3]; 32]) {
+fn group_weights(us: &[f64; 32], out: &mut [Weights; 32]) {
     for (w, &u) in out.iter_mut().zip(us) {
         *w = hermite_weights(u);
     }
@@ -507,36 +566,47 @@ fn group_weights(us: &[f64; 32], out: &mut [[f32; 3]; 32]) {
 /// tracks; compiled for AVX2 as well as the baseline and picked at run time (no fused
 /// multiply-adds, so both give the bits [`hermite_value`] gives).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
-    blend_pose(row, w, scalars, pose)
+fn blend(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
+    blend_pose(row, w, scalars, rows, pose)
 }
 
 /// The body of [`blend`], inlined into each CPU-specific copy of its callers.
 #[inline(always)]
-fn blend_pose(row: &[f32], w: [f32; 3], scalars: usize, pose: &mut [f32]) {
+fn blend_pose(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
     let (values, rotations) = pose.split_at_mut(scalars);
     blend_row(&row[..4 * scalars], w, values);
-    rotation_blocks(&row[4 * scalars..], w, rotations);
+    rotation_blocks(&row[4 * scalars..], w, rows, rotations);
 }
 
 /// The rotation tracks' blocks of a row (after the scalar channels) into `out`.
 #[inline(always)]
-pub(crate) fn rotation_blocks(blocks: &[f32], w: [f32; 3], out: &mut [f32]) {
+pub(crate) fn rotation_blocks(blocks: &[f32], w: Weights, rows: RotationRows, out: &mut [f32]) {
     if out.is_empty() {
         return;
     }
     let vector = rotation_lanes::vector_lanes();
-    for (block, out) in blocks
-        .chunks_exact(16 * ROTATION_BLOCK)
-        .zip(out.chunks_mut(4 * ROTATION_BLOCK))
-    {
-        rotation_lanes::hermite_block(block, w, out, vector);
+    // Plain loops, not closures: a closure is not compiled for the caller's CPU features,
+    // and the kernels would no longer be inlined into it.
+    let blocks = blocks
+        .chunks_exact(rows.block_len())
+        .zip(out.chunks_mut(4 * ROTATION_BLOCK));
+    match rows {
+        RotationRows::Cubic => {
+            for (block, out) in blocks {
+                rotation_lanes::hermite_block(block, w, out, vector);
+            }
+        }
+        RotationRows::Linear => {
+            for (block, out) in blocks {
+                rotation_lanes::lerp_block(block, w[3], out, vector);
+            }
+        }
     }
 }
 
 /// The row of scalar channels, eight to a vector.
 #[inline(always)]
-fn blend_row(row: &[f32], w: [f32; 3], pose: &mut [f32]) {
+fn blend_row(row: &[f32], w: Weights, pose: &mut [f32]) {
     let n = pose.len();
     let (p0, rest) = row.split_at(n);
     let (dp, rest) = rest.split_at(n);

@@ -25,7 +25,9 @@ use std::sync::Arc;
 use glam::Quat;
 
 use crate::clip::mixer::{finite, unit_weight, Blend, MixerError};
-use crate::runtime::compiled::{hermite_value, hermite_weights, rotation_blocks, CompiledClip, CompiledInstance};
+use crate::runtime::compiled::{
+    hermite_value, hermite_weights, rotation_blocks, CompiledClip, CompiledInstance, Weights,
+};
 use crate::runtime::{Playback, PlaybackError};
 
 /// One layer: its clip, how it blends, its weight, mask and reference pose.
@@ -306,13 +308,13 @@ impl CompiledClip {
         let (row, w) = self.table_row_at(t, ctx)?;
         let n = self.channels.len();
         blend_over(row, w, weight, reference, &mut pose[..n]);
-        rotation_blocks(&row[4 * n..], w, &mut own[n..]);
+        rotation_blocks(&row[4 * n..], w, self.rotation_rows, &mut own[n..]);
         Some(())
     }
 
     /// The table row and Hermite weights that play `t` whole (every channel and track from
     /// the table), moving `ctx` there; `None` when anything needs exact evaluation.
-    fn table_row_at(&self, t: f64, ctx: &mut CompiledInstance) -> Option<(&[f32], [f32; 3])> {
+    fn table_row_at(&self, t: f64, ctx: &mut CompiledInstance) -> Option<(&[f32], Weights)> {
         if self.has_exact() {
             return None;
         }
@@ -346,8 +348,8 @@ impl CompiledMixer {
         let reference = (top.blend == Blend::Additive).then(|| &top.reference[..n]);
         blend_two(row_a, w_a, row_b, w_b, top.weight, reference, &mut pose[..n]);
         if self.rotations > 0 {
-            rotation_blocks(&row_a[4 * n..], w_a, &mut pose[n..]);
-            rotation_blocks(&row_b[4 * n..], w_b, &mut self.scratch[n..]);
+            rotation_blocks(&row_a[4 * n..], w_a, bottom.clip.rotation_rows, &mut pose[n..]);
+            rotation_blocks(&row_b[4 * n..], w_b, top.clip.rotation_rows, &mut self.scratch[n..]);
             blend_rotations(top, &self.scratch, n, pose);
         }
         Some(())
@@ -368,9 +370,9 @@ fn hermite_parts(row: &[f32], n: usize) -> [&[f32]; 4] {
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend_two(
     a: &[f32],
-    w_a: [f32; 3],
+    w_a: Weights,
     b: &[f32],
-    w_b: [f32; 3],
+    w_b: Weights,
     weight: f32,
     reference: Option<&[f32]>,
     pose: &mut [f32],
@@ -400,7 +402,7 @@ fn blend_two(
 /// own): `a + weight (h - a)`, or `a + weight (h - r)` with a reference `r`; `h` has the
 /// bits [`hermite_value`] gives, so the result is the two-step blend's to the bit.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend_over(row: &[f32], w: [f32; 3], weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
+fn blend_over(row: &[f32], w: Weights, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
     let n = pose.len();
     let [p0, dp, m0, m1] = hermite_parts(row, n);
     match reference {

@@ -24,6 +24,8 @@
 //! itself (a zero quaternion gives NaN, as the `f64` path gives NaN for what has no
 //! rotation).
 
+use crate::runtime::compiled::Weights;
+
 /// Tracks per block.
 pub(crate) const BLOCK: usize = 8;
 
@@ -41,14 +43,23 @@ pub(crate) const fn lane_of(i: usize) -> usize {
 /// relative error of about `3/8 e^2`, the second squares it again.
 pub(crate) const NEAR_UNIT: f32 = 1.0 / 64.0;
 
-/// How far from 1 a compiled table's length squared may be anywhere in a segment (checked
-/// at compile time), so that one Newton step normalizes it.
+/// How far from 1 a compiled cubic row's length squared may be anywhere in a segment
+/// (checked at compile time), so that one Newton step normalizes it.
 pub(crate) const TABLE_UNIT: f64 = 1.0 / 4096.0;
 
 /// `1 / sqrt(n)` by one Newton step from 1, for `n` within [`TABLE_UNIT`] of 1.
 #[inline(always)]
 fn table_unit_scale(n: f32) -> f32 {
     (-0.5f32).mul_add(n, 1.5)
+}
+
+/// `1 / sqrt(n)` by two Newton steps from 1, for `n` within [`NEAR_UNIT`] of 1 (a linear
+/// row's chord is short by up to a quarter of its angle squared: checked at compile time).
+#[inline(always)]
+fn two_step_scale(n: f32) -> f32 {
+    let half = 0.5 * n;
+    let first = 1.5 - half;
+    first * (-(half * first)).mul_add(first, 1.5)
 }
 
 /// Whether the AVX2 kernels can run here (the standard library caches the answer).
@@ -70,13 +81,7 @@ fn unit_scales(n: [f32; BLOCK], count: usize) -> [f32; BLOCK] {
     let near = n[..count].iter().all(|x| (x - 1.0).abs() <= NEAR_UNIT);
     let mut scale = [0f32; BLOCK];
     for (s, &x) in scale.iter_mut().zip(&n).take(count) {
-        *s = if near {
-            let half = 0.5 * x;
-            let first = 1.5 - half;
-            first * (-(half * first)).mul_add(first, 1.5)
-        } else {
-            1.0 / x.sqrt()
-        };
+        *s = if near { two_step_scale(x) } else { 1.0 / x.sqrt() };
     }
     scale
 }
@@ -91,15 +96,22 @@ fn length_squared(q: [f32; 4]) -> f32 {
 /// `p0 + w0 dp + w1 m0 + w2 m1`, three fused multiply-adds in that order (the kernel's
 /// lanes, the twin and the compile-time check all compute it so).
 #[inline(always)]
-pub(crate) fn component(p0: f32, dp: f32, m0: f32, m1: f32, w: [f32; 3]) -> f32 {
+pub(crate) fn component(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f32 {
     w[2].mul_add(m1, w[1].mul_add(m0, w[0].mul_add(dp, p0)))
+}
+
+/// One component of a linear row from its two stored numbers at fraction `u`:
+/// `p0 + u dp`, fused.
+#[inline(always)]
+pub(crate) fn linear_component(p0: f32, dp: f32, u: f32) -> f32 {
+    u.mul_add(dp, p0)
 }
 
 /// Blend one block of a compiled row (for each Hermite number `p0, dp, m0, m1`, the
 /// eight `w`, the eight `x`, `y`, `z`) at weights `w` into `out`, `w x y z` per track,
 /// normalized by [`table_unit_scale`]; `out` holds up to eight tracks.
 #[inline(always)]
-pub(crate) fn hermite_block(block: &[f32], w: [f32; 3], out: &mut [f32], vector: bool) {
+pub(crate) fn hermite_block(block: &[f32], w: Weights, out: &mut [f32], vector: bool) {
     #[cfg(target_arch = "x86_64")]
     if vector {
         let block = &block[..16 * BLOCK];
@@ -109,18 +121,41 @@ pub(crate) fn hermite_block(block: &[f32], w: [f32; 3], out: &mut [f32], vector:
         return;
     }
     let _ = vector;
-    let count = out.len() / 4;
-    let mut q = [[0f32; 4]; BLOCK];
-    for (i, quat) in q.iter_mut().enumerate().take(count) {
-        for (k, c) in quat.iter_mut().enumerate() {
-            let at = |j: usize| block[4 * BLOCK * j + BLOCK * k + lane_of(i)];
-            *c = component(at(0), at(1), at(2), at(3), w);
-        }
+    twin_block(block, out, table_unit_scale, |at| {
+        component(at(0), at(1), at(2), at(3), w)
+    });
+}
+
+/// [`hermite_block`] for a linear row's block (for `p0` and `dp`, the eight `w`, `x`, `y`,
+/// `z`) at fraction `u`, normalized by [`two_step_scale`].
+#[inline(always)]
+pub(crate) fn lerp_block(block: &[f32], u: f32, out: &mut [f32], vector: bool) {
+    #[cfg(target_arch = "x86_64")]
+    if vector {
+        let block = &block[..8 * BLOCK];
+        // SAFETY: AVX2 and FMA are present (`vector`), the block holds 64 numbers; the
+        // kernel writes only `out`'s first `4 * count` numbers.
+        unsafe { avx2::lerp_block(block, u, out) };
+        return;
     }
-    for (quat, to) in q.iter().zip(out.chunks_exact_mut(4)) {
-        let scale = table_unit_scale(length_squared(*quat));
+    let _ = vector;
+    twin_block(block, out, two_step_scale, |at| linear_component(at(0), at(1), u));
+}
+
+/// The scalar twin of the block kernels: each track's four components from `value` (given
+/// the block's number `j` of the component), scaled by `scale` of its length squared.
+#[inline(always)]
+fn twin_block(
+    block: &[f32],
+    out: &mut [f32],
+    scale: impl Fn(f32) -> f32,
+    value: impl Fn(&dyn Fn(usize) -> f32) -> f32,
+) {
+    for (i, to) in out.chunks_exact_mut(4).enumerate().take(BLOCK) {
+        let quat: [f32; 4] = std::array::from_fn(|k| value(&|j| block[4 * BLOCK * j + BLOCK * k + lane_of(i)]));
+        let s = scale(length_squared(quat));
         for (x, c) in to.iter_mut().zip(quat) {
-            *x = c * scale;
+            *x = c * s;
         }
     }
 }
@@ -163,7 +198,7 @@ fn write_normalized(q: &[[f32; 4]; BLOCK], count: usize, out: &mut [f32]) {
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{BLOCK, NEAR_UNIT};
+    use super::{Weights, BLOCK, NEAR_UNIT};
     use std::arch::x86_64::*;
 
     /// `w w + x x + y y + z z` of eight lanes, as `super::length_squared`.
@@ -189,6 +224,17 @@ mod avx2 {
         ]
     }
 
+    /// `super::two_step_scale`, lane by lane.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn two_step_scale(n: __m256) -> __m256 {
+        let three_halves = _mm256_set1_ps(1.5);
+        let half = _mm256_mul_ps(_mm256_set1_ps(0.5), n);
+        let first = _mm256_sub_ps(three_halves, half);
+        let second = _mm256_fnmadd_ps(_mm256_mul_ps(half, first), first, three_halves);
+        _mm256_mul_ps(first, second)
+    }
+
     /// Four vectors of eight lanes, component-major (`w`, `x`, `y`, `z` of eight tracks),
     /// scaled to unit length as the scalar twin does.
     #[target_feature(enable = "avx2,fma")]
@@ -199,11 +245,7 @@ mod avx2 {
         let distance = _mm256_andnot_ps(sign, _mm256_sub_ps(n, _mm256_set1_ps(1.0)));
         let near = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(distance, _mm256_set1_ps(NEAR_UNIT))) == 0xFF;
         let scale = if near {
-            let three_halves = _mm256_set1_ps(1.5);
-            let half = _mm256_mul_ps(_mm256_set1_ps(0.5), n);
-            let first = _mm256_sub_ps(three_halves, half);
-            let second = _mm256_fnmadd_ps(_mm256_mul_ps(half, first), first, three_halves);
-            _mm256_mul_ps(first, second)
+            two_step_scale(n)
         } else {
             _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_sqrt_ps(n))
         };
@@ -236,7 +278,7 @@ mod avx2 {
     /// AVX2 and FMA must be present; `block` holds 128 numbers.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub(super) unsafe fn hermite_block(block: &[f32], w: [f32; 3], out: &mut [f32]) {
+    pub(super) unsafe fn hermite_block(block: &[f32], w: Weights, out: &mut [f32]) {
         debug_assert!(block.len() == 16 * BLOCK);
         let (w0, w1, w2) = (_mm256_set1_ps(w[0]), _mm256_set1_ps(w[1]), _mm256_set1_ps(w[2]));
         let mut c = [_mm256_setzero_ps(); 4];
@@ -256,7 +298,38 @@ mod avx2 {
         }
         // super::table_unit_scale: 1.5 - n / 2, fused.
         let scale = _mm256_fnmadd_ps(_mm256_set1_ps(0.5), length_squared(c), _mm256_set1_ps(1.5));
-        let o = transposed(scaled(c, scale));
+        store_tracks(transposed(scaled(c, scale)), out);
+    }
+
+    /// [`super::lerp_block`] on eight tracks (the same storing as [`hermite_block`]).
+    ///
+    /// # Safety
+    /// AVX2 and FMA must be present; `block` holds 64 numbers.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(super) unsafe fn lerp_block(block: &[f32], u: f32, out: &mut [f32]) {
+        debug_assert!(block.len() == 8 * BLOCK);
+        let u = _mm256_set1_ps(u);
+        let mut c = [_mm256_setzero_ps(); 4];
+        for (k, component) in c.iter_mut().enumerate() {
+            // SAFETY: both loads are inside the block's 64 numbers.
+            let (p0, dp) = unsafe {
+                let at = block.as_ptr().add(BLOCK * k);
+                (_mm256_loadu_ps(at), _mm256_loadu_ps(at.add(4 * BLOCK)))
+            };
+            // super::linear_component: p0 + u dp, fused.
+            *component = _mm256_fmadd_ps(u, dp, p0);
+        }
+        let scale = two_step_scale(length_squared(c));
+        store_tracks(transposed(scaled(c, scale)), out);
+    }
+
+    /// Eight tracks' `w x y z` (two to a vector) into `out`: its first `min(len, 32)`
+    /// numbers rounded down to whole quaternions (a clip's last block stores only its
+    /// tracks, not the padding lanes).
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn store_tracks(o: [__m256; 4], out: &mut [f32]) {
         let wanted = 4 * (out.len() / 4).min(BLOCK);
         // SAFETY: AVX2 is present (the caller's contract); each vector is stored whole
         // only when its eight numbers are inside `wanted`, else through a mask of them.
@@ -332,22 +405,33 @@ mod tests {
             if seed % 37 == 0 {
                 block[3] = f32::NAN;
             }
-            let w = [0.3, -0.1, 0.05];
-            let (mut fast, mut twin) = ([0f32; 32], [0f32; 32]);
-            hermite_block(&block, w, &mut fast, true);
-            hermite_block(&block, w, &mut twin, false);
-            assert_eq!(fast.map(f32::to_bits), twin.map(f32::to_bits), "seed {seed}");
-            // A last block of fewer tracks: the same numbers, and nothing written past them.
-            for count in 1..BLOCK {
-                let mut wide = [f32::MAX; 4 * BLOCK];
-                hermite_block(&block, w, &mut wide[..4 * count], true);
-                let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-                assert_eq!(
-                    bits(&wide[..4 * count]),
-                    bits(&twin[..4 * count]),
-                    "seed {seed}, {count} tracks"
-                );
-                assert!(wide[4 * count..].iter().all(|&x| x == f32::MAX), "{count} tracks");
+            let w = [0.3, -0.1, 0.05, 0.4];
+            let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+            // Both kinds of block: the fast kernel against the twin, whole and for a last
+            // block of fewer tracks (the same numbers, and nothing written past them).
+            type Kernel = fn(&[f32], Weights, &mut [f32], bool);
+            let kernels: [(&str, Kernel); 2] = [
+                ("cubic", |b, w, out, v| hermite_block(b, w, out, v)),
+                ("linear", |b, w, out, v| lerp_block(&b[..64], w[3], out, v)),
+            ];
+            for (kind, kernel) in kernels {
+                let (mut fast, mut twin) = ([0f32; 32], [0f32; 32]);
+                kernel(&block, w, &mut fast, true);
+                kernel(&block, w, &mut twin, false);
+                assert_eq!(bits(&fast), bits(&twin), "{kind}, seed {seed}");
+                for count in 1..BLOCK {
+                    let mut wide = [f32::MAX; 4 * BLOCK];
+                    kernel(&block, w, &mut wide[..4 * count], true);
+                    assert_eq!(
+                        bits(&wide[..4 * count]),
+                        bits(&twin[..4 * count]),
+                        "{kind}, seed {seed}, {count} tracks"
+                    );
+                    assert!(
+                        wide[4 * count..].iter().all(|&x| x == f32::MAX),
+                        "{kind}, {count} tracks"
+                    );
+                }
             }
             let mut quats = numbers(seed + 1000, 32);
             let mut copy = quats.clone();

@@ -1,0 +1,206 @@
+//! The rotation tracks' part of compiling: what a segment's row stores for a track (cubic
+//! or linear rows, [`RotationRows`]), the knots refined until the table holds every track
+//! within [`ROTATION_BOUND`], the choice between the two kinds, and the checks the runtime's
+//! normalization relies on.
+
+use glam::DQuat;
+
+use crate::extrapolation::Query;
+use crate::rotation::{angle_between, RotationChannel};
+use crate::runtime::compiled::{hermite_weights, rotation_slot, row_len, RotationRows, Weights};
+use crate::runtime::rotation_lanes;
+
+/// The bound on the angle between a tabulated rotation and the track's own (radians).
+pub(crate) const ROTATION_BOUND: f64 = 1e-5;
+
+/// The fractions of a segment the checks evaluate at (for linear rows the error peaks near
+/// 0.21 and 0.79, where it is within 3% of its value at 0.25 and 0.75).
+pub(crate) const CHECK_AT: [f64; 5] = [0.125, 0.25, 0.5, 0.75, 0.875];
+
+/// How many times a segment may be halved for the rotation tracks.
+const MAX_DEPTH: u32 = 12;
+
+/// The stored numbers of a rotation track on `(a, b)`, per component `w x y z`: the
+/// rotation at `a`, the change to the left limit at `b` (taken in `a`'s hemisphere), and
+/// for cubic rows both ends' derivatives `dq/dt = q (0, w) / 2` scaled by the length.
+fn rotation_numbers(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> [[f64; 4]; 4] {
+    let d = b - a;
+    // Each with its own query: at the key range's ends value and velocity come from
+    // different sides of the contract (the key; the extrapolation's turning).
+    let q0 = track.sample(a, Query::Value).0;
+    let mut q1 = track.sample(b, Query::ValueLeft).0;
+    let flip = q0.dot(q1) < 0.0;
+    if flip {
+        q1 = -q1;
+    }
+    let wxyz = |q: DQuat| [q.w, q.x, q.y, q.z];
+    if rows == RotationRows::Linear {
+        return [wxyz(q0), wxyz(q1 - q0), [0.0; 4], [0.0; 4]];
+    }
+    let (w0, w1) = (
+        track.sample(a, Query::Derivative).1,
+        track.sample(b, Query::DerivativeLeft).1,
+    );
+    let dq0 = q0 * DQuat::from_xyzw(w0.x, w0.y, w0.z, 0.0) * 0.5;
+    // q1 already carries the flip; the derivative of the flipped q1 is the flipped one.
+    let dq1 = q1 * DQuat::from_xyzw(w1.x, w1.y, w1.z, 0.0) * 0.5;
+    [wxyz(q0), wxyz(q1 - q0), wxyz(dq0 * d), wxyz(dq1 * d)]
+}
+
+/// Write track `r`'s numbers `h` (per stored number, `w x y z`) into `row`.
+fn store_rotation(row: &mut [f32], scalars: usize, rows: RotationRows, r: usize, h: &[[f64; 4]; 4]) {
+    for (j, part) in h.iter().enumerate().take(rows.numbers()) {
+        for (k, v) in part.iter().enumerate() {
+            row[rotation_slot(scalars, rows, r, j, k)] = *v as f32;
+        }
+    }
+}
+
+/// Fill track `r`'s numbers on `(a, b)` into `row`.
+pub(crate) fn tabulate(
+    row: &mut [f32],
+    scalars: usize,
+    rows: RotationRows,
+    r: usize,
+    track: &RotationChannel,
+    span: (f64, f64),
+) {
+    store_rotation(row, scalars, rows, r, &rotation_numbers(track, span.0, span.1, rows));
+}
+
+/// Fill a padding lane of the last block: a unit quaternion standing still, so its
+/// (discarded) lane computes like the others.
+pub(crate) fn pad(row: &mut [f32], scalars: usize, rows: RotationRows, r: usize) {
+    store_rotation(
+        row,
+        scalars,
+        rows,
+        r,
+        &[[1.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]],
+    );
+}
+
+/// Rotation track `r`'s rotation from its stored `f32` numbers in `row` (after `scalars`
+/// channels) at weights `w`: the components as the runtime computes them, normalized in
+/// `f64`.
+pub(crate) fn tabulated_rotation(row: &[f32], scalars: usize, rows: RotationRows, r: usize, w: Weights) -> DQuat {
+    let at = |j: usize, k: usize| row[rotation_slot(scalars, rows, r, j, k)];
+    let c = |k: usize| match rows {
+        RotationRows::Cubic => rotation_lanes::component(at(0, k), at(1, k), at(2, k), at(3, k), w),
+        RotationRows::Linear => rotation_lanes::linear_component(at(0, k), at(1, k), w[3]),
+    } as f64;
+    DQuat::from_xyzw(c(1), c(2), c(3), c(0)).normalize()
+}
+
+/// Whether track `r`'s tabulated components in `row` have a length squared close enough
+/// to 1 at every `u` in `[0, 1]` for the runtime's Newton steps: within
+/// [`rotation_lanes::TABLE_UNIT`] for cubic rows (one step), [`rotation_lanes::NEAR_UNIT`]
+/// for linear ones (two). The bound covers the whole segment: the components are a
+/// Bezier curve of degree `d` (3: `P0 = p0`, `P1 = p0 + m0 / 3`, `P2 = p1 - m1 / 3`,
+/// `P3 = p1`; 1: `p0`, `p1`), so the length squared is a polynomial of degree `2 d` whose
+/// Bernstein coefficients `b_k = sum over i + j = k of C(d, i) C(d, j) / C(2 d, k) Pi.Pj`
+/// bound it from both sides (computed in `f64` from the stored `f32`; the runtime's
+/// rounding adds about `1e-7`).
+pub(crate) fn near_unit(row: &[f32], scalars: usize, rows: RotationRows, r: usize) -> bool {
+    let at = |j: usize| -> [f64; 4] { std::array::from_fn(|k| row[rotation_slot(scalars, rows, r, j, k)] as f64) };
+    let (p0, dp) = (at(0), at(1));
+    let p1: [f64; 4] = std::array::from_fn(|k| p0[k] + dp[k]);
+    let (control, choose, choose_twice, limit): (Vec<[f64; 4]>, &[f64], &[f64], f64) = match rows {
+        RotationRows::Cubic => {
+            let (m0, m1) = (at(2), at(3));
+            (
+                vec![
+                    p0,
+                    std::array::from_fn(|k| p0[k] + m0[k] / 3.0),
+                    std::array::from_fn(|k| p1[k] - m1[k] / 3.0),
+                    p1,
+                ],
+                &[1.0, 3.0, 3.0, 1.0],
+                &[1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0],
+                rotation_lanes::TABLE_UNIT,
+            )
+        }
+        RotationRows::Linear => (
+            vec![p0, p1],
+            &[1.0, 1.0],
+            &[1.0, 2.0, 1.0],
+            rotation_lanes::NEAR_UNIT as f64,
+        ),
+    };
+    let d = control.len() - 1;
+    let dot = |i: usize, j: usize| (0..4).map(|k| control[i][k] * control[j][k]).sum::<f64>();
+    (0..=2 * d).all(|k| {
+        let b: f64 = (k.saturating_sub(d)..=k.min(d))
+            .map(|i| choose[i] * choose[k - i] * dot(i, k - i))
+            .sum::<f64>()
+            / choose_twice[k];
+        (b - 1.0).abs() <= limit
+    })
+}
+
+/// Whether `track` tabulated on `(a, b)` holds half the bound at the check points (the
+/// error between them can be larger than at them, so the refinement aims below the
+/// bound the final check holds the table to) and a length the runtime normalizes.
+fn span_holds(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bool {
+    let mut row = vec![0f32; row_len(0, 1, rows)];
+    tabulate(&mut row, 0, rows, 0, track, (a, b));
+    near_unit(&row, 0, rows, 0)
+        && CHECK_AT.iter().all(|u| {
+            let t = a + (b - a) * u;
+            let got = tabulated_rotation(&row, 0, rows, 0, hermite_weights(*u));
+            // NaN (a rotation the table cannot hold) fails too.
+            !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
+        })
+}
+
+/// `knots` with a segment halved, again and again (up to [`MAX_DEPTH`] times), wherever a
+/// rotation track's components are not close enough to the rows' curve: for cubic rows a
+/// turn of more than about 0.3 rad in a segment or a sharp change of angular velocity,
+/// for linear ones a turn of more than about 0.1 rad. Also whether every segment then
+/// holds every track (what still misses is evaluated exactly: the final check).
+fn refine(knots: &[f64], tracks: &[&RotationChannel], max_segments: usize, rows: RotationRows) -> (Vec<f64>, bool) {
+    let mut out: Vec<f64> = Vec::with_capacity(knots.len());
+    let mut all_hold = true;
+    let mut pending: Vec<(f64, f64, u32)> = knots.windows(2).rev().map(|w| (w[0], w[1], 0)).collect();
+    while let Some((a, b, depth)) = pending.pop() {
+        let mid = 0.5 * (a + b);
+        if tracks.iter().all(|t| span_holds(t, a, b, rows)) {
+            out.push(a);
+        } else if depth < MAX_DEPTH && mid > a && mid < b && out.len() + pending.len() < max_segments {
+            pending.push((mid, b, depth + 1));
+            pending.push((a, mid, depth + 1));
+        } else {
+            all_hold = false;
+            out.push(a);
+        }
+    }
+    out.extend(knots.last());
+    (out, all_hold)
+}
+
+/// The rows and the knots (the given ones, refined) for tabulating `tracks` beside
+/// `scalars` channels. Linear rows read half the bytes a sample; they are chosen when
+/// their refinement holds every track and the table stays within twice the cubic one's
+/// bytes (so keys at capture rates, where a linear segment per key already holds, take
+/// them; sparse keys of large turns keep the cubic).
+pub(crate) fn choose(
+    knots: Vec<f64>,
+    tracks: &[&RotationChannel],
+    scalars: usize,
+    rotations: usize,
+    max_segments: usize,
+) -> (RotationRows, Vec<f64>) {
+    if tracks.is_empty() {
+        return (RotationRows::Cubic, knots);
+    }
+    let bytes = |knots: &[f64], rows: RotationRows| knots.len().saturating_sub(1) * row_len(scalars, rotations, rows);
+    let (cubic, _) = refine(&knots, tracks, max_segments, RotationRows::Cubic);
+    let budget = 2 * bytes(&cubic, RotationRows::Cubic);
+    let linear_segments = (budget / row_len(scalars, rotations, RotationRows::Linear).max(1)).min(max_segments);
+    let (linear, holds) = refine(&knots, tracks, linear_segments, RotationRows::Linear);
+    if holds && bytes(&linear, RotationRows::Linear) <= budget {
+        (RotationRows::Linear, linear)
+    } else {
+        (RotationRows::Cubic, cubic)
+    }
+}
