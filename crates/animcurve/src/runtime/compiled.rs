@@ -297,11 +297,11 @@ impl CompiledClip {
     fn segment_from_context(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
         let k = ctx.segment as usize;
-        // The segment or the next, chosen without a branch: forward play at a steady rate
-        // moves on every few frames, and a branch on it would mispredict each time.
-        let ahead = k + usize::from(self.knots.get(k + 1).is_some_and(|&end| t >= end));
-        let step = if inside(ahead) {
-            ahead
+        if inside(k) {
+            return Some(k);
+        }
+        let step = if inside(k + 1) {
+            k + 1
         } else if k > 0 && inside(k - 1) {
             k - 1
         } else {
