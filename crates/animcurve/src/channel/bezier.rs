@@ -317,8 +317,10 @@ impl BezierSpan {
     /// bracketed solve. The test of trust is off the value's chain: its branch is
     /// predicted.
     #[inline(always)]
-    fn step(&self, t: f64, target: f64) -> Step {
-        self.prefetch_guide();
+    fn step<const PREFETCH: bool>(&self, t: f64, target: f64) -> Step {
+        if PREFETCH {
+            self.prefetch_guide();
+        }
         let scaled = t * self.parts_per_second;
         let k = (scaled as usize).min(GUIDES - 1);
         let [a0, a1, a2, a3, limit] = self.guide[k].map(f64::from);
@@ -348,14 +350,16 @@ impl BezierSpan {
         if t <= 0.0 || t >= self.duration {
             return if t <= 0.0 { 0.0 } else { 1.0 };
         }
-        self.parameter_inside(t)
+        self.parameter_inside::<true>(t)
     }
 
-    /// [`parameter`](Self::parameter) for `0 < t < duration`.
+    /// [`parameter`](Self::parameter) for `0 < t < duration`; `PREFETCH` asks for the
+    /// guide's lines first (a span met anew; not the one a cursor sits on, whose lines
+    /// are in the cache and whose prefetches would only cost).
     #[inline(always)]
-    fn parameter_inside(&self, t: f64) -> f64 {
+    fn parameter_inside<const PREFETCH: bool>(&self, t: f64) -> f64 {
         let target = t * self.inv_duration;
-        let step = self.step(t, target);
+        let step = self.step::<PREFETCH>(t, target);
         if step.trusted && (0.0..=1.0).contains(&step.u) {
             return step.u;
         }
@@ -421,12 +425,24 @@ impl BezierSpan {
 
     /// The value at span-local time `t` (`0 <= t <= duration`).
     pub fn value(&self, t: f64) -> f64 {
+        self.value_with::<true>(t)
+    }
+
+    /// [`value`](Self::value) on the span a cursor sits on (its lines in the cache: no
+    /// prefetch).
+    #[inline]
+    pub(crate) fn value_resident(&self, t: f64) -> f64 {
+        self.value_with::<false>(t)
+    }
+
+    #[inline(always)]
+    fn value_with<const PREFETCH: bool>(&self, t: f64) -> f64 {
         if t <= 0.0 || t >= self.duration {
             return if t <= 0.0 { self.y[0] } else { self.value_at(1.0) };
         }
         // y by Estrin's scheme (its powers side by side): fewer dependent steps than
         // Horner's, after a solve that is already a long chain.
-        let (u, y) = (self.parameter_inside(t), self.y);
+        let (u, y) = (self.parameter_inside::<PREFETCH>(t), self.y);
         let u2 = u * u;
         (y[0] + y[1] * u) + u2 * (y[2] + y[3] * u)
     }

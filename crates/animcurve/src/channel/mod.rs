@@ -498,6 +498,16 @@ impl Channel {
         }
     }
 
+    /// [`span_value`](Self::span_value) for the span a cursor sits on (a weighted span's
+    /// data is then in the cache: no prefetch of it).
+    #[inline(always)]
+    fn resident_span_value(&self, i: usize, x: f64) -> f64 {
+        match self.bezier.get(i) {
+            Some(Some(b)) => b.value_resident(x),
+            _ => self.spans[i].value(x),
+        }
+    }
+
     /// Span `i`'s slope at span-local time `x`.
     #[inline(always)]
     fn span_slope(&self, i: usize, x: f64) -> f64 {

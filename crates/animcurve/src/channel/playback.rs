@@ -24,7 +24,7 @@ impl Channel {
             if start <= t && t < end {
                 let x = t - start;
                 let s = &self.spans[c];
-                return if x == 0.0 { s.d } else { self.span_value(c, x) };
+                return if x == 0.0 { s.d } else { self.resident_span_value(c, x) };
             }
             // Sequential play moves on to the next span.
             if c + 2 < self.keys.len() && end <= t && t < self.times[c + 2] {
