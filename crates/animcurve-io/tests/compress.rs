@@ -146,19 +146,22 @@ fn corrupt_files_say_which_byte() {
         |_| {},
     )
     .unwrap();
-    let bytes = acz::to_bytes(&packed).unwrap();
+    let (bytes, v2) = (acz::to_bytes(&packed).unwrap(), acz::to_bytes_v2(&packed).unwrap());
     let err = acz::from_bytes("c.acz", b"NOPE").unwrap_err().to_string();
     assert_eq!(
         err,
-        "c.acz: byte 0: expected the magic 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 2 or 1), found 4 more bytes"
+        "c.acz: byte 0: expected the magic 'ACZ3', 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 3, 2 or 1), found 4 more bytes"
     );
-    // Version 1 is version 2 without the trailing checksum: it still reads, to the same clip.
-    assert_eq!(&bytes[..4], b"ACZ2");
-    let v1 = [b"ACZ1".as_slice(), &bytes[4..bytes.len() - 4]].concat();
-    assert_eq!(
-        acz::from_bytes("c.acz", &v1).unwrap(),
-        acz::from_bytes("c.acz", &bytes).unwrap()
-    );
+    // Version 3 (written) and version 2 (on request) hold the same clip; version 1 is
+    // version 2 without the trailing checksum: it still reads, to the same clip.
+    assert_eq!((&bytes[..4], &v2[..4]), (b"ACZ3".as_slice(), b"ACZ2".as_slice()));
+    assert!(bytes.len() < v2.len(), "{} vs {}", bytes.len(), v2.len());
+    // (A file holds no compression report: compare what was read.)
+    let clip = acz::from_bytes("c.acz", &bytes).unwrap();
+    assert_eq!(acz::from_bytes("c.acz", &v2).unwrap(), clip);
+    let v1 = [b"ACZ1".as_slice(), &v2[4..v2.len() - 4]].concat();
+    assert_eq!(acz::from_bytes("c.acz", &v1).unwrap(), clip);
+    assert_eq!(acz::to_bytes(&clip).unwrap(), bytes);
     // Structure errors, on version 1 (in version 2 the checksum speaks first).
     let mut extra = v1.clone();
     extra.push(0);
@@ -173,15 +176,17 @@ fn corrupt_files_say_which_byte() {
         .unwrap_err()
         .to_string()
         .contains(&format!("byte {method_at}: expected a method code 0-8")));
-    // Every single-bit flip anywhere in a version 2 file is refused as damage.
-    for bit in 0..bytes.len() * 8 {
-        let mut flipped = bytes.clone();
-        flipped[bit / 8] ^= 1 << (bit % 8);
-        let e = acz::from_bytes("c.acz", &flipped).unwrap_err().to_string();
-        assert!(e.contains("the file is damaged") || bit < 32, "bit {bit}: {e}");
-    }
-    for cut in [3, 12, bytes.len() - 1] {
-        assert!(acz::from_bytes("c.acz", &bytes[..cut]).is_err(), "cut at {cut}");
+    // Every single-bit flip anywhere in a version 3 or 2 file is refused as damage.
+    for file in [&bytes, &v2] {
+        for bit in 0..file.len() * 8 {
+            let mut flipped = file.clone();
+            flipped[bit / 8] ^= 1 << (bit % 8);
+            let e = acz::from_bytes("c.acz", &flipped).unwrap_err().to_string();
+            assert!(e.contains("the file is damaged") || bit < 32, "bit {bit}: {e}");
+        }
+        for cut in [3, 12, file.len() - 1] {
+            assert!(acz::from_bytes("c.acz", &file[..cut]).is_err(), "cut at {cut}");
+        }
     }
 }
 
@@ -213,4 +218,62 @@ fn mocap_at_fine_tolerances_goes_predictive_and_round_trips() {
     // Motion capture at a hundredth of a degree: the tolerance tube beats every other method
     // on most channels (measured: all but the constant ones).
     assert!(predictive * 2 > 24, "{predictive} of 24 channels");
+}
+
+/// `body` (a version 3 file without its checksum) with the checksum appended.
+fn sealed(body: &[u8]) -> Vec<u8> {
+    [body, &crc32fast::hash(body).to_le_bytes()].concat()
+}
+
+#[test]
+fn version_3_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
+    // Two channels with one timing and one pair of modes, names sharing "hip.": the clip
+    // header holds the timing and the modes once, the second name is its suffix.
+    let mut clip = animcurve::Clip::new((0.0, 1.0));
+    for (name, values) in [("hip.x", [0.0, 1.0, 3.0]), ("hip.y", [2.0, 2.0, 2.0])] {
+        clip.push(name, compress(0.0, 0.5, &values, 0.01).unwrap()).unwrap();
+    }
+    let bytes = acz::to_bytes(&clip).unwrap();
+    let body = &bytes[..bytes.len() - 4];
+    // magic, count 2, range, flags 3, start, period, count 3, modes 0.
+    assert_eq!(&body[..4], b"ACZ3");
+    assert_eq!((body[4], body[21]), (2, 3), "{body:?}");
+    assert_eq!((body[38], body[39]), (3, 0));
+    // The first name whole: prefix 0, suffix 5, "hip.x".
+    assert_eq!(&body[40..47], b"\0\x05hip.x");
+    let second = body
+        .windows(3)
+        .rposition(|w| w == b"\x04\x01y")
+        .expect("the second name as prefix 4 and 'y'");
+    let read = acz::from_bytes("s.acz", &bytes).unwrap();
+    assert_eq!(read.names(), clip.names());
+    for (a, b) in read.channels().iter().zip(clip.channels()) {
+        assert_eq!(a.evaluate(0.7).to_bits(), b.evaluate(0.7).to_bits());
+    }
+    let refused = |edit: &dyn Fn(&mut Vec<u8>), wanted: &str| {
+        let mut b = body.to_vec();
+        edit(&mut b);
+        let e = acz::from_bytes("s.acz", &sealed(&b)).unwrap_err().to_string();
+        assert!(e.contains(wanted), "{wanted}: {e}");
+    };
+    refused(&|b| b[21] = 4, "byte 21: expected clip flags 0-3");
+    refused(&|b| b[39] = 0x55, "byte 39: expected two extrapolation codes 0-4");
+    refused(
+        &|b| b[second] = 9,
+        "the length of the name's prefix (at most 5; it reads 9)",
+    );
+    refused(&|b| b[47] |= 0x40, "byte 47: expected a method byte");
+    refused(&|b| b[4] = 0x7f, "the file claims 127 channels but its");
+    refused(
+        &|b| b.truncate(b.len() - 1),
+        "expected the data length (1 bytes), found the end of the file",
+    );
+    refused(&|b| b.push(0), "expected the end of the file, found 1 more bytes");
+    // A varint that never ends.
+    refused(
+        &|b| b.splice(4..5, [0xff; 11]).for_each(drop),
+        "the channel count as a varint of at most ten bytes",
+    );
+    // Names are checked as UTF-8 once whole (a prefix may end inside a character).
+    refused(&|b| b[44] = 0xff, "expected a UTF-8 channel name");
 }

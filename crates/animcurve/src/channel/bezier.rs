@@ -550,7 +550,7 @@ mod tests {
                 worst_parameter = worst_parameter.max((b.parameter(target * 2.0) - exact).abs());
                 worst_value = worst_value.max((b.value(target * 2.0) - b.value_at(exact)).abs() / size);
                 if case % 4 == 0 {
-                    trusted += b.step(target * 2.0, target).trusted as usize;
+                    trusted += b.step::<true>(target * 2.0, target).trusted as usize;
                 }
             }
         }

@@ -4,18 +4,24 @@
 //! methods, this module knows how a file spells them.
 //!
 //! ```text
-//! "ACZ2"                      magic and format version 2 ("ACZ1": version 1, still read)
-//! u32 channel count, f64 range start, f64 range end
+//! "ACZ3"                      magic and format version 3 (what is written; "ACZ2", "ACZ1" read)
+//! varint channel count, f64 range start, f64 range end
+//! u8 flags: 1 every channel's timing shared, 2 every channel's modes shared
+//! [f64 start, f64 period, varint sample count]   when shared
+//! [u8 modes: before | after << 4]                when shared
 //! per channel:
-//!   u16 name length, name bytes (UTF-8)
-//!   f64 start, f64 period, u32 sample count
-//!   u8 before, u8 after (0 constant, 1 linear, 2 cycle, 3 cycle_offset, 4 bounce)
-//!   u8 method (0 constant, 1 quantize16, 2 fixed, 3 delta, 4 resampled, 5 raw32, 6 raw64,
-//!              7 resampled delta, 8 predictive rice)
-//!   u16 stride, u8 bits, f64 min (or first value), f64 step
-//!   u32 data length, data bytes (fixed-width little-endian bit packing, or a Rice stream)
-//! u32 CRC-32 (IEEE) of every byte before it   version 2 only
+//!   varint bytes shared with the previous name, varint suffix length, suffix (UTF-8 whole)
+//!   [f64 start, f64 period, varint count] [u8 modes]   when not shared
+//!   u8 method code | 0x10 min stored | 0x20 step stored   (absent: 0.0)
+//!   [varint stride] (resampled kinds), [u8 bits] (fixed, delta, resampled kinds, rice)
+//!   [f64 min] [f64 step] varint data length, data bytes (the same in every version)
+//! u32 CRC-32 (IEEE) of every byte before it
 //! ```
+//!
+//! Version 2 lays every channel out in full (u16 name length and name, f64 start, f64
+//! period, u32 count, u8 before, u8 after, u8 method, u16 stride, u8 bits, f64 min, f64
+//! step, u32 data length, data) after a u32 channel count; version 1 is version 2 without
+//! the checksum. `docs/compressed-format.md` has every field.
 //!
 //! ```
 //! use animcurve::compress::compress;
@@ -28,11 +34,12 @@
 //! // A cut file fails its checksum; as version 1 (no checksum) it says what is missing.
 //! let err = animcurve_io::acz::from_bytes("x.acz", &bytes[..30]).unwrap_err();
 //! assert!(err.to_string().ends_with("the file is damaged"), "{err}");
-//! let v1 = [b"ACZ1".as_slice(), &bytes[4..30]].concat();
+//! let v2 = animcurve_io::acz::to_bytes_v2(&clip).unwrap();
+//! let v1 = [b"ACZ1".as_slice(), &v2[4..30]].concat();
 //! let err = animcurve_io::acz::from_bytes("x.acz", &v1).unwrap_err();
 //! assert_eq!(err.to_string(), "x.acz: byte 4: the file claims 1 channels but its 30 bytes hold at most 0");
 //! let mut flipped = bytes.clone();
-//! flipped[40] ^= 4;
+//! flipped[20] ^= 4;
 //! let err = animcurve_io::acz::from_bytes("x.acz", &flipped).unwrap_err();
 //! assert!(err.to_string().contains("checksum"), "{err}");
 //! ```
@@ -44,17 +51,24 @@ use animcurve::{AnyChannel, Clip, Extrapolation};
 
 use crate::{write_atomic, FormatError};
 
-/// The magic of the version this module writes: checksummed.
-const MAGIC: &[u8; 4] = b"ACZ2";
-/// Version 1: the same layout without the checksum; still read.
+mod compact;
+mod fixed;
+
+/// The magic of the version this module writes: compact descriptions, checksummed.
+const MAGIC: &[u8; 4] = b"ACZ3";
+/// Version 2: fixed-layout descriptions, checksummed; still read (and written on request).
+const MAGIC_V2: &[u8; 4] = b"ACZ2";
+/// Version 1: version 2's layout without the checksum; still read.
 const MAGIC_V1: &[u8; 4] = b"ACZ1";
 
-/// Bytes before the first channel: magic, channel count, range.
+/// Bytes before the first channel in versions 1 and 2: magic, channel count, range.
 pub const FILE_HEADER_BYTES: usize = 4 + 4 + 8 + 8;
 
-/// Bytes of a channel's description besides its name and data: start, period, count,
-/// before, after, method, stride, bits, min, step, data length. It is the per-channel cost
-/// the core counts in [`CompressedChannel::bytes`] (so the compression ratio is the file's).
+/// Bytes of a channel's description in versions 1 and 2 besides its name and data: start,
+/// period, count, before, after, method, stride, bits, min, step, data length. It is the
+/// per-channel cost the core counts in [`CompressedChannel::bytes`]: version 3 stores the
+/// same fields in fewer bytes (timing and modes once for the clip when shared, names by
+/// their common prefix, lengths as varints), so its files are smaller than that count.
 pub const CHANNEL_HEADER_BYTES: usize = 8 + 8 + 4 + 1 + 1 + 1 + 2 + 1 + 8 + 8 + 4;
 const _: () = assert!(CHANNEL_HEADER_BYTES == animcurve::compress::DESCRIPTION_BYTES);
 
@@ -131,49 +145,6 @@ pub fn method_from_code(code: u8, stride: u16, bits: u8) -> Option<Method> {
     (method_params(method) == (stride, bits)).then_some(method)
 }
 
-/// The file bytes for a clip whose channels are all compressed.
-pub fn to_bytes(clip: &Clip) -> Result<Vec<u8>, FormatError> {
-    let mut out = Vec::new();
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&(clip.len() as u32).to_le_bytes());
-    out.extend_from_slice(&clip.range().0.to_le_bytes());
-    out.extend_from_slice(&clip.range().1.to_le_bytes());
-    for (name, ch) in clip.names().iter().zip(clip.channels()) {
-        let AnyChannel::Compressed(c) = ch else {
-            return Err(FormatError::Unsupported(format!(
-                "channel '{name}' is {}, not compressed",
-                ch.kind()
-            )));
-        };
-        let (start, period, count, method, min, step, data) = c.parts();
-        let name_bytes = name.as_bytes();
-        if name_bytes.len() > u16::MAX as usize {
-            return Err(FormatError::Unsupported(format!(
-                "channel name longer than 65535 bytes: '{name}'"
-            )));
-        }
-        out.extend_from_slice(&(name_bytes.len() as u16).to_le_bytes());
-        out.extend_from_slice(name_bytes);
-        out.extend_from_slice(&start.to_le_bytes());
-        out.extend_from_slice(&period.to_le_bytes());
-        out.extend_from_slice(&(count as u32).to_le_bytes());
-        let (before, after) = c.extrapolation();
-        out.push(extrapolation_code(before));
-        out.push(extrapolation_code(after));
-        out.push(method_code(method));
-        let (stride, bits) = method_params(method);
-        out.extend_from_slice(&stride.to_le_bytes());
-        out.push(bits);
-        out.extend_from_slice(&min.to_le_bytes());
-        out.extend_from_slice(&step.to_le_bytes());
-        out.extend_from_slice(&(data.len() as u32).to_le_bytes());
-        out.extend_from_slice(data);
-    }
-    let checksum = crc32fast::hash(&out);
-    out.extend_from_slice(&checksum.to_le_bytes());
-    Ok(out)
-}
-
 struct Reader<'a> {
     file: &'a str,
     bytes: &'a [u8],
@@ -216,18 +187,54 @@ impl Reader<'_> {
     fn f64(&mut self, what: &str) -> Result<f64, FormatError> {
         Ok(f64::from_le_bytes(self.take(8, what)?.try_into().unwrap_or_default()))
     }
+    /// An unsigned LEB128 varint of at most `max`.
+    fn varint(&mut self, what: &str, max: u64) -> Result<u64, FormatError> {
+        let at = self.pos;
+        let mut value = 0u64;
+        for shift in (0..64).step_by(7) {
+            let byte = self.u8(what)?;
+            value |= u64::from(byte & 0x7f) << shift;
+            if byte & 0x80 == 0 {
+                if value > max {
+                    self.pos = at;
+                    return Err(self.fail(&format!("{what} (at most {max}; it reads {value})")));
+                }
+                return Ok(value);
+            }
+        }
+        self.pos = at;
+        Err(self.fail(&format!("{what} as a varint of at most ten bytes")))
+    }
+    /// A UTF-8 channel name of `len` bytes.
+    fn name(&mut self, len: usize) -> Result<String, FormatError> {
+        let at = self.pos;
+        String::from_utf8(self.take(len, "a channel name")?.to_vec()).map_err(|_| {
+            FormatError::Unsupported(format!(
+                "{}: byte {at}: expected a UTF-8 channel name, found other bytes",
+                self.file
+            ))
+        })
+    }
 }
 
-/// Read `.acz` bytes (version 2, checksummed, or version 1); `file` names them in errors
-/// (which give the byte offset).
+/// Read `.acz` bytes (version 3, 2 or 1); `file` names them in errors (which give the
+/// byte offset).
 pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Clip, FormatError> {
     let mut r = Reader { file, bytes, pos: 0 };
-    let magic = r.take(4, "the magic 'ACZ2'")?;
-    let body = if magic == MAGIC {
+    let magic: [u8; 4] = r.take(4, "the magic 'ACZ3'")?.try_into().unwrap_or_default();
+    let magic = &magic;
+    let checksummed = magic == MAGIC || magic == MAGIC_V2;
+    if !checksummed && magic != MAGIC_V1 {
+        r.pos = 0;
+        return Err(
+            r.fail("the magic 'ACZ3', 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 3, 2 or 1)")
+        );
+    }
+    if checksummed {
         // The checksum first: a damaged file is named as damaged, not as odd numbers.
-        if bytes.len() < FILE_HEADER_BYTES + CHECKSUM_BYTES {
+        if bytes.len() < 4 + CHECKSUM_BYTES {
             r.pos = bytes.len();
-            return Err(r.fail("a file header and a checksum (28 bytes or more)"));
+            return Err(r.fail("a file header and a checksum"));
         }
         let (body, tail) = bytes.split_at(bytes.len() - CHECKSUM_BYTES);
         let stored = u32::from_le_bytes(tail.try_into().unwrap_or_default());
@@ -238,79 +245,72 @@ pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Clip, FormatError> {
                 body.len()
             )));
         }
-        body
-    } else if magic == MAGIC_V1 {
-        bytes
+        r.bytes = body;
+    }
+    let clip = if magic == MAGIC {
+        compact::read_body(&mut r)?
     } else {
-        r.pos = 0;
-        return Err(r.fail("the magic 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 2 or 1)"));
+        fixed::read_body(&mut r)?
     };
-    r.bytes = body;
-    let count = r.u32("the channel count")?;
-    let range = (r.f64("the range start")?, r.f64("the range end")?);
-    // Each channel takes at least its header: more channels than that cannot be there.
-    let room = (body.len() - r.pos) / (2 + CHANNEL_HEADER_BYTES);
-    if count as usize > room {
-        return Err(FormatError::Unsupported(format!(
-            "{file}: byte 4: the file claims {count} channels but its {} bytes hold at most {room}",
-            bytes.len()
-        )));
-    }
-    let mut clip = Clip::with_range(range).map_err(|e| FormatError::Unsupported(format!("{file}: byte 8: {e}")))?;
-    for i in 0..count {
-        let len = r.u16("a channel name length")? as usize;
-        let name_at = r.pos;
-        let name = String::from_utf8(r.take(len, "a channel name")?.to_vec()).map_err(|_| {
-            FormatError::Unsupported(format!(
-                "{file}: byte {name_at}: expected a UTF-8 channel name, found other bytes"
-            ))
-        })?;
-        let start = r.f64("the start time")?;
-        let period = r.f64("the period")?;
-        let samples = r.u32("the sample count")? as usize;
-        let mode =
-            |code: u8, r: &Reader<'_>| extrapolation_from_code(code).ok_or_else(|| r.fail("an extrapolation code 0-4"));
-        let before = r.u8("the before mode")?;
-        let before = mode(before, &r)?;
-        let after = r.u8("the after mode")?;
-        let after = mode(after, &r)?;
-        let at = r.pos;
-        let code = r.u8("a method code")?;
-        let stride = r.u16("the stride")?;
-        let bits = r.u8("the bit count")?;
-        let method = method_from_code(code, stride, bits)
-            .ok_or_else(|| FormatError::Unsupported(format!("{file}: byte {at}: expected a method code 0-8 with valid parameters, found code {code}, stride {stride}, bits {bits}")))?;
-        let min = r.f64("the minimum")?;
-        let step = r.f64("the step")?;
-        let data_len = r.u32("the data length")? as usize;
-        let data = r.take(data_len, "the channel data")?.to_vec();
-        let c = CompressedChannel::from_stored(CompressedParts {
-            start,
-            period,
-            count: samples,
-            method,
-            min,
-            step,
-            data,
-            extrapolation: (before, after),
-        })
-        .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i} ('{name}'): {e}")))?;
-        clip.push(name, c)
-            .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i}: {e}")))?;
-    }
-    if r.pos != body.len() {
+    if r.pos != r.bytes.len() {
         return Err(r.fail("the end of the file"));
     }
     Ok(clip)
 }
 
-/// Read an `.acz` file.
+/// A channel from its stored parts, pushed onto `clip`; errors name channel `i`.
+fn push_channel(
+    file: &str,
+    clip: &mut Clip,
+    i: usize,
+    name: String,
+    parts: CompressedParts,
+) -> Result<(), FormatError> {
+    let c = CompressedChannel::from_stored(parts)
+        .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i} ('{name}'): {e}")))?;
+    clip.push(name, c)
+        .map(|_| ())
+        .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i}: {e}")))
+}
+
+/// Every channel of `clip` as its compressed form, or which one is not.
+fn compressed_channels(clip: &Clip) -> Result<Vec<(&str, &CompressedChannel)>, FormatError> {
+    clip.names()
+        .iter()
+        .zip(clip.channels())
+        .map(|(name, ch)| match ch {
+            AnyChannel::Compressed(c) => Ok((name.as_str(), c)),
+            _ => Err(FormatError::Unsupported(format!(
+                "channel '{name}' is {}, not compressed",
+                ch.kind()
+            ))),
+        })
+        .collect()
+}
+
+/// The file bytes (version 3) for a clip whose channels are all compressed.
+pub fn to_bytes(clip: &Clip) -> Result<Vec<u8>, FormatError> {
+    let mut out = compact::write(clip.range(), &compressed_channels(clip)?);
+    let checksum = crc32fast::hash(&out);
+    out.extend_from_slice(&checksum.to_le_bytes());
+    Ok(out)
+}
+
+/// The file bytes in version 2's fixed layout (what readers before version 3 read).
+pub fn to_bytes_v2(clip: &Clip) -> Result<Vec<u8>, FormatError> {
+    let mut out = fixed::write(clip.range(), &compressed_channels(clip)?)?;
+    let checksum = crc32fast::hash(&out);
+    out.extend_from_slice(&checksum.to_le_bytes());
+    Ok(out)
+}
+
+/// Read an `.acz` file (any version).
 pub fn load(path: impl AsRef<Path>) -> Result<Clip, FormatError> {
     let path = path.as_ref();
     from_bytes(&path.display().to_string(), &crate::read_bytes(path)?)
 }
 
-/// Write an `.acz` file atomically.
+/// Write an `.acz` file (version 3) atomically.
 pub fn save(path: impl AsRef<Path>, clip: &Clip) -> Result<(), FormatError> {
     write_atomic(path.as_ref(), &to_bytes(clip)?)
 }

@@ -1,0 +1,253 @@
+//! Version 3 of `.acz`: the channels' descriptions compact (docs/compressed-format.md).
+//! A capture's channels share their timing and modes, their names share prefixes (`Hips.`,
+//! `LeftUpLeg.rotvec.`), and most lengths fit a byte: so version 2's 46 fixed bytes and
+//! whole name per channel become about 20, which at loose tolerances is a fifth of a file.
+//! The samples' data is the same bytes in every version.
+
+use animcurve::compress::{CompressedChannel, CompressedParts};
+use animcurve::{Clip, Extrapolation};
+
+use super::{
+    extrapolation_code, extrapolation_from_code, method_code, method_from_code, method_params, push_channel, Reader,
+    MAGIC,
+};
+use crate::FormatError;
+
+/// Flags of the clip header: every channel has the same start, period and sample count /
+/// the same extrapolation modes (then stored once, not per channel).
+const SHARED_TIMING: u8 = 1;
+const SHARED_MODES: u8 = 2;
+
+/// Flags of a channel's method byte (its low four bits are the method code): `min` /
+/// `step` stored (absent: `+0.0`).
+const HAS_MIN: u8 = 0x10;
+const HAS_STEP: u8 = 0x20;
+
+/// The least bytes a channel takes (prefix, suffix length, method, data length).
+const LEAST_CHANNEL_BYTES: usize = 4;
+
+/// Append `value` as an unsigned LEB128 varint (seven bits a byte, low first).
+fn varint(out: &mut Vec<u8>, mut value: u64) {
+    while value >= 0x80 {
+        out.push((value as u8 & 0x7f) | 0x80);
+        value >>= 7;
+    }
+    out.push(value as u8);
+}
+
+/// A channel's timing: start and period (as bits, so `-0.0` and NaN payloads compare as
+/// stored) and sample count.
+fn timing(c: &CompressedChannel) -> (u64, u64, usize) {
+    let (start, period, count, ..) = c.parts();
+    (start.to_bits(), period.to_bits(), count)
+}
+
+/// Two modes in one byte: before in the low four bits, after in the high four.
+fn modes_byte((before, after): (Extrapolation, Extrapolation)) -> u8 {
+    extrapolation_code(before) | (extrapolation_code(after) << 4)
+}
+
+/// `bit` when `set`, else nothing.
+fn flag(set: bool, bit: u8) -> u8 {
+    if set {
+        bit
+    } else {
+        0
+    }
+}
+
+fn write_timing(out: &mut Vec<u8>, c: &CompressedChannel) {
+    let (start, period, count, ..) = c.parts();
+    out.extend_from_slice(&start.to_le_bytes());
+    out.extend_from_slice(&period.to_le_bytes());
+    varint(out, count as u64);
+}
+
+/// Version 3's bytes before the checksum.
+pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend_from_slice(MAGIC);
+    varint(&mut out, channels.len() as u64);
+    out.extend_from_slice(&range.0.to_le_bytes());
+    out.extend_from_slice(&range.1.to_le_bytes());
+    let first = channels.first().map(|(_, c)| *c);
+    let all = |same: &dyn Fn(&CompressedChannel, &CompressedChannel) -> bool| {
+        first.is_some_and(|f| channels.iter().all(|(_, c)| same(f, c)))
+    };
+    let shared_timing = all(&|a, b| timing(a) == timing(b));
+    let shared_modes = all(&|a, b| a.extrapolation() == b.extrapolation());
+    out.push(flag(shared_timing, SHARED_TIMING) | flag(shared_modes, SHARED_MODES));
+    if let Some(f) = first {
+        if shared_timing {
+            write_timing(&mut out, f);
+        }
+        if shared_modes {
+            out.push(modes_byte(f.extrapolation()));
+        }
+    }
+    let mut previous: &[u8] = &[];
+    for (name, c) in channels {
+        let name = name.as_bytes();
+        let prefix = previous.iter().zip(name).take_while(|(a, b)| a == b).count();
+        varint(&mut out, prefix as u64);
+        varint(&mut out, (name.len() - prefix) as u64);
+        out.extend_from_slice(&name[prefix..]);
+        previous = name;
+        if !shared_timing {
+            write_timing(&mut out, c);
+        }
+        if !shared_modes {
+            out.push(modes_byte(c.extrapolation()));
+        }
+        let (.., method, min, step, data) = c.parts();
+        let (has_min, has_step) = (min.to_bits() != 0, step.to_bits() != 0);
+        out.push(method_code(method) | flag(has_min, HAS_MIN) | flag(has_step, HAS_STEP));
+        let (stride, bits) = method_params(method);
+        if stride != 0 {
+            varint(&mut out, stride as u64);
+        }
+        if uses_bits(method_code(method)) {
+            out.push(bits);
+        }
+        if has_min {
+            out.extend_from_slice(&min.to_le_bytes());
+        }
+        if has_step {
+            out.extend_from_slice(&step.to_le_bytes());
+        }
+        varint(&mut out, data.len() as u64);
+        out.extend_from_slice(data);
+    }
+    out
+}
+
+/// Whether method `code` stores its bit count (fixed, delta, resampled, resampled delta,
+/// predictive rice; quantize16's is 16 by definition).
+fn uses_bits(code: u8) -> bool {
+    matches!(code, 2 | 3 | 4 | 7 | 8)
+}
+
+/// Whether method `code` stores a stride (resampled, resampled delta).
+fn uses_stride(code: u8) -> bool {
+    matches!(code, 4 | 7)
+}
+
+/// A timing read from the file: start, period, sample count.
+fn read_timing(r: &mut Reader<'_>) -> Result<(f64, f64, usize), FormatError> {
+    let start = r.f64("the start time")?;
+    let period = r.f64("the period")?;
+    // The core refuses counts past its limit with the channel named; this only keeps
+    // the number in range of the platform.
+    let count = r.varint("the sample count", u32::MAX as u64)? as usize;
+    Ok((start, period, count))
+}
+
+/// Two extrapolation modes from their byte.
+fn read_modes(r: &mut Reader<'_>) -> Result<(Extrapolation, Extrapolation), FormatError> {
+    let byte = r.u8("the extrapolation modes")?;
+    match (extrapolation_from_code(byte & 0x0f), extrapolation_from_code(byte >> 4)) {
+        (Some(before), Some(after)) => Ok((before, after)),
+        _ => {
+            r.pos -= 1;
+            Err(r.fail("two extrapolation codes 0-4 (before in the low four bits, after in the high four)"))
+        }
+    }
+}
+
+/// The clip after the magic (and before the checksum) of a version 3 file.
+pub(super) fn read_body(r: &mut Reader<'_>) -> Result<Clip, FormatError> {
+    let file = r.file;
+    let count_at = r.pos;
+    let count = r.varint("the channel count", u32::MAX as u64)? as usize;
+    let range = (r.f64("the range start")?, r.f64("the range end")?);
+    let flags_at = r.pos;
+    let flags = r.u8("the clip's flags")?;
+    if flags & !(SHARED_TIMING | SHARED_MODES) != 0 {
+        r.pos = flags_at;
+        return Err(r.fail("clip flags 0-3 (shared timing 1, shared modes 2)"));
+    }
+    let shared_timing = if flags & SHARED_TIMING != 0 {
+        Some(read_timing(r)?)
+    } else {
+        None
+    };
+    let shared_modes = if flags & SHARED_MODES != 0 {
+        Some(read_modes(r)?)
+    } else {
+        None
+    };
+    let room = (r.bytes.len() - r.pos) / LEAST_CHANNEL_BYTES;
+    if count > room {
+        return Err(FormatError::Unsupported(format!(
+            "{file}: byte {count_at}: the file claims {count} channels but its {} bytes hold at most {room}",
+            r.bytes.len()
+        )));
+    }
+    let mut clip = Clip::with_range(range).map_err(|e| FormatError::Unsupported(format!("{file}: byte 5: {e}")))?;
+    let mut previous: Vec<u8> = Vec::new();
+    for i in 0..count {
+        let prefix_at = r.pos;
+        let prefix = r.varint("the length of the name's prefix", previous.len() as u64)? as usize;
+        let suffix = r.varint("the length of the name's suffix", (r.bytes.len() - r.pos) as u64)? as usize;
+        let mut name = previous[..prefix].to_vec();
+        name.extend_from_slice(r.take(suffix, "the rest of a channel name")?);
+        let text = String::from_utf8(name.clone()).map_err(|_| {
+            FormatError::Unsupported(format!(
+                "{file}: byte {prefix_at}: expected a UTF-8 channel name, found other bytes"
+            ))
+        })?;
+        previous = name;
+        let (start, period, samples) = match shared_timing {
+            Some(t) => t,
+            None => read_timing(r)?,
+        };
+        let modes = match shared_modes {
+            Some(m) => m,
+            None => read_modes(r)?,
+        };
+        let at = r.pos;
+        let byte = r.u8("a method byte")?;
+        let code = byte & 0x0f;
+        if byte & 0xc0 != 0 {
+            r.pos = at;
+            return Err(r.fail("a method byte (code in the low four bits, 0x10 min, 0x20 step)"));
+        }
+        let stride = if uses_stride(code) {
+            r.varint("the stride", u16::MAX as u64)? as u16
+        } else {
+            0
+        };
+        let bits = if uses_bits(code) {
+            r.u8("the bit count")?
+        } else if code == 1 {
+            16 // quantize16's width, by definition
+        } else {
+            0
+        };
+        let method = method_from_code(code, stride, bits).ok_or_else(|| {
+            FormatError::Unsupported(format!(
+                "{file}: byte {at}: expected a method code 0-8 with valid parameters, found code {code}, stride {stride}, bits {bits}"
+            ))
+        })?;
+        let min = if byte & HAS_MIN != 0 {
+            r.f64("the minimum")?
+        } else {
+            0.0
+        };
+        let step = if byte & HAS_STEP != 0 { r.f64("the step")? } else { 0.0 };
+        let data_len = r.varint("the data length", (r.bytes.len() - r.pos) as u64)? as usize;
+        let data = r.take(data_len, "the channel data")?.to_vec();
+        let parts = CompressedParts {
+            start,
+            period,
+            count: samples,
+            method,
+            min,
+            step,
+            data,
+            extrapolation: modes,
+        };
+        push_channel(file, &mut clip, i, text, parts)?;
+    }
+    Ok(clip)
+}
