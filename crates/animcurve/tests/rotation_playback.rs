@@ -238,15 +238,16 @@ fn long_turns_are_split_and_stay_within_the_bound() {
     assert!(worst <= 1e-5, "{worst}");
 }
 
-/// The worst angle between the compiled clip's first track and `track` over `(a, b)`.
-fn worst_angle(compiled: &CompiledClip, track: &RotationChannel, (a, b): (f64, f64), first: usize) -> f64 {
+/// The worst angle over `(a, b)` between `track` and the compiled clip's first track (the
+/// clip has no scalar channels).
+fn worst_angle(compiled: &CompiledClip, track: &RotationChannel, (a, b): (f64, f64)) -> f64 {
     let mut pose = vec![0f32; compiled.channels()];
     let mut instance = compiled.instance();
     (1..2000)
         .map(|i| {
             let t = a + (b - a) * i as f64 / 2000.0;
             compiled.pose_at(t, &mut instance, &mut pose).unwrap();
-            angle_between(quat_of(&pose[first..]), track.evaluate(t))
+            angle_between(quat_of(&pose), track.evaluate(t))
         })
         .fold(0.0, f64::max)
 }
@@ -269,14 +270,11 @@ fn the_rows_follow_the_keys() {
     }
     let times: Vec<f64> = (0..=120).map(|k| k as f64 / 120.0).collect();
     let capture = RotationChannel::new(times, keys).unwrap();
-    let mut clip = Clip::new((0.0, 1.0));
-    clip.push_rotation("r", capture.clone()).unwrap();
-    let compiled = CompiledClip::compile(&clip);
+    let compiled = compiled_alone(&capture, (0.0, 1.0));
     assert_eq!(
         (compiled.rotation_rows(), compiled.segments()),
         (RotationRows::Linear, 120)
     );
-    assert!(worst_angle(&compiled, &capture, (0.0, 1.0), 0) <= 1e-5);
 
     // Sparse keys of fast turns (1.5 rad a second, slerp): linear rows would need more
     // than four times the cubic rows' knots, past twice their bytes. Cubic rows.
@@ -289,12 +287,19 @@ fn the_rows_follow_the_keys() {
         ],
     )
     .unwrap();
-    let mut sparse = Clip::new((0.0, 2.0));
-    sparse.push_rotation("r", turn.clone()).unwrap();
-    let compiled = CompiledClip::compile(&sparse);
+    let compiled = compiled_alone(&turn, (0.0, 2.0));
     assert_eq!(
         (compiled.rotation_rows(), compiled.exact_rotations()),
         (RotationRows::Cubic, 0)
     );
-    assert!(worst_angle(&compiled, &turn, (0.0, 2.0), 0) <= 1e-5);
+}
+
+/// `track` alone in a clip over `range`, compiled, and checked within the bound there.
+fn compiled_alone(track: &RotationChannel, range: (f64, f64)) -> CompiledClip {
+    let mut clip = Clip::new(range);
+    clip.push_rotation("r", track.clone()).unwrap();
+    let compiled = CompiledClip::compile(&clip);
+    let worst = worst_angle(&compiled, track, range);
+    assert!(worst <= 1e-5, "{worst} rad");
+    compiled
 }
