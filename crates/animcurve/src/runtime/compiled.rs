@@ -36,33 +36,11 @@ use crate::clip::AnyChannel;
 use crate::rotation::RotationChannel;
 pub use crate::runtime::fold::FoldMode;
 use crate::runtime::fold::{CopyMap, Folds, Place};
-use crate::runtime::rotation_lanes::{self, BLOCK as ROTATION_BLOCK};
+pub use crate::runtime::table::RotationRows;
+pub(crate) use crate::runtime::table::{
+    blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, rotation_slot, row_len, Weights,
+};
 use crate::runtime::{write_rotation, PlaybackError};
-
-/// A segment's weights at one time: the three Hermite weights, then the fraction `u`
-/// itself (for rotation tracks tabulated as [`RotationRows::Linear`]).
-pub(crate) type Weights = [f32; 4];
-
-/// The weights of the three stored changes at `u` in `[0, 1]`: the value is
-/// `p0 + w[0] (p1 - p0) + w[1] m0 + w[2] m1` (the Hermite form with `p1` written as a
-/// change); `w[3]` is `u`.
-#[inline(always)]
-pub(crate) fn hermite_weights(u: f64) -> Weights {
-    let (u2, u3) = (u * u, u * u * u);
-    [
-        (3.0 * u2 - 2.0 * u3) as f32, // p1 - p0
-        (u3 - 2.0 * u2 + u) as f32,   // m0 (slope x segment length)
-        (u3 - u2) as f32,             // m1
-        u as f32,
-    ]
-}
-
-/// One channel's value from its four stored numbers: the same `f32` operations, in the
-/// same order, as the vector loop in [`blend`].
-#[inline(always)]
-pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f32 {
-    p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
-}
 
 /// A clip compiled for playback. Build it with [`CompiledClip::compile`].
 #[derive(Clone, Debug)]
@@ -98,57 +76,6 @@ pub struct CompiledClip {
     pub(crate) exact_rotations: Vec<usize>,
     /// How times beyond the play range fold into it (and what each side evaluates exactly).
     pub(crate) folds: Folds,
-}
-
-// Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`), component-major
-// inside it: for each stored number (four Hermite numbers, or two for linear rows), the
-// eight `w`, the eight `x`, `y`, `z` (128 or 64 numbers a block; the eight in
-// `rotation_lanes::lane_of`'s order). So the blend, the normalization and the interleaving
-// into `w x y z` each work on eight tracks at once, one vector lane per track.
-
-/// How a compiled clip tabulates its rotation tracks (every block of a table alike;
-/// [`CompiledClip::compile`] picks one, [`CompiledClip::rotation_rows`] tells which).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum RotationRows {
-    /// Per component the Hermite cubic on the segment (value and velocity at both ends:
-    /// four numbers), normalized: needs few segments, reads 64 bytes a track.
-    #[default]
-    Cubic,
-    /// Per component the rotation at the segment's start and the change to its end (two
-    /// numbers), lerped and normalized, on knots refined until that holds the bound:
-    /// reads 32 bytes a track. Chosen when that refinement holds every track with at most
-    /// twice the cubic table's bytes (dense keys, as captures have, need no extra knots).
-    Linear,
-}
-
-impl RotationRows {
-    /// Numbers stored per component per segment.
-    #[inline(always)]
-    pub(crate) const fn numbers(self) -> usize {
-        match self {
-            RotationRows::Cubic => 4,
-            RotationRows::Linear => 2,
-        }
-    }
-
-    /// Numbers a block of eight tracks takes in a row.
-    #[inline(always)]
-    pub(crate) const fn block_len(self) -> usize {
-        4 * ROTATION_BLOCK * self.numbers()
-    }
-}
-
-/// Where in a row stored number `j` (`p0`, `p1 - p0`, then for cubic rows `m0`, `m1`) of
-/// component `k` (`w x y z`) of rotation track `r` is, after `scalars` channels.
-#[inline(always)]
-pub(crate) fn rotation_slot(scalars: usize, rows: RotationRows, r: usize, j: usize, k: usize) -> usize {
-    const B: usize = ROTATION_BLOCK;
-    4 * scalars + rows.block_len() * (r / B) + 4 * B * j + B * k + rotation_lanes::lane_of(r % B)
-}
-
-/// Numbers in a row for `scalars` channels and `rotations` tracks (blocks padded to eight).
-pub(crate) fn row_len(scalars: usize, rotations: usize, rows: RotationRows) -> usize {
-    4 * scalars + rows.block_len() * rotations.div_ceil(ROTATION_BLOCK)
 }
 
 /// One cell of the segment grid: the segment holding the cell's start, and the next knot
@@ -530,90 +457,6 @@ impl CompiledClip {
                 }
             }
         }
-    }
-}
-
-/// [`blend`] for a group of instances, one pose after another in `poses` (instances
-/// without a segment are skipped): one run-time CPU dispatch for the group, and the blend
-/// inlined into the loop.
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend_group(
-    table: &[f32],
-    row: usize,
-    found: &[Option<usize>],
-    weights: &[Weights],
-    scalars: usize,
-    rows: RotationRows,
-    poses: &mut [f32],
-) {
-    let n = poses.len() / found.len().max(1);
-    for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
-        if let Some(k) = *segment {
-            blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose);
-        }
-    }
-}
-
-/// [`hermite_weights`] for a group of instances at once (a vector loop).
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn group_weights(us: &[f64; 32], out: &mut [Weights; 32]) {
-    for (w, &u) in out.iter_mut().zip(us) {
-        *w = hermite_weights(u);
-    }
-}
-
-/// A whole pose from one segment's row: the first `scalars` values, then the rotation
-/// tracks; compiled for AVX2 as well as the baseline and picked at run time (no fused
-/// multiply-adds, so both give the bits [`hermite_value`] gives).
-#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
-    blend_pose(row, w, scalars, rows, pose)
-}
-
-/// The body of [`blend`], inlined into each CPU-specific copy of its callers.
-#[inline(always)]
-fn blend_pose(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
-    let (values, rotations) = pose.split_at_mut(scalars);
-    blend_row(&row[..4 * scalars], w, values);
-    rotation_blocks(&row[4 * scalars..], w, rows, rotations);
-}
-
-/// The rotation tracks' blocks of a row (after the scalar channels) into `out`.
-#[inline(always)]
-pub(crate) fn rotation_blocks(blocks: &[f32], w: Weights, rows: RotationRows, out: &mut [f32]) {
-    if out.is_empty() {
-        return;
-    }
-    let vector = rotation_lanes::vector_lanes();
-    // Plain loops, not closures: a closure is not compiled for the caller's CPU features,
-    // and the kernels would no longer be inlined into it.
-    let blocks = blocks
-        .chunks_exact(rows.block_len())
-        .zip(out.chunks_mut(4 * ROTATION_BLOCK));
-    match rows {
-        RotationRows::Cubic => {
-            for (block, out) in blocks {
-                rotation_lanes::hermite_block(block, w, out, vector);
-            }
-        }
-        RotationRows::Linear => {
-            for (block, out) in blocks {
-                rotation_lanes::lerp_block(block, w[3], out, vector);
-            }
-        }
-    }
-}
-
-/// The row of scalar channels, eight to a vector.
-#[inline(always)]
-fn blend_row(row: &[f32], w: Weights, pose: &mut [f32]) {
-    let n = pose.len();
-    let (p0, rest) = row.split_at(n);
-    let (dp, rest) = rest.split_at(n);
-    let (m0, m1) = rest.split_at(n);
-    let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
-    for c in 0..n {
-        pose[c] = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
     }
 }
 

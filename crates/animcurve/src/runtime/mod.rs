@@ -8,6 +8,7 @@ pub mod compiled_mixer;
 pub mod fold;
 pub mod packed;
 pub(crate) mod rotation_lanes;
+pub(crate) mod table;
 
 /// The one shape every playback form has: a form is shared and read-only; each playing
 /// instance keeps its own [`Instance`](Playback::Instance) (16 bytes for a compiled clip,

@@ -13,16 +13,19 @@
 //! compile-time check ([`component`]) agree to the bit.
 //!
 //! **Normalizing.** What is blended is nearly unit already, and a square root and a
-//! division cost more than the blend itself. A compiled table's components are held, at
-//! compile time, to lengths squared within [`TABLE_UNIT`] of 1 at every time of every
-//! segment (a bound over the whole cubic, not a sampling: `compile`'s
-//! `length_squared_range`), so its scale is one Newton step of `1 / sqrt(n)` from 1,
+//! division cost more than the blend itself. Compiling holds every row of a table to a
+//! length squared near 1 at every time of its segment (a bound over the whole curve, not a
+//! sampling: `near_unit` in `offline/rotation_rows.rs`), so the runtime tests nothing: a
+//! cubic row (within [`TABLE_UNIT`]) takes one Newton step of `1 / sqrt(n)` from 1,
 //! `1.5 - n / 2`, one fused multiply-add with a relative error below `3/8 TABLE_UNIT^2`
-//! (`2.3e-8`, under half an `f32` ulp). A baked lerp of two frames is short by about
-//! `th^2 / 8`, with no bound on `th`: when every `n` of a block is within [`NEAR_UNIT`] of
-//! 1, its scale is two Newton steps (relative error below `3e-9`); otherwise `1 / sqrt(n)`
-//! itself (a zero quaternion gives NaN, as the `f64` path gives NaN for what has no
-//! rotation).
+//! (`2.3e-8`, under half an `f32` ulp); a linear row's chord (within [`NEAR_UNIT`]) two
+//! steps. A baked lerp of two frames is short by about `th^2 / 8`, with no bound on `th`:
+//! when every `n` of a block is within [`NEAR_UNIT`] of 1, its scale is two Newton steps
+//! (relative error below `3e-9`); otherwise `1 / sqrt(n)` itself (a zero quaternion gives
+//! NaN, as the `f64` path gives NaN for what has no rotation).
+//!
+//! The twin's `mul_add` is a call into the C library where the processor has no FMA (an
+//! x86-64 without AVX2, WebAssembly): correct, and slower there.
 
 use crate::runtime::compiled::Weights;
 
