@@ -202,7 +202,7 @@ fn mocap_at_fine_tolerances_goes_predictive_and_round_trips() {
         for (i, v) in r.values().iter().enumerate() {
             assert!((c.sample_value(i) - v).abs() <= 0.01, "{name} sample {i}");
         }
-        if matches!(c.method(), Method::Predictive { .. }) {
+        if matches!(c.method(), Method::Predictive { .. } | Method::PredictiveRange { .. }) {
             predictive += 1;
             // Through the file format and back, bit for bit.
             let mut one = animcurve::Clip::new(clip.range());

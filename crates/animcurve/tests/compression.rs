@@ -45,13 +45,13 @@ fn each_method_is_chosen_where_it_is_smallest() {
 fn chosen_for_playback_no_channel_is_resampled_and_the_tolerance_holds() {
     use animcurve::compress::{compress_preferring, Prefer};
     let smooth: Vec<f64> = (0..400).map(|i| (i as f64 * 0.01).sin() * 30.0).collect();
-    let sized = compress_preferring(0.0, 1.0 / 120.0, &smooth, 0.01, Prefer::Size).unwrap();
+    let sized = compress_preferring(0.0, 1.0 / 120.0, &smooth, 0.1, Prefer::Size).unwrap();
     assert!(
         matches!(sized.method(), Method::Resampled { .. } | Method::ResampledDelta { .. }),
         "{}",
         sized.method()
     );
-    let played = compress_preferring(0.0, 1.0 / 120.0, &smooth, 0.01, Prefer::Playback).unwrap();
+    let played = compress_preferring(0.0, 1.0 / 120.0, &smooth, 0.1, Prefer::Playback).unwrap();
     assert!(
         !matches!(
             played.method(),
@@ -65,7 +65,7 @@ fn chosen_for_playback_no_channel_is_resampled_and_the_tolerance_holds() {
         .enumerate()
         .map(|(i, v)| (played.sample_value(i) - v).abs())
         .fold(0.0, f64::max);
-    assert!(worst <= 0.01, "{worst}");
+    assert!(worst <= 0.1, "{worst}");
     assert!(played.bytes() >= sized.bytes());
 }
 
@@ -180,7 +180,7 @@ fn packed_frames_decode_to_exactly_what_each_channel_evaluates() {
         animcurve::RawChannel::new(0.0, 30.0, vec![1.0, 2.0, 4.0], animcurve::Interpolation::Linear).unwrap(),
     )
     .unwrap();
-    assert_eq!(methods.len(), 9, "every method is in the clip: {methods:?}");
+    assert_eq!(methods.len(), 10, "every method is in the clip: {methods:?}");
     let packed = animcurve::packed::PackedClip::new(&clip);
     let (mut forward, mut jumping) = (packed.instance(), packed.instance());
     let mut frame = vec![0.0; clip.len()];

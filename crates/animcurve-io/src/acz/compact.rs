@@ -122,9 +122,9 @@ pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) 
 }
 
 /// Whether method `code` stores its bit count (fixed, delta, resampled, resampled delta,
-/// predictive rice; quantize16's is 16 by definition).
+/// predictive rice and range: their order; quantize16's is 16 by definition).
 fn uses_bits(code: u8) -> bool {
-    matches!(code, 2 | 3 | 4 | 7 | 8)
+    matches!(code, 2 | 3 | 4 | 7 | 8 | 9)
 }
 
 /// Whether method `code` stores a stride (resampled, resampled delta).
@@ -226,7 +226,7 @@ pub(super) fn read_body(r: &mut Reader<'_>) -> Result<Clip, FormatError> {
         };
         let method = method_from_code(code, stride, bits).ok_or_else(|| {
             FormatError::Unsupported(format!(
-                "{file}: byte {at}: expected a method code 0-8 with valid parameters, found code {code}, stride {stride}, bits {bits}"
+                "{file}: byte {at}: expected a method code 0-9 with valid parameters, found code {code}, stride {stride}, bits {bits}"
             ))
         })?;
         let min = if byte & HAS_MIN != 0 {

@@ -111,6 +111,7 @@ pub fn method_code(method: Method) -> u8 {
         Method::Raw64 => 6,
         Method::ResampledDelta { .. } => 7,
         Method::Predictive { .. } => 8,
+        Method::PredictiveRange { .. } => 9,
     }
 }
 
@@ -120,7 +121,7 @@ pub fn method_params(method: Method) -> (u16, u8) {
         Method::Fixed { bits } | Method::Delta { bits } => (0, bits),
         Method::Resampled { stride, bits } | Method::ResampledDelta { stride, bits } => (stride, bits),
         Method::Quantize16 => (0, 16),
-        Method::Predictive { order } => (0, order),
+        Method::Predictive { order } | Method::PredictiveRange { order } => (0, order),
         _ => (0, 0),
     }
 }
@@ -140,6 +141,7 @@ pub fn method_from_code(code: u8, stride: u16, bits: u8) -> Option<Method> {
         6 => Method::Raw64,
         7 if bits_ok && stride >= 2 => Method::ResampledDelta { stride, bits },
         8 if bits == 1 || bits == 2 => Method::Predictive { order: bits },
+        9 if bits == 1 || bits == 2 => Method::PredictiveRange { order: bits },
         _ => return None,
     };
     (method_params(method) == (stride, bits)).then_some(method)

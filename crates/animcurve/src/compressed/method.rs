@@ -40,6 +40,14 @@ pub enum Method {
         /// 1 or 2.
         order: u8,
     },
+    /// As [`Predictive`](Method::Predictive), the prediction errors coded by an adaptive
+    /// binary range coder (each error's bits with probabilities learnt from the errors
+    /// before, keyed by the previous error) instead of Rice codes: about the errors'
+    /// information, where Rice spends at least a bit on each.
+    PredictiveRange {
+        /// 1 or 2.
+        order: u8,
+    },
     /// The samples as `f32`.
     Raw32,
     /// The samples as `f64`.
@@ -56,6 +64,7 @@ impl fmt::Display for Method {
             Method::Resampled { stride, bits } => write!(f, "resampled 1/{stride} {bits}-bit"),
             Method::ResampledDelta { stride, bits } => write!(f, "resampled 1/{stride} delta {bits}-bit"),
             Method::Predictive { order } => write!(f, "predictive rice, order {order}"),
+            Method::PredictiveRange { order } => write!(f, "predictive range, order {order}"),
             Method::Raw32 => write!(f, "raw32"),
             Method::Raw64 => write!(f, "raw64"),
         }

@@ -1,13 +1,15 @@
-//! The compressed channel kind: samples stored by one of nine methods, decoded within the
+//! The compressed channel kind: samples stored by one of ten methods, decoded within the
 //! tolerance they were chosen for, evaluated like a raw channel (linear between samples)
 //! through the shared extrapolation mapping. Choosing and encoding a method is the offline
 //! side's work ([`crate::offline::compress`]); this is what reads and plays the result.
 //!
 //! Seams: [`method`] (the methods, reports, errors), [`bits`] (bit I/O), [`rice`] (the Rice
-//! coder of `predictive rice`), [`resample`] (the kept samples and their cubic).
+//! coder of `predictive rice`), [`range`] (the range coder of `predictive range`),
+//! [`resample`] (the kept samples and their cubic).
 
 pub(crate) mod bits;
 mod method;
+pub(crate) mod range;
 pub(crate) mod resample;
 pub(crate) mod rice;
 
@@ -124,7 +126,7 @@ impl CompressedChannel {
             Method::Raw32 => 4 * count,
             Method::Raw64 => 8 * count,
             // Variable length: checked by decoding below.
-            Method::Predictive { .. } => data.len(),
+            Method::Predictive { .. } | Method::PredictiveRange { .. } => data.len(),
         };
         if data.len() != needed {
             return Err(CompressError::Corrupt(format!(
@@ -154,8 +156,8 @@ impl CompressedChannel {
         };
         // Differences have no random access: decode their running sums once.
         match method {
-            Method::Predictive { order } => {
-                let grid = rice::decode(&c.data, count, order).map_err(CompressError::Corrupt)?;
+            Method::Predictive { .. } | Method::PredictiveRange { .. } => {
+                let grid = c.predicted_grid().map_err(CompressError::Corrupt)?;
                 c.decoded = on_grid(min, step, &grid);
             }
             Method::Delta { bits } => c.decoded = on_grid(min, step, &running_sums(&c.data, bits, count)),
@@ -291,7 +293,9 @@ impl CompressedChannel {
             Method::Constant => self.min,
             Method::Quantize16 => self.min + self.step * unpack(&self.data, 16, i) as f64,
             Method::Fixed { bits } => self.min + self.step * unpack(&self.data, bits, i) as f64,
-            Method::Delta { .. } | Method::Predictive { .. } => self.decoded.get(i).copied().unwrap_or(self.min),
+            Method::Delta { .. } | Method::Predictive { .. } | Method::PredictiveRange { .. } => {
+                self.decoded.get(i).copied().unwrap_or(self.min)
+            }
             Method::Raw32 => f32::from_le_bytes(self.data[4 * i..4 * i + 4].try_into().unwrap_or([0; 4])) as f64,
             Method::Raw64 => f64::from_le_bytes(self.data[8 * i..8 * i + 8].try_into().unwrap_or([0; 8])),
             Method::Resampled { stride, bits } => {
@@ -335,6 +339,15 @@ pub(crate) enum GridForm {
 }
 
 impl CompressedChannel {
+    /// The grid indices of a predictive method's stream.
+    fn predicted_grid(&self) -> Result<Vec<i64>, String> {
+        match self.method {
+            Method::Predictive { order } => rice::decode(&self.data, self.count, order),
+            Method::PredictiveRange { order } => range::decode(&self.data, self.count, order),
+            _ => Err(format!("{} is not predictive", self.method)),
+        }
+    }
+
     /// The grid indices behind the samples, for the methods that have them.
     pub(crate) fn grid_form(&self) -> Option<GridForm> {
         let n = self.count;
@@ -343,7 +356,9 @@ impl CompressedChannel {
             Method::Quantize16 => GridForm::Samples(fixed(16, n)),
             Method::Fixed { bits } => GridForm::Samples(fixed(bits, n)),
             Method::Delta { bits } => GridForm::Samples(running_sums(&self.data, bits, n)),
-            Method::Predictive { order } => GridForm::Samples(rice::decode(&self.data, n, order).ok()?),
+            Method::Predictive { .. } | Method::PredictiveRange { .. } => {
+                GridForm::Samples(self.predicted_grid().ok()?)
+            }
             Method::Resampled { stride, bits } => GridForm::Kept {
                 stride: stride as usize,
                 kept: fixed(bits, kept_count(n, stride as usize)),

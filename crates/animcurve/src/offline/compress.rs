@@ -32,7 +32,7 @@
 use super::ChannelFailure;
 use crate::compressed::bits::pack;
 use crate::compressed::resample::{kept_indices, resampled_value};
-use crate::compressed::{rice, CompressError, CompressedChannel, CompressedParts, Method};
+use crate::compressed::{range, rice, CompressError, CompressedChannel, CompressedParts, Method};
 use crate::extrapolation::Extrapolation;
 
 /// Grid indices `q` (value `origin + q step`) within `tolerance` of every sample, each the
@@ -286,6 +286,18 @@ impl<'a> Candidates<'a> {
         Ok(())
     }
 
+    /// Grid indices `grid` (origin `origin`, step `step`) predicted with `order`, both
+    /// ways of coding the errors: Rice codes and the range coder.
+    fn add_predicted(&mut self, order: u8, origin: f64, step: f64, grid: &[i64]) -> Result<(), CompressError> {
+        self.add(Method::Predictive { order }, origin, step, rice::encode(grid, order))?;
+        self.add(
+            Method::PredictiveRange { order },
+            origin,
+            step,
+            range::encode(grid, order),
+        )
+    }
+
     /// On a grid of step 2 x tolerance (error at most half a step), predicted from the two
     /// samples before, the prediction errors Rice-coded: smooth motion misses by little.
     fn add_predictive(&mut self) -> Result<(), CompressError> {
@@ -296,7 +308,7 @@ impl<'a> Candidates<'a> {
         let step = 2.0 * tolerance;
         let grid: Vec<i64> = values.iter().map(|v| ((v - lo) / step).round() as i64).collect();
         let order = 2;
-        self.add(Method::Predictive { order }, lo, step, rice::encode(&grid, order))?;
+        self.add_predicted(order, lo, step, &grid)?;
         // A finer grid leaves a choice: of the points within the tolerance of a sample,
         // take the one nearest the prediction, so the errors to code are mostly zero (the
         // decoded curve keeps its value or velocity until the tolerance tube turns it).
@@ -311,7 +323,7 @@ impl<'a> Candidates<'a> {
                 for shift in [0.0, 0.5] {
                     let origin = lo - tolerance - shift * step;
                     let grid = tube_grid(values, origin, step, tolerance, order);
-                    self.add(Method::Predictive { order }, origin, step, rice::encode(&grid, order))?;
+                    self.add_predicted(order, origin, step, &grid)?;
                 }
             }
         }
