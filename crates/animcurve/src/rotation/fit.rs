@@ -3,12 +3,10 @@
 //! guaranteed: the bound is checked on the channel as built, through its own evaluation,
 //! against the samples as the channel stores them (normalized).
 //!
-//! Three curves: `Linear` (slerp between kept samples), `Spline` (the Kim-Kim-Shin spline:
-//! the fewer keys of two fits, each checked at every sample: spans grown greedily with
-//! both end velocities solved by least squares, a key's in and out velocities from its two
-//! spans; and the split below with each kept key at the angular velocity the samples have
-//! there, the time-weighted mean of the slerp velocities of its two sample spans, as
-//! `AngularTangent::Fixed`) and `CubicSpline`
+//! Three curves: `Linear` (slerp between kept samples), `Spline` (the Kim-Kim-Shin spline,
+//! each kept key with the angular velocity the samples have there: the time-weighted mean
+//! of the slerp velocities of its two sample spans, as `AngularTangent::Fixed`) and
+//! `CubicSpline`
 //! (glTF's: the components' Hermite, normalized, each kept key's tangent the derivative
 //! `q w / 2` of the same velocity, the samples first made one continuous path of
 //! quaternions, each in its predecessor's hemisphere, since the components' Hermite does
@@ -133,10 +131,10 @@ pub fn fit_rotations(
             stack.push((m, b));
         }
     }
-    // For the spline, spans grown greedily with their velocities solved too (usually far
-    // fewer keys); kept when it holds and keeps fewer.
-    let solved = if how == RotationInterpolation::Spline {
-        solved_spline(times, &values, tolerance, &velocities)?
+    // For the curves with velocities, spans grown greedily with them solved too (usually
+    // far fewer keys); kept when it holds and keeps fewer.
+    let solved = if spline {
+        super::solved::fit(times, &values, tolerance, &velocities, cubic)?
     } else {
         None
     };
@@ -163,143 +161,6 @@ pub fn fit_rotations(
         }
         keep[at] = true;
     }
-}
-
-/// The spline through samples `values` with keys chosen greedily, each span as long as
-/// it can be, its two end velocities solved by least squares (the Kim-Kim-Shin span in
-/// rotation vectors about its start, to first order `r(u) = b2 R + (b1 - b2) w1 +
-/// (b3 - b2) w3`, linear in `w1` and `w3`), then checked through the channel's own
-/// evaluation at every sample in it. A key's in and out velocities come from its two spans
-/// (so they may differ a little, as the scalar fit's tangents do). `None` when the whole
-/// channel, checked again at every sample, misses the tolerance anywhere.
-fn solved_spline(
-    times: &[f64],
-    values: &[DQuat],
-    tolerance: f64,
-    velocities: &[DVec3],
-) -> Result<Option<(RotationChannel, RotationFitReport)>, RotationError> {
-    let n = values.len();
-    let span = |a: usize, b: usize, out_a: DVec3, in_b: DVec3| {
-        RotationChannel::new(vec![times[a], times[b]], vec![values[a], values[b]])?.with_angular_tangents(vec![
-            (AngularTangent::Fixed(out_a), AngularTangent::Fixed(out_a)),
-            (AngularTangent::Fixed(in_b), AngularTangent::Fixed(in_b)),
-        ])
-    };
-    // The span (a, b) with solved velocities, if it holds every sample in it: the first
-    // order solve, then two corrections solved the same way from what the real span
-    // misses by (Gauss-Newton with the first-order Jacobian).
-    let fitted = |a: usize, b: usize| -> Result<Option<(DVec3, DVec3)>, RotationError> {
-        let (t0, d) = (times[a], times[b] - times[a]);
-        let start = values[a].conjugate();
-        let whole = super::log_map(start * values[b]);
-        let basis = |i: usize| {
-            let u = (times[i] - t0) / d;
-            let (b1, b2, b3) = (1.0 - (1.0 - u).powi(3), u * u * (3.0 - 2.0 * u), u * u * u);
-            (b1 - b2, b2, b3 - b2)
-        };
-        let mut g = [0.0f64; 3];
-        for i in a + 1..b {
-            let (f1, _, f3) = basis(i);
-            g[0] += f1 * f1;
-            g[1] += f1 * f3;
-            g[2] += f3 * f3;
-        }
-        let det = g[0] * g[2] - g[1] * g[1];
-        if b - a < 3 || det.abs() <= 1e-12 * (g[0] * g[2]).max(1e-300) {
-            let ch = span(a, b, velocities[a], velocities[b])?;
-            let holds = (a + 1..b).all(|i| angle_between(ch.evaluate(times[i]), values[i]) <= tolerance);
-            return Ok(holds.then_some((velocities[a], velocities[b])));
-        }
-        // Least squares of `miss(i)` on the two basis functions.
-        let solve = |miss: &dyn Fn(usize) -> DVec3| {
-            let (mut r1, mut r3) = (DVec3::ZERO, DVec3::ZERO);
-            for i in a + 1..b {
-                let (f1, _, f3) = basis(i);
-                let e = miss(i);
-                r1 += f1 * e;
-                r3 += f3 * e;
-            }
-            ((g[2] * r1 - g[1] * r3) / det, (g[0] * r3 - g[1] * r1) / det)
-        };
-        let (mut w1, mut w3) = solve(&|i| super::log_map(start * values[i]) - basis(i).1 * whole);
-        let mut ch = span(a, b, 3.0 * w1 / d, 3.0 * w3 / d)?;
-        for _ in 0..2 {
-            // What the span misses by, as a rotation vector in its start's frame.
-            let (d1, d3) = solve(&|i| {
-                let fit = ch.evaluate(times[i]);
-                super::log_map(start * values[i]) - super::log_map(start * fit)
-            });
-            (w1, w3) = (w1 + d1, w3 + d3);
-            ch = span(a, b, 3.0 * w1 / d, 3.0 * w3 / d)?;
-        }
-        let holds = (a + 1..b).all(|i| angle_between(ch.evaluate(times[i]), values[i]) <= tolerance);
-        Ok(holds.then_some((3.0 * w1 / d, 3.0 * w3 / d)))
-    };
-    let (mut keys, mut sides) = (vec![0usize], vec![(DVec3::ZERO, DVec3::ZERO)]);
-    let mut a = 0;
-    while a < n - 1 {
-        // The farthest end that holds: doubling, then bisection between the last that held
-        // and the first that did not. The next sample always holds (no sample between).
-        let mut good = (a + 1, fitted(a, a + 1)?.unwrap_or((velocities[a], velocities[a + 1])));
-        let mut bad = None;
-        let mut step = 2;
-        while a + step < n {
-            match fitted(a, a + step)? {
-                Some(v) => good = (a + step, v),
-                None => {
-                    bad = Some(a + step);
-                    break;
-                }
-            }
-            step *= 2;
-        }
-        let mut hi = bad.unwrap_or(n);
-        if bad.is_none() && good.0 < n - 1 {
-            // Past the last doubling: try the last sample itself.
-            match fitted(a, n - 1)? {
-                Some(v) => good = (n - 1, v),
-                None => hi = n - 1,
-            }
-        }
-        while hi - good.0 > 1 {
-            let mid = (good.0 + hi) / 2;
-            match fitted(a, mid)? {
-                Some(v) => good = (mid, v),
-                None => hi = mid,
-            }
-        }
-        let (b, (out_a, in_b)) = good;
-        sides.last_mut().expect("a key").1 = out_a;
-        keys.push(b);
-        sides.push((in_b, in_b));
-        a = b;
-    }
-    // The first key's in and the last key's out: their other side (for extrapolation).
-    sides[0].0 = sides[0].1;
-    let ch = RotationChannel::new(
-        keys.iter().map(|&i| times[i]).collect(),
-        keys.iter().map(|&i| values[i]).collect(),
-    )?
-    .with_angular_tangents(
-        sides
-            .iter()
-            .map(|&(i, o)| (AngularTangent::Fixed(i), AngularTangent::Fixed(o)))
-            .collect(),
-    )?;
-    let (max_error, at) = (0..n)
-        .map(|i| (angle_between(ch.evaluate(times[i]), values[i]), i))
-        .fold((0.0, 0), |w, e| if e.0 > w.0 { e } else { w });
-    if max_error > tolerance {
-        return Ok(None);
-    }
-    let report = RotationFitReport {
-        samples: n,
-        keys: keys.len(),
-        max_error,
-        worst_time: times[at],
-        tolerance,
-    };
-    Ok(Some((ch, report)))
 }
 
 #[cfg(test)]
@@ -364,7 +225,9 @@ mod tests {
             .with_angular_tangents(vec![(AngularTangent::Smooth, AngularTangent::Smooth); times.len()])
             .unwrap();
         let own: Vec<DVec3> = times.iter().map(|&t| velocities.angular_velocity(t)).collect();
-        let solved = solved_spline(&times, &values, 1e-5, &own).unwrap().expect("it holds");
+        let solved = super::super::solved::fit(&times, &values, 1e-5, &own, false)
+            .unwrap()
+            .expect("it holds");
         assert_eq!(r.keys, solved.1.keys);
         assert!(r.keys <= 6, "{} keys (16 with the samples' own velocities)", r.keys);
     }

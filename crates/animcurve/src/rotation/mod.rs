@@ -22,6 +22,7 @@ mod channel;
 mod euler;
 mod filter;
 mod fit;
+mod solved;
 mod spline;
 
 pub use channel::{AngularTangent, RotationChannel, RotationError, RotationInterpolation};
