@@ -230,6 +230,14 @@ mod tests {
             .expect("it holds");
         assert_eq!(r.keys, solved.1.keys);
         assert!(r.keys <= 6, "{} keys (16 with the samples' own velocities)", r.keys);
+        // glTF's cubic through the same samples: its tangents solved as well.
+        let (ch, r) = fit_rotations(&times, &values, 1e-5, RotationInterpolation::CubicSpline).unwrap();
+        for (t, q) in times.iter().zip(&values) {
+            assert!(angle_between(ch.evaluate(*t), *q) <= 1e-5);
+        }
+        let sampled_tangents = super::super::solved::fit(&times, &values, 1e-5, &own, true).unwrap();
+        assert_eq!(Some(r.keys), sampled_tangents.map(|s| s.1.keys));
+        assert!(r.keys <= 6, "{} cubic keys", r.keys);
     }
 
     #[test]
