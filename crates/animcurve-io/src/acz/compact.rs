@@ -101,12 +101,12 @@ pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) 
         }
         let (.., method, min, step, data) = c.parts();
         let (has_min, has_step) = (min.to_bits() != 0, step.to_bits() != 0);
-        out.push(method_code(method) | flag(has_min, HAS_MIN) | flag(has_step, HAS_STEP));
-        let (stride, bits) = method_params(method);
-        if stride != 0 {
+        let (code, (stride, bits)) = (method_code(method), method_params(method));
+        out.push(code | flag(has_min, HAS_MIN) | flag(has_step, HAS_STEP));
+        if uses_stride(code) {
             varint(&mut out, stride as u64);
         }
-        if uses_bits(method_code(method)) {
+        if uses_bits(code) {
             out.push(bits);
         }
         if has_min {

@@ -235,13 +235,27 @@ impl CompiledClip {
         let mut failed_rotations: Vec<usize> = Vec::new();
         for k in 0..self.inv_len.len() {
             let (a, b) = (self.knots[k], self.knots[k + 1]);
-            for u in CHECK_AT {
-                let t = a + (b - a) * u;
-                if !(t > a && t < b) {
-                    continue;
+            let row = &self.table[k * row_len..(k + 1) * row_len];
+            let times: Vec<f64> = CHECK_AT
+                .iter()
+                .map(|u| a + (b - a) * u)
+                .filter(|&t| t > a && t < b)
+                .collect();
+            if times.is_empty() {
+                continue;
+            }
+            // A length the runtime's Newton steps normalize, anywhere in the segment (a
+            // bound over all of it: once per segment, not per check point).
+            for r in 0..self.rotations.len() {
+                if !self.exact_rotations.contains(&r)
+                    && !failed_rotations.contains(&r)
+                    && !near_unit(row, n, self.rotation_rows, r)
+                {
+                    failed_rotations.push(r);
                 }
+            }
+            for t in times {
                 let w = hermite_weights((t - a) * self.inv_len[k]);
-                let row = &self.table[k * row_len..(k + 1) * row_len];
                 for c in 0..n {
                     if self.exact.contains(&c) || failed.contains(&c) {
                         continue;
@@ -258,9 +272,8 @@ impl CompiledClip {
                     let got = tabulated_rotation(row, n, self.rotation_rows, r, w);
                     let error = angle_between(got, track.evaluate(t));
                     // Half the bound at the check points, as the refinement aimed (the
-                    // error between them is larger); NaN fails too; and a length the one
-                    // Newton step of the runtime normalizes.
-                    if error.is_nan() || error > 0.5 * ROTATION_BOUND || !near_unit(row, n, self.rotation_rows, r) {
+                    // error between them is larger); NaN fails too.
+                    if error.is_nan() || error > 0.5 * ROTATION_BOUND {
                         failed_rotations.push(r);
                     }
                 }

@@ -41,6 +41,20 @@ pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
     2.0 * DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs())
 }
 
+/// The worst of samples `range` on `ch`: its angle to the sample and its index (the
+/// range's start when every angle is 0).
+pub(super) fn worst_sample(
+    ch: &RotationChannel,
+    times: &[f64],
+    values: &[DQuat],
+    range: std::ops::Range<usize>,
+) -> (f64, usize) {
+    let first = range.start;
+    range
+        .map(|i| (angle_between(ch.evaluate(times[i]), values[i]), i))
+        .fold((0.0, first), |w, e| if e.0 > w.0 { e } else { w })
+}
+
 /// Keys from `values` sampled at `times` (in order, strictly increasing) so that every
 /// sample is within `tolerance` radians of the fitted channel; `how` is `Linear`,
 /// `CubicSpline` or `Spline` (any other is taken as `Spline`).
@@ -121,9 +135,7 @@ pub fn fit_rotations(
     let mut stack = vec![(0usize, n - 1)];
     while let Some((a, b)) = stack.pop() {
         let span = build(&[a, b])?;
-        let worst = (a + 1..b)
-            .map(|i| (angle_between(span.evaluate(times[i]), values[i]), i))
-            .fold((0.0, a), |w, e| if e.0 > w.0 { e } else { w });
+        let worst = worst_sample(&span, times, &values, a + 1..b);
         if worst.0 > tolerance {
             let m = worst.1;
             keep[m] = true;
@@ -144,9 +156,7 @@ pub fn fit_rotations(
             return Ok((ch.clone(), report.clone()));
         }
         let ch = build(&idx)?;
-        let (max_error, at) = (0..n)
-            .map(|i| (angle_between(ch.evaluate(times[i]), values[i]), i))
-            .fold((0.0, 0), |w, e| if e.0 > w.0 { e } else { w });
+        let (max_error, at) = worst_sample(&ch, times, &values, 0..n);
         // Done when the bound holds; also when the worst sample is a key already (its
         // error is the rounding of normalizing; nothing more to keep, so this never loops).
         if max_error <= tolerance || keep[at] {

@@ -17,7 +17,7 @@
 use glam::{DQuat, DVec3, DVec4};
 
 use super::channel::{AngularTangent, RotationChannel, RotationError};
-use super::fit::{angle_between, RotationFitReport};
+use super::fit::{worst_sample, RotationFitReport};
 
 /// What one side of a key carries: a velocity (`Spline`) or a tangent (`CubicSpline`),
 /// both as four numbers (a velocity's fourth is 0).
@@ -67,9 +67,7 @@ impl Samples<'_> {
 
     /// The worst sample of `range` on `ch`: its angle and index.
     fn worst(&self, ch: &RotationChannel, range: std::ops::Range<usize>) -> (f64, usize) {
-        range
-            .map(|i| (angle_between(ch.evaluate(self.times[i]), self.values[i]), i))
-            .fold((0.0, 0), |w, e| if e.0 > w.0 { e } else { w })
+        worst_sample(ch, self.times, self.values, range)
     }
 
     /// Where sample `i` is in the span's model space: its rotation vector about the span's
