@@ -144,7 +144,7 @@ fn files_are_known_by_content_and_writers_by_extension() {
     );
     let junk = write(dir.path(), "junk.anim", b"GIF89a....");
     let e = error_of(&["info", &junk]);
-    assert!(e.contains("junk.anim: not a file animcurve reads (expected an .anim text starting with 'animation', a BVH text starting with 'HIERARCHY', an .acz starting with 'ACZ3', 'ACZ2' or 'ACZ1', a glTF (.glb starting with 'glTF', or .gltf JSON with an \"asset\"), a USD layer starting with '#usda'); it starts with 'GIF89a....'"), "{e}");
+    assert!(e.contains("junk.anim: not a file animcurve reads (expected an .anim text starting with 'animation', a BVH text starting with 'HIERARCHY', an .acz starting with 'ACZ4', 'ACZ3', 'ACZ2' or 'ACZ1', a glTF (.glb starting with 'glTF', or .gltf JSON with an \"asset\"), a USD layer starting with '#usda'); it starts with 'GIF89a....'"), "{e}");
 }
 
 #[cfg(unix)]

@@ -7,7 +7,7 @@
 //! use animcurve_io::registry::{detect, Format};
 //! assert_eq!(detect(b"HIERARCHY\nROOT hip"), Some(Format::Bvh));
 //! assert_eq!(detect(b"  animation {"), Some(Format::Anim));
-//! assert_eq!(detect(b"ACZ3...."), Some(Format::Acz));
+//! assert_eq!(detect(b"ACZ4...."), Some(Format::Acz));
 //! assert_eq!(detect(b"PNG"), None);
 //! let e = animcurve_io::registry::output_format("out.bin".as_ref(), "compress", &[Format::Acz]).unwrap_err();
 //! assert_eq!(e.to_string(), "out.bin: compress writes .acz files; name the output with that extension (it has '.bin')");
@@ -29,7 +29,7 @@ pub enum Format {
     Skel,
     /// Biovision motion capture (`HIERARCHY`).
     Bvh,
-    /// The project's compressed clip (`ACZ3`, `ACZ2`, `ACZ1`).
+    /// The project's compressed clip (`ACZ4`, `ACZ3`, `ACZ2`, `ACZ1`).
     Acz,
     /// glTF 2.0: binary (`glTF` magic) or JSON (an object with an `asset`).
     Gltf,
@@ -70,7 +70,7 @@ impl Format {
             Format::Anim => "an .anim text starting with 'animation'",
             Format::Skel => "a .skel text starting with 'balljoint'",
             Format::Bvh => "a BVH text starting with 'HIERARCHY'",
-            Format::Acz => "an .acz starting with 'ACZ3', 'ACZ2' or 'ACZ1'",
+            Format::Acz => "an .acz starting with 'ACZ4', 'ACZ3', 'ACZ2' or 'ACZ1'",
             Format::Gltf => "a glTF (.glb starting with 'glTF', or .gltf JSON with an \"asset\")",
             Format::Usda => "a USD layer starting with '#usda'",
             Format::Csv => "a CSV table",
@@ -87,7 +87,10 @@ impl fmt::Display for Format {
 /// The format of a file's content: the `.acz` magic, or the first word of a text (after
 /// white space and a UTF-8 byte order mark). `None` when it is none of the readable ones.
 pub fn detect(bytes: &[u8]) -> Option<Format> {
-    if [b"ACZ3", b"ACZ2", b"ACZ1"].iter().any(|m| bytes.starts_with(*m)) {
+    if [b"ACZ4", b"ACZ3", b"ACZ2", b"ACZ1"]
+        .iter()
+        .any(|m| bytes.starts_with(*m))
+    {
         return Some(Format::Acz);
     }
     if bytes.starts_with(b"glTF") {

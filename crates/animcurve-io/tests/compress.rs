@@ -150,11 +150,11 @@ fn corrupt_files_say_which_byte() {
     let err = acz::from_bytes("c.acz", b"NOPE").unwrap_err().to_string();
     assert_eq!(
         err,
-        "c.acz: byte 0: expected the magic 'ACZ3', 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 3, 2 or 1), found 4 more bytes"
+        "c.acz: byte 0: expected the magic 'ACZ4', 'ACZ3', 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 4, 3, 2 or 1), found 4 more bytes"
     );
     // Version 3 (written) and version 2 (on request) hold the same clip; version 1 is
     // version 2 without the trailing checksum: it still reads, to the same clip.
-    assert_eq!((&bytes[..4], &v2[..4]), (b"ACZ3".as_slice(), b"ACZ2".as_slice()));
+    assert_eq!((&bytes[..4], &v2[..4]), (b"ACZ4".as_slice(), b"ACZ2".as_slice()));
     assert!(bytes.len() < v2.len(), "{} vs {}", bytes.len(), v2.len());
     // (A file holds no compression report: compare what was read.)
     let clip = acz::from_bytes("c.acz", &bytes).unwrap();
@@ -226,7 +226,7 @@ fn sealed(body: &[u8]) -> Vec<u8> {
 }
 
 #[test]
-fn version_3_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
+fn version_4_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
     // Two channels with one timing and one pair of modes, names sharing "hip.": the clip
     // header holds the timing and the modes once, the second name is its suffix.
     let mut clip = animcurve::Clip::new((0.0, 1.0));
@@ -236,7 +236,7 @@ fn version_3_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
     let bytes = acz::to_bytes(&clip).unwrap();
     let body = &bytes[..bytes.len() - 4];
     // magic, count 2, range, flags 3, start, period, count 3, modes 0.
-    assert_eq!(&body[..4], b"ACZ3");
+    assert_eq!(&body[..4], b"ACZ4");
     assert_eq!((body[4], body[21]), (2, 3), "{body:?}");
     assert_eq!((body[38], body[39]), (3, 0));
     // The first name whole: prefix 0, suffix 5, "hip.x".
@@ -262,7 +262,7 @@ fn version_3_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
         &|b| b[second] = 9,
         "the length of the name's prefix (at most 5; it reads 9)",
     );
-    refused(&|b| b[47] |= 0x40, "byte 47: expected a method byte");
+    refused(&|b| b[47] |= 0x80, "byte 47: expected a method byte");
     refused(&|b| b[4] = 0x7f, "the file claims 127 channels but its");
     refused(
         &|b| b.truncate(b.len() - 1),
@@ -276,4 +276,59 @@ fn version_3_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
     );
     // Names are checked as UTF-8 once whole (a prefix may end inside a character).
     refused(&|b| b[44] = 0xff, "expected a UTF-8 channel name");
+}
+
+#[test]
+fn version_4_stores_f32_grids_and_the_fitted_predictor_which_older_versions_refuse() {
+    // Two swings at 30 fps under a fine tolerance: the acceleration carries over from frame
+    // to frame, which the chooser's fitted predictor (order 3) follows best.
+    let values: Vec<f64> = (0..400)
+        .map(|i| {
+            let t = i as f64 / 30.0;
+            40.0 * (1.3 * t).sin() + 15.0 * (3.1 * t + 0.4).sin()
+        })
+        .collect();
+    let c = compress(0.0, 1.0 / 30.0, &values, 0.001).unwrap();
+    let method = c.report().method;
+    assert!(
+        matches!(
+            method,
+            Method::Predictive { order: 3 } | Method::PredictiveRange { order: 3 }
+        ),
+        "{method}"
+    );
+    let (.., min, step, _) = c.parts();
+    assert_eq!((f64::from(min as f32), f64::from(step as f32)), (min, step));
+    let mut clip = animcurve::Clip::new((0.0, 13.3));
+    clip.push("swing", c.clone()).unwrap();
+    let bytes = acz::to_bytes(&clip).unwrap();
+    let body = &bytes[..bytes.len() - 4];
+    let at = body.windows(5).position(|w| w == b"swing").unwrap() + 5;
+    // The method byte: code, min and step stored, both as f32; the order; then 4 + 4 bytes.
+    assert_eq!(body[at], acz::method_code(method) | 0x10 | 0x20 | 0x40);
+    assert_eq!(body[at + 1], 3);
+    assert_eq!(&body[at + 2..at + 6], &(min as f32).to_le_bytes());
+    assert_eq!(&body[at + 6..at + 10], &(step as f32).to_le_bytes());
+    let read = acz::from_bytes("s.acz", &bytes).unwrap();
+    for (i, v) in values.iter().enumerate() {
+        let t = i as f64 / 30.0;
+        let got = read.channels()[0].evaluate(t);
+        assert_eq!(got.to_bits(), c.sample_value(i).to_bits());
+        assert!((got - v).abs() <= 0.001, "sample {i}: {got} against {v}");
+    }
+    // Version 3 knew neither the flag nor the order; version 2 cannot write them.
+    let mut old = body.to_vec();
+    old[..4].copy_from_slice(b"ACZ3");
+    let e = acz::from_bytes("s.acz", &sealed(&old)).unwrap_err().to_string();
+    assert!(
+        e.contains(&format!(
+            "byte {at}: expected a method byte (code in the low four bits, 0x10 min, 0x20 step)"
+        )),
+        "{e}"
+    );
+    let e = acz::to_bytes_v2(&clip).unwrap_err().to_string();
+    assert!(
+        e.contains("which format version 2 has no code for (write version 4)"),
+        "{e}"
+    );
 }

@@ -8,8 +8,8 @@ use animcurve::compress::{CompressedChannel, CompressedParts};
 use animcurve::{Clip, Extrapolation};
 
 use super::{
-    extrapolation_code, extrapolation_from_code, method_code, method_from_code, method_params, push_channel, Reader,
-    MAGIC,
+    extrapolation_code, extrapolation_from_code, first_version, method_code, method_from_code, method_params,
+    push_channel, Reader, MAGIC,
 };
 use crate::FormatError;
 
@@ -22,6 +22,8 @@ const SHARED_MODES: u8 = 2;
 /// `step` stored (absent: `+0.0`).
 const HAS_MIN: u8 = 0x10;
 const HAS_STEP: u8 = 0x20;
+/// The stored `min` and `step` are `f32` (four bytes each), being `f32` numbers.
+const SINGLE: u8 = 0x40;
 
 /// The least bytes a channel takes (prefix, suffix length, method, data length).
 const LEAST_CHANNEL_BYTES: usize = 4;
@@ -101,19 +103,23 @@ pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) 
         }
         let (.., method, min, step, data) = c.parts();
         let (has_min, has_step) = (min.to_bits() != 0, step.to_bits() != 0);
+        let single = [min, step]
+            .iter()
+            .all(|&x| f64::from(x as f32).to_bits() == x.to_bits());
         let (code, (stride, bits)) = (method_code(method), method_params(method));
-        out.push(code | flag(has_min, HAS_MIN) | flag(has_step, HAS_STEP));
+        out.push(code | flag(has_min, HAS_MIN) | flag(has_step, HAS_STEP) | flag(single, SINGLE));
         if uses_stride(code) {
             varint(&mut out, stride as u64);
         }
         if uses_bits(code) {
             out.push(bits);
         }
-        if has_min {
-            out.extend_from_slice(&min.to_le_bytes());
-        }
-        if has_step {
-            out.extend_from_slice(&step.to_le_bytes());
+        for (stored, x) in [(has_min, min), (has_step, step)] {
+            match (stored, single) {
+                (false, _) => {}
+                (true, true) => out.extend_from_slice(&(x as f32).to_le_bytes()),
+                (true, false) => out.extend_from_slice(&x.to_le_bytes()),
+            }
         }
         varint(&mut out, data.len() as u64);
         out.extend_from_slice(data);
@@ -154,8 +160,8 @@ fn read_modes(r: &mut Reader<'_>) -> Result<(Extrapolation, Extrapolation), Form
     }
 }
 
-/// The clip after the magic (and before the checksum) of a version 3 file.
-pub(super) fn read_body(r: &mut Reader<'_>) -> Result<Clip, FormatError> {
+/// The clip after the magic (and before the checksum) of a version 4 or 3 file.
+pub(super) fn read_body(r: &mut Reader<'_>, version: u8) -> Result<Clip, FormatError> {
     let file = r.file;
     let count_at = r.pos;
     let count = r.varint("the channel count", u32::MAX as u64)? as usize;
@@ -208,9 +214,14 @@ pub(super) fn read_body(r: &mut Reader<'_>) -> Result<Clip, FormatError> {
         let at = r.pos;
         let byte = r.u8("a method byte")?;
         let code = byte & 0x0f;
-        if byte & 0xc0 != 0 {
+        let known = if version >= 4 { 0x7f } else { 0x3f };
+        if byte & !known != 0 {
             r.pos = at;
-            return Err(r.fail("a method byte (code in the low four bits, 0x10 min, 0x20 step)"));
+            return Err(r.fail(if version >= 4 {
+                "a method byte (code in the low four bits, 0x10 min, 0x20 step, 0x40 both f32)"
+            } else {
+                "a method byte (code in the low four bits, 0x10 min, 0x20 step)"
+            }));
         }
         let stride = if uses_stride(code) {
             r.varint("the stride", u16::MAX as u64)? as u16
@@ -224,17 +235,20 @@ pub(super) fn read_body(r: &mut Reader<'_>) -> Result<Clip, FormatError> {
         } else {
             0
         };
-        let method = method_from_code(code, stride, bits).ok_or_else(|| {
-            FormatError::Unsupported(format!(
-                "{file}: byte {at}: expected a method code 0-9 with valid parameters, found code {code}, stride {stride}, bits {bits}"
-            ))
-        })?;
-        let min = if byte & HAS_MIN != 0 {
-            r.f64("the minimum")?
-        } else {
-            0.0
+        let method = method_from_code(code, stride, bits)
+            .filter(|&m| first_version(m) <= version)
+            .ok_or_else(|| {
+                FormatError::Unsupported(format!(
+                    "{file}: byte {at}: expected a method code 0-9 with valid parameters (in version {version}), found code {code}, stride {stride}, bits {bits}"
+                ))
+            })?;
+        let mut stored = |flag: u8, what: &str| match (byte & flag != 0, byte & SINGLE != 0) {
+            (false, _) => Ok(0.0),
+            (true, true) => r.f32(what).map(f64::from),
+            (true, false) => r.f64(what),
         };
-        let step = if byte & HAS_STEP != 0 { r.f64("the step")? } else { 0.0 };
+        let min = stored(HAS_MIN, "the minimum")?;
+        let step = stored(HAS_STEP, "the step")?;
         let data_len = r.varint("the data length", (r.bytes.len() - r.pos) as u64)? as usize;
         let data = r.take(data_len, "the channel data")?.to_vec();
         let parts = CompressedParts {

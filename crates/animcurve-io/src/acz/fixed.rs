@@ -6,13 +6,10 @@ use animcurve::compress::{CompressedChannel, CompressedParts};
 use animcurve::Clip;
 
 use super::{
-    extrapolation_code, extrapolation_from_code, method_code, method_from_code, method_params, push_channel, Reader,
-    CHANNEL_HEADER_BYTES, MAGIC_V2,
+    extrapolation_code, extrapolation_from_code, first_version, method_code, method_from_code, method_params,
+    push_channel, Reader, CHANNEL_HEADER_BYTES, MAGIC_V2,
 };
 use crate::FormatError;
-
-/// The last method code versions 1 and 2 know (predictive rice).
-const LAST_CODE: u8 = 8;
 
 /// Version 2's bytes before the checksum.
 pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) -> Result<Vec<u8>, FormatError> {
@@ -23,9 +20,10 @@ pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) 
     out.extend_from_slice(&range.1.to_le_bytes());
     for (name, c) in channels {
         let (start, period, count, method, min, step, data) = c.parts();
-        if method_code(method) > LAST_CODE {
+        if first_version(method) > 2 {
             return Err(FormatError::Unsupported(format!(
-                "channel '{name}' is stored as {method}, which format version 2 has no code for (write version 3)"
+                "channel '{name}' is stored as {method}, which format version 2 has no code for (write version {})",
+                first_version(method)
             )));
         }
         let name_bytes = name.as_bytes();
@@ -84,10 +82,9 @@ pub(super) fn read_body(r: &mut Reader<'_>) -> Result<Clip, FormatError> {
         let code = r.u8("a method code")?;
         let stride = r.u16("the stride")?;
         let bits = r.u8("the bit count")?;
-        // Code 9 (predictive range) came with version 3.
         let method = method_from_code(code, stride, bits)
-            .filter(|_| code <= LAST_CODE)
-            .ok_or_else(|| FormatError::Unsupported(format!("{file}: byte {at}: expected a method code 0-8 with valid parameters, found code {code}, stride {stride}, bits {bits}")))?;
+            .filter(|&m| first_version(m) <= 2)
+            .ok_or_else(|| FormatError::Unsupported(format!("{file}: byte {at}: expected a method code 0-8 with valid parameters (predictor order 1 or 2), found code {code}, stride {stride}, bits {bits}")))?;
         let min = r.f64("the minimum")?;
         let step = r.f64("the step")?;
         let data_len = r.u32("the data length")? as usize;

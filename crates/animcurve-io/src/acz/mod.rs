@@ -4,7 +4,7 @@
 //! methods, this module knows how a file spells them.
 //!
 //! ```text
-//! "ACZ3"                      magic and format version 3 (what is written; "ACZ2", "ACZ1" read)
+//! "ACZ4"                      magic and format version 4 (what is written; "ACZ3", "ACZ2", "ACZ1" read)
 //! varint channel count, f64 range start, f64 range end
 //! u8 flags: 1 every channel's timing shared, 2 every channel's modes shared
 //! [f64 start, f64 period, varint sample count]   when shared
@@ -12,13 +12,13 @@
 //! per channel:
 //!   varint bytes shared with the previous name, varint suffix length, suffix (UTF-8 whole)
 //!   [f64 start, f64 period, varint count] [u8 modes]   when not shared
-//!   u8 method code | 0x10 min stored | 0x20 step stored   (absent: 0.0)
-//!   [varint stride] (resampled kinds), [u8 bits] (fixed, delta, resampled kinds, rice)
-//!   [f64 min] [f64 step] varint data length, data bytes (the same in every version)
+//!   u8 method code | 0x10 min stored | 0x20 step stored (absent: 0.0) | 0x40 both as f32
+//!   [varint stride] (resampled kinds), [u8 bits] (fixed, delta, resampled kinds, predictive)
+//!   [f64 or f32 min] [f64 or f32 step] varint data length, data bytes (the same in every version)
 //! u32 CRC-32 (IEEE) of every byte before it
 //! ```
 //!
-//! Version 2 lays every channel out in full (u16 name length and name, f64 start, f64
+//! Version 3 is version 4 without the `f32` flag and the third predictor order. Version 2 lays every channel out in full (u16 name length and name, f64 start, f64
 //! period, u32 count, u8 before, u8 after, u8 method, u16 stride, u8 bits, f64 min, f64
 //! step, u32 data length, data) after a u32 channel count; version 1 is version 2 without
 //! the checksum. `docs/compressed-format.md` has every field.
@@ -55,7 +55,9 @@ mod compact;
 mod fixed;
 
 /// The magic of the version this module writes: compact descriptions, checksummed.
-const MAGIC: &[u8; 4] = b"ACZ3";
+const MAGIC: &[u8; 4] = b"ACZ4";
+/// Version 3: version 4 without `f32` origins and steps or predictor order 3; still read.
+const MAGIC_V3: &[u8; 4] = b"ACZ3";
 /// Version 2: fixed-layout descriptions, checksummed; still read (and written on request).
 const MAGIC_V2: &[u8; 4] = b"ACZ2";
 /// Version 1: version 2's layout without the checksum; still read.
@@ -126,6 +128,16 @@ pub fn method_params(method: Method) -> (u16, u8) {
     }
 }
 
+/// The first format version that can store `method`: predictive range (code 9) came with
+/// version 3, predictor order 3 with version 4.
+pub fn first_version(method: Method) -> u8 {
+    match method {
+        Method::Predictive { order: 3 } | Method::PredictiveRange { order: 3 } => 4,
+        Method::PredictiveRange { .. } => 3,
+        _ => 1,
+    }
+}
+
 /// The method from its code and parameters (`None` for an unknown code, or for
 /// parameters the method does not use set to anything but what [`method_params`] writes,
 /// so a file reads and writes back byte for byte).
@@ -140,8 +152,8 @@ pub fn method_from_code(code: u8, stride: u16, bits: u8) -> Option<Method> {
         5 => Method::Raw32,
         6 => Method::Raw64,
         7 if bits_ok && stride >= 2 => Method::ResampledDelta { stride, bits },
-        8 if bits == 1 || bits == 2 => Method::Predictive { order: bits },
-        9 if bits == 1 || bits == 2 => Method::PredictiveRange { order: bits },
+        8 if (1..=3).contains(&bits) => Method::Predictive { order: bits },
+        9 if (1..=3).contains(&bits) => Method::PredictiveRange { order: bits },
         _ => return None,
     };
     (method_params(method) == (stride, bits)).then_some(method)
@@ -186,6 +198,9 @@ impl Reader<'_> {
     fn u32(&mut self, what: &str) -> Result<u32, FormatError> {
         Ok(u32::from_le_bytes(self.take(4, what)?.try_into().unwrap_or_default()))
     }
+    fn f32(&mut self, what: &str) -> Result<f32, FormatError> {
+        Ok(f32::from_le_bytes(self.take(4, what)?.try_into().unwrap_or_default()))
+    }
     fn f64(&mut self, what: &str) -> Result<f64, FormatError> {
         Ok(f64::from_le_bytes(self.take(8, what)?.try_into().unwrap_or_default()))
     }
@@ -219,18 +234,19 @@ impl Reader<'_> {
     }
 }
 
-/// Read `.acz` bytes (version 3, 2 or 1); `file` names them in errors (which give the
+/// Read `.acz` bytes (version 4, 3, 2 or 1); `file` names them in errors (which give the
 /// byte offset).
 pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Clip, FormatError> {
     let mut r = Reader { file, bytes, pos: 0 };
-    let magic: [u8; 4] = r.take(4, "the magic 'ACZ3'")?.try_into().unwrap_or_default();
+    let magic: [u8; 4] = r.take(4, "the magic 'ACZ4'")?.try_into().unwrap_or_default();
     let magic = &magic;
-    let checksummed = magic == MAGIC || magic == MAGIC_V2;
+    let compact = magic == MAGIC || magic == MAGIC_V3;
+    let checksummed = compact || magic == MAGIC_V2;
     if !checksummed && magic != MAGIC_V1 {
         r.pos = 0;
-        return Err(
-            r.fail("the magic 'ACZ3', 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 3, 2 or 1)")
-        );
+        return Err(r.fail(
+            "the magic 'ACZ4', 'ACZ3', 'ACZ2' or 'ACZ1' (an animcurve compressed clip, format version 4, 3, 2 or 1)",
+        ));
     }
     if checksummed {
         // The checksum first: a damaged file is named as damaged, not as odd numbers.
@@ -249,8 +265,8 @@ pub fn from_bytes(file: &str, bytes: &[u8]) -> Result<Clip, FormatError> {
         }
         r.bytes = body;
     }
-    let clip = if magic == MAGIC {
-        compact::read_body(&mut r)?
+    let clip = if compact {
+        compact::read_body(&mut r, if magic == MAGIC { 4 } else { 3 })?
     } else {
         fixed::read_body(&mut r)?
     };
@@ -290,7 +306,7 @@ fn compressed_channels(clip: &Clip) -> Result<Vec<(&str, &CompressedChannel)>, F
         .collect()
 }
 
-/// The file bytes (version 3) for a clip whose channels are all compressed.
+/// The file bytes (version 4) for a clip whose channels are all compressed.
 pub fn to_bytes(clip: &Clip) -> Result<Vec<u8>, FormatError> {
     let mut out = compact::write(clip.range(), &compressed_channels(clip)?);
     let checksum = crc32fast::hash(&out);
@@ -298,7 +314,8 @@ pub fn to_bytes(clip: &Clip) -> Result<Vec<u8>, FormatError> {
     Ok(out)
 }
 
-/// The file bytes in version 2's fixed layout (what readers before version 3 read).
+/// The file bytes in version 2's fixed layout (what readers before version 3 read); an
+/// error for a channel stored by a method version 2 has no code for.
 pub fn to_bytes_v2(clip: &Clip) -> Result<Vec<u8>, FormatError> {
     let mut out = fixed::write(clip.range(), &compressed_channels(clip)?)?;
     let checksum = crc32fast::hash(&out);
@@ -312,7 +329,7 @@ pub fn load(path: impl AsRef<Path>) -> Result<Clip, FormatError> {
     from_bytes(&path.display().to_string(), &crate::read_bytes(path)?)
 }
 
-/// Write an `.acz` file (version 3) atomically.
+/// Write an `.acz` file (version 4) atomically.
 pub fn save(path: impl AsRef<Path>, clip: &Clip) -> Result<(), FormatError> {
     write_atomic(path.as_ref(), &to_bytes(clip)?)
 }

@@ -33,11 +33,12 @@ pub enum Method {
         /// Bits a difference (signed).
         bits: u8,
     },
-    /// Samples on a grid, each predicted from the one before (`order` 1: constant value) or
-    /// the two before (`order` 2: constant velocity), the prediction errors Rice-coded in
-    /// blocks of 64 (each block with the Rice parameter that suits it).
+    /// Samples on a grid, each predicted from the one before (`order` 1: constant value),
+    /// the two before (`order` 2: constant velocity) or the three steps before (`order` 3:
+    /// weights fitted to the channel, stored in its data), the prediction errors
+    /// Rice-coded in blocks of 64 (each block with the Rice parameter that suits it).
     Predictive {
-        /// 1 or 2.
+        /// 1, 2 or 3.
         order: u8,
     },
     /// As [`Predictive`](Method::Predictive), the prediction errors coded by an adaptive
@@ -45,7 +46,7 @@ pub enum Method {
     /// before, keyed by the previous error) instead of Rice codes: about the errors'
     /// information, where Rice spends at least a bit on each.
     PredictiveRange {
-        /// 1 or 2.
+        /// 1, 2 or 3.
         order: u8,
     },
     /// The samples as `f32`.

@@ -9,6 +9,7 @@
 
 pub(crate) mod bits;
 mod method;
+pub(crate) mod predictor;
 pub(crate) mod range;
 pub(crate) mod resample;
 pub(crate) mod rice;

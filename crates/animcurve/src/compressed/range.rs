@@ -9,7 +9,8 @@
 //! Rice streams take 102,280 bits where the errors' entropy given the previous error is
 //! 81,191.
 //!
-//! Layout: sample 0 as 32 direct bits, then per further sample its zigzagged error `z`
+//! Layout: sample 0 as 32 direct bits (and for order 3 the predictor's three weights, 16
+//! direct bits each, as in `predictive rice`), then per further sample its zigzagged error `z`
 //! (see `docs/compressed-format.md`) as `z + 1` in Elias gamma: its bit length `n` as
 //! `n - 1` ones and a zero (no zero when `n` is 48), each with the probability of its place
 //! `length[c][i]`, then, for `n >= 2`, the first bit below the leading one with probability
@@ -20,7 +21,7 @@
 //! `2^24`, five bytes flushed at the end).
 
 use super::bits::{unzigzag, zigzag};
-use super::rice::prediction;
+use super::predictor::Predictor;
 
 /// Bits of a probability (of a zero bit, out of `1 << PROB_BITS`).
 const PROB_BITS: u32 = 11;
@@ -204,16 +205,19 @@ impl Decoder<'_> {
     }
 }
 
-/// Encode grid indices (each below 2^31) with predictor `order`.
-pub(crate) fn encode(q: &[i64], order: u8) -> Vec<u8> {
+/// Encode grid indices (each below 2^31) with `predictor`.
+pub(crate) fn encode(q: &[i64], predictor: Predictor) -> Vec<u8> {
     if q.is_empty() {
         return Vec::new();
     }
     let (mut e, mut m) = (Encoder::new(), Model::new());
     e.direct(q[0] as u64, 32);
+    for weight in predictor.stored() {
+        e.direct(weight, 16);
+    }
     let mut c = 0;
     for i in 1..q.len() {
-        let z = zigzag(q[i] - prediction(q, i, order));
+        let z = zigzag(q[i] - predictor.predict(q, i));
         // z + 1 in Elias gamma: its bit length n as n - 1 ones and a zero, then its n - 1
         // bits below the leading one, the first of them modelled.
         let v = z + 1;
@@ -247,6 +251,7 @@ pub(crate) fn decode(data: &[u8], count: usize, order: u8) -> Result<Vec<i64>, S
     let (mut d, mut m) = (Decoder::new(data)?, Model::new());
     let mut q = Vec::with_capacity(count);
     q.push(d.direct(32)? as i64);
+    let predictor = Predictor::read(order, || d.direct(16))?;
     let mut c = 0;
     for i in 1..count {
         let mut n = 1;
@@ -260,7 +265,8 @@ pub(crate) fn decode(data: &[u8], count: usize, order: u8) -> Result<Vec<i64>, S
             1
         };
         let z = v - 1;
-        let v = prediction(&q, i, order)
+        let v = predictor
+            .predict(&q, i)
             .checked_add(unzigzag(z))
             .filter(|v| v.unsigned_abs() < (1u64 << 40))
             .ok_or("a predictive sample is out of range")?;
@@ -280,14 +286,15 @@ mod tests {
         fn streams_decode_to_what_was_encoded(
             start in 0i64..(1 << 31),
             steps in prop::collection::vec(prop_oneof![4 => Just(0i64), 2 => -2i64..=2, 1 => -100_000i64..100_000], 0..400),
-            order in 1u8..=2,
+            predictor in super::super::predictor::any_predictor(),
         ) {
+            let order = predictor.order();
             let mut q = vec![start];
             for s in steps {
                 let last = *q.last().unwrap();
                 q.push((last + s).clamp(0, (1 << 31) - 1));
             }
-            let data = encode(&q, order);
+            let data = encode(&q, predictor);
             prop_assert_eq!(decode(&data, q.len(), order).unwrap(), q.clone());
             // Cut short: an error or other numbers, never a panic.
             for cut in [0, data.len() / 2, data.len().saturating_sub(1)] {
@@ -313,17 +320,17 @@ mod tests {
             };
             q.push(q.last().unwrap() + step);
         }
-        let bits = 8.0 * encode(&q, 1).len() as f64 / 20_000.0;
+        let bits = 8.0 * encode(&q, Predictor::Hold).len() as f64 / 20_000.0;
         let entropy = -(0.9f64 * 0.9f64.log2() + 0.1 * 0.1f64.log2()) + 0.1;
         assert!(bits < 1.1 * entropy, "{bits} bits a sample against {entropy}");
-        assert!(8 * super::super::rice::encode(&q, 1).len() > 20_000);
-        assert_eq!(decode(&encode(&q, 1), q.len(), 1).unwrap(), q);
+        assert!(8 * super::super::rice::encode(&q, Predictor::Hold).len() > 20_000);
+        assert_eq!(decode(&encode(&q, Predictor::Hold), q.len(), 1).unwrap(), q);
     }
 
     proptest! {
         #[test]
-        fn any_bytes_decode_or_fail_without_a_panic(data in prop::collection::vec(any::<u8>(), 0..64), count in 0usize..3000) {
-            if let Ok(q) = decode(&data, count, 2) {
+        fn any_bytes_decode_or_fail_without_a_panic(data in prop::collection::vec(any::<u8>(), 0..64), count in 0usize..3000, order in 1u8..=3) {
+            if let Ok(q) = decode(&data, count, order) {
                 prop_assert_eq!(q.len(), count);
             }
         }

@@ -1,13 +1,15 @@
 //! Prediction and Rice coding of grid indices: the `predictive rice` method's bit stream.
 //!
-//! Layout (bits least significant first): sample 0 as 32 bits; then for each block of up to
+//! Layout (bits least significant first): sample 0 as 32 bits; for order 3 the predictor's
+//! three weights as 16 bits each (two's complement); then for each block of up to
 //! 64 following samples a 5-bit Rice parameter `k` and, per sample, the zigzagged error of
-//! the prediction (order 1: `q[i-1]`; order 2: `2 q[i-1] - q[i-2]`, and `q[0]` for sample 1):
-//! its quotient by `2^k` in unary
+//! the prediction ([`Predictor`]: order 1 `q[i-1]`; order 2 `2 q[i-1] - q[i-2]`, and `q[0]`
+//! for sample 1; order 3 the weighted steps): its quotient by `2^k` in unary
 //! (ones ended by a zero) and `k` low bits; a quotient of 32 or more is written as 32 ones
 //! and the error's 40 bits instead.
 
 use super::bits::{read_bits, unzigzag, zigzag, BitWriter};
+use super::predictor::Predictor;
 
 const BLOCK: usize = 64;
 const ESCAPE: u64 = 32;
@@ -31,15 +33,6 @@ impl Reader<'_> {
     }
 }
 
-/// The prediction of sample `i >= 1` from the ones before it.
-pub(crate) fn prediction(q: &[i64], i: usize, order: u8) -> i64 {
-    if order >= 2 && i >= 2 {
-        2 * q[i - 1] - q[i - 2]
-    } else {
-        q[i - 1]
-    }
-}
-
 /// The cheapest Rice parameter for a block of zigzagged errors.
 fn best_k(block: &[u64]) -> u32 {
     (0..=24u32)
@@ -60,13 +53,16 @@ fn best_k(block: &[u64]) -> u32 {
 }
 
 /// Encode grid indices (each below 2^31).
-pub(crate) fn encode(q: &[i64], order: u8) -> Vec<u8> {
+pub(crate) fn encode(q: &[i64], predictor: Predictor) -> Vec<u8> {
     let mut w = BitWriter::default();
     if q.is_empty() {
         return Vec::new();
     }
     w.put(q[0] as u64, 32);
-    let errors: Vec<u64> = (1..q.len()).map(|i| zigzag(q[i] - prediction(q, i, order))).collect();
+    for weight in predictor.stored() {
+        w.put(weight, 16);
+    }
+    let errors: Vec<u64> = (1..q.len()).map(|i| zigzag(q[i] - predictor.predict(q, i))).collect();
     for block in errors.chunks(BLOCK) {
         let k = best_k(block);
         w.put(k as u64, 5);
@@ -98,6 +94,7 @@ pub(crate) fn decode(data: &[u8], count: usize, order: u8) -> Result<Vec<i64>, S
     let mut r = Reader { data, pos: 0 };
     let mut q = Vec::with_capacity(count);
     q.push(r.take(32)? as i64);
+    let predictor = Predictor::read(order, || r.take(16))?;
     let mut k = 0;
     for i in 1..count {
         if (i - 1) % BLOCK == 0 {
@@ -112,7 +109,8 @@ pub(crate) fn decode(data: &[u8], count: usize, order: u8) -> Result<Vec<i64>, S
         } else {
             (quotient << k) | r.take(k)?
         };
-        let v = prediction(&q, i, order)
+        let v = predictor
+            .predict(&q, i)
             .checked_add(unzigzag(z))
             .filter(|v| v.unsigned_abs() < (1u64 << 40))
             .ok_or("a predictive sample is out of range")?;

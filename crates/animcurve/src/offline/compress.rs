@@ -13,7 +13,8 @@
 //! | `delta` | the first value, then quantized differences (error fed back, no drift) | half a step |
 //! | `resampled` | every k-th sample (a lower frame rate) in fixed point, cubic in between | verified |
 //! | `resampled delta` | the same kept samples as quantized differences (error fed back) | verified |
-//! | `predictive rice` | samples on a grid, each predicted from the two before, the misses Rice-coded | half a step |
+//! | `predictive rice` | samples on a grid, each predicted from the ones before (value, velocity, or the three steps before by fitted weights), the misses Rice-coded | within the tolerance |
+//! | `predictive range` | the same, the misses range-coded | within the tolerance |
 //! | `raw32` / `raw64` | the samples as `f32` / `f64` (when nothing smaller meets it) | f32 rounding / 0 |
 //!
 //! Decoding is exact to the stated bound: the chooser measured it on every sample.
@@ -31,13 +32,14 @@
 
 use super::ChannelFailure;
 use crate::compressed::bits::pack;
+use crate::compressed::predictor::Predictor;
 use crate::compressed::resample::{kept_indices, resampled_value};
 use crate::compressed::{range, rice, CompressError, CompressedChannel, CompressedParts, Method};
 use crate::extrapolation::Extrapolation;
 
 /// Grid indices `q` (value `origin + q step`) within `tolerance` of every sample, each the
-/// one nearest the prediction of [`rice`] of that `order`.
-fn tube_grid(values: &[f64], origin: f64, step: f64, tolerance: f64, order: u8) -> Vec<i64> {
+/// one nearest the prediction of `predictor`.
+fn tube_grid(values: &[f64], origin: f64, step: f64, tolerance: f64, predictor: Predictor) -> Vec<i64> {
     // A hair inside the tube, so the decoded value's rounding cannot step outside it.
     let reach = tolerance * (1.0 - 1e-9);
     let window = |v: f64| {
@@ -58,15 +60,17 @@ fn tube_grid(values: &[f64], origin: f64, step: f64, tolerance: f64, order: u8) 
             q.push(((v - origin) / step).round() as i64);
             continue;
         }
-        let predicted = rice::prediction(&q, i, order);
+        let predicted = predictor.predict(&q, i);
         // Of the points in the window, the one whose error now plus the least error the next
         // sample can then have is smallest (ties: the nearest to the prediction). One step of
         // look-ahead keeps the velocity from being bent late and then overshooting.
         let next = values.get(i + 1).map(|&w| window(w));
-        let cost = |c: i64| {
+        let mut cost = |c: i64| {
             let now = (c - predicted).abs();
             let later = next.map_or(0, |win| {
-                let following = if order >= 2 { 2 * c - q[i - 1] } else { c };
+                q.push(c);
+                let following = predictor.predict(&q, i + 1);
+                q.pop();
                 distance(following, win)
             });
             (now + later, now)
@@ -85,6 +89,17 @@ fn tube_grid(values: &[f64], origin: f64, step: f64, tolerance: f64, order: u8) 
         q.push(best);
     }
     q
+}
+
+/// The largest `f32` at most `x`, as `f64` (`x` itself where `f32` has no normal number near
+/// it): where a grid's origin or step may be any number, one that takes four bytes to store.
+fn single_at_most(x: f64) -> f64 {
+    let y = x as f32;
+    if !(y.is_normal() || y == 0.0) {
+        return x;
+    }
+    let y = if f64::from(y) > x { y.next_down() } else { y };
+    f64::from(y)
 }
 
 /// Differences on a grid of `step` from the first value, each taken from the decoded value
@@ -288,42 +303,75 @@ impl<'a> Candidates<'a> {
 
     /// Grid indices `grid` (origin `origin`, step `step`) predicted with `order`, both
     /// ways of coding the errors: Rice codes and the range coder.
-    fn add_predicted(&mut self, order: u8, origin: f64, step: f64, grid: &[i64]) -> Result<(), CompressError> {
-        self.add(Method::Predictive { order }, origin, step, rice::encode(grid, order))?;
+    fn add_predicted(
+        &mut self,
+        predictor: Predictor,
+        origin: f64,
+        step: f64,
+        grid: &[i64],
+    ) -> Result<(), CompressError> {
+        let order = predictor.order();
+        self.add(
+            Method::Predictive { order },
+            origin,
+            step,
+            rice::encode(grid, predictor),
+        )?;
         self.add(
             Method::PredictiveRange { order },
             origin,
             step,
-            range::encode(grid, order),
+            range::encode(grid, predictor),
         )
     }
 
-    /// On a grid of step 2 x tolerance (error at most half a step), predicted from the two
-    /// samples before, the prediction errors Rice-coded: smooth motion misses by little.
+    /// On a grid of step 2 x tolerance (error at most half a step) and on finer grids
+    /// (the point within the tolerance that best continues the prediction), predicted by
+    /// value, velocity or fitted weights, the prediction errors Rice- and range-coded:
+    /// smooth motion misses by little.
     fn add_predictive(&mut self) -> Result<(), CompressError> {
         let (values, lo, range, tolerance) = (self.values, self.lo, self.range, self.tolerance);
         if !(tolerance > 0.0 && range / (2.0 * tolerance) < (1u64 << 31) as f64) {
             return Ok(());
         }
-        let step = 2.0 * tolerance;
-        let grid: Vec<i64> = values.iter().map(|v| ((v - lo) / step).round() as i64).collect();
-        let order = 2;
-        self.add_predicted(order, lo, step, &grid)?;
+        // The grids' origins and steps are `f32` numbers (the largest at most the exact
+        // choice, so no sample falls below the origin and no step grows): `.acz` stores them
+        // in four bytes each instead of eight.
+        let origin = single_at_most(lo);
+        let step = single_at_most(2.0 * tolerance);
+        if (range + (lo - origin)) / step >= (1u64 << 31) as f64 {
+            return Ok(());
+        }
+        let grid: Vec<i64> = values.iter().map(|v| ((v - origin) / step).round() as i64).collect();
+        // Order 3's weights fitted to the samples (the same for every grid).
+        let fitted = Predictor::fitted(values);
+        for predictor in std::iter::once(Predictor::Velocity).chain(fitted) {
+            self.add_predicted(predictor, origin, step, &grid)?;
+        }
         // A finer grid leaves a choice: of the points within the tolerance of a sample,
         // take the one nearest the prediction, so the errors to code are mostly zero (the
         // decoded curve keeps its value or velocity until the tolerance tube turns it).
-        for order in [1u8, 2] {
+        for predictor in [Predictor::Hold, Predictor::Velocity].into_iter().chain(fitted) {
             for fraction in [0.25, 0.5, 0.75, 1.0, 1.5] {
-                let step = fraction * tolerance;
-                if (range + 2.0 * tolerance) / step >= (1u64 << 31) as f64 {
-                    continue;
-                }
+                let step = single_at_most(fraction * tolerance);
                 // Half a step off too: data already rounded to the tolerance (mocap files
                 // often are) then has two grid points in reach instead of one.
                 for shift in [0.0, 0.5] {
-                    let origin = lo - tolerance - shift * step;
-                    let grid = tube_grid(values, origin, step, tolerance, order);
-                    self.add_predicted(order, origin, step, &grid)?;
+                    let origin = single_at_most(lo - tolerance - shift * step);
+                    if (range + (lo - origin) + tolerance) / step >= (1u64 << 31) as f64 {
+                        continue;
+                    }
+                    let grid = tube_grid(values, origin, step, tolerance, predictor);
+                    self.add_predicted(predictor, origin, step, &grid)?;
+                    // Weights fitted again to the tube's own path, which is smoother
+                    // than the samples: 1-3 % fewer bytes under a world tolerance.
+                    if let Predictor::Linear(_) = predictor {
+                        let path: Vec<f64> = grid.iter().map(|&q| q as f64).collect();
+                        if let Some(refit) = Predictor::fitted(&path) {
+                            let grid = tube_grid(values, origin, step, tolerance, refit);
+                            self.add_predicted(refit, origin, step, &grid)?;
+                        }
+                    }
                 }
             }
         }
