@@ -174,6 +174,25 @@ pub(crate) fn any_predictor() -> impl proptest::strategy::Strategy<Value = Predi
     ]
 }
 
+/// Grid indices as captures give them (mostly small steps, some large, within the
+/// encoders' 2^31), for property tests of the streams.
+#[cfg(test)]
+pub(crate) fn any_indices() -> impl proptest::strategy::Strategy<Value = Vec<i64>> {
+    use proptest::prelude::*;
+    let steps = prop::collection::vec(
+        prop_oneof![4 => Just(0i64), 2 => -2i64..=2, 1 => -100_000i64..100_000],
+        0..400,
+    );
+    (0i64..(1 << 31), steps).prop_map(|(start, steps)| {
+        let mut q = vec![start];
+        for s in steps {
+            let last = *q.last().unwrap_or(&0);
+            q.push((last + s).clamp(0, (1 << 31) - 1));
+        }
+        q
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -181,19 +200,9 @@ mod tests {
 
     proptest! {
         #[test]
-        fn both_coders_give_back_the_indices(
-            start in 0i64..(1 << 31),
-            steps in prop::collection::vec(prop_oneof![4 => Just(0i64), 2 => -3i64..=3, 1 => -50_000i64..50_000], 0..300),
-            predictor in any_predictor(),
-        ) {
-            let mut q = vec![start];
-            for s in steps {
-                let last = *q.last().unwrap();
-                q.push((last + s).clamp(0, (1 << 31) - 1));
-            }
-            let order = predictor.order();
-            prop_assert_eq!(super::super::rice::decode(&super::super::rice::encode(&q, predictor), q.len(), order).unwrap(), q.clone());
-            prop_assert_eq!(super::super::range::decode(&super::super::range::encode(&q, predictor), q.len(), order).unwrap(), q);
+        fn rice_streams_give_back_the_indices(q in any_indices(), predictor in any_predictor()) {
+            let data = super::super::rice::encode(&q, predictor);
+            prop_assert_eq!(super::super::rice::decode(&data, q.len(), predictor.order()).unwrap(), q);
         }
 
         #[test]

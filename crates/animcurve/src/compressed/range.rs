@@ -284,16 +284,10 @@ mod tests {
     proptest! {
         #[test]
         fn streams_decode_to_what_was_encoded(
-            start in 0i64..(1 << 31),
-            steps in prop::collection::vec(prop_oneof![4 => Just(0i64), 2 => -2i64..=2, 1 => -100_000i64..100_000], 0..400),
+            q in super::super::predictor::any_indices(),
             predictor in super::super::predictor::any_predictor(),
         ) {
             let order = predictor.order();
-            let mut q = vec![start];
-            for s in steps {
-                let last = *q.last().unwrap();
-                q.push((last + s).clamp(0, (1 << 31) - 1));
-            }
             let data = encode(&q, predictor);
             prop_assert_eq!(decode(&data, q.len(), order).unwrap(), q.clone());
             // Cut short: an error or other numbers, never a panic.
