@@ -301,7 +301,7 @@ impl<'a> Candidates<'a> {
         Ok(())
     }
 
-    /// Grid indices `grid` (origin `origin`, step `step`) predicted with `order`, both
+    /// Grid indices `grid` (origin `origin`, step `step`) predicted by `predictor`, both
     /// ways of coding the errors: Rice codes and the range coder.
     fn add_predicted(
         &mut self,
