@@ -159,7 +159,7 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
     if let Some((rig, report)) = &world {
         super::world::world_summary(&mut out, rig, report);
     }
-    // The file's own size: its descriptions are compact (format version 3), smaller than
+    // The file's own size: its descriptions are compact (format version 4), smaller than
     // the fixed 46 bytes a channel the sizes above count.
     let file_bytes = std::fs::metadata(output).map(|m| m.len()).unwrap_or(0);
     let _ = writeln!(out, "wrote {} ({file_bytes} bytes)", output.display());
