@@ -352,9 +352,9 @@ impl<'a> Candidates<'a> {
         // take the one nearest the prediction, so the errors to code are mostly zero (the
         // decoded curve keeps its value or velocity until the tolerance tube turns it).
         for predictor in [Predictor::Hold, Predictor::Velocity].into_iter().chain(fitted) {
-            // (A step of a quarter of the tolerance won 1 to 3 bytes in two of twenty
-            // captures and tolerances, for a fifth more work: no longer tried.)
-            for fraction in [0.5, 0.75, 1.0, 1.5] {
+            // (Without the quarter step a fifth less work, the same bytes under plain
+            // tolerances but 6 % more for 0005 under a world tolerance of 1: kept.)
+            for fraction in [0.25, 0.5, 0.75, 1.0, 1.5] {
                 let step = single_at_most(fraction * tolerance);
                 // Half a step off too: data already rounded to the tolerance (mocap files
                 // often are) then has two grid points in reach instead of one.
