@@ -13,7 +13,7 @@
 //! share each), a bound that holds with room to spare; then one scale over all channel
 //! tolerances is searched (doubling, then bisecting) for the largest at which the reduced
 //! clip still keeps every point within the tolerance, and then each joint's channels are
-//! loosened on their own while it still does, every try *measured* at every frame through
+//! loosened on their own while it still does, then each channel alone, every try *measured* at every frame through
 //! the rig's forward kinematics. The result is that measured bound, never an estimate: the
 //! report names the worst joint and frame.
 
@@ -21,6 +21,10 @@ use glam::{DAffine3, DVec3};
 
 use crate::clip::{AnyChannel, Clip, Pose};
 use crate::rig::{Motion, Rig};
+
+/// One try of the search: the reduced channels (with their reports), the tolerances they
+/// were reduced with, and the worst point measured.
+type Attempt<X> = (Vec<(AnyChannel, X)>, Vec<f64>, WorldError);
 
 /// The distance from the source pose of the worst point, and where.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -223,7 +227,8 @@ fn first_allocation(rig: &Rig, clip: &Clip, times: &[f64], tolerance: f64, shell
 ///
 /// The search: one scale over the first allocation (tightened by fours until it holds,
 /// doubled while it holds, then bisected), then joint by joint, from the farthest-reaching,
-/// each joint's channels loosened by 2, 1.4, 1.2 while the whole pose still holds.
+/// each joint's channels loosened by 2, 1.4, 1.2 while the whole pose still holds, then
+/// each channel alone by 1.5 when it still does.
 pub fn reduce_within_world_tolerance<X: Send + Clone, E: Send>(
     rig: &Rig,
     clip: &Clip,
@@ -309,36 +314,53 @@ pub fn reduce_within_world_tolerance<X: Send + Clone, E: Send>(
             }
         }
     }
-    // Joint by joint: loosen one joint's channels while the pose holds.
+    // `dofs` loosened by `factor` when the whole pose still holds (whether it did).
+    let loosen = |best: &mut Attempt<X>, dofs: &[usize], factor: f64, rounds: &mut usize| {
+        *rounds += 1;
+        progress(*rounds);
+        let (channels, tolerances, _) = &*best;
+        let mut loose = tolerances.clone();
+        let mut trial = channels.clone();
+        let redone: Vec<Result<(AnyChannel, X), E>> = dofs.par_iter().map(|&d| reduce(d, loose[d] * factor)).collect();
+        for (&d, r) in dofs.iter().zip(redone) {
+            loose[d] *= factor;
+            trial[d] = r.map_err(WorldToleranceError::Reduce)?;
+        }
+        let worst = world_error(rig, clip, &build(&trial), times, shell);
+        let held = holds(&worst);
+        if held {
+            *best = (trial, loose, worst);
+        }
+        Ok::<_, WorldToleranceError<E>>(held)
+    };
     let mut order: Vec<usize> = (0..rig.joints.len()).collect();
     order.sort_by(|a, b| reach[*b].total_cmp(&reach[*a]));
-    for j in order {
-        let mine: Vec<usize> = rig.joints[j]
+    let dofs_of = |j: usize| -> Vec<usize> {
+        rig.joints[j]
             .channels
             .iter()
             .map(|b| b.dof)
             .filter(|&d| d < clip.len())
-            .collect();
+            .collect()
+    };
+    // Joint by joint: loosen one joint's channels while the pose holds.
+    for &j in &order {
+        let mine = dofs_of(j);
         if mine.is_empty() {
             continue;
         }
         for factor in [2.0, 1.4, 1.2] {
-            let (channels, tolerances, _) = &best;
-            let mut loose = tolerances.clone();
-            let mut trial = channels.clone();
-            rounds += 1;
-            progress(rounds);
-            let redone: Vec<Result<(AnyChannel, X), E>> =
-                mine.par_iter().map(|&d| reduce(d, loose[d] * factor)).collect();
-            for (&d, r) in mine.iter().zip(redone) {
-                loose[d] *= factor;
-                trial[d] = r.map_err(WorldToleranceError::Reduce)?;
-            }
-            let worst = world_error(rig, clip, &build(&trial), times, shell);
-            if holds(&worst) {
-                best = (trial, loose, worst);
+            if loosen(&mut best, &mine, factor, &mut rounds)? {
                 break;
             }
+        }
+    }
+    // Then channel by channel: a joint's components need not move together (1-2.5 % fewer
+    // bytes on 131_01 and test_mocapbank under ACL's errors, for a round a channel; 1.5
+    // did better than 1.3 or 2).
+    for &j in &order {
+        for d in dofs_of(j) {
+            loosen(&mut best, &[d], 1.5, &mut rounds)?;
         }
     }
     let (channels, channel_tolerances, worst) = best;
