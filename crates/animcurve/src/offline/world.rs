@@ -13,8 +13,8 @@
 //! share each), a bound that holds with room to spare; then one scale over all channel
 //! tolerances is searched (doubling, then bisecting) for the largest at which the reduced
 //! clip still keeps every point within the tolerance, and then each joint's channels are
-//! loosened on their own while it still does, then each channel alone, every try *measured* at every frame through
-//! the rig's forward kinematics. The result is that measured bound, never an estimate: the
+//! loosened on their own while it still does, then each channel alone, every try
+//! *measured* at every frame through the rig's forward kinematics. The result is that measured bound, never an estimate: the
 //! report names the worst joint and frame.
 
 use glam::{DAffine3, DVec3};
