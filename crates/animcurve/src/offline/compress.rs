@@ -95,7 +95,8 @@ fn tube_grid(values: &[f64], origin: f64, step: f64, tolerance: f64, predictor: 
 /// it): where a grid's origin or step may be any number, one that takes four bytes to store.
 fn single_at_most(x: f64) -> f64 {
     let y = x as f32;
-    if !(y.is_normal() || y == 0.0) {
+    // (A tiny x that rounds to zero keeps itself: a step must not become 0.)
+    if !(y.is_normal() || x == 0.0) {
         return x;
     }
     let y = if f64::from(y) > x { y.next_down() } else { y };
@@ -541,4 +542,30 @@ pub fn compress_clip_preferring(
         let _ = out.push(name.clone(), r?);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::single_at_most;
+
+    #[test]
+    fn grid_numbers_are_the_largest_f32_at_most_the_choice() {
+        for x in [0.1, 1.0 / 3.0, -2.7, 1e-30, 123_456.789, -1e-9, 0.5] {
+            let y = single_at_most(x);
+            // An f32 number, not above x, and the next f32 up is above x.
+            assert_eq!(f64::from(y as f32), y, "{x}");
+            assert!(y <= x, "{x}: {y}");
+            assert!(f64::from((y as f32).next_up()) > x, "{x}: {y}");
+        }
+        // Exact ones stay; where f32 has no normal number near, the choice itself.
+        assert_eq!(single_at_most(0.25), 0.25);
+        assert_eq!(single_at_most(0.0), 0.0);
+        for x in [1e300, -1e300, 1e-320, 1e-40, -1e-40] {
+            assert_eq!(single_at_most(x), x);
+        }
+        // A tolerance below f32's range still compresses within it.
+        let values = [0.0, 3e-318, 1e-317, 2e-317, 2.5e-317];
+        let c = super::compress(0.0, 0.1, &values, 1e-320).unwrap();
+        assert!(c.report().max_error <= 1e-320, "{:?}", c.report());
+    }
 }
