@@ -56,11 +56,12 @@ impl Predictor {
 
     /// What a stream stores of its predictor after its first sample: order 3's weights,
     /// 16 bits each.
-    pub(crate) fn stored(self) -> Vec<u64> {
-        match self {
-            Predictor::Linear(w) => w.iter().map(|&x| u64::from(x as u16)).collect(),
-            _ => Vec::new(),
-        }
+    pub(crate) fn stored(self) -> impl Iterator<Item = u64> {
+        let weights = match self {
+            Predictor::Linear(w) => Some(w),
+            _ => None,
+        };
+        weights.into_iter().flatten().map(|x| u64::from(x as u16))
     }
 
     /// The prediction of sample `i >= 1` from `q[..i]`.

@@ -332,15 +332,15 @@ impl<'a> Candidates<'a> {
     /// smooth motion misses by little.
     fn add_predictive(&mut self) -> Result<(), CompressError> {
         let (values, lo, range, tolerance) = (self.values, self.lo, self.range, self.tolerance);
-        if !(tolerance > 0.0 && range / (2.0 * tolerance) < (1u64 << 31) as f64) {
-            return Ok(());
-        }
+        // Indices from 0 up to `reach / step` must stay below 2^31 (the streams' first
+        // sample is 32 bits).
+        let indices_fit = |reach: f64, step: f64| reach / step < (1u64 << 31) as f64;
         // The grids' origins and steps are `f32` numbers (the largest at most the exact
         // choice, so no sample falls below the origin and no step grows): `.acz` stores them
         // in four bytes each instead of eight.
         let origin = single_at_most(lo);
         let step = single_at_most(2.0 * tolerance);
-        if (range + (lo - origin)) / step >= (1u64 << 31) as f64 {
+        if !(tolerance > 0.0 && indices_fit(range + (lo - origin), step)) {
             return Ok(());
         }
         let grid: Vec<i64> = values.iter().map(|v| ((v - origin) / step).round() as i64).collect();
@@ -361,7 +361,7 @@ impl<'a> Candidates<'a> {
                 // often are) then has two grid points in reach instead of one.
                 for shift in [0.0, 0.5] {
                     let origin = single_at_most(lo - tolerance - shift * step);
-                    if (range + (lo - origin) + tolerance) / step >= (1u64 << 31) as f64 {
+                    if !indices_fit(range + (lo - origin) + tolerance, step) {
                         continue;
                     }
                     let grid = tube_grid(values, origin, step, tolerance, predictor);

@@ -273,7 +273,7 @@ pub fn reduce_within_world_tolerance<X: Send + Clone, E: Send>(
         progress(*rounds);
         let channels = reduce_all(&tolerances)?;
         let worst = world_error(rig, clip, &build(&channels), times, shell);
-        Ok::<_, WorldToleranceError<E>>((channels, tolerances, worst))
+        Ok::<Attempt<X>, WorldToleranceError<E>>((channels, tolerances, worst))
     };
     let scaled = |s: f64| base.iter().map(|t| t * s).collect::<Vec<f64>>();
     // One scale: tightened until it holds (it does unless a channel cannot get near its
