@@ -305,7 +305,7 @@ impl BezierSpan {
         }
     }
 
-    /// The solve's start at span-local time `t` inside the span (`target` its fraction
+    /// The solve's start at span-local time `0 < t <= duration` (`target` its fraction
     /// of the span) and one third-order (Chebyshev) step from there.
     ///
     /// The start is the guide's cubic for the part holding `t`, about 1e-5 of the span
@@ -322,7 +322,12 @@ impl BezierSpan {
             self.prefetch_guide();
         }
         let scaled = t * self.parts_per_second;
-        let k = (scaled as usize).min(GUIDES - 1);
+        // SAFETY: the callers pass `0 < t < duration`, so `scaled` is a finite number in
+        // `(0, GUIDES]` (rounding may land it on `GUIDES`): in `i32`'s range. The checked
+        // conversion's saturation and NaN handling were a dozen instructions on the chain
+        // from the time to the guide's load.
+        let whole: i32 = unsafe { scaled.to_int_unchecked() };
+        let k = (whole as usize).min(GUIDES - 1);
         let [a0, a1, a2, a3, limit] = self.guide[k].map(f64::from);
         let s = scaled - k as f64;
         // Powers side by side (Estrin's scheme) rather than Horner's chain: the same
@@ -347,8 +352,14 @@ impl BezierSpan {
     /// The Bezier parameter where the curve is at span-local time `t`.
     fn parameter(&self, t: f64) -> f64 {
         // The span's ends exactly (a product could land an ulp inside).
-        if t <= 0.0 || t >= self.duration {
-            return if t <= 0.0 { 0.0 } else { 1.0 };
+        if !(t > 0.0 && t < self.duration) {
+            return if t <= 0.0 {
+                0.0
+            } else if t >= self.duration {
+                1.0
+            } else {
+                f64::NAN
+            };
         }
         self.parameter_inside::<true>(t)
     }
@@ -363,7 +374,7 @@ impl BezierSpan {
         if step.trusted && (0.0..=1.0).contains(&step.u) {
             return step.u;
         }
-        self.parameter_after_untrusted(target, &step)
+        self.parameter_after_untrusted(target, step.guess, step.u)
     }
 
     /// The parameter at `target` where the step was not trusted: one Newton step more
@@ -372,8 +383,7 @@ impl BezierSpan {
     /// handle's end, where x' vanishes).
     #[cold]
     #[inline(never)]
-    fn parameter_after_untrusted(&self, target: f64, step: &Step) -> f64 {
-        let u = step.u;
+    fn parameter_after_untrusted(&self, target: f64, guess: f64, u: f64) -> f64 {
         if (0.0..=1.0).contains(&u) {
             let rate = 1.0 / self.time_rate(u);
             let newton = (self.time_at(u) - target) * rate;
@@ -384,7 +394,7 @@ impl BezierSpan {
                 return polished;
             }
         }
-        self.solve(target, (0.0, 1.0), step.guess)
+        self.solve(target, (0.0, 1.0), guess)
     }
 
     /// Solve `x(u) = target` within the bracket `(lo, hi)` from `guess`.
@@ -437,14 +447,27 @@ impl BezierSpan {
 
     #[inline(always)]
     fn value_with<const PREFETCH: bool>(&self, t: f64) -> f64 {
-        if t <= 0.0 || t >= self.duration {
-            return if t <= 0.0 { self.y[0] } else { self.value_at(1.0) };
+        if !(t > 0.0 && t < self.duration) {
+            return self.value_off_inside(t);
         }
         // y by Estrin's scheme (its powers side by side): fewer dependent steps than
         // Horner's, after a solve that is already a long chain.
         let (u, y) = (self.parameter_inside::<PREFETCH>(t), self.y);
         let u2 = u * u;
         (y[0] + y[1] * u) + u2 * (y[2] + y[3] * u)
+    }
+
+    /// The value at a span-local time that is not strictly inside: an end's (exactly),
+    /// or NaN for a NaN time.
+    #[cold]
+    fn value_off_inside(&self, t: f64) -> f64 {
+        if t <= 0.0 {
+            self.y[0]
+        } else if t >= self.duration {
+            self.value_at(1.0)
+        } else {
+            f64::NAN
+        }
     }
 
     /// The slope (value per second) at span-local time `t`.
@@ -558,6 +581,15 @@ mod tests {
         assert!(worst_value <= 1e-12, "worst value gap {worst_value:e}");
         // For handles inside their span, the one step is the usual path.
         assert!(trusted > 500 * 199 * 9 / 10, "{trusted} trusted steps of {}", 500 * 199);
+    }
+
+    #[test]
+    fn times_off_the_inside_are_the_ends_or_nan() {
+        let b = BezierSpan::new(2.0, 1.0, 0.5, Some(1.5), 3.0, -1.0, Some(0.2));
+        assert_eq!((b.value(0.0), b.value(-1.0)), (1.0, 1.0));
+        assert!((b.value(2.0) - 3.0).abs() < 1e-15 && b.value(2.0) == b.value(5.0));
+        assert_eq!((b.parameter(0.0), b.parameter(2.0)), (0.0, 1.0));
+        assert!(b.value(f64::NAN).is_nan() && b.parameter(f64::NAN).is_nan());
     }
 
     #[test]
