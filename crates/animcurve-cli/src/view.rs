@@ -37,7 +37,49 @@ pub struct ViewArgs {
 
 /// The page's files, built into the binary.
 const INDEX_HTML: &str = include_str!("../../../viewer/index.html");
-const APP_JS: &str = include_str!("../../../viewer/app.js");
+/// The page's script modules, in the order their bodies run: each one's top-level names
+/// are defined before the last, `app.js`, opens the file (see [`page_script`]).
+const MODULES: [(&str, &str); 7] = [
+    ("state.js", include_str!("../../../viewer/state.js")),
+    ("view.js", include_str!("../../../viewer/view.js")),
+    ("panels.js", include_str!("../../../viewer/panels.js")),
+    ("play.js", include_str!("../../../viewer/play.js")),
+    ("edit.js", include_str!("../../../viewer/edit.js")),
+    ("rig.js", include_str!("../../../viewer/rig.js")),
+    ("app.js", include_str!("../../../viewer/app.js")),
+];
+
+/// The page's modules joined into the one module the page loads as `/app.js`: the imports
+/// between them dropped (their top-level names share one scope, as in a single file: each
+/// name is defined once across them), `export` taken off, and only `app.js`'s import of
+/// the core's WebAssembly kept (it names all the others use). One script rather than seven
+/// requests: tiny_http 0.12's thread pool can leave a newly accepted connection unserved
+/// while its threads wait on the browser's idle keep-alive connections (pages that never
+/// finished loading in the browser tests when the modules were served one by one).
+fn page_script() -> String {
+    let mut script = String::new();
+    for (name, text) in MODULES {
+        let mut lines = text.lines();
+        while let Some(line) = lines.next() {
+            if line.starts_with("import ") {
+                let mut statement = line.to_string();
+                while !statement.trim_end().ends_with(';') {
+                    let Some(next) = lines.next() else { break };
+                    statement.push('\n');
+                    statement.push_str(next);
+                }
+                if name == "app.js" && statement.contains("from \"/pkg/") {
+                    script.push_str(&statement);
+                    script.push('\n');
+                }
+                continue;
+            }
+            script.push_str(line.strip_prefix("export ").unwrap_or(line));
+            script.push('\n');
+        }
+    }
+    script
+}
 const STYLE_CSS: &str = include_str!("../../../viewer/style.css");
 
 #[cfg(viewer_wasm)]
@@ -89,6 +131,8 @@ struct Session {
     skel: Option<PathBuf>,
     blend: Option<PathBuf>,
     port: u16,
+    /// [`page_script`], joined once.
+    script: String,
 }
 
 impl Session {
@@ -120,7 +164,7 @@ impl Session {
             let url = req.url().split('?').next().unwrap_or("").to_string();
             match (req.method(), url.as_str()) {
                 (Method::Get, "/" | "/index.html") => asset(INDEX_HTML.as_bytes(), "text/html; charset=utf-8"),
-                (Method::Get, "/app.js") => asset(APP_JS.as_bytes(), "text/javascript; charset=utf-8"),
+                (Method::Get, "/app.js") => asset(self.script.as_bytes(), "text/javascript; charset=utf-8"),
                 (Method::Get, "/style.css") => asset(STYLE_CSS.as_bytes(), "text/css; charset=utf-8"),
                 (Method::Get, "/pkg/animcurve_wasm.js") => match WASM {
                     Some((js, _)) => asset(js.as_bytes(), "text/javascript; charset=utf-8"),
@@ -253,6 +297,7 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
         skel: args.skel.clone(),
         blend: args.blend.clone(),
         port,
+        script: page_script(),
     });
     let in_flight = Arc::new(AtomicUsize::new(0));
     println!(
@@ -283,4 +328,58 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     }
     println!("animcurve view: stopped");
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The names a module's import statements bring in from `source`.
+    fn imported_names(text: &str, source: &str) -> Vec<String> {
+        let mut names = Vec::new();
+        for statement in text.split(';').filter(|s| s.trim_start().starts_with("import ")) {
+            if let (Some(open), Some(close)) = (statement.find('{'), statement.find('}')) {
+                if statement.contains(source) {
+                    names.extend(statement[open + 1..close].split(',').map(|n| n.trim().to_string()));
+                }
+            }
+        }
+        names.retain(|n| !n.is_empty());
+        names
+    }
+
+    #[test]
+    fn the_page_script_is_every_module_in_one_scope() {
+        let script = page_script();
+        // No import between the modules, no export, one import of the core.
+        assert!(!script.contains("from \"./"), "an import between modules was left in");
+        assert!(!script.lines().any(|l| l.starts_with("export ")));
+        assert_eq!(script.matches("from \"/pkg/animcurve_wasm.js\"").count(), 1);
+        // Every module's body is there, and every name a module imports from another is
+        // defined once at the top level (so the one scope has it, and no name twice).
+        let kept = imported_names(MODULES[6].1, "/pkg/");
+        for (name, text) in MODULES {
+            let body = text.lines().filter(|l| !l.starts_with("import ")).last().unwrap_or("");
+            assert!(script.contains(body), "{name}'s last line is missing");
+            for core_name in imported_names(text, "/pkg/") {
+                assert!(
+                    kept.contains(&core_name),
+                    "{name} uses {core_name}, which app.js does not import"
+                );
+            }
+            for (from, other) in MODULES.iter().filter(|(n, _)| *n != name) {
+                for used in imported_names(text, &format!("\"./{from}\"")) {
+                    let defined = ["function", "async function", "const", "let"]
+                        .iter()
+                        .map(|kind| format!("export {kind} {used}"))
+                        .filter(|d| other.contains(&format!("{d}(")) || other.contains(&format!("{d} ")))
+                        .count();
+                    assert_eq!(
+                        defined, 1,
+                        "{name} imports {used} from {from}, which exports it {defined} times"
+                    );
+                }
+            }
+        }
+    }
 }
