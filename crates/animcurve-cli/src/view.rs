@@ -359,7 +359,7 @@ mod tests {
         // defined once at the top level (so the one scope has it, and no name twice).
         let kept = imported_names(MODULES[6].1, "/pkg/");
         for (name, text) in MODULES {
-            let body = text.lines().filter(|l| !l.starts_with("import ")).last().unwrap_or("");
+            let body = text.lines().rfind(|l| !l.starts_with("import ")).unwrap_or("");
             assert!(script.contains(body), "{name}'s last line is missing");
             for core_name in imported_names(text, "/pkg/") {
                 assert!(
