@@ -6,6 +6,7 @@ import { graph, plotRect, tx, vy, xt, scales, frameAll, zoom, pan, handleOf } fr
 import { renderList, updatePanels, afterSelect, afterEdit, edit } from "./panels.js";
 import { setCursor, togglePlay } from "./play.js";
 
+// ---------- mouse ----------
 export function hitKey(x, y) {
   let best = null;
   let bestD = HIT_RADIUS;
@@ -302,6 +303,7 @@ export async function save() {
   }
 }
 
+// ---------- side panel fields ----------
 export function setExtrapolation() {
   const i = state.active;
   if (i < 0) return;

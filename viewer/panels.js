@@ -79,6 +79,7 @@ export function clickChannel(i, ev, shown) {
   afterSelect();
 }
 
+// ---------- readout and panels ----------
 export function updateReadout() {
   const body = $("readout");
   body.innerHTML = "";

@@ -44,7 +44,7 @@ export function fmt(x) {
   return format_number(x);
 }
 
-// ---------- drawing ----------
+// ---------- theme colours and frame rates ----------
 export function css(name) {
   return getComputedStyle(document.documentElement).getPropertyValue(name).trim();
 }

@@ -4,6 +4,7 @@
 import { MARGIN, KEY_RADIUS, HANDLE_PX, $, state, color, css } from "./state.js";
 import { drawRig } from "./rig.js";
 
+// ---------- view transforms ----------
 export const graph = () => $("graph");
 export function plotRect() {
   const c = graph();
@@ -104,6 +105,7 @@ export function pan(dxPx, dyPx) {
   draw();
 }
 
+// ---------- drawing ----------
 export function niceStep(rough) {
   const p = Math.pow(10, Math.floor(Math.log10(rough)));
   const m = rough / p;

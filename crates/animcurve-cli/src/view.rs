@@ -37,6 +37,7 @@ pub struct ViewArgs {
 
 /// The page's files, built into the binary.
 const INDEX_HTML: &str = include_str!("../../../viewer/index.html");
+const STYLE_CSS: &str = include_str!("../../../viewer/style.css");
 /// The page's script modules, in the order their bodies run: each one's top-level names
 /// are defined before the last, `app.js`, opens the file (see [`page_script`]).
 const MODULES: [(&str, &str); 7] = [
@@ -80,7 +81,6 @@ fn page_script() -> String {
     }
     script
 }
-const STYLE_CSS: &str = include_str!("../../../viewer/style.css");
 
 #[cfg(viewer_wasm)]
 const WASM: Option<(&str, &[u8])> = Some((
