@@ -322,7 +322,7 @@ impl BezierSpan {
             self.prefetch_guide();
         }
         let scaled = t * self.parts_per_second;
-        // SAFETY: the callers pass `0 < t < duration`, so `scaled` is a finite number in
+        // SAFETY: the callers pass `0 < t <= duration`, so `scaled` is a finite number in
         // `(0, GUIDES]` (rounding may land it on `GUIDES`): in `i32`'s range. The checked
         // conversion's saturation and NaN handling were a dozen instructions on the chain
         // from the time to the guide's load.
