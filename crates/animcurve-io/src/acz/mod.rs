@@ -21,7 +21,8 @@
 //! Version 3 is version 4 without the `f32` flag and the third predictor order. Version 2
 //! lays every channel out in full (u16 name length and name, f64 start, f64 period, u32
 //! count, u8 before, u8 after, u8 method, u16 stride, u8 bits, f64 min, f64 step, u32 data
-//! length, data) after a u32 channel count; version 1 is version 2 without the checksum. `docs/compressed-format.md` has every field.
+//! length, data) after a u32 channel count; version 1 is version 2 without the checksum.
+//! `docs/compressed-format.md` has every field.
 //!
 //! ```
 //! use animcurve::compress::compress;

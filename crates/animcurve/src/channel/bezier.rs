@@ -457,16 +457,16 @@ impl BezierSpan {
         (y[0] + y[1] * u) + u2 * (y[2] + y[3] * u)
     }
 
-    /// The value at a span-local time that is not strictly inside: an end's (exactly),
-    /// or NaN for a NaN time.
+    /// The value at a span-local time that is not strictly inside: an end's (the start's
+    /// exactly), or NaN for a NaN time.
     #[cold]
     fn value_off_inside(&self, t: f64) -> f64 {
-        if t <= 0.0 {
+        // 0, 1 or NaN here.
+        let u = self.parameter(t);
+        if u == 0.0 {
             self.y[0]
-        } else if t >= self.duration {
-            self.value_at(1.0)
         } else {
-            f64::NAN
+            self.value_at(u)
         }
     }
 

@@ -197,22 +197,6 @@ pub(crate) fn any_indices() -> impl proptest::strategy::Strategy<Value = Vec<i64
 #[cfg(test)]
 mod tests {
     use super::*;
-    use proptest::prelude::*;
-
-    proptest! {
-        #[test]
-        fn rice_streams_give_back_the_indices(q in any_indices(), predictor in any_predictor()) {
-            let data = super::super::rice::encode(&q, predictor);
-            prop_assert_eq!(super::super::rice::decode(&data, q.len(), predictor.order()).unwrap(), q);
-        }
-
-        #[test]
-        fn rice_streams_of_any_bytes_decode_or_fail_without_a_panic(data in prop::collection::vec(any::<u8>(), 0..64), count in 0usize..600, order in 1u8..=3) {
-            if let Ok(q) = super::super::rice::decode(&data, count, order) {
-                prop_assert_eq!(q.len(), count);
-            }
-        }
-    }
 
     #[test]
     fn orders_one_and_two_hold_the_value_and_the_velocity() {

@@ -118,3 +118,25 @@ pub(crate) fn decode(data: &[u8], count: usize, order: u8) -> Result<Vec<i64>, S
     }
     Ok(q)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::predictor::{any_indices, any_predictor};
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn streams_give_back_the_indices(q in any_indices(), predictor in any_predictor()) {
+            let data = encode(&q, predictor);
+            prop_assert_eq!(decode(&data, q.len(), predictor.order()).unwrap(), q);
+        }
+
+        #[test]
+        fn any_bytes_decode_or_fail_without_a_panic(data in prop::collection::vec(any::<u8>(), 0..64), count in 0usize..600, order in 1u8..=3) {
+            if let Ok(q) = decode(&data, count, order) {
+                prop_assert_eq!(q.len(), count);
+            }
+        }
+    }
+}

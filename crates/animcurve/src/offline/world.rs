@@ -14,8 +14,8 @@
 //! tolerances is searched (doubling, then bisecting) for the largest at which the reduced
 //! clip still keeps every point within the tolerance, and then each joint's channels are
 //! loosened on their own while it still does, then each channel alone, every try
-//! *measured* at every frame through the rig's forward kinematics. The result is that measured bound, never an estimate: the
-//! report names the worst joint and frame.
+//! *measured* at every frame through the rig's forward kinematics. The result is that
+//! measured bound, never an estimate: the report names the worst joint and frame.
 
 use glam::{DAffine3, DVec3};
 
@@ -268,12 +268,16 @@ pub fn reduce_within_world_tolerance<X: Send + Clone, E: Send>(
             .map(|(i, &t)| reduce(i, t).map_err(WorldToleranceError::Reduce))
             .collect()
     };
-    let attempt = |tolerances: Vec<f64>, rounds: &mut usize| {
+    // A try counted and measured: channels reduced at `tolerances`, and their worst point.
+    let measured = |channels: Vec<(AnyChannel, X)>, tolerances: Vec<f64>, rounds: &mut usize| -> Attempt<X> {
         *rounds += 1;
         progress(*rounds);
-        let channels = reduce_all(&tolerances)?;
         let worst = world_error(rig, clip, &build(&channels), times, shell);
-        Ok::<Attempt<X>, WorldToleranceError<E>>((channels, tolerances, worst))
+        (channels, tolerances, worst)
+    };
+    let attempt = |tolerances: Vec<f64>, rounds: &mut usize| {
+        let channels = reduce_all(&tolerances)?;
+        Ok::<Attempt<X>, WorldToleranceError<E>>(measured(channels, tolerances, rounds))
     };
     let scaled = |s: f64| base.iter().map(|t| t * s).collect::<Vec<f64>>();
     // One scale: tightened until it holds (it does unless a channel cannot get near its
@@ -316,8 +320,6 @@ pub fn reduce_within_world_tolerance<X: Send + Clone, E: Send>(
     }
     // `dofs` loosened by `factor` when the whole pose still holds (whether it did).
     let loosen = |best: &mut Attempt<X>, dofs: &[usize], factor: f64, rounds: &mut usize| {
-        *rounds += 1;
-        progress(*rounds);
         let (channels, tolerances, _) = &*best;
         let mut loose = tolerances.clone();
         let mut trial = channels.clone();
@@ -326,10 +328,10 @@ pub fn reduce_within_world_tolerance<X: Send + Clone, E: Send>(
             loose[d] *= factor;
             trial[d] = r.map_err(WorldToleranceError::Reduce)?;
         }
-        let worst = world_error(rig, clip, &build(&trial), times, shell);
-        let held = holds(&worst);
+        let tried = measured(trial, loose, rounds);
+        let held = holds(&tried.2);
         if held {
-            *best = (trial, loose, worst);
+            *best = tried;
         }
         Ok::<_, WorldToleranceError<E>>(held)
     };
