@@ -338,14 +338,20 @@ impl BezierSpan {
         let time = (x[0] * guess + x[1] * g2) + x[2] * (g2 * guess);
         let rate = 1.0 / ((x[0] + 2.0 * x[1] * guess) + 3.0 * x[2] * g2);
         let half_curvature = x[1] + 3.0 * x[2] * guess;
-        let newton = (time - target) * rate;
-        let c2 = half_curvature * rate;
-        let u = guess - newton * (1.0 + c2 * newton);
+        let miss = time - target;
+        let newton = miss * rate;
+        // The step `n (1 + c2 n)`, `c2 = x'' / (2 x')`, as `n + (x''/2) miss^2 rate^3`: its
+        // second term waits on the division for two products side by side, not for `n`
+        // and three operations after it.
+        let u = (guess - newton) - ((half_curvature * (miss * miss)) * rate) * (rate * rate);
         Step {
             guess,
             u,
             // Within the part's limit, or (rarely asked) the estimate at this start is.
-            trusted: newton.abs() <= limit || newton.abs() <= step_limit((2.0 * c2 * c2 - x[2] * rate).abs()),
+            trusted: newton.abs() <= limit || {
+                let c2 = half_curvature * rate;
+                newton.abs() <= step_limit((2.0 * c2 * c2 - x[2] * rate).abs())
+            },
         }
     }
 
