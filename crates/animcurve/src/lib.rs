@@ -32,6 +32,7 @@ pub mod format;
 pub mod handles;
 pub mod key;
 pub mod limits;
+mod prefetch;
 pub mod raw;
 pub mod rig;
 pub mod rotation;

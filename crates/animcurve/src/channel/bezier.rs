@@ -293,16 +293,7 @@ impl BezierSpan {
     /// playback that steps over keys or seeks, then costs one memory wait, not two.
     #[inline(always)]
     fn prefetch_guide(&self) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            let base = self.guide.as_ptr() as *const i8;
-            for line in (0..std::mem::size_of_val(&self.guide)).step_by(64) {
-                // SAFETY: a prefetch has no effect on memory and cannot fault; the
-                // addresses are inside `self.guide`.
-                unsafe { _mm_prefetch::<_MM_HINT_T0>(base.add(line)) };
-            }
-        }
+        crate::prefetch::lines(&self.guide);
     }
 
     /// The solve's start at span-local time `0 < t <= duration` (`target` its fraction

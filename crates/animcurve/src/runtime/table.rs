@@ -81,6 +81,20 @@ pub(crate) fn row_len(scalars: usize, rotations: usize, rows: RotationRows) -> u
     4 * scalars + rows.block_len() * rotations.div_ceil(ROTATION_BLOCK)
 }
 
+/// Ask for segment `k`'s row (`row` numbers) of a table past what the first cache levels
+/// hold, some time before it is blended: a row is a few short runs of lines at a segment of
+/// its own, too short for the hardware's stream prefetch. A smaller table is in cache
+/// anyway, and prefetches would only cost (measured: 1.2x the batch blend of a 27 KB table).
+#[inline(always)]
+pub(crate) fn prefetch_row(table: &[f32], row: usize, k: usize) {
+    const PREFETCHED_TABLE_BYTES: usize = 128 * 1024;
+    if std::mem::size_of_val(table) > PREFETCHED_TABLE_BYTES {
+        if let Some(row) = table.get(k * row..(k + 1) * row) {
+            crate::prefetch::lines(row);
+        }
+    }
+}
+
 /// [`blend`] for a group of instances, one pose after another in `poses` (instances
 /// without a segment are skipped): one run-time CPU dispatch for the group, and the blend
 /// inlined into the loop.
@@ -95,7 +109,16 @@ pub(crate) fn blend_group(
     poses: &mut [f32],
 ) {
     let n = poses.len() / found.len().max(1);
-    for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
+    for (j, ((segment, &w), pose)) in found
+        .iter()
+        .zip(weights)
+        .zip(poses.chunks_exact_mut(n.max(1)))
+        .enumerate()
+    {
+        // The next instance's row while this one blends.
+        if let Some(&Some(next)) = found.get(j + 1) {
+            prefetch_row(table, row, next);
+        }
         if let Some(k) = *segment {
             blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose);
         }
