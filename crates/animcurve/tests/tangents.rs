@@ -154,14 +154,24 @@ mod regression {
                 let mut k = ch.keys()[i];
                 k.weight_out = Some(weight);
                 ch.remove_key(i).unwrap();
-                ch.insert_key(k).unwrap();
+                let i = ch.insert_key(k).unwrap();
+                if i > 0 && i + 1 < ch.len() {
+                    // A move between its neighbours: the spans' lengths change, not their count.
+                    let (a, b) = (ch.keys()[i - 1].time, ch.keys()[i + 1].time);
+                    ch.set_time(i, a + (b - a) * (0.1 + 0.2 * weight)).unwrap();
+                }
                 for (a, b) in spans(&ch) {
                     prop_assert!(is_a_function(a, b), "{mode:?} after an edit: ({a}, {b})");
                 }
             }
-            // And the curve is a function of time: a value everywhere, finite.
+            // And the curve is a function of time: a value everywhere, finite; the edited
+            // channel plays what one built from its keys plays (what each span keeps
+            // beside its keys followed the edits), to the bit.
+            let fresh = Channel::from_keys_with(ch.keys().to_vec(), AntiRegression::None).unwrap();
             for j in 0..200 {
-                prop_assert!(ch.evaluate(j as f64 * 0.04).is_finite());
+                let t = j as f64 * 0.04;
+                prop_assert!(ch.evaluate(t).is_finite());
+                prop_assert_eq!(ch.evaluate(t).to_bits(), fresh.evaluate(t).to_bits(), "t = {}", t);
             }
         }
     }

@@ -308,11 +308,11 @@ impl BezierSpan {
     /// bracketed solve. The test of trust is off the value's chain: its branch is
     /// predicted.
     #[inline(always)]
-    fn step<const PREFETCH: bool>(&self, t: f64, target: f64) -> Step {
+    fn step<const PREFETCH: bool>(&self, t: f64, target: f64, parts_per_second: f64) -> Step {
         if PREFETCH {
             self.prefetch_guide();
         }
-        let scaled = t * self.parts_per_second;
+        let scaled = t * parts_per_second;
         // SAFETY: the callers pass `0 < t <= duration`, so `scaled` is a finite number in
         // `(0, GUIDES]` (rounding may land it on `GUIDES`): in `i32`'s range. The checked
         // conversion's saturation and NaN handling were a dozen instructions on the chain
@@ -358,16 +358,16 @@ impl BezierSpan {
                 f64::NAN
             };
         }
-        self.parameter_inside::<true>(t)
+        self.parameter_inside::<true>(t, self.parts_per_second)
     }
 
     /// [`parameter`](Self::parameter) for `0 < t < duration`; `PREFETCH` asks for the
     /// guide's lines first (a span met anew; not the one a cursor sits on, whose lines
     /// are in the cache and whose prefetches would only cost).
     #[inline(always)]
-    fn parameter_inside<const PREFETCH: bool>(&self, t: f64) -> f64 {
+    fn parameter_inside<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
         let target = t * self.inv_duration;
-        let step = self.step::<PREFETCH>(t, target);
+        let step = self.step::<PREFETCH>(t, target, parts_per_second);
         if step.trusted && (0.0..=1.0).contains(&step.u) {
             return step.u;
         }
@@ -432,24 +432,36 @@ impl BezierSpan {
 
     /// The value at span-local time `t` (`0 <= t <= duration`).
     pub fn value(&self, t: f64) -> f64 {
-        self.value_with::<true>(t)
+        self.value_with::<true>(t, self.parts_per_second)
+    }
+
+    /// [`value`](Self::value) on a span met anew, its [`parts_per_second`](Self::parts_per_second)
+    /// given from where the caller has it in cache (this span's own lines are on their way).
+    #[inline]
+    pub(crate) fn value_met(&self, t: f64, parts_per_second: f64) -> f64 {
+        self.value_with::<true>(t, parts_per_second)
+    }
+
+    /// `GUIDES / duration`, what finds the guide's part from a time.
+    pub(crate) fn parts_per_second(&self) -> f64 {
+        self.parts_per_second
     }
 
     /// [`value`](Self::value) on the span a cursor sits on (its lines in the cache: no
     /// prefetch).
     #[inline]
     pub(crate) fn value_resident(&self, t: f64) -> f64 {
-        self.value_with::<false>(t)
+        self.value_with::<false>(t, self.parts_per_second)
     }
 
     #[inline(always)]
-    fn value_with<const PREFETCH: bool>(&self, t: f64) -> f64 {
+    fn value_with<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
         if !(t > 0.0 && t < self.duration) {
             return self.value_off_inside(t);
         }
         // y by Estrin's scheme (its powers side by side): fewer dependent steps than
         // Horner's, after a solve that is already a long chain.
-        let (u, y) = (self.parameter_inside::<PREFETCH>(t), self.y);
+        let (u, y) = (self.parameter_inside::<PREFETCH>(t, parts_per_second), self.y);
         let u2 = u * u;
         (y[0] + y[1] * u) + u2 * (y[2] + y[3] * u)
     }
@@ -570,7 +582,7 @@ mod tests {
                 worst_parameter = worst_parameter.max((b.parameter(target * 2.0) - exact).abs());
                 worst_value = worst_value.max((b.value(target * 2.0) - b.value_at(exact)).abs() / size);
                 if case % 4 == 0 {
-                    trusted += b.step::<true>(target * 2.0, target).trusted as usize;
+                    trusted += b.step::<true>(target * 2.0, target, b.parts_per_second).trusted as usize;
                 }
             }
         }

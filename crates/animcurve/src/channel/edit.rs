@@ -259,6 +259,15 @@ impl Channel {
         if !self.keys.iter().any(Key::is_weighted) {
             self.bezier.clear();
         }
+        // What the list keeps beside each span follows it.
+        let parts = |b: &Option<BezierSpan>| b.as_ref().map_or(0.0, BezierSpan::parts_per_second);
+        if self.bezier_parts.len() != self.bezier.len() {
+            self.bezier_parts = self.bezier.iter().map(parts).collect();
+        } else {
+            for i in lo..=hi.min(self.bezier.len().saturating_sub(1)) {
+                self.bezier_parts[i] = parts(&self.bezier[i]);
+            }
+        }
     }
 
     /// Where the end keys' rules look across a seam: only with loop tangents on, on each

@@ -218,6 +218,11 @@ pub struct Channel {
     loop_tangents: bool,
     /// Each span's Bezier when a side of it is weighted (empty when no key is).
     bezier: Vec<Option<BezierSpan>>,
+    /// Each weighted span's [`BezierSpan::parts_per_second`] beside the others (0 for the
+    /// rest): the first number a weighted sample needs, 8 bytes a span where the span
+    /// itself is 400, so a span met anew waits on memory for its guide only, not first
+    /// for this.
+    bezier_parts: Vec<f64>,
     /// How authored weights are kept from folding a span back in time.
     anti_regression: AntiRegression,
 }
@@ -234,6 +239,7 @@ impl Default for Channel {
             ends: None,
             loop_tangents: false,
             bezier: Vec::new(),
+            bezier_parts: Vec::new(),
             anti_regression: AntiRegression::KeepRatio,
         }
     }
@@ -493,7 +499,14 @@ impl Channel {
     #[inline(always)]
     fn span_value(&self, i: usize, x: f64) -> f64 {
         match self.bezier.get(i) {
-            Some(Some(b)) => b.value(x),
+            // (A branch, not a select: the span's own field is the slow one to wait on.)
+            Some(Some(b)) => match self.bezier_parts.get(i) {
+                Some(&parts) => {
+                    debug_assert_eq!(parts, b.parts_per_second(), "span {i}'s parts follow its Bezier");
+                    b.value_met(x, parts)
+                }
+                None => b.value(x),
+            },
             _ => self.spans[i].value(x),
         }
     }
