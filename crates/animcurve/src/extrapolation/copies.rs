@@ -3,7 +3,7 @@
 //! division, one time at a time ([`CopyCache::place`]) or a run at a time
 //! ([`CopyCache::locals`]), with the numbers [`locate`](super::locate) gives.
 
-use super::remainder::{exact_div_rem_with, on_common_path, two_product, two_product_short};
+use super::remainder::{exact_div_rem_with, on_common_path, two_product, two_product_split};
 use super::{Ends, Extrapolation};
 
 /// The cycled copy a cursor last played in, so sequential play through `cycle`,
@@ -12,7 +12,7 @@ use super::{Ends, Extrapolation};
 ///
 /// A time `t` outside the range has `x = t - T1` (after) or `T0 - t` (before), as
 /// [`locate`](super::locate) computes it; with `q D = hi + lo` exactly (Dekker's
-/// product), `r = (x - hi) - lo` is then the exact remainder whenever `0 < r < D` (for
+/// product, from the halves of `D` that [`Ends`] keeps), `r = (x - hi) - lo` is then the exact remainder whenever `0 < r < D` (for
 /// `q >= 1` such an `x` is within a factor of two of `hi`, so `x - hi` is exact by
 /// Sterbenz's lemma, and rounding is monotone, so a rounded `r` inside `(0, D)` means the
 /// true one is): the very `r` that [`exact_div_rem`](super::exact_div_rem) gives, hence
@@ -102,15 +102,15 @@ impl CopyCache {
             return None;
         }
         let (x, mode, is_after) = outside(e, before, after, t)?;
-        let period = e.t1 - e.t0;
-        if !mode.cycles() || period.is_nan() || period <= 0.0 {
+        if !mode.cycles() {
             return None;
         }
+        // (A range of no length has no `r` in `(0, period)`: a miss, with no test here.)
+        let period = e.t1 - e.t0;
         let q = self.q as f64;
-        let (hi, lo) = if self.q == 0 {
-            (0.0, 0.0)
-        } else if self.q < 1 << 26 {
-            two_product_short(q, period)
+        // For `q = 0` this is `(0, 0)` too.
+        let (hi, lo) = if self.q < 1 << 26 {
+            two_product_split(q, period, e.period_halves)
         } else {
             two_product(q, period)
         };

@@ -50,15 +50,18 @@ pub(super) fn on_common_path(x: f64, p: f64, inv_p: f64) -> bool {
     x < 1e290 && x * inv_p < 4503599627370496.0 && p > 1e-290
 }
 
+/// `v` as `hi + lo` with halves of 26 bits each (Veltkamp's split).
+#[inline(always)]
+pub(super) fn split(v: f64) -> (f64, f64) {
+    const SPLIT: f64 = 134217729.0; // 2^27 + 1
+    let c = SPLIT * v;
+    let hi = c - (c - v);
+    (hi, v - hi)
+}
+
 /// `a * b` as `hi + lo` exactly (Dekker/Veltkamp; no FMA needed).
 #[inline(always)]
 pub(super) fn two_product(a: f64, b: f64) -> (f64, f64) {
-    const SPLIT: f64 = 134217729.0; // 2^27 + 1
-    let split = |v: f64| {
-        let c = SPLIT * v;
-        let hi = c - (c - v);
-        (hi, v - hi)
-    };
     let p = a * b;
     let (ah, al) = split(a);
     let (bh, bl) = split(b);
@@ -66,14 +69,11 @@ pub(super) fn two_product(a: f64, b: f64) -> (f64, f64) {
     (p, err)
 }
 
-/// [`two_product`] for a whole `a` below 2^26, which its split leaves whole (`ah = a`,
-/// `al = 0`): the terms with `al` vanish, so the same product and error in fewer steps.
+/// [`two_product`] for a whole `a` below 2^26 and `b`'s [`split`] known: such an `a` is its
+/// own high half (`ah = a`, `al = 0`), so the terms with `al` vanish: the same product and
+/// error in four operations.
 #[inline(always)]
-pub(super) fn two_product_short(a: f64, b: f64) -> (f64, f64) {
-    const SPLIT: f64 = 134217729.0; // 2^27 + 1
+pub(super) fn two_product_split(a: f64, b: f64, (bh, bl): (f64, f64)) -> (f64, f64) {
     let p = a * b;
-    let c = SPLIT * b;
-    let bh = c - (c - b);
-    let bl = b - bh;
     (p, (a * bh - p) + a * bl)
 }
