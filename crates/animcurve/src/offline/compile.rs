@@ -9,7 +9,7 @@ use crate::extrapolation::Query;
 use crate::offline::rotation_rows::{self, near_unit, tabulated_rotation, CHECK_AT, ROTATION_BOUND};
 use crate::rotation::{angle_between, RotationChannel};
 use crate::runtime::compiled::{
-    hermite_value, hermite_weights, row_len, CompiledClip, GridCell, RotationRows, GRID_CELLS_MAX,
+    hermite_value, hermite_weights, row_len, CompiledClip, GridCell, LineAlignedTable, RotationRows, GRID_CELLS_MAX,
     GRID_CELLS_PER_SEGMENT,
 };
 use crate::runtime::fold::{FoldMode, Folds, SideFold};
@@ -94,7 +94,7 @@ impl CompiledClip {
         let segments = knots.len().saturating_sub(1);
         let inv_len: Vec<f64> = knots.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
         let row_len = row_len(n, rotations.len(), rotation_rows);
-        let mut table = vec![0.0f32; segments * row_len];
+        let mut table = LineAlignedTable::zeros(segments * row_len);
         for (k, w) in knots.windows(2).enumerate() {
             let row = &mut table[k * row_len..(k + 1) * row_len];
             for (c, ch) in channels.iter().enumerate() {

@@ -38,7 +38,8 @@ pub use crate::runtime::fold::FoldMode;
 use crate::runtime::fold::{CopyMap, Folds, Place};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
-    blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, rotation_slot, row_len, Weights,
+    blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, rotation_slot, row_len,
+    LineAlignedTable, Weights,
 };
 use crate::runtime::{write_rotation, PlaybackError};
 
@@ -63,7 +64,7 @@ pub struct CompiledClip {
     /// blocks of eight tracks ([`rotation_slot`]). Storing the change rather than `p1`
     /// keeps the `f32` rounding proportional to how much the curve moves in the segment,
     /// not to how large its values are.
-    pub(crate) table: Vec<f32>,
+    pub(crate) table: LineAlignedTable,
     /// The channels, for what the table does not hold.
     pub(crate) channels: Vec<AnyChannel>,
     /// The rotation tracks: their components are table columns after the channels.
