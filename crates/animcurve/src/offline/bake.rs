@@ -5,6 +5,7 @@ use crate::clip::{Clip, Pose};
 use crate::limits::MAX_BAKED_VALUES;
 use crate::raw::{Interpolation, RawChannel, RawError};
 use crate::runtime::baked::BakedClip;
+use crate::runtime::table::LineAlignedTable;
 
 /// Why a bake was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -46,18 +47,26 @@ impl BakedClip {
             });
         }
         let frames = frames_f as usize;
-        let mut data = Vec::with_capacity(frames * channels);
+        let mut data = LineAlignedTable::zeros(frames * channels);
         let mut cursors = vec![crate::Cursor::default(); clip.len()];
         let mut pose = Pose::for_clip(clip);
         let mut previous = pose.rotations.clone();
         for f in 0..frames {
             let t = start + f as f64 / rate;
             let _ = clip.evaluate_with(t, &mut cursors, &mut pose);
-            data.extend(pose.values.iter().map(|&v| v as f32));
+            let (values, rotations) = data[f * channels..(f + 1) * channels].split_at_mut(pose.values.len());
+            for (to, &v) in values.iter_mut().zip(&pose.values) {
+                *to = v as f32;
+            }
             // Each frame in the hemisphere of the one before: the lerp takes the short arc.
-            for (q, before) in pose.rotations.iter().zip(&mut previous) {
+            for ((q, before), to) in pose
+                .rotations
+                .iter()
+                .zip(&mut previous)
+                .zip(rotations.chunks_exact_mut(4))
+            {
                 let q = if f > 0 && q.dot(*before) < 0.0 { -*q } else { *q };
-                data.extend([q.w, q.x, q.y, q.z].map(|x| x as f32));
+                to.copy_from_slice(&[q.w, q.x, q.y, q.z].map(|x| x as f32));
                 *before = q;
             }
         }

@@ -25,6 +25,7 @@
 //! ```
 
 use crate::runtime::rotation_lanes;
+use crate::runtime::table::LineAlignedTable;
 use crate::runtime::PlaybackError;
 
 /// `out = a + w (b - a)`, row by row: a straight vector loop, compiled for AVX2 as well
@@ -78,7 +79,7 @@ pub struct BakedClip {
     pub(crate) scalars: usize,
     /// The rotation tracks' names.
     pub(crate) rotation_names: Vec<String>,
-    pub(crate) data: Vec<f32>,
+    pub(crate) data: LineAlignedTable,
 }
 
 impl BakedClip {
