@@ -12,14 +12,15 @@ use super::{Ends, Extrapolation};
 ///
 /// A time `t` outside the range has `x = t - T1` (after) or `T0 - t` (before), as
 /// [`locate`](super::locate) computes it; with `q D = hi + lo` exactly (Dekker's
-/// product, from the halves of `D` that [`Ends`] keeps), `r = (x - hi) - lo` is then the exact remainder whenever `0 < r < D` (for
-/// `q >= 1` such an `x` is within a factor of two of `hi`, so `x - hi` is exact by
-/// Sterbenz's lemma, and rounding is monotone, so a rounded `r` inside `(0, D)` means the
-/// true one is): the very `r` that [`exact_div_rem`](super::exact_div_rem) gives, hence
-/// the same local time, query and offset as [`locate`](super::locate), bit for bit. The
-/// test needs nothing else remembered, so an edited channel (another period, other modes
-/// or end values) is simply a miss or a hit that is right; anything else (a seam, another
-/// copy, the range) misses and takes [`locate`](super::locate), which refills it.
+/// product, from the halves of `D` that [`Ends`] keeps), `r = (x - hi) - lo` is then the
+/// exact remainder whenever `0 < r < D` (for `q >= 1` such an `x` is within a factor of
+/// two of `hi`, so `x - hi` is exact by Sterbenz's lemma, and rounding is monotone, so a
+/// rounded `r` inside `(0, D)` means the true one is): the very `r` that
+/// [`exact_div_rem`](super::exact_div_rem) gives, hence the same local time, query and
+/// offset as [`locate`](super::locate), bit for bit. The test needs nothing else
+/// remembered, so an edited channel (another period, other modes or end values) is simply
+/// a miss or a hit that is right; anything else (a seam, another copy, the range) misses
+/// and takes [`locate`](super::locate), which refills it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct CopyCache {
     /// `q`, or `u32::MAX` for none.

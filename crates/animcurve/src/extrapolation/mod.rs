@@ -164,8 +164,8 @@ pub struct Ends {
     pub slope_after: f64,
     /// `1 / (T1 - T0)`, or 0 for a zero-length range.
     pub inv_period: f64,
-    /// `T1 - T0` split in halves of 26 bits (Veltkamp's), so a copy's start `q (T1 - T0)`
-    /// is Dekker's product in four operations ([`remainder::two_product_split`]).
+    /// `T1 - T0` split in halves of 26 bits (Veltkamp's), so a cursor's copy start
+    /// `q (T1 - T0)` is Dekker's product in four operations.
     pub period_halves: (f64, f64),
 }
 

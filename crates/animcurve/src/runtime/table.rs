@@ -9,10 +9,10 @@ use crate::runtime::rotation_lanes::{self, BLOCK as ROTATION_BLOCK};
 /// itself (for rotation tracks tabulated as [`RotationRows::Linear`]).
 pub(crate) type Weights = [f32; 4];
 
-/// The compiled table's numbers, starting on a cache line, so a row whose parts are whole
-/// vectors of eight loads them without one straddling two lines. (Measured: where the
-/// allocator had started the table 16 bytes into a line, half the 32-byte loads of the
-/// 72-channel clip's rows were split, and its batch blend cost 1.2x.)
+/// Numbers starting on a cache line (the compiled table, the baked frames), so a row whose
+/// parts are whole vectors of eight loads them without one straddling two lines.
+/// (Measured: where the allocator had started the table 16 bytes into a line, half the
+/// 32-byte loads of the 72-channel clip's rows were split, and its batch blend cost 1.2x.)
 #[derive(Clone, Debug, Default, PartialEq)]
 pub(crate) struct LineAlignedTable {
     lines: Vec<Line>,
