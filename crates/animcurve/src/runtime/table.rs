@@ -148,16 +148,20 @@ pub(crate) fn blend_group(
 ) {
     // Two loops, not a test in one: the prefetch's registers in the loop cost the small
     // table's blend more than a test saves (1.2x).
+    // Whether the rotation kernels run here is known when this copy is compiled: one path
+    // in it, no question asked per pose.
+    let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
     if prefetches_rows(table) {
-        blend_each::<true>(table, row, found, weights, scalars, rows, poses)
+        blend_each::<true>(table, row, found, weights, scalars, rows, poses, vector)
     } else {
-        blend_each::<false>(table, row, found, weights, scalars, rows, poses)
+        blend_each::<false>(table, row, found, weights, scalars, rows, poses, vector)
     }
 }
 
 /// The body of [`blend_group`]; `PREFETCH` asks for the next instance's row while one
 /// blends.
 #[inline(always)]
+#[allow(clippy::too_many_arguments)]
 fn blend_each<const PREFETCH: bool>(
     table: &[f32],
     row: usize,
@@ -166,6 +170,7 @@ fn blend_each<const PREFETCH: bool>(
     scalars: usize,
     rows: RotationRows,
     poses: &mut [f32],
+    vector: bool,
 ) {
     let n = poses.len() / found.len().max(1);
     for (j, ((segment, &w), pose)) in found
@@ -180,7 +185,7 @@ fn blend_each<const PREFETCH: bool>(
             }
         }
         if let Some(k) = *segment {
-            blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose);
+            blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose, vector);
         }
     }
 }
@@ -198,24 +203,32 @@ pub(crate) fn group_weights(us: &[f64; 32], out: &mut [Weights; 32]) {
 /// multiply-adds, so both give the bits [`hermite_value`] gives).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 pub(crate) fn blend(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
-    blend_pose(row, w, scalars, rows, pose)
+    let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
+    blend_pose(row, w, scalars, rows, pose, vector)
 }
 
-/// The body of [`blend`], inlined into each CPU-specific copy of its callers.
+/// The body of [`blend`], inlined into each CPU-specific copy of its callers; `vector`
+/// as [`rotation_blocks_with`] takes it.
 #[inline(always)]
-fn blend_pose(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
+fn blend_pose(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32], vector: bool) {
     let (values, rotations) = pose.split_at_mut(scalars);
     blend_row(&row[..4 * scalars], w, values);
-    rotation_blocks(&row[4 * scalars..], w, rows, rotations);
+    rotation_blocks_with(&row[4 * scalars..], w, rows, rotations, vector);
 }
 
 /// The rotation tracks' blocks of a row (after the scalar channels) into `out`.
 #[inline(always)]
 pub(crate) fn rotation_blocks(blocks: &[f32], w: Weights, rows: RotationRows, out: &mut [f32]) {
+    rotation_blocks_with(blocks, w, rows, out, rotation_lanes::vector_lanes())
+}
+
+/// [`rotation_blocks`] by the AVX2 kernels when `vector` (AVX2 and FMA present), else by
+/// their scalar twins.
+#[inline(always)]
+fn rotation_blocks_with(blocks: &[f32], w: Weights, rows: RotationRows, out: &mut [f32], vector: bool) {
     if out.is_empty() {
         return;
     }
-    let vector = rotation_lanes::vector_lanes();
     // Plain loops, not closures: a closure is not compiled for the caller's CPU features,
     // and the kernels would no longer be inlined into it.
     let blocks = blocks
