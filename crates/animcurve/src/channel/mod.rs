@@ -30,12 +30,14 @@ use crate::key::{apply_rules, Key, Seams, TangentRule};
 mod bezier;
 mod edit;
 mod playback;
+mod regression;
 mod search;
 
 pub use search::SpanSearch;
 use search::{TimeGrid, TIME_PAD};
 
-pub use bezier::{is_regressive, AntiRegression, BezierSpan};
+pub use bezier::BezierSpan;
+pub use regression::{is_regressive, AntiRegression};
 
 /// One cubic between two consecutive keys, in span-local time `x = t - t0`:
 /// `f(x) = d + x (c + x (b + x a))`.
