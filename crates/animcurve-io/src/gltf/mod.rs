@@ -17,7 +17,7 @@
 //! - Outside the key range the value is the end key's (the specification clamps): constant
 //!   extrapolation. The clip's range is the animation's first to last key time.
 //!
-//! `KHR_animation_pointer` channels are read too ([`pointer`]): a node's properties by
+//! `KHR_animation_pointer` channels are read too (`pointer.rs`): a node's properties by
 //! pointer become its own channels, any other property a channel named by its pointer.
 //!
 //! Normalized integer outputs (rotations and weights as signed or unsigned bytes or

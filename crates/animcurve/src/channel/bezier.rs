@@ -87,7 +87,8 @@ fn power_basis(p: [f64; 4]) -> [f64; 4] {
 impl BezierSpan {
     /// The span from a key (value `p0`, out-slope `s0`, out-weight `w0`) to the next
     /// (`p1`, in-slope `s1`, in-weight `w1`), `duration` apart; a weight of `None` is the
-    /// Hermite's third. Regressive handles are shortened ([`is_regressive`]).
+    /// Hermite's third. Regressive handles are shortened
+    /// ([`is_regressive`](crate::channel::is_regressive)).
     pub fn new(duration: f64, p0: f64, s0: f64, w0: Option<f64>, p1: f64, s1: f64, w1: Option<f64>) -> BezierSpan {
         let third = duration / 3.0;
         let (l0, l1) = keep_ratio(w0.unwrap_or(third) / duration, w1.unwrap_or(third) / duration);

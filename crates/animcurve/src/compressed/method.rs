@@ -121,6 +121,6 @@ pub enum CompressError {
 
 /// Bytes a channel's description takes besides its name and data (timing, count, modes,
 /// method and parameters, origin, step, data length): part of what a compressed channel
-/// costs, so [`CompressedChannel::bytes`] counts it. `animcurve-io`'s `.acz` writer lays
+/// costs, so [`CompressedChannel::bytes`](crate::compressed::CompressedChannel::bytes) counts it. `animcurve-io`'s `.acz` writer lays
 /// these fields out and checks at compile time that its header is this size.
 pub const DESCRIPTION_BYTES: usize = 46;

@@ -3,9 +3,9 @@
 //! through the shared extrapolation mapping. Choosing and encoding a method is the offline
 //! side's work ([`crate::offline::compress`]); this is what reads and plays the result.
 //!
-//! Seams: [`method`] (the methods, reports, errors), [`bits`] (bit I/O), [`rice`] (the Rice
-//! coder of `predictive rice`), [`range`] (the range coder of `predictive range`),
-//! [`resample`] (the kept samples and their cubic).
+//! Seams: `method.rs` (the methods, reports, errors), `bits.rs` (bit I/O), `rice.rs` (the
+//! Rice coder of `predictive rice`), `range.rs` (the range coder of `predictive range`),
+//! `resample.rs` (the kept samples and their cubic).
 
 pub(crate) mod bits;
 mod method;

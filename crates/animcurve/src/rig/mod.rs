@@ -1,7 +1,7 @@
 //! One rig for every format: joints with parents, a rest offset, the channels that move
 //! them (translations and rotations about an axis, each bound to a value of a pose by
 //! index), rotation limits where the format has them, end points to draw to. The course's
-//! `.skel` ([`Rig::from_skeleton`]) and BVH (`animcurve_io::bvh::Bvh::rig`) both become one,
+//! `.skel` ([`Skeleton::rig`](crate::skeleton::Skeleton::rig)) and BVH (`animcurve_io::bvh::Bvh::rig`) both become one,
 //! and one forward kinematics gives world matrices and joint positions for all of them.
 //!
 //! A joint's local transform is `T(offset + its translations) * R1 * R2 * ...` with its

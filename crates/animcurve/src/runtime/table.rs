@@ -79,7 +79,9 @@ pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f
 // into `w x y z` each work on eight tracks at once, one vector lane per track.
 
 /// How a compiled clip tabulates its rotation tracks (every block of a table alike;
-/// [`CompiledClip::compile`] picks one, [`CompiledClip::rotation_rows`] tells which).
+/// [`CompiledClip::compile`](crate::runtime::compiled::CompiledClip::compile) picks one,
+/// [`CompiledClip::rotation_rows`](crate::runtime::compiled::CompiledClip::rotation_rows)
+/// tells which).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum RotationRows {
     /// Per component the Hermite cubic on the segment (value and velocity at both ends:

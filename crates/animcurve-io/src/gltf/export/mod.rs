@@ -6,7 +6,7 @@
 //! - A joint's translation, rotation and scale, as the rig's forward kinematics makes
 //!   them (`T * R * S`), become samplers: translation and scale from the joint's
 //!   channels (the offset added where the rig adds it), rotation as a quaternion track
-//!   from its Euler channels, rotation track or rotation vector. [`crate::curve_keys`] chooses STEP,
+//!   from its Euler channels, rotation track or rotation vector. `crate::curve_keys` chooses STEP,
 //!   LINEAR or CUBICSPLINE for each and where its keys go: a cubic Hermite channel is
 //!   written exactly (its tangents are the in- and out-tangents), a curve that no
 //!   glTF sampler holds exactly is halved until within float32's precision, sampled
