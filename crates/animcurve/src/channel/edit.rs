@@ -249,25 +249,26 @@ impl Channel {
                 )
             })
         };
+        // The parts list follows the spans, entry for entry.
+        let parts = |b: &Option<BezierSpan>| b.as_ref().map_or(0.0, BezierSpan::parts_per_second);
         if self.bezier.len() != n {
             self.bezier = (0..n).map(|i| span(&self.keys, i)).collect();
+            self.bezier_parts = self.bezier.iter().map(parts).collect();
         } else {
             for i in lo..=hi.min(n - 1) {
                 self.bezier[i] = span(&self.keys, i);
-            }
-        }
-        if !self.keys.iter().any(Key::is_weighted) {
-            self.bezier.clear();
-        }
-        // What the list keeps beside each span follows it.
-        let parts = |b: &Option<BezierSpan>| b.as_ref().map_or(0.0, BezierSpan::parts_per_second);
-        if self.bezier_parts.len() != self.bezier.len() {
-            self.bezier_parts = self.bezier.iter().map(parts).collect();
-        } else {
-            for i in lo..=hi.min(self.bezier.len().saturating_sub(1)) {
                 self.bezier_parts[i] = parts(&self.bezier[i]);
             }
         }
+        if !self.keys.iter().any(Key::is_weighted) {
+            self.clear_bezier();
+        }
+    }
+
+    /// No span weighted (until [`refresh_bezier`](Self::refresh_bezier) builds them again).
+    fn clear_bezier(&mut self) {
+        self.bezier.clear();
+        self.bezier_parts.clear();
     }
 
     /// Where the end keys' rules look across a seam: only with loop tangents on, on each
@@ -312,7 +313,7 @@ impl Channel {
             .collect();
         self.reindex_times();
         self.spans = vec![Span::default(); self.keys.len()];
-        self.bezier.clear();
+        self.clear_bezier();
         if !self.keys.is_empty() {
             self.refresh(0, self.keys.len() - 1);
         } else {
@@ -351,7 +352,7 @@ impl Channel {
             for i in 0..n {
                 self.spans[i] = hermite(&self.keys, i);
             }
-            self.bezier.clear();
+            self.clear_bezier();
             self.refresh_bezier(0, n - 1);
         } else {
             for i in lo.saturating_sub(1)..=hi {

@@ -148,32 +148,10 @@ pub(crate) fn blend_group(
     rows: RotationRows,
     poses: &mut [f32],
 ) {
-    // Two loops, not a test in one: the prefetch's registers in the loop cost the small
-    // table's blend more than a test saves (1.2x).
     // Whether the rotation kernels run here is known when this copy is compiled: one path
     // in it, no question asked per pose.
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    if prefetches_rows(table) {
-        blend_each::<true>(table, row, found, weights, scalars, rows, poses, vector)
-    } else {
-        blend_each::<false>(table, row, found, weights, scalars, rows, poses, vector)
-    }
-}
-
-/// The body of [`blend_group`]; `PREFETCH` asks for the next instance's row while one
-/// blends.
-#[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn blend_each<const PREFETCH: bool>(
-    table: &[f32],
-    row: usize,
-    found: &[Option<usize>],
-    weights: &[Weights],
-    scalars: usize,
-    rows: RotationRows,
-    poses: &mut [f32],
-    vector: bool,
-) {
+    let ahead = prefetches_rows(table);
     let n = poses.len() / found.len().max(1);
     for (j, ((segment, &w), pose)) in found
         .iter()
@@ -181,10 +159,9 @@ fn blend_each<const PREFETCH: bool>(
         .zip(poses.chunks_exact_mut(n.max(1)))
         .enumerate()
     {
-        if PREFETCH {
-            if let Some(&Some(next)) = found.get(j + 1) {
-                crate::prefetch::lines(&table[next * row..(next + 1) * row]);
-            }
+        // The next instance's row while this one blends.
+        if let (true, Some(&Some(next))) = (ahead, found.get(j + 1)) {
+            crate::prefetch::lines(&table[next * row..(next + 1) * row]);
         }
         if let Some(k) = *segment {
             blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose, vector);
