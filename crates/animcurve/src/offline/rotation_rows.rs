@@ -7,7 +7,7 @@ use glam::DQuat;
 
 use crate::extrapolation::Query;
 use crate::rotation::{angle_between, RotationChannel};
-use crate::runtime::compiled::{hermite_weights, rotation_slot, row_len, RotationRows, Weights};
+use crate::runtime::compiled::{chord_slot, hermite_weights, rotation_slot, row_len, RotationRows, Weights};
 use crate::runtime::rotation_lanes;
 
 /// The bound on the angle between a tabulated rotation and the track's own (radians).
@@ -47,13 +47,59 @@ fn rotation_numbers(track: &RotationChannel, a: f64, b: f64, rows: RotationRows)
     [wxyz(q0), wxyz(q1 - q0), wxyz(dq0 * d), wxyz(dq1 * d)]
 }
 
-/// Write track `r`'s numbers `h` (per stored number, `w x y z`) into `row`.
+/// Write track `r`'s numbers `h` (per stored number, `w x y z`) into `row`; for a linear
+/// row, ends rounded to be as near unit as `f32` allows, and the chord squared.
 fn store_rotation(row: &mut [f32], scalars: usize, rows: RotationRows, r: usize, h: &[[f64; 4]; 4]) {
-    for (j, part) in h.iter().enumerate().take(rows.numbers()) {
+    let mut stored: [[f32; 4]; 4] = h.map(|part| part.map(|v| v as f32));
+    if rows == RotationRows::Linear {
+        // The runtime takes the lerp's length from the chord alone, as if both ends were
+        // unit: round them so they are as near it as the f32 neighbours allow.
+        let zero = [0f32; 4];
+        stored[0] = nearest_unit(zero, stored[0]);
+        stored[1] = nearest_unit(stored[0], stored[1]);
+        row[chord_slot(scalars, r)] = length_squared(widen(stored[1])) as f32;
+    }
+    for (j, part) in stored.iter().enumerate().take(rows.numbers()) {
         for (k, v) in part.iter().enumerate() {
-            row[rotation_slot(scalars, rows, r, j, k)] = *v as f32;
+            row[rotation_slot(scalars, rows, r, j, k)] = *v;
         }
     }
+}
+
+/// `f32` numbers as `f64`.
+fn widen(q: [f32; 4]) -> [f64; 4] {
+    q.map(f64::from)
+}
+
+/// `w w + x x + y y + z z` in `f64`.
+fn length_squared(q: [f64; 4]) -> f64 {
+    q.iter().map(|c| c * c).sum()
+}
+
+/// Of `d` and its neighbours one `f32` step up or down in each component, the one that
+/// makes `base + d` nearest unit (`d` itself on a tie). `base + d` is exact in `f64`.
+fn nearest_unit(base: [f32; 4], d: [f32; 4]) -> [f32; 4] {
+    let step = |x: f32, s: i32| match s {
+        1 => x.next_up(),
+        -1 => x.next_down(),
+        _ => x,
+    };
+    let miss =
+        |c: [f32; 4]| (length_squared(std::array::from_fn(|k| f64::from(base[k]) + f64::from(c[k]))) - 1.0).abs();
+    let mut best = (miss(d), d);
+    for code in 0..81 {
+        let mut shift = code;
+        let candidate: [f32; 4] = std::array::from_fn(|k| {
+            let s = shift % 3 - 1;
+            shift /= 3;
+            step(d[k], s)
+        });
+        let m = miss(candidate);
+        if m < best.0 {
+            best = (m, candidate);
+        }
+    }
+    best.1
 }
 
 /// Fill track `r`'s numbers on `(a, b)` into `row`.
@@ -93,48 +139,48 @@ pub(crate) fn tabulated_rotation(row: &[f32], scalars: usize, rows: RotationRows
 }
 
 /// Whether track `r`'s tabulated components in `row` have a length squared close enough
-/// to 1 at every `u` in `[0, 1]` for the runtime's Newton steps: within
-/// [`rotation_lanes::TABLE_UNIT`] for cubic rows (one step), [`rotation_lanes::NEAR_UNIT`]
-/// for linear ones (two). The bound covers the whole segment: the components are a
-/// Bezier curve of degree `d` (3: `P0 = p0`, `P1 = p0 + m0 / 3`, `P2 = p1 - m1 / 3`,
-/// `P3 = p1`; 1: `p0`, `p1`), so the length squared is a polynomial of degree `2 d` whose
-/// Bernstein coefficients `b_k = sum over i + j = k of C(d, i) C(d, j) / C(2 d, k) Pi.Pj`
-/// bound it from both sides (computed in `f64` from the stored `f32`; the runtime's
-/// rounding adds about `1e-7`).
+/// to 1 at every `u` in `[0, 1]` for the runtime's normalization.
+///
+/// A cubic row: within [`rotation_lanes::TABLE_UNIT`] (one Newton step). The components
+/// are a Bezier curve of degree 3 (`P0 = p0`, `P1 = p0 + m0 / 3`, `P2 = p1 - m1 / 3`,
+/// `P3 = p1`), so the length squared is a polynomial of degree 6 whose Bernstein
+/// coefficients `b_k = sum over i + j = k of C(3, i) C(3, j) / C(6, k) Pi.Pj` bound it from
+/// both sides (computed in `f64` from the stored `f32`; the runtime's rounding adds about
+/// `1e-7`).
+///
+/// A linear row: `|p0 + u d|^2 = (1 - u) |p0|^2 + u |p1|^2 - u (1 - u) |d|^2` exactly, and
+/// the runtime takes it as `1 - u (1 - u) k` from the stored chord `k`: so the ends must be
+/// within [`rotation_lanes::END_UNIT`] of unit, `k` must be `|d|^2` (to its rounding) and
+/// `k / 4` within [`rotation_lanes::CHORD_UNIT`].
 pub(crate) fn near_unit(row: &[f32], scalars: usize, rows: RotationRows, r: usize) -> bool {
     let at = |j: usize| -> [f64; 4] { std::array::from_fn(|k| row[rotation_slot(scalars, rows, r, j, k)] as f64) };
     let (p0, dp) = (at(0), at(1));
     let p1: [f64; 4] = std::array::from_fn(|k| p0[k] + dp[k]);
-    let (control, choose, choose_twice, limit): (Vec<[f64; 4]>, &[f64], &[f64], f64) = match rows {
-        RotationRows::Cubic => {
-            let (m0, m1) = (at(2), at(3));
-            (
-                vec![
-                    p0,
-                    std::array::from_fn(|k| p0[k] + m0[k] / 3.0),
-                    std::array::from_fn(|k| p1[k] - m1[k] / 3.0),
-                    p1,
-                ],
-                &[1.0, 3.0, 3.0, 1.0],
-                &[1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0],
-                rotation_lanes::TABLE_UNIT,
-            )
-        }
-        RotationRows::Linear => (
-            vec![p0, p1],
-            &[1.0, 1.0],
-            &[1.0, 2.0, 1.0],
-            rotation_lanes::NEAR_UNIT as f64,
-        ),
-    };
-    let d = control.len() - 1;
+    if rows == RotationRows::Linear {
+        let chord = row[chord_slot(scalars, r)];
+        let ends = [p0, p1]
+            .iter()
+            .all(|q| (length_squared(*q) - 1.0).abs() <= rotation_lanes::END_UNIT);
+        return ends
+            && chord == length_squared(dp) as f32
+            && f64::from(chord) / 4.0 <= f64::from(rotation_lanes::CHORD_UNIT);
+    }
+    let (m0, m1) = (at(2), at(3));
+    let control = [
+        p0,
+        std::array::from_fn(|k| p0[k] + m0[k] / 3.0),
+        std::array::from_fn(|k| p1[k] - m1[k] / 3.0),
+        p1,
+    ];
+    let choose = [1.0, 3.0, 3.0, 1.0];
+    let choose_twice = [1.0, 6.0, 15.0, 20.0, 15.0, 6.0, 1.0];
     let dot = |i: usize, j: usize| (0..4).map(|k| control[i][k] * control[j][k]).sum::<f64>();
-    (0..=2 * d).all(|k| {
-        let b: f64 = (k.saturating_sub(d)..=k.min(d))
+    (0..=6usize).all(|k| {
+        let b: f64 = (k.saturating_sub(3)..=k.min(3))
             .map(|i| choose[i] * choose[k - i] * dot(i, k - i))
             .sum::<f64>()
             / choose_twice[k];
-        (b - 1.0).abs() <= limit
+        (b - 1.0).abs() <= rotation_lanes::TABLE_UNIT
     })
 }
 

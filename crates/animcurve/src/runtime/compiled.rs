@@ -38,8 +38,8 @@ pub use crate::runtime::fold::FoldMode;
 use crate::runtime::fold::{CopyMap, Folds, Place};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
-    blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, rotation_slot, row_len,
-    LineAlignedTable, Weights,
+    blend, blend_group, chord_slot, group_weights, hermite_value, hermite_weights, rotation_blocks, rotation_slot,
+    row_len, LineAlignedTable, Weights,
 };
 use crate::runtime::{write_rotation, PlaybackError};
 

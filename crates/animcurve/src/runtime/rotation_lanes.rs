@@ -15,12 +15,20 @@
 //! **Normalizing.** What is blended is nearly unit already, and a square root and a
 //! division cost more than the blend itself. Compiling holds every row of a table to a
 //! length squared near 1 at every time of its segment (a bound over the whole curve, not a
-//! sampling: `near_unit` in `offline/rotation_rows.rs`), so the runtime tests nothing: a
-//! cubic row (within [`TABLE_UNIT`]) takes one Newton step of `1 / sqrt(n)` from 1,
-//! `1.5 - n / 2`, one fused multiply-add with a relative error below `3/8 TABLE_UNIT^2`
-//! (`2.3e-8`, under half an `f32` ulp); a linear row's chord (within [`NEAR_UNIT`]) two
-//! steps. A baked lerp of two frames is short by about `th^2 / 8`, with no bound on `th`:
-//! when every `n` of a block is within [`NEAR_UNIT`] of 1, its scale is two Newton steps
+//! sampling: `near_unit` in `offline/rotation_rows.rs`), so the runtime tests nothing:
+//! - a cubic row (within [`TABLE_UNIT`]) takes one Newton step of `1 / sqrt(n)` from 1,
+//!   `1.5 - n / 2`, one fused multiply-add with a relative error below `3/8 TABLE_UNIT^2`
+//!   (`2.3e-8`, under half an `f32` ulp);
+//! - a linear row needs no length at all. Its ends are unit (to the `f32` rounding, which
+//!   compiling minimizes), so the lerp `p0 + u d` has the length squared
+//!   `1 - u (1 - u) |d|^2`, and the row stores each track's chord squared `|d|^2`. The
+//!   scale is the series `1 / sqrt(1 - y) = 1 + y / 2 + 3 y^2 / 8` ([`chord_scale`]: two
+//!   fused multiply-adds on eight tracks at once), for `y` within [`CHORD_UNIT`] (its
+//!   remainder below `2e-8`). So the lerp is done in the pose's own order, and the block
+//!   has no length to sum and nothing to interleave.
+//!
+//! A baked lerp of two frames is short by about `th^2 / 8`, with no bound on `th`: when
+//! every `n` of a block is within [`NEAR_UNIT`] of 1, its scale is two Newton steps
 //! (relative error below `3e-9`); otherwise `1 / sqrt(n)` itself (a zero quaternion gives
 //! NaN, as the `f64` path gives NaN for what has no rotation).
 //!
@@ -46,6 +54,14 @@ pub(crate) const fn lane_of(i: usize) -> usize {
 /// relative error of about `3/8 e^2`, the second squares it again.
 pub(crate) const NEAR_UNIT: f32 = 1.0 / 64.0;
 
+/// How far below 1 a linear row's chord may take the length squared, `u (1 - u) |d|^2`
+/// (at most `|d|^2 / 4`, checked at compile time), for [`chord_scale`]'s series.
+pub(crate) const CHORD_UNIT: f32 = 1.0 / 256.0;
+
+/// How far from 1 the length squared of a linear row's ends may be (the `f32` rounding of
+/// a unit quaternion is within it; compiling picks the nearest-unit rounding).
+pub(crate) const END_UNIT: f64 = 1.0 / 8_388_608.0;
+
 /// How far from 1 a compiled cubic row's length squared may be anywhere in a segment
 /// (checked at compile time), so that one Newton step normalizes it.
 pub(crate) const TABLE_UNIT: f64 = 1.0 / 4096.0;
@@ -56,13 +72,28 @@ fn table_unit_scale(n: f32) -> f32 {
     (-0.5f32).mul_add(n, 1.5)
 }
 
-/// `1 / sqrt(n)` by two Newton steps from 1, for `n` within [`NEAR_UNIT`] of 1 (a linear
-/// row's chord is short by up to a quarter of its angle squared: checked at compile time).
+/// `1 / sqrt(n)` by two Newton steps from 1, for `n` within [`NEAR_UNIT`] of 1.
 #[inline(always)]
 fn two_step_scale(n: f32) -> f32 {
     let half = 0.5 * n;
     let first = 1.5 - half;
     first * (-(half * first)).mul_add(first, 1.5)
+}
+
+/// The two coefficients of [`chord_scale`] at fraction `u`: `w / 2` and `3 w^2 / 8` for
+/// `w = u (1 - u)` (the same `f32` operations for the kernel and its twin).
+#[inline(always)]
+pub(crate) fn chord_terms(u: f32) -> [f32; 2] {
+    let half = 0.5 * (u * (1.0 - u));
+    [half, 1.5 * (half * half)]
+}
+
+/// The scale that makes `p0 + u d` unit, from the chord squared `k = |d|^2` and
+/// [`chord_terms`] of `u`: `1 + k (w / 2 + k 3 w^2 / 8)`, the series of
+/// `1 / sqrt(1 - w k)` to the square.
+#[inline(always)]
+pub(crate) fn chord_scale(k: f32, terms: [f32; 2]) -> f32 {
+    k.mul_add(k.mul_add(terms[1], terms[0]), 1.0)
 }
 
 /// Whether the AVX2 kernels can run here (the standard library caches the answer).
@@ -129,23 +160,30 @@ pub(crate) fn hermite_block(block: &[f32], w: Weights, out: &mut [f32], vector: 
     });
 }
 
-/// [`hermite_block`] for a linear row's block (for `p0` and `dp`, the eight `w`, `x`, `y`,
-/// `z`) at fraction `u`, normalized by [`two_step_scale`].
+/// Lerp one block of a linear row (the eight tracks' `p0`, then their changes `d`, `w x y
+/// z` each, then their chords squared) at fraction `u` into `out`, normalized by
+/// [`chord_scale`]; `out` holds up to eight tracks.
 #[inline(always)]
 pub(crate) fn lerp_block(block: &[f32], u: f32, out: &mut [f32], vector: bool) {
+    let terms = chord_terms(u);
     #[cfg(target_arch = "x86_64")]
     if vector {
-        let block = &block[..8 * BLOCK];
-        // SAFETY: AVX2 and FMA are present (`vector`), the block holds 64 numbers; the
+        let block = &block[..9 * BLOCK];
+        // SAFETY: AVX2 and FMA are present (`vector`), the block holds 72 numbers; the
         // kernel writes only `out`'s first `4 * count` numbers.
-        unsafe { avx2::lerp_block(block, u, out) };
+        unsafe { avx2::lerp_block(block, u, terms, out) };
         return;
     }
     let _ = vector;
-    twin_block(block, out, two_step_scale, |at| linear_component(at(0), at(1), u));
+    for (i, to) in out.chunks_exact_mut(4).enumerate().take(BLOCK) {
+        let scale = chord_scale(block[8 * BLOCK + lane_of(i)], terms);
+        for (k, x) in to.iter_mut().enumerate() {
+            *x = linear_component(block[4 * i + k], block[4 * BLOCK + 4 * i + k], u) * scale;
+        }
+    }
 }
 
-/// The scalar twin of the block kernels: each track's four components from `value` (given
+/// The scalar twin of the cubic kernel: each track's four components from `value` (given
 /// the block's number `j` of the component), scaled by `scale` of its length squared.
 #[inline(always)]
 fn twin_block(
@@ -307,24 +345,42 @@ mod avx2 {
     /// [`super::lerp_block`] on eight tracks (the same storing as [`hermite_block`]).
     ///
     /// # Safety
-    /// AVX2 and FMA must be present; `block` holds 64 numbers.
+    /// AVX2 and FMA must be present; `block` holds 72 numbers.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub(super) unsafe fn lerp_block(block: &[f32], u: f32, out: &mut [f32]) {
-        debug_assert!(block.len() == 8 * BLOCK);
+    pub(super) unsafe fn lerp_block(block: &[f32], u: f32, terms: [f32; 2], out: &mut [f32]) {
+        debug_assert!(block.len() == 9 * BLOCK);
+        let at = block.as_ptr();
+        // SAFETY: the load is the block's last eight numbers.
+        let chords = unsafe { _mm256_loadu_ps(at.add(8 * BLOCK)) };
+        // super::chord_scale, eight tracks at once.
+        let scale = _mm256_fmadd_ps(
+            chords,
+            _mm256_fmadd_ps(chords, _mm256_set1_ps(terms[1]), _mm256_set1_ps(terms[0])),
+            _mm256_set1_ps(1.0),
+        );
+        // Vector `v` of the pose holds tracks `2 v` (low half) and `2 v + 1` (high half),
+        // whose scales are lane `v` of each half (`super::lane_of`): in-lane broadcasts.
+        let spread = [
+            _mm256_permute_ps::<0x00>(scale),
+            _mm256_permute_ps::<0x55>(scale),
+            _mm256_permute_ps::<0xAA>(scale),
+            _mm256_permute_ps::<0xFF>(scale),
+        ];
         let u = _mm256_set1_ps(u);
-        let mut c = [_mm256_setzero_ps(); 4];
-        for (k, component) in c.iter_mut().enumerate() {
-            // SAFETY: both loads are inside the block's 64 numbers.
-            let (p0, dp) = unsafe {
-                let at = block.as_ptr().add(BLOCK * k);
-                (_mm256_loadu_ps(at), _mm256_loadu_ps(at.add(4 * BLOCK)))
+        let mut o = [_mm256_setzero_ps(); 4];
+        for (v, (quats, scale)) in o.iter_mut().zip(spread).enumerate() {
+            // SAFETY: both loads are inside the block's first 64 numbers.
+            let (p0, d) = unsafe {
+                (
+                    _mm256_loadu_ps(at.add(8 * v)),
+                    _mm256_loadu_ps(at.add(4 * BLOCK + 8 * v)),
+                )
             };
-            // super::linear_component: p0 + u dp, fused.
-            *component = _mm256_fmadd_ps(u, dp, p0);
+            // super::linear_component, then the scale.
+            *quats = _mm256_mul_ps(_mm256_fmadd_ps(u, d, p0), scale);
         }
-        let scale = two_step_scale(length_squared(c));
-        store_tracks(transposed(scaled(c, scale)), out);
+        store_tracks(o, out);
     }
 
     /// Eight tracks' `w x y z` (two to a vector) into `out`: its first `min(len, 32)`
@@ -333,10 +389,17 @@ mod avx2 {
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     unsafe fn store_tracks(o: [__m256; 4], out: &mut [f32]) {
-        let wanted = 4 * (out.len() / 4).min(BLOCK);
         // SAFETY: AVX2 is present (the caller's contract); each vector is stored whole
-        // only when its eight numbers are inside `wanted`, else through a mask of them.
+        // only when its eight numbers are inside `out` (all four for a whole block: one
+        // test), else through a mask of the whole quaternions that are.
         unsafe {
+            if out.len() >= 4 * BLOCK {
+                for (j, v) in o.into_iter().enumerate() {
+                    _mm256_storeu_ps(out.as_mut_ptr().add(8 * j), v);
+                }
+                return;
+            }
+            let wanted = 4 * (out.len() / 4);
             for (j, v) in o.into_iter().enumerate() {
                 let at = out.as_mut_ptr().add(8 * j);
                 if 8 * j + 8 <= wanted {
@@ -415,7 +478,7 @@ mod tests {
             type Kernel = fn(&[f32], Weights, &mut [f32], bool);
             let kernels: [(&str, Kernel); 2] = [
                 ("cubic", |b, w, out, v| hermite_block(b, w, out, v)),
-                ("linear", |b, w, out, v| lerp_block(&b[..64], w[3], out, v)),
+                ("linear", |b, w, out, v| lerp_block(&b[..72], w[3], out, v)),
             ];
             for (kind, kernel) in kernels {
                 let (mut fast, mut twin) = ([0f32; 32], [0f32; 32]);

@@ -72,11 +72,15 @@ pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f
     p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
 }
 
-// Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`), component-major
-// inside it: for each stored number (four Hermite numbers, or two for linear rows), the
-// eight `w`, the eight `x`, `y`, `z` (128 or 64 numbers a block; the eight in
-// `rotation_lanes::lane_of`'s order). So the blend, the normalization and the interleaving
-// into `w x y z` each work on eight tracks at once, one vector lane per track.
+// Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`). A cubic block
+// is component-major: for each of the four Hermite numbers, the eight `w`, the eight `x`,
+// `y`, `z` (128 numbers; the eight in `rotation_lanes::lane_of`'s order), so the blend,
+// the normalization and the interleaving into `w x y z` each work on eight tracks at once,
+// one vector lane per track. A linear block is in the pose's own order: the eight tracks'
+// `w x y z` at the segment's start, the eight changes to its end, then each track's chord
+// squared (72 numbers; the last eight in `lane_of`'s order). Its lerp needs no
+// interleaving, and its normalization needs no length: it follows from the chord
+// (`rotation_lanes::chord_scale`).
 
 /// How a compiled clip tabulates its rotation tracks (every block of a table alike;
 /// [`CompiledClip::compile`](crate::runtime::compiled::CompiledClip::compile) picks one,
@@ -90,7 +94,7 @@ pub enum RotationRows {
     Cubic,
     /// Per component the rotation at the segment's start and the change to its end (two
     /// numbers), lerped and normalized, on knots refined until that holds the bound:
-    /// reads 32 bytes a track. Chosen when that refinement holds every track with at most
+    /// reads 36 bytes a track (with the chord squared that normalizes it). Chosen when that refinement holds every track with at most
     /// twice the cubic table's bytes (dense keys, as captures have, need no extra knots).
     Linear,
 }
@@ -105,10 +109,14 @@ impl RotationRows {
         }
     }
 
-    /// Numbers a block of eight tracks takes in a row.
+    /// Numbers a block of eight tracks takes in a row (a linear block also holds its
+    /// tracks' chords squared).
     #[inline(always)]
     pub(crate) const fn block_len(self) -> usize {
-        4 * ROTATION_BLOCK * self.numbers()
+        match self {
+            RotationRows::Cubic => 4 * ROTATION_BLOCK * self.numbers(),
+            RotationRows::Linear => 4 * ROTATION_BLOCK * self.numbers() + ROTATION_BLOCK,
+        }
     }
 }
 
@@ -117,7 +125,19 @@ impl RotationRows {
 #[inline(always)]
 pub(crate) fn rotation_slot(scalars: usize, rows: RotationRows, r: usize, j: usize, k: usize) -> usize {
     const B: usize = ROTATION_BLOCK;
-    4 * scalars + rows.block_len() * (r / B) + 4 * B * j + B * k + rotation_lanes::lane_of(r % B)
+    let block = 4 * scalars + rows.block_len() * (r / B);
+    match rows {
+        RotationRows::Cubic => block + 4 * B * j + B * k + rotation_lanes::lane_of(r % B),
+        RotationRows::Linear => block + 4 * B * j + 4 * (r % B) + k,
+    }
+}
+
+/// Where in a linear row rotation track `r`'s chord squared `|p1 - p0|^2` is, after
+/// `scalars` channels.
+#[inline(always)]
+pub(crate) fn chord_slot(scalars: usize, r: usize) -> usize {
+    const B: usize = ROTATION_BLOCK;
+    4 * scalars + RotationRows::Linear.block_len() * (r / B) + 8 * B + rotation_lanes::lane_of(r % B)
 }
 
 /// Numbers in a row for `scalars` channels and `rotations` tracks (blocks padded to eight).
