@@ -30,8 +30,7 @@ fn clip(seed: f64) -> Clip {
     }
     for r in 0..2 {
         let q = |k: f64| DQuat::from_euler(glam::EulerRot::ZYX, seed + k, 0.3 * k * (r + 1) as f64, -0.2 * k);
-        // Three keys of large turns (cubic rows), or, for half the seeds, keys every 0.05 s
-        // (linear rows): both kinds of table under the mixer.
+        // Three keys of large turns, or, for half the seeds, keys every 0.05 s.
         let track = if (seed * 10.0) as i64 % 2 == 0 {
             RotationChannel::new(vec![0.0, 0.8, 2.0], vec![q(0.0), q(1.0), q(0.4)]).unwrap()
         } else {
@@ -120,14 +119,20 @@ proptest! {
         additive in any::<bool>(),
     ) {
         let clips = [Arc::new(clip(0.2)), Arc::new(clip(1.3))];
-        let rows = clips.iter().map(|c| CompiledClip::compile(c).rotation_rows()).collect::<Vec<_>>();
+        // The sparse keys as cubic rows, the dense ones as compiling picks (linear rows):
+        // a layer of each kind of table.
+        let tables = [
+            Arc::new(CompiledClip::compile_as(&clips[0], RotationRows::Cubic)),
+            Arc::new(CompiledClip::compile(&clips[1])),
+        ];
+        let rows = tables.iter().map(|c| c.rotation_rows()).collect::<Vec<_>>();
         prop_assert_eq!(rows, vec![RotationRows::Cubic, RotationRows::Linear], "a layer of each kind of table");
         let blend = if additive { Blend::Additive } else { Blend::Override };
         let mut compiled = CompiledMixer::new(&CompiledClip::compile(&clips[0]));
         let mut exact = Mixer::new(&clips[0]).with_rotation_blend(RotationBlend::Nlerp);
         for (k, (clip, time)) in clips.iter().zip([t.0, t.1]).enumerate() {
             let how = if k == 0 { Blend::Override } else { blend };
-            compiled.add_layer(Arc::new(CompiledClip::compile(clip)), how).unwrap();
+            compiled.add_layer(tables[k].clone(), how).unwrap();
             let mut player = Player::new(clip.clone()).with_mode(PlayMode::Loop);
             player.seek(time);
             exact.add_layer(player, how);

@@ -276,22 +276,37 @@ fn the_rows_follow_the_keys() {
         (RotationRows::Linear, 120)
     );
 
-    // Sparse keys of fast turns (1.5 rad a second, slerp): linear rows would need more
-    // than four times the cubic rows' knots, past twice their bytes. Cubic rows.
-    let turn = RotationChannel::new(
-        vec![0.0, 1.0, 2.0],
-        vec![
-            DQuat::IDENTITY,
-            DQuat::from_rotation_y(1.5),
-            DQuat::from_rotation_x(-1.5),
-        ],
-    )
-    .unwrap();
-    let compiled = compiled_alone(&turn, (0.0, 2.0));
+    // Sparse keys of fast turns (1.5 rad a second, slerp): linear rows need several times
+    // the cubic rows' knots. Eight such tracks fill a cubic block (128 numbers a row
+    // against a linear row's 72), so the linear table would be past twice the cubic's
+    // bytes: cubic rows. One such track alone has its cubic block padded to eight tracks
+    // (128 numbers against 24): linear rows, within twice the bytes and reading a fifth.
+    let turn = |r: usize| {
+        let tilt = DQuat::from_rotation_z(0.1 * r as f64);
+        RotationChannel::new(
+            vec![0.0, 1.0, 2.0],
+            vec![tilt, tilt * DQuat::from_rotation_y(1.5), tilt * DQuat::from_rotation_x(-1.5)],
+        )
+        .unwrap()
+    };
+    let mut eight = Clip::new((0.0, 2.0));
+    for r in 0..8 {
+        eight.push_rotation(format!("r{r}"), turn(r)).unwrap();
+    }
+    let compiled = CompiledClip::compile(&eight);
     assert_eq!(
         (compiled.rotation_rows(), compiled.exact_rotations()),
         (RotationRows::Cubic, 0)
     );
+    let linear = CompiledClip::compile_as(&eight, RotationRows::Linear);
+    assert!(
+        linear.bytes() > 2 * compiled.bytes(),
+        "{} vs {}",
+        linear.bytes(),
+        compiled.bytes()
+    );
+    let alone = compiled_alone(&turn(0), (0.0, 2.0));
+    assert_eq!((alone.rotation_rows(), alone.exact_rotations()), (RotationRows::Linear, 0));
 }
 
 /// `track` alone in a clip over `range`, compiled, and checked within the bound there.

@@ -9,8 +9,8 @@ use crate::extrapolation::Query;
 use crate::offline::rotation_rows::{self, near_unit, tabulated_rotation, CHECK_AT, ROTATION_BOUND};
 use crate::rotation::{angle_between, RotationChannel};
 use crate::runtime::compiled::{
-    hermite_value, hermite_weights, row_len, CompiledClip, GridCell, LineAlignedTable, RotationRows, GRID_CELLS_MAX,
-    GRID_CELLS_PER_SEGMENT,
+    hermite_value, hermite_weights, row_len, CompiledClip, GridCell, LineAlignedTable, RotationRows, RowLayout,
+    GRID_CELLS_MAX, GRID_CELLS_PER_SEGMENT,
 };
 use crate::runtime::fold::{FoldMode, Folds, SideFold};
 
@@ -38,8 +38,20 @@ fn within_bound(got: f64, exact: f64) -> bool {
 }
 
 impl CompiledClip {
-    /// Compile a clip: the only way to the playback form.
+    /// Compile a clip: the only way to the playback form. The rotation tracks take the
+    /// rows that read fewer bytes a sample, unless that table would be more than twice the
+    /// other's ([`RotationRows`]; [`rotation_rows`](Self::rotation_rows) tells which).
     pub fn compile(clip: &Clip) -> CompiledClip {
+        Self::compile_rows(clip, None)
+    }
+
+    /// [`compile`](Self::compile) with the rotation tracks tabulated as `rows` (say, cubic
+    /// rows for the smaller table where memory matters more than the bytes read a sample).
+    pub fn compile_as(clip: &Clip, rows: RotationRows) -> CompiledClip {
+        Self::compile_rows(clip, Some(rows))
+    }
+
+    fn compile_rows(clip: &Clip, rows: Option<RotationRows>) -> CompiledClip {
         let range = clip.range();
         let n = clip.len();
         let channels = clip.channels().to_vec();
@@ -90,10 +102,15 @@ impl CompiledClip {
             .filter(|(r, _)| !exact_rotations.contains(r))
             .map(|(_, t)| t)
             .collect();
-        let (rotation_rows, knots) = rotation_rows::choose(knots, &tabulated, n, rotations.len(), max_segments);
+        let (rotation_rows, knots) = rotation_rows::choose(knots, &tabulated, n, rotations.len(), max_segments, rows);
         let segments = knots.len().saturating_sub(1);
         let inv_len: Vec<f64> = knots.windows(2).map(|w| 1.0 / (w[1] - w[0])).collect();
-        let row_len = row_len(n, rotations.len(), rotation_rows);
+        let layout = RowLayout {
+            scalars: n,
+            rotations: rotations.len(),
+            rows: rotation_rows,
+        };
+        let row_len = layout.len();
         let mut table = LineAlignedTable::zeros(segments * row_len);
         for (k, w) in knots.windows(2).enumerate() {
             let row = &mut table[k * row_len..(k + 1) * row_len];
@@ -108,11 +125,11 @@ impl CompiledClip {
             }
             for (r, track) in rotations.iter().enumerate() {
                 if !exact_rotations.contains(&r) {
-                    rotation_rows::tabulate(row, n, rotation_rows, r, track, (w[0], w[1]));
+                    rotation_rows::tabulate(row, layout, r, track, (w[0], w[1]));
                 }
             }
-            for r in rotations.len()..rotations.len().next_multiple_of(8) {
-                rotation_rows::pad(row, n, rotation_rows, r);
+            for r in rotations.len()..layout.padded_rotations() {
+                rotation_rows::pad(row, layout, r);
             }
         }
         let shortest = knots.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
@@ -249,7 +266,7 @@ impl CompiledClip {
             for r in 0..self.rotations.len() {
                 if !self.exact_rotations.contains(&r)
                     && !failed_rotations.contains(&r)
-                    && !near_unit(row, n, self.rotation_rows, r)
+                    && !near_unit(row, self.layout(), r)
                 {
                     failed_rotations.push(r);
                 }
@@ -269,7 +286,7 @@ impl CompiledClip {
                     if self.exact_rotations.contains(&r) || failed_rotations.contains(&r) {
                         continue;
                     }
-                    let got = tabulated_rotation(row, n, self.rotation_rows, r, w);
+                    let got = tabulated_rotation(row, self.layout(), r, w);
                     let error = angle_between(got, track.evaluate(t));
                     // Half the bound at the check points, as the refinement aimed (the
                     // error between them is larger); NaN fails too.

@@ -7,7 +7,7 @@ use glam::DQuat;
 
 use crate::extrapolation::Query;
 use crate::rotation::{angle_between, RotationChannel};
-use crate::runtime::compiled::{chord_slot, hermite_weights, rotation_slot, row_len, RotationRows, Weights};
+use crate::runtime::compiled::{hermite_weights, RotationRows, RowLayout, Weights};
 use crate::runtime::rotation_lanes;
 
 /// The bound on the angle between a tabulated rotation and the track's own (radians).
@@ -49,7 +49,8 @@ fn rotation_numbers(track: &RotationChannel, a: f64, b: f64, rows: RotationRows)
 
 /// Write track `r`'s numbers `h` (per stored number, `w x y z`) into `row`; for a linear
 /// row, ends rounded to be as near unit as `f32` allows, and the chord squared.
-fn store_rotation(row: &mut [f32], scalars: usize, rows: RotationRows, r: usize, h: &[[f64; 4]; 4]) {
+fn store_rotation(row: &mut [f32], layout: RowLayout, r: usize, h: &[[f64; 4]; 4]) {
+    let rows = layout.rows;
     let mut stored: [[f32; 4]; 4] = h.map(|part| part.map(|v| v as f32));
     if rows == RotationRows::Linear {
         // The runtime takes the lerp's length from the chord alone, as if both ends were
@@ -57,11 +58,11 @@ fn store_rotation(row: &mut [f32], scalars: usize, rows: RotationRows, r: usize,
         let zero = [0f32; 4];
         stored[0] = nearest_unit(zero, stored[0]);
         stored[1] = nearest_unit(stored[0], stored[1]);
-        row[chord_slot(scalars, r)] = length_squared(widen(stored[1])) as f32;
+        row[layout.chord_slot(r)] = length_squared(widen(stored[1])) as f32;
     }
     for (j, part) in stored.iter().enumerate().take(rows.numbers()) {
         for (k, v) in part.iter().enumerate() {
-            row[rotation_slot(scalars, rows, r, j, k)] = *v;
+            row[layout.slot(r, j, k)] = *v;
         }
     }
 }
@@ -103,35 +104,21 @@ fn nearest_unit(base: [f32; 4], d: [f32; 4]) -> [f32; 4] {
 }
 
 /// Fill track `r`'s numbers on `(a, b)` into `row`.
-pub(crate) fn tabulate(
-    row: &mut [f32],
-    scalars: usize,
-    rows: RotationRows,
-    r: usize,
-    track: &RotationChannel,
-    span: (f64, f64),
-) {
-    store_rotation(row, scalars, rows, r, &rotation_numbers(track, span.0, span.1, rows));
+pub(crate) fn tabulate(row: &mut [f32], layout: RowLayout, r: usize, track: &RotationChannel, span: (f64, f64)) {
+    store_rotation(row, layout, r, &rotation_numbers(track, span.0, span.1, layout.rows));
 }
 
-/// Fill a padding lane of the last block: a unit quaternion standing still, so its
-/// (discarded) lane computes like the others.
-pub(crate) fn pad(row: &mut [f32], scalars: usize, rows: RotationRows, r: usize) {
-    store_rotation(
-        row,
-        scalars,
-        rows,
-        r,
-        &[[1.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]],
-    );
+/// Fill a padding lane (past the last track, up to [`RowLayout::padded_rotations`]): a
+/// unit quaternion standing still, so its (discarded) lane computes like the others.
+pub(crate) fn pad(row: &mut [f32], layout: RowLayout, r: usize) {
+    store_rotation(row, layout, r, &[[1.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]]);
 }
 
-/// Rotation track `r`'s rotation from its stored `f32` numbers in `row` (after `scalars`
-/// channels) at weights `w`: the components as the runtime computes them, normalized in
+/// Rotation track `r`'s rotation from its stored `f32` numbers in `row` at weights `w`: the components as the runtime computes them, normalized in
 /// `f64`.
-pub(crate) fn tabulated_rotation(row: &[f32], scalars: usize, rows: RotationRows, r: usize, w: Weights) -> DQuat {
-    let at = |j: usize, k: usize| row[rotation_slot(scalars, rows, r, j, k)];
-    let c = |k: usize| match rows {
+pub(crate) fn tabulated_rotation(row: &[f32], layout: RowLayout, r: usize, w: Weights) -> DQuat {
+    let at = |j: usize, k: usize| row[layout.slot(r, j, k)];
+    let c = |k: usize| match layout.rows {
         RotationRows::Cubic => rotation_lanes::component(at(0, k), at(1, k), at(2, k), at(3, k), w),
         RotationRows::Linear => rotation_lanes::linear_component(at(0, k), at(1, k), w[3]),
     } as f64;
@@ -152,12 +139,12 @@ pub(crate) fn tabulated_rotation(row: &[f32], scalars: usize, rows: RotationRows
 /// the runtime takes it as `1 - u (1 - u) k` from the stored chord `k`: so the ends must be
 /// within [`rotation_lanes::END_UNIT`] of unit, `k` must be `|d|^2` (to its rounding) and
 /// `k / 4` within [`rotation_lanes::CHORD_UNIT`].
-pub(crate) fn near_unit(row: &[f32], scalars: usize, rows: RotationRows, r: usize) -> bool {
-    let at = |j: usize| -> [f64; 4] { std::array::from_fn(|k| row[rotation_slot(scalars, rows, r, j, k)] as f64) };
+pub(crate) fn near_unit(row: &[f32], layout: RowLayout, r: usize) -> bool {
+    let at = |j: usize| -> [f64; 4] { std::array::from_fn(|k| row[layout.slot(r, j, k)] as f64) };
     let (p0, dp) = (at(0), at(1));
     let p1: [f64; 4] = std::array::from_fn(|k| p0[k] + dp[k]);
-    if rows == RotationRows::Linear {
-        let chord = row[chord_slot(scalars, r)];
+    if layout.rows == RotationRows::Linear {
+        let chord = row[layout.chord_slot(r)];
         let ends = [p0, p1]
             .iter()
             .all(|q| (length_squared(*q) - 1.0).abs() <= rotation_lanes::END_UNIT);
@@ -188,12 +175,17 @@ pub(crate) fn near_unit(row: &[f32], scalars: usize, rows: RotationRows, r: usiz
 /// error between them can be larger than at them, so the refinement aims below the
 /// bound the final check holds the table to) and a length the runtime normalizes.
 fn span_holds(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bool {
-    let mut row = vec![0f32; row_len(0, 1, rows)];
-    tabulate(&mut row, 0, rows, 0, track, (a, b));
-    near_unit(&row, 0, rows, 0)
+    let layout = RowLayout {
+        scalars: 0,
+        rotations: 1,
+        rows,
+    };
+    let mut row = vec![0f32; layout.len()];
+    tabulate(&mut row, layout, 0, track, (a, b));
+    near_unit(&row, layout, 0)
         && CHECK_AT.iter().all(|u| {
             let t = a + (b - a) * u;
-            let got = tabulated_rotation(&row, 0, rows, 0, hermite_weights(*u));
+            let got = tabulated_rotation(&row, layout, 0, hermite_weights(*u));
             // NaN (a rotation the table cannot hold) fails too.
             !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
         })
@@ -225,24 +217,37 @@ fn refine(knots: &[f64], tracks: &[&RotationChannel], max_segments: usize, rows:
 }
 
 /// The rows and the knots (the given ones, refined) for tabulating `tracks` beside
-/// `scalars` channels. Linear rows read half the bytes a sample; they are chosen when
-/// their refinement holds every track and the table stays within twice the cubic one's
-/// bytes (so keys at capture rates, where a linear segment per key already holds, take
-/// them; sparse keys of large turns keep the cubic).
+/// `scalars` channels: `forced` if given, else the kind that reads fewer bytes a sample.
+/// Linear rows read about half a cubic row's bytes (less for fewer than eight tracks,
+/// whose cubic block is padded to eight); they are chosen when their refinement holds
+/// every track and the table stays within twice the cubic one's bytes (so keys at capture
+/// rates, where a linear segment per key already holds, take them).
 pub(crate) fn choose(
     knots: Vec<f64>,
     tracks: &[&RotationChannel],
     scalars: usize,
     rotations: usize,
     max_segments: usize,
+    forced: Option<RotationRows>,
 ) -> (RotationRows, Vec<f64>) {
     if tracks.is_empty() {
-        return (RotationRows::Cubic, knots);
+        return (forced.unwrap_or_default(), knots);
     }
-    let bytes = |knots: &[f64], rows: RotationRows| knots.len().saturating_sub(1) * row_len(scalars, rotations, rows);
+    if let Some(rows) = forced {
+        return (rows, refine(&knots, tracks, max_segments, rows).0);
+    }
+    let row_len = |rows: RotationRows| {
+        RowLayout {
+            scalars,
+            rotations,
+            rows,
+        }
+        .len()
+    };
+    let bytes = |knots: &[f64], rows: RotationRows| knots.len().saturating_sub(1) * row_len(rows);
     let (cubic, _) = refine(&knots, tracks, max_segments, RotationRows::Cubic);
     let budget = 2 * bytes(&cubic, RotationRows::Cubic);
-    let linear_segments = (budget / row_len(scalars, rotations, RotationRows::Linear).max(1)).min(max_segments);
+    let linear_segments = (budget / row_len(RotationRows::Linear).max(1)).min(max_segments);
     let (linear, holds) = refine(&knots, tracks, linear_segments, RotationRows::Linear);
     if holds && bytes(&linear, RotationRows::Linear) <= budget {
         (RotationRows::Linear, linear)

@@ -38,8 +38,8 @@ pub use crate::runtime::fold::FoldMode;
 use crate::runtime::fold::{CopyMap, Folds, Place};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
-    blend, blend_group, chord_slot, group_weights, hermite_value, hermite_weights, rotation_blocks, rotation_slot,
-    row_len, LineAlignedTable, Weights,
+    blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, row_len, LineAlignedTable,
+    RowLayout, Weights,
 };
 use crate::runtime::{write_rotation, PlaybackError};
 
@@ -154,9 +154,18 @@ impl CompiledClip {
         self.channels.len() + 4 * self.rotations.len()
     }
 
+    /// Where each number sits in one segment's row of the table.
+    pub(crate) fn layout(&self) -> RowLayout {
+        RowLayout {
+            scalars: self.channels.len(),
+            rotations: self.rotations.len(),
+            rows: self.rotation_rows,
+        }
+    }
+
     /// Numbers in one segment's row of the table.
     pub(crate) fn row_len(&self) -> usize {
-        row_len(self.channels.len(), self.rotations.len(), self.rotation_rows)
+        self.layout().len()
     }
 
     /// The clip's play range.

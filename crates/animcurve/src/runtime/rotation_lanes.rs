@@ -36,6 +36,7 @@
 //! x86-64 without AVX2, WebAssembly): correct, and slower there.
 
 use crate::runtime::compiled::Weights;
+use crate::runtime::table::linear_part_len;
 
 /// Tracks per block.
 pub(crate) const BLOCK: usize = 8;
@@ -160,25 +161,28 @@ pub(crate) fn hermite_block(block: &[f32], w: Weights, out: &mut [f32], vector: 
     });
 }
 
-/// Lerp one block of a linear row (the eight tracks' `p0`, then their changes `d`, `w x y
-/// z` each, then their chords squared) at fraction `u` into `out`, normalized by
-/// [`chord_scale`]; `out` holds up to eight tracks.
+/// Lerp the rotation part of a linear row (every track's `p0`, then every track's change
+/// `d`, `w x y z` each and padded to a pair, then the chords squared eight to a vector;
+/// [`linear_part_len`]) at fraction `u` into `out`, one quaternion per track, each
+/// normalized by [`chord_scale`].
 #[inline(always)]
-pub(crate) fn lerp_block(block: &[f32], u: f32, out: &mut [f32], vector: bool) {
+pub(crate) fn lerp_tracks(part: &[f32], u: f32, out: &mut [f32], vector: bool) {
+    let tracks = out.len() / 4;
+    let half = linear_part_len(tracks);
+    let part = &part[..2 * half + BLOCK * tracks.div_ceil(BLOCK)];
     let terms = chord_terms(u);
     #[cfg(target_arch = "x86_64")]
     if vector {
-        let block = &block[..9 * BLOCK];
-        // SAFETY: AVX2 and FMA are present (`vector`), the block holds 72 numbers; the
-        // kernel writes only `out`'s first `4 * count` numbers.
-        unsafe { avx2::lerp_block(block, u, terms, out) };
+        // SAFETY: AVX2 and FMA are present (`vector`), and `part` holds the numbers of
+        // `out`'s tracks (sliced above).
+        unsafe { avx2::lerp_tracks(part, u, terms, &mut out[..4 * tracks]) };
         return;
     }
     let _ = vector;
-    for (i, to) in out.chunks_exact_mut(4).enumerate().take(BLOCK) {
-        let scale = chord_scale(block[8 * BLOCK + lane_of(i)], terms);
+    for (i, to) in out.chunks_exact_mut(4).enumerate() {
+        let scale = chord_scale(part[2 * half + BLOCK * (i / BLOCK) + lane_of(i % BLOCK)], terms);
         for (k, x) in to.iter_mut().enumerate() {
-            *x = linear_component(block[4 * i + k], block[4 * BLOCK + 4 * i + k], u) * scale;
+            *x = linear_component(part[4 * i + k], part[half + 4 * i + k], u) * scale;
         }
     }
 }
@@ -239,7 +243,7 @@ fn write_normalized(q: &[[f32; 4]; BLOCK], count: usize, out: &mut [f32]) {
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{Weights, BLOCK, NEAR_UNIT};
+    use super::{linear_part_len, Weights, BLOCK, NEAR_UNIT};
     use std::arch::x86_64::*;
 
     /// `w w + x x + y y + z z` of eight lanes, as `super::length_squared`.
@@ -342,45 +346,75 @@ mod avx2 {
         store_tracks(transposed(scaled(c, scale)), out);
     }
 
-    /// [`super::lerp_block`] on eight tracks (the same storing as [`hermite_block`]).
+    /// Pair `pair` of a linear row's tracks at fraction `u`, scaled: `super::linear_component`
+    /// lane by lane, then `scale`.
     ///
     /// # Safety
-    /// AVX2 and FMA must be present; `block` holds 72 numbers.
+    /// AVX2 and FMA must be present; `at` points at a rotation part whose halves are `half`
+    /// numbers long and hold the pair.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub(super) unsafe fn lerp_block(block: &[f32], u: f32, terms: [f32; 2], out: &mut [f32]) {
-        debug_assert!(block.len() == 9 * BLOCK);
-        let at = block.as_ptr();
-        // SAFETY: the load is the block's last eight numbers.
-        let chords = unsafe { _mm256_loadu_ps(at.add(8 * BLOCK)) };
-        // super::chord_scale, eight tracks at once.
-        let scale = _mm256_fmadd_ps(
-            chords,
-            _mm256_fmadd_ps(chords, _mm256_set1_ps(terms[1]), _mm256_set1_ps(terms[0])),
-            _mm256_set1_ps(1.0),
-        );
-        // Vector `v` of the pose holds tracks `2 v` (low half) and `2 v + 1` (high half),
-        // whose scales are lane `v` of each half (`super::lane_of`): in-lane broadcasts.
-        let spread = [
-            _mm256_permute_ps::<0x00>(scale),
-            _mm256_permute_ps::<0x55>(scale),
-            _mm256_permute_ps::<0xAA>(scale),
-            _mm256_permute_ps::<0xFF>(scale),
-        ];
+    unsafe fn lerped_pair(at: *const f32, half: usize, pair: usize, u: __m256, scale: __m256) -> __m256 {
+        // SAFETY: the caller's contract.
+        let (p0, d) = unsafe {
+            (
+                _mm256_loadu_ps(at.add(8 * pair)),
+                _mm256_loadu_ps(at.add(half + 8 * pair)),
+            )
+        };
+        _mm256_mul_ps(_mm256_fmadd_ps(u, d, p0), scale)
+    }
+
+    /// [`super::lerp_tracks`]: eight tracks' scales at once from their chords, then a
+    /// pair of tracks a vector.
+    ///
+    /// # Safety
+    /// AVX2 and FMA must be present; `out` holds whole quaternions and `part` the numbers
+    /// of as many tracks.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(super) unsafe fn lerp_tracks(part: &[f32], u: f32, terms: [f32; 2], out: &mut [f32]) {
+        let tracks = out.len() / 4;
+        let half = linear_part_len(tracks);
+        debug_assert!(out.len() % 4 == 0 && part.len() == 2 * half + BLOCK * tracks.div_ceil(BLOCK));
+        let (at, to) = (part.as_ptr(), out.as_mut_ptr());
+        let (square, linear, one) = (_mm256_set1_ps(terms[1]), _mm256_set1_ps(terms[0]), _mm256_set1_ps(1.0));
         let u = _mm256_set1_ps(u);
-        let mut o = [_mm256_setzero_ps(); 4];
-        for (v, (quats, scale)) in o.iter_mut().zip(spread).enumerate() {
-            // SAFETY: both loads are inside the block's first 64 numbers.
-            let (p0, d) = unsafe {
-                (
-                    _mm256_loadu_ps(at.add(8 * v)),
-                    _mm256_loadu_ps(at.add(4 * BLOCK + 8 * v)),
-                )
-            };
-            // super::linear_component, then the scale.
-            *quats = _mm256_mul_ps(_mm256_fmadd_ps(u, d, p0), scale);
+        let pairs = tracks.div_ceil(2);
+        // SAFETY: pair `p` (`p < pairs`) reads numbers `8 p..8 p + 8` of each half and
+        // writes numbers `8 p..` of `out`, whole when `8 p + 8 <= out.len()`, else (an odd
+        // last track) the first four; group `g` reads its eight chords after both halves.
+        unsafe {
+            for g in 0..tracks.div_ceil(BLOCK) {
+                let chords = _mm256_loadu_ps(at.add(2 * half + BLOCK * g));
+                // super::chord_scale, eight tracks at once.
+                let scale = _mm256_fmadd_ps(chords, _mm256_fmadd_ps(chords, square, linear), one);
+                // Pair `v` of the group is tracks `2 v` and `2 v + 1`, whose scales are lane
+                // `v` of each half (`super::lane_of`): in-lane broadcasts.
+                let spread = [
+                    _mm256_permute_ps::<0x00>(scale),
+                    _mm256_permute_ps::<0x55>(scale),
+                    _mm256_permute_ps::<0xAA>(scale),
+                    _mm256_permute_ps::<0xFF>(scale),
+                ];
+                let first = 4 * g;
+                if 8 * (first + 4) <= out.len() {
+                    for (v, scale) in spread.into_iter().enumerate() {
+                        let q = lerped_pair(at, half, first + v, u, scale);
+                        _mm256_storeu_ps(to.add(8 * (first + v)), q);
+                    }
+                    continue;
+                }
+                for (v, scale) in spread.into_iter().enumerate().take(pairs - first) {
+                    let (pair, q) = (first + v, lerped_pair(at, half, first + v, u, scale));
+                    if 8 * pair + 8 <= out.len() {
+                        _mm256_storeu_ps(to.add(8 * pair), q);
+                    } else {
+                        _mm_storeu_ps(to.add(8 * pair), _mm256_castps256_ps128(q));
+                    }
+                }
+            }
         }
-        store_tracks(o, out);
     }
 
     /// Eight tracks' `w x y z` (two to a vector) into `out`: its first `min(len, 32)`
@@ -473,31 +507,46 @@ mod tests {
             }
             let w = [0.3, -0.1, 0.05, 0.4];
             let bits = |x: &[f32]| x.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
-            // Both kinds of block: the fast kernel against the twin, whole and for a last
-            // block of fewer tracks (the same numbers, and nothing written past them).
-            type Kernel = fn(&[f32], Weights, &mut [f32], bool);
-            let kernels: [(&str, Kernel); 2] = [
-                ("cubic", |b, w, out, v| hermite_block(b, w, out, v)),
-                ("linear", |b, w, out, v| lerp_block(&b[..72], w[3], out, v)),
-            ];
-            for (kind, kernel) in kernels {
-                let (mut fast, mut twin) = ([0f32; 32], [0f32; 32]);
-                kernel(&block, w, &mut fast, true);
-                kernel(&block, w, &mut twin, false);
-                assert_eq!(bits(&fast), bits(&twin), "{kind}, seed {seed}");
-                for count in 1..BLOCK {
-                    let mut wide = [f32::MAX; 4 * BLOCK];
-                    kernel(&block, w, &mut wide[..4 * count], true);
-                    assert_eq!(
-                        bits(&wide[..4 * count]),
-                        bits(&twin[..4 * count]),
-                        "{kind}, seed {seed}, {count} tracks"
-                    );
-                    assert!(
-                        wide[4 * count..].iter().all(|&x| x == f32::MAX),
-                        "{kind}, {count} tracks"
-                    );
+            // The cubic kernel against its twin, whole and for a last block of fewer tracks
+            // (the same numbers, and nothing written past them).
+            let (mut fast, mut twin) = ([0f32; 32], [0f32; 32]);
+            hermite_block(&block, w, &mut fast, true);
+            hermite_block(&block, w, &mut twin, false);
+            assert_eq!(bits(&fast), bits(&twin), "cubic, seed {seed}");
+            for count in 1..BLOCK {
+                let mut wide = [f32::MAX; 4 * BLOCK];
+                hermite_block(&block, w, &mut wide[..4 * count], true);
+                assert_eq!(
+                    bits(&wide[..4 * count]),
+                    bits(&twin[..4 * count]),
+                    "seed {seed}, {count} tracks"
+                );
+                assert!(
+                    wide[4 * count..].iter().all(|&x| x == f32::MAX),
+                    "cubic, {count} tracks"
+                );
+            }
+            // Linear parts of any number of tracks (whole groups of eight, a part group, an
+            // odd last track), near unit or not: the same bits, nothing written past them.
+            for tracks in [1, 2, 3, 7, 8, 9, 16, 21] {
+                let half = linear_part_len(tracks);
+                let mut part = numbers(seed + 500, 2 * half + BLOCK * tracks.div_ceil(BLOCK));
+                if seed % 2 == 0 {
+                    for (i, x) in part[..half].iter_mut().enumerate() {
+                        *x = if i % 4 == 0 { 1.0 } else { 0.01 * *x };
+                    }
                 }
+                if seed % 37 == 0 {
+                    part[half + 1] = f32::NAN;
+                }
+                let (mut fast, mut twin) = (vec![f32::MAX; 4 * tracks + 8], vec![f32::MAX; 4 * tracks + 8]);
+                lerp_tracks(&part, w[3], &mut fast[..4 * tracks], true);
+                lerp_tracks(&part, w[3], &mut twin[..4 * tracks], false);
+                assert_eq!(bits(&fast), bits(&twin), "linear, seed {seed}, {tracks} tracks");
+                assert!(
+                    fast[4 * tracks..].iter().all(|&x| x == f32::MAX),
+                    "linear, {tracks} tracks"
+                );
             }
             let mut quats = numbers(seed + 1000, 32);
             let mut copy = quats.clone();

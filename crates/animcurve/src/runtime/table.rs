@@ -72,15 +72,16 @@ pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f
     p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
 }
 
-// Rotation tracks are tabulated eight to a block (`rotation_lanes::BLOCK`). A cubic block
-// is component-major: for each of the four Hermite numbers, the eight `w`, the eight `x`,
-// `y`, `z` (128 numbers; the eight in `rotation_lanes::lane_of`'s order), so the blend,
-// the normalization and the interleaving into `w x y z` each work on eight tracks at once,
-// one vector lane per track. A linear block is in the pose's own order: the eight tracks'
-// `w x y z` at the segment's start, the eight changes to its end, then each track's chord
-// squared (72 numbers; the last eight in `lane_of`'s order). Its lerp needs no
-// interleaving, and its normalization needs no length: it follows from the chord
-// (`rotation_lanes::chord_scale`).
+// Rotation tracks follow the scalar channels in a row ([`RowLayout`]). Cubic rows hold
+// them eight to a block (`rotation_lanes::BLOCK`), component-major: for each of the four
+// Hermite numbers, the eight `w`, the eight `x`, `y`, `z` (128 numbers; the eight in
+// `rotation_lanes::lane_of`'s order), so the blend, the normalization and the
+// interleaving into `w x y z` each work on eight tracks at once, one vector lane per
+// track. Linear rows hold them in the pose's own order: every track's `w x y z` at the
+// segment's start, then every track's change to its end (each padded to a whole pair of
+// tracks), then the chords squared `|p1 - p0|^2`, eight to a vector in `lane_of`'s order.
+// Their lerp needs no interleaving, and their normalization needs no length: it follows
+// from the chord (`rotation_lanes::chord_scale`).
 
 /// How a compiled clip tabulates its rotation tracks (every block of a table alike;
 /// [`CompiledClip::compile`](crate::runtime::compiled::CompiledClip::compile) picks one,
@@ -109,40 +110,83 @@ impl RotationRows {
         }
     }
 
-    /// Numbers a block of eight tracks takes in a row (a linear block also holds its
-    /// tracks' chords squared).
+    /// Numbers a cubic block of eight tracks takes in a row.
     #[inline(always)]
     pub(crate) const fn block_len(self) -> usize {
-        match self {
-            RotationRows::Cubic => 4 * ROTATION_BLOCK * self.numbers(),
-            RotationRows::Linear => 4 * ROTATION_BLOCK * self.numbers() + ROTATION_BLOCK,
+        4 * ROTATION_BLOCK * self.numbers()
+    }
+}
+
+/// Where each stored number sits in a row of `scalars` channels and `rotations` tracks
+/// tabulated as `rows` (see the notes above [`RotationRows`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct RowLayout {
+    pub(crate) scalars: usize,
+    pub(crate) rotations: usize,
+    pub(crate) rows: RotationRows,
+}
+
+impl RowLayout {
+    /// Numbers in a row.
+    pub(crate) fn len(self) -> usize {
+        4 * self.scalars + rotation_part_len(self.rotations, self.rows)
+    }
+
+    /// Where stored number `j` (`p0`, `p1 - p0`, then for cubic rows `m0`, `m1`) of
+    /// component `k` (`w x y z`) of rotation track `r` is.
+    #[inline(always)]
+    pub(crate) fn slot(self, r: usize, j: usize, k: usize) -> usize {
+        const B: usize = ROTATION_BLOCK;
+        let start = 4 * self.scalars;
+        match self.rows {
+            RotationRows::Cubic => {
+                start + self.rows.block_len() * (r / B) + 4 * B * j + B * k + rotation_lanes::lane_of(r % B)
+            }
+            RotationRows::Linear => start + linear_part_len(self.rotations) * j + 4 * r + k,
         }
     }
-}
 
-/// Where in a row stored number `j` (`p0`, `p1 - p0`, then for cubic rows `m0`, `m1`) of
-/// component `k` (`w x y z`) of rotation track `r` is, after `scalars` channels.
-#[inline(always)]
-pub(crate) fn rotation_slot(scalars: usize, rows: RotationRows, r: usize, j: usize, k: usize) -> usize {
-    const B: usize = ROTATION_BLOCK;
-    let block = 4 * scalars + rows.block_len() * (r / B);
-    match rows {
-        RotationRows::Cubic => block + 4 * B * j + B * k + rotation_lanes::lane_of(r % B),
-        RotationRows::Linear => block + 4 * B * j + 4 * (r % B) + k,
+    /// Tracks the row has room for: a cubic row's blocks of eight, a linear row's pairs
+    /// (the lanes past the last track are padding).
+    pub(crate) fn padded_rotations(self) -> usize {
+        match self.rows {
+            RotationRows::Cubic => self.rotations.next_multiple_of(ROTATION_BLOCK),
+            RotationRows::Linear => self.rotations.next_multiple_of(2),
+        }
+    }
+
+    /// Where a linear row holds rotation track `r`'s chord squared `|p1 - p0|^2`.
+    #[inline(always)]
+    pub(crate) fn chord_slot(self, r: usize) -> usize {
+        const B: usize = ROTATION_BLOCK;
+        4 * self.scalars + 2 * linear_part_len(self.rotations) + B * (r / B) + rotation_lanes::lane_of(r % B)
     }
 }
 
-/// Where in a linear row rotation track `r`'s chord squared `|p1 - p0|^2` is, after
-/// `scalars` channels.
+/// Numbers a linear row takes for one stored number of `rotations` tracks: four each, for
+/// a whole number of pairs (a vector of eight).
 #[inline(always)]
-pub(crate) fn chord_slot(scalars: usize, r: usize) -> usize {
-    const B: usize = ROTATION_BLOCK;
-    4 * scalars + RotationRows::Linear.block_len() * (r / B) + 8 * B + rotation_lanes::lane_of(r % B)
+pub(crate) const fn linear_part_len(rotations: usize) -> usize {
+    8 * rotations.div_ceil(2)
 }
 
-/// Numbers in a row for `scalars` channels and `rotations` tracks (blocks padded to eight).
+/// Numbers the rotation tracks take in a row.
+#[inline(always)]
+pub(crate) const fn rotation_part_len(rotations: usize, rows: RotationRows) -> usize {
+    match rows {
+        RotationRows::Cubic => rows.block_len() * rotations.div_ceil(ROTATION_BLOCK),
+        RotationRows::Linear => 2 * linear_part_len(rotations) + ROTATION_BLOCK * rotations.div_ceil(ROTATION_BLOCK),
+    }
+}
+
+/// Numbers in a row for `scalars` channels and `rotations` tracks.
 pub(crate) fn row_len(scalars: usize, rotations: usize, rows: RotationRows) -> usize {
-    4 * scalars + rows.block_len() * rotations.div_ceil(ROTATION_BLOCK)
+    RowLayout {
+        scalars,
+        rotations,
+        rows,
+    }
+    .len()
 }
 
 /// Whether [`blend_group`] asks for the next instance's row while one blends: for a table
@@ -214,7 +258,7 @@ fn blend_pose(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose:
     rotation_blocks_with(&row[4 * scalars..], w, rows, rotations, vector);
 }
 
-/// The rotation tracks' blocks of a row (after the scalar channels) into `out`.
+/// The rotation tracks' part of a row (after the scalar channels) into `out`.
 #[inline(always)]
 pub(crate) fn rotation_blocks(blocks: &[f32], w: Weights, rows: RotationRows, out: &mut [f32]) {
     rotation_blocks_with(blocks, w, rows, out, rotation_lanes::vector_lanes())
@@ -229,20 +273,16 @@ fn rotation_blocks_with(blocks: &[f32], w: Weights, rows: RotationRows, out: &mu
     }
     // Plain loops, not closures: a closure is not compiled for the caller's CPU features,
     // and the kernels would no longer be inlined into it.
-    let blocks = blocks
-        .chunks_exact(rows.block_len())
-        .zip(out.chunks_mut(4 * ROTATION_BLOCK));
     match rows {
         RotationRows::Cubic => {
+            let blocks = blocks
+                .chunks_exact(rows.block_len())
+                .zip(out.chunks_mut(4 * ROTATION_BLOCK));
             for (block, out) in blocks {
                 rotation_lanes::hermite_block(block, w, out, vector);
             }
         }
-        RotationRows::Linear => {
-            for (block, out) in blocks {
-                rotation_lanes::lerp_block(block, w[3], out, vector);
-            }
-        }
+        RotationRows::Linear => rotation_lanes::lerp_tracks(blocks, w[3], out, vector),
     }
 }
 
