@@ -376,7 +376,7 @@ mod avx2 {
     pub(super) unsafe fn lerp_tracks(part: &[f32], u: f32, terms: [f32; 2], out: &mut [f32]) {
         let tracks = out.len() / 4;
         let half = linear_part_len(tracks);
-        debug_assert!(out.len() % 4 == 0 && part.len() == 2 * half + BLOCK * tracks.div_ceil(BLOCK));
+        debug_assert!(out.len().is_multiple_of(4) && part.len() == 2 * half + BLOCK * tracks.div_ceil(BLOCK));
         let (at, to) = (part.as_ptr(), out.as_mut_ptr());
         let (square, linear, one) = (_mm256_set1_ps(terms[1]), _mm256_set1_ps(terms[0]), _mm256_set1_ps(1.0));
         let u = _mm256_set1_ps(u);
