@@ -189,16 +189,6 @@ pub(crate) fn row_len(scalars: usize, rotations: usize, rows: RotationRows) -> u
     .len()
 }
 
-/// Whether [`blend_group`] asks for the next instance's row while one blends: for a table
-/// past what the first cache levels hold (a row is a few short runs of lines at a segment
-/// of its own, too short for the hardware's stream prefetch). A smaller table is in cache
-/// anyway, and prefetches would only cost (measured: 1.2x the batch blend of a 27 KB table).
-#[inline(always)]
-fn prefetches_rows(table: &[f32]) -> bool {
-    const PREFETCHED_TABLE_BYTES: usize = 128 * 1024;
-    std::mem::size_of_val(table) > PREFETCHED_TABLE_BYTES
-}
-
 /// [`blend`] for a group of instances, one pose after another in `poses` (instances
 /// without a segment are skipped): one run-time CPU dispatch for the group, and the blend
 /// inlined into the loop.
@@ -215,18 +205,11 @@ pub(crate) fn blend_group(
     // Whether the rotation kernels run here is known when this copy is compiled: one path
     // in it, no question asked per pose.
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    let ahead = prefetches_rows(table);
     let n = poses.len() / found.len().max(1);
-    for (j, ((segment, &w), pose)) in found
-        .iter()
-        .zip(weights)
-        .zip(poses.chunks_exact_mut(n.max(1)))
-        .enumerate()
-    {
-        // The next instance's row while this one blends.
-        if let (true, Some(&Some(next))) = (ahead, found.get(j + 1)) {
-            crate::prefetch::lines(&table[next * row..(next + 1) * row]);
-        }
+    // No prefetch of the next instance's row: a row is one run of lines, which the
+    // hardware's stream prefetch follows (measured: asking for the row's lines, or its
+    // first eight, cost 1.03-1.1x the batch of the 50-track clip, whose table is 438 KB).
+    for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
         if let Some(k) = *segment {
             blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose, vector);
         }
