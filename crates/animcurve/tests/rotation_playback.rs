@@ -285,7 +285,11 @@ fn the_rows_follow_the_keys() {
         let tilt = DQuat::from_rotation_z(0.1 * r as f64);
         RotationChannel::new(
             vec![0.0, 1.0, 2.0],
-            vec![tilt, tilt * DQuat::from_rotation_y(1.5), tilt * DQuat::from_rotation_x(-1.5)],
+            vec![
+                tilt,
+                tilt * DQuat::from_rotation_y(1.5),
+                tilt * DQuat::from_rotation_x(-1.5),
+            ],
         )
         .unwrap()
     };
@@ -306,7 +310,10 @@ fn the_rows_follow_the_keys() {
         compiled.bytes()
     );
     let alone = compiled_alone(&turn(0), (0.0, 2.0));
-    assert_eq!((alone.rotation_rows(), alone.exact_rotations()), (RotationRows::Linear, 0));
+    assert_eq!(
+        (alone.rotation_rows(), alone.exact_rotations()),
+        (RotationRows::Linear, 0)
+    );
 }
 
 /// `track` alone in a clip over `range`, compiled, and checked within the bound there.
