@@ -499,6 +499,22 @@ impl crate::runtime::Playback for CompiledClip {
 
     fn pose_at(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> Result<(), PlaybackError> {
         PlaybackError::check("the pose", self.columns(), pose.len())?;
+        // The common case first: inside the range, every column from the table. What
+        // `sample_into` does then, without its tests for copies and exact columns.
+        if self.inside(t) && !self.has_exact() {
+            if let Some(k) = self.segment(instance, t) {
+                let w = hermite_weights((t - self.knots[k]) * self.inv_len[k]);
+                let row = self.row_len();
+                blend(
+                    &self.table[k * row..(k + 1) * row],
+                    w,
+                    self.len(),
+                    self.rotation_rows,
+                    pose,
+                );
+                return Ok(());
+            }
+        }
         self.sample_into(instance, t, pose);
         Ok(())
     }

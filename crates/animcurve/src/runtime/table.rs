@@ -229,7 +229,8 @@ pub(crate) fn group_weights(us: &[f64; 32], out: &mut [Weights; 32]) {
 /// multiply-adds, so both give the bits [`hermite_value`] gives).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 pub(crate) fn blend(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
-    blend_pose(row, w, scalars, rows, pose, rotation_lanes::vector_lanes())
+    let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
+    blend_pose(row, w, scalars, rows, pose, vector)
 }
 
 /// The body of [`blend`], inlined into each CPU-specific copy of its callers; `vector`
