@@ -261,12 +261,15 @@ impl CompiledClip {
             if times.is_empty() {
                 continue;
             }
-            // A length the runtime's Newton steps normalize, anywhere in the segment (a
-            // bound over all of it: once per segment, not per check point).
+            // A length the runtime normalizes, anywhere in the segment (a bound over all of
+            // it: once per segment, not per check point), and for a linear row a turn its
+            // chord can follow.
             for r in 0..self.rotations.len() {
                 if !self.exact_rotations.contains(&r)
                     && !failed_rotations.contains(&r)
-                    && !near_unit(row, self.layout(), r)
+                    && (!near_unit(row, self.layout(), r)
+                        || (self.rotation_rows == RotationRows::Linear
+                            && !rotation_rows::turns_slowly(&self.rotations[r], a, b)))
                 {
                     failed_rotations.push(r);
                 }

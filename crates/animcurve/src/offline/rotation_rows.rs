@@ -77,27 +77,23 @@ fn length_squared(q: [f64; 4]) -> f64 {
     q.iter().map(|c| c * c).sum()
 }
 
-/// Of `d` and its neighbours one `f32` step up or down in each component, the one that
-/// makes `base + d` nearest unit (`d` itself on a tie). `base + d` is exact in `f64`.
+/// `d` moved by single `f32` steps, component by component, while a step brings `base + d`
+/// nearer unit: a greedy search of two passes, 16 lengths (trying all 81 neighbours
+/// doubled the time a 50-track clip takes to compile). `base + d` is exact in `f64`.
 fn nearest_unit(base: [f32; 4], d: [f32; 4]) -> [f32; 4] {
-    let step = |x: f32, s: i32| match s {
-        1 => x.next_up(),
-        -1 => x.next_down(),
-        _ => x,
-    };
     let miss =
         |c: [f32; 4]| (length_squared(std::array::from_fn(|k| f64::from(base[k]) + f64::from(c[k]))) - 1.0).abs();
     let mut best = (miss(d), d);
-    for code in 0..81 {
-        let mut shift = code;
-        let candidate: [f32; 4] = std::array::from_fn(|k| {
-            let s = shift % 3 - 1;
-            shift /= 3;
-            step(d[k], s)
-        });
-        let m = miss(candidate);
-        if m < best.0 {
-            best = (m, candidate);
+    for _ in 0..2 {
+        for k in 0..4 {
+            for step in [f32::next_up, f32::next_down] {
+                let mut candidate = best.1;
+                candidate[k] = step(candidate[k]);
+                let m = miss(candidate);
+                if m < best.0 {
+                    best = (m, candidate);
+                }
+            }
         }
     }
     best.1
@@ -114,8 +110,8 @@ pub(crate) fn pad(row: &mut [f32], layout: RowLayout, r: usize) {
     store_rotation(row, layout, r, &[[1.0, 0.0, 0.0, 0.0], [0.0; 4], [0.0; 4], [0.0; 4]]);
 }
 
-/// Rotation track `r`'s rotation from its stored `f32` numbers in `row` at weights `w`: the components as the runtime computes them, normalized in
-/// `f64`.
+/// Rotation track `r`'s rotation from its stored `f32` numbers in `row` at weights `w`:
+/// the components as the runtime computes them, normalized in `f64`.
 pub(crate) fn tabulated_rotation(row: &[f32], layout: RowLayout, r: usize, w: Weights) -> DQuat {
     let at = |j: usize, k: usize| row[layout.slot(r, j, k)];
     let c = |k: usize| match layout.rows {
@@ -171,9 +167,31 @@ pub(crate) fn near_unit(row: &[f32], layout: RowLayout, r: usize) -> bool {
     })
 }
 
+/// How far a track may turn over a linear row's segment, at the fastest of its speeds at
+/// the ends and the check points (radians). Far more than the bound lets a chord hold
+/// (about 0.1 rad): it only catches what the check points cannot see.
+const LINEAR_TURN: f64 = 1.0;
+
+/// Whether `track` turns by less than [`LINEAR_TURN`] over `(a, b)`, at its speeds at the
+/// ends and the check points. A linear row holds only the chord of its ends, and a track
+/// that spins a whole turn between check points (a fast extrapolation, found by the
+/// property test: 24 rad/s, 2 pi every eighth of the segment) matches it at every one of
+/// them; its speed does not alias.
+pub(crate) fn turns_slowly(track: &RotationChannel, a: f64, b: f64) -> bool {
+    let speed = |t: f64, query: Query| track.sample(t, query).1.length();
+    let fastest = CHECK_AT
+        .iter()
+        .map(|u| speed(a + (b - a) * u, Query::Derivative))
+        .chain([speed(a, Query::Derivative), speed(b, Query::DerivativeLeft)])
+        .fold(0.0, f64::max);
+    // NaN fails too.
+    fastest * (b - a) <= LINEAR_TURN
+}
+
 /// Whether `track` tabulated on `(a, b)` holds half the bound at the check points (the
 /// error between them can be larger than at them, so the refinement aims below the
-/// bound the final check holds the table to) and a length the runtime normalizes.
+/// bound the final check holds the table to), a length the runtime normalizes, and, for
+/// a linear row, a turn its chord can follow ([`turns_slowly`]).
 fn span_holds(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bool {
     let layout = RowLayout {
         scalars: 0,
@@ -183,6 +201,7 @@ fn span_holds(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bo
     let mut row = vec![0f32; layout.len()];
     tabulate(&mut row, layout, 0, track, (a, b));
     near_unit(&row, layout, 0)
+        && (rows == RotationRows::Cubic || turns_slowly(track, a, b))
         && CHECK_AT.iter().all(|u| {
             let t = a + (b - a) * u;
             let got = tabulated_rotation(&row, layout, 0, hermite_weights(*u));
@@ -253,5 +272,83 @@ pub(crate) fn choose(
         (RotationRows::Linear, linear)
     } else {
         (RotationRows::Cubic, cubic)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Deterministic unit quaternions, `w x y z`.
+    fn quaternions(count: usize) -> Vec<[f64; 4]> {
+        let mut x = 7u64;
+        let mut next = move || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        (0..count)
+            .map(|_| {
+                let q = [next(), next(), next(), next()];
+                let n = length_squared(q).sqrt();
+                q.map(|c| c / n)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn ends_round_to_the_nearest_unit_neighbour() {
+        let mut plain_worst: f64 = 0.0;
+        for q in quaternions(2000) {
+            let rounded = q.map(|c| c as f32);
+            let near = nearest_unit([0.0; 4], rounded);
+            let (plain, nearer) = (
+                (length_squared(widen(rounded)) - 1.0).abs(),
+                (length_squared(widen(near)) - 1.0).abs(),
+            );
+            plain_worst = plain_worst.max(plain);
+            assert!(
+                nearer <= plain && nearer <= rotation_lanes::END_UNIT,
+                "{q:?}: {nearer} vs {plain}"
+            );
+            // At most two steps a component (one a pass): the rotation is the same to 1e-7.
+            for (a, b) in near.iter().zip(rounded) {
+                assert!(
+                    (a - b).abs() <= 2.0 * f32::EPSILON * b.abs().max(f32::MIN_POSITIVE),
+                    "{a} vs {b}"
+                );
+            }
+        }
+        // Plain rounding is within the bound too (so the check never fails a real track),
+        // and the search does better than it.
+        assert!(plain_worst <= rotation_lanes::END_UNIT, "{plain_worst}");
+    }
+
+    #[test]
+    fn a_linear_row_is_normalized_only_when_its_ends_and_chord_hold() {
+        let layout = RowLayout {
+            scalars: 1,
+            rotations: 3,
+            rows: RotationRows::Linear,
+        };
+        let turn = |angle: f64| {
+            RotationChannel::new(vec![0.0, 1.0], vec![DQuat::IDENTITY, DQuat::from_rotation_y(angle)]).unwrap()
+        };
+        let mut row = vec![0f32; layout.len()];
+        tabulate(&mut row, layout, 2, &turn(0.1), (0.0, 1.0));
+        assert!(near_unit(&row, layout, 2));
+        // A stale chord, an end off unit, a chord too long for the series: each refused.
+        let mut stale = row.clone();
+        stale[layout.chord_slot(2)] *= 1.01;
+        assert!(!near_unit(&stale, layout, 2));
+        let mut off = row.clone();
+        off[layout.slot(2, 0, 0)] *= 1.0 + 1e-6;
+        assert!(!near_unit(&off, layout, 2));
+        let mut long = vec![0f32; layout.len()];
+        tabulate(&mut long, layout, 2, &turn(0.6), (0.0, 1.0));
+        assert!(
+            !near_unit(&long, layout, 2),
+            "chord squared {}",
+            long[layout.chord_slot(2)]
+        );
     }
 }
