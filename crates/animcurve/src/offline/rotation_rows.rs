@@ -168,22 +168,20 @@ pub(crate) fn near_unit(row: &[f32], layout: RowLayout, r: usize) -> bool {
 }
 
 /// How far a track may turn over a linear row's segment, at the fastest of its speeds at
-/// the ends and the check points (radians). Far more than the bound lets a chord hold
+/// the ends and the middle (radians). Far more than the bound lets a chord hold
 /// (about 0.1 rad): it only catches what the check points cannot see.
 const LINEAR_TURN: f64 = 1.0;
 
 /// Whether `track` turns by less than [`LINEAR_TURN`] over `(a, b)`, at its speeds at the
-/// ends and the check points. A linear row holds only the chord of its ends, and a track
+/// ends and the middle. A linear row holds only the chord of its ends, and a track
 /// that spins a whole turn between check points (a fast extrapolation, found by the
 /// property test: 24 rad/s, 2 pi every eighth of the segment) matches it at every one of
 /// them; its speed does not alias.
 pub(crate) fn turns_slowly(track: &RotationChannel, a: f64, b: f64) -> bool {
     let speed = |t: f64, query: Query| track.sample(t, query).1.length();
-    let fastest = CHECK_AT
-        .iter()
-        .map(|u| speed(a + (b - a) * u, Query::Derivative))
-        .chain([speed(a, Query::Derivative), speed(b, Query::DerivativeLeft)])
-        .fold(0.0, f64::max);
+    let fastest = speed(a, Query::Derivative)
+        .max(speed(0.5 * (a + b), Query::Derivative))
+        .max(speed(b, Query::DerivativeLeft));
     // NaN fails too.
     fastest * (b - a) <= LINEAR_TURN
 }
@@ -201,13 +199,13 @@ fn span_holds(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bo
     let mut row = vec![0f32; layout.len()];
     tabulate(&mut row, layout, 0, track, (a, b));
     near_unit(&row, layout, 0)
-        && (rows == RotationRows::Cubic || turns_slowly(track, a, b))
         && CHECK_AT.iter().all(|u| {
             let t = a + (b - a) * u;
             let got = tabulated_rotation(&row, layout, 0, hermite_weights(*u));
             // NaN (a rotation the table cannot hold) fails too.
             !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
         })
+        && (rows == RotationRows::Cubic || turns_slowly(track, a, b))
 }
 
 /// `knots` with a segment halved, again and again (up to [`MAX_DEPTH`] times), wherever a
