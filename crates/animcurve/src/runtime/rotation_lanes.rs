@@ -1,6 +1,7 @@
-//! Rotation tracks eight at a time, one vector lane per track: the compiled form's blend
-//! of a block of tabulated components, the baked form's normalization after its lerp, and
-//! the one normalization both use. Each has an AVX2 kernel and a scalar twin that does the
+//! Rotation tracks in vectors: the compiled form's cubic rows eight tracks at a time (one
+//! vector lane per track, then interleaved into `w x y z`), its linear rows two tracks a
+//! vector in the pose's own order (their scales eight at a time), and the baked form's
+//! normalization after its lerp. Each has an AVX2 kernel and a scalar twin that does the
 //! same `f32` operations in the same order, so both give the same bits (tested); the twin
 //! runs where AVX2 and FMA are absent.
 //!

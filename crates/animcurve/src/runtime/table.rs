@@ -95,8 +95,9 @@ pub enum RotationRows {
     Cubic,
     /// Per component the rotation at the segment's start and the change to its end (two
     /// numbers), lerped and normalized, on knots refined until that holds the bound:
-    /// reads 36 bytes a track (with the chord squared that normalizes it). Chosen when that refinement holds every track with at most
-    /// twice the cubic table's bytes (dense keys, as captures have, need no extra knots).
+    /// reads 36 bytes a track (with the chord squared that normalizes it). Chosen when
+    /// that refinement holds every track with at most twice the cubic table's bytes
+    /// (dense keys, as captures have, need no extra knots).
     Linear,
 }
 
@@ -208,7 +209,7 @@ pub(crate) fn blend_group(
     let n = poses.len() / found.len().max(1);
     // No prefetch of the next instance's row: a row is one run of lines, which the
     // hardware's stream prefetch follows (measured: asking for the row's lines, or its
-    // first eight, cost 1.03-1.1x the batch of the 50-track clip, whose table is 438 KB).
+    // first eight, cost 1.03-1.1x the batch of the 50-track clip, whose table is 445 KB).
     for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
         if let Some(k) = *segment {
             blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose, vector);
