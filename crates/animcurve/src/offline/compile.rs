@@ -247,12 +247,11 @@ impl CompiledClip {
     /// `f32`) is evaluated exactly from then on.
     fn check(&mut self) {
         let n = self.channels.len();
-        let row_len = self.row_len();
         let mut failed: Vec<usize> = Vec::new();
         let mut failed_rotations: Vec<usize> = Vec::new();
         for k in 0..self.inv_len.len() {
             let (a, b) = (self.knots[k], self.knots[k + 1]);
-            let row = &self.table[k * row_len..(k + 1) * row_len];
+            let row = self.row(k);
             let times: Vec<f64> = CHECK_AT
                 .iter()
                 .map(|u| a + (b - a) * u)
@@ -268,8 +267,7 @@ impl CompiledClip {
                 if !self.exact_rotations.contains(&r)
                     && !failed_rotations.contains(&r)
                     && (!near_unit(row, self.layout(), r)
-                        || (self.rotation_rows == RotationRows::Linear
-                            && !rotation_rows::turns_slowly(&self.rotations[r], a, b)))
+                        || !rotation_rows::follows_turn(&self.rotations[r], a, b, self.rotation_rows))
                 {
                     failed_rotations.push(r);
                 }

@@ -58,13 +58,19 @@ fn store_rotation(row: &mut [f32], layout: RowLayout, r: usize, h: &[[f64; 4]; 4
         let zero = [0f32; 4];
         stored[0] = nearest_unit(zero, stored[0]);
         stored[1] = nearest_unit(stored[0], stored[1]);
-        row[layout.chord_slot(r)] = length_squared(widen(stored[1])) as f32;
+        row[layout.chord_slot(r)] = chord(widen(stored[1]));
     }
     for (j, part) in stored.iter().enumerate().take(rows.numbers()) {
         for (k, v) in part.iter().enumerate() {
             row[layout.slot(r, j, k)] = *v;
         }
     }
+}
+
+/// What a linear row stores for a track whose change to its segment's end is `d`: `|d|^2`
+/// rounded to `f32`.
+fn chord(d: [f64; 4]) -> f32 {
+    length_squared(d) as f32
 }
 
 /// `f32` numbers as `f64`.
@@ -140,13 +146,11 @@ pub(crate) fn near_unit(row: &[f32], layout: RowLayout, r: usize) -> bool {
     let (p0, dp) = (at(0), at(1));
     let p1: [f64; 4] = std::array::from_fn(|k| p0[k] + dp[k]);
     if layout.rows == RotationRows::Linear {
-        let chord = row[layout.chord_slot(r)];
+        let stored = row[layout.chord_slot(r)];
         let ends = [p0, p1]
             .iter()
             .all(|q| (length_squared(*q) - 1.0).abs() <= rotation_lanes::END_UNIT);
-        return ends
-            && chord == length_squared(dp) as f32
-            && f64::from(chord) / 4.0 <= f64::from(rotation_lanes::CHORD_UNIT);
+        return ends && stored == chord(dp) && f64::from(stored) / 4.0 <= f64::from(rotation_lanes::CHORD_UNIT);
     }
     let (m0, m1) = (at(2), at(3));
     let control = [
@@ -172,12 +176,16 @@ pub(crate) fn near_unit(row: &[f32], layout: RowLayout, r: usize) -> bool {
 /// (about 0.1 rad): it only catches what the check points cannot see.
 const LINEAR_TURN: f64 = 1.0;
 
-/// Whether `track` turns by less than [`LINEAR_TURN`] over `(a, b)`, at its speeds at the
-/// ends and the middle. A linear row holds only the chord of its ends, and a track
-/// that spins a whole turn between check points (a fast extrapolation, found by the
-/// property test: 24 rad/s, 2 pi every eighth of the segment) matches it at every one of
-/// them; its speed does not alias.
-pub(crate) fn turns_slowly(track: &RotationChannel, a: f64, b: f64) -> bool {
+/// Whether rows of kind `rows` can follow `track`'s turn over `(a, b)`: always for cubic
+/// rows (they hold the ends' velocities); for linear rows a turn within [`LINEAR_TURN`]
+/// at the track's speeds at the ends and the middle. A linear row holds only the chord of
+/// its ends, and a track that spins a whole turn between check points (a fast
+/// extrapolation, found by the property test: 24 rad/s, 2 pi every eighth of the
+/// segment) matches it at every one of them; its speed does not alias.
+pub(crate) fn follows_turn(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bool {
+    if rows == RotationRows::Cubic {
+        return true;
+    }
     let speed = |t: f64, query: Query| track.sample(t, query).1.length();
     let fastest = speed(a, Query::Derivative)
         .max(speed(0.5 * (a + b), Query::Derivative))
@@ -189,7 +197,7 @@ pub(crate) fn turns_slowly(track: &RotationChannel, a: f64, b: f64) -> bool {
 /// Whether `track` tabulated on `(a, b)` holds half the bound at the check points (the
 /// error between them can be larger than at them, so the refinement aims below the
 /// bound the final check holds the table to), a length the runtime normalizes, and, for
-/// a linear row, a turn its chord can follow ([`turns_slowly`]).
+/// a linear row, a turn its chord can follow ([`follows_turn`]).
 fn span_holds(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bool {
     let layout = RowLayout {
         scalars: 0,
@@ -205,7 +213,7 @@ fn span_holds(track: &RotationChannel, a: f64, b: f64, rows: RotationRows) -> bo
             // NaN (a rotation the table cannot hold) fails too.
             !(t > a && t < b) || angle_between(got, track.evaluate(t)) <= 0.5 * ROTATION_BOUND
         })
-        && (rows == RotationRows::Cubic || turns_slowly(track, a, b))
+        && follows_turn(track, a, b, rows)
 }
 
 /// `knots` with a segment halved, again and again (up to [`MAX_DEPTH`] times), wherever a

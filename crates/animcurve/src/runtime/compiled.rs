@@ -168,6 +168,19 @@ impl CompiledClip {
         self.layout().len()
     }
 
+    /// Segment `k`'s row of the table.
+    #[inline(always)]
+    pub(crate) fn row(&self, k: usize) -> &[f32] {
+        let len = self.row_len();
+        &self.table[k * len..(k + 1) * len]
+    }
+
+    /// The Hermite weights of time `local` in segment `k`.
+    #[inline(always)]
+    pub(crate) fn weights_in(&self, k: usize, local: f64) -> Weights {
+        hermite_weights((local - self.knots[k]) * self.inv_len[k])
+    }
+
     /// The clip's play range.
     pub fn range(&self) -> (f64, f64) {
         self.range
@@ -344,10 +357,23 @@ impl CompiledClip {
             self.finish(None, [0.0; 4], t, Place::Inside, pose);
             return;
         }
+        // The common case first: inside the range, every column from the table. The blend
+        // alone, without the tests for copies and exact columns that `locate` and `finish`
+        // make (measured: 0.96x one pose a call).
+        if self.inside(t) && !self.has_exact() {
+            if let Some(k) = self.segment(ctx, t) {
+                blend(
+                    self.row(k),
+                    self.weights_in(k, t),
+                    self.len(),
+                    self.rotation_rows,
+                    &mut pose[..n],
+                );
+                return;
+            }
+        }
         let (found, place) = self.locate(ctx, t);
-        let w = found.map_or([0.0; 4], |(k, local)| {
-            hermite_weights((local - self.knots[k]) * self.inv_len[k])
-        });
+        let w = found.map_or([0.0; 4], |(k, local)| self.weights_in(k, local));
         self.finish(found.map(|(k, _)| k), w, t, place, &mut pose[..n]);
     }
 
@@ -429,15 +455,8 @@ impl CompiledClip {
     /// A pose from its segment and weights (or the exact path without a segment).
     #[inline]
     fn finish(&self, segment: Option<usize>, w: Weights, t: f64, place: Place, pose: &mut [f32]) {
-        let row = self.row_len();
         if let Some(k) = segment {
-            blend(
-                &self.table[k * row..(k + 1) * row],
-                w,
-                self.len(),
-                self.rotation_rows,
-                pose,
-            );
+            blend(self.row(k), w, self.len(), self.rotation_rows, pose);
         }
         self.finish_exact(segment, t, place, pose);
     }
@@ -499,22 +518,6 @@ impl crate::runtime::Playback for CompiledClip {
 
     fn pose_at(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> Result<(), PlaybackError> {
         PlaybackError::check("the pose", self.columns(), pose.len())?;
-        // The common case first: inside the range, every column from the table. What
-        // `sample_into` does then, without its tests for copies and exact columns.
-        if self.inside(t) && !self.has_exact() {
-            if let Some(k) = self.segment(instance, t) {
-                let w = hermite_weights((t - self.knots[k]) * self.inv_len[k]);
-                let row = self.row_len();
-                blend(
-                    &self.table[k * row..(k + 1) * row],
-                    w,
-                    self.len(),
-                    self.rotation_rows,
-                    pose,
-                );
-                return Ok(());
-            }
-        }
         self.sample_into(instance, t, pose);
         Ok(())
     }

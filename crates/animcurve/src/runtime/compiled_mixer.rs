@@ -25,9 +25,7 @@ use std::sync::Arc;
 use glam::Quat;
 
 use crate::clip::mixer::{finite, unit_weight, Blend, MixerError};
-use crate::runtime::compiled::{
-    hermite_value, hermite_weights, rotation_blocks, CompiledClip, CompiledInstance, Weights,
-};
+use crate::runtime::compiled::{hermite_value, rotation_blocks, CompiledClip, CompiledInstance, Weights};
 use crate::runtime::{Playback, PlaybackError};
 
 /// One layer: its clip, how it blends, its weight, mask and reference pose.
@@ -323,9 +321,7 @@ impl CompiledClip {
         if self.folds.exact_at(place) {
             return None;
         }
-        let w = hermite_weights((local - self.knots[k]) * self.inv_len[k]);
-        let row_len = self.row_len();
-        Some((&self.table[k * row_len..(k + 1) * row_len], w))
+        Some((self.row(k), self.weights_in(k, local)))
     }
 }
 

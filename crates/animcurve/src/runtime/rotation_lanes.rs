@@ -37,7 +37,7 @@
 //! x86-64 without AVX2, WebAssembly): correct, and slower there.
 
 use crate::runtime::compiled::Weights;
-use crate::runtime::table::linear_part_len;
+use crate::runtime::table::{linear_part_len, rotation_part_len, RotationRows, RowLayout};
 
 /// Tracks per block.
 pub(crate) const BLOCK: usize = 8;
@@ -157,9 +157,15 @@ pub(crate) fn hermite_block(block: &[f32], w: Weights, out: &mut [f32], vector: 
         return;
     }
     let _ = vector;
-    twin_block(block, out, table_unit_scale, |at| {
-        component(at(0), at(1), at(2), at(3), w)
-    });
+    // The twin: each track's components from its lanes, scaled as the kernel does.
+    for (i, to) in out.chunks_exact_mut(4).enumerate().take(BLOCK) {
+        let at = |j: usize, k: usize| block[4 * BLOCK * j + BLOCK * k + lane_of(i)];
+        let quat: [f32; 4] = std::array::from_fn(|k| component(at(0, k), at(1, k), at(2, k), at(3, k), w));
+        let s = table_unit_scale(length_squared(quat));
+        for (x, c) in to.iter_mut().zip(quat) {
+            *x = c * s;
+        }
+    }
 }
 
 /// Lerp the rotation part of a linear row (every track's `p0`, then every track's change
@@ -169,8 +175,12 @@ pub(crate) fn hermite_block(block: &[f32], w: Weights, out: &mut [f32], vector: 
 #[inline(always)]
 pub(crate) fn lerp_tracks(part: &[f32], u: f32, out: &mut [f32], vector: bool) {
     let tracks = out.len() / 4;
-    let half = linear_part_len(tracks);
-    let part = &part[..2 * half + BLOCK * tracks.div_ceil(BLOCK)];
+    let layout = RowLayout {
+        scalars: 0,
+        rotations: tracks,
+        rows: RotationRows::Linear,
+    };
+    let part = &part[..layout.len()];
     let terms = chord_terms(u);
     #[cfg(target_arch = "x86_64")]
     if vector {
@@ -181,27 +191,9 @@ pub(crate) fn lerp_tracks(part: &[f32], u: f32, out: &mut [f32], vector: bool) {
     }
     let _ = vector;
     for (i, to) in out.chunks_exact_mut(4).enumerate() {
-        let scale = chord_scale(part[2 * half + BLOCK * (i / BLOCK) + lane_of(i % BLOCK)], terms);
+        let scale = chord_scale(part[layout.chord_slot(i)], terms);
         for (k, x) in to.iter_mut().enumerate() {
-            *x = linear_component(part[4 * i + k], part[half + 4 * i + k], u) * scale;
-        }
-    }
-}
-
-/// The scalar twin of the cubic kernel: each track's four components from `value` (given
-/// the block's number `j` of the component), scaled by `scale` of its length squared.
-#[inline(always)]
-fn twin_block(
-    block: &[f32],
-    out: &mut [f32],
-    scale: impl Fn(f32) -> f32,
-    value: impl Fn(&dyn Fn(usize) -> f32) -> f32,
-) {
-    for (i, to) in out.chunks_exact_mut(4).enumerate().take(BLOCK) {
-        let quat: [f32; 4] = std::array::from_fn(|k| value(&|j| block[4 * BLOCK * j + BLOCK * k + lane_of(i)]));
-        let s = scale(length_squared(quat));
-        for (x, c) in to.iter_mut().zip(quat) {
-            *x = c * s;
+            *x = linear_component(part[layout.slot(i, 0, k)], part[layout.slot(i, 1, k)], u) * scale;
         }
     }
 }
@@ -244,7 +236,7 @@ fn write_normalized(q: &[[f32; 4]; BLOCK], count: usize, out: &mut [f32]) {
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{linear_part_len, Weights, BLOCK, NEAR_UNIT};
+    use super::{linear_part_len, rotation_part_len, RotationRows, Weights, BLOCK, NEAR_UNIT};
     use std::arch::x86_64::*;
 
     /// `w w + x x + y y + z z` of eight lanes, as `super::length_squared`.
@@ -377,7 +369,7 @@ mod avx2 {
     pub(super) unsafe fn lerp_tracks(part: &[f32], u: f32, terms: [f32; 2], out: &mut [f32]) {
         let tracks = out.len() / 4;
         let half = linear_part_len(tracks);
-        debug_assert!(out.len().is_multiple_of(4) && part.len() == 2 * half + BLOCK * tracks.div_ceil(BLOCK));
+        debug_assert!(out.len().is_multiple_of(4) && part.len() == rotation_part_len(tracks, RotationRows::Linear));
         let (at, to) = (part.as_ptr(), out.as_mut_ptr());
         let (square, linear, one) = (_mm256_set1_ps(terms[1]), _mm256_set1_ps(terms[0]), _mm256_set1_ps(1.0));
         let u = _mm256_set1_ps(u);
@@ -531,7 +523,7 @@ mod tests {
             // odd last track), near unit or not: the same bits, nothing written past them.
             for tracks in [1, 2, 3, 7, 8, 9, 16, 21] {
                 let half = linear_part_len(tracks);
-                let mut part = numbers(seed + 500, 2 * half + BLOCK * tracks.div_ceil(BLOCK));
+                let mut part = numbers(seed + 500, rotation_part_len(tracks, RotationRows::Linear));
                 if seed % 2 == 0 {
                     for (i, x) in part[..half].iter_mut().enumerate() {
                         *x = if i % 4 == 0 { 1.0 } else { 0.01 * *x };
