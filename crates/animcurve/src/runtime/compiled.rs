@@ -357,21 +357,6 @@ impl CompiledClip {
             self.finish(None, [0.0; 4], t, Place::Inside, pose);
             return;
         }
-        // The common case first: inside the range, every column from the table. The blend
-        // alone, without the tests for copies and exact columns that `locate` and `finish`
-        // make (measured: 0.96x one pose a call).
-        if self.inside(t) && !self.has_exact() {
-            if let Some(k) = self.segment(ctx, t) {
-                blend(
-                    self.row(k),
-                    self.weights_in(k, t),
-                    self.len(),
-                    self.rotation_rows,
-                    &mut pose[..n],
-                );
-                return;
-            }
-        }
         let (found, place) = self.locate(ctx, t);
         let w = found.map_or([0.0; 4], |(k, local)| self.weights_in(k, local));
         self.finish(found.map(|(k, _)| k), w, t, place, &mut pose[..n]);
@@ -518,6 +503,16 @@ impl crate::runtime::Playback for CompiledClip {
 
     fn pose_at(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> Result<(), PlaybackError> {
         PlaybackError::check("the pose", self.columns(), pose.len())?;
+        // The common case first: inside the range, every column from the table. The blend
+        // alone, without the tests for copies and exact columns that `locate` and `finish`
+        // make (measured: 0.96x one pose a call; the same test inside `sample_into`, after
+        // its short-pose test, read 1.06-1.08x of this).
+        if self.inside(t) && !self.has_exact() {
+            if let Some(k) = self.segment(instance, t) {
+                blend(self.row(k), self.weights_in(k, t), self.len(), self.rotation_rows, pose);
+                return Ok(());
+            }
+        }
         self.sample_into(instance, t, pose);
         Ok(())
     }
