@@ -58,8 +58,33 @@ struct Step {
     guess: f64,
     /// The stepped parameter.
     u: f64,
-    /// Whether the step was small enough to trust (the part's step limit).
-    trusted: bool,
+    /// Its Newton part, `(x(guess) - target) / x'(guess)`.
+    newton: f64,
+    /// The part's limit on `|newton|` for a step to be trusted.
+    limit: f64,
+    /// `x''(guess) / 2` and `1 / x'(guess)`, for the estimate of a step past the limit.
+    half_curvature: f64,
+    rate: f64,
+}
+
+impl Step {
+    /// Whether the step was small enough to trust by its part's limit (the usual case:
+    /// one test, which also fails for a NaN step). A trusted step is finite and within
+    /// about 1e-13 of the root, which is inside the span. Past the limit the callers ask
+    /// [`estimate_trusts`] out of line, passing the fields in registers (a struct this size
+    /// would go through the stack, stored on the common path too).
+    #[inline(always)]
+    fn within_limit(&self) -> bool {
+        self.newton.abs() <= self.limit
+    }
+}
+
+/// Whether a Newton step `newton` past its part's limit is still trusted by the estimate
+/// at its start (`x''/2` and `1 / x'` there, the span's `x[2]`).
+#[cold]
+fn estimate_trusts(newton: f64, half_curvature: f64, rate: f64, x2: f64) -> bool {
+    let c2 = half_curvature * rate;
+    newton.abs() <= step_limit((2.0 * c2 * c2 - x2 * rate).abs())
 }
 
 /// The largest Newton step `n` whose Chebyshev step leaves the parameter and the value
@@ -208,28 +233,29 @@ impl BezierSpan {
         let k = (whole as usize).min(GUIDES - 1);
         let [a0, a1, a2, a3, limit] = self.guide[k].map(f64::from);
         let s = scaled - k as f64;
-        // Powers side by side (Estrin's scheme) rather than Horner's chain: the same
-        // polynomials in fewer dependent steps, the chain being what a sample waits on.
+        // Powers side by side (Estrin's scheme) rather than Horner's chain, and fused
+        // multiply-adds (see `value_inside_met`): the same polynomials in fewer dependent
+        // steps, the chain being what a sample waits on.
         let s2 = s * s;
-        let guess = (a0 + a1 * s) + s2 * (a2 + a3 * s);
+        let guess = s2.mul_add(a3.mul_add(s, a2), a1.mul_add(s, a0));
         let (g2, x) = (guess * guess, self.x);
-        let time = (x[0] * guess + x[1] * g2) + x[2] * (g2 * guess);
-        let rate = 1.0 / ((x[0] + 2.0 * x[1] * guess) + 3.0 * x[2] * g2);
-        let half_curvature = x[1] + 3.0 * x[2] * guess;
-        let miss = time - target;
+        // `x(guess) - target`, the target folded into the first product's sum.
+        let miss = x[2].mul_add(g2 * guess, x[1].mul_add(g2, x[0].mul_add(guess, -target)));
+        let rate = 1.0 / (3.0 * x[2]).mul_add(g2, (2.0 * x[1]).mul_add(guess, x[0]));
+        let half_curvature = (3.0 * x[2]).mul_add(guess, x[1]);
         let newton = miss * rate;
         // The step `n (1 + c2 n)`, `c2 = x'' / (2 x')`, as `n + (x''/2) miss^2 rate^3`: its
         // second term waits on the division for two products side by side, not for `n`
         // and three operations after it.
-        let u = (guess - newton) - ((half_curvature * (miss * miss)) * rate) * (rate * rate);
+        let second = (half_curvature * (miss * miss)) * rate;
+        let u = (-second).mul_add(rate * rate, (-miss).mul_add(rate, guess));
         Step {
             guess,
             u,
-            // Within the part's limit, or (rarely asked) the estimate at this start is.
-            trusted: newton.abs() <= limit || {
-                let c2 = half_curvature * rate;
-                newton.abs() <= step_limit((2.0 * c2 * c2 - x[2] * rate).abs())
-            },
+            newton,
+            limit,
+            half_curvature,
+            rate,
         }
     }
 
@@ -245,7 +271,7 @@ impl BezierSpan {
                 f64::NAN
             };
         }
-        self.parameter_inside::<true>(t, self.parts_per_second)
+        parameter_inside(self, t)
     }
 
     /// [`parameter`](Self::parameter) for `0 < t < duration`; `PREFETCH` asks for the
@@ -255,18 +281,44 @@ impl BezierSpan {
     fn parameter_inside<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
         let target = t * self.inv_duration;
         let step = self.step::<PREFETCH>(t, target, parts_per_second);
-        if step.trusted && (0.0..=1.0).contains(&step.u) {
+        if step.within_limit() {
             return step.u;
         }
-        self.parameter_after_untrusted(target, step.guess, step.u)
+        let Step {
+            guess,
+            u,
+            newton,
+            half_curvature,
+            rate,
+            ..
+        } = step;
+        self.parameter_past_limit(target, guess, u, newton, half_curvature, rate)
+    }
+
+    /// The parameter at `target` where the step was past its part's limit: the step
+    /// itself if the estimate at its start trusts it, else
+    /// [`parameter_after_untrusted`](Self::parameter_after_untrusted).
+    #[cold]
+    #[inline(never)]
+    fn parameter_past_limit(
+        &self,
+        target: f64,
+        guess: f64,
+        u: f64,
+        newton: f64,
+        half_curvature: f64,
+        rate: f64,
+    ) -> f64 {
+        if estimate_trusts(newton, half_curvature, rate, self.x[2]) && (0.0..=1.0).contains(&u) {
+            return u;
+        }
+        self.parameter_after_untrusted(target, guess, u)
     }
 
     /// The parameter at `target` where the step was not trusted: one Newton step more
     /// from the stepped parameter (a start far off but converging, as from a short
     /// handle's strongly curved end), else the bracketed solve (near a zero-length
     /// handle's end, where x' vanishes).
-    #[cold]
-    #[inline(never)]
     fn parameter_after_untrusted(&self, target: f64, guess: f64, u: f64) -> f64 {
         if (0.0..=1.0).contains(&u) {
             let rate = 1.0 / self.time_rate(u);
@@ -346,11 +398,47 @@ impl BezierSpan {
         if !(t > 0.0 && t < self.duration) {
             return self.value_off_inside(t);
         }
-        // y by Estrin's scheme (its powers side by side): fewer dependent steps than
-        // Horner's, after a solve that is already a long chain.
-        let (u, y) = (self.parameter_inside::<PREFETCH>(t, parts_per_second), self.y);
-        let u2 = u * u;
-        (y[0] + y[1] * u) + u2 * (y[2] + y[3] * u)
+        if PREFETCH {
+            value_inside_met(self, t, parts_per_second)
+        } else {
+            value_inside_resident(self, t)
+        }
+    }
+
+    /// The value at `0 < t < duration`: the solve, then y by Estrin's scheme (its powers
+    /// side by side: fewer dependent steps than Horner's, after a solve that is already a
+    /// long chain).
+    #[inline(always)]
+    fn value_inside<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
+        let target = t * self.inv_duration;
+        let step = self.step::<PREFETCH>(t, target, parts_per_second);
+        if step.within_limit() {
+            return self.value_at_fused(step.u);
+        }
+        // Out of line, so the common path keeps no frame for it.
+        let Step {
+            guess,
+            u,
+            newton,
+            half_curvature,
+            rate,
+            ..
+        } = step;
+        self.value_past_limit(target, guess, u, newton, half_curvature, rate)
+    }
+
+    /// [`value_inside`](Self::value_inside) where the step was past its part's limit.
+    #[cold]
+    #[inline(never)]
+    fn value_past_limit(&self, target: f64, guess: f64, u: f64, newton: f64, half_curvature: f64, rate: f64) -> f64 {
+        self.value_at_fused(self.parameter_past_limit(target, guess, u, newton, half_curvature, rate))
+    }
+
+    /// `y(u)` by Estrin's scheme in fused multiply-adds (see [`value_inside_met`]).
+    #[inline(always)]
+    fn value_at_fused(&self, u: f64) -> f64 {
+        let (u2, y) = (u * u, self.y);
+        u2.mul_add(y[3].mul_add(u, y[2]), y[1].mul_add(u, y[0]))
     }
 
     /// The value at a span-local time that is not strictly inside: an end's (the start's
@@ -385,116 +473,35 @@ impl BezierSpan {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn thirds_are_the_hermite_cubic() {
-        // Hermite p0 = 1, p1 = 3, slopes 2 and -1 over 2 s: h(u) at u = t / 2.
-        let b = BezierSpan::new(2.0, 1.0, 2.0, None, 3.0, -1.0, None);
-        for i in 0..=20 {
-            let t = i as f64 * 0.1;
-            let u = t / 2.0;
-            let (h00, h10, h01, h11) = (
-                2.0 * u.powi(3) - 3.0 * u * u + 1.0,
-                u.powi(3) - 2.0 * u * u + u,
-                -2.0 * u.powi(3) + 3.0 * u * u,
-                u.powi(3) - u * u,
-            );
-            let want = h00 * 1.0 + h10 * 2.0 * 2.0 + h01 * 3.0 - h11 * 2.0;
-            assert!((b.value(t) - want).abs() < 1e-14, "t={t}: {} vs {want}", b.value(t));
-        }
-    }
-
-    #[test]
-    fn a_long_handle_pulls_the_curve_and_keeps_its_end_slope() {
-        // A flat start with a handle 0.9 of the way: the curve stays low longer.
-        let long = BezierSpan::new(1.0, 0.0, 0.0, Some(0.9), 1.0, 0.0, None);
-        let short = BezierSpan::new(1.0, 0.0, 0.0, Some(0.1), 1.0, 0.0, None);
-        assert!(long.value(0.5) < short.value(0.5));
-        // End values and slopes are the keys'.
-        for b in [long, short] {
-            assert_eq!(b.value(0.0), 0.0);
-            assert!((b.value(1.0) - 1.0).abs() < 1e-15);
-            assert!(b.slope(0.0).abs() < 1e-12 && b.slope(1.0).abs() < 1e-9);
-        }
-        // A zero-length handle still has a slope: the other handle's direction.
-        let zero = BezierSpan::new(1.0, 0.0, 5.0, Some(0.0), 1.0, 0.0, None);
-        assert!(zero.slope(0.0).is_finite());
-    }
-
-    #[test]
-    fn regression_is_the_ellipse_and_keep_ratio_lands_on_it() {
-        // Contained, or outside the square but inside the ellipse: not regressive.
-        assert!(!is_regressive(1.0, 1.0) && !is_regressive(1.2, 0.2));
-        assert!(is_regressive(1.5, 1.0) && is_regressive(0.0, 1.2));
-        // Keep ratio: the ratio kept, the pair just inside the limit.
-        let (a, b) = keep_ratio(3.0, 1.5);
-        assert!((a / b - 2.0).abs() < 1e-4, "{a} {b}");
-        let limit = |x: f64, y: f64| x * x + y * y - 2.0 * (x + y) + x * y + 1.0;
-        assert!(limit(a, b) < 0.0 && limit(a + 2e-5, b + 2e-5) > 0.0, "{a} {b}");
-        assert!(!is_regressive(a, b));
-        // Its time is then monotone: no value twice.
-        let s = BezierSpan::new(1.0, 0.0, 1.0, Some(3.0), 1.0, 1.0, Some(1.5));
-        let xs: Vec<f64> = (0..=1000).map(|i| s.time_at(i as f64 / 1000.0)).collect();
-        assert!(xs.windows(2).all(|w| w[1] >= w[0] - 1e-12));
-    }
-
-    #[test]
-    fn the_guided_step_is_as_accurate_as_the_bracketed_solve() {
-        // Random handle pairs (contained, long, near-zero): the fast path's parameter
-        // within 1e-12 of the bracketed solve's to a few ulps, and its value within 1e-12
-        // of the cubic's size from the value there.
-        let mut seed = 7u64;
-        let mut unit = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
-        let (mut worst_parameter, mut worst_value) = (0.0f64, 0.0f64);
-        let mut trusted = 0;
-        for case in 0..2000 {
-            let pick = |u: f64| match case % 4 {
-                0 => 0.05 + 0.5 * u,
-                1 => 1.3 * u,
-                2 => 1e-9 * u,
-                _ => u,
-            };
-            let (l0, l1) = (pick(unit()), pick(unit()));
-            let b = BezierSpan::new(2.0, 0.0, 3.0 * unit() - 1.5, Some(2.0 * l0), 1.0, 1.0, Some(2.0 * l1));
-            let size = b.y[1].abs() + b.y[2].abs() + b.y[3].abs();
-            for j in 1..200 {
-                let target = (j as f64 / 200.0 + 1e-3 * unit()).min(1.0);
-                let exact = b.solve(target, (0.0, 1.0), 0.5);
-                worst_parameter = worst_parameter.max((b.parameter(target * 2.0) - exact).abs());
-                worst_value = worst_value.max((b.value(target * 2.0) - b.value_at(exact)).abs() / size);
-                if case % 4 == 0 {
-                    trusted += b.step::<true>(target * 2.0, target, b.parts_per_second).trusted as usize;
-                }
-            }
-        }
-        assert!(worst_parameter <= 1e-12, "worst parameter gap {worst_parameter:e}");
-        assert!(worst_value <= 1e-12, "worst value gap {worst_value:e}");
-        // For handles inside their span, the one step is the usual path.
-        assert!(trusted > 500 * 199 * 9 / 10, "{trusted} trusted steps of {}", 500 * 199);
-    }
-
-    #[test]
-    fn times_off_the_inside_are_the_ends_or_nan() {
-        let b = BezierSpan::new(2.0, 1.0, 0.5, Some(1.5), 3.0, -1.0, Some(0.2));
-        assert_eq!((b.value(0.0), b.value(-1.0)), (1.0, 1.0));
-        assert!((b.value(2.0) - 3.0).abs() < 1e-15 && b.value(2.0) == b.value(5.0));
-        assert_eq!((b.parameter(0.0), b.parameter(2.0)), (0.0, 1.0));
-        assert!(b.value(f64::NAN).is_nan() && b.parameter(f64::NAN).is_nan());
-    }
-
-    #[test]
-    fn the_solve_lands_on_the_time_asked() {
-        let b = BezierSpan::new(3.0, 0.0, 1.0, Some(2.5), 2.0, -4.0, Some(2.9));
-        for i in 1..300 {
-            let t = i as f64 * 0.01;
-            let u = b.parameter(t);
-            assert!((b.time_at(u) * 3.0 - t).abs() < 1e-12, "t={t}");
-        }
-    }
+/// [`BezierSpan::value_inside`] on a span met anew (its guide's lines asked for first).
+///
+/// **Fused multiply-adds.** The solve and the value are spelled with `mul_add`: on the
+/// chain a sample waits on, a fused operation is one step where a product and a sum are
+/// two (measured: 0.91x a sample stepping over keys, 0.77x in steady play, 0.91x at
+/// random times). `mul_add` is one correctly rounded operation on every target, so every
+/// build gives the same bits: this function and its two siblings are compiled for AVX2
+/// and FMA as well as the baseline (picked at run time), and the baseline's `mul_add` is
+/// the C library's `fma` (hardware where the processor has it, software where not);
+/// WebAssembly has no fused instruction, so the browser's weighted spans pay a software
+/// `fma` (about 13 ns each in Node 20) for the same numbers as the command line.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn value_inside_met(span: &BezierSpan, t: f64, parts_per_second: f64) -> f64 {
+    span.value_inside::<true>(t, parts_per_second)
 }
+
+/// [`BezierSpan::value_inside`] on the span a cursor sits on (no prefetch), compiled as
+/// [`value_inside_met`] is.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn value_inside_resident(span: &BezierSpan, t: f64) -> f64 {
+    span.value_inside::<false>(t, span.parts_per_second)
+}
+
+/// [`BezierSpan::parameter_inside`] for `0 < t < duration`, compiled as
+/// [`value_inside_met`] is.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn parameter_inside(span: &BezierSpan, t: f64) -> f64 {
+    span.parameter_inside::<true>(t, span.parts_per_second)
+}
+
+#[cfg(test)]
+mod tests;
