@@ -71,8 +71,7 @@ impl Step {
     /// Whether the step was small enough to trust by its part's limit (the usual case:
     /// one test, which also fails for a NaN step). A trusted step is finite and within
     /// about 1e-13 of the root, which is inside the span. Past the limit the callers ask
-    /// [`estimate_trusts`] out of line, passing the fields in registers (a struct this size
-    /// would go through the stack, stored on the common path too).
+    /// [`estimate_trusts`] out of line.
     #[inline(always)]
     fn within_limit(&self) -> bool {
         self.newton.abs() <= self.limit
@@ -279,10 +278,19 @@ impl BezierSpan {
     /// are in the cache and whose prefetches would only cost).
     #[inline(always)]
     fn parameter_inside<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
+        self.solve_inside::<PREFETCH, false>(t, parts_per_second)
+    }
+
+    /// The parameter at `0 < t < duration` or (`VALUE`) the value there: the step, taken
+    /// when it is within its part's limit; else an out-of-line path, which takes the
+    /// step's numbers in registers, so the common path keeps no stack frame (a struct
+    /// this size would go through the stack, stored on the common path too).
+    #[inline(always)]
+    fn solve_inside<const PREFETCH: bool, const VALUE: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
         let target = t * self.inv_duration;
         let step = self.step::<PREFETCH>(t, target, parts_per_second);
         if step.within_limit() {
-            return step.u;
+            return if VALUE { self.value_at_fused(step.u) } else { step.u };
         }
         let Step {
             guess,
@@ -292,7 +300,11 @@ impl BezierSpan {
             rate,
             ..
         } = step;
-        self.parameter_past_limit(target, guess, u, newton, half_curvature, rate)
+        if VALUE {
+            self.value_past_limit(target, guess, u, newton, half_curvature, rate)
+        } else {
+            self.parameter_past_limit(target, guess, u, newton, half_curvature, rate)
+        }
     }
 
     /// The parameter at `target` where the step was past its part's limit: the step
@@ -410,21 +422,7 @@ impl BezierSpan {
     /// long chain).
     #[inline(always)]
     fn value_inside<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
-        let target = t * self.inv_duration;
-        let step = self.step::<PREFETCH>(t, target, parts_per_second);
-        if step.within_limit() {
-            return self.value_at_fused(step.u);
-        }
-        // Out of line, so the common path keeps no frame for it.
-        let Step {
-            guess,
-            u,
-            newton,
-            half_curvature,
-            rate,
-            ..
-        } = step;
-        self.value_past_limit(target, guess, u, newton, half_curvature, rate)
+        self.solve_inside::<PREFETCH, true>(t, parts_per_second)
     }
 
     /// [`value_inside`](Self::value_inside) where the step was past its part's limit.

@@ -2,6 +2,14 @@
 
 use super::*;
 
+/// Uniform numbers in `[0, 1)` from a seed (a linear congruential generator).
+fn units(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
 #[test]
 fn thirds_are_the_hermite_cubic() {
     // Hermite p0 = 1, p1 = 3, slopes 2 and -1 over 2 s: h(u) at u = t / 2.
@@ -59,11 +67,7 @@ fn the_guided_step_is_as_accurate_as_the_bracketed_solve() {
     // Random handle pairs (contained, long, near-zero): the fast path's parameter
     // within 1e-12 of the bracketed solve's to a few ulps, and its value within 1e-12
     // of the cubic's size from the value there.
-    let mut seed = 7u64;
-    let mut unit = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut unit = units(7);
     let (mut worst_parameter, mut worst_value) = (0.0f64, 0.0f64);
     let mut trusted = 0;
     for case in 0..2000 {
@@ -99,11 +103,7 @@ fn every_build_of_the_solve_gives_the_same_bits() {
     // The solve inlined here is this test's baseline build (`mul_add` the C library's
     // `fma`); the dispatched functions run the AVX2 and FMA build where the processor
     // has it. A product and a sum where a fused operation belongs would differ.
-    let mut seed = 3u64;
-    let mut unit = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut unit = units(3);
     for _ in 0..200 {
         let d = 0.1 + 2.0 * unit();
         let b = BezierSpan::new(
