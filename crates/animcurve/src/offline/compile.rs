@@ -173,6 +173,7 @@ impl CompiledClip {
             channels,
             rotations,
             rotation_rows,
+            row_len,
             exact,
             exact_rotations,
             folds: Folds::default(),

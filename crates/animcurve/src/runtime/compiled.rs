@@ -71,6 +71,8 @@ pub struct CompiledClip {
     pub(crate) rotations: Vec<RotationChannel>,
     /// How the rotation tracks' blocks are tabulated.
     pub(crate) rotation_rows: RotationRows,
+    /// Numbers in one segment's row, `layout().len()` (kept, not recomputed per pose).
+    pub(crate) row_len: usize,
     /// Channels always evaluated exactly (formulas, too many knots, failed the check).
     pub(crate) exact: Vec<usize>,
     /// Rotation tracks always evaluated exactly.
@@ -164,8 +166,10 @@ impl CompiledClip {
     }
 
     /// Numbers in one segment's row of the table.
+    #[inline(always)]
     pub(crate) fn row_len(&self) -> usize {
-        self.layout().len()
+        debug_assert_eq!(self.row_len, self.layout().len());
+        self.row_len
     }
 
     /// Segment `k`'s row of the table.
@@ -175,10 +179,10 @@ impl CompiledClip {
         &self.table[k * len..(k + 1) * len]
     }
 
-    /// The Hermite weights of time `local` in segment `k`.
+    /// Where time `local` lies in segment `k`, as a fraction `u` of it.
     #[inline(always)]
-    pub(crate) fn weights_in(&self, k: usize, local: f64) -> Weights {
-        hermite_weights((local - self.knots[k]) * self.inv_len[k])
+    pub(crate) fn fraction_in(&self, k: usize, local: f64) -> f64 {
+        (local - self.knots[k]) * self.inv_len[k]
     }
 
     /// The clip's play range.
@@ -354,12 +358,12 @@ impl CompiledClip {
         let n = self.columns();
         if pose.len() < n {
             // A short pose: the exact path fills what fits.
-            self.finish(None, [0.0; 4], t, Place::Inside, pose);
+            self.finish(None, 0.0, t, Place::Inside, pose);
             return;
         }
         let (found, place) = self.locate(ctx, t);
-        let w = found.map_or([0.0; 4], |(k, local)| self.weights_in(k, local));
-        self.finish(found.map(|(k, _)| k), w, t, place, &mut pose[..n]);
+        let u = found.map_or(0.0, |(k, local)| self.fraction_in(k, local));
+        self.finish(found.map(|(k, _)| k), u, t, place, &mut pose[..n]);
     }
 
     /// Fill one pose per instance: `poses` holds `times.len()` rows of `len()` values, and
@@ -437,11 +441,12 @@ impl CompiledClip {
         }
     }
 
-    /// A pose from its segment and weights (or the exact path without a segment).
+    /// A pose from its segment and the fraction `u` of it (or the exact path without a
+    /// segment).
     #[inline]
-    fn finish(&self, segment: Option<usize>, w: Weights, t: f64, place: Place, pose: &mut [f32]) {
+    fn finish(&self, segment: Option<usize>, u: f64, t: f64, place: Place, pose: &mut [f32]) {
         if let Some(k) = segment {
-            blend(self.row(k), w, self.len(), self.rotation_rows, pose);
+            blend(self.row(k), u, self.len(), self.rotation_rows, pose);
         }
         self.finish_exact(segment, t, place, pose);
     }
@@ -509,7 +514,13 @@ impl crate::runtime::Playback for CompiledClip {
         // its short-pose test, read 1.06-1.08x of this).
         if self.inside(t) && !self.has_exact() {
             if let Some(k) = self.segment(instance, t) {
-                blend(self.row(k), self.weights_in(k, t), self.len(), self.rotation_rows, pose);
+                blend(
+                    self.row(k),
+                    self.fraction_in(k, t),
+                    self.len(),
+                    self.rotation_rows,
+                    pose,
+                );
                 return Ok(());
             }
         }

@@ -25,7 +25,7 @@ use std::sync::Arc;
 use glam::Quat;
 
 use crate::clip::mixer::{finite, unit_weight, Blend, MixerError};
-use crate::runtime::compiled::{hermite_value, rotation_blocks, CompiledClip, CompiledInstance, Weights};
+use crate::runtime::compiled::{hermite_value, hermite_weights, rotation_blocks, CompiledClip, CompiledInstance};
 use crate::runtime::{Playback, PlaybackError};
 
 /// One layer: its clip, how it blends, its weight, mask and reference pose.
@@ -303,16 +303,17 @@ impl CompiledClip {
         pose: &mut [f32],
         own: &mut [f32],
     ) -> Option<()> {
-        let (row, w) = self.table_row_at(t, ctx)?;
+        let (row, u) = self.table_row_at(t, ctx)?;
         let n = self.channels.len();
-        blend_over(row, w, weight, reference, &mut pose[..n]);
-        rotation_blocks(&row[4 * n..], w, self.rotation_rows, &mut own[n..]);
+        blend_over(row, u, weight, reference, &mut pose[..n]);
+        rotation_blocks(&row[4 * n..], hermite_weights(u), self.rotation_rows, &mut own[n..]);
         Some(())
     }
 
-    /// The table row and Hermite weights that play `t` whole (every channel and track from
-    /// the table), moving `ctx` there; `None` when anything needs exact evaluation.
-    fn table_row_at(&self, t: f64, ctx: &mut CompiledInstance) -> Option<(&[f32], Weights)> {
+    /// The table row and the fraction of its segment that play `t` whole (every channel
+    /// and track from the table), moving `ctx` there; `None` when anything needs exact
+    /// evaluation.
+    fn table_row_at(&self, t: f64, ctx: &mut CompiledInstance) -> Option<(&[f32], f64)> {
         if self.has_exact() {
             return None;
         }
@@ -321,7 +322,7 @@ impl CompiledClip {
         if self.folds.exact_at(place) {
             return None;
         }
-        Some((self.row(k), self.weights_in(k, local)))
+        Some((self.row(k), self.fraction_in(k, local)))
     }
 }
 
@@ -338,12 +339,13 @@ impl CompiledMixer {
             return None;
         }
         let (first, second) = instances.split_at_mut(1);
-        let (row_a, w_a) = bottom.clip.table_row_at(times[0], &mut first[0])?;
-        let (row_b, w_b) = top.clip.table_row_at(times[1], &mut second[0])?;
+        let (row_a, u_a) = bottom.clip.table_row_at(times[0], &mut first[0])?;
+        let (row_b, u_b) = top.clip.table_row_at(times[1], &mut second[0])?;
         let n = self.scalars;
         let reference = (top.blend == Blend::Additive).then(|| &top.reference[..n]);
-        blend_two(row_a, w_a, row_b, w_b, top.weight, reference, &mut pose[..n]);
+        blend_two(row_a, u_a, row_b, u_b, top.weight, reference, &mut pose[..n]);
         if self.rotations > 0 {
+            let (w_a, w_b) = (hermite_weights(u_a), hermite_weights(u_b));
             rotation_blocks(&row_a[4 * n..], w_a, bottom.clip.rotation_rows, &mut pose[n..]);
             rotation_blocks(&row_b[4 * n..], w_b, top.clip.rotation_rows, &mut self.scratch[n..]);
             blend_rotations(top, &self.scratch, n, pose);
@@ -364,15 +366,8 @@ fn hermite_parts(row: &[f32], n: usize) -> [&[f32]; 4] {
 /// [`blend_over`] with the pose below being another row's values (`a + weight (b - a)`,
 /// or `a + weight (b - r)`): the same operations, one pass.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend_two(
-    a: &[f32],
-    w_a: Weights,
-    b: &[f32],
-    w_b: Weights,
-    weight: f32,
-    reference: Option<&[f32]>,
-    pose: &mut [f32],
-) {
+fn blend_two(a: &[f32], u_a: f64, b: &[f32], u_b: f64, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
+    let (w_a, w_b) = (hermite_weights(u_a), hermite_weights(u_b));
     let n = pose.len();
     let ([a0, a1, a2, a3], [b0, b1, b2, b3]) = (hermite_parts(a, n), hermite_parts(b, n));
     match reference {
@@ -396,9 +391,12 @@ fn blend_two(
 
 /// A layer's scalar values blended into `pose` as they are computed (no pose of their
 /// own): `a + weight (h - a)`, or `a + weight (h - r)` with a reference `r`; `h` has the
-/// bits [`hermite_value`] gives, so the result is the two-step blend's to the bit.
+/// bits [`hermite_value`] gives, so the result is the two-step blend's to the bit. Its
+/// segment's fraction `u` comes in, its weights are made here (in registers, as
+/// [`blend`](crate::runtime::table::blend) makes them).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn blend_over(row: &[f32], w: Weights, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
+fn blend_over(row: &[f32], u: f64, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
+    let w = hermite_weights(u);
     let n = pose.len();
     let [p0, dp, m0, m1] = hermite_parts(row, n);
     match reference {

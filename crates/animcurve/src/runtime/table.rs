@@ -225,13 +225,15 @@ pub(crate) fn group_weights(us: &[f64; 32], out: &mut [Weights; 32]) {
     }
 }
 
-/// A whole pose from one segment's row: the first `scalars` values, then the rotation
-/// tracks; compiled for AVX2 as well as the baseline and picked at run time (no fused
-/// multiply-adds, so both give the bits [`hermite_value`] gives).
+/// A whole pose from one segment's row at the fraction `u` of the segment: the first
+/// `scalars` values, then the rotation tracks; compiled for AVX2 as well as the baseline
+/// and picked at run time (no fused multiply-adds for the scalars, so both give the bits
+/// [`hermite_value`] gives). The weights are made here, in registers, rather than passed
+/// through memory to the call.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-pub(crate) fn blend(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
+pub(crate) fn blend(row: &[f32], u: f64, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    blend_pose(row, w, scalars, rows, pose, vector)
+    blend_pose(row, hermite_weights(u), scalars, rows, pose, vector)
 }
 
 /// The body of [`blend`], inlined into each CPU-specific copy of its callers; `vector`
