@@ -1,6 +1,7 @@
 //! A 50-joint clip of rotation tracks (a 4 s loop keyed at 30 fps, slerp between keys)
-//! played by 1000 instances at 60 fps, sequentially and at random times: the f64 tracks,
-//! the compiled clip (f32, within 1e-5 rad) and baked poses (nlerp of 60 fps frames); one
+//! played by 1000 instances at 60 fps, sequentially (from random starts, and from whole frames,
+//! where every other frame falls on a key) and at random times: the f64 tracks, the compiled
+//! clip (f32, within 1e-5 rad) and baked poses (nlerp of 60 fps frames); one
 //! pose at a time and all instances in one call; on one and two threads.
 //!
 //! One iteration evaluates one frame for every instance: 50,000 joint-samples, so the
@@ -79,8 +80,15 @@ fn bench(c: &mut Criterion) {
 
     let mut group = frame_group(c, "rotations_50j_1000_players", JOINTS * PLAYERS * FRAMES);
     let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
-    for order in ["sequential", "random"] {
-        let sets = frame_sets(&start, range, order, FRAMES);
+    // "aligned": sequential play from whole frames, so every other frame of the 30 fps keys
+    // falls exactly on a key (a clip played from its start, or at its own rate).
+    let aligned: Vec<f64> = start.iter().map(|s| (s * 60.0).floor() / 60.0).collect();
+    for order in ["sequential", "random", "aligned"] {
+        let sets = if order == "aligned" {
+            frame_sets(&aligned, range, "sequential", FRAMES)
+        } else {
+            frame_sets(&start, range, order, FRAMES)
+        };
         for threads in [1usize, 2] {
             macro_rules! form {
                 ($name:literal, $a:ident, $a_per:expr, $b:ident, $b_per:expr, $play:expr) => {

@@ -166,6 +166,8 @@ impl CompiledClip {
             range,
             knots,
             inv_len,
+            knot_plays: Vec::new(),
+            knot_continuous: Vec::new(),
             grid,
             grid_scale,
             grid_single,
@@ -179,6 +181,11 @@ impl CompiledClip {
             folds: Folds::default(),
         };
         compiled.check();
+        compiled.knot_plays = (0..segments).map(|k| compiled.plays_on_knot(k)).collect();
+        let last = compiled.knots.len().saturating_sub(1);
+        compiled.knot_continuous = (0..=last)
+            .map(|k| k > 0 && k < last && compiled.continuous_at(compiled.knots[k]))
+            .collect();
         compiled.folds = Folds::new(range, compiled.plan_fold(0), compiled.plan_fold(1));
         compiled
     }
@@ -302,5 +309,125 @@ impl CompiledClip {
         self.exact.sort_unstable();
         self.exact_rotations.extend(failed_rotations);
         self.exact_rotations.sort_unstable();
+    }
+
+    /// Whether every tabulated channel and track is continuous at `t`: its left limit
+    /// within 1e-12 (relative, or radians) of its value.
+    fn continuous_at(&self, t: f64) -> bool {
+        let mut cursor = Cursor::default();
+        let scalars = (0..self.channels.len()).filter(|c| !self.exact.contains(c)).all(|c| {
+            let ch = &self.channels[c];
+            let (left, value) = (ch.sample(t, Query::ValueLeft, &mut cursor), ch.evaluate(t));
+            (left - value).abs() <= 1e-12 * (1.0 + value.abs())
+        });
+        scalars
+            && (0..self.rotations.len())
+                .filter(|r| !self.exact_rotations.contains(r))
+                .all(|r| {
+                    let track = &self.rotations[r];
+                    angle_between(track.evaluate_left(t), track.evaluate(t)) <= 1e-12
+                })
+    }
+
+    /// Whether a time exactly on segment `k`'s first knot may play from its row at `u = 0`:
+    /// every tabulated column's start within the bound of its exact value there (the value
+    /// at a key is its right limit, a jump's later key, so the row's start, except at the
+    /// seam of a channel cycled inside the range, whose value there is its last key).
+    fn plays_on_knot(&self, k: usize) -> bool {
+        let (n, t, row) = (self.channels.len(), self.knots[k], self.row(k));
+        let w = hermite_weights(0.0);
+        let scalars = (0..n).filter(|c| !self.exact.contains(c)).all(|c| {
+            let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
+            within_bound(got as f64, self.channels[c].evaluate(t))
+        });
+        scalars
+            && (0..self.rotations.len())
+                .filter(|r| !self.exact_rotations.contains(r))
+                .all(|r| {
+                    let got = tabulated_rotation(row, self.layout(), r, w);
+                    angle_between(got, self.rotations[r].evaluate(t)) <= 0.5 * ROTATION_BOUND
+                })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::runtime::compiled::CompiledInstance;
+    use crate::{Channel, Key, Playback};
+
+    #[test]
+    fn times_on_knots_play_their_segments_start() {
+        // `a` keyed every 0.25 s over the 3 s range; `b` keyed over its first second and
+        // cycled (copies inside the range); `c` jumps at 1.5 s, where its value is the later
+        // key, 3.
+        let a = Channel::from_keys((0..=12).map(|i| Key::new(i as f64 * 0.25, (i as f64).sin()))).unwrap();
+        let b = Channel::from_keys([Key::new(0.0, 0.0), Key::new(0.5, 2.0), Key::new(1.0, 0.0)])
+            .unwrap()
+            .with_extrapolation(Extrapolation::Cycle, Extrapolation::Cycle);
+        let jump = [
+            Key::new(0.0, 0.0),
+            Key::new(1.5, 1.0),
+            Key::new(1.5, 3.0),
+            Key::new(3.0, 0.0),
+        ];
+        let c = Channel::from_keys(jump).unwrap();
+        let mut clip = Clip::new((0.0, 3.0));
+        for (name, channel) in [("a", &a), ("b", &b), ("c", &c)] {
+            clip.push(name, channel.clone()).unwrap();
+        }
+        let compiled = CompiledClip::compile(&clip);
+        assert_eq!(compiled.exact_channels(), 0);
+        let (mut ctx, mut pose) = (CompiledInstance::default(), [0f32; 3]);
+        let last = compiled.knots.len() - 1;
+        for (k, &t) in compiled.knots.iter().enumerate() {
+            // Every knot plays its segment's start but the range's end, where none starts.
+            let (found, _) = compiled.locate(&mut ctx, t);
+            assert_eq!(found.map(|(k, _)| k), (k < last).then_some(k), "t = {t}");
+            compiled.pose_at(t, &mut ctx, &mut pose).unwrap();
+            for (c, channel) in [&a, &b, &c].iter().enumerate() {
+                let exact = channel.evaluate(t);
+                assert!(
+                    within_bound(pose[c] as f64, exact),
+                    "t = {t}, channel {c}: {} vs {exact}",
+                    pose[c]
+                );
+            }
+        }
+        assert_eq!(c.evaluate(1.5), 3.0);
+        // A row whose start is not the value on its knot (here the jump's earlier key) sends
+        // that knot to the exact path.
+        let k = compiled.knots.iter().position(|&t| t == 1.5).unwrap();
+        let mut broken = compiled.clone();
+        // Channel 2's `p0` in the row (a row starts with every channel's `p0`).
+        broken.table[k * broken.row_len + 2] = 1.0;
+        assert!(compiled.plays_on_knot(k) && !broken.plays_on_knot(k));
+    }
+
+    #[test]
+    fn the_grid_finds_the_segment_of_every_knot() {
+        // Ranges and key spacings that are not round numbers, so some knots fall on a
+        // grid cell's edge and the cell's product rounds them into a neighbour.
+        let mut seed = 11u64;
+        let mut unit = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        for _ in 0..300 {
+            let (a, length) = (10.0 * unit() - 5.0, 0.1 + 4.0 * unit());
+            let keys = 2 + (unit() * 40.0) as usize;
+            let times: Vec<f64> = (0..keys).map(|i| a + length * i as f64 / (keys - 1) as f64).collect();
+            let channel = Channel::from_keys(times.iter().map(|&t| Key::new(t, t.sin()))).unwrap();
+            let mut clip = Clip::new((a, a + length));
+            clip.push("x", channel).unwrap();
+            let compiled = CompiledClip::compile(&clip);
+            for (k, &t) in compiled.knots[..compiled.knots.len() - 1].iter().enumerate() {
+                let found = compiled.segment_from_grid(&mut CompiledInstance::default(), t);
+                assert_eq!(found, Some(k), "knot {k} at {t} of the range ({a}, {})", a + length);
+                checked += 1;
+            }
+        }
+        assert!(checked > 3000, "{checked} knots");
     }
 }

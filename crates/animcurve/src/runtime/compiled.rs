@@ -52,6 +52,15 @@ pub struct CompiledClip {
     pub(crate) knots: Vec<f64>,
     /// `1 / (knots[k + 1] - knots[k])`.
     pub(crate) inv_len: Vec<f64>,
+    /// Per segment, whether a time exactly on its first knot plays from its row (at
+    /// `u = 0`, within the bound of every tabulated column; checked at compile time):
+    /// false where some column's value there is not the row's start (a seam of a channel
+    /// cycled inside the range), which then takes the exact path.
+    pub(crate) knot_plays: Vec<bool>,
+    /// Per knot, whether every tabulated column is continuous there (its left limit is its
+    /// value), so a folded time a rounding away from it may play either side; false at the
+    /// play range's ends, the copies' seams.
+    pub(crate) knot_continuous: Vec<bool>,
     /// A uniform grid over the play range, cells no longer than the shortest segment (within
     /// a cap), so a random time costs a multiply, one cell and one comparison.
     pub(crate) grid: Vec<GridCell>,
@@ -195,6 +204,8 @@ impl CompiledClip {
     pub fn bytes(&self) -> usize {
         4 * self.table.len()
             + 8 * (self.knots.len() + self.inv_len.len())
+            + self.knot_plays.len()
+            + self.knot_continuous.len()
             + std::mem::size_of::<GridCell>() * self.grid.len()
             + 8 * (self.exact.len() + self.exact_rotations.len())
     }
@@ -245,11 +256,21 @@ impl CompiledClip {
             .or_else(|| self.segment_from_grid(ctx, t))
     }
 
+    /// Whether segment `k` plays `t`: inside it, or exactly on its first knot where that
+    /// knot plays from the row (segments are half-open, `[knots[k], knots[k + 1])`).
+    #[inline(always)]
+    fn holds(&self, k: usize, t: f64) -> bool {
+        k + 1 < self.knots.len()
+            && self.knots[k] <= t
+            && t < self.knots[k + 1]
+            && (self.knots[k] != t || self.knot_plays[k])
+    }
+
     /// The context's segment, the next or the one before, if one holds `t` (play runs
     /// backwards through a mirrored copy).
     #[inline(always)]
     fn segment_from_context(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
-        let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
+        let inside = |k: usize| self.holds(k, t);
         let k = ctx.segment as usize;
         if inside(k) {
             return Some(k);
@@ -266,14 +287,28 @@ impl CompiledClip {
     }
 
     /// Whether segment `k` may play folded time `local` (from `t`): clear of both knots by
-    /// the fold's rounding slack. Times inside the range are exact and always may.
+    /// the fold's rounding slack, or near knots where every column is continuous (the true
+    /// time may lie across them, where the next segments give the same values). Times
+    /// inside the range are exact and always may.
     #[inline(always)]
     fn plays(&self, k: usize, local: f64, t: f64, place: Place) -> bool {
         if place == Place::Inside {
             return true;
         }
         let slack = self.folds.slack(t);
-        local - self.knots[k] > slack && self.knots[k + 1] - local > slack
+        (local - self.knots[k] > slack && self.knots[k + 1] - local > slack) || self.continuous_near(k, local, slack)
+    }
+
+    /// Whether every knot within `slack` of `local` (in segment `k`) is continuous: a few
+    /// knots at most (segments shorter than the slack are rare; frame-aligned play through
+    /// copies lands a rounding away from a knot every other frame).
+    #[cold]
+    #[inline(never)]
+    fn continuous_near(&self, k: usize, local: f64, slack: f64) -> bool {
+        let near = |j: &usize| (self.knots[*j] - local).abs() <= slack;
+        let before = (0..=k).rev().take_while(near);
+        let after = (k + 1..self.knots.len()).take_while(near);
+        before.chain(after).all(|j| self.knot_continuous[j])
     }
 
     /// The segment and local time for `t`, or `None` for the exact path.
@@ -294,10 +329,11 @@ impl CompiledClip {
         !self.exact.is_empty() || !self.exact_rotations.is_empty()
     }
 
-    /// Whether `t` is inside the open play range (the table's span).
+    /// Whether `t` is inside the play range `[a, b)` the table spans (its end `b` takes the
+    /// exact path: no segment starts there).
     #[inline(always)]
     fn inside(&self, t: f64) -> bool {
-        t > self.knots[0] && t < self.knots[self.knots.len() - 1]
+        t >= self.knots[0] && t < self.knots[self.knots.len() - 1]
     }
 
     /// [`locate`](Self::locate) for a time outside the range: its copy's segment and
@@ -315,11 +351,10 @@ impl CompiledClip {
 
     /// The segment holding `t` found through the grid (the context is set to it).
     #[inline(always)]
-    fn segment_from_grid(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
-        let inside = |k: usize| k + 1 < self.knots.len() && self.knots[k] < t && t < self.knots[k + 1];
+    pub(crate) fn segment_from_grid(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
         // NaN fails the range test and lands in the exact path.
         let (a, b) = (self.knots[0], self.knots[self.knots.len() - 1]);
-        if !(t > a && t < b) {
+        if !(t >= a && t < b) {
             return None;
         }
         // In range, so the product is in [0, cells]: the signed conversion is exact (and one
@@ -335,7 +370,16 @@ impl CompiledClip {
                 k += 1;
             }
         }
-        if inside(k) {
+        // A time on a knot at a cell's edge: the product may round it into the cell before
+        // (whose split is then past its end) or after; the neighbour holds it.
+        if !self.holds(k, t) {
+            k = if t < self.knots[k.min(self.knots.len() - 1)] {
+                k.checked_sub(1)?
+            } else {
+                k + 1
+            };
+        }
+        if self.holds(k, t) {
             ctx.segment = k as u32;
             Some(k)
         } else {

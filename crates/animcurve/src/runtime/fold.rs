@@ -6,10 +6,12 @@
 //!
 //! The folded time `t - n L` is rounded once (the channels' own local time is exact), so it
 //! can sit a few units in the last place from the true one. That moves a smooth value by
-//! far less than the table's bound, but a key or a jump must not be crossed by it: a folded
-//! time within `SLACK_ULPS` units in the last place of `|t| + |a| + |b|` of a knot goes to
-//! the exact path, as knots do (and then an instance's remembered copy and a fresh fold,
-//! which may name neighbouring copies for a time on a seam, give the same bits).
+//! far less than the table's bound, but a jump must not be crossed by it: a folded time
+//! within `SLACK_ULPS` units in the last place of `|t| + |a| + |b|` of a knot where some
+//! column is not continuous (a jump, the range's ends, which are the seams) goes to the
+//! exact path (and then an instance's remembered copy and a fresh fold, which may name
+//! neighbouring copies for a time on a seam, give the same bits). Near a continuous knot,
+//! which frame-aligned play through copies meets every other frame, the table plays.
 //! Copies further out than `MAX_COPIES` go there too (the rounding grows with `t`).
 //!
 //! Channels that do not repeat the range on a side (a `cycle_offset` channel, whose copies
