@@ -37,6 +37,8 @@ pub mod raw;
 pub mod rig;
 pub mod rotation;
 pub mod skeleton;
+#[cfg(test)]
+mod test_units;
 pub mod time;
 pub mod vector;
 

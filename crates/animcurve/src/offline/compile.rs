@@ -315,38 +315,48 @@ impl CompiledClip {
     /// within 1e-12 (relative, or radians) of its value.
     fn continuous_at(&self, t: f64) -> bool {
         let mut cursor = Cursor::default();
-        let scalars = (0..self.channels.len()).filter(|c| !self.exact.contains(c)).all(|c| {
-            let ch = &self.channels[c];
-            let (left, value) = (ch.sample(t, Query::ValueLeft, &mut cursor), ch.evaluate(t));
-            (left - value).abs() <= 1e-12 * (1.0 + value.abs())
-        });
-        scalars
-            && (0..self.rotations.len())
-                .filter(|r| !self.exact_rotations.contains(r))
-                .all(|r| {
-                    let track = &self.rotations[r];
-                    angle_between(track.evaluate_left(t), track.evaluate(t)) <= 1e-12
-                })
+        self.every_tabulated(
+            |_, ch| {
+                let (left, value) = (ch.sample(t, Query::ValueLeft, &mut cursor), ch.evaluate(t));
+                (left - value).abs() <= 1e-12 * (1.0 + value.abs())
+            },
+            |_, track| angle_between(track.evaluate_left(t), track.evaluate(t)) <= 1e-12,
+        )
     }
 
     /// Whether a time exactly on segment `k`'s first knot may play from its row at `u = 0`:
-    /// every tabulated column's start within the bound of its exact value there (the value
-    /// at a key is its right limit, a jump's later key, so the row's start, except at the
-    /// seam of a channel cycled inside the range, whose value there is its last key).
+    /// every tabulated column's start within the bound of its exact value there. A row
+    /// starts at the value on its knot (a key's value is its right limit, a jump's later
+    /// key), so this holds; checked, so that a tabulation that ever did not would cost
+    /// speed at that knot, not the bound.
     fn plays_on_knot(&self, k: usize) -> bool {
         let (n, t, row) = (self.channels.len(), self.knots[k], self.row(k));
         let w = hermite_weights(0.0);
-        let scalars = (0..n).filter(|c| !self.exact.contains(c)).all(|c| {
-            let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
-            within_bound(got as f64, self.channels[c].evaluate(t))
-        });
-        scalars
+        self.every_tabulated(
+            |c, ch| {
+                let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
+                within_bound(got as f64, ch.evaluate(t))
+            },
+            |r, track| {
+                angle_between(tabulated_rotation(row, self.layout(), r, w), track.evaluate(t)) <= 0.5 * ROTATION_BOUND
+            },
+        )
+    }
+
+    /// Whether `scalar` holds for every tabulated channel and `rotation` for every
+    /// tabulated track (each with its index), those evaluated exactly left out.
+    fn every_tabulated(
+        &self,
+        mut scalar: impl FnMut(usize, &AnyChannel) -> bool,
+        mut rotation: impl FnMut(usize, &RotationChannel) -> bool,
+    ) -> bool {
+        let tabulated = |exact: &[usize], i: &usize| !exact.contains(i);
+        (0..self.channels.len())
+            .filter(|c| tabulated(&self.exact, c))
+            .all(|c| scalar(c, &self.channels[c]))
             && (0..self.rotations.len())
-                .filter(|r| !self.exact_rotations.contains(r))
-                .all(|r| {
-                    let got = tabulated_rotation(row, self.layout(), r, w);
-                    angle_between(got, self.rotations[r].evaluate(t)) <= 0.5 * ROTATION_BOUND
-                })
+                .filter(|r| tabulated(&self.exact_rotations, r))
+                .all(|r| rotation(r, &self.rotations[r]))
     }
 }
 
@@ -408,11 +418,7 @@ mod tests {
     fn the_grid_finds_the_segment_of_every_knot() {
         // Ranges and key spacings that are not round numbers, so some knots fall on a
         // grid cell's edge and the cell's product rounds them into a neighbour.
-        let mut seed = 11u64;
-        let mut unit = || {
-            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_units::units(11);
         let mut checked = 0;
         for _ in 0..300 {
             let (a, length) = (10.0 * unit() - 5.0, 0.1 + 4.0 * unit());

@@ -287,11 +287,8 @@ mod tests {
 
     /// Deterministic unit quaternions, `w x y z`.
     fn quaternions(count: usize) -> Vec<[f64; 4]> {
-        let mut x = 7u64;
-        let mut next = move || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        };
+        let mut units = crate::test_units::units(7);
+        let mut next = move || units() - 0.5;
         (0..count)
             .map(|_| {
                 let q = [next(), next(), next(), next()];

@@ -92,11 +92,8 @@ mod tests {
 
     #[test]
     fn the_exp_map_moves_a_rotation_by_at_most_the_change_of_its_vector() {
-        let mut x = 1u64;
-        let mut unit = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (x >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut units = crate::test_units::units(1);
+        let mut unit = || units() * 2.0 - 1.0;
         for _ in 0..2000 {
             let v = DVec3::new(unit(), unit(), unit()) * 6.0;
             let d = DVec3::new(unit(), unit(), unit()) * 0.01;

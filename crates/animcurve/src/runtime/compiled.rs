@@ -53,9 +53,8 @@ pub struct CompiledClip {
     /// `1 / (knots[k + 1] - knots[k])`.
     pub(crate) inv_len: Vec<f64>,
     /// Per segment, whether a time exactly on its first knot plays from its row (at
-    /// `u = 0`, within the bound of every tabulated column; checked at compile time):
-    /// false where some column's value there is not the row's start (a seam of a channel
-    /// cycled inside the range), which then takes the exact path.
+    /// `u = 0`, within the bound of every tabulated column; checked at compile time, as a
+    /// row starts at the value on its knot); a knot that does not takes the exact path.
     pub(crate) knot_plays: Vec<bool>,
     /// Per knot, whether every tabulated column is continuous there (its left limit is its
     /// value), so a folded time a rounding away from it may play either side; false at the

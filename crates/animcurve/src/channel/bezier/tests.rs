@@ -1,14 +1,7 @@
 //! The weighted span's solve against the bracketed one, its ends, and its builds.
 
 use super::*;
-
-/// Uniform numbers in `[0, 1)` from a seed (a linear congruential generator).
-fn units(mut seed: u64) -> impl FnMut() -> f64 {
-    move || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-        (seed >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+use crate::test_units::units;
 
 #[test]
 fn thirds_are_the_hermite_cubic() {
