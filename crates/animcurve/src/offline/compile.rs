@@ -415,6 +415,24 @@ mod tests {
     }
 
     #[test]
+    fn a_folded_time_near_a_seam_goes_exact_across_a_segment_shorter_than_its_slack() {
+        let clip = {
+            let mut clip = Clip::new((0.0, 3.0));
+            let keys = (0..=12).map(|i| Key::new(i as f64 * 0.25, (i as f64).sin()));
+            clip.push("a", Channel::from_keys(keys).unwrap()).unwrap();
+            clip
+        };
+        let mut compiled = CompiledClip::compile(&clip);
+        assert!(!compiled.knot_continuous[0] && compiled.knot_continuous[1]);
+        // A first segment one unit in the last place long: a time on knot 1 is within a
+        // slack of 1e-12 of knot 0, the seam, as well as of its own continuous knot.
+        compiled.knots[1] = f64::from_bits(compiled.knots[0].to_bits() + 1);
+        let local = compiled.knots[1];
+        assert!(!compiled.continuous_near(1, local, 1e-12));
+        assert!(compiled.continuous_near(1, local, 0.0));
+    }
+
+    #[test]
     fn the_grid_finds_the_segment_of_every_knot() {
         // Ranges and key spacings that are not round numbers, so some knots fall on a
         // grid cell's edge and the cell's product rounds them into a neighbour.

@@ -303,7 +303,7 @@ impl CompiledClip {
     /// copies lands a rounding away from a knot every other frame).
     #[cold]
     #[inline(never)]
-    fn continuous_near(&self, k: usize, local: f64, slack: f64) -> bool {
+    pub(crate) fn continuous_near(&self, k: usize, local: f64, slack: f64) -> bool {
         let near = |j: &usize| (self.knots[*j] - local).abs() <= slack;
         let before = (0..=k).rev().take_while(near);
         let after = (k + 1..self.knots.len()).take_while(near);
