@@ -168,6 +168,7 @@ impl CompiledClip {
             inv_len,
             knot_plays: Vec::new(),
             knot_continuous: Vec::new(),
+            seam_plays: [false; 2],
             grid,
             grid_scale,
             grid_single,
@@ -187,6 +188,8 @@ impl CompiledClip {
             .map(|k| k > 0 && k < last && compiled.continuous_at(compiled.knots[k]))
             .collect();
         compiled.folds = Folds::new(range, compiled.plan_fold(0), compiled.plan_fold(1));
+        compiled.seam_plays =
+            [&compiled.folds.before, &compiled.folds.after].map(|side| compiled.seams_join(side.mode));
         compiled
     }
 
@@ -324,6 +327,36 @@ impl CompiledClip {
         )
     }
 
+    /// Whether the copies of a side folding as `mode` join continuously at their seams, for
+    /// every tabulated column (to 1e-12, relative or radians): a cycle's end to its start
+    /// (the value at the start, and the left limit and value at the end, agree), a bounce's
+    /// end to itself (no jump at the range's end). Times at a seam then play its value from
+    /// the table (`CompiledClip::at_seam`).
+    fn seams_join(&self, mode: FoldMode) -> bool {
+        let (a, b) = self.range;
+        // (A range of no length folds nothing: its sides' modes are `None`.)
+        if mode == FoldMode::None {
+            return false;
+        }
+        let cycle = mode == FoldMode::Cycle;
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (1.0 + y.abs());
+        let mut cursor = Cursor::default();
+        self.every_tabulated(
+            |_, ch| {
+                let (start, left, end) = (
+                    ch.evaluate(a),
+                    ch.sample(b, Query::ValueLeft, &mut cursor),
+                    ch.evaluate(b),
+                );
+                close(left, end) && (!cycle || close(start, end))
+            },
+            |_, track| {
+                let (start, left, end) = (track.evaluate(a), track.evaluate_left(b), track.evaluate(b));
+                angle_between(left, end) <= 1e-12 && (!cycle || angle_between(start, end) <= 1e-12)
+            },
+        )
+    }
+
     /// Whether a time exactly on segment `k`'s first knot may play from its row at `u = 0`:
     /// every tabulated column's start within the bound of its exact value there. A row
     /// starts at the value on its knot (a key's value is its right limit, a jump's later
@@ -430,6 +463,39 @@ mod tests {
         let local = compiled.knots[1];
         assert!(!compiled.continuous_near(1, local, 1e-12));
         assert!(compiled.continuous_near(1, local, 0.0));
+    }
+
+    #[test]
+    fn seams_of_copies_that_join_play_from_the_table() {
+        // `closed` loops continuously over (0, 2) (its ends agree); `open` climbs from 0
+        // to 1, so its cycle's copies jump at every seam, and its bounce's do not.
+        let closed = Channel::from_keys([Key::new(0.0, 1.0), Key::new(1.0, 3.0), Key::new(2.0, 1.0)]).unwrap();
+        let open = Channel::from_keys([Key::new(0.0, 0.0), Key::new(2.0, 1.0)]).unwrap();
+        for mode in [Extrapolation::Cycle, Extrapolation::Bounce] {
+            for (channel, joins) in [(&closed, true), (&open, mode == Extrapolation::Bounce)] {
+                let channel = channel.clone().with_extrapolation(mode, mode);
+                let mut clip = Clip::new((0.0, 2.0));
+                clip.push("x", channel.clone()).unwrap();
+                let compiled = CompiledClip::compile(&clip);
+                assert_eq!(compiled.fold_modes(), (FoldMode::of(mode), FoldMode::of(mode)));
+                assert_eq!(compiled.seam_plays, [joins; 2], "{mode:?}");
+                // Seams of copies before and after the range, and a rounding past one.
+                for t in [-4.0, -2.0, 4.0, 6.0, 10.0, 6.0 + 1e-15] {
+                    let (found, _) = compiled.locate(&mut CompiledInstance::default(), t);
+                    assert_eq!(found.is_some(), joins, "{mode:?} at {t}");
+                    let mut pose = [0f32];
+                    compiled
+                        .pose_at(t, &mut CompiledInstance::default(), &mut pose)
+                        .unwrap();
+                    let exact = channel.evaluate(t);
+                    assert!(
+                        within_bound(pose[0] as f64, exact),
+                        "{mode:?} at {t}: {} vs {exact}",
+                        pose[0]
+                    );
+                }
+            }
+        }
     }
 
     #[test]

@@ -60,6 +60,10 @@ pub struct CompiledClip {
     /// value), so a folded time a rounding away from it may play either side; false at the
     /// play range's ends, the copies' seams.
     pub(crate) knot_continuous: Vec<bool>,
+    /// Per side (before, after the range), whether a folded time at or a rounding away
+    /// from a seam of its copies plays the seam's value from the table (every tabulated
+    /// column continuous across the seam): see [`at_seam`](Self::at_seam).
+    pub(crate) seam_plays: [bool; 2],
     /// A uniform grid over the play range, cells no longer than the shortest segment (within
     /// a cap), so a random time costs a multiply, one cell and one comparison.
     pub(crate) grid: Vec<GridCell>,
@@ -298,6 +302,37 @@ impl CompiledClip {
         (local - self.knots[k] > slack && self.knots[k + 1] - local > slack) || self.continuous_near(k, local, slack)
     }
 
+    /// A folded time at or a rounding away from a seam of its side's copies (the play
+    /// range's ends), where that side's seams play from the table: the seam itself, one
+    /// segment and time whichever neighbouring copy named it (so an instance's remembered
+    /// copy and a fresh fold give the same bits). A cycle's seams join the range's end to
+    /// its start: the start's row at `u = 0`. A bounce's join an end to itself: that end
+    /// (the last row at `u = 1` for the range's end). Knots within the slack of the seam
+    /// must be continuous too.
+    #[cold]
+    #[inline(never)]
+    fn at_seam(&self, ctx: &mut CompiledInstance, local: f64, t: f64, place: Place) -> Option<(usize, f64)> {
+        let side = self.folds.side(place)?;
+        if !self.seam_plays[place as usize - 1] {
+            return None;
+        }
+        let slack = self.folds.slack(t);
+        let last = self.knots.len() - 1;
+        let (a, b) = (self.knots[0], self.knots[last]);
+        let near = |end: f64| (local - end).abs() <= slack;
+        let clear = |j: usize| (self.knots[j] - local).abs() > slack || self.knot_continuous[j];
+        if !(near(a) || near(b)) || !(1..last).all(clear) {
+            return None;
+        }
+        let (k, at) = if side.mode == FoldMode::Bounce && near(b) {
+            (last - 1, b)
+        } else {
+            (0, a)
+        };
+        ctx.segment = k as u32;
+        Some((k, at))
+    }
+
     /// Whether every knot within `slack` of `local` (in segment `k`) is continuous: a few
     /// knots at most (segments shorter than the slack are rare; frame-aligned play through
     /// copies lands a rounding away from a knot every other frame).
@@ -342,7 +377,10 @@ impl CompiledClip {
         match self.folds.local_outside(t, ctx) {
             Some((local, place)) => {
                 let k = self.segment(ctx, local).filter(|&k| self.plays(k, local, t, place));
-                (k.map(|k| (k, local)), place)
+                (
+                    k.map(|k| (k, local)).or_else(|| self.at_seam(ctx, local, t, place)),
+                    place,
+                )
             }
             None => (None, Place::Inside),
         }

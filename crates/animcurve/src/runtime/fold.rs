@@ -11,7 +11,8 @@
 //! column is not continuous (a jump, the range's ends, which are the seams) goes to the
 //! exact path (and then an instance's remembered copy and a fresh fold, which may name
 //! neighbouring copies for a time on a seam, give the same bits). Near a continuous knot,
-//! which frame-aligned play through copies meets every other frame, the table plays.
+//! which frame-aligned play through copies meets every other frame, the table plays; at a
+//! seam where the side's copies join (`CompiledClip::at_seam`), the seam's value does.
 //! Copies further out than `MAX_COPIES` go there too (the rounding grows with `t`).
 //!
 //! Channels that do not repeat the range on a side (a `cycle_offset` channel, whose copies
