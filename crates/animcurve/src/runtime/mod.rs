@@ -6,6 +6,7 @@ pub mod baked;
 pub mod compiled;
 pub mod compiled_mixer;
 pub mod fold;
+mod locate;
 pub mod packed;
 pub(crate) mod rotation_lanes;
 pub(crate) mod table;
