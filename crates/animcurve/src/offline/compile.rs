@@ -2,6 +2,8 @@
 //! [`CompiledClip`] (the runtime form, [`crate::runtime::compiled`]), checked against the
 //! `f64` channels before it is handed out.
 
+use glam::DQuat;
+
 use crate::channel::Cursor;
 use crate::clip::{AnyChannel, Clip};
 use crate::extrapolation::Extrapolation;
@@ -35,6 +37,17 @@ fn hermite_numbers(ch: &AnyChannel, a: f64, b: f64) -> [f64; 4] {
 /// The bound every tabulated value is held to (the one the property test checks).
 fn within_bound(got: f64, exact: f64) -> bool {
     (got - exact).abs() <= 1e-5 * exact.abs() + 1e-6
+}
+
+/// Two values of a column the same to 1e-12 (relative, above 1): what a knot or a seam
+/// needs to be played from either side of it.
+fn agree(x: f64, y: f64) -> bool {
+    (x - y).abs() <= 1e-12 * (1.0 + y.abs())
+}
+
+/// [`agree`] for rotations: within 1e-12 rad.
+fn turns_agree(p: DQuat, q: DQuat) -> bool {
+    angle_between(p, q) <= 1e-12
 }
 
 impl CompiledClip {
@@ -284,7 +297,7 @@ impl CompiledClip {
                 }
             }
             for t in times {
-                let w = hermite_weights((t - a) * self.inv_len[k]);
+                let w = hermite_weights(self.fraction_in(k, t));
                 for c in 0..n {
                     if self.exact.contains(&c) || failed.contains(&c) {
                         continue;
@@ -315,46 +328,29 @@ impl CompiledClip {
     }
 
     /// Whether every tabulated channel and track is continuous at `t`: its left limit
-    /// within 1e-12 (relative, or radians) of its value.
+    /// agrees with its value ([`agree`]).
     fn continuous_at(&self, t: f64) -> bool {
         let mut cursor = Cursor::default();
         self.every_tabulated(
-            |_, ch| {
-                let (left, value) = (ch.sample(t, Query::ValueLeft, &mut cursor), ch.evaluate(t));
-                (left - value).abs() <= 1e-12 * (1.0 + value.abs())
-            },
-            |_, track| angle_between(track.evaluate_left(t), track.evaluate(t)) <= 1e-12,
+            |_, ch| agree(ch.sample(t, Query::ValueLeft, &mut cursor), ch.evaluate(t)),
+            |_, track| turns_agree(track.evaluate_left(t), track.evaluate(t)),
         )
     }
 
     /// Whether the copies of a side folding as `mode` join continuously at their seams, for
-    /// every tabulated column (to 1e-12, relative or radians): a cycle's end to its start
-    /// (the value at the start, and the left limit and value at the end, agree), a bounce's
-    /// end to itself (no jump at the range's end). Times at a seam then play its value from
-    /// the table (`CompiledClip::at_seam`).
+    /// every tabulated column: a bounce's end to itself (continuous at the range's end), a
+    /// cycle's end to its start too (the values at both ends agree). Times at a seam then
+    /// play its value from the table (`CompiledClip::at_seam`).
     fn seams_join(&self, mode: FoldMode) -> bool {
         let (a, b) = self.range;
         // (A range of no length folds nothing: its sides' modes are `None`.)
-        if mode == FoldMode::None {
-            return false;
-        }
-        let cycle = mode == FoldMode::Cycle;
-        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * (1.0 + y.abs());
-        let mut cursor = Cursor::default();
-        self.every_tabulated(
-            |_, ch| {
-                let (start, left, end) = (
-                    ch.evaluate(a),
-                    ch.sample(b, Query::ValueLeft, &mut cursor),
-                    ch.evaluate(b),
-                );
-                close(left, end) && (!cycle || close(start, end))
-            },
-            |_, track| {
-                let (start, left, end) = (track.evaluate(a), track.evaluate_left(b), track.evaluate(b));
-                angle_between(left, end) <= 1e-12 && (!cycle || angle_between(start, end) <= 1e-12)
-            },
-        )
+        mode != FoldMode::None
+            && self.continuous_at(b)
+            && (mode == FoldMode::Bounce
+                || self.every_tabulated(
+                    |_, ch| agree(ch.evaluate(a), ch.evaluate(b)),
+                    |_, track| turns_agree(track.evaluate(a), track.evaluate(b)),
+                ))
     }
 
     /// Whether a time exactly on segment `k`'s first knot may play from its row at `u = 0`:

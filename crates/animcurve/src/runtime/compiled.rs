@@ -325,7 +325,7 @@ impl CompiledClip {
                     hit.map_or(t, |(_, local)| local)
                 };
                 match found[j] {
-                    Some(k) => us[j] = (local - self.knots[k]) * self.inv_len[k],
+                    Some(k) => us[j] = self.fraction_in(k, local),
                     None => exact_left = true,
                 }
             }

@@ -54,7 +54,8 @@ impl CompiledClip {
             return true;
         }
         let slack = self.folds.slack(t);
-        (local - self.knots[k] > slack && self.knots[k + 1] - local > slack) || self.continuous_near(k, local, slack)
+        let clear = local - self.knots[k] > slack && self.knots[k + 1] - local > slack;
+        clear || self.continuous_near(k, local, slack)
     }
 
     /// A folded time at or a rounding away from a seam of its side's copies (the play
@@ -75,8 +76,18 @@ impl CompiledClip {
         let last = self.knots.len() - 1;
         let (a, b) = (self.knots[0], self.knots[last]);
         let near = |end: f64| (local - end).abs() <= slack;
-        let clear = |j: usize| (self.knots[j] - local).abs() > slack || self.knot_continuous[j];
-        if !(near(a) || near(b)) || !(1..last).all(clear) {
+        let seam = match (near(a), near(b)) {
+            (true, _) => 0,
+            (_, true) => last,
+            _ => return None,
+        };
+        // The seam's own knots are not continuous (they are where copies meet).
+        let inner = |j: &usize| *j != 0 && *j != last;
+        if !self
+            .knots_near(seam, local, slack)
+            .filter(inner)
+            .all(|j| self.knot_continuous[j])
+        {
             return None;
         }
         let (k, at) = if side.mode == FoldMode::Bounce && near(b) {
@@ -88,16 +99,23 @@ impl CompiledClip {
         Some((k, at))
     }
 
-    /// Whether every knot within `slack` of `local` (in segment `k`) is continuous: a few
-    /// knots at most (segments shorter than the slack are rare; frame-aligned play through
-    /// copies lands a rounding away from a knot every other frame).
+    /// Whether every knot within `slack` of `local` (in segment `k`) is continuous (out of
+    /// line: the common case is clear of both its knots).
     #[cold]
     #[inline(never)]
     pub(crate) fn continuous_near(&self, k: usize, local: f64, slack: f64) -> bool {
-        let near = |j: &usize| (self.knots[*j] - local).abs() <= slack;
-        let before = (0..=k).rev().take_while(near);
-        let after = (k + 1..self.knots.len()).take_while(near);
-        before.chain(after).all(|j| self.knot_continuous[j])
+        self.knots_near(k, local, slack).all(|j| self.knot_continuous[j])
+    }
+
+    /// The knots within `slack` of `local`, found from knot `from` (one of them, or the
+    /// last before them) both ways: a few at most (segments shorter than the slack are
+    /// rare; frame-aligned play through copies lands a rounding away from a knot every
+    /// other frame).
+    fn knots_near(&self, from: usize, local: f64, slack: f64) -> impl Iterator<Item = usize> + '_ {
+        let near = move |j: &usize| (self.knots[*j] - local).abs() <= slack;
+        let before = (0..=from).rev().take_while(near);
+        let after = (from + 1..self.knots.len()).take_while(near);
+        before.chain(after)
     }
 
     /// The segment and local time for `t`, or `None` for the exact path.

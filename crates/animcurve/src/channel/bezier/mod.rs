@@ -270,7 +270,7 @@ impl BezierSpan {
                 f64::NAN
             };
         }
-        parameter_inside(self, t)
+        parameter_inside_met(self, t)
     }
 
     /// [`parameter`](Self::parameter) for `0 < t < duration`; `PREFETCH` asks for the
@@ -497,7 +497,7 @@ fn value_inside_resident(span: &BezierSpan, t: f64) -> f64 {
 /// [`BezierSpan::parameter_inside`] for `0 < t < duration`, compiled as
 /// [`value_inside_met`] is.
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
-fn parameter_inside(span: &BezierSpan, t: f64) -> f64 {
+fn parameter_inside_met(span: &BezierSpan, t: f64) -> f64 {
     span.parameter_inside::<true>(t, span.parts_per_second)
 }
 

@@ -114,7 +114,7 @@ fn every_build_of_the_solve_gives_the_same_bits() {
             assert_eq!(inline, value_inside_met(&b, t, b.parts_per_second).to_bits(), "t={t}");
             assert_eq!(inline, value_inside_resident(&b, t).to_bits(), "t={t}");
             let u = b.parameter_inside::<false>(t, b.parts_per_second);
-            assert_eq!(u.to_bits(), parameter_inside(&b, t).to_bits(), "t={t}");
+            assert_eq!(u.to_bits(), parameter_inside_met(&b, t).to_bits(), "t={t}");
         }
     }
 }
