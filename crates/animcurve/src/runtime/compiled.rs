@@ -36,6 +36,7 @@ use crate::clip::AnyChannel;
 use crate::rotation::RotationChannel;
 pub use crate::runtime::fold::FoldMode;
 use crate::runtime::fold::{CopyMap, Folds, Place};
+use crate::runtime::row_order::{self, rows_leave_the_cache, IN_ORDER, NO_SEGMENT};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
     blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, row_len, LineAlignedTable,
@@ -47,8 +48,8 @@ use crate::runtime::{write_rotation, PlaybackError};
 #[derive(Clone, Debug)]
 pub struct CompiledClip {
     pub(crate) range: (f64, f64),
-    /// Sorted knot times, the play range's ends included; segment `k` is the open interval
-    /// `(knots[k], knots[k + 1])`.
+    /// Sorted knot times, the play range's ends included; segment `k` is the half-open
+    /// interval `[knots[k], knots[k + 1])`.
     pub(crate) knots: Vec<f64>,
     /// `1 / (knots[k + 1] - knots[k])`.
     pub(crate) inv_len: Vec<f64>,
@@ -286,68 +287,107 @@ impl CompiledClip {
     }
 
     fn sample_many_into(&self, contexts: &mut [CompiledInstance], times: &[f64], poses: &mut [f32]) {
-        const GROUP: usize = 32;
         let n = self.columns();
         if n == 0 {
             return;
         }
         let count = contexts.len().min(times.len()).min(poses.len() / n);
-        let mut found = [None::<usize>; GROUP];
-        let mut places = [Place::Inside; GROUP];
+        let by_row = rows_leave_the_cache(self.bytes());
+        // The chunk's arrays are written before they are read, but Rust zeroes them first:
+        // a small call gets small arrays.
+        let contexts = &mut contexts[..count];
+        match count {
+            0..=32 => self.sample_chunks::<32>(contexts, times, poses, by_row),
+            33..=256 => self.sample_chunks::<256>(contexts, times, poses, by_row),
+            _ => self.sample_chunks::<1024>(contexts, times, poses, by_row),
+        }
+    }
+
+    /// [`sample_many`](Self::sample_many) over chunks of `CHUNK` instances (at most 1024,
+    /// a multiple of 32): each chunk's segments and fractions first (independent searches
+    /// the processor overlaps), then its blends (`by_row`: by table row, see
+    /// [`row_order`](crate::runtime::row_order)), then what the exact path fills.
+    fn sample_chunks<const CHUNK: usize>(
+        &self,
+        contexts: &mut [CompiledInstance],
+        times: &[f64],
+        poses: &mut [f32],
+        by_row: bool,
+    ) {
+        let n = self.columns();
+        let mut found = [NO_SEGMENT; CHUNK];
+        let mut places = [Place::Inside; CHUNK];
+        let mut us = [0f64; CHUNK];
+        let mut weights = [[0f32; 4]; CHUNK];
+        let mut sorted = [0u16; CHUNK];
         let mut sequential = true;
-        let mut weights = [[0f32; 4]; GROUP];
-        let mut us = [0f64; GROUP];
-        let mut first = 0;
-        while first < count {
-            let end = (first + GROUP).min(count);
+        for (chunk, (contexts, poses)) in contexts.chunks_mut(CHUNK).zip(poses.chunks_mut(CHUNK * n)).enumerate() {
+            let first = chunk * CHUNK;
             let mut exact_left = self.has_exact();
-            for (j, i) in (first..end).enumerate() {
-                let t = times[i];
-                let local = if self.inside(t) {
+            let mut in_order = true;
+            let mut last = 0;
+            for (j, context) in contexts.iter_mut().enumerate() {
+                let (i, t) = (first + j, times[first + j]);
+                let (hit, local) = if self.inside(t) {
                     places[j] = Place::Inside;
                     // Instances that played on from their last time hit their context; when
                     // the one before did not (times jumped), go straight to the grid.
-                    found[j] = if sequential {
-                        let hit = self.segment_from_context(&mut contexts[i], t);
+                    let hit = if sequential {
+                        let hit = self.segment_from_context(context, t);
                         sequential = hit.is_some();
-                        hit.or_else(|| self.segment_from_grid(&mut contexts[i], t))
+                        hit.or_else(|| self.segment_from_grid(context, t))
                     } else {
-                        let hit = self.segment_from_grid(&mut contexts[i], t);
+                        let hit = self.segment_from_grid(context, t);
                         // Try the context again now and then, in case playback settled.
                         sequential = i % 16 == 0;
                         hit
                     };
-                    t
+                    (hit, t)
                 } else {
-                    let (hit, place) = self.locate_in_copy(&mut contexts[i], t);
-                    (found[j], places[j]) = (hit.map(|(k, _)| k), place);
+                    let (hit, place) = self.locate_in_copy(context, t);
+                    places[j] = place;
                     exact_left |= self.folds.exact_at(place);
-                    hit.map_or(t, |(_, local)| local)
+                    (hit.map(|(k, _)| k), hit.map_or(t, |(_, local)| local))
                 };
-                match found[j] {
-                    Some(k) => us[j] = self.fraction_in(k, local),
-                    None => exact_left = true,
-                }
+                found[j] = match hit {
+                    Some(k) => {
+                        us[j] = self.fraction_in(k, local);
+                        in_order &= k >= last;
+                        last = k;
+                        k as u32
+                    }
+                    None => {
+                        exact_left = true;
+                        NO_SEGMENT
+                    }
+                };
             }
-            group_weights(&us, &mut weights);
-            let group_poses = &mut poses[first * n..end * n];
-            blend_group(
-                &self.table,
-                self.row_len(),
-                &found[..end - first],
-                &weights,
-                self.len(),
-                self.rotation_rows,
-                group_poses,
-            );
-            // Most groups have nothing left for the channels: skip the pass.
+            let m = contexts.len();
+            for (us, weights) in us
+                .chunks_exact(32)
+                .zip(weights.chunks_exact_mut(32))
+                .take(m.div_ceil(32))
+            {
+                group_weights(
+                    us.try_into().expect("32 fractions"),
+                    weights.try_into().expect("32 weights"),
+                );
+            }
+            let order = if in_order || !by_row {
+                &IN_ORDER[..m]
+            } else {
+                let placed = row_order::by_row(&found[..m], self.segments(), &mut sorted);
+                &sorted[..placed]
+            };
+            let rows = (self.row_len(), self.rotation_rows);
+            blend_group(&self.table, rows, &found[..m], order, &weights, (self.len(), n), poses);
+            // Most chunks have nothing left for the channels: skip the pass.
             if exact_left {
-                for (j, i) in (first..end).enumerate() {
-                    let pose = &mut poses[i * n..(i + 1) * n];
-                    self.finish_exact(found[j], times[i], places[j], pose);
+                for (j, pose) in poses.chunks_exact_mut(n).take(m).enumerate() {
+                    let segment = (found[j] != NO_SEGMENT).then_some(found[j] as usize);
+                    self.finish_exact(segment, times[first + j], places[j], pose);
                 }
             }
-            first = end;
         }
     }
 
@@ -447,5 +487,69 @@ impl crate::runtime::Playback for CompiledClip {
         PlaybackError::check_batch(self.columns(), times.len(), instances.len(), poses.len())?;
         self.sample_many_into(instances, times, poses);
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::extrapolation::Extrapolation::{Bounce, Cycle};
+    use crate::runtime::Playback;
+    use crate::test_units::units;
+    use crate::{Channel, Clip, Key};
+    use glam::DQuat;
+
+    /// A batch gives the poses one call per instance gives, bit for bit, whether it blends
+    /// by row or in the instances' order, over chunks of every size: times inside the
+    /// range, in copies before and after it, on knots, and NaN.
+    #[test]
+    fn a_batch_by_row_gives_the_poses_of_one_call_each() {
+        let mut next = units(3);
+        let mut clip = Clip::new((0.0, 4.0));
+        let keys = (0..40).map(|k| Key::new(k as f64 * 0.1, next() * 2.0 - 1.0));
+        let channel = Channel::from_keys(keys).unwrap().with_extrapolation(Bounce, Cycle);
+        clip.push("x", channel).unwrap();
+        for j in 0..12 {
+            let times: Vec<f64> = (0..=120).map(|k| k as f64 / 30.0).collect();
+            let values = times
+                .iter()
+                .map(|_| DQuat::from_xyzw(next() - 0.5, next() - 0.5, next() - 0.5, 1.0).normalize())
+                .collect();
+            let track = RotationChannel::new(times, values)
+                .unwrap()
+                .with_extrapolation(Cycle, Cycle);
+            clip.push_rotation(format!("j{j}.rotation"), track).unwrap();
+        }
+        let compiled = CompiledClip::compile(&clip);
+        let n = compiled.columns();
+        for count in [5, 200, 2500] {
+            let times: Vec<f64> = (0..count)
+                .map(|i| match i % 10 {
+                    0 => (i / 10 % 121) as f64 / 30.0,
+                    1 => -7.0 * next(),
+                    2 => 4.0 + 9.0 * next(),
+                    3 if i % 1000 == 3 => f64::NAN,
+                    _ => 4.0 * next(),
+                })
+                .collect();
+            let mut one = vec![0f32; count * n];
+            let mut instance = compiled.instance();
+            for (t, pose) in times.iter().zip(one.chunks_exact_mut(n)) {
+                compiled.pose_at(*t, &mut instance, pose).unwrap();
+            }
+            for by_row in [false, true] {
+                let mut batch = vec![0f32; count * n];
+                let mut instances = vec![compiled.instance(); count];
+                match count {
+                    0..=32 => compiled.sample_chunks::<32>(&mut instances, &times, &mut batch, by_row),
+                    33..=256 => compiled.sample_chunks::<256>(&mut instances, &times, &mut batch, by_row),
+                    _ => compiled.sample_chunks::<1024>(&mut instances, &times, &mut batch, by_row),
+                }
+                for (i, (a, b)) in one.chunks_exact(n).zip(batch.chunks_exact(n)).enumerate() {
+                    let same = a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(same, "{count} instances, by row {by_row}: pose {i} at t = {}", times[i]);
+                }
+            }
+        }
     }
 }

@@ -9,6 +9,7 @@ pub mod fold;
 mod locate;
 pub mod packed;
 pub(crate) mod rotation_lanes;
+mod row_order;
 pub(crate) mod table;
 
 /// The one shape every playback form has: a form is shared and read-only; each playing

@@ -4,6 +4,7 @@
 //! [`crate::runtime::compiled`] finds the segment; this computes the values.
 
 use crate::runtime::rotation_lanes::{self, BLOCK as ROTATION_BLOCK};
+use crate::runtime::row_order::NO_SEGMENT;
 
 /// A segment's weights at one time: the three Hermite weights, then the fraction `u`
 /// itself (for rotation tracks tabulated as [`RotationRows::Linear`]).
@@ -190,30 +191,36 @@ pub(crate) fn row_len(scalars: usize, rotations: usize, rows: RotationRows) -> u
     .len()
 }
 
-/// [`blend`] for a group of instances, one pose after another in `poses` (instances
-/// without a segment are skipped): one run-time CPU dispatch for the group, and the blend
-/// inlined into the loop.
+/// [`blend`] for many instances in the order `order` (indices into `found`, each
+/// instance's segment, into `weights` and into `poses`, one pose of `columns` values after
+/// another; an instance without a segment is skipped), `rows` the row's length and how it
+/// holds rotations, `scalars` the scalar channels: one run-time CPU dispatch for them all,
+/// and the blend inlined into the loop.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 pub(crate) fn blend_group(
     table: &[f32],
-    row: usize,
-    found: &[Option<usize>],
+    (row, rows): (usize, RotationRows),
+    found: &[u32],
+    order: &[u16],
     weights: &[Weights],
-    scalars: usize,
-    rows: RotationRows,
+    (scalars, columns): (usize, usize),
     poses: &mut [f32],
 ) {
     // Whether the rotation kernels run here is known when this copy is compiled: one path
     // in it, no question asked per pose.
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    let n = poses.len() / found.len().max(1);
     // No prefetch of the next instance's row: a row is one run of lines, which the
     // hardware's stream prefetch follows (measured: asking for the row's lines, or its
     // first eight, cost 1.03-1.1x the batch of the 50-track clip, whose table is 445 KB).
-    for ((segment, &w), pose) in found.iter().zip(weights).zip(poses.chunks_exact_mut(n.max(1))) {
-        if let Some(k) = *segment {
-            blend_pose(&table[k * row..(k + 1) * row], w, scalars, rows, pose, vector);
+    for &j in order {
+        let j = j as usize;
+        let k = found[j];
+        if k == NO_SEGMENT {
+            continue;
         }
+        let k = k as usize;
+        let pose = &mut poses[j * columns..(j + 1) * columns];
+        blend_pose(&table[k * row..(k + 1) * row], weights[j], scalars, rows, pose, vector);
     }
 }
 
