@@ -179,7 +179,7 @@ impl CompiledClip {
             range,
             knots,
             inv_len,
-            knot_plays: Vec::new(),
+            held: Vec::new(),
             knot_continuous: Vec::new(),
             seam_plays: [false; 2],
             grid,
@@ -195,7 +195,7 @@ impl CompiledClip {
             folds: Folds::default(),
         };
         compiled.check();
-        compiled.knot_plays = (0..segments).map(|k| compiled.plays_on_knot(k)).collect();
+        compiled.held = compiled.held_times();
         let last = compiled.knots.len().saturating_sub(1);
         compiled.knot_continuous = (0..=last)
             .map(|k| k > 0 && k < last && compiled.continuous_at(compiled.knots[k]))
@@ -353,6 +353,17 @@ impl CompiledClip {
                 ))
     }
 
+    /// Per segment, the times it plays ([`CompiledClip::held`]): from its first knot where
+    /// a time on it plays from the row, else from the number after it.
+    fn held_times(&self) -> Vec<[f64; 2]> {
+        let from = |k: usize, start: f64| if self.plays_on_knot(k) { start } else { start.next_up() };
+        self.knots
+            .windows(2)
+            .enumerate()
+            .map(|(k, w)| [from(k, w[0]), w[1]])
+            .collect()
+    }
+
     /// Whether a time exactly on segment `k`'s first knot may play from its row at `u = 0`:
     /// every tabulated column's start within the bound of its exact value there. A row
     /// starts at the value on its knot (a key's value is its right limit, a jump's later
@@ -441,6 +452,12 @@ mod tests {
         // Channel 2's `p0` in the row (a row starts with every channel's `p0`).
         broken.table[k * broken.row_len + 2] = 1.0;
         assert!(compiled.plays_on_knot(k) && !broken.plays_on_knot(k));
+        broken.held = broken.held_times();
+        let mut ctx = CompiledInstance::default();
+        assert_eq!(broken.locate(&mut ctx, 1.5).0, None, "the knot goes exact");
+        assert_eq!(broken.locate(&mut ctx, 1.5f64.next_up()).0.map(|(k, _)| k), Some(k));
+        broken.pose_at(1.5, &mut ctx, &mut pose).unwrap();
+        assert_eq!(pose[2], 3.0, "the jump's later key, exactly");
     }
 
     #[test]

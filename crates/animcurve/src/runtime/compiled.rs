@@ -53,10 +53,12 @@ pub struct CompiledClip {
     pub(crate) knots: Vec<f64>,
     /// `1 / (knots[k + 1] - knots[k])`.
     pub(crate) inv_len: Vec<f64>,
-    /// Per segment, whether a time exactly on its first knot plays from its row (at
-    /// `u = 0`, within the bound of every tabulated column; checked at compile time, as a
-    /// row starts at the value on its knot); a knot that does not takes the exact path.
-    pub(crate) knot_plays: Vec<bool>,
+    /// Per segment, the times it plays, `[from, end)`: `end` its second knot, `from` its
+    /// first where a time exactly on that knot plays from its row (at `u = 0`, within the
+    /// bound of every tabulated column; checked at compile time, as a row starts at the
+    /// value on its knot), else the number after it, so a time on that knot takes the
+    /// exact path. Side by side, what a time is tested against is one load.
+    pub(crate) held: Vec<[f64; 2]>,
     /// Per knot, whether every tabulated column is continuous there (its left limit is its
     /// value), so a folded time a rounding away from it may play either side; false at the
     /// play range's ends, the copies' seams.
@@ -209,7 +211,7 @@ impl CompiledClip {
     pub fn bytes(&self) -> usize {
         4 * self.table.len()
             + 8 * (self.knots.len() + self.inv_len.len())
-            + self.knot_plays.len()
+            + 16 * self.held.len()
             + self.knot_continuous.len()
             + std::mem::size_of::<GridCell>() * self.grid.len()
             + 8 * (self.exact.len() + self.exact_rotations.len())

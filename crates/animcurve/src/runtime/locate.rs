@@ -15,13 +15,13 @@ impl CompiledClip {
     }
 
     /// Whether segment `k` plays `t`: inside it, or exactly on its first knot where that
-    /// knot plays from the row (segments are half-open, `[knots[k], knots[k + 1])`).
+    /// knot plays from the row (segments are half-open, `[knots[k], knots[k + 1])`): one
+    /// load and two comparisons ([`held`](CompiledClip::held)). A test of `t` against the
+    /// knot itself was a branch that frame-aligned play, which lands on a knot or a
+    /// rounding beside it at random, mispredicted every other pose.
     #[inline(always)]
     pub(crate) fn holds(&self, k: usize, t: f64) -> bool {
-        k + 1 < self.knots.len()
-            && self.knots[k] <= t
-            && t < self.knots[k + 1]
-            && (self.knots[k] != t || self.knot_plays[k])
+        self.held.get(k).is_some_and(|&[from, end]| from <= t && t < end)
     }
 
     /// The context's segment, the next or the one before, if one holds `t` (play runs
