@@ -36,7 +36,7 @@ use crate::clip::AnyChannel;
 use crate::rotation::RotationChannel;
 pub use crate::runtime::fold::FoldMode;
 use crate::runtime::fold::{CopyMap, Folds, Place};
-use crate::runtime::row_order::{self, rows_leave_the_cache, IN_ORDER, NO_SEGMENT};
+use crate::runtime::row_order::{self, rows_leave_the_cache, IN_ORDER, MAX_CHUNK, NO_SEGMENT};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
     blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, row_len, LineAlignedTable,
@@ -294,14 +294,18 @@ impl CompiledClip {
             return;
         }
         let count = contexts.len().min(times.len()).min(poses.len() / n);
-        let by_row = rows_leave_the_cache(self.bytes());
+        self.sample_many_by(&mut contexts[..count], times, poses, rows_leave_the_cache(self.bytes()));
+    }
+
+    /// [`sample_many_into`](Self::sample_many_into) for `contexts.len()` instances (`times`
+    /// and `poses` at least as long), blending by table row or not (`by_row`).
+    fn sample_many_by(&self, contexts: &mut [CompiledInstance], times: &[f64], poses: &mut [f32], by_row: bool) {
         // The chunk's arrays are written before they are read, but Rust zeroes them first:
         // a small call gets small arrays.
-        let contexts = &mut contexts[..count];
-        match count {
+        match contexts.len() {
             0..=32 => self.sample_chunks::<32>(contexts, times, poses, by_row),
             33..=256 => self.sample_chunks::<256>(contexts, times, poses, by_row),
-            _ => self.sample_chunks::<1024>(contexts, times, poses, by_row),
+            _ => self.sample_chunks::<MAX_CHUNK>(contexts, times, poses, by_row),
         }
     }
 
@@ -316,6 +320,7 @@ impl CompiledClip {
         poses: &mut [f32],
         by_row: bool,
     ) {
+        const { assert!(CHUNK <= MAX_CHUNK && CHUNK.is_multiple_of(32)) };
         let n = self.columns();
         let mut found = [NO_SEGMENT; CHUNK];
         let mut places = [Place::Inside; CHUNK];
@@ -542,11 +547,7 @@ mod tests {
             for by_row in [false, true] {
                 let mut batch = vec![0f32; count * n];
                 let mut instances = vec![compiled.instance(); count];
-                match count {
-                    0..=32 => compiled.sample_chunks::<32>(&mut instances, &times, &mut batch, by_row),
-                    33..=256 => compiled.sample_chunks::<256>(&mut instances, &times, &mut batch, by_row),
-                    _ => compiled.sample_chunks::<1024>(&mut instances, &times, &mut batch, by_row),
-                }
+                compiled.sample_many_by(&mut instances, &times, &mut batch, by_row);
                 for (i, (a, b)) in one.chunks_exact(n).zip(batch.chunks_exact(n)).enumerate() {
                     let same = a.iter().zip(b).all(|(a, b)| a.to_bits() == b.to_bits());
                     assert!(same, "{count} instances, by row {by_row}: pose {i} at t = {}", times[i]);

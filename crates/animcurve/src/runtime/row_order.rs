@@ -43,10 +43,13 @@ fn level_two_cache_bytes() -> usize {
     })
 }
 
+/// The most instances a batch orders at once (their indices fit `u16`).
+pub(crate) const MAX_CHUNK: usize = 1024;
+
 /// `0, 1, 2, ...`: the order of instances already in row order (the caller checks that
 /// as it locates them, for nothing), with no sort and nothing written.
-pub(crate) static IN_ORDER: [u16; 1024] = {
-    let mut order = [0u16; 1024];
+pub(crate) static IN_ORDER: [u16; MAX_CHUNK] = {
+    let mut order = [0u16; MAX_CHUNK];
     let mut j = 0;
     while j < order.len() {
         order[j] = j as u16;
