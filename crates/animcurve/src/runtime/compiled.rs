@@ -281,8 +281,9 @@ impl CompiledClip {
 
     /// Fill one pose per instance: `poses` holds `times.len()` rows of `len()` values, and
     /// `contexts` one context per time. The same numbers as [`sample`](Self::sample) per
-    /// instance; done in groups, first every instance's segment and weights (independent
-    /// searches the processor overlaps), then the rows.
+    /// instance; done in chunks, first every instance's segment and weights (independent
+    /// searches the processor overlaps), then the rows (in the table's order where the
+    /// table is too large for the cache).
     #[deprecated(since = "0.2.0", note = "use `Playback::poses_at(times, instances, poses)`")]
     pub fn sample_many(&self, contexts: &mut [CompiledInstance], times: &[f64], poses: &mut [f32]) {
         self.sample_many_into(contexts, times, poses)
