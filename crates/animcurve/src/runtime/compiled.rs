@@ -266,6 +266,14 @@ impl CompiledClip {
         self.sample_into(ctx, t, pose)
     }
 
+    /// [`sample_into`](Self::sample_into) out of line, for [`pose_at`](Playback::pose_at)'s
+    /// other cases (copies, exact columns, the exact path): its common case then keeps a
+    /// small frame.
+    #[inline(never)]
+    fn sample_off_the_table(&self, ctx: &mut CompiledInstance, t: f64, pose: &mut [f32]) {
+        self.sample_into(ctx, t, pose)
+    }
+
     #[inline(always)]
     fn sample_into(&self, ctx: &mut CompiledInstance, t: f64, pose: &mut [f32]) {
         let n = self.columns();
@@ -482,7 +490,7 @@ impl crate::runtime::Playback for CompiledClip {
                 return Ok(());
             }
         }
-        self.sample_into(instance, t, pose);
+        self.sample_off_the_table(instance, t, pose);
         Ok(())
     }
 

@@ -10,8 +10,11 @@ impl CompiledClip {
     /// The segment holding `t`, trying the context's and its neighbours first.
     #[inline(always)]
     pub(crate) fn segment(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
-        self.segment_from_context(ctx, t)
-            .or_else(|| self.segment_from_grid(ctx, t))
+        // (A `match`, not `or_else`, whose closure was a call of its own per pose.)
+        match self.segment_from_context(ctx, t) {
+            Some(k) => Some(k),
+            None => self.segment_from_grid(ctx, t),
+        }
     }
 
     /// Whether segment `k` plays `t`: inside it, or exactly on its first knot where that
