@@ -36,7 +36,7 @@ use crate::clip::AnyChannel;
 use crate::rotation::RotationChannel;
 pub use crate::runtime::fold::FoldMode;
 use crate::runtime::fold::{CopyMap, Folds, Place};
-use crate::runtime::row_order::{self, rows_leave_the_cache, IN_ORDER, MAX_CHUNK, NO_SEGMENT};
+use crate::runtime::row_order::{blend_order, rows_leave_the_cache, MAX_CHUNK, NO_SEGMENT};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
     blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, row_len, LineAlignedTable,
@@ -340,8 +340,6 @@ impl CompiledClip {
         for (chunk, (contexts, poses)) in contexts.chunks_mut(CHUNK).zip(poses.chunks_mut(CHUNK * n)).enumerate() {
             let first = chunk * CHUNK;
             let mut exact_left = self.has_exact();
-            let mut in_order = true;
-            let mut last = 0;
             for (j, context) in contexts.iter_mut().enumerate() {
                 let (i, t) = (first + j, times[first + j]);
                 let (hit, local) = if self.inside(t) {
@@ -351,7 +349,10 @@ impl CompiledClip {
                     let hit = if sequential {
                         let hit = self.segment_from_context(context, t);
                         sequential = hit.is_some();
-                        hit.or_else(|| self.segment_from_grid(context, t))
+                        match hit {
+                            Some(k) => Some(k),
+                            None => self.segment_from_grid(context, t),
+                        }
                     } else {
                         let hit = self.segment_from_grid(context, t);
                         // Try the context again now and then, in case playback settled.
@@ -368,8 +369,6 @@ impl CompiledClip {
                 found[j] = match hit {
                     Some(k) => {
                         us[j] = self.fraction_in(k, local);
-                        in_order &= k >= last;
-                        last = k;
                         k as u32
                     }
                     None => {
@@ -389,12 +388,7 @@ impl CompiledClip {
                     weights.try_into().expect("32 weights"),
                 );
             }
-            let order = if in_order || !by_row {
-                &IN_ORDER[..m]
-            } else {
-                let placed = row_order::by_row(&found[..m], self.segments(), &mut sorted);
-                &sorted[..placed]
-            };
+            let order = blend_order(&found[..m], self.segments(), by_row, &mut sorted);
             let rows = (self.row_len(), self.rotation_rows);
             blend_group(&self.table, rows, &found[..m], order, &weights, (self.len(), n), poses);
             // Most chunks have nothing left for the channels: skip the pass.

@@ -46,9 +46,8 @@ fn level_two_cache_bytes() -> usize {
 /// The most instances a batch orders at once (their indices fit `u16`).
 pub(crate) const MAX_CHUNK: usize = 1024;
 
-/// `0, 1, 2, ...`: the order of instances already in row order (the caller checks that
-/// as it locates them, for nothing), with no sort and nothing written.
-pub(crate) static IN_ORDER: [u16; MAX_CHUNK] = {
+/// `0, 1, 2, ...`: the callers' order, with nothing written.
+static IN_ORDER: [u16; MAX_CHUNK] = {
     let mut order = [0u16; MAX_CHUNK];
     let mut j = 0;
     while j < order.len() {
@@ -57,6 +56,29 @@ pub(crate) static IN_ORDER: [u16; MAX_CHUNK] = {
     }
     order
 };
+
+/// The order a chunk of located instances (`found`, at most [`MAX_CHUNK`]) blends in: by
+/// row ([`by_row`]) when `sort` asks for it and they are not in row order already, else
+/// the callers' own. An instance without a segment is left out of a sorted order and
+/// skipped by the blend in the callers'.
+pub(crate) fn blend_order<'a>(found: &[u32], segments: usize, sort: bool, sorted: &'a mut [u16]) -> &'a [u16] {
+    if !sort || in_row_order(found) {
+        return &IN_ORDER[..found.len()];
+    }
+    let placed = by_row(found, segments, sorted);
+    &sorted[..placed]
+}
+
+/// Whether the instances come by ascending segment (every instance at one time, or on
+/// one segment): then no sort, whose counts would wait on each other, all in one bucket.
+/// Neighbours compared side by side, in one vector pass; one without a segment passes
+/// whatever follows it, so a descent across it goes unseen, which costs only speed (the
+/// order changes no pose).
+fn in_row_order(found: &[u32]) -> bool {
+    found
+        .windows(2)
+        .fold(true, |ordered, w| ordered & ((w[0] <= w[1]) | (w[0] == NO_SEGMENT)))
+}
 
 /// Buckets of the counting sort: one segment each up to 256 segments; past that,
 /// neighbouring segments share one (the reads stay in ascending order of buckets).
@@ -67,7 +89,7 @@ const BUCKETS: usize = 256;
 /// others are left to the exact path).
 /// A counting sort: two passes over `found` and one over the buckets. `found` holds at
 /// most `u16::MAX` instances and `order` at least as many as `found`.
-pub(crate) fn by_row(found: &[u32], segments: usize, order: &mut [u16]) -> usize {
+fn by_row(found: &[u32], segments: usize, order: &mut [u16]) -> usize {
     debug_assert!(found.len() <= u16::MAX as usize && order.len() >= found.len());
     // `segments >> shift` fits the buckets: the segment index's bits beyond eight.
     let bits = usize::BITS - segments.saturating_sub(1).leading_zeros();
@@ -112,17 +134,23 @@ mod tests {
         assert_eq!(level_two_cache_bytes(), kib << 10);
     }
 
+    /// Instances already by segment blend in their own order; any descent sorts them.
+    #[test]
+    fn a_chunk_in_row_order_is_not_sorted() {
+        let mut sorted = [0u16; 8];
+        let found = [1, 1, 4, NO_SEGMENT, 7];
+        assert_eq!(blend_order(&found, 8, true, &mut sorted), [0, 1, 2, 3, 4]);
+        let found = [3, 1, NO_SEGMENT, 2];
+        assert_eq!(blend_order(&found, 8, true, &mut sorted), [1, 3, 0]);
+        assert_eq!(blend_order(&found, 8, false, &mut sorted), [0, 1, 2, 3]);
+    }
+
     /// Against a stable sort by bucket (the independent order), for table sizes on both
     /// sides of the bucket count, with instances that have no segment.
     #[test]
     fn instances_come_by_ascending_row_bucket_and_in_their_own_order_within_one() {
-        let mut state = 7u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 33) as usize
-        };
+        let mut units = crate::test_units::units(7);
+        let mut next = move || (units() * (1u64 << 32) as f64) as usize;
         for segments in [1, 2, 255, 256, 257, 1000, 70_000] {
             let found: Vec<u32> = (0..1000)
                 .map(|_| {
