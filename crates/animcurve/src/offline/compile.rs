@@ -11,10 +11,11 @@ use crate::extrapolation::Query;
 use crate::offline::rotation_rows::{self, near_unit, tabulated_rotation, CHECK_AT, ROTATION_BOUND};
 use crate::rotation::{angle_between, RotationChannel};
 use crate::runtime::compiled::{
-    hermite_value, hermite_weights, row_len, CompiledClip, GridCell, LineAlignedTable, RotationRows, RowLayout,
-    GRID_CELLS_MAX, GRID_CELLS_PER_SEGMENT,
+    hermite_weights, row_len, CompiledClip, GridCell, LineAlignedTable, RotationRows, RowLayout, GRID_CELLS_MAX,
+    GRID_CELLS_PER_SEGMENT,
 };
 use crate::runtime::fold::{FoldMode, Folds, SideFold};
+use crate::runtime::scalar_rows::{scalar_slot, tabulated_scalar};
 
 /// The table never grows past this many bytes; channels that would push it further are
 /// evaluated exactly instead.
@@ -133,7 +134,7 @@ impl CompiledClip {
                 }
                 let h = hermite_numbers(ch, w[0], w[1]);
                 for (j, v) in h.iter().enumerate() {
-                    row[j * n + c] = *v as f32;
+                    row[scalar_slot(c, j)] = *v as f32;
                 }
             }
             for (r, track) in rotations.iter().enumerate() {
@@ -302,7 +303,7 @@ impl CompiledClip {
                     if self.exact.contains(&c) || failed.contains(&c) {
                         continue;
                     }
-                    let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
+                    let got = tabulated_scalar(row, c, w);
                     if !within_bound(got as f64, self.channels[c].evaluate(t)) {
                         failed.push(c);
                     }
@@ -370,11 +371,11 @@ impl CompiledClip {
     /// key), so this holds; checked, so that a tabulation that ever did not would cost
     /// speed at that knot, not the bound.
     fn plays_on_knot(&self, k: usize) -> bool {
-        let (n, t, row) = (self.channels.len(), self.knots[k], self.row(k));
+        let (t, row) = (self.knots[k], self.row(k));
         let w = hermite_weights(0.0);
         self.every_tabulated(
             |c, ch| {
-                let got = hermite_value(row[c], row[n + c], row[2 * n + c], row[3 * n + c], w);
+                let got = tabulated_scalar(row, c, w);
                 within_bound(got as f64, ch.evaluate(t))
             },
             |r, track| {

@@ -39,8 +39,7 @@ use crate::runtime::fold::{CopyMap, Folds, Place};
 use crate::runtime::row_order::{blend_order, rows_leave_the_cache, MAX_CHUNK, NO_SEGMENT};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
-    blend, blend_group, group_weights, hermite_value, hermite_weights, rotation_blocks, row_len, LineAlignedTable,
-    RowLayout, Weights,
+    blend, blend_group, group_weights, hermite_weights, rotation_blocks, row_len, LineAlignedTable, RowLayout, Weights,
 };
 use crate::runtime::{write_rotation, PlaybackError};
 

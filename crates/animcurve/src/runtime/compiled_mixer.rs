@@ -25,7 +25,8 @@ use std::sync::Arc;
 use glam::Quat;
 
 use crate::clip::mixer::{finite, unit_weight, Blend, MixerError};
-use crate::runtime::compiled::{hermite_value, hermite_weights, rotation_blocks, CompiledClip, CompiledInstance};
+use crate::runtime::compiled::{hermite_weights, rotation_blocks, CompiledClip, CompiledInstance};
+use crate::runtime::scalar_rows::{blend_values, scalar_part_len};
 use crate::runtime::{Playback, PlaybackError};
 
 /// One layer: its clip, how it blends, its weight, mask and reference pose.
@@ -306,7 +307,12 @@ impl CompiledClip {
         let (row, u) = self.table_row_at(t, ctx)?;
         let n = self.channels.len();
         blend_over(row, u, weight, reference, &mut pose[..n]);
-        rotation_blocks(&row[4 * n..], hermite_weights(u), self.rotation_rows, &mut own[n..]);
+        rotation_blocks(
+            &row[scalar_part_len(n)..],
+            hermite_weights(u),
+            self.rotation_rows,
+            &mut own[n..],
+        );
         Some(())
     }
 
@@ -346,72 +352,30 @@ impl CompiledMixer {
         blend_two(row_a, u_a, row_b, u_b, top.weight, reference, &mut pose[..n]);
         if self.rotations > 0 {
             let (w_a, w_b) = (hermite_weights(u_a), hermite_weights(u_b));
-            rotation_blocks(&row_a[4 * n..], w_a, bottom.clip.rotation_rows, &mut pose[n..]);
-            rotation_blocks(&row_b[4 * n..], w_b, top.clip.rotation_rows, &mut self.scratch[n..]);
+            let start = scalar_part_len(n);
+            rotation_blocks(&row_a[start..], w_a, bottom.clip.rotation_rows, &mut pose[n..]);
+            rotation_blocks(&row_b[start..], w_b, top.clip.rotation_rows, &mut self.scratch[n..]);
             blend_rotations(top, &self.scratch, n, pose);
         }
         Some(())
     }
 }
 
-/// A row's `p0`, `p1 - p0`, `m0`, `m1` for its first `n` channels, each `n` long.
-#[inline(always)]
-fn hermite_parts(row: &[f32], n: usize) -> [&[f32]; 4] {
-    let (p0, rest) = row[..4 * n].split_at(n);
-    let (dp, rest) = rest.split_at(n);
-    let (m0, m1) = rest.split_at(n);
-    [&p0[..n], &dp[..n], &m0[..n], &m1[..n]]
-}
-
 /// [`blend_over`] with the pose below being another row's values (`a + weight (b - a)`,
 /// or `a + weight (b - r)`): the same operations, one pass.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend_two(a: &[f32], u_a: f64, b: &[f32], u_b: f64, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
-    let (w_a, w_b) = (hermite_weights(u_a), hermite_weights(u_b));
-    let n = pose.len();
-    let ([a0, a1, a2, a3], [b0, b1, b2, b3]) = (hermite_parts(a, n), hermite_parts(b, n));
-    match reference {
-        None => {
-            for c in 0..n {
-                let ha = hermite_value(a0[c], a1[c], a2[c], a3[c], w_a);
-                let hb = hermite_value(b0[c], b1[c], b2[c], b3[c], w_b);
-                pose[c] = ha + weight * (hb - ha);
-            }
-        }
-        Some(r) => {
-            let r = &r[..n];
-            for c in 0..n {
-                let ha = hermite_value(a0[c], a1[c], a2[c], a3[c], w_a);
-                let hb = hermite_value(b0[c], b1[c], b2[c], b3[c], w_b);
-                pose[c] = ha + weight * (hb - r[c]);
-            }
-        }
-    }
+    let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
+    let top = Some((b, hermite_weights(u_b)));
+    blend_values(a, hermite_weights(u_a), top, (weight, reference), pose, vector);
 }
 
 /// A layer's scalar values blended into `pose` as they are computed (no pose of their
 /// own): `a + weight (h - a)`, or `a + weight (h - r)` with a reference `r`; `h` has the
-/// bits [`hermite_value`] gives, so the result is the two-step blend's to the bit. Its
-/// segment's fraction `u` comes in, its weights are made here (in registers, as
-/// [`blend`](crate::runtime::table::blend) makes them).
+/// bits [`hermite_value`](crate::runtime::table::hermite_value) gives, so the result is
+/// the two-step blend's to the bit.
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend_over(row: &[f32], u: f64, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
-    let w = hermite_weights(u);
-    let n = pose.len();
-    let [p0, dp, m0, m1] = hermite_parts(row, n);
-    match reference {
-        None => {
-            for c in 0..n {
-                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
-                pose[c] += weight * (h - pose[c]);
-            }
-        }
-        Some(r) => {
-            let r = &r[..n];
-            for c in 0..n {
-                let h = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
-                pose[c] += weight * (h - r[c]);
-            }
-        }
-    }
+    let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
+    blend_values(row, hermite_weights(u), None, (weight, reference), pose, vector);
 }

@@ -10,6 +10,7 @@ mod locate;
 pub mod packed;
 pub(crate) mod rotation_lanes;
 mod row_order;
+pub(crate) mod scalar_rows;
 pub(crate) mod table;
 
 /// The one shape every playback form has: a form is shared and read-only; each playing

@@ -5,6 +5,7 @@
 
 use crate::runtime::rotation_lanes::{self, BLOCK as ROTATION_BLOCK};
 use crate::runtime::row_order::NO_SEGMENT;
+use crate::runtime::scalar_rows::{self, scalar_part_len, scalar_values};
 
 /// A segment's weights at one time: the three Hermite weights, then the fraction `u`
 /// itself (for rotation tracks tabulated as [`RotationRows::Linear`]).
@@ -73,8 +74,8 @@ pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f
     p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
 }
 
-// Rotation tracks follow the scalar channels in a row ([`RowLayout`]). Cubic rows hold
-// them eight to a block (`rotation_lanes::BLOCK`), component-major: for each of the four
+// Scalar channels open a row, eight to a group (`runtime/scalar_rows.rs`). Rotation tracks
+// follow them ([`RowLayout`]). Cubic rows hold them eight to a block (`rotation_lanes::BLOCK`), component-major: for each of the four
 // Hermite numbers, the eight `w`, the eight `x`, `y`, `z` (128 numbers; the eight in
 // `rotation_lanes::lane_of`'s order), so the blend, the normalization and the
 // interleaving into `w x y z` each work on eight tracks at once, one vector lane per
@@ -131,7 +132,7 @@ pub(crate) struct RowLayout {
 impl RowLayout {
     /// Numbers in a row.
     pub(crate) fn len(self) -> usize {
-        4 * self.scalars + rotation_part_len(self.rotations, self.rows)
+        scalar_part_len(self.scalars) + rotation_part_len(self.rotations, self.rows)
     }
 
     /// Where stored number `j` (`p0`, `p1 - p0`, then for cubic rows `m0`, `m1`) of
@@ -139,7 +140,7 @@ impl RowLayout {
     #[inline(always)]
     pub(crate) fn slot(self, r: usize, j: usize, k: usize) -> usize {
         const B: usize = ROTATION_BLOCK;
-        let start = 4 * self.scalars;
+        let start = scalar_part_len(self.scalars);
         match self.rows {
             RotationRows::Cubic => {
                 start + self.rows.block_len() * (r / B) + 4 * B * j + B * k + rotation_lanes::lane_of(r % B)
@@ -161,7 +162,10 @@ impl RowLayout {
     #[inline(always)]
     pub(crate) fn chord_slot(self, r: usize) -> usize {
         const B: usize = ROTATION_BLOCK;
-        4 * self.scalars + 2 * linear_part_len(self.rotations) + B * (r / B) + rotation_lanes::lane_of(r % B)
+        scalar_part_len(self.scalars)
+            + 2 * linear_part_len(self.rotations)
+            + B * (r / B)
+            + rotation_lanes::lane_of(r % B)
     }
 }
 
@@ -209,6 +213,9 @@ pub(crate) fn blend_group(
     // Whether the rotation kernels run here is known when this copy is compiled: one path
     // in it, no question asked per pose.
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
+    if columns == scalars && scalar_rows::batch_values(table, row, (found, order, weights), scalars, poses, vector) {
+        return;
+    }
     // No prefetch of the next instance's row: a row is one run of lines, which the
     // hardware's stream prefetch follows (measured: asking for the row's lines, or its
     // first eight, cost 1.03-1.1x the batch of the 50-track clip, whose table is 445 KB).
@@ -248,8 +255,9 @@ pub(crate) fn blend(row: &[f32], u: f64, scalars: usize, rows: RotationRows, pos
 #[inline(always)]
 fn blend_pose(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32], vector: bool) {
     let (values, rotations) = pose.split_at_mut(scalars);
-    blend_row(&row[..4 * scalars], w, values);
-    rotation_blocks_with(&row[4 * scalars..], w, rows, rotations, vector);
+    let (numbers, blocks) = row.split_at(scalar_part_len(scalars));
+    scalar_values(numbers, w, values, vector);
+    rotation_blocks_with(blocks, w, rows, rotations, vector);
 }
 
 /// The rotation tracks' part of a row (after the scalar channels) into `out`.
@@ -277,19 +285,6 @@ fn rotation_blocks_with(blocks: &[f32], w: Weights, rows: RotationRows, out: &mu
             }
         }
         RotationRows::Linear => rotation_lanes::lerp_tracks(blocks, w[3], out, vector),
-    }
-}
-
-/// The row of scalar channels, eight to a vector.
-#[inline(always)]
-fn blend_row(row: &[f32], w: Weights, pose: &mut [f32]) {
-    let n = pose.len();
-    let (p0, rest) = row.split_at(n);
-    let (dp, rest) = rest.split_at(n);
-    let (m0, m1) = rest.split_at(n);
-    let (p0, dp, m0, m1) = (&p0[..n], &dp[..n], &m0[..n], &m1[..n]);
-    for c in 0..n {
-        pose[c] = hermite_value(p0[c], dp[c], m0[c], m1[c], w);
     }
 }
 
