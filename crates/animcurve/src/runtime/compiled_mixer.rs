@@ -366,8 +366,7 @@ impl CompiledMixer {
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend_two(a: &[f32], u_a: f64, b: &[f32], u_b: f64, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    let top = Some((b, hermite_weights(u_b)));
-    blend_values(a, hermite_weights(u_a), top, (weight, reference), pose, vector);
+    blend_values(a, u_a, Some((b, u_b)), (weight, reference), pose, vector);
 }
 
 /// A layer's scalar values blended into `pose` as they are computed (no pose of their
@@ -377,5 +376,5 @@ fn blend_two(a: &[f32], u_a: f64, b: &[f32], u_b: f64, weight: f32, reference: O
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn blend_over(row: &[f32], u: f64, weight: f32, reference: Option<&[f32]>, pose: &mut [f32]) {
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    blend_values(row, hermite_weights(u), None, (weight, reference), pose, vector);
+    blend_values(row, u, None, (weight, reference), pose, vector);
 }

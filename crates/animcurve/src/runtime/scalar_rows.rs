@@ -11,7 +11,7 @@
 //! compiler's own loop over those parts had gone four vectors at a time, leaving the last
 //! eight of 72 channels to a four-wide loop.)
 
-use crate::runtime::table::{hermite_value, Weights};
+use crate::runtime::table::{hermite_value, hermite_weights, Weights};
 
 /// Scalar channels a row groups together, one vector of each of their four numbers.
 pub(crate) const SCALAR_GROUP: usize = 8;
@@ -74,33 +74,31 @@ pub(crate) fn batch_values(
     false
 }
 
-/// Blend a row's values into `pose`: `pose + weight (h - below)`, `below` the pose's own
-/// value or, with a reference, the reference's; or, given another row `top` (its row and
-/// weights), the two rows' values `a`, `b` as `a + weight (b - below)`, `below` `a` or the
-/// reference's. The twin and the AVX2 kernel (when `vector`) give the same bits.
+/// Blend a row's values at fraction `u` of its segment into `pose`: `pose + weight (h -
+/// below)`, `below` the pose's own value or, with a reference, the reference's; or, given
+/// another row `top` (its row and fraction), the two rows' values `a`, `b` as `a + weight
+/// (b - below)`, `below` `a` or the reference's. By the AVX2 kernel when `vector` (AVX2
+/// and FMA present; the weights made in it), else the twin: the same bits.
 #[inline(always)]
 pub(crate) fn blend_values(
     row: &[f32],
-    w: Weights,
-    top: Option<(&[f32], Weights)>,
+    u: f64,
+    top: Option<(&[f32], f64)>,
     (weight, reference): (f32, Option<&[f32]>),
     pose: &mut [f32],
     vector: bool,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    if vector {
+        // SAFETY: AVX2 is present.
+        unsafe { avx2::blend_values(row, u, top, (weight, reference), pose) };
+        return;
+    }
     let n = pose.len();
     let part = scalar_part_len(n);
     let (row, top) = (&row[..part], top.map(|(b, w_b)| (&b[..part], w_b)));
     let reference = reference.map(|r| &r[..n]);
-    #[cfg(target_arch = "x86_64")]
-    if vector {
-        let top = top.map(|(b, w_b)| (b.as_ptr(), w_b));
-        let reference = reference.map_or(std::ptr::null(), |r| r.as_ptr());
-        // SAFETY: AVX2 is present (`vector`); both rows hold the groups of `n` channels
-        // and the reference `n` values (sliced above).
-        unsafe { avx2::blend_at(row.as_ptr(), w, top, (weight, reference), n, pose.as_mut_ptr()) };
-        return;
-    }
-    let _ = vector;
+    let (w, top) = (hermite_weights(u), top.map(|(b, u_b)| (b, hermite_weights(u_b))));
     for (c, x) in pose.iter_mut().enumerate() {
         let h = tabulated_scalar(row, c, w);
         let (base, up) = match top {
@@ -114,7 +112,7 @@ pub(crate) fn blend_values(
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::{scalar_part_len, Weights, SCALAR_GROUP};
+    use super::{hermite_weights, scalar_part_len, Weights, SCALAR_GROUP};
     use std::arch::x86_64::*;
 
     const G: usize = SCALAR_GROUP;
@@ -123,7 +121,7 @@ mod avx2 {
     #[target_feature(enable = "avx2,fma")]
     #[inline]
     fn weights(w: Weights) -> [__m256; 3] {
-        [w[0], w[1], w[2]].map(|x| _mm256_set1_ps(x))
+        [_mm256_set1_ps(w[0]), _mm256_set1_ps(w[1]), _mm256_set1_ps(w[2])]
     }
 
     /// A group's eight values: the same `f32` products and sums in the same order as
@@ -135,7 +133,15 @@ mod avx2 {
     #[inline]
     unsafe fn group_values(group: *const f32, [w0, w1, w2]: [__m256; 3]) -> __m256 {
         // SAFETY: the group's four vectors are within it (the caller's).
-        let [p0, dp, m0, m1] = [0, 1, 2, 3].map(|j| unsafe { _mm256_loadu_ps(group.add(G * j)) });
+        let (p0, dp, m0, m1) = unsafe {
+            let at = |j: usize| group.add(G * j);
+            (
+                _mm256_loadu_ps(at(0)),
+                _mm256_loadu_ps(at(1)),
+                _mm256_loadu_ps(at(2)),
+                _mm256_loadu_ps(at(3)),
+            )
+        };
         _mm256_add_ps(
             p0,
             _mm256_add_ps(
@@ -203,65 +209,135 @@ mod avx2 {
         }
     }
 
-    /// [`super::blend_values`]; `reference` null for none.
+    /// [`super::blend_values`], in one frame with its kernel.
+    ///
+    /// # Safety
+    /// AVX2 must be present.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    pub(super) unsafe fn blend_values(
+        row: &[f32],
+        u: f64,
+        top: Option<(&[f32], f64)>,
+        (weight, reference): (f32, Option<&[f32]>),
+        pose: &mut [f32],
+    ) {
+        let n = pose.len();
+        let part = scalar_part_len(n);
+        let from = row[..part].as_ptr();
+        // Matches, not closures: a closure in a function compiled for AVX2 is a call of
+        // its own (measured: `Option::map_or` stayed out of line).
+        let (top, u_top) = match top {
+            Some((b, u_b)) => (b[..part].as_ptr(), u_b),
+            None => (std::ptr::null(), u),
+        };
+        let reference = match reference {
+            Some(r) => r[..n].as_ptr(),
+            None => std::ptr::null(),
+        };
+        // SAFETY: both rows hold the groups of `n` channels and the reference (unless
+        // null) `n` values, sliced above.
+        unsafe { blend_at(from, u, (top, u_top), (weight, reference), n, pose.as_mut_ptr()) }
+    }
+
+    /// [`super::blend_values`] on the rows' and the pose's numbers; `top` (with its
+    /// fraction `u_top`) and `reference` null for none.
     ///
     /// # Safety
     /// AVX2 must be present; `from` and the top row hold `scalar_part_len(n)` numbers, `to`
     /// `n` values and a reference (not null) `n`.
     #[target_feature(enable = "avx2,fma")]
     #[inline]
-    pub(super) unsafe fn blend_at(
+    unsafe fn blend_at(
         from: *const f32,
-        w: Weights,
-        top: Option<(*const f32, Weights)>,
+        u: f64,
+        (top, u_top): (*const f32, f64),
         (weight, reference): (f32, *const f32),
         n: usize,
         to: *mut f32,
     ) {
-        let (w, w_top) = (weights(w), top.map(|(_, w)| weights(w)));
-        let weight = _mm256_set1_ps(weight);
-        // Group `g`'s blend, `pose` and `below` the group's pose values and reference.
-        let blend = |g: usize, pose: *const f32, below: *const f32| {
-            // SAFETY: group `g` is within both rows, `pose` and `below` (unless null) hold
-            // eight values (the callers').
-            unsafe {
-                let h = group_values(from.add(4 * G * g), w);
-                let (base, up) = match (top, w_top) {
-                    (Some((b, _)), Some(w_b)) => (h, group_values(b.add(4 * G * g), w_b)),
-                    _ => (_mm256_loadu_ps(pose), h),
-                };
-                let below = if below.is_null() { base } else { _mm256_loadu_ps(below) };
-                _mm256_add_ps(base, _mm256_mul_ps(weight, _mm256_sub_ps(up, below)))
-            }
-        };
         let whole = n / G;
-        let below = |g: usize| {
-            if reference.is_null() {
-                reference
-            } else {
-                reference.wrapping_add(G * g)
-            }
-        };
+        let (w, w_top) = (weights(hermite_weights(u)), weights(hermite_weights(u_top)));
+        let weight = _mm256_set1_ps(weight);
         for g in 0..whole {
-            // SAFETY: group `g < n / G`: its eight values are within `to` and the reference.
-            unsafe { _mm256_storeu_ps(to.add(G * g), blend(g, to.add(G * g), below(g))) };
-        }
-        let rest = n % G;
-        if rest > 0 {
-            // The last values through whole vectors of eight.
-            let (mut pose, mut reference_rest) = ([0f32; G], [0f32; G]);
-            // SAFETY: `rest` values are left in `to` and the reference from group `whole` on.
+            // SAFETY: group `g < n / G`: its numbers are within both rows, its eight values
+            // within `to` and the reference.
             unsafe {
-                std::ptr::copy_nonoverlapping(to.add(G * whole), pose.as_mut_ptr(), rest);
                 let below = if reference.is_null() {
                     reference
                 } else {
-                    std::ptr::copy_nonoverlapping(reference.add(G * whole), reference_rest.as_mut_ptr(), rest);
-                    reference_rest.as_ptr()
+                    reference.add(G * g)
                 };
-                _mm256_storeu_ps(pose.as_mut_ptr(), blend(whole, pose.as_ptr(), below));
-                std::ptr::copy_nonoverlapping(pose.as_ptr(), to.add(G * whole), rest);
+                let value = blend_group(from.add(4 * G * g), w, (top, w_top), (weight, below), to.add(G * g), g);
+                _mm256_storeu_ps(to.add(G * g), value);
             }
+        }
+        if !n.is_multiple_of(G) {
+            // SAFETY: as this function's.
+            unsafe { blend_rest(from, (w, top, w_top), (weight, reference), n, to) };
+        }
+    }
+
+    /// Group `g`'s blend ([`blend_at`]'s), `pose` and `below` (unless null) its eight pose
+    /// and reference values.
+    ///
+    /// # Safety
+    /// AVX2 must be present; group `g` is within both rows (`group` its numbers in the
+    /// first), `pose` and `below` hold eight values.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline]
+    unsafe fn blend_group(
+        group: *const f32,
+        w: [__m256; 3],
+        (top, w_top): (*const f32, [__m256; 3]),
+        (weight, below): (__m256, *const f32),
+        pose: *const f32,
+        g: usize,
+    ) -> __m256 {
+        // SAFETY: as this function's.
+        unsafe {
+            let h = group_values(group, w);
+            let (base, up) = if top.is_null() {
+                (_mm256_loadu_ps(pose), h)
+            } else {
+                (h, group_values(top.add(4 * G * g), w_top))
+            };
+            let below = if below.is_null() { base } else { _mm256_loadu_ps(below) };
+            _mm256_add_ps(base, _mm256_mul_ps(weight, _mm256_sub_ps(up, below)))
+        }
+    }
+
+    /// [`blend_at`]'s last, partial group, through whole vectors of eight (kept out of its
+    /// loop, whose registers and frame it would otherwise take).
+    ///
+    /// # Safety
+    /// As [`blend_at`]'s, `n % G > 0`.
+    #[target_feature(enable = "avx2,fma")]
+    #[inline(never)]
+    #[cold]
+    unsafe fn blend_rest(
+        from: *const f32,
+        (w, top, w_top): ([__m256; 3], *const f32, [__m256; 3]),
+        (weight, reference): (__m256, *const f32),
+        n: usize,
+        to: *mut f32,
+    ) {
+        let (whole, rest) = (n / G, n % G);
+        let (mut pose, mut reference_rest) = ([0f32; G], [0f32; G]);
+        // SAFETY: `rest` values are left in `to` and the reference from group `whole` on;
+        // the group itself is within both rows (padded).
+        unsafe {
+            std::ptr::copy_nonoverlapping(to.add(G * whole), pose.as_mut_ptr(), rest);
+            let below = if reference.is_null() {
+                reference
+            } else {
+                std::ptr::copy_nonoverlapping(reference.add(G * whole), reference_rest.as_mut_ptr(), rest);
+                reference_rest.as_ptr()
+            };
+            let group = from.add(4 * G * whole);
+            let value = blend_group(group, w, (top, w_top), (weight, below), pose.as_ptr(), whole);
+            _mm256_storeu_ps(pose.as_mut_ptr(), value);
+            std::ptr::copy_nonoverlapping(pose.as_ptr(), to.add(G * whole), rest);
         }
     }
 }
@@ -300,7 +376,8 @@ mod tests {
         let mut units = crate::test_units::units(11);
         for n in 0..=33 {
             let (a, b) = (row(n, &mut units), row(n, &mut units));
-            let (w_a, w_b) = (hermite_weights(units()), hermite_weights(units()));
+            let (u_a, u_b) = (units(), units());
+            let (w_a, w_b) = (hermite_weights(u_a), hermite_weights(u_b));
             let below: Vec<f32> = (0..n).map(|_| units() as f32).collect();
             let reference: Vec<f32> = (0..n).map(|_| units() as f32 - 0.5).collect();
             let weight = 0.4f32;
@@ -334,10 +411,10 @@ mod tests {
                 check(&pose, values.clone(), "values");
                 for r in [None, Some(&reference[..])] {
                     let mut pose = fresh();
-                    blend_values(&a, w_a, None, (weight, r), &mut pose[..n], vector);
+                    blend_values(&a, u_a, None, (weight, r), &mut pose[..n], vector);
                     check(&pose, (0..n).map(|c| over(c, r)).collect(), "over");
                     let mut pose = fresh();
-                    blend_values(&a, w_a, Some((&b, w_b)), (weight, r), &mut pose[..n], vector);
+                    blend_values(&a, u_a, Some((&b, u_b)), (weight, r), &mut pose[..n], vector);
                     check(&pose, (0..n).map(|c| two(c, r)).collect(), "two rows");
                 }
             }
