@@ -73,9 +73,10 @@ pub struct CompiledClip {
     /// No grid cell holds more than one knot (the grid was not capped), so the cell and
     /// its split name the segment without a scan.
     pub(crate) grid_single: bool,
-    /// Per segment a row of [`row_len`](Self::row_len) numbers: every channel's `p0`, then
-    /// `p1 - p0`, `m0`, `m1`; then the rotation tracks' four numbers per component in
-    /// blocks of eight tracks ([`rotation_slot`]). Storing the change rather than `p1`
+    /// Per segment a row of [`row_len`](Self::row_len) numbers: the channels' `p0`,
+    /// `p1 - p0`, `m0`, `m1`, eight channels to a group
+    /// ([`scalar_slot`](crate::runtime::scalar_rows::scalar_slot)); then the rotation
+    /// tracks' numbers ([`RowLayout::slot`]). Storing the change rather than `p1`
     /// keeps the `f32` rounding proportional to how much the curve moves in the segment,
     /// not to how large its values are.
     pub(crate) table: LineAlignedTable,
@@ -271,6 +272,30 @@ impl CompiledClip {
     #[inline(never)]
     fn sample_off_the_table(&self, ctx: &mut CompiledInstance, t: f64, pose: &mut [f32]) {
         self.sample_into(ctx, t, pose)
+    }
+
+    /// [`pose_at`](Playback::pose_at)'s copies: a time beyond the range whose copy plays
+    /// every column from the table, away from the copy's seams, blended here (`false`,
+    /// with nothing written, for the others: the general path locates them again, to the
+    /// same segment). Its own call, so that the common case's frame stays small, and not
+    /// the general path (its tests of the pose, the exact columns and the seams made a
+    /// copy's pose 1.38x one in the range; this, 1.2x; measured one pose a call).
+    #[inline(never)]
+    fn pose_in_copy(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> bool {
+        let Some((local, place)) = self.folds.local_outside(t, instance) else {
+            return false;
+        };
+        if self.folds.exact_at(place) {
+            return false;
+        }
+        match self.segment(instance, local) {
+            Some(k) if self.plays(k, local, t, place) => {
+                let rows = self.rotation_rows;
+                blend(self.row(k), self.fraction_in(k, local), self.len(), rows, pose);
+                true
+            }
+            _ => false,
+        }
     }
 
     #[inline(always)]
@@ -482,6 +507,8 @@ impl crate::runtime::Playback for CompiledClip {
                 );
                 return Ok(());
             }
+        } else if !self.inside(t) && !self.has_exact() && self.pose_in_copy(t, instance, pose) {
+            return Ok(());
         }
         self.sample_off_the_table(instance, t, pose);
         Ok(())

@@ -152,11 +152,13 @@ impl CompiledClip {
     pub(crate) fn locate_in_copy(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
         match self.folds.local_outside(t, ctx) {
             Some((local, place)) => {
-                let k = self.segment(ctx, local).filter(|&k| self.plays(k, local, t, place));
-                (
-                    k.map(|k| (k, local)).or_else(|| self.at_seam(ctx, local, t, place)),
-                    place,
-                )
+                // A `match`, not `filter(..).or_else(..)`: the closures made a copy's pose
+                // 1.1x (measured, one pose a call).
+                let found = match self.segment(ctx, local) {
+                    Some(k) if self.plays(k, local, t, place) => Some((k, local)),
+                    _ => self.at_seam(ctx, local, t, place),
+                };
+                (found, place)
             }
             None => (None, Place::Inside),
         }
