@@ -277,10 +277,10 @@ impl CompiledClip {
     /// [`pose_at`](Playback::pose_at)'s copies: a time beyond the range whose copy plays
     /// every column from the table, away from the copy's seams, blended here (`false`,
     /// with nothing written, for the others: the general path locates them again, to the
-    /// same segment). Its own call, so that the common case's frame stays small, and not
-    /// the general path (its tests of the pose, the exact columns and the seams made a
-    /// copy's pose 1.38x one in the range; this, 1.2x; measured one pose a call).
-    #[inline(never)]
+    /// same segment). Not the general path, whose tests of the pose, the exact columns
+    /// and the seams made a copy's pose 1.38x one in the range (this: 1.13x, one pose a
+    /// call; inlined, it left the range's own poses as they were, measured).
+    #[inline(always)]
     fn pose_in_copy(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> bool {
         let Some((local, place)) = self.folds.local_outside(t, instance) else {
             return false;

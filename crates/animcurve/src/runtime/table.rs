@@ -256,7 +256,11 @@ pub(crate) fn blend(row: &[f32], u: f64, scalars: usize, rows: RotationRows, pos
 fn blend_pose(row: &[f32], w: Weights, scalars: usize, rows: RotationRows, pose: &mut [f32], vector: bool) {
     let (values, rotations) = pose.split_at_mut(scalars);
     let (numbers, blocks) = row.split_at(scalar_part_len(scalars));
-    scalar_values(numbers, w, values, vector);
+    // A clip of rotations only skips the scalar kernel's set-up (measured: without the
+    // test, one pose a call of the 50-track clip read 1.06x).
+    if scalars > 0 {
+        scalar_values(numbers, w, values, vector);
+    }
     rotation_blocks_with(blocks, w, rows, rotations, vector);
 }
 
