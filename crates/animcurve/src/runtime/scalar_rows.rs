@@ -112,16 +112,22 @@ pub(crate) fn blend_values(
 
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
+    //! The kernels. The helpers and the mixer's kernel carry no `target_feature` of their
+    //! own but `#[inline(always)]`, which cannot go with one: a `target_feature` function
+    //! the compiler declined to inline stayed a call of its own (measured: the two-layer
+    //! mixer's blend out of line, 1.04-1.09x). They are called only where AVX2 is known
+    //! to be present, from code compiled for it (the `target_feature` kernels here and the
+    //! multiversioned callers' AVX2 copies), where they inline with their intrinsics.
     use super::{hermite_weights, scalar_part_len, Weights, SCALAR_GROUP};
     use std::arch::x86_64::*;
 
     const G: usize = SCALAR_GROUP;
 
     /// The weights of [`super::hermite_value`], one vector each.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
-    fn weights(w: Weights) -> [__m256; 3] {
-        [_mm256_set1_ps(w[0]), _mm256_set1_ps(w[1]), _mm256_set1_ps(w[2])]
+    #[inline(always)]
+    unsafe fn weights(w: Weights) -> [__m256; 3] {
+        // SAFETY: AVX is present (the caller's).
+        unsafe { [_mm256_set1_ps(w[0]), _mm256_set1_ps(w[1]), _mm256_set1_ps(w[2])] }
     }
 
     /// A group's eight values: the same `f32` products and sums in the same order as
@@ -129,8 +135,7 @@ mod avx2 {
     ///
     /// # Safety
     /// `group` holds a whole group (`4 * G` numbers).
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
+    #[inline(always)]
     unsafe fn group_values(group: *const f32, [w0, w1, w2]: [__m256; 3]) -> __m256 {
         // SAFETY: the group's four vectors are within it (the caller's).
         let (p0, dp, m0, m1) = unsafe {
@@ -213,8 +218,7 @@ mod avx2 {
     ///
     /// # Safety
     /// AVX2 must be present.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
+    #[inline(always)]
     pub(super) unsafe fn blend_values(
         row: &[f32],
         u: f64,
@@ -246,8 +250,7 @@ mod avx2 {
     /// # Safety
     /// AVX2 must be present; `from` and the top row hold `scalar_part_len(n)` numbers, `to`
     /// `n` values and a reference (not null) `n`.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
+    #[inline(always)]
     unsafe fn blend_at(
         from: *const f32,
         u: f64,
@@ -284,8 +287,7 @@ mod avx2 {
     /// # Safety
     /// AVX2 must be present; group `g` is within both rows (`group` its numbers in the
     /// first), `pose` and `below` hold eight values.
-    #[target_feature(enable = "avx2,fma")]
-    #[inline]
+    #[inline(always)]
     unsafe fn blend_group(
         group: *const f32,
         w: [__m256; 3],
