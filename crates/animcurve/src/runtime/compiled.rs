@@ -39,7 +39,8 @@ use crate::runtime::fold::{CopyMap, Folds, Place};
 use crate::runtime::row_order::{blend_order, rows_leave_the_cache, MAX_CHUNK, NO_SEGMENT};
 pub use crate::runtime::table::RotationRows;
 pub(crate) use crate::runtime::table::{
-    blend, blend_group, group_weights, hermite_weights, rotation_blocks, row_len, LineAlignedTable, RowLayout, Weights,
+    blend, blend_group, blend_with, group_weights, hermite_weights, rotation_blocks, row_len, LineAlignedTable,
+    RowLayout, Weights,
 };
 use crate::runtime::{write_rotation, PlaybackError};
 
@@ -274,28 +275,10 @@ impl CompiledClip {
         self.sample_into(ctx, t, pose)
     }
 
-    /// [`pose_at`](Playback::pose_at)'s copies: a time beyond the range whose copy plays
-    /// every column from the table, away from the copy's seams, blended here (`false`,
-    /// with nothing written, for the others: the general path locates them again, to the
-    /// same segment). Not the general path, whose tests of the pose, the exact columns
-    /// and the seams made a copy's pose 1.38x one in the range (this: 1.13x, one pose a
-    /// call; inlined, it left the range's own poses as they were, measured).
+    /// [`pose_at`](Playback::pose_at)'s copies: [`pose_in_copy`].
     #[inline(always)]
     fn pose_in_copy(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> bool {
-        let Some((local, place)) = self.folds.local_outside(t, instance) else {
-            return false;
-        };
-        if self.folds.exact_at(place) {
-            return false;
-        }
-        match self.segment(instance, local) {
-            Some(k) if self.plays(k, local, t, place) => {
-                let rows = self.rotation_rows;
-                blend(self.row(k), self.fraction_in(k, local), self.len(), rows, pose);
-                true
-            }
-            _ => false,
-        }
+        pose_in_copy(self, t, instance, pose)
     }
 
     #[inline(always)]
@@ -460,6 +443,34 @@ impl CompiledClip {
                 }
             }
         }
+    }
+}
+
+/// A pose a call for a time beyond the range whose copy plays every column from the
+/// table, away from the copy's seams (`false`, with nothing written, for the others: the
+/// general path locates them again, to the same segment). Not the general path, whose
+/// tests of the pose, the exact columns and the seams made a copy's pose 1.38x one in the
+/// range; and a function of its own, compiled for AVX2 with the blend inlined, so that the
+/// range's poses keep their small frame and a copy's pays one call, as theirs does
+/// (measured, one pose a call against one in the range: this, 1.21x; inlined into
+/// `pose_at`, 1.13x, but the rotation clip's poses in the range then read 1.02x; a plain
+/// call, the blend a call of its own, 1.26x).
+#[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
+fn pose_in_copy(clip: &CompiledClip, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> bool {
+    let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
+    let Some((local, place)) = clip.folds.local_outside(t, instance) else {
+        return false;
+    };
+    if clip.folds.exact_at(place) {
+        return false;
+    }
+    match clip.segment(instance, local) {
+        Some(k) if clip.plays(k, local, t, place) => {
+            let u = clip.fraction_in(k, local);
+            blend_with(clip.row(k), u, clip.len(), clip.rotation_rows, pose, vector);
+            true
+        }
+        _ => false,
     }
 }
 

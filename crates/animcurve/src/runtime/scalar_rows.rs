@@ -171,11 +171,15 @@ mod avx2 {
         }
         let rest = n % G;
         if rest > 0 {
-            let mut last = [0f32; G];
-            // SAFETY: the last group is within the row (padded); `rest` values are left in `to`.
+            // The last values by a masked store, not through an array on the stack: that
+            // array gave every call a realigned frame (measured: one pose a call of a clip
+            // without scalars, which never gets here, read 1.02x).
+            // SAFETY: the last group is within the row (padded); the store writes only the
+            // `rest` values left in `to`.
             unsafe {
-                _mm256_storeu_ps(last.as_mut_ptr(), group_values(from.add(4 * G * whole), w));
-                std::ptr::copy_nonoverlapping(last.as_ptr(), to.add(G * whole), rest);
+                let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+                let mask = _mm256_cmpgt_epi32(_mm256_set1_epi32(rest as i32), lanes);
+                _mm256_maskstore_ps(to.add(G * whole), mask, group_values(from.add(4 * G * whole), w));
             }
         }
     }

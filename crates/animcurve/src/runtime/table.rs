@@ -250,6 +250,13 @@ pub(crate) fn blend(row: &[f32], u: f64, scalars: usize, rows: RotationRows, pos
     blend_pose(row, hermite_weights(u), scalars, rows, pose, vector)
 }
 
+/// [`blend`] inlined into a caller compiled for the CPU features that `vector` says
+/// (AVX2 and FMA, or not).
+#[inline(always)]
+pub(crate) fn blend_with(row: &[f32], u: f64, scalars: usize, rows: RotationRows, pose: &mut [f32], vector: bool) {
+    blend_pose(row, hermite_weights(u), scalars, rows, pose, vector)
+}
+
 /// The body of [`blend`], inlined into each CPU-specific copy of its callers; `vector`
 /// as [`rotation_blocks_with`] takes it.
 #[inline(always)]
