@@ -275,12 +275,6 @@ impl CompiledClip {
         self.sample_into(ctx, t, pose)
     }
 
-    /// [`pose_at`](Playback::pose_at)'s copies: [`pose_in_copy`].
-    #[inline(always)]
-    fn pose_in_copy(&self, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> bool {
-        pose_in_copy(self, t, instance, pose)
-    }
-
     #[inline(always)]
     fn sample_into(&self, ctx: &mut CompiledInstance, t: f64, pose: &mut [f32]) {
         let n = self.columns();
@@ -518,7 +512,7 @@ impl crate::runtime::Playback for CompiledClip {
                 );
                 return Ok(());
             }
-        } else if !self.inside(t) && !self.has_exact() && self.pose_in_copy(t, instance, pose) {
+        } else if !self.inside(t) && !self.has_exact() && pose_in_copy(self, t, instance, pose) {
             return Ok(());
         }
         self.sample_off_the_table(instance, t, pose);

@@ -37,7 +37,10 @@
 //! x86-64 without AVX2, WebAssembly): correct, and slower there.
 
 use crate::runtime::compiled::Weights;
-use crate::runtime::table::{linear_part_len, rotation_part_len, RotationRows, RowLayout};
+// The part lengths serve the AVX2 kernels (and the tests, and a link in the docs).
+#[cfg_attr(not(target_arch = "x86_64"), allow(unused_imports))]
+use crate::runtime::table::{linear_part_len, rotation_part_len};
+use crate::runtime::table::{RotationRows, RowLayout};
 
 /// Tracks per block.
 pub(crate) const BLOCK: usize = 8;

@@ -7,7 +7,7 @@
 //! eight `p0`, then the eight `p1 - p0`, `m0`, `m1` (a last, partial group padded with
 //! zeros). A group's numbers are two cache lines side by side, and a kernel reads a row
 //! through one pointer. (Measured against four parts each `n` long, the layout before: the
-//! 72-channel clip's batch 0.90x; the kernel no longer kept four pointers a pose, and the
+//! 72-channel clip's batch 0.83-0.88x; the kernel no longer kept four pointers a pose, and the
 //! compiler's own loop over those parts had gone four vectors at a time, leaving the last
 //! eight of 72 channels to a four-wide loop.)
 
@@ -94,6 +94,7 @@ pub(crate) fn blend_values(
         unsafe { avx2::blend_values(row, u, top, (weight, reference), pose) };
         return;
     }
+    let _ = vector;
     let n = pose.len();
     let part = scalar_part_len(n);
     let (row, top) = (&row[..part], top.map(|(b, w_b)| (&b[..part], w_b)));
