@@ -148,7 +148,16 @@ impl CompiledClip {
         }
         let shortest = knots.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
         let wanted = if shortest > 0.0 {
-            ((b - a) / shortest).ceil()
+            let per_shortest = (b - a) / shortest;
+            // Knots a whole number of shortest segments apart (uniform ones: frames) get a
+            // cell a segment, not one more for the division's rounding: then a cell is its
+            // segment (`grid_direct`).
+            let whole = per_shortest.round();
+            if (per_shortest - whole).abs() <= 1e-9 * whole {
+                whole
+            } else {
+                per_shortest.ceil()
+            }
         } else {
             1.0
         };
@@ -176,6 +185,13 @@ impl CompiledClip {
             })
             .unzip();
         let grid_single = !crowded.contains(&true);
+        // A cell's start may round to just before its knot: then it starts in the segment
+        // before, which the neighbour test still finds.
+        let grid_direct = grid_single
+            && grid.iter().enumerate().all(|(j, cell)| {
+                let k = cell.segment as usize;
+                k == j || k + 1 == j
+            });
         let mut compiled = CompiledClip {
             range,
             knots,
@@ -186,6 +202,7 @@ impl CompiledClip {
             grid,
             grid_scale,
             grid_single,
+            grid_direct,
             table,
             channels,
             rotations,
@@ -517,7 +534,7 @@ mod tests {
         // Ranges and key spacings that are not round numbers, so some knots fall on a
         // grid cell's edge and the cell's product rounds them into a neighbour.
         let mut unit = crate::test_units::units(11);
-        let mut checked = 0;
+        let (mut checked, mut direct) = (0, 0);
         for _ in 0..300 {
             let (a, length) = (10.0 * unit() - 5.0, 0.1 + 4.0 * unit());
             let keys = 2 + (unit() * 40.0) as usize;
@@ -526,12 +543,27 @@ mod tests {
             let mut clip = Clip::new((a, a + length));
             clip.push("x", channel).unwrap();
             let compiled = CompiledClip::compile(&clip);
-            for (k, &t) in compiled.knots[..compiled.knots.len() - 1].iter().enumerate() {
+            direct += usize::from(compiled.grid_direct);
+            let knots = &compiled.knots;
+            for (k, &t) in knots[..knots.len() - 1].iter().enumerate() {
                 let found = compiled.segment_from_grid(&mut CompiledInstance::default(), t);
                 assert_eq!(found, Some(k), "knot {k} at {t} of the range ({a}, {})", a + length);
+                // A rounding below the knot, and a time inside the segment: each found by
+                // its own interval, not by the grid's cells.
+                let inside = (t + (knots[k + 1] - t) * unit()).clamp(t, knots[k + 1].next_down());
+                for (time, expected) in [(t.next_down(), k.checked_sub(1)), (inside, Some(k))] {
+                    let found = compiled.segment_from_grid(&mut CompiledInstance::default(), time);
+                    assert_eq!(
+                        found, expected,
+                        "{time} near knot {k} at {t} (direct {})",
+                        compiled.grid_direct
+                    );
+                }
                 checked += 1;
             }
         }
         assert!(checked > 3000, "{checked} knots");
+        // Uniform knots: most grids are direct (a cell a segment), and were checked so.
+        assert!(direct > 150, "{direct} direct grids of 300");
     }
 }

@@ -74,6 +74,10 @@ pub struct CompiledClip {
     /// No grid cell holds more than one knot (the grid was not capped), so the cell and
     /// its split name the segment without a scan.
     pub(crate) grid_single: bool,
+    /// Cell `j` starts in segment `j` or, by a rounding, the one before (uniform knots: a
+    /// cell a segment), so the cell names the segment without a load of the grid, the
+    /// neighbour test finishing a rounding's.
+    pub(crate) grid_direct: bool,
     /// Per segment a row of [`row_len`](Self::row_len) numbers: the channels' `p0`,
     /// `p1 - p0`, `m0`, `m1`, eight channels to a group
     /// ([`scalar_slot`](crate::runtime::scalar_rows::scalar_slot)); then the rotation

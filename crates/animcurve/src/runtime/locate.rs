@@ -175,10 +175,17 @@ impl CompiledClip {
         // In range, so the product is in [0, cells]: the signed conversion is exact (and one
         // instruction, where the unsigned one is several).
         let cell = (((t - a) * self.grid_scale) as i64 as usize).min(self.grid.len().saturating_sub(1));
-        let &GridCell { split, segment } = self.grid.get(cell)?;
-        // Past the cell's knot: the next segment (no branch, a random time would mispredict
-        // one); a cell holding more knots (the grid is capped) finishes with a short scan.
-        let mut k = segment as usize + usize::from(t >= split);
+        // A cell that is its segment needs no load (one less on the way to the row, which
+        // a random time waits for); a time past its knot is the neighbour test's below.
+        // Otherwise past the cell's knot: the next segment (no branch, a random time would
+        // mispredict one); a cell holding more knots (the grid is capped) finishes with a
+        // short scan.
+        let mut k = if self.grid_direct {
+            cell
+        } else {
+            let &GridCell { split, segment } = self.grid.get(cell)?;
+            segment as usize + usize::from(t >= split)
+        };
         if !self.grid_single {
             let last = self.knots.len() - 2;
             while k < last && self.knots[k + 1] <= t {
