@@ -456,14 +456,8 @@ impl CompiledClip {
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 fn pose_in_copy(clip: &CompiledClip, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> bool {
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    let Some((local, place)) = clip.folds.local_outside(t, instance) else {
-        return false;
-    };
-    if clip.folds.exact_at(place) {
-        return false;
-    }
-    match clip.segment(instance, local) {
-        Some(k) if clip.plays(k, local, t, place) => {
+    match clip.segment_in_copy(instance, t) {
+        Some((Some(k), local, place)) if !clip.folds.exact_at(place) => {
             let u = clip.fraction_in(k, local);
             blend_with(clip.row(k), u, clip.len(), clip.rotation_rows, pose, vector);
             true
@@ -505,19 +499,17 @@ impl crate::runtime::Playback for CompiledClip {
         // alone, without the tests for copies and exact columns that `locate` and `finish`
         // make (measured: 0.96x one pose a call; the same test inside `sample_into`, after
         // its short-pose test, read 1.06-1.08x of this).
-        if self.inside(t) && !self.has_exact() {
-            if let Some(k) = self.segment(instance, t) {
-                blend(
-                    self.row(k),
-                    self.fraction_in(k, t),
-                    self.len(),
-                    self.rotation_rows,
-                    pose,
-                );
+        // A copy's time has a short path of its own (`pose_in_copy`).
+        if !self.has_exact() {
+            if self.inside(t) {
+                if let Some(k) = self.segment(instance, t) {
+                    let u = self.fraction_in(k, t);
+                    blend(self.row(k), u, self.len(), self.rotation_rows, pose);
+                    return Ok(());
+                }
+            } else if pose_in_copy(self, t, instance, pose) {
                 return Ok(());
             }
-        } else if !self.inside(t) && !self.has_exact() && pose_in_copy(self, t, instance, pose) {
-            return Ok(());
         }
         self.sample_off_the_table(instance, t, pose);
         Ok(())

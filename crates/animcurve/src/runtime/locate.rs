@@ -150,18 +150,26 @@ impl CompiledClip {
     /// folded time, or `None` for the exact path.
     #[inline(always)]
     pub(crate) fn locate_in_copy(&self, ctx: &mut CompiledInstance, t: f64) -> (Option<(usize, f64)>, Place) {
-        match self.folds.local_outside(t, ctx) {
-            Some((local, place)) => {
-                // A `match`, not `filter(..).or_else(..)`: the closures made a copy's pose
-                // 1.1x (measured, one pose a call).
-                let found = match self.segment(ctx, local) {
-                    Some(k) if self.plays(k, local, t, place) => Some((k, local)),
-                    _ => self.at_seam(ctx, local, t, place),
-                };
-                (found, place)
-            }
+        match self.segment_in_copy(ctx, t) {
+            Some((Some(k), local, place)) => (Some((k, local)), place),
+            Some((None, local, place)) => (self.at_seam(ctx, local, t, place), place),
             None => (None, Place::Inside),
         }
+    }
+
+    /// For a time outside the range, its copy's folded time and place, with the segment
+    /// that plays it away from the copy's seams (`None` there: [`at_seam`](Self::at_seam)
+    /// decides); `None` for what no copy plays.
+    #[inline(always)]
+    pub(crate) fn segment_in_copy(&self, ctx: &mut CompiledInstance, t: f64) -> Option<(Option<usize>, f64, Place)> {
+        let (local, place) = self.folds.local_outside(t, ctx)?;
+        // A `match`, not `filter(..)`: closures made a copy's pose 1.1x (measured, one pose
+        // a call).
+        let k = match self.segment(ctx, local) {
+            Some(k) if self.plays(k, local, t, place) => Some(k),
+            _ => None,
+        };
+        Some((k, local, place))
     }
 
     /// The segment holding `t` found through the grid (the context is set to it).

@@ -1,7 +1,9 @@
 //! The scalar channels' part of a compiled row: where each stored number sits, and the
 //! kernels that make values of it: a pose's values (one instance or a batch of them), a
 //! row blended over a pose, and two rows blended (a two-layer mixer). Each kernel is
-//! written for AVX2 and has a scalar twin; both give the bits [`hermite_value`] gives.
+//! written for AVX2 and has a scalar twin (the batch's is the general blend loop of
+//! [`blend_group`](crate::runtime::table::blend_group)); both give the bits
+//! [`hermite_value`] gives.
 //!
 //! A row holds the scalar channels eight to a group ([`SCALAR_GROUP`]): per group the
 //! eight `p0`, then the eight `p1 - p0`, `m0`, `m1` (a last, partial group padded with
@@ -88,18 +90,39 @@ pub(crate) fn blend_values(
     pose: &mut [f32],
     vector: bool,
 ) {
+    let n = pose.len();
+    let part = scalar_part_len(n);
+    // Matches, not closures: this is inlined into code compiled for AVX2, where a closure
+    // is a call of its own (measured: `Option::map_or` stayed out of line).
+    let row = &row[..part];
+    #[allow(clippy::manual_map)]
+    let top = match top {
+        Some((b, u_b)) => Some((&b[..part], u_b)),
+        None => None,
+    };
+    #[allow(clippy::manual_map)]
+    let reference = match reference {
+        Some(r) => Some(&r[..n]),
+        None => None,
+    };
     #[cfg(target_arch = "x86_64")]
     if vector {
-        // SAFETY: AVX2 is present.
-        unsafe { avx2::blend_values(row, u, top, (weight, reference), pose) };
+        let (top, u_top) = match top {
+            Some((b, u_b)) => (b.as_ptr(), u_b),
+            None => (std::ptr::null(), u),
+        };
+        let reference = match reference {
+            Some(r) => r.as_ptr(),
+            None => std::ptr::null(),
+        };
+        // SAFETY: AVX2 is present (`vector`); both rows hold the groups of `n` channels
+        // and the reference (unless null) `n` values, sliced above.
+        unsafe { avx2::blend_at(row.as_ptr(), u, (top, u_top), (weight, reference), n, pose.as_mut_ptr()) };
         return;
     }
     let _ = vector;
-    let n = pose.len();
-    let part = scalar_part_len(n);
-    let (row, top) = (&row[..part], top.map(|(b, w_b)| (&b[..part], w_b)));
-    let reference = reference.map(|r| &r[..n]);
-    let (w, top) = (hermite_weights(u), top.map(|(b, u_b)| (b, hermite_weights(u_b))));
+    let w = hermite_weights(u);
+    let top = top.map(|(b, u_b)| (b, hermite_weights(u_b)));
     for (c, x) in pose.iter_mut().enumerate() {
         let h = tabulated_scalar(row, c, w);
         let (base, up) = match top {
@@ -219,36 +242,6 @@ mod avx2 {
         }
     }
 
-    /// [`super::blend_values`], in one frame with its kernel.
-    ///
-    /// # Safety
-    /// AVX2 must be present.
-    #[inline(always)]
-    pub(super) unsafe fn blend_values(
-        row: &[f32],
-        u: f64,
-        top: Option<(&[f32], f64)>,
-        (weight, reference): (f32, Option<&[f32]>),
-        pose: &mut [f32],
-    ) {
-        let n = pose.len();
-        let part = scalar_part_len(n);
-        let from = row[..part].as_ptr();
-        // Matches, not closures: a closure in a function compiled for AVX2 is a call of
-        // its own (measured: `Option::map_or` stayed out of line).
-        let (top, u_top) = match top {
-            Some((b, u_b)) => (b[..part].as_ptr(), u_b),
-            None => (std::ptr::null(), u),
-        };
-        let reference = match reference {
-            Some(r) => r[..n].as_ptr(),
-            None => std::ptr::null(),
-        };
-        // SAFETY: both rows hold the groups of `n` channels and the reference (unless
-        // null) `n` values, sliced above.
-        unsafe { blend_at(from, u, (top, u_top), (weight, reference), n, pose.as_mut_ptr()) }
-    }
-
     /// [`super::blend_values`] on the rows' and the pose's numbers; `top` (with its
     /// fraction `u_top`) and `reference` null for none.
     ///
@@ -256,7 +249,7 @@ mod avx2 {
     /// AVX2 must be present; `from` and the top row hold `scalar_part_len(n)` numbers, `to`
     /// `n` values and a reference (not null) `n`.
     #[inline(always)]
-    unsafe fn blend_at(
+    pub(super) unsafe fn blend_at(
         from: *const f32,
         u: f64,
         (top, u_top): (*const f32, f64),

@@ -74,9 +74,9 @@ pub(crate) fn hermite_value(p0: f32, dp: f32, m0: f32, m1: f32, w: Weights) -> f
     p0 + ((w[0] * dp + w[1] * m0) + w[2] * m1)
 }
 
-// Scalar channels open a row, eight to a group (`runtime/scalar_rows.rs`). Rotation tracks
-// follow them ([`RowLayout`]). Cubic rows hold them eight to a block (`rotation_lanes::BLOCK`), component-major: for each of the four
-// Hermite numbers, the eight `w`, the eight `x`, `y`, `z` (128 numbers; the eight in
+// Scalar channels open a row, eight to a group (`runtime/scalar_rows.rs`). Rotation
+// tracks follow them ([`RowLayout`]). Cubic rows hold them eight to a block
+// (`rotation_lanes::BLOCK`), component-major: for each of the four Hermite numbers, the eight `w`, the eight `x`, `y`, `z` (128 numbers; the eight in
 // `rotation_lanes::lane_of`'s order), so the blend, the normalization and the
 // interleaving into `w x y z` each work on eight tracks at once, one vector lane per
 // track. Linear rows hold them in the pose's own order: every track's `w x y z` at the
@@ -247,7 +247,7 @@ pub(crate) fn group_weights(us: &[f64; 32], out: &mut [Weights; 32]) {
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
 pub(crate) fn blend(row: &[f32], u: f64, scalars: usize, rows: RotationRows, pose: &mut [f32]) {
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
-    blend_pose(row, hermite_weights(u), scalars, rows, pose, vector)
+    blend_with(row, u, scalars, rows, pose, vector)
 }
 
 /// [`blend`] inlined into a caller compiled for the CPU features that `vector` says
