@@ -7,7 +7,13 @@ use animcurve::{Channel, Cursor, Extrapolation, Key, TangentRule};
 use proptest::prelude::*;
 
 fn channel(keys: &[(f64, f64, bool)], before: Extrapolation, after: Extrapolation) -> Channel {
-    let mut t = 0.0;
+    shifted_channel(keys, 0.0, before, after)
+}
+
+/// [`channel`] with its first key at `first` (away from 0, `T1 - T0` is often inexact:
+/// then a cursor's remembered frame must leave the first or last span to the full test).
+fn shifted_channel(keys: &[(f64, f64, bool)], first: f64, before: Extrapolation, after: Extrapolation) -> Channel {
+    let mut t = first;
     let mut list = Vec::new();
     for (i, &(gap, value, step)) in keys.iter().enumerate() {
         // A zero gap after the first key makes a jump (two keys at one time).
@@ -48,14 +54,17 @@ proptest! {
         start in -40.0f64..40.0,
         rate in prop_oneof![-0.31f64..0.31, Just(1.0 / 60.0), Just(-1.0 / 60.0), Just(0.1), Just(0.25)],
         count in 50usize..400,
+        first in prop_oneof![Just(0.0), -30.0f64..30.0],
     ) {
-        let ch = channel(&keys, before, after);
+        let ch = shifted_channel(&keys, first, before, after);
         let (t0, t1) = ch.key_range().unwrap();
-        // Steady play, with some times exactly on seams and keys of later copies.
+        // Steady play, with some times exactly on seams and keys of later copies, and an
+        // ulp or two either side of the seams (where the remainder is about 0 or the period).
         let period = t1 - t0;
-        let mut times: Vec<f64> = (0..count).map(|i| start + i as f64 * rate).collect();
+        let mut times: Vec<f64> = (0..count).map(|i| start + first + i as f64 * rate).collect();
         for k in -3..4 {
-            times.push(t1 + k as f64 * period);
+            let seam = t1 + k as f64 * period;
+            times.extend([seam, seam.next_up(), seam.next_down(), seam.next_up().next_up(), seam.next_down().next_down()]);
             times.push(t0 + k as f64 * period + ch.keys()[ch.len() / 2].time - t0);
         }
         let mut cursor = Cursor::default();
@@ -104,4 +113,43 @@ fn far_copies_and_edits_keep_the_cursor_honest() {
     // A time edit changes the period: the cursor notices.
     ch.set_time(3, 1.5).unwrap();
     assert!(same(ch.evaluate_with(t + 0.02, &mut cursor), ch.evaluate(t + 0.02)));
+}
+
+#[test]
+fn a_cursor_moved_to_another_channel_forgets_its_frame() {
+    // Two channels with the same keys and period, one cycling and one bouncing: a cursor
+    // that played a copy of one and then plays the other must give the other's numbers
+    // (its remembered frame was made for the first), and so after an edit of the modes.
+    let keys = [
+        (0.0, 0.0, false),
+        (0.3, 1.0, false),
+        (0.4, -0.5, false),
+        (0.3, 2.0, false),
+    ];
+    let cycle = shifted_channel(&keys, 0.37, Extrapolation::Cycle, Extrapolation::Cycle);
+    let mut bounce = shifted_channel(&keys, 0.37, Extrapolation::Bounce, Extrapolation::Bounce);
+    let mut cursor = Cursor::default();
+    // Copy 4 after the range: a cycle's copy forwards, a bounce's mirrored.
+    let times: Vec<f64> = (0..40).map(|i| 5.5 + i as f64 / 60.0).collect();
+    for &t in &times {
+        assert!(
+            same(cycle.evaluate_with(t, &mut cursor), cycle.evaluate(t)),
+            "cycle t={t}"
+        );
+    }
+    for &t in &times {
+        let (hot, cold) = (bounce.evaluate_with(t, &mut cursor), bounce.evaluate(t));
+        assert!(same(hot, cold), "bounce t={t}: {hot} vs {cold}");
+    }
+    assert!(times.iter().all(|&t| cycle.evaluate(t) != bounce.evaluate(t)));
+    bounce.set_extrapolation(Extrapolation::CycleOffset, Extrapolation::CycleOffset);
+    for &t in &times {
+        let (hot, cold) = (bounce.evaluate_with(t, &mut cursor), bounce.evaluate(t));
+        assert!(same(hot, cold), "cycle_offset t={t}: {hot} vs {cold}");
+    }
+    // Clones and rebuilt channels still compare equal (the frame's stamp is not content).
+    assert_eq!(
+        cycle,
+        shifted_channel(&keys, 0.37, Extrapolation::Cycle, Extrapolation::Cycle)
+    );
 }

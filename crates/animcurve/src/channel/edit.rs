@@ -50,7 +50,7 @@ impl Channel {
         if !self.keys.is_empty() {
             self.refresh(index.saturating_sub(1), index);
         } else {
-            self.ends = None;
+            self.set_ends(None);
         }
         Ok(k)
     }
@@ -317,7 +317,7 @@ impl Channel {
         if !self.keys.is_empty() {
             self.refresh(0, self.keys.len() - 1);
         } else {
-            self.ends = None;
+            self.set_ends(None);
         }
     }
 
@@ -372,13 +372,20 @@ impl Channel {
             0
         };
         let last = &self.keys[n - 1];
-        self.ends = Some(Ends::new(
+        self.set_ends(Some(Ends::new(
             self.keys[0].time,
             last.time,
             self.keys[first].value,
             last.value,
             self.keys[first].tangent_in,
             last.tangent_out,
-        ));
+        )));
+    }
+
+    /// The range's facts, with a fresh stamp for cursors' frame memos (also called when
+    /// the modes change: a memo records the side's mode it was made under).
+    pub(super) fn set_ends(&mut self, ends: Option<Ends>) {
+        self.ends = ends;
+        self.frame_stamp = FrameStamp::fresh(ends.as_ref(), &self.times[..self.keys.len()]);
     }
 }

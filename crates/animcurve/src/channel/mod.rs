@@ -24,7 +24,9 @@
 //! assert!(ch.set_time(0, 1.5).is_err()); // would pass key 1
 //! ```
 
-use crate::extrapolation::{evaluate_extrapolated, CopyCache, Ends, Extrapolation, KeyRange, Query};
+use crate::extrapolation::{
+    evaluate_extrapolated, CopyCache, Ends, Extrapolation, FrameMemo, FrameStamp, KeyRange, Query,
+};
 use crate::key::{apply_rules, Key, Seams, TangentRule};
 
 mod bezier;
@@ -126,10 +128,16 @@ impl Span {
 /// It also remembers the cycled copy it last played in (a [`CopyCache`]), so sequential
 /// play through `cycle`, `cycle_offset` and `bounce` finds its copy without a division
 /// and crosses a seam as it crosses a key: the same numbers as without it, bit for bit.
+/// With the copy it keeps the copy's frame ([`FrameMemo`]), stamped with the channel's
+/// range and modes, so a sample strictly inside a span of the copy costs a few
+/// operations more than one in range; with another channel, or after an edit, the stamp
+/// differs and the memo is not used. 32 bytes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Cursor {
     key: u32,
     copy: CopyCache,
+    /// The remembered copy's frame, so its next samples skip finding it.
+    frame: FrameMemo,
 }
 
 impl Cursor {
@@ -138,6 +146,7 @@ impl Cursor {
         Cursor {
             key: u32::MAX,
             copy: CopyCache::default(),
+            frame: FrameMemo::default(),
         }
     }
 }
@@ -216,6 +225,9 @@ pub struct Channel {
     before: Extrapolation,
     after: Extrapolation,
     ends: Option<Ends>,
+    /// Renewed with `ends` and the modes, so a cursor's [`FrameMemo`] made for other ones
+    /// is a miss.
+    frame_stamp: FrameStamp,
     /// The end keys' neighbour rules look across a cycling side's seam.
     loop_tangents: bool,
     /// Each span's Bezier when a side of it is weighted (empty when no key is).
@@ -239,6 +251,7 @@ impl Default for Channel {
             before: Extrapolation::Constant,
             after: Extrapolation::Constant,
             ends: None,
+            frame_stamp: FrameStamp::NONE,
             loop_tangents: false,
             bezier: Vec::new(),
             bezier_parts: Vec::new(),
@@ -324,6 +337,7 @@ impl Channel {
     pub fn set_extrapolation(&mut self, before: Extrapolation, after: Extrapolation) {
         self.before = before;
         self.after = after;
+        self.set_ends(self.ends);
         let ends = [self.keys.first(), self.keys.last()];
         let blender_ends = ends
             .into_iter()

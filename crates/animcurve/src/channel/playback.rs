@@ -1,11 +1,15 @@
 //! Sequential playback with a cursor: one sample at a time ([`Channel::evaluate_with`])
 //! and many ([`Channel::evaluate_many_with`]). Inside the cursor's span the cubic is
-//! evaluated at once; inside the cursor's cycled copy ([`CopyCache`]) the local time
-//! is found without a division; anything else goes through the extrapolation contract.
+//! evaluated at once; inside the cursor's cycled copy the local time comes from the
+//! copy's remembered frame ([`FrameMemo`]) strictly inside a span, else from the copy
+//! ([`CopyCache`]) without a division; anything else goes through the extrapolation
+//! contract.
 //! Every path gives the numbers `evaluate` gives, bit for bit.
+//!
+//! [`FrameMemo`]: crate::extrapolation::FrameMemo
 
 use super::{Channel, Cursor, Span};
-use crate::extrapolation::{CopyPlace, KeyRange, Query};
+use crate::extrapolation::{CopyCache, CopyPlace, KeyRange, Query};
 
 impl Channel {
     /// The value at `t`, using and updating the caller's cursor (fast for sequential times).
@@ -14,9 +18,13 @@ impl Channel {
     /// a span `[t_i, t_{i+1})` with `i + 1 < len` lies inside the key range.
     #[inline]
     pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
-        // A cursor in a cycled copy stays there for a while: its copy first.
+        // A cursor in a cycled copy stays there for a while: its copy first (by the
+        // frame it remembers when it can).
         if cursor.copy.is_set() {
-            return self.evaluate_off_span(t, cursor);
+            return match self.remembered_copy_value(t, cursor) {
+                Some(v) => v,
+                None => self.evaluate_off_span(t, cursor),
+            };
         }
         let c = cursor.key as usize;
         if c + 1 < self.keys.len() {
@@ -55,9 +63,47 @@ impl Channel {
     fn evaluate_refilling(&self, t: f64, cursor: &mut Cursor) -> f64 {
         let v = self.sample(t, Query::Value, cursor);
         if let Some(e) = &self.ends {
-            cursor.copy.fill(e, self.before, self.after, t);
+            if e.t1 > e.t0 {
+                cursor
+                    .copy
+                    .fill(e, self.before, self.after, t, &self.frame_stamp, &mut cursor.frame);
+            } else {
+                // (A range of no length, a channel of one key: no copies to remember.)
+                cursor.copy = CopyCache::default();
+            }
         }
         v
+    }
+
+    /// A time in the cursor's copy by the frame it remembers, when its local time is
+    /// strictly inside the cursor's span or one beside it (the only places where the
+    /// memo's local time is known to be [`place`](crate::extrapolation::CopyCache::place)'s; see [`FrameMemo`]):
+    /// what [`copy_value`](Self::copy_value) gives there, without finding the copy.
+    #[inline(always)]
+    fn remembered_copy_value(&self, t: f64, cursor: &mut Cursor) -> Option<f64> {
+        let stamp = &self.frame_stamp;
+        let local = cursor.frame.local(stamp, t)?;
+        let c = cursor.key as usize;
+        // The span beside the cursor's that `local` is in, picked without a branch (a
+        // branch on it would miss at every key crossed, and wait for `local` to know),
+        // then checked: strictly inside, in a span the stamp covers.
+        // (`c + 1` has no overflow where `usize` is wider than the key: then in bounds means
+        // `c` is too, and only one test is made.)
+        let after = *self.times.get(c.checked_add(1)?)?;
+        let before = self.times[c];
+        let span = c
+            .wrapping_add((local >= after) as usize)
+            .wrapping_sub((local <= before) as usize);
+        let (Some(&start), Some(&end)) = (self.times.get(span), self.times.get(span.wrapping_add(1))) else {
+            return None;
+        };
+        if !(stamp.covers(span) && start < local && local < end) {
+            return None;
+        }
+        cursor.key = span as u32;
+        // (Strictly inside: `x` is not 0.)
+        let v = self.span_value(span, local - start);
+        Some(cursor.frame.with_offset(v, stamp, cursor.copy.index()))
     }
 
     /// The value at a place in a cycled copy: what `evaluate_extrapolated` does with it.

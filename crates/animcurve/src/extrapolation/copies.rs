@@ -3,6 +3,7 @@
 //! division, one time at a time ([`CopyCache::place`]) or a run at a time
 //! ([`CopyCache::locals`]), with the numbers [`locate`](super::locate) gives.
 
+use super::frame_memo::{FrameMemo, FrameStamp};
 use super::remainder::{exact_div_rem_with, on_common_path, two_product, two_product_split};
 use super::{Ends, Extrapolation};
 
@@ -181,16 +182,49 @@ impl CopyCache {
         (locals_in_copy(e.t0, e.t1, &f, times, out), place)
     }
 
+    /// The remembered copy's index `q`.
+    #[inline(always)]
+    pub fn index(&self) -> u32 {
+        self.q
+    }
+
     /// Whether a copy is remembered.
     #[inline(always)]
     pub fn is_set(&self) -> bool {
         self.q != u32::MAX
     }
 
+    /// The remembered copy's frame for `t` on its side, kept for the range stamped
+    /// `stamp` (none when the stamp allows no memo or `t` is not strictly inside the
+    /// copy). Made once a copy, when [`fill`](Self::fill) finds one: out of line, so the
+    /// fill keeps few registers.
+    #[inline(never)]
+    fn memo(&self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64, stamp: &FrameStamp) -> FrameMemo {
+        let Some((f, x)) = self.frame(e, before, after, t) else {
+            return FrameMemo::default();
+        };
+        let r = (x - f.hi) - f.lo;
+        if !(r > 0.0 && r < f.period) {
+            return FrameMemo::default();
+        }
+        FrameMemo::new(stamp, f.is_after, f.mirrored, f.offset, f.hi, f.lo)
+    }
+
     /// Remember the copy `t` is in, when it is strictly inside a cycled copy of a
     /// cycling side, else nothing (called after a miss; costs one more remainder).
+    ///
+    /// With a copy remembered, `memo` becomes its frame for the range stamped `stamp`
+    /// (without one it is left: it is read only with a copy).
     #[cold]
-    pub fn fill(&mut self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64) {
+    pub fn fill(
+        &mut self,
+        e: &Ends,
+        before: Extrapolation,
+        after: Extrapolation,
+        t: f64,
+        stamp: &FrameStamp,
+        memo: &mut FrameMemo,
+    ) {
         self.q = u32::MAX;
         let Some((x, mode, _)) = outside(e, before, after, t) else {
             return;
@@ -203,6 +237,7 @@ impl CopyCache {
         let (q, r) = exact_div_rem_with(x, period, e.inv_period);
         if r > 0.0 && q < u32::MAX as f64 {
             self.q = q as u32;
+            *memo = self.memo(e, before, after, t, stamp);
         }
     }
 }

@@ -35,9 +35,11 @@ use std::fmt;
 use std::str::FromStr;
 
 mod copies;
+mod frame_memo;
 mod remainder;
 
 pub use copies::{CopyCache, CopyPlace};
+pub use frame_memo::{FrameMemo, FrameStamp};
 pub use remainder::{exact_div_rem, exact_div_rem_with};
 
 /// What a channel does on one side of its key range.

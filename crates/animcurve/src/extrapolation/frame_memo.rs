@@ -1,0 +1,175 @@
+//! A cursor's cycled copy kept as the frame its next samples use at once
+//! ([`FrameMemo`]), valid for the channel range it was made for ([`FrameStamp`]).
+
+use super::Ends;
+
+const MEMO_AFTER: u64 = 1;
+const MEMO_MIRRORED: u64 = 2;
+const MEMO_OFFSET: u64 = 4;
+const MEMO_KIND: u64 = 7;
+
+/// What a channel's range was when a [`FrameMemo`] was made: a number fresh for each
+/// range and pair of modes (a clone keeps it), or none where no memo may be kept; the
+/// spans a memo's local time may be taken in; and what each kind of memo needs of the
+/// range. Channels compare equal whatever their stamps.
+#[derive(Clone, Debug)]
+pub struct FrameStamp {
+    stamp: u64,
+    /// The spans `first..first + count` (see [`FrameStamp::fresh`]).
+    first: usize,
+    count: usize,
+    /// What each kind of memo needs of the range (boxed, so a channel grows by only 32
+    /// bytes; none where no memo is kept).
+    kinds: Option<Box<MemoKinds>>,
+}
+
+/// By a memo's side and mirroring (its two low bits): how it turns `R = ((t - from) - H) - L` into a
+/// local time `base + sign R` (an array each, so each is one indexed load).
+#[derive(Clone, Debug)]
+struct MemoKinds {
+    from: [f64; 4],
+    base: [f64; 4],
+    sign: [f64; 4],
+    /// A `cycle_offset` copy's rise `P1 - P0` with its side's sign: copy `q`'s offset
+    /// is `(q + 1) rise` (as `k (P1 - P0)`, `k` the signed copy number: negating is
+    /// exact).
+    rise: [f64; 4],
+}
+
+impl PartialEq for FrameStamp {
+    fn eq(&self, _: &FrameStamp) -> bool {
+        true
+    }
+}
+
+impl FrameStamp {
+    /// No memo: its low bits are set, which no memo's stamp part has.
+    pub const NONE: FrameStamp = FrameStamp {
+        stamp: u64::MAX,
+        first: 0,
+        count: 0,
+        kinds: None,
+    };
+
+    /// The stamp for a channel's `ends` and key `times` (whatever its modes: a memo
+    /// records what it needs of them, and the channel renews the stamp when they change).
+    ///
+    /// A memo's local time is taken only strictly inside a span `(a, b)` with
+    /// `b <= T0 + D` and `a >= T1 - D` (for `D = T1 - T0`, rounded): there it implies a
+    /// remainder strictly inside `(0, D)` (see [`FrameMemo`]). Those two sums are `T1`
+    /// and `T0` when the subtraction is exact; else one may be an ulp inside the range,
+    /// and the first or last span is left to [`CopyCache::place`](super::CopyCache::place).
+    pub fn fresh(ends: Option<&Ends>, times: &[f64]) -> FrameStamp {
+        use std::sync::atomic::{AtomicU64, Ordering};
+        static NEXT: AtomicU64 = AtomicU64::new(1);
+        let Some(e) = ends.filter(|e| e.t1 > e.t0) else {
+            return FrameStamp::NONE;
+        };
+        let period = e.t1 - e.t0;
+        let (up_limit, down_limit) = (e.t0 + period, e.t1 - period);
+        let spans = times.len().saturating_sub(1);
+        let first = (0..spans).find(|&j| times[j] >= down_limit).unwrap_or(spans);
+        let end = (first..spans)
+            .rev()
+            .find(|&j| times[j + 1] <= up_limit)
+            .map_or(first, |j| j + 1);
+        // Indexed by the kind: `MEMO_AFTER` picks the end `x` is measured from; going up
+        // (after and not mirrored, or before and mirrored) starts from `T0`; a mirrored
+        // copy has the sign of `-R`.
+        let (t0, t1) = (e.t0, e.t1);
+        let after = |k: usize| k as u64 & MEMO_AFTER != 0;
+        let mirrored = |k: usize| k as u64 & MEMO_MIRRORED != 0;
+        let kinds = MemoKinds {
+            from: std::array::from_fn(|k| if after(k) { t1 } else { t0 }),
+            base: std::array::from_fn(|k| if after(k) != mirrored(k) { t0 } else { t1 }),
+            sign: std::array::from_fn(|k| if mirrored(k) { -1.0 } else { 1.0 }),
+            rise: std::array::from_fn(|k| if after(k) { e.p1 - e.p0 } else { -(e.p1 - e.p0) }),
+        };
+        FrameStamp {
+            // (2^61 renewals would wrap it: more than a channel edited every nanosecond
+            // for 70 years.)
+            stamp: NEXT.fetch_add(1, Ordering::Relaxed) << 3,
+            first,
+            count: end - first,
+            kinds: Some(Box::new(kinds)),
+        }
+    }
+
+    /// Whether a memo's local time may be taken inside span `j` (one comparison: `j`
+    /// may be `usize::MAX`, the span before the first).
+    #[inline(always)]
+    pub fn covers(&self, j: usize) -> bool {
+        j.wrapping_sub(self.first) < self.count
+    }
+}
+
+/// A cursor's remembered copy as a frame its next samples use at once: the copy's start
+/// `q D = hi + lo`, its side, whether it is mirrored, and its offset, for
+/// the channel stamped as the memo is ([`FrameStamp`]; any other stamp is a miss).
+///
+/// With it a time's local time is `T0 + r` or `T1 - r` with `r = (x - hi) - lo`, as
+/// [`CopyCache::place`](super::CopyCache::place) computes it, but without `place`'s test that `r` is in `(0, D)`:
+/// the caller accepts the local time only strictly inside a span the stamp covers, and
+/// that implies the test. Going up, `T0 + r > a >= T0` needs `r > 0`, and `T0 + r < b
+/// <= T0 + D` needs `r < D` (rounding is monotone); going down likewise with `T1 - r`.
+/// For a time on the other side or in the range, `x <= 0` so `r <= 0`: a miss. Then
+/// `place`'s clamp to the range does nothing either, so the local time, and the value,
+/// are `place`'s bit for bit.
+///
+/// Before the range `x = T0 - t`, and `r` is computed as `-R` with
+/// `R = ((t - T0) + hi) + lo`, the same number (rounding is symmetric): so every kind is
+/// one formula, `base + sign R` with `R = ((t - from) - H) - L`, `H` and `L` being `hi`
+/// and `lo` with the side's sign.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameMemo {
+    /// The range's stamp with the kind in its low three bits (0: no memo).
+    stamp_kind: u64,
+    hi: f64,
+    lo: f64,
+}
+
+impl FrameMemo {
+    /// The memo of a copy (none where `stamp` allows none).
+    pub(super) fn new(stamp: &FrameStamp, is_after: bool, mirrored: bool, offset: f64, hi: f64, lo: f64) -> FrameMemo {
+        if stamp.stamp == FrameStamp::NONE.stamp || stamp.count == 0 {
+            return FrameMemo::default();
+        }
+        let bit = |on: bool, bit: u64| if on { bit } else { 0 };
+        let kind = bit(is_after, MEMO_AFTER) | bit(mirrored, MEMO_MIRRORED) | bit(offset != 0.0, MEMO_OFFSET);
+        let sign = if is_after { 1.0 } else { -1.0 };
+        FrameMemo {
+            stamp_kind: stamp.stamp | kind,
+            hi: sign * hi,
+            lo: sign * lo,
+        }
+    }
+
+    /// The local time of `t` by this memo when it was made for `stamp`, else `None`
+    /// (only strictly inside a span the stamp covers is it `place`'s: see
+    /// [`FrameMemo`]).
+    #[inline(always)]
+    pub fn local(&self, stamp: &FrameStamp, t: f64) -> Option<f64> {
+        let kind = (self.stamp_kind ^ stamp.stamp) as usize;
+        if kind > MEMO_KIND as usize {
+            return None;
+        }
+        let (k, kind) = (stamp.kinds.as_deref()?, kind & (MEMO_AFTER | MEMO_MIRRORED) as usize);
+        let r = ((t - k.from[kind]) - self.hi) - self.lo;
+        Some(k.base[kind] + k.sign[kind] * r)
+    }
+
+    /// `v` with the offset of copy `q` added (the copy a cursor remembers with this
+    /// memo), as [`CopyPlace::offset`](super::CopyPlace::offset) is: only when not 0, so
+    /// a key's -0.0 stays.
+    #[inline(always)]
+    pub fn with_offset(&self, v: f64, stamp: &FrameStamp, q: u32) -> f64 {
+        if self.stamp_kind & MEMO_OFFSET == 0 {
+            return v;
+        }
+        let kind = (self.stamp_kind & (MEMO_AFTER | MEMO_MIRRORED)) as usize;
+        match &stamp.kinds {
+            Some(k) => v + (q as f64 + 1.0) * k.rise[kind],
+            None => v,
+        }
+    }
+}
