@@ -103,7 +103,7 @@ impl Channel {
         cursor.key = span as u32;
         // (Strictly inside: `x` is not 0.)
         let v = self.span_value(span, local - start);
-        Some(cursor.frame.with_offset(v, stamp, cursor.copy.index()))
+        Some(cursor.frame.with_offset(v))
     }
 
     /// The value at a place in a cycled copy: what `evaluate_extrapolated` does with it.

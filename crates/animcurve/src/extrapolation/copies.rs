@@ -182,12 +182,6 @@ impl CopyCache {
         (locals_in_copy(e.t0, e.t1, &f, times, out), place)
     }
 
-    /// The remembered copy's index `q`.
-    #[inline(always)]
-    pub fn index(&self) -> u32 {
-        self.q
-    }
-
     /// Whether a copy is remembered.
     #[inline(always)]
     pub fn is_set(&self) -> bool {

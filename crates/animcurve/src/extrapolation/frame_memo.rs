@@ -30,10 +30,6 @@ struct MemoKinds {
     from: [f64; 4],
     base: [f64; 4],
     sign: [f64; 4],
-    /// A `cycle_offset` copy's rise `P1 - P0` with its side's sign: copy `q`'s offset
-    /// is `(q + 1) rise` (as `k (P1 - P0)`, `k` the signed copy number: negating is
-    /// exact).
-    rise: [f64; 4],
 }
 
 impl PartialEq for FrameStamp {
@@ -83,7 +79,6 @@ impl FrameStamp {
             from: std::array::from_fn(|k| if after(k) { t1 } else { t0 }),
             base: std::array::from_fn(|k| if after(k) != mirrored(k) { t0 } else { t1 }),
             sign: std::array::from_fn(|k| if mirrored(k) { -1.0 } else { 1.0 }),
-            rise: std::array::from_fn(|k| if after(k) { e.p1 - e.p0 } else { -(e.p1 - e.p0) }),
         };
         FrameStamp {
             // (2^61 renewals would wrap it: more than a channel edited every nanosecond
@@ -126,6 +121,9 @@ pub struct FrameMemo {
     stamp_kind: u64,
     hi: f64,
     lo: f64,
+    /// [`CopyPlace::offset`](super::CopyPlace::offset), added only when not 0 (the
+    /// `MEMO_OFFSET` bit), as there, so a key's -0.0 stays.
+    offset: f64,
 }
 
 impl FrameMemo {
@@ -141,6 +139,7 @@ impl FrameMemo {
             stamp_kind: stamp.stamp | kind,
             hi: sign * hi,
             lo: sign * lo,
+            offset,
         }
     }
 
@@ -158,18 +157,14 @@ impl FrameMemo {
         Some(k.base[kind] + k.sign[kind] * r)
     }
 
-    /// `v` with the offset of copy `q` added (the copy a cursor remembers with this
-    /// memo), as [`CopyPlace::offset`](super::CopyPlace::offset) is: only when not 0, so
-    /// a key's -0.0 stays.
+    /// `v` with the copy's offset added, as [`CopyPlace::offset`](super::CopyPlace::offset)
+    /// is.
     #[inline(always)]
-    pub fn with_offset(&self, v: f64, stamp: &FrameStamp, q: u32) -> f64 {
+    pub fn with_offset(&self, v: f64) -> f64 {
         if self.stamp_kind & MEMO_OFFSET == 0 {
-            return v;
-        }
-        let kind = (self.stamp_kind & (MEMO_AFTER | MEMO_MIRRORED)) as usize;
-        match &stamp.kinds {
-            Some(k) => v + (q as f64 + 1.0) * k.rise[kind],
-            None => v,
+            v
+        } else {
+            v + self.offset
         }
     }
 }
