@@ -153,3 +153,53 @@ fn a_cursor_moved_to_another_channel_forgets_its_frame() {
         shifted_channel(&keys, 0.37, Extrapolation::Cycle, Extrapolation::Cycle)
     );
 }
+
+#[test]
+fn a_remembered_frame_keeps_away_from_seams_an_inexact_period_moves() {
+    // With `D = T1 - T0` rounded, `T1 - D` may be above `T0` (or `T0 + D` below `T1`): a
+    // time on a copy's seam then gives, by the copy's frame, a local time an ulp inside
+    // the range, not the next copy's end. Played up to and onto every seam in every
+    // cycling mode, in both directions, the cursor must still give the cold numbers.
+    let mut inexact = 0;
+    for i in 0..40 {
+        let t0 = 0.05 + 0.0371 * i as f64;
+        let t1 = 60.0 + 7.3 * i as f64;
+        let d = t1 - t0;
+        if t1 - d == t0 && t0 + d == t1 {
+            continue;
+        }
+        inexact += 1;
+        let keys = [
+            Key::new(t0, 0.5),
+            Key::new(t0 + 0.3 * d, -1.0),
+            Key::new(t0 + 0.7 * d, 2.0),
+            Key::new(t1, 1.5),
+        ];
+        for mode in [Extrapolation::Cycle, Extrapolation::CycleOffset, Extrapolation::Bounce] {
+            let ch = Channel::from_keys(keys).unwrap().with_extrapolation(mode, mode);
+            for k in -4i32..5 {
+                let seam = if k >= 0 { t1 + k as f64 * d } else { t0 + k as f64 * d };
+                for direction in [1.0, -1.0] {
+                    let mut cursor = Cursor::default();
+                    // Steady play towards the seam from a third of a copy away, then the
+                    // last ulps and the seam itself.
+                    let mut times: Vec<f64> = (0..20)
+                        .map(|j| seam - direction * d / 3.0 * (1.0 - j as f64 / 20.0))
+                        .collect();
+                    let mut t = seam;
+                    let mut near = Vec::new();
+                    for _ in 0..4 {
+                        near.push(t);
+                        t = if direction > 0.0 { t.next_down() } else { t.next_up() };
+                    }
+                    times.extend(near.into_iter().rev());
+                    for &t in &times {
+                        let (hot, cold) = (ch.evaluate_with(t, &mut cursor), ch.evaluate(t));
+                        assert!(same(hot, cold), "{mode} [{t0}, {t1}] at t={t}: {hot} vs {cold}");
+                    }
+                }
+            }
+        }
+    }
+    assert!(inexact >= 10, "only {inexact} ranges with an inexact period");
+}

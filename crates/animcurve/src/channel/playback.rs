@@ -11,6 +11,22 @@
 use super::{Channel, Cursor, Span};
 use crate::extrapolation::{CopyCache, CopyPlace, KeyRange, Query};
 
+/// Marks the branch it is called on as the rare one, for the layout only (what
+/// `std::hint::cold_path` does from Rust 1.95, past this crate's MSRV).
+#[cold]
+#[inline]
+fn cold_path() {}
+
+/// What a cursor's frame memo makes of a time in its copy.
+enum Remembered {
+    /// The value: the local time is inside a span beside the cursor's.
+    Value(f64),
+    /// The local time (the copy's, bit for bit): the span is to be searched for.
+    Local(f64),
+    /// Not known from the memo.
+    Miss,
+}
+
 impl Channel {
     /// The value at `t`, using and updating the caller's cursor (fast for sequential times).
     ///
@@ -21,9 +37,13 @@ impl Channel {
         // A cursor in a cycled copy stays there for a while: its copy first (by the
         // frame it remembers when it can).
         if cursor.copy.is_set() {
+            // (Laid out after the in-range code: in range, the in-range code runs straight
+            // on; in a copy, the jump here costs less than the in-range code did there.)
+            cold_path();
             return match self.remembered_copy_value(t, cursor) {
-                Some(v) => v,
-                None => self.evaluate_off_span(t, cursor),
+                Remembered::Value(v) => v,
+                Remembered::Local(local) => self.value_in_remembered_copy(local, cursor),
+                Remembered::Miss => self.evaluate_off_span(t, cursor),
             };
         }
         let c = cursor.key as usize;
@@ -75,35 +95,62 @@ impl Channel {
         v
     }
 
-    /// A time in the cursor's copy by the frame it remembers, when its local time is
-    /// strictly inside the cursor's span or one beside it (the only places where the
-    /// memo's local time is known to be [`place`](crate::extrapolation::CopyCache::place)'s; see [`FrameMemo`]):
-    /// what [`copy_value`](Self::copy_value) gives there, without finding the copy.
+    /// A time in the cursor's copy by the frame it remembers: its value when its local
+    /// time is strictly inside the cursor's span or one beside it, else the local time
+    /// when it is strictly inside the stretch of spans the channel's stamp covers (the
+    /// only places where the memo's local time is known to be
+    /// [`place`](crate::extrapolation::CopyCache::place)'s; see [`FrameMemo`]), else a
+    /// miss. What [`copy_value`](Self::copy_value) gives, without finding the copy.
     #[inline(always)]
-    fn remembered_copy_value(&self, t: f64, cursor: &mut Cursor) -> Option<f64> {
+    fn remembered_copy_value(&self, t: f64, cursor: &mut Cursor) -> Remembered {
         let stamp = &self.frame_stamp;
-        let local = cursor.frame.local(stamp, t)?;
-        let c = cursor.key as usize;
+        let Some(local) = cursor.frame.local(stamp, t) else {
+            return Remembered::Miss;
+        };
+        if !stamp.covers(local) {
+            return Remembered::Miss;
+        }
         // The span beside the cursor's that `local` is in, picked without a branch (a
         // branch on it would miss at every key crossed, and wait for `local` to know),
-        // then checked: strictly inside, in a span the stamp covers.
-        // (`c + 1` has no overflow where `usize` is wider than the key: then in bounds means
-        // `c` is too, and only one test is made.)
-        let after = *self.times.get(c.checked_add(1)?)?;
+        // then checked: strictly inside. (`c + 1` has no overflow where `usize` is wider
+        // than the key: then in bounds means `c` is too, and only one test is made.)
+        let c = cursor.key as usize;
+        let Some(&after) = c.checked_add(1).and_then(|n| self.times.get(n)) else {
+            return Remembered::Local(local);
+        };
         let before = self.times[c];
         let span = c
             .wrapping_add((local >= after) as usize)
             .wrapping_sub((local <= before) as usize);
-        let (Some(&start), Some(&end)) = (self.times.get(span), self.times.get(span.wrapping_add(1))) else {
-            return None;
-        };
-        if !(stamp.covers(span) && start < local && local < end) {
-            return None;
+        match (self.times.get(span), self.times.get(span.wrapping_add(1))) {
+            // A weighted span goes the long way: its solve is a call, and the offset kept
+            // across it made every `evaluate_with` save two more registers (in range too).
+            (Some(&start), Some(&end))
+                if start < local && local < end && !matches!(self.bezier.get(span), Some(Some(_))) =>
+            {
+                cursor.key = span as u32;
+                // (Strictly inside: `x` is not 0.)
+                match self.spans.get(span) {
+                    Some(s) => Remembered::Value(cursor.frame.with_offset(s.value(local - start))),
+                    None => Remembered::Local(local),
+                }
+            }
+            _ => Remembered::Local(local),
         }
-        cursor.key = span as u32;
-        // (Strictly inside: `x` is not 0.)
-        let v = self.span_value(span, local - start);
-        Some(cursor.frame.with_offset(v))
+    }
+
+    /// The value at a local time of the cursor's remembered copy (one its frame memo
+    /// vouches for) found by a search: what [`copy_value`](Self::copy_value) gives there.
+    /// Out of line, so nothing is kept across its calls in `evaluate_with`.
+    #[inline(never)]
+    fn value_in_remembered_copy(&self, local: f64, cursor: &mut Cursor) -> f64 {
+        let query = if cursor.frame.mirrored() {
+            Query::ValueLeft
+        } else {
+            Query::Value
+        };
+        let v = self.in_range(local, query, cursor);
+        cursor.frame.with_offset(v)
     }
 
     /// The value at a place in a cycled copy: what `evaluate_extrapolated` does with it.

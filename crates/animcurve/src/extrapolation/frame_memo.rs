@@ -15,9 +15,9 @@ const MEMO_KIND: u64 = 7;
 #[derive(Clone, Debug)]
 pub struct FrameStamp {
     stamp: u64,
-    /// The spans `first..first + count` (see [`FrameStamp::fresh`]).
-    first: usize,
-    count: usize,
+    /// The stretch `(a, b)` of key times in which a memo's local time may be taken (see
+    /// [`FrameStamp::fresh`]; empty, `a >= b`, when none).
+    stretch: (f64, f64),
     /// What each kind of memo needs of the range (boxed, so a channel grows by only 32
     /// bytes; none where no memo is kept).
     kinds: Option<Box<MemoKinds>>,
@@ -42,17 +42,16 @@ impl FrameStamp {
     /// No memo: its low bits are set, which no memo's stamp part has.
     pub const NONE: FrameStamp = FrameStamp {
         stamp: u64::MAX,
-        first: 0,
-        count: 0,
+        stretch: (0.0, 0.0),
         kinds: None,
     };
 
     /// The stamp for a channel's `ends` and key `times` (whatever its modes: a memo
     /// records what it needs of them, and the channel renews the stamp when they change).
     ///
-    /// A memo's local time is taken only strictly inside a span `(a, b)` with
-    /// `b <= T0 + D` and `a >= T1 - D` (for `D = T1 - T0`, rounded): there it implies a
-    /// remainder strictly inside `(0, D)` (see [`FrameMemo`]). Those two sums are `T1`
+    /// A memo's local time is taken only strictly inside a stretch `(a, b)` of key times
+    /// with `b <= T0 + D` and `a >= T1 - D` (for `D = T1 - T0`, rounded): there it implies
+    /// a remainder strictly inside `(0, D)` (see [`FrameMemo`]). Those two sums are `T1`
     /// and `T0` when the subtraction is exact; else one may be an ulp inside the range,
     /// and the first or last span is left to [`CopyCache::place`](super::CopyCache::place).
     pub fn fresh(ends: Option<&Ends>, times: &[f64]) -> FrameStamp {
@@ -84,17 +83,19 @@ impl FrameStamp {
             // (2^61 renewals would wrap it: more than a channel edited every nanosecond
             // for 70 years.)
             stamp: NEXT.fetch_add(1, Ordering::Relaxed) << 3,
-            first,
-            count: end - first,
+            stretch: if end > first {
+                (times[first], times[end])
+            } else {
+                (0.0, 0.0)
+            },
             kinds: Some(Box::new(kinds)),
         }
     }
 
-    /// Whether a memo's local time may be taken inside span `j` (one comparison: `j`
-    /// may be `usize::MAX`, the span before the first).
+    /// Whether a memo's local time may be taken: strictly inside the stretch.
     #[inline(always)]
-    pub fn covers(&self, j: usize) -> bool {
-        j.wrapping_sub(self.first) < self.count
+    pub fn covers(&self, local: f64) -> bool {
+        self.stretch.0 < local && local < self.stretch.1
     }
 }
 
@@ -103,10 +104,11 @@ impl FrameStamp {
 /// the channel stamped as the memo is ([`FrameStamp`]; any other stamp is a miss).
 ///
 /// With it a time's local time is `T0 + r` or `T1 - r` with `r = (x - hi) - lo`, as
-/// [`CopyCache::place`](super::CopyCache::place) computes it, but without `place`'s test that `r` is in `(0, D)`:
-/// the caller accepts the local time only strictly inside a span the stamp covers, and
-/// that implies the test. Going up, `T0 + r > a >= T0` needs `r > 0`, and `T0 + r < b
-/// <= T0 + D` needs `r < D` (rounding is monotone); going down likewise with `T1 - r`.
+/// [`CopyCache::place`](super::CopyCache::place) computes it, but without `place`'s test
+/// that `r` is in `(0, D)`: the caller accepts the local time only strictly inside the
+/// stretch `(a, b)` of key times the stamp covers, and that implies the test. Going up,
+/// `T0 + r > a >= T0` needs `r > 0`, and `T0 + r < b <= T0 + D` needs `r < D` (rounding
+/// is monotone); going down likewise with `T1 - r`.
 /// For a time on the other side or in the range, `x <= 0` so `r <= 0`: a miss. Then
 /// `place`'s clamp to the range does nothing either, so the local time, and the value,
 /// are `place`'s bit for bit.
@@ -129,7 +131,7 @@ pub struct FrameMemo {
 impl FrameMemo {
     /// The memo of a copy (none where `stamp` allows none).
     pub(super) fn new(stamp: &FrameStamp, is_after: bool, mirrored: bool, offset: f64, hi: f64, lo: f64) -> FrameMemo {
-        if stamp.stamp == FrameStamp::NONE.stamp || stamp.count == 0 {
+        if stamp.stamp == FrameStamp::NONE.stamp || stamp.stretch.0 >= stamp.stretch.1 {
             return FrameMemo::default();
         }
         let bit = |on: bool, bit: u64| if on { bit } else { 0 };
@@ -144,7 +146,7 @@ impl FrameMemo {
     }
 
     /// The local time of `t` by this memo when it was made for `stamp`, else `None`
-    /// (only strictly inside a span the stamp covers is it `place`'s: see
+    /// (only strictly inside the stretch the stamp covers is it `place`'s: see
     /// [`FrameMemo`]).
     #[inline(always)]
     pub fn local(&self, stamp: &FrameStamp, t: f64) -> Option<f64> {
@@ -155,6 +157,12 @@ impl FrameMemo {
         let (k, kind) = (stamp.kinds.as_deref()?, kind & (MEMO_AFTER | MEMO_MIRRORED) as usize);
         let r = ((t - k.from[kind]) - self.hi) - self.lo;
         Some(k.base[kind] + k.sign[kind] * r)
+    }
+
+    /// Whether the copy runs backwards (it asks for left limits).
+    #[inline(always)]
+    pub fn mirrored(&self) -> bool {
+        self.stamp_kind & MEMO_MIRRORED != 0
     }
 
     /// `v` with the copy's offset added, as [`CopyPlace::offset`](super::CopyPlace::offset)
