@@ -10,8 +10,8 @@ const MEMO_KIND: u64 = 7;
 
 /// What a channel's range was when a [`FrameMemo`] was made: a number fresh for each
 /// range and pair of modes (a clone keeps it), or none where no memo may be kept; the
-/// spans a memo's local time may be taken in; and what each kind of memo needs of the
-/// range. Channels compare equal whatever their stamps.
+/// stretch of key times a memo's local time may be taken in; and what each kind of memo
+/// needs of the range. Channels compare equal whatever their stamps.
 #[derive(Clone, Debug)]
 pub struct FrameStamp {
     stamp: u64,
@@ -23,8 +23,9 @@ pub struct FrameStamp {
     kinds: Option<Box<MemoKinds>>,
 }
 
-/// By a memo's side and mirroring (its two low bits): how it turns `R = ((t - from) - H) - L` into a
-/// local time `base + sign R` (an array each, so each is one indexed load).
+/// By a memo's side and mirroring (its two low bits): how it turns
+/// `R = ((t - from) - H) - L` into a local time `base + sign R` (an array each, so each
+/// is one indexed load).
 #[derive(Clone, Debug)]
 struct MemoKinds {
     from: [f64; 4],
