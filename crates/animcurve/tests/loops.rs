@@ -147,6 +147,15 @@ fn a_cursor_moved_to_another_channel_forgets_its_frame() {
         let (hot, cold) = (bounce.evaluate_with(t, &mut cursor), bounce.evaluate(t));
         assert!(same(hot, cold), "cycle_offset t={t}: {hot} vs {cold}");
     }
+    // Times no copy holds, with the frame remembered: what a cold evaluation gives.
+    for t in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 1e300, -1e300] {
+        let mut cursor = Cursor::default();
+        for &s in &times {
+            bounce.evaluate_with(s, &mut cursor);
+        }
+        let (hot, cold) = (bounce.evaluate_with(t, &mut cursor), bounce.evaluate(t));
+        assert!(same(hot, cold), "t={t}: {hot} vs {cold}");
+    }
     // Clones and rebuilt channels still compare equal (the frame's stamp is not content).
     assert_eq!(
         cycle,
