@@ -337,7 +337,6 @@ impl Channel {
     pub fn set_extrapolation(&mut self, before: Extrapolation, after: Extrapolation) {
         self.before = before;
         self.after = after;
-        self.set_ends(self.ends);
         let ends = [self.keys.first(), self.keys.last()];
         let blender_ends = ends
             .into_iter()
@@ -349,6 +348,9 @@ impl Channel {
             // applies the authoring anti-regression to the stored weights once more, which
             // is not a no-op in the fringes of its limit.
             self.rebuild();
+        } else {
+            // (Rebuilding sets the ends, and so renews the frame stamp, itself.)
+            self.set_ends(self.ends);
         }
     }
 

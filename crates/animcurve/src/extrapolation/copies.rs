@@ -189,18 +189,18 @@ impl CopyCache {
     }
 
     /// The remembered copy's frame for `t` on its side, kept for the range stamped
-    /// `stamp` (none when the stamp allows no memo or `t` is not strictly inside the
-    /// copy). Made once a copy, when [`fill`](Self::fill) finds one: out of line, so the
-    /// fill keeps few registers.
+    /// `stamp` (none when the stamp allows no memo). Made once a copy, when
+    /// [`fill`](Self::fill) has found `t` strictly inside one (so `place`'s remainder test
+    /// holds: the same remainder): out of line, so the fill keeps few registers.
     #[inline(never)]
     fn memo(&self, e: &Ends, before: Extrapolation, after: Extrapolation, t: f64, stamp: &FrameStamp) -> FrameMemo {
         let Some((f, x)) = self.frame(e, before, after, t) else {
             return FrameMemo::default();
         };
-        let r = (x - f.hi) - f.lo;
-        if !(r > 0.0 && r < f.period) {
-            return FrameMemo::default();
-        }
+        debug_assert!(
+            (0.0..f.period).contains(&((x - f.hi) - f.lo)),
+            "t={t} is inside its copy"
+        );
         FrameMemo::new(stamp, f.is_after, f.mirrored, f.offset, f.hi, f.lo)
     }
 

@@ -9,29 +9,31 @@ const MEMO_OFFSET: u64 = 4;
 const MEMO_KIND: u64 = 7;
 
 /// What a channel's range was when a [`FrameMemo`] was made: a number fresh for each
-/// range and pair of modes (a clone keeps it), or none where no memo may be kept; the
-/// stretch of key times a memo's local time may be taken in; and what each kind of memo
-/// needs of the range. Channels compare equal whatever their stamps.
+/// range and pair of modes (a clone keeps it), or [`FrameStamp::NONE`] where no memo may
+/// be kept; the stretch of key times a memo's local time may be taken in; and what each
+/// kind of memo needs of the range. Channels compare equal whatever their stamps.
 #[derive(Clone, Debug)]
 pub struct FrameStamp {
     stamp: u64,
     /// The stretch `(a, b)` of key times in which a memo's local time may be taken (see
-    /// [`FrameStamp::fresh`]; empty, `a >= b`, when none).
+    /// [`FrameStamp::fresh`]).
     stretch: (f64, f64),
     /// What each kind of memo needs of the range (boxed, so a channel grows by only 32
-    /// bytes; none where no memo is kept).
+    /// bytes; none for [`FrameStamp::NONE`], so a `const`).
     kinds: Option<Box<MemoKinds>>,
 }
 
 /// By a memo's side and mirroring (its two low bits): how it turns
-/// `R = ((t - from) - H) - L` into a local time `base + sign R` (an array each, so each
+/// `R = ((t - from) - H) - L` into a local time `base + SIGN R` (an array each, so each
 /// is one indexed load).
 #[derive(Clone, Debug)]
 struct MemoKinds {
     from: [f64; 4],
     base: [f64; 4],
-    sign: [f64; 4],
 }
+
+/// By a memo's side and mirroring: a mirrored copy's local time runs as `-R`.
+const SIGN: [f64; 4] = [1.0, 1.0, -1.0, -1.0];
 
 impl PartialEq for FrameStamp {
     fn eq(&self, _: &FrameStamp) -> bool {
@@ -55,6 +57,7 @@ impl FrameStamp {
     /// a remainder strictly inside `(0, D)` (see [`FrameMemo`]). Those two sums are `T1`
     /// and `T0` when the subtraction is exact; else one may be an ulp inside the range,
     /// and the first or last span is left to [`CopyCache::place`](super::CopyCache::place).
+    /// A range of no length, or with no such stretch, keeps no memos.
     pub fn fresh(ends: Option<&Ends>, times: &[f64]) -> FrameStamp {
         use std::sync::atomic::{AtomicU64, Ordering};
         static NEXT: AtomicU64 = AtomicU64::new(1);
@@ -69,26 +72,23 @@ impl FrameStamp {
             .rev()
             .find(|&j| times[j + 1] <= up_limit)
             .map_or(first, |j| j + 1);
+        if end <= first {
+            return FrameStamp::NONE;
+        }
         // Indexed by the kind: `MEMO_AFTER` picks the end `x` is measured from; going up
-        // (after and not mirrored, or before and mirrored) starts from `T0`; a mirrored
-        // copy has the sign of `-R`.
+        // (after and not mirrored, or before and mirrored) starts from `T0`.
         let (t0, t1) = (e.t0, e.t1);
         let after = |k: usize| k as u64 & MEMO_AFTER != 0;
         let mirrored = |k: usize| k as u64 & MEMO_MIRRORED != 0;
         let kinds = MemoKinds {
             from: std::array::from_fn(|k| if after(k) { t1 } else { t0 }),
             base: std::array::from_fn(|k| if after(k) != mirrored(k) { t0 } else { t1 }),
-            sign: std::array::from_fn(|k| if mirrored(k) { -1.0 } else { 1.0 }),
         };
         FrameStamp {
             // (2^61 renewals would wrap it: more than a channel edited every nanosecond
             // for 70 years.)
             stamp: NEXT.fetch_add(1, Ordering::Relaxed) << 3,
-            stretch: if end > first {
-                (times[first], times[end])
-            } else {
-                (0.0, 0.0)
-            },
+            stretch: (times[first], times[end]),
             kinds: Some(Box::new(kinds)),
         }
     }
@@ -132,7 +132,7 @@ pub struct FrameMemo {
 impl FrameMemo {
     /// The memo of a copy (none where `stamp` allows none).
     pub(super) fn new(stamp: &FrameStamp, is_after: bool, mirrored: bool, offset: f64, hi: f64, lo: f64) -> FrameMemo {
-        if stamp.stamp == FrameStamp::NONE.stamp || stamp.stretch.0 >= stamp.stretch.1 {
+        if stamp.stamp == FrameStamp::NONE.stamp {
             return FrameMemo::default();
         }
         let bit = |on: bool, bit: u64| if on { bit } else { 0 };
@@ -157,7 +157,7 @@ impl FrameMemo {
         }
         let (k, kind) = (stamp.kinds.as_deref()?, kind & (MEMO_AFTER | MEMO_MIRRORED) as usize);
         let r = ((t - k.from[kind]) - self.hi) - self.lo;
-        Some(k.base[kind] + k.sign[kind] * r)
+        Some(k.base[kind] + SIGN[kind] * r)
     }
 
     /// Whether the copy runs backwards (it asks for left limits).
