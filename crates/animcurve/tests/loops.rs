@@ -35,6 +35,18 @@ fn shifted_channel(keys: &[(f64, f64, bool)], first: f64, before: Extrapolation,
     Channel::from_keys(kept).unwrap().with_extrapolation(before, after)
 }
 
+/// The same keys with every handle weighted (Bezier spans, some long enough for the
+/// anti-regression to shorten them).
+fn with_weights(ch: &Channel) -> Channel {
+    let keys = ch.keys().iter().enumerate().map(|(i, k)| {
+        let w = 0.02 + 0.05 * (i % 3) as f64;
+        k.weights(Some(w), Some(1.5 * w))
+    });
+    Channel::from_keys(keys)
+        .unwrap()
+        .with_extrapolation(ch.before(), ch.after())
+}
+
 fn mode() -> impl Strategy<Value = Extrapolation> {
     prop::sample::select(Extrapolation::ALL.to_vec())
 }
@@ -55,8 +67,10 @@ proptest! {
         rate in prop_oneof![-0.31f64..0.31, Just(1.0 / 60.0), Just(-1.0 / 60.0), Just(0.1), Just(0.25)],
         count in 50usize..400,
         first in prop_oneof![Just(0.0), -30.0f64..30.0],
+        weighted in prop::bool::weighted(0.25),
     ) {
         let ch = shifted_channel(&keys, first, before, after);
+        let ch = if weighted { with_weights(&ch) } else { ch };
         let (t0, t1) = ch.key_range().unwrap();
         // Steady play, with some times exactly on seams and keys of later copies, and an
         // ulp or two either side of the seams (where the remainder is about 0 or the period).
@@ -211,4 +225,24 @@ fn a_remembered_frame_keeps_away_from_seams_an_inexact_period_moves() {
         }
     }
     assert!(inexact >= 10, "only {inexact} ranges with an inexact period");
+}
+
+#[test]
+fn a_key_of_minus_zero_keeps_its_sign_in_every_copy() {
+    // A copy without an offset adds none: a key's -0.0 stays -0.0 (adding +0.0 would
+    // not), on the memo's path (a time on the middle key of a remembered copy) as on the
+    // cold one.
+    for mode in [Extrapolation::Cycle, Extrapolation::Bounce, Extrapolation::CycleOffset] {
+        let ch = Channel::from_keys([Key::new(0.0, 1.0), Key::new(1.0, -0.0), Key::new(2.0, 1.0)])
+            .unwrap()
+            .with_extrapolation(mode, mode);
+        let mut cursor = Cursor::default();
+        for t in [2.5, 3.0, 6.5, 7.0, -1.5, -1.0, -5.5, -5.0] {
+            let (hot, cold) = (ch.evaluate_with(t, &mut cursor), ch.evaluate(t));
+            assert!(same(hot, cold), "{mode} at t={t}: {hot:?} vs {cold:?}");
+            if t.fract() == 0.0 {
+                assert!(cold == 0.0 && cold.is_sign_negative(), "{mode} at t={t}: {cold:?}");
+            }
+        }
+    }
 }

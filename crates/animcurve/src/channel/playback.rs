@@ -96,46 +96,46 @@ impl Channel {
     }
 
     /// A time in the cursor's copy by the frame it remembers: its value when its local
-    /// time is strictly inside the cursor's span or one beside it, else the local time
-    /// when it is strictly inside the stretch of keys the channel's stamp covers (the
-    /// only places where the memo's local time is known to be
-    /// [`place`](crate::extrapolation::CopyCache::place)'s; see [`FrameMemo`]), else a
-    /// miss. What [`copy_value`](Self::copy_value) gives, without finding the copy.
+    /// time is strictly inside the cursor's span or one beside it and the channel's stamp
+    /// lets that span play at once, else the local time when it is strictly inside the
+    /// stretch of keys the stamp covers (the only places where the memo's local time is
+    /// known to be [`place`](crate::extrapolation::CopyCache::place)'s; see
+    /// [`FrameMemo`]), else a miss. What [`copy_value`](Self::copy_value) gives, without
+    /// finding the copy.
     #[inline(always)]
     fn remembered_copy_value(&self, t: f64, cursor: &mut Cursor) -> Remembered {
         let stamp = &self.frame_stamp;
         let Some(local) = cursor.frame.local(stamp, t) else {
             return Remembered::Miss;
         };
-        if !stamp.covers(local) {
-            return Remembered::Miss;
-        }
         // The span beside the cursor's that `local` is in, picked without a branch (a
         // branch on it would miss at every key crossed, and wait for `local` to know),
-        // then checked: strictly inside. (`c + 1` has no overflow where `usize` is wider
+        // then checked: one the stamp plays, and `local` strictly inside it (which
+        // implies the stretch's test). (`c + 1` has no overflow where `usize` is wider
         // than the key: then in bounds means `c` is too, and only one test is made.)
         let c = cursor.key as usize;
-        let Some(&after) = c.checked_add(1).and_then(|n| self.times.get(n)) else {
-            return Remembered::Local(local);
-        };
-        let before = self.times[c];
-        let span = c
-            .wrapping_add((local >= after) as usize)
-            .wrapping_sub((local <= before) as usize);
-        match (self.times.get(span), self.times.get(span.wrapping_add(1))) {
-            // A weighted span goes the long way: its solve is a call, and the offset kept
-            // across it made every `evaluate_with` save two more registers (in range too).
-            (Some(&start), Some(&end))
-                if start < local && local < end && !matches!(self.bezier.get(span), Some(Some(_))) =>
-            {
-                cursor.key = span as u32;
-                // (Strictly inside: `x` is not 0.)
-                match self.spans.get(span) {
-                    Some(s) => Remembered::Value(cursor.frame.with_offset(s.value(local - start))),
-                    None => Remembered::Local(local),
+        if let Some(&after) = c.checked_add(1).and_then(|n| self.times.get(n)) {
+            let before = self.times[c];
+            let span = c
+                .wrapping_add((local >= after) as usize)
+                .wrapping_sub((local <= before) as usize);
+            if stamp.plays_span(span) {
+                // (One range, one test of its end; `span` may have wrapped below 0, and then
+                // the range is empty.)
+                let ends = self.times.get(span..span.wrapping_add(2));
+                if let (Some(&[start, end]), Some(s)) = (ends, self.spans.get(span)) {
+                    if start < local && local < end {
+                        cursor.key = span as u32;
+                        // (Strictly inside: `x` is not 0.)
+                        return Remembered::Value(cursor.frame.with_offset(s.value(local - start)));
+                    }
                 }
             }
-            _ => Remembered::Local(local),
+        }
+        if stamp.covers(&self.times, local) {
+            Remembered::Local(local)
+        } else {
+            Remembered::Miss
         }
     }
 

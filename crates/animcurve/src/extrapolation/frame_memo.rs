@@ -3,37 +3,39 @@
 
 use super::Ends;
 
-const MEMO_AFTER: u64 = 1;
-const MEMO_MIRRORED: u64 = 2;
-const MEMO_OFFSET: u64 = 4;
+/// A memo's kind, in the low bits of its stamp: the index in [`FrameStamp`]'s ends of the
+/// end `from` that `x` is measured from (`T1` after the range), of the end `base` its
+/// local time runs from (`T0` going up: after and not mirrored, or before and
+/// mirrored), and whether it is mirrored.
+const MEMO_FROM_T1: u64 = 1;
+const MEMO_BASE_T1: u64 = 2;
+const MEMO_MIRRORED: u64 = 4;
 const MEMO_KIND: u64 = 7;
 
 /// What a channel's range was when a [`FrameMemo`] was made: a number fresh for each
 /// range and pair of modes (a clone keeps it), or [`FrameStamp::NONE`] where no memo may
-/// be kept; the stretch of key times a memo's local time may be taken in; and what each
-/// kind of memo needs of the range. Channels compare equal whatever their stamps.
+/// be kept; the stretch of key times a memo's local time may be taken in, and the spans
+/// whose values it may give at once; and what each kind of memo needs of the range.
+/// Channels compare equal whatever their stamps.
 #[derive(Clone, Debug)]
 pub struct FrameStamp {
     stamp: u64,
-    /// The stretch `(a, b)` of key times in which a memo's local time may be taken (see
-    /// [`FrameStamp::fresh`]).
-    stretch: (f64, f64),
-    /// What each kind of memo needs of the range (boxed, so a channel grows by only 32
-    /// bytes; none for [`FrameStamp::NONE`], so a `const`).
-    kinds: Option<Box<MemoKinds>>,
+    /// Keys `first_key` and `first_key + key_count` are the ends `(a, b)` of the stretch
+    /// of key times in which a memo's local time may be taken (see
+    /// [`FrameStamp::fresh`]); the stretch's spans, the `span_count` from `first_key`,
+    /// may play a memo's local time at once (none in a channel with weighted spans,
+    /// whose solve goes the long way).
+    first_key: u32,
+    key_count: u32,
+    span_count: u32,
+    /// The range's ends `[T0, T1]`, indexed by a memo's kind: the end `from` and the end
+    /// `base` with which it turns `R = ((t - from) - H) - L` into a local time
+    /// `base + SIGN R` (in the channel itself: no pointer to follow).
+    ends: [f64; 2],
 }
 
-/// By a memo's side and mirroring (its two low bits): how it turns
-/// `R = ((t - from) - H) - L` into a local time `base + SIGN R` (an array each, so each
-/// is one indexed load).
-#[derive(Clone, Debug)]
-struct MemoKinds {
-    from: [f64; 4],
-    base: [f64; 4],
-}
-
-/// By a memo's side and mirroring: a mirrored copy's local time runs as `-R`.
-const SIGN: [f64; 4] = [1.0, 1.0, -1.0, -1.0];
+/// By a memo's kind: a mirrored copy's local time runs as `-R`.
+const SIGN: [f64; 8] = [1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0];
 
 impl PartialEq for FrameStamp {
     fn eq(&self, _: &FrameStamp) -> bool {
@@ -45,12 +47,15 @@ impl FrameStamp {
     /// No memo: its low bits are set, which no memo's stamp part has.
     pub const NONE: FrameStamp = FrameStamp {
         stamp: u64::MAX,
-        stretch: (0.0, 0.0),
-        kinds: None,
+        first_key: 0,
+        key_count: 0,
+        span_count: 0,
+        ends: [0.0; 2],
     };
 
     /// The stamp for a channel's `ends` and key `times` (whatever its modes: a memo
-    /// records what it needs of them, and the channel renews the stamp when they change).
+    /// records what it needs of them, and the channel renews the stamp when they change,
+    /// and when its weighted spans do: `weighted` says whether it has any).
     ///
     /// A memo's local time is taken only strictly inside a stretch `(a, b)` of key times
     /// with `b <= T0 + D` and `a >= T1 - D` (for `D = T1 - T0`, rounded): there it implies
@@ -58,7 +63,7 @@ impl FrameStamp {
     /// and `T0` when the subtraction is exact; else one may be an ulp inside the range,
     /// and the first or last span is left to [`CopyCache::place`](super::CopyCache::place).
     /// A range of no length, or with no such stretch, keeps no memos.
-    pub fn fresh(ends: Option<&Ends>, times: &[f64]) -> FrameStamp {
+    pub fn fresh(ends: Option<&Ends>, times: &[f64], weighted: bool) -> FrameStamp {
         use std::sync::atomic::{AtomicU64, Ordering};
         static NEXT: AtomicU64 = AtomicU64::new(1);
         let Some(e) = ends.filter(|e| e.t1 > e.t0) else {
@@ -75,28 +80,38 @@ impl FrameStamp {
         if end <= first {
             return FrameStamp::NONE;
         }
-        // Indexed by the kind: `MEMO_AFTER` picks the end `x` is measured from; going up
-        // (after and not mirrored, or before and mirrored) starts from `T0`.
-        let (t0, t1) = (e.t0, e.t1);
-        let after = |k: usize| k as u64 & MEMO_AFTER != 0;
-        let mirrored = |k: usize| k as u64 & MEMO_MIRRORED != 0;
-        let kinds = MemoKinds {
-            from: std::array::from_fn(|k| if after(k) { t1 } else { t0 }),
-            base: std::array::from_fn(|k| if after(k) != mirrored(k) { t0 } else { t1 }),
+        let (Ok(first_key), Ok(key_count)) = (u32::try_from(first), u32::try_from(end - first)) else {
+            return FrameStamp::NONE;
         };
         FrameStamp {
             // (2^61 renewals would wrap it: more than a channel edited every nanosecond
             // for 70 years.)
             stamp: NEXT.fetch_add(1, Ordering::Relaxed) << 3,
-            stretch: (times[first], times[end]),
-            kinds: Some(Box::new(kinds)),
+            first_key,
+            key_count,
+            span_count: if weighted { 0 } else { key_count },
+            ends: [e.t0, e.t1],
         }
     }
 
-    /// Whether a memo's local time may be taken: strictly inside the stretch.
+    /// Whether a memo's local time may be taken: strictly inside the stretch (`times`
+    /// being the channel's key times the stamp was made for).
     #[inline(always)]
-    pub fn covers(&self, local: f64) -> bool {
-        self.stretch.0 < local && local < self.stretch.1
+    pub fn covers(&self, times: &[f64], local: f64) -> bool {
+        let first = self.first_key as usize;
+        match (times.get(first), times.get(first + self.key_count as usize)) {
+            (Some(&a), Some(&b)) => a < local && local < b,
+            _ => false,
+        }
+    }
+
+    /// Whether a memo's local time strictly inside span `span` may be played there at
+    /// once: the span is one of the stretch's (so its keys are within the stretch, and
+    /// such a local time is [`covered`](Self::covers)), in a channel with no weighted
+    /// span.
+    #[inline(always)]
+    pub fn plays_span(&self, span: usize) -> bool {
+        span.wrapping_sub(self.first_key as usize) < self.span_count as usize
     }
 }
 
@@ -124,8 +139,9 @@ pub struct FrameMemo {
     stamp_kind: u64,
     hi: f64,
     lo: f64,
-    /// [`CopyPlace::offset`](super::CopyPlace::offset), added only when not 0 (the
-    /// `MEMO_OFFSET` bit), as there, so a key's -0.0 stays.
+    /// [`CopyPlace::offset`](super::CopyPlace::offset), or -0.0 for none: `v + (-0.0)` is
+    /// `v` bit for bit (a key's -0.0 stays), so adding it always gives what `place`'s
+    /// copy gives, which adds an offset only when it is not 0, without a branch.
     offset: f64,
 }
 
@@ -136,13 +152,13 @@ impl FrameMemo {
             return FrameMemo::default();
         }
         let bit = |on: bool, bit: u64| if on { bit } else { 0 };
-        let kind = bit(is_after, MEMO_AFTER) | bit(mirrored, MEMO_MIRRORED) | bit(offset != 0.0, MEMO_OFFSET);
+        let kind = bit(is_after, MEMO_FROM_T1) | bit(is_after == mirrored, MEMO_BASE_T1) | bit(mirrored, MEMO_MIRRORED);
         let sign = if is_after { 1.0 } else { -1.0 };
         FrameMemo {
             stamp_kind: stamp.stamp | kind,
             hi: sign * hi,
             lo: sign * lo,
-            offset,
+            offset: if offset == 0.0 { -0.0 } else { offset },
         }
     }
 
@@ -155,9 +171,9 @@ impl FrameMemo {
         if kind > MEMO_KIND as usize {
             return None;
         }
-        let (k, kind) = (stamp.kinds.as_deref()?, kind & (MEMO_AFTER | MEMO_MIRRORED) as usize);
-        let r = ((t - k.from[kind]) - self.hi) - self.lo;
-        Some(k.base[kind] + SIGN[kind] * r)
+        let (from, base) = (kind & MEMO_FROM_T1 as usize, (kind & MEMO_BASE_T1 as usize) >> 1);
+        let r = ((t - stamp.ends[from]) - self.hi) - self.lo;
+        Some(stamp.ends[base] + SIGN[kind] * r)
     }
 
     /// Whether the copy runs backwards (it asks for left limits).
@@ -170,10 +186,6 @@ impl FrameMemo {
     /// is.
     #[inline(always)]
     pub fn with_offset(&self, v: f64) -> f64 {
-        if self.stamp_kind & MEMO_OFFSET == 0 {
-            v
-        } else {
-            v + self.offset
-        }
+        v + self.offset
     }
 }
