@@ -131,7 +131,7 @@ impl Span {
 /// With the copy it keeps the copy's frame ([`FrameMemo`]), stamped with the channel's
 /// range and modes, so a sample strictly inside a span of the copy costs a few
 /// operations more than one in range; with another channel, or after an edit, the stamp
-/// differs and the memo is not used. 40 bytes.
+/// differs and the memo is not used. 56 bytes.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Cursor {
     key: u32,

@@ -201,7 +201,7 @@ impl CopyCache {
             (0.0..f.period).contains(&((x - f.hi) - f.lo)),
             "t={t} is inside its copy"
         );
-        FrameMemo::new(stamp, f.is_after, f.mirrored, f.offset, f.hi, f.lo)
+        FrameMemo::new(stamp, (e.t0, e.t1), f.is_after, f.mirrored, f.offset, (f.hi, f.lo))
     }
 
     /// Remember the copy `t` is in, when it is strictly inside a cycled copy of a

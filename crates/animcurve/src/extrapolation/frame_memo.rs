@@ -3,13 +3,8 @@
 
 use super::Ends;
 
-/// A memo's kind, in the low bits of its stamp: the index in [`FrameStamp`]'s ends of the
-/// end `from` that `x` is measured from (`T1` after the range), of the end `base` its
-/// local time runs from (`T0` going up: after and not mirrored, or before and
-/// mirrored), and whether it is mirrored.
-const MEMO_FROM_T1: u64 = 1;
-const MEMO_BASE_T1: u64 = 2;
-const MEMO_MIRRORED: u64 = 4;
+/// A memo's kind, in the low bits of its stamp: whether its copy is mirrored.
+const MEMO_MIRRORED: u64 = 1;
 const MEMO_KIND: u64 = 7;
 
 /// What a channel's range was when a [`FrameMemo`] was made: a number fresh for each
@@ -28,14 +23,10 @@ pub struct FrameStamp {
     first_key: u32,
     key_count: u32,
     span_count: u32,
-    /// The range's ends `[T0, T1]`, indexed by a memo's kind: the end `from` and the end
-    /// `base` with which it turns `R = ((t - from) - H) - L` into a local time
-    /// `base + SIGN R` (in the channel itself: no pointer to follow).
-    ends: [f64; 2],
 }
 
 /// By a memo's kind: a mirrored copy's local time runs as `-R`.
-const SIGN: [f64; 8] = [1.0, 1.0, 1.0, 1.0, -1.0, -1.0, -1.0, -1.0];
+const SIGN: [f64; 8] = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
 
 impl PartialEq for FrameStamp {
     fn eq(&self, _: &FrameStamp) -> bool {
@@ -50,7 +41,6 @@ impl FrameStamp {
         first_key: 0,
         key_count: 0,
         span_count: 0,
-        ends: [0.0; 2],
     };
 
     /// The stamp for a channel's `ends` and key `times` (whatever its modes: a memo
@@ -90,7 +80,6 @@ impl FrameStamp {
             first_key,
             key_count,
             span_count: if weighted { 0 } else { key_count },
-            ends: [e.t0, e.t1],
         }
     }
 
@@ -132,13 +121,19 @@ impl FrameStamp {
 /// Before the range `x = T0 - t`, and `r` is computed as `-R` with
 /// `R = ((t - T0) + hi) + lo`, the same number (rounding is symmetric): so every kind is
 /// one formula, `base + sign R` with `R = ((t - from) - H) - L`, `H` and `L` being `hi`
-/// and `lo` with the side's sign.
+/// and `lo` with the side's sign, `from` the end `x` is measured from (`T1` after the
+/// range) and `base` the end the local time runs from (`T0` going up: after and not
+/// mirrored, or before and mirrored). The memo keeps the two ends' values, not which
+/// they are: a sample then loads them beside `hi` and `lo`, with no index to make (the
+/// stamp vouches for the range they came from).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct FrameMemo {
     /// The range's stamp with the kind in its low three bits (0: no memo).
     stamp_kind: u64,
+    from: f64,
     hi: f64,
     lo: f64,
+    base: f64,
     /// [`CopyPlace::offset`](super::CopyPlace::offset), or -0.0 for none: `v + (-0.0)` is
     /// `v` bit for bit (a key's -0.0 stays), so adding it always gives what `place`'s
     /// copy gives, which adds an offset only when it is not 0, without a branch.
@@ -146,18 +141,25 @@ pub struct FrameMemo {
 }
 
 impl FrameMemo {
-    /// The memo of a copy (none where `stamp` allows none).
-    pub(super) fn new(stamp: &FrameStamp, is_after: bool, mirrored: bool, offset: f64, hi: f64, lo: f64) -> FrameMemo {
+    /// The memo of a copy of the range `t0..t1` (none where `stamp` allows none).
+    pub(super) fn new(
+        stamp: &FrameStamp,
+        (t0, t1): (f64, f64),
+        is_after: bool,
+        mirrored: bool,
+        offset: f64,
+        (hi, lo): (f64, f64),
+    ) -> FrameMemo {
         if stamp.stamp == FrameStamp::NONE.stamp {
             return FrameMemo::default();
         }
-        let bit = |on: bool, bit: u64| if on { bit } else { 0 };
-        let kind = bit(is_after, MEMO_FROM_T1) | bit(is_after == mirrored, MEMO_BASE_T1) | bit(mirrored, MEMO_MIRRORED);
         let sign = if is_after { 1.0 } else { -1.0 };
         FrameMemo {
-            stamp_kind: stamp.stamp | kind,
+            stamp_kind: stamp.stamp | if mirrored { MEMO_MIRRORED } else { 0 },
+            from: if is_after { t1 } else { t0 },
             hi: sign * hi,
             lo: sign * lo,
+            base: if is_after != mirrored { t0 } else { t1 },
             offset: if offset == 0.0 { -0.0 } else { offset },
         }
     }
@@ -171,9 +173,8 @@ impl FrameMemo {
         if kind > MEMO_KIND as usize {
             return None;
         }
-        let (from, base) = (kind & MEMO_FROM_T1 as usize, (kind & MEMO_BASE_T1 as usize) >> 1);
-        let r = ((t - stamp.ends[from]) - self.hi) - self.lo;
-        Some(stamp.ends[base] + SIGN[kind] * r)
+        let r = ((t - self.from) - self.hi) - self.lo;
+        Some(self.base + SIGN[kind] * r)
     }
 
     /// Whether the copy runs backwards (it asks for left limits).
