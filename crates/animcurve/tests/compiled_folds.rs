@@ -236,3 +236,46 @@ fn a_mirrored_copy_plays_the_range_backwards() {
         assert_eq!(pose[1], 3.0);
     }
 }
+
+/// An instance handed from clip to clip plays each one's own copies: the copy it
+/// remembers from another clip (a different length, or the same range mirrored) is not
+/// taken for this one's, one call at a time or in a batch.
+#[test]
+fn an_instance_from_another_clip_plays_this_clips_copies() {
+    use Extrapolation::*;
+    let ramp = |length: f64, mode: Extrapolation| {
+        let mut clip = Clip::new((0.0, length));
+        let ch = Channel::from_keys([Key::new(0.0, 0.0), Key::new(length, length)]).unwrap();
+        clip.push("x", ch.with_extrapolation(mode, mode)).unwrap();
+        CompiledClip::compile(&clip)
+    };
+    let (four, three, four_bounced) = (ramp(4.0, Cycle), ramp(3.0, Cycle), ramp(4.0, Bounce));
+    // Each pair: a time played on the first clip, then one on the second with the same
+    // instance, where the first's copy would put the second's time inside the range
+    // (41 then 42.5: local 2.5 by the first's copy, 0.5 by its own; 45 in a mirrored
+    // copy, then 45.5: 2.5 mirrored, 1.5 by its own; and the same before the range).
+    let plays = [
+        (&four, 41.0, &three, 42.5),
+        (&four_bounced, 45.0, &four, 45.5),
+        (&four, -39.0, &three, -37.5),
+        (&four_bounced, -43.0, &four, -42.5),
+    ];
+    for (first, t0, second, t1) in plays {
+        let (mut pose, mut fresh) = ([0f32], [0f32]);
+        second.pose_at(t1, &mut second.instance(), &mut fresh).unwrap();
+        let local = t1.rem_euclid(second.range().1);
+        assert!(
+            (fresh[0] as f64 - local).abs() < 1e-5,
+            "t = {t1}: {} vs {local}",
+            fresh[0]
+        );
+
+        let mut instance = first.instance();
+        first.pose_at(t0, &mut instance, &mut pose).unwrap();
+        let mut batch_instance = vec![instance.clone()];
+        second.pose_at(t1, &mut instance, &mut pose).unwrap();
+        assert_eq!(pose[0].to_bits(), fresh[0].to_bits(), "one call at {t1} after {t0}");
+        second.poses_at(&[t1], &mut batch_instance, &mut pose).unwrap();
+        assert_eq!(pose[0].to_bits(), fresh[0].to_bits(), "a batch at {t1} after {t0}");
+    }
+}

@@ -8,7 +8,7 @@
 //! time needs one segment search and one set of Hermite weights for the whole clip, and
 //! each channel is then four multiply-adds on contiguous data, eight channels at a time.
 //! Each instance owns a [`CompiledInstance`]: the segment it was last on and the copy of
-//! the range it last played in, 16 bytes (whatever the number of channels). It plays through [`Playback`](crate::runtime::Playback).
+//! the range it last played in, 24 bytes (whatever the number of channels). It plays through [`Playback`](crate::runtime::Playback).
 //!
 //! What the table cannot hold exactly is evaluated on the channels themselves, in `f64`:
 //! times outside the play range (except copies of it, folded in: [`fold`](crate::runtime::fold)),
@@ -115,17 +115,18 @@ pub(crate) const GRID_CELLS_PER_SEGMENT: usize = 16;
 pub(crate) const GRID_CELLS_MAX: usize = 1 << 20;
 
 /// One instance's playback state for a [`CompiledClip`]: the segment it was last on and,
-/// once it has played beyond the range, the copy it was in (16 bytes in all). The clip
-/// itself stays shared and read-only. Any context works with any clip (a segment index
-/// and a copy are always checked against the clip's own knots and range before use).
+/// once it has played beyond the range, the copy it was in (24 bytes in all). The clip
+/// itself stays shared and read-only. Any instance works with any clip: a segment index
+/// is checked against the clip's own knots before use, and a copy is taken only from the
+/// clip that made it (its key names the clip's folds).
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct CompiledInstance {
     /// The segment it last played (`runtime/locate.rs` reads and moves it).
     pub(crate) segment: u32,
     /// The last copy's [`CopyMap`], its fields side by side (the offset as bits, so the
     /// instance stays `Eq`).
-    copy_place: u8,
     copy_mirrored: bool,
+    copy_key: u64,
     copy_offset: u64,
 }
 
@@ -140,14 +141,14 @@ impl CompiledInstance {
     #[inline(always)]
     pub(crate) fn copy(&self) -> CopyMap {
         CopyMap {
-            place: self.copy_place,
+            key: self.copy_key,
             mirrored: self.copy_mirrored,
             offset: f64::from_bits(self.copy_offset),
         }
     }
 
     pub(crate) fn set_copy(&mut self, map: CopyMap) {
-        (self.copy_place, self.copy_mirrored, self.copy_offset) = (map.place, map.mirrored, map.offset.to_bits());
+        (self.copy_key, self.copy_mirrored, self.copy_offset) = (map.key, map.mirrored, map.offset.to_bits());
     }
 
     /// Bytes this context holds.

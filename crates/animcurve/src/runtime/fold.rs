@@ -22,6 +22,7 @@
 
 use crate::extrapolation::Extrapolation;
 use crate::runtime::compiled::CompiledInstance;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// How the clip's copies on one side relate to its range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -73,11 +74,14 @@ pub(crate) enum Place {
 
 /// How one copy maps onto the range: `local = offset + t`, or `offset - t` in a mirrored
 /// copy (the sign flip is exact, so one rounding as for `t - n L`). An instance keeps the
-/// last one it played (in its own fields, so it stays 16 bytes).
+/// last one it played (in its own fields).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(crate) struct CopyMap {
-    /// The [`Place`] (as `u8`) of the side it maps, 0 for none.
-    pub(crate) place: u8,
+    /// Whose map it is: the [`Folds`] that made it and the [`Place`] of its side
+    /// ([`Folds::key`]), 0 for none. An instance may go from clip to clip, and an offset
+    /// of another clip's copies can put a time inside this clip's range and give the
+    /// wrong copy's values.
+    pub(crate) key: u64,
     pub(crate) mirrored: bool,
     pub(crate) offset: f64,
 }
@@ -101,6 +105,12 @@ pub(crate) struct Folds {
     inv_period: f64,
     /// `|a| + |b|`, for [`slack`](Self::slack).
     ends_size: f64,
+    /// [`key`](Self::key) by [`Place`]: a number of these folds' own (from a counter no
+    /// two compilations share) with the place in its low bits.
+    keys: [u64; 3],
+    /// [`exact_at`](Self::exact_at) by [`Place`] (a load where the sides' tests were
+    /// eleven instructions a pose of a batch in copies: measured, callgrind).
+    exact_by_place: [bool; 3],
 }
 
 impl SideFold {
@@ -116,9 +126,14 @@ impl Folds {
         let period = b - a;
         let usable = period > 0.0 && period.is_finite();
         let side = |s: SideFold| if usable { s } else { SideFold::default() };
+        let (before, after) = (side(before), side(after));
+        static NEXT: AtomicU64 = AtomicU64::new(1);
+        let own = NEXT.fetch_add(1, Ordering::Relaxed) << 2;
         Folds {
-            before: side(before),
-            after: side(after),
+            keys: [own, own | Place::Before as u64, own | Place::After as u64],
+            exact_by_place: [false, before.has_exact(), after.has_exact()],
+            before,
+            after,
             a,
             b,
             period,
@@ -127,10 +142,16 @@ impl Folds {
         }
     }
 
+    /// The [`CopyMap::key`] of this side's maps.
+    #[inline(always)]
+    pub(crate) fn key(&self, place: Place) -> u64 {
+        self.keys[place as usize]
+    }
+
     /// Whether a time at `place` leaves channels or tracks to exact evaluation.
     #[inline(always)]
     pub(crate) fn exact_at(&self, place: Place) -> bool {
-        self.side(place).is_some_and(SideFold::has_exact)
+        self.exact_by_place[place as usize]
     }
 
     /// The side a place's exact channels come from.
@@ -150,7 +171,7 @@ impl Folds {
     pub(crate) fn local_outside(&self, t: f64, instance: &mut CompiledInstance) -> Option<(f64, Place)> {
         let place = if t <= self.a { Place::Before } else { Place::After };
         let last = instance.copy();
-        if last.place == place as u8 {
+        if last.key == self.key(place) {
             let local = last.apply(t);
             if local > self.a && local < self.b {
                 return Some((local, place));
@@ -179,7 +200,7 @@ impl Folds {
         // Copy n is `(a + n L, b + n L)`; mirrored, it runs from `b` back to `a`.
         let offset = if mirrored { (self.a + self.b) + shift } else { -shift };
         Some(CopyMap {
-            place: place as u8,
+            key: self.key(place),
             mirrored,
             offset,
         })

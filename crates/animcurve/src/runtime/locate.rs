@@ -57,7 +57,9 @@ impl CompiledClip {
             return true;
         }
         let slack = self.folds.slack(t);
-        let clear = local - self.knots[k] > slack && self.knots[k + 1] - local > slack;
+        // (The nearer knot's distance against the slack: one test where two were two
+        // branches. `k` holds `local`, so neither distance is NaN.)
+        let clear = (local - self.knots[k]).min(self.knots[k + 1] - local) > slack;
         clear || self.continuous_near(k, local, slack)
     }
 

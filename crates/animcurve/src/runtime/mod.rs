@@ -14,7 +14,7 @@ pub(crate) mod scalar_rows;
 pub(crate) mod table;
 
 /// The one shape every playback form has: a form is shared and read-only; each playing
-/// instance keeps its own [`Instance`](Playback::Instance) (16 bytes for a compiled clip,
+/// instance keeps its own [`Instance`](Playback::Instance) (24 bytes for a compiled clip,
 /// a few hundred for a packed one, nothing for a baked one), and a pose is one value per
 /// channel at a clip time.
 ///
