@@ -445,9 +445,11 @@ impl CompiledClip {
     }
 }
 
-/// A pose a call for a time beyond the range whose copy plays every column from the
-/// table, away from the copy's seams (`false`, with nothing written, for the others: the
-/// general path locates them again, to the same segment). Not the general path, whose
+/// A pose a call for a time beyond the range: from the table where its copy plays every
+/// column from there, away from the copy's seams; the others go on to the general path
+/// from here (which locates them again, to the same segment), so `pose_at` calls this
+/// last and keeps nothing of its own across the call (measured: 12 instructions a pose
+/// fewer than returning to `pose_at` for the general path). Not the general path, whose
 /// tests of the pose, the exact columns and the seams made a copy's pose 1.38x one in the
 /// range; and a function of its own, compiled for AVX2 with the blend inlined, so that the
 /// range's poses keep their small frame and a copy's pays one call, as theirs does
@@ -455,15 +457,14 @@ impl CompiledClip {
 /// `pose_at`, 1.13x, but the rotation clip's poses in the range then read 1.02x; a plain
 /// call, the blend a call of its own, 1.26x).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn pose_in_copy(clip: &CompiledClip, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) -> bool {
+fn pose_in_copy(clip: &CompiledClip, t: f64, instance: &mut CompiledInstance, pose: &mut [f32]) {
     let vector = multiversion::target::target_cfg_f!(all(target_feature = "avx2", target_feature = "fma"));
     match clip.segment_in_copy(instance, t) {
         Some((Some(k), local, place)) if !clip.folds.exact_at(place) => {
             let u = clip.fraction_in(k, local);
             blend_with(clip.row(k), u, clip.len(), clip.rotation_rows, pose, vector);
-            true
         }
-        _ => false,
+        _ => clip.sample_off_the_table(instance, t, pose),
     }
 }
 
@@ -508,7 +509,8 @@ impl crate::runtime::Playback for CompiledClip {
                     blend(self.row(k), u, self.len(), self.rotation_rows, pose);
                     return Ok(());
                 }
-            } else if pose_in_copy(self, t, instance, pose) {
+            } else {
+                pose_in_copy(self, t, instance, pose);
                 return Ok(());
             }
         }

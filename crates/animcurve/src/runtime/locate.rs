@@ -57,10 +57,20 @@ impl CompiledClip {
             return true;
         }
         let slack = self.folds.slack(t);
-        // (The nearer knot's distance against the slack: one test where two were two
-        // branches. `k` holds `local`, so neither distance is NaN.)
-        let clear = (local - self.knots[k]).min(self.knots[k + 1] - local) > slack;
-        clear || self.continuous_near(k, local, slack)
+        // The nearer knot's distance against the slack: one test where two were two
+        // branches, the knots one slice (one bounds test, not two), and `<` rather than
+        // `f64::min`, whose NaN handling was two instructions more: `k` holds `local`, so
+        // neither distance is NaN.
+        let Some(&[start, end]) = self.knots.get(k..k + 2) else {
+            return false;
+        };
+        let (after_start, before_end) = (local - start, end - local);
+        let nearer = if after_start < before_end {
+            after_start
+        } else {
+            before_end
+        };
+        nearer > slack || self.continuous_near(k, local, slack)
     }
 
     /// A folded time at or a rounding away from a seam of its side's copies (the play
