@@ -343,6 +343,10 @@ impl CompiledClip {
         let mut weights = [[0f32; 4]; CHUNK];
         let mut sorted = [0u16; CHUNK];
         let mut sequential = true;
+        // Whether either side's copies leave columns to the exact pass: a chunk with a
+        // time in a copy runs that pass if so (the pass asks each pose's own side),
+        // rather than each time asking its side here (four instructions a pose in copies).
+        let copies_exact = self.folds.exact_at(Place::Before) || self.folds.exact_at(Place::After);
         for (chunk, (contexts, poses)) in contexts.chunks_mut(CHUNK).zip(poses.chunks_mut(CHUNK * n)).enumerate() {
             let first = chunk * CHUNK;
             let mut exact_left = self.has_exact();
@@ -369,7 +373,7 @@ impl CompiledClip {
                 } else {
                     let (hit, place) = self.locate_in_copy(context, t);
                     places[j] = place;
-                    exact_left |= self.folds.exact_at(place);
+                    exact_left |= copies_exact;
                     (hit.map(|(k, _)| k), hit.map_or(t, |(_, local)| local))
                 };
                 found[j] = match hit {
