@@ -246,3 +246,34 @@ fn a_key_of_minus_zero_keeps_its_sign_in_every_copy() {
         }
     }
 }
+
+#[test]
+fn a_mirrored_copy_in_a_batch_takes_left_limits_on_its_keys() {
+    // A jump at 1 (1 from the left, 5 from the right) played through the bounce copy
+    // after the range, where local time runs back (`4 - t`, exact at these times): a
+    // batch's run inside the span after the jump reaches the jump's time, where a mirrored
+    // copy plays the left limit (1, by hand), not the key's value (5). The same numbers
+    // as one call at a time and as a cold evaluation, bit for bit.
+    let ch = Channel::from_keys([
+        Key::new(0.0, 0.0),
+        Key::new(1.0, 1.0),
+        Key::new(1.0, 5.0),
+        Key::new(2.0, 2.0),
+    ])
+    .unwrap()
+    .with_extrapolation(Extrapolation::Bounce, Extrapolation::Bounce);
+    let times: Vec<f64> = (1..=40).map(|i| 2.0 + i as f64 / 32.0).collect();
+    let mut batch = vec![0.0; times.len()];
+    ch.evaluate_many_with(&times, &mut batch, &mut Cursor::default());
+    let mut cursor = Cursor::default();
+    for (&t, &v) in times.iter().zip(&batch) {
+        let (hot, cold) = (ch.evaluate_with(t, &mut cursor), ch.evaluate(t));
+        assert!(
+            same(v, cold) && same(hot, cold),
+            "at t={t}: batch {v}, one call {hot}, cold {cold}"
+        );
+        if t == 3.0 {
+            assert_eq!(v, 1.0, "the left limit at the jump");
+        }
+    }
+}

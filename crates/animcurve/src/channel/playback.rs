@@ -229,8 +229,9 @@ impl Channel {
                 continue;
             }
             // A run inside the cursor's copy: its local times, then the in-range run over
-            // them (one at a time in a mirrored copy, which asks for left limits, or with
-            // weighted spans), then the copy's offset (the same numbers as one at a time).
+            // them (the mirrored run in a mirrored copy, which asks for left limits; one at
+            // a time with weighted spans), then the copy's offset (the same numbers as one
+            // at a time).
             let end = n.min(i + locals.len());
             let (m, copy) = cursor
                 .copy
@@ -240,7 +241,7 @@ impl Channel {
                 i += 1;
                 continue;
             }
-            if copy.mirrored || !self.bezier.is_empty() {
+            if !self.bezier.is_empty() {
                 for (o, &local) in out[i..i + m].iter_mut().zip(&locals[..m]) {
                     *o = self.copy_value(CopyPlace { local, ..copy }, cursor);
                 }
@@ -248,7 +249,11 @@ impl Channel {
                 continue;
             }
             let values = &mut out[i..i + m];
-            self.in_range_many(&locals[..m], values, cursor);
+            if copy.mirrored {
+                self.mirrored_many(&locals[..m], values, cursor);
+            } else {
+                self.in_range_many(&locals[..m], values, cursor);
+            }
             if copy.offset != 0.0 {
                 for v in values.iter_mut() {
                     *v += copy.offset;
@@ -271,11 +276,39 @@ impl Channel {
                 // (not called for a time outside it: cycled playback would pay the dispatch
                 // for nothing on every sample).
                 if start <= times[i] && times[i] < end {
-                    i += horner_run(&s, start, end, &times[i..n], &mut out[i..n]);
+                    i += horner_run(&s, start, (start, end), &times[i..n], &mut out[i..n]);
                     continue;
                 }
             }
             out[i] = self.sample(times[i], Query::Value, cursor);
+            i += 1;
+        }
+    }
+
+    /// The left limits at local times of a mirrored copy (no weighted spans; any local
+    /// time in the key range works), without the copy's offset. Strictly inside a span a
+    /// left limit is the value, so a run there is [`horner_run`]'s; a time on a key (whose
+    /// left limit is the span before's end) and each span crossed go one at a time.
+    fn mirrored_many(&self, locals: &[f64], out: &mut [f64], cursor: &mut Cursor) {
+        debug_assert!(self.bezier.is_empty(), "weighted spans are played one at a time");
+        let n = locals.len().min(out.len());
+        let mut i = 0;
+        while i < n {
+            let c = cursor.key as usize;
+            if c + 1 < self.keys.len() {
+                let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
+                if start < locals[i] && locals[i] < end {
+                    // (`next_up`: the first time after the key, so the run stops on it.)
+                    i += horner_run(&s, start, (start.next_up(), end), &locals[i..n], &mut out[i..n]);
+                    continue;
+                }
+            }
+            let place = CopyPlace {
+                local: locals[i],
+                offset: 0.0,
+                mirrored: true,
+            };
+            out[i] = self.copy_value(place, cursor);
             i += 1;
         }
     }
@@ -285,18 +318,20 @@ impl Channel {
 /// the baseline (picked at run time). Multiplies and adds stay separate (Rust never
 /// fuses them), so every build gives the same bits. A time on the key gives the key's
 /// value exactly.
-/// Evaluate the leading `times` that lie in `[start, end)` with span `s`; returns how many.
+/// Evaluate the leading `times` that lie in `[first, end)` with span `s` (which starts at
+/// `start`; `first` is `start`, or the time after it for a mirrored copy's left limits);
+/// returns how many.
 /// Eight at a time the range check is one vector compare (non-short-circuit `&`) and the
 /// cubic is vectorized; the arithmetic is [`Span::value`]'s, so results are bit-identical
 /// to one-at-a-time evaluation (Rust never contracts `a * b + c` into a fused multiply-add).
 #[multiversion::multiversion(targets("x86_64+avx2+fma", "x86_64+sse4.1"))]
-fn horner_run(s: &Span, start: f64, end: f64, times: &[f64], out: &mut [f64]) -> usize {
+fn horner_run(s: &Span, start: f64, (first, end): (f64, f64), times: &[f64], out: &mut [f64]) -> usize {
     const LANES: usize = 8;
     let n = times.len().min(out.len());
     let mut i = 0;
     while i + LANES <= n {
         let t: &[f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
-        let inside = t.iter().fold(true, |acc, &t| acc & (start <= t) & (t < end));
+        let inside = t.iter().fold(true, |acc, &t| acc & (first <= t) & (t < end));
         if !inside {
             break;
         }
@@ -310,7 +345,7 @@ fn horner_run(s: &Span, start: f64, end: f64, times: &[f64], out: &mut [f64]) ->
         }
         i += LANES;
     }
-    while i < n && start <= times[i] && times[i] < end {
+    while i < n && first <= times[i] && times[i] < end {
         let x = times[i] - start;
         let v = s.value(x);
         out[i] = if x == 0.0 { s.d } else { v };
