@@ -193,17 +193,21 @@ fn bench(c: &mut Criterion) {
 
     // Loops: the 100 s curve played at 60 fps for 1e6 frames through its copies (about
     // 166 of them) in each cycling mode, forwards and backwards, against the same frames
-    // folded into the key range (in range, a wrap every 6000 frames): the copy a cursor
-    // remembers should make every mode cost what in-range play costs. Every case reads
-    // its times from an array made beforehand, so none pays for computing them (the
-    // fold's remainder would cost in-range play alone about 3 ns a sample).
+    // folded into the key range (in range: the local times a cycle plays, a wrap about
+    // every 6000 frames): the copy a cursor remembers should make every mode cost what
+    // in-range play costs. Every case reads its times from an array made beforehand, so
+    // none pays for computing them (the fold's remainder would cost in-range play alone
+    // about 3 ns a sample). The fold is of the time, not of the frame's index: each pass
+    // then falls on the keys at its own phase, as each copy does. (Folding the index
+    // repeated one phase 166 times, whose pattern of span crossings the branch predictor
+    // learns: that reference read 0.8 times this one in the batch call, the same one call
+    // at a time.)
     let mut loops = c.benchmark_group("channel_1000_keys_loops_60fps");
     loops.sample_size(10);
     loops.warm_up_time(std::time::Duration::from_millis(500));
     loops.measurement_time(std::time::Duration::from_secs(2));
     loops.throughput(Throughput::Elements(SAMPLES as u64));
-    let in_range_frames = ((t1 - t0) * 60.0) as usize;
-    let folded = move |i: usize| t0 + (i % in_range_frames) as f64 / 60.0;
+    let folded = move |i: usize| t0 + (t0 + i as f64 / 60.0 - t0) % (t1 - t0);
     let modes = [
         ("in_range", Extrapolation::Constant, 1.0),
         ("cycle", Extrapolation::Cycle, 1.0),
