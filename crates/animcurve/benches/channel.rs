@@ -272,8 +272,9 @@ fn bench(c: &mut Criterion) {
     bezier.measurement_time(std::time::Duration::from_secs(2));
     bezier.throughput(Throughput::Elements(SAMPLES as u64));
     // Steady play inside the range too (60 fps, a cursor on a span for about six
-    // samples): what a weighted span costs when no search hides it.
-    let in_range_60fps: Vec<f64> = (0..SAMPLES).map(|i| t0 + (i % 6000) as f64 / 60.0).collect();
+    // samples, the loops' fold of the time): what a weighted span costs when no search
+    // hides it.
+    let in_range_60fps: Vec<f64> = (0..SAMPLES).map(folded).collect();
     for (name, times) in [
         ("steps_0.25s", frames(t0, 0.25)),
         ("random", random.clone()),
