@@ -229,9 +229,8 @@ impl Channel {
                 continue;
             }
             // A run inside the cursor's copy: its local times, then the in-range run over
-            // them (the mirrored run in a mirrored copy, which asks for left limits; one at
-            // a time with weighted spans), then the copy's offset (the same numbers as one
-            // at a time).
+            // them (the mirrored run in a mirrored copy, which asks for left limits), then
+            // the copy's offset (the same numbers as one at a time).
             let end = n.min(i + locals.len());
             let (m, copy) = cursor
                 .copy
@@ -239,13 +238,6 @@ impl Channel {
             if m == 0 {
                 out[i] = self.evaluate_off_span(times[i], cursor);
                 i += 1;
-                continue;
-            }
-            if !self.bezier.is_empty() {
-                for (o, &local) in out[i..i + m].iter_mut().zip(&locals[..m]) {
-                    *o = self.copy_value(CopyPlace { local, ..copy }, cursor);
-                }
-                i += m;
                 continue;
             }
             let values = &mut out[i..i + m];
@@ -266,49 +258,72 @@ impl Channel {
     /// The values at times inside the key range (any time works; those outside go
     /// through the extrapolation contract one by one).
     fn in_range_many(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
-        let n = times.len().min(out.len());
-        let mut i = 0;
-        while i < n {
-            let c = cursor.key as usize;
-            if c + 1 < self.keys.len() && self.bezier.is_empty() {
-                let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
-                // The run of times inside this span, checked and evaluated eight at a time
-                // (not called for a time outside it: cycled playback would pay the dispatch
-                // for nothing on every sample).
-                if start <= times[i] && times[i] < end {
-                    i += horner_run(&s, start, (start, end), &times[i..n], &mut out[i..n]);
-                    continue;
-                }
-            }
-            out[i] = self.sample(times[i], Query::Value, cursor);
-            i += 1;
-        }
+        self.runs_many::<false>(times, out, cursor)
     }
 
-    /// The left limits at local times of a mirrored copy (no weighted spans; any local
-    /// time in the key range works), without the copy's offset. Strictly inside a span a
-    /// left limit is the value, so a run there is [`horner_run`]'s; a time on a key (whose
-    /// left limit is the span before's end) and each span crossed go one at a time.
+    /// The left limits at local times of a mirrored copy (any local time in the key
+    /// range works), without the copy's offset.
     fn mirrored_many(&self, locals: &[f64], out: &mut [f64], cursor: &mut Cursor) {
-        debug_assert!(self.bezier.is_empty(), "weighted spans are played one at a time");
-        let n = locals.len().min(out.len());
+        self.runs_many::<true>(locals, out, cursor)
+    }
+
+    /// Values (or, `MIRRORED`, left limits) at many times, span by span: a run of times
+    /// inside the cursor's span is one [`horner_run`] (a weighted span's solve one time at
+    /// a time); a time in the span after or before moves the cursor there, as one call at
+    /// a time does (a key crossed is no search, played either way); anything else goes
+    /// one at a time through the contract. A left limit strictly inside a span is the
+    /// value, so the mirrored runs keep off the spans' keys (whose left limit is the span
+    /// before's end). Each move of the cursor is to a span that then holds the time, so
+    /// every turn of the loop takes a time or is followed by one that does.
+    fn runs_many<const MIRRORED: bool>(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
+        let n = times.len().min(out.len());
+        let weighted = !self.bezier.is_empty();
+        // Whether span `k` holds `t`: `[start, end)`, or `(start, end)` for left limits.
+        let holds = |k: usize, t: f64| {
+            let ends = self.times.get(k..k.wrapping_add(2));
+            matches!(ends, Some(&[start, end]) if (if MIRRORED { start < t } else { start <= t }) && t < end)
+        };
         let mut i = 0;
         while i < n {
-            let c = cursor.key as usize;
-            if c + 1 < self.keys.len() {
-                let (start, end, s) = (self.times[c], self.times[c + 1], self.spans[c]);
-                if start < locals[i] && locals[i] < end {
-                    // (`next_up`: the first time after the key, so the run stops on it.)
-                    i += horner_run(&s, start, (start.next_up(), end), &locals[i..n], &mut out[i..n]);
-                    continue;
+            let (c, t) = (cursor.key as usize, times[i]);
+            if holds(c, t) {
+                let start = self.times[c];
+                if weighted {
+                    let x = t - start;
+                    out[i] = if x == 0.0 {
+                        self.spans[c].d
+                    } else {
+                        self.resident_span_value(c, x)
+                    };
+                    i += 1;
+                } else {
+                    // (`next_up` for left limits: the first time after the key, so the run
+                    // stops before it.)
+                    let first = if MIRRORED { start.next_up() } else { start };
+                    let end = self.times[c + 1];
+                    i += horner_run(&self.spans[c], start, (first, end), &times[i..n], &mut out[i..n]);
                 }
+                continue;
             }
-            let place = CopyPlace {
-                local: locals[i],
-                offset: 0.0,
-                mirrored: true,
+            // The span on the side of the cursor's that `t` is on (below the first span,
+            // `c - 1` wraps and holds nothing).
+            let beside = match self.times.get(c) {
+                Some(&start) if t < start => c.wrapping_sub(1),
+                _ => c + 1,
             };
-            out[i] = self.copy_value(place, cursor);
+            if holds(beside, t) {
+                cursor.key = beside as u32;
+                continue;
+            }
+            // (Inside the range what the contract does there, without its call.)
+            let inside = matches!(self.ends, Some(e) if t > e.t0 && t < e.t1);
+            out[i] = if MIRRORED {
+                self.in_range(t, Query::ValueLeft, cursor)
+            } else if inside {
+                self.in_range(t, Query::Value, cursor)
+            } else {
+                self.sample(t, Query::Value, cursor)
+            };
             i += 1;
         }
     }
