@@ -4,7 +4,7 @@
 //! the reported time divided by the batch size (criterion's `thrpt` line gives it as
 //! elements per second).
 
-use animcurve::{Channel, Cursor, Extrapolation, Key, SpanSearch};
+use animcurve::{play_time, Channel, Cursor, Extrapolation, Key, PlayMode, SpanSearch};
 use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 
 const KEYS: usize = 1000;
@@ -193,41 +193,60 @@ fn bench(c: &mut Criterion) {
 
     // Loops: the 100 s curve played at 60 fps for 1e6 frames through its copies (about
     // 166 of them) in each cycling mode, forwards and backwards, against the same frames
-    // folded into the key range (in range: the local times a cycle plays, a wrap about
-    // every 6000 frames): the copy a cursor remembers should make every mode cost what
-    // in-range play costs. Every case reads its times from an array made beforehand, so
-    // none pays for computing them (the fold's remainder would cost in-range play alone
-    // about 3 ns a sample). The fold is of the time, not of the frame's index: each pass
-    // then falls on the keys at its own phase, as each copy does. (Folding the index
-    // repeated one phase 166 times, whose pattern of span crossings the branch predictor
-    // learns: that reference read 0.8 times this one in the batch call, the same one call
-    // at a time.)
+    // folded into the key range as a player folds them (`play_time`: a loop's or a ping
+    // pong's local times, in the order they are played; `in_range` for the cycles
+    // forwards, `in_range_backwards`, `in_range_pingpong` and its backwards for the
+    // others): the copy a cursor remembers should make every mode cost what in-range play
+    // of the same samples costs. Every case reads its times from an array made
+    // beforehand, so none pays for computing them (the fold's remainder would cost
+    // in-range play alone about 3 ns a sample). Each reference meets the keys at the
+    // phases its copies do: folding the frame's index instead (one phase 166 times, whose
+    // span crossings the branch predictor learns) read 0.8 times the batch cost, and a
+    // ping pong's phases, forwards and mirrored, are harder to predict than a loop's.
     let mut loops = c.benchmark_group("channel_1000_keys_loops_60fps");
     loops.sample_size(10);
     loops.warm_up_time(std::time::Duration::from_millis(500));
     loops.measurement_time(std::time::Duration::from_secs(2));
     loops.throughput(Throughput::Elements(SAMPLES as u64));
-    let folded = move |i: usize| t0 + (t0 + i as f64 / 60.0 - t0) % (t1 - t0);
+    let folded = move |i: usize| play_time(PlayMode::Loop, (t0, t1), t0 + i as f64 / 60.0);
+    // (name, the channel's modes on both sides, direction, the player's fold or none)
     let modes = [
-        ("in_range", Extrapolation::Constant, 1.0),
-        ("cycle", Extrapolation::Cycle, 1.0),
-        ("cycle_offset", Extrapolation::CycleOffset, 1.0),
-        ("bounce", Extrapolation::Bounce, 1.0),
-        ("cycle_backwards", Extrapolation::Cycle, -1.0),
-        ("bounce_backwards", Extrapolation::Bounce, -1.0),
+        ("in_range", Extrapolation::Constant, 1.0, Some(PlayMode::Loop)),
+        (
+            "in_range_backwards",
+            Extrapolation::Constant,
+            -1.0,
+            Some(PlayMode::Loop),
+        ),
+        (
+            "in_range_pingpong",
+            Extrapolation::Constant,
+            1.0,
+            Some(PlayMode::PingPong),
+        ),
+        (
+            "in_range_pingpong_backwards",
+            Extrapolation::Constant,
+            -1.0,
+            Some(PlayMode::PingPong),
+        ),
+        ("cycle", Extrapolation::Cycle, 1.0, None),
+        ("cycle_offset", Extrapolation::CycleOffset, 1.0, None),
+        ("bounce", Extrapolation::Bounce, 1.0, None),
+        ("cycle_backwards", Extrapolation::Cycle, -1.0, None),
+        ("bounce_backwards", Extrapolation::Bounce, -1.0, None),
     ];
-    for (name, mode, direction) in modes {
+    for (name, mode, direction, fold) in modes {
         let ch = short.clone().with_extrapolation(mode, mode);
         // (Whole blocks of 1024 for the batch loop: a few times past the million.)
         let times: Vec<f64> = (0..SAMPLES.next_multiple_of(1024))
             .map(|i| {
-                if name == "in_range" {
-                    folded(i)
-                } else if direction > 0.0 {
+                let t = if direction > 0.0 {
                     t0 + i as f64 / 60.0
                 } else {
                     t1 - i as f64 / 60.0
-                }
+                };
+                fold.map_or(t, |fold| play_time(fold, (t0, t1), t))
             })
             .collect();
         loops.bench_function(format!("cursor/{name}"), |b| {
