@@ -309,6 +309,17 @@ fn bench(c: &mut Criterion) {
                     black_box(&out);
                 })
             });
+            // (Whole blocks: the last wraps to the first times, a few hundred past the
+            // million.)
+            let whole: Vec<f64> = times
+                .iter()
+                .cycle()
+                .take(SAMPLES.next_multiple_of(1024))
+                .copied()
+                .collect();
+            bezier.bench_function(format!("cursor_batch_blocks_of_1024/{kind}/{name}"), |b| {
+                blocks_of_1024(b, ch, |i| whole[i])
+            });
         }
     }
     bezier.finish();

@@ -35,12 +35,17 @@ fn shifted_channel(keys: &[(f64, f64, bool)], first: f64, before: Extrapolation,
     Channel::from_keys(kept).unwrap().with_extrapolation(before, after)
 }
 
-/// The same keys with every handle weighted (Bezier spans, some long enough for the
-/// anti-regression to shorten them).
+/// The same keys with handles weighted (Bezier spans, some long enough for the
+/// anti-regression to shorten them), but for keys 2-3, 6-7, ...: the span between two of
+/// those stays a Hermite in a weighted channel.
 fn with_weights(ch: &Channel) -> Channel {
     let keys = ch.keys().iter().enumerate().map(|(i, k)| {
         let w = 0.02 + 0.05 * (i % 3) as f64;
-        k.weights(Some(w), Some(1.5 * w))
+        if (i / 2) % 2 == 1 {
+            k.weights(None, None)
+        } else {
+            k.weights(Some(w), Some(1.5 * w))
+        }
     });
     Channel::from_keys(keys)
         .unwrap()

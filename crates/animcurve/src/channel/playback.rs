@@ -8,6 +8,7 @@
 //!
 //! [`FrameMemo`]: crate::extrapolation::FrameMemo
 
+use super::bezier::values_resident;
 use super::{Channel, Cursor, Span};
 use crate::extrapolation::{CopyCache, CopyPlace, KeyRange, Query};
 
@@ -268,16 +269,15 @@ impl Channel {
     }
 
     /// Values (or, `MIRRORED`, left limits) at many times, span by span: a run of times
-    /// inside the cursor's span is one [`horner_run`] (a weighted span's solve one time at
-    /// a time); a time in the span after or before moves the cursor there, as one call at
-    /// a time does (a key crossed is no search, played either way); anything else goes
-    /// one at a time through the contract. A left limit strictly inside a span is the
+    /// inside the cursor's span is one [`horner_run`] (a weighted span's solves four at a
+    /// time: [`values_resident`]); a time in the span after or before moves the cursor
+    /// there, as one call at a time does (a key crossed is no search, played either way);
+    /// anything else goes one at a time through the contract. A left limit strictly inside a span is the
     /// value, so the mirrored runs keep off the spans' keys (whose left limit is the span
     /// before's end). Each move of the cursor is to a span that then holds the time, so
     /// every turn of the loop takes a time or is followed by one that does.
     fn runs_many<const MIRRORED: bool>(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
         let n = times.len().min(out.len());
-        let weighted = !self.bezier.is_empty();
         // Whether span `k` holds `t`: `[start, end)`, or `(start, end)` for left limits.
         let holds = |k: usize, t: f64| {
             let ends = self.times.get(k..k.wrapping_add(2));
@@ -288,14 +288,12 @@ impl Channel {
             let (c, t) = (cursor.key as usize, times[i]);
             if holds(c, t) {
                 let start = self.times[c];
-                if weighted {
-                    let x = t - start;
-                    out[i] = if x == 0.0 {
-                        self.spans[c].d
-                    } else {
-                        self.resident_span_value(c, x)
-                    };
-                    i += 1;
+                if let Some(Some(span)) = self.bezier.get(c) {
+                    // A weighted span: the run of times it holds, solved four at a time.
+                    let run = times[i..n].iter().take_while(|&&t| holds(c, t)).count();
+                    let key = (start, self.spans[c].d);
+                    values_resident(span, key, &times[i..i + run], &mut out[i..i + run]);
+                    i += run;
                 } else {
                     // (`next_up` for left limits: the first time after the key, so the run
                     // stops before it.)

@@ -471,6 +471,53 @@ impl BezierSpan {
     }
 }
 
+/// Values at times `times` of the span starting at `start` into `out` (as long), each what
+/// [`BezierSpan::value_resident`] gives at `t - start` (`key_value` where that is 0, as the
+/// channel gives its key's value bit for bit): four at a time where all four are strictly
+/// inside the span and every step is within its part's limit (the same operations in the
+/// same order, lane by lane, which the compiler packs into vectors), else one at a time.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+pub(crate) fn values_resident(span: &BezierSpan, (start, key_value): (f64, f64), times: &[f64], out: &mut [f64]) {
+    const LANES: usize = 4;
+    let n = times.len().min(out.len());
+    let one = |t: f64| {
+        let x = t - start;
+        if x == 0.0 {
+            key_value
+        } else {
+            span.value_resident(x)
+        }
+    };
+    let mut i = 0;
+    while i + LANES <= n {
+        let t: &[f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
+        let x = t.map(|t| t - start);
+        let inside = x.iter().fold(true, |acc, &x| acc & (x > 0.0) & (x < span.duration));
+        if inside {
+            let mut value = [0.0; LANES];
+            let mut trusted = true;
+            for k in 0..LANES {
+                let target = x[k] * span.inv_duration;
+                let step = span.step::<false>(x[k], target, span.parts_per_second);
+                trusted &= step.within_limit();
+                value[k] = span.value_at_fused(step.u);
+            }
+            if trusted {
+                out[i..i + LANES].copy_from_slice(&value);
+                i += LANES;
+                continue;
+            }
+        }
+        for k in 0..LANES {
+            out[i + k] = one(t[k]);
+        }
+        i += LANES;
+    }
+    for k in i..n {
+        out[k] = one(times[k]);
+    }
+}
+
 /// [`BezierSpan::value_inside`] on a span met anew (its guide's lines asked for first).
 ///
 /// **Fused multiply-adds.** The solve and the value are spelled with `mul_add`: on the
