@@ -160,14 +160,8 @@ impl Channel {
         let local = place.local;
         let c = cursor.key as usize;
         // The cursor's span first, then the next and the one before (a copy played forwards,
-        // backwards, or mirrored, where local time runs back), as in-range play does (a
-        // mirrored copy asks for left limits, which inside a span are its values).
-        let holds = |c: usize| {
-            c + 1 < self.keys.len() && {
-                let (start, end) = (self.times[c], self.times[c + 1]);
-                local < end && if place.mirrored { start < local } else { start <= local }
-            }
-        };
+        // backwards, or mirrored, where local time runs back), as in-range play does.
+        let holds = |c: usize| self.span_holds(c, local, place.mirrored);
         let span = if holds(c) {
             Some(c)
         } else if holds(c + 1) {
@@ -256,6 +250,15 @@ impl Channel {
         }
     }
 
+    /// Whether span `k` holds `t`: `[t_k, t_k+1)`, or `(t_k, t_k+1)` for left limits (a
+    /// mirrored copy's: strictly inside a span a left limit is the value). No span holds
+    /// anything for a `k` past the last (or wrapped below 0).
+    #[inline(always)]
+    fn span_holds(&self, k: usize, t: f64, left_limits: bool) -> bool {
+        let ends = self.times.get(k..k.wrapping_add(2));
+        matches!(ends, Some(&[start, end]) if (if left_limits { start < t } else { start <= t }) && t < end)
+    }
+
     /// The values at times inside the key range (any time works; those outside go
     /// through the extrapolation contract one by one).
     fn in_range_many(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
@@ -278,11 +281,7 @@ impl Channel {
     /// every turn of the loop takes a time or is followed by one that does.
     fn runs_many<const MIRRORED: bool>(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
         let n = times.len().min(out.len());
-        // Whether span `k` holds `t`: `[start, end)`, or `(start, end)` for left limits.
-        let holds = |k: usize, t: f64| {
-            let ends = self.times.get(k..k.wrapping_add(2));
-            matches!(ends, Some(&[start, end]) if (if MIRRORED { start < t } else { start <= t }) && t < end)
-        };
+        let holds = |k: usize, t: f64| self.span_holds(k, t, MIRRORED);
         let mut i = 0;
         while i < n {
             let (c, t) = (cursor.key as usize, times[i]);
