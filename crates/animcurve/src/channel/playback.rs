@@ -145,34 +145,22 @@ impl Channel {
     /// Out of line, so nothing is kept across its calls in `evaluate_with`.
     #[inline(never)]
     fn value_in_remembered_copy(&self, local: f64, cursor: &mut Cursor) -> f64 {
-        let query = if cursor.frame.mirrored() {
-            Query::ValueLeft
-        } else {
-            Query::Value
-        };
-        let v = self.in_range(local, query, cursor);
+        let v = self.local_value(local, cursor.frame.mirrored(), cursor);
         cursor.frame.with_offset(v)
+    }
+
+    /// The value (or left limit) at a time inside the key range, by the cursor's search.
+    #[inline(always)]
+    fn local_value(&self, local: f64, left_limit: bool, cursor: &mut Cursor) -> f64 {
+        let query = if left_limit { Query::ValueLeft } else { Query::Value };
+        self.in_range(local, query, cursor)
     }
 
     /// The value at a place in a cycled copy: what `evaluate_extrapolated` does with it.
     #[inline(always)]
     fn copy_value(&self, place: CopyPlace, cursor: &mut Cursor) -> f64 {
         let local = place.local;
-        let c = cursor.key as usize;
-        // The cursor's span first, then the next and the one before (a copy played forwards,
-        // backwards, or mirrored, where local time runs back), as in-range play does.
-        let holds = |c: usize| self.span_holds(c, local, place.mirrored);
-        let span = if holds(c) {
-            Some(c)
-        } else if holds(c + 1) {
-            Some(c + 1)
-        } else if c > 0 && holds(c - 1) {
-            Some(c - 1)
-        } else {
-            None
-        };
-        let v = if let Some(c) = span {
-            cursor.key = c as u32;
+        let v = if let Some(c) = self.span_holding(cursor, local, place.mirrored) {
             let x = local - self.times[c];
             if x == 0.0 {
                 self.spans[c].d
@@ -180,8 +168,7 @@ impl Channel {
                 self.span_value(c, x)
             }
         } else {
-            let query = if place.mirrored { Query::ValueLeft } else { Query::Value };
-            self.in_range(local, query, cursor)
+            self.local_value(local, place.mirrored, cursor)
         };
         // Not `v + 0.0`, which would turn a key's -0.0 into +0.0.
         if place.offset == 0.0 {
@@ -250,13 +237,30 @@ impl Channel {
         }
     }
 
-    /// Whether span `k` holds `t`: `[t_k, t_k+1)`, or `(t_k, t_k+1)` for left limits (a
-    /// mirrored copy's: strictly inside a span a left limit is the value). No span holds
-    /// anything for a `k` past the last (or wrapped below 0).
+    /// The cursor's span if it holds `t`, else the one beside it on `t`'s side if that one
+    /// does (a copy played forwards, backwards, or mirrored, where local time runs back),
+    /// the cursor moved there; `None` (the cursor as it was) for any other time. A span
+    /// holds `[t_k, t_k+1)`, or `(t_k, t_k+1)` for left limits (a mirrored copy's: strictly
+    /// inside a span a left limit is the value: [`holds_time`]).
     #[inline(always)]
-    fn span_holds(&self, k: usize, t: f64, left_limits: bool) -> bool {
-        let ends = self.times.get(k..k.wrapping_add(2));
-        matches!(ends, Some(&[start, end]) if (if left_limits { start < t } else { start <= t }) && t < end)
+    fn span_holding(&self, cursor: &mut Cursor, t: f64, left_limits: bool) -> Option<usize> {
+        let holds = |k: usize| {
+            // (No span holds anything for a `k` past the last, or wrapped below 0.)
+            let ends = self.times.get(k..k.wrapping_add(2));
+            matches!(ends, Some(&[start, end]) if holds_time((start, end), t, left_limits))
+        };
+        let c = cursor.key as usize;
+        if holds(c) {
+            return Some(c);
+        }
+        let beside = match self.times.get(c) {
+            Some(&start) if t < start => c.wrapping_sub(1),
+            _ => c + 1,
+        };
+        holds(beside).then(|| {
+            cursor.key = beside as u32;
+            beside
+        })
     }
 
     /// The values at times inside the key range (any time works; those outside go
@@ -272,58 +276,52 @@ impl Channel {
     }
 
     /// Values (or, `MIRRORED`, left limits) at many times, span by span: a run of times
-    /// inside the cursor's span is one [`horner_run`] (a weighted span's solves four at a
-    /// time: [`values_resident`]); a time in the span after or before moves the cursor
-    /// there, as one call at a time does (a key crossed is no search, played either way);
-    /// anything else goes one at a time through the contract. A left limit strictly inside a span is the
-    /// value, so the mirrored runs keep off the spans' keys (whose left limit is the span
-    /// before's end). Each move of the cursor is to a span that then holds the time, so
-    /// every turn of the loop takes a time or is followed by one that does.
+    /// in the cursor's span, or the one beside it (a key crossed is no search, played
+    /// either way), is one [`horner_run`] (a weighted span's solves four at a time:
+    /// [`values_resident`]); anything else goes one at a time through the contract. A left
+    /// limit strictly inside a span is the value, so the mirrored runs keep off the spans'
+    /// keys (whose left limit is the span before's end).
     fn runs_many<const MIRRORED: bool>(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
         let n = times.len().min(out.len());
-        let holds = |k: usize, t: f64| self.span_holds(k, t, MIRRORED);
         let mut i = 0;
         while i < n {
-            let (c, t) = (cursor.key as usize, times[i]);
-            if holds(c, t) {
-                let start = self.times[c];
-                if let Some(Some(span)) = self.bezier.get(c) {
-                    // A weighted span: the run of times it holds, solved four at a time.
-                    let run = times[i..n].iter().take_while(|&&t| holds(c, t)).count();
-                    let key = (start, self.spans[c].d);
-                    values_resident(span, key, &times[i..i + run], &mut out[i..i + run]);
-                    i += run;
+            let t = times[i];
+            let Some(c) = self.span_holding(cursor, t, MIRRORED) else {
+                // Inside the range what the contract does there, without its call.
+                let inside = matches!(self.ends, Some(e) if t > e.t0 && t < e.t1);
+                out[i] = if MIRRORED || inside {
+                    self.local_value(t, MIRRORED, cursor)
                 } else {
-                    // (`next_up` for left limits: the first time after the key, so the run
-                    // stops before it.)
-                    let first = if MIRRORED { start.next_up() } else { start };
-                    let end = self.times[c + 1];
-                    i += horner_run(&self.spans[c], start, (first, end), &times[i..n], &mut out[i..n]);
-                }
+                    self.sample(t, Query::Value, cursor)
+                };
+                i += 1;
                 continue;
-            }
-            // The span on the side of the cursor's that `t` is on (below the first span,
-            // `c - 1` wraps and holds nothing).
-            let beside = match self.times.get(c) {
-                Some(&start) if t < start => c.wrapping_sub(1),
-                _ => c + 1,
             };
-            if holds(beside, t) {
-                cursor.key = beside as u32;
-                continue;
-            }
-            // (Inside the range what the contract does there, without its call.)
-            let inside = matches!(self.ends, Some(e) if t > e.t0 && t < e.t1);
-            out[i] = if MIRRORED {
-                self.in_range(t, Query::ValueLeft, cursor)
-            } else if inside {
-                self.in_range(t, Query::Value, cursor)
+            let (start, end) = (self.times[c], self.times[c + 1]);
+            if let Some(Some(span)) = self.bezier.get(c) {
+                // A weighted span: the run of times it holds, solved four at a time.
+                let run = times[i..n]
+                    .iter()
+                    .take_while(|&&t| holds_time((start, end), t, MIRRORED))
+                    .count();
+                let key = (start, self.spans[c].d);
+                values_resident(span, key, &times[i..i + run], &mut out[i..i + run]);
+                i += run;
             } else {
-                self.sample(t, Query::Value, cursor)
-            };
-            i += 1;
+                // (`next_up` for left limits: the first time after the key, so the run
+                // stops before it.)
+                let first = if MIRRORED { start.next_up() } else { start };
+                i += horner_run(&self.spans[c], start, (first, end), &times[i..n], &mut out[i..n]);
+            }
         }
     }
+}
+
+/// Whether a span from `start` to `end` holds `t`: `[start, end)`, or `(start, end)` for
+/// left limits.
+#[inline(always)]
+fn holds_time((start, end): (f64, f64), t: f64, left_limits: bool) -> bool {
+    (if left_limits { start < t } else { start <= t }) && t < end
 }
 
 /// Branch-free Horner over a run of times inside one span, compiled for AVX2 as well as
