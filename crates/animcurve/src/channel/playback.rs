@@ -282,6 +282,17 @@ impl Channel {
     /// limit strictly inside a span is the value, so the mirrored runs keep off the spans'
     /// keys (whose left limit is the span before's end).
     fn runs_many<const MIRRORED: bool>(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
+        if self.bezier.is_empty() {
+            self.runs::<MIRRORED>(times, out, cursor)
+        } else {
+            weighted_runs::<MIRRORED>(self, times, out, cursor)
+        }
+    }
+
+    /// [`runs_many`](Self::runs_many)'s work, inlined into its callers (one of them
+    /// compiled for AVX2 and FMA: [`weighted_runs`]).
+    #[inline(always)]
+    fn runs<const MIRRORED: bool>(&self, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
         let n = times.len().min(out.len());
         let mut i = 0;
         while i < n {
@@ -322,6 +333,14 @@ impl Channel {
 #[inline(always)]
 fn holds_time((start, end): (f64, f64), t: f64, left_limits: bool) -> bool {
     (if left_limits { start < t } else { start <= t }) && t < end
+}
+
+/// A weighted channel's runs ([`Channel::runs_many`]) compiled whole for AVX2 and FMA as
+/// well as the baseline: a weighted span's run is solved inline ([`values_resident`]), not
+/// through a dispatched call for each run of a few times, its constants set up once.
+#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+fn weighted_runs<const MIRRORED: bool>(channel: &Channel, times: &[f64], out: &mut [f64], cursor: &mut Cursor) {
+    channel.runs::<MIRRORED>(times, out, cursor)
 }
 
 /// Branch-free Horner over a run of times inside one span, compiled for AVX2 as well as

@@ -29,9 +29,13 @@ use super::regression::keep_ratio;
 pub struct BezierSpan {
     /// The span's length (seconds).
     pub duration: f64,
-    /// `1 / duration`: the solve multiplies rather than divides (a division is a third
-    /// of a sample's cost here).
+    /// `1 / duration`, for the solve's fraction of the span off its usual path.
     inv_duration: f64,
+    /// The time cubic in seconds (`x` times the duration), so the usual path's miss is
+    /// `x(u) - t` straight from the span-local time.
+    x_seconds: [f64; 3],
+    /// Its rate's coefficients, `x_seconds[0]`, `2 x_seconds[1]`, `3 x_seconds[2]`.
+    rate_seconds: [f64; 3],
     /// `GUIDES / duration`: the guide's part straight from the time (not after the
     /// fraction of the span, one product less on the solve's chain).
     parts_per_second: f64,
@@ -44,10 +48,11 @@ pub struct BezierSpan {
     /// s c3))`: the cubic Hermite through the parameters and rates `du/dx` at the part's
     /// ends, or the chord where a rate is infinite, at a zero-length handle's end), to
     /// float precision: a guess close enough that one third-order step finishes the
-    /// solve (a guess, so float is plenty). Fifth, the largest Newton step from that
-    /// guess that one Chebyshev step turns into a parameter and a value within 1e-13
-    /// ([`BezierSpan::step`]); 0 where x' vanishes, which sends every time there to the
-    /// bracketed solve. Side by side, so what a time reads is 20 bytes in a row (320
+    /// solve (a guess, so float is plenty). Fifth, the largest miss `x(guess) - t`
+    /// (seconds) whose Newton step one Chebyshev step turns into a parameter and a value
+    /// within 1e-13 ([`BezierSpan::step`]); 0 where x' vanishes, which sends every time
+    /// there to the bracketed solve. (On the miss, not on the step: the test then waits
+    /// for no division.) Side by side, so what a time reads is 20 bytes in a row (320
     /// bytes a span, only for weighted spans).
     guide: [[f32; 5]; GUIDES],
 }
@@ -58,9 +63,9 @@ struct Step {
     guess: f64,
     /// The stepped parameter.
     u: f64,
-    /// Its Newton part, `(x(guess) - target) / x'(guess)`.
-    newton: f64,
-    /// The part's limit on `|newton|` for a step to be trusted.
+    /// `x(guess) - t`, seconds.
+    miss: f64,
+    /// The part's limit on `|miss|` for a step to be trusted.
     limit: f64,
     /// `x''(guess) / 2` and `1 / x'(guess)`, for the estimate of a step past the limit.
     half_curvature: f64,
@@ -74,7 +79,12 @@ impl Step {
     /// [`estimate_trusts`] out of line.
     #[inline(always)]
     fn within_limit(&self) -> bool {
-        self.newton.abs() <= self.limit
+        self.miss.abs() <= self.limit
+    }
+
+    /// Its Newton part, `(x(guess) - t) / x'(guess)`.
+    fn newton(&self) -> f64 {
+        self.miss * self.rate
     }
 }
 
@@ -94,6 +104,9 @@ fn estimate_trusts(newton: f64, half_curvature: f64, rate: f64, x2: f64) -> bool
 fn step_limit(c: f64) -> f64 {
     (1e-13 / (3.0 * c + 1.0)).cbrt()
 }
+
+/// How many times the batch solves at once.
+const LANES: usize = 4;
 
 /// How many equal parts of time the solve's guide splits a span into.
 const GUIDES: usize = 16;
@@ -123,6 +136,8 @@ impl BezierSpan {
             inv_duration: 1.0 / duration,
             parts_per_second: GUIDES as f64 / duration,
             x: [x[1], x[2], x[3]],
+            x_seconds: [x[1] * duration, x[2] * duration, x[3] * duration],
+            rate_seconds: [x[1] * duration, 2.0 * x[2] * duration, 3.0 * x[3] * duration],
             y: power_basis([p0, p0 + s0 * w0, p1 - s1 * w1, p1]),
             guide: [[0.0; 5]; GUIDES],
         };
@@ -175,7 +190,8 @@ impl BezierSpan {
         }
         let c2 = 0.5 * curvature(a).max(curvature(b)) * rate;
         let c = 2.0 * c2 * c2 + self.x[2].abs() * rate;
-        step_limit(c)
+        // On the miss in seconds: |newton| = |miss| / x'(guess) <= |miss| / (least_rate D).
+        step_limit(c) * least_rate * self.duration
     }
 
     fn time_at(&self, u: f64) -> f64 {
@@ -207,8 +223,9 @@ impl BezierSpan {
         crate::prefetch::lines(&self.guide);
     }
 
-    /// The solve's start at span-local time `0 < t <= duration` (`target` its fraction
-    /// of the span) and one third-order (Chebyshev) step from there.
+    /// The solve's start at span-local time `0 < t <= duration` and one third-order
+    /// (Chebyshev) step from there, in seconds (the time cubic scaled by the duration:
+    /// no fraction of the span to take first).
     ///
     /// The start is the guide's cubic for the part holding `t`, about 1e-5 of the span
     /// off. With x, x' and x'' there and one division, the step takes that error `e` to
@@ -219,7 +236,7 @@ impl BezierSpan {
     /// bracketed solve. The test of trust is off the value's chain: its branch is
     /// predicted.
     #[inline(always)]
-    fn step<const PREFETCH: bool>(&self, t: f64, target: f64, parts_per_second: f64) -> Step {
+    fn step<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> Step {
         if PREFETCH {
             self.prefetch_guide();
         }
@@ -237,12 +254,11 @@ impl BezierSpan {
         // steps, the chain being what a sample waits on.
         let s2 = s * s;
         let guess = s2.mul_add(a3.mul_add(s, a2), a1.mul_add(s, a0));
-        let (g2, x) = (guess * guess, self.x);
-        // `x(guess) - target`, the target folded into the first product's sum.
-        let miss = x[2].mul_add(g2 * guess, x[1].mul_add(g2, x[0].mul_add(guess, -target)));
-        let rate = 1.0 / (3.0 * x[2]).mul_add(g2, (2.0 * x[1]).mul_add(guess, x[0]));
-        let half_curvature = (3.0 * x[2]).mul_add(guess, x[1]);
-        let newton = miss * rate;
+        let (g2, x, d) = (guess * guess, self.x_seconds, self.rate_seconds);
+        // `x(guess) - t` in seconds, the time folded into the first product's sum.
+        let miss = x[2].mul_add(g2 * guess, x[1].mul_add(g2, x[0].mul_add(guess, -t)));
+        let rate = 1.0 / d[2].mul_add(g2, d[1].mul_add(guess, d[0]));
+        let half_curvature = d[2].mul_add(guess, x[1]);
         // The step `n (1 + c2 n)`, `c2 = x'' / (2 x')`, as `n + (x''/2) miss^2 rate^3`: its
         // second term waits on the division for two products side by side, not for `n`
         // and three operations after it.
@@ -251,7 +267,7 @@ impl BezierSpan {
         Step {
             guess,
             u,
-            newton,
+            miss,
             limit,
             half_curvature,
             rate,
@@ -287,15 +303,15 @@ impl BezierSpan {
     /// this size would go through the stack, stored on the common path too).
     #[inline(always)]
     fn solve_inside<const PREFETCH: bool, const VALUE: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
-        let target = t * self.inv_duration;
-        let step = self.step::<PREFETCH>(t, target, parts_per_second);
+        let step = self.step::<PREFETCH>(t, parts_per_second);
         if step.within_limit() {
             return if VALUE { self.value_at_fused(step.u) } else { step.u };
         }
+        let target = t * self.inv_duration;
+        let newton = step.newton();
         let Step {
             guess,
             u,
-            newton,
             half_curvature,
             rate,
             ..
@@ -321,7 +337,7 @@ impl BezierSpan {
         half_curvature: f64,
         rate: f64,
     ) -> f64 {
-        if estimate_trusts(newton, half_curvature, rate, self.x[2]) && (0.0..=1.0).contains(&u) {
+        if estimate_trusts(newton, half_curvature, rate, self.x_seconds[2]) && (0.0..=1.0).contains(&u) {
             return u;
         }
         self.parameter_after_untrusted(target, guess, u)
@@ -405,6 +421,16 @@ impl BezierSpan {
         self.value_with::<false>(t, self.parts_per_second)
     }
 
+    /// [`value_resident`](Self::value_resident) inlined into its caller, compiled with
+    /// the caller's instructions ([`values_resident`]'s, within the batch's build).
+    #[inline(always)]
+    fn value_resident_inline(&self, t: f64) -> f64 {
+        if !(t > 0.0 && t < self.duration) {
+            return self.value_off_inside(t);
+        }
+        self.value_inside::<false>(t, self.parts_per_second)
+    }
+
     #[inline(always)]
     fn value_with<const PREFETCH: bool>(&self, t: f64, parts_per_second: f64) -> f64 {
         if !(t > 0.0 && t < self.duration) {
@@ -452,6 +478,27 @@ impl BezierSpan {
         }
     }
 
+    /// The values at four times of the span starting at `start`, where all four are
+    /// strictly inside it and every step is within its part's limit: the scalar solve's
+    /// operations lane by lane, which the compiler packs into vectors (inlined, so it is
+    /// compiled with its caller's instructions).
+    #[inline(always)]
+    fn lanes(&self, start: f64, times: [f64; LANES]) -> Option<[f64; LANES]> {
+        let x = times.map(|t| t - start);
+        let inside = x.iter().fold(true, |acc, &x| acc & (x > 0.0) & (x < self.duration));
+        if !inside {
+            return None;
+        }
+        let mut value = [0.0; LANES];
+        let mut trusted = true;
+        for k in 0..LANES {
+            let step = self.step::<false>(x[k], self.parts_per_second);
+            trusted &= step.within_limit();
+            value[k] = self.value_at_fused(step.u);
+        }
+        trusted.then_some(value)
+    }
+
     /// The slope (value per second) at span-local time `t`.
     pub fn slope(&self, t: f64) -> f64 {
         let u = self.parameter(t);
@@ -473,45 +520,45 @@ impl BezierSpan {
 
 /// Values at times `times` of the span starting at `start` into `out` (as long), each what
 /// [`BezierSpan::value_resident`] gives at `t - start` (`key_value` where that is 0, as the
-/// channel gives its key's value bit for bit): four at a time where all four are strictly
-/// inside the span and every step is within its part's limit (the same operations in the
-/// same order, lane by lane, which the compiler packs into vectors), else one at a time.
-#[multiversion::multiversion(targets("x86_64+avx2+fma"))]
+/// channel gives its key's value bit for bit): four at a time ([`BezierSpan::lanes`]), the
+/// last two or three as a group of four too, else one at a time. Inlined into the batch's
+/// build for AVX2 and FMA (`weighted_runs` in `channel/playback.rs`), so a run of a few
+/// times costs no call of its own.
+#[inline(always)]
 pub(crate) fn values_resident(span: &BezierSpan, (start, key_value): (f64, f64), times: &[f64], out: &mut [f64]) {
-    const LANES: usize = 4;
     let n = times.len().min(out.len());
     let one = |t: f64| {
         let x = t - start;
         if x == 0.0 {
             key_value
         } else {
-            span.value_resident(x)
+            span.value_resident_inline(x)
         }
     };
     let mut i = 0;
     while i + LANES <= n {
-        let t: &[f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
-        let x = t.map(|t| t - start);
-        let inside = x.iter().fold(true, |acc, &x| acc & (x > 0.0) & (x < span.duration));
-        if inside {
-            let mut value = [0.0; LANES];
-            let mut trusted = true;
-            for k in 0..LANES {
-                let target = x[k] * span.inv_duration;
-                let step = span.step::<false>(x[k], target, span.parts_per_second);
-                trusted &= step.within_limit();
-                value[k] = span.value_at_fused(step.u);
+        let t: [f64; LANES] = times[i..i + LANES].try_into().expect("LANES times");
+        match span.lanes(start, t) {
+            Some(value) => out[i..i + LANES].copy_from_slice(&value),
+            None => {
+                for k in 0..LANES {
+                    out[i + k] = one(t[k]);
+                }
             }
-            if trusted {
-                out[i..i + LANES].copy_from_slice(&value);
-                i += LANES;
-                continue;
-            }
-        }
-        for k in 0..LANES {
-            out[i + k] = one(t[k]);
         }
         i += LANES;
+    }
+    // The last two or three times as one group of four, the last repeated (a lane is
+    // cheaper than a solve of its own); one alone goes by itself.
+    let rest = n - i;
+    if rest >= 2 {
+        let t: [f64; LANES] = std::array::from_fn(|k| times[i + k.min(rest - 1)]);
+        if let Some(value) = span.lanes(start, t) {
+            for (o, v) in out[i..n].iter_mut().zip(value) {
+                *o = v;
+            }
+            return;
+        }
     }
     for k in i..n {
         out[k] = one(times[k]);

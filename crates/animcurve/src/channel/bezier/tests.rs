@@ -79,8 +79,8 @@ fn the_guided_step_is_as_accurate_as_the_bracketed_solve() {
             worst_parameter = worst_parameter.max((b.parameter(target * 2.0) - exact).abs());
             worst_value = worst_value.max((b.value(target * 2.0) - b.value_at(exact)).abs() / size);
             if case % 4 == 0 {
-                let step = b.step::<true>(target * 2.0, target, b.parts_per_second);
-                let by_estimate = || estimate_trusts(step.newton, step.half_curvature, step.rate, b.x[2]);
+                let step = b.step::<true>(target * 2.0, b.parts_per_second);
+                let by_estimate = || estimate_trusts(step.newton(), step.half_curvature, step.rate, b.x_seconds[2]);
                 trusted += (step.within_limit() || by_estimate()) as usize;
             }
         }
