@@ -137,3 +137,26 @@ fn the_solve_lands_on_the_time_asked() {
         assert!((b.time_at(u) * 3.0 - t).abs() < 1e-12, "t={t}");
     }
 }
+
+#[test]
+fn short_handles_of_every_size_solve_as_the_bracketed_solve() {
+    // Handles from 1e-7 to 1e-2 of the span (log-uniform) on one side, the other or
+    // both: where x' nearly vanishes at an end, the guide is far off and its part's
+    // limit must send the time to the safer paths. Every parameter within 1e-12.
+    let mut unit = units(11);
+    let short = |u: f64| 10f64.powf(-7.0 + 5.0 * u);
+    for case in 0..3000 {
+        let (l0, l1) = match case % 3 {
+            0 => (short(unit()), unit()),
+            1 => (unit(), short(unit())),
+            _ => (short(unit()), short(unit())),
+        };
+        let b = BezierSpan::new(2.0, 0.0, 3.0 * unit() - 1.5, Some(2.0 * l0), 1.0, 1.0, Some(2.0 * l1));
+        for j in 1..400 {
+            let target = (j as f64 / 400.0 + 1e-3 * unit()).min(1.0);
+            let exact = b.solve(target, (0.0, 1.0), 0.5);
+            let gap = (b.parameter(target * 2.0) - exact).abs();
+            assert!(gap <= 1e-12, "handles {l0:e} and {l1:e}, at {target}: {gap:e} off");
+        }
+    }
+}
