@@ -73,13 +73,15 @@ struct Step {
 }
 
 impl Step {
-    /// Whether the step was small enough to trust by its part's limit (the usual case:
-    /// one test, which also fails for a NaN step). A trusted step is finite and within
+    /// Whether the step was small enough to trust by its part's limit on the miss (the
+    /// usual case: one test, which also fails for a NaN miss). A trusted step is finite and within
     /// about 1e-13 of the root, which is inside the span. Past the limit the callers ask
     /// [`estimate_trusts`] out of line.
     #[inline(always)]
     fn within_limit(&self) -> bool {
-        self.miss.abs() <= self.limit
+        // Strictly: a limit of 0 (x' vanishing in the part) trusts nothing, not even a
+        // miss of exactly 0, whose step would divide by the vanished rate.
+        self.miss.abs() < self.limit
     }
 
     /// Its Newton part, `(x(guess) - t) / x'(guess)`.

@@ -160,3 +160,29 @@ fn short_handles_of_every_size_solve_as_the_bracketed_solve() {
         }
     }
 }
+
+#[test]
+fn where_the_rate_vanishes_the_values_are_the_bracketed_ones() {
+    // A handle of no length makes x' vanish at its end, and two handles each the span's
+    // length make it vanish in the middle (x' = 3 (1 - 2u)^2): there the guide's part
+    // has no trust at all, and a time whose guess lands exactly on the curve (a miss of
+    // 0, as at the middle's time) must still go the safe way, not divide by the
+    // vanished rate.
+    let cases = [
+        (Some(0.0), None),
+        (None, Some(0.0)),
+        (Some(0.0), Some(0.0)),
+        (Some(0.0), Some(1.5)),
+        (Some(1.5), Some(1.5)),
+    ];
+    for (w0, w1) in cases {
+        let b = BezierSpan::new(1.5, 0.2, 1.0, w0, -0.4, 2.0, w1);
+        for j in 1..3000 {
+            let t = 1.5 * j as f64 / 3000.0;
+            let exact = b.solve(t / 1.5, (0.0, 1.0), 0.5);
+            let (u, v) = (b.parameter(t), b.value(t));
+            assert!((u - exact).abs() <= 1e-12, "{w0:?} {w1:?} at {t}: {u} against {exact}");
+            assert!((v - b.value_at(exact)).abs() <= 1e-12, "{w0:?} {w1:?} at {t}: {v}");
+        }
+    }
+}
