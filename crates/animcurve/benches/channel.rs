@@ -293,11 +293,15 @@ fn bench(c: &mut Criterion) {
     // Steady play inside the range too (60 fps, a cursor on a span for about six
     // samples, the loops' fold of the time): what a weighted span costs when no search
     // hides it.
+    // And the same frames unfolded, through the channel's cycled copies (the loops'
+    // `cycle` beside their `in_range`).
     let in_range_60fps: Vec<f64> = (0..SAMPLES).map(folded).collect();
+    let cycle_60fps: Vec<f64> = (0..SAMPLES).map(|i| t0 + i as f64 / 60.0).collect();
     for (name, times) in [
         ("steps_0.25s", frames(t0, 0.25)),
         ("random", random.clone()),
         ("in_range_60fps", in_range_60fps),
+        ("cycle_60fps", cycle_60fps),
     ] {
         for (kind, ch) in [("hermite", &short), ("weighted", &weighted)] {
             bezier.bench_function(format!("cursor/{kind}/{name}"), |b| {

@@ -383,11 +383,9 @@ impl Channel {
     }
 
     /// The range's facts, with a fresh stamp for cursors' frame memos (also called when
-    /// the modes change: a memo records the side's mode it was made under). Called after
-    /// the weighted spans are made, which the stamp records too.
+    /// the modes change: a memo records the side's mode it was made under).
     pub(super) fn set_ends(&mut self, ends: Option<Ends>) {
         self.ends = ends;
-        let weighted = !self.bezier.is_empty();
-        self.frame_stamp = FrameStamp::fresh(ends.as_ref(), &self.times[..self.keys.len()], weighted);
+        self.frame_stamp = FrameStamp::fresh(ends.as_ref(), &self.times[..self.keys.len()]);
     }
 }

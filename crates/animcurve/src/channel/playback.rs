@@ -127,8 +127,14 @@ impl Channel {
                 if let (Some(&[start, end]), Some(s)) = (ends, self.spans.get(span)) {
                     if start < local && local < end {
                         cursor.key = span as u32;
-                        // (Strictly inside: `x` is not 0.)
-                        return Remembered::Value(cursor.frame.with_offset(s.value(local - start)));
+                        // (Strictly inside: `x` is not 0. A weighted span's lines are
+                        // about to be the cursor's: no prefetch of its guide.)
+                        let x = local - start;
+                        let v = match self.bezier.get(span) {
+                            Some(Some(b)) => b.value_resident(x),
+                            _ => s.value(x),
+                        };
+                        return Remembered::Value(cursor.frame.with_offset(v));
                     }
                 }
             }

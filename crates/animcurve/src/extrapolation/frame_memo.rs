@@ -17,12 +17,9 @@ pub struct FrameStamp {
     stamp: u64,
     /// Keys `first_key` and `first_key + key_count` are the ends `(a, b)` of the stretch
     /// of key times in which a memo's local time may be taken (see
-    /// [`FrameStamp::fresh`]); the stretch's spans, the `span_count` from `first_key`,
-    /// may play a memo's local time at once (none in a channel with weighted spans,
-    /// whose solve goes the long way).
+    /// [`FrameStamp::fresh`]); the stretch's spans may play a memo's local time at once.
     first_key: u32,
     key_count: u32,
-    span_count: u32,
 }
 
 /// By a memo's kind: a mirrored copy's local time runs as `-R`.
@@ -40,12 +37,11 @@ impl FrameStamp {
         stamp: u64::MAX,
         first_key: 0,
         key_count: 0,
-        span_count: 0,
     };
 
     /// The stamp for a channel's `ends` and key `times` (whatever its modes: a memo
     /// records what it needs of them, and the channel renews the stamp when they change,
-    /// and when its weighted spans do: `weighted` says whether it has any).
+    /// and when its weighted spans do).
     ///
     /// A memo's local time is taken only strictly inside a stretch `(a, b)` of key times
     /// with `b <= T0 + D` and `a >= T1 - D` (for `D = T1 - T0`, rounded): there it implies
@@ -53,7 +49,7 @@ impl FrameStamp {
     /// and `T0` when the subtraction is exact; else one may be an ulp inside the range,
     /// and the first or last span is left to [`CopyCache::place`](super::CopyCache::place).
     /// A range of no length, or with no such stretch, keeps no memos.
-    pub fn fresh(ends: Option<&Ends>, times: &[f64], weighted: bool) -> FrameStamp {
+    pub fn fresh(ends: Option<&Ends>, times: &[f64]) -> FrameStamp {
         use std::sync::atomic::{AtomicU64, Ordering};
         static NEXT: AtomicU64 = AtomicU64::new(1);
         let Some(e) = ends.filter(|e| e.t1 > e.t0) else {
@@ -79,7 +75,6 @@ impl FrameStamp {
             stamp: NEXT.fetch_add(1, Ordering::Relaxed) << 3,
             first_key,
             key_count,
-            span_count: if weighted { 0 } else { key_count },
         }
     }
 
@@ -96,11 +91,10 @@ impl FrameStamp {
 
     /// Whether a memo's local time strictly inside span `span` may be played there at
     /// once: the span is one of the stretch's (so its keys are within the stretch, and
-    /// such a local time is [`covered`](Self::covers)), in a channel with no weighted
-    /// span.
+    /// such a local time is [`covered`](Self::covers)).
     #[inline(always)]
     pub fn plays_span(&self, span: usize) -> bool {
-        span.wrapping_sub(self.first_key as usize) < self.span_count as usize
+        span.wrapping_sub(self.first_key as usize) < self.key_count as usize
     }
 }
 
