@@ -127,11 +127,15 @@ impl Channel {
                 if let (Some(&[start, end]), Some(s)) = (ends, self.spans.get(span)) {
                     if start < local && local < end {
                         cursor.key = span as u32;
-                        // (Strictly inside: `x` is not 0. A weighted span's lines are
-                        // about to be the cursor's: no prefetch of its guide.)
+                        // (Strictly inside: `x` is not 0. A weighted span goes the way
+                        // of one met anew, its parts per second from the channel's
+                        // array and its guide asked for at once: it may be the span
+                        // beside the cursor's, not yet in the cache; with the span's own
+                        // fields waited on first, stepping over keys through copies
+                        // read 2-3 % slower.)
                         let x = local - start;
                         let v = match self.bezier.get(span) {
-                            Some(Some(b)) => b.value_resident(x),
+                            Some(Some(_)) => self.span_value(span, x),
                             _ => s.value(x),
                         };
                         return Remembered::Value(cursor.frame.with_offset(v));
