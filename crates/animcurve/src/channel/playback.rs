@@ -124,7 +124,7 @@ impl Channel {
                 // (One range, one test of its end; `span` may have wrapped below 0, and then
                 // the range is empty.)
                 let ends = self.times.get(span..span.wrapping_add(2));
-                if let (Some(&[start, end]), Some(s)) = (ends, self.spans.get(span)) {
+                if let Some(&[start, end]) = ends {
                     if start < local && local < end {
                         cursor.key = span as u32;
                         // (Strictly inside: `x` is not 0. A weighted span goes the way
@@ -133,11 +133,7 @@ impl Channel {
                         // beside the cursor's, not yet in the cache; with the span's own
                         // fields waited on first, stepping over keys through copies
                         // read 2-3 % slower.)
-                        let x = local - start;
-                        let v = match self.bezier.get(span) {
-                            Some(Some(_)) => self.span_value(span, x),
-                            _ => s.value(x),
-                        };
+                        let v = self.span_value(span, local - start);
                         return Remembered::Value(cursor.frame.with_offset(v));
                     }
                 }

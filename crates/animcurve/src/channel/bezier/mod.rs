@@ -34,8 +34,9 @@ pub struct BezierSpan {
     /// The time cubic in seconds (`x` times the duration), so the usual path's miss is
     /// `x(u) - t` straight from the span-local time.
     x_seconds: [f64; 3],
-    /// Its rate's coefficients, `x_seconds[0]`, `2 x_seconds[1]`, `3 x_seconds[2]`.
-    rate_seconds: [f64; 3],
+    /// Its rate's other coefficients, `2 x_seconds[1]` and `3 x_seconds[2]` (the first is
+    /// `x_seconds[0]`).
+    rate_seconds: [f64; 2],
     /// `GUIDES / duration`: the guide's part straight from the time (not after the
     /// fraction of the span, one product less on the solve's chain).
     parts_per_second: f64,
@@ -139,7 +140,7 @@ impl BezierSpan {
             parts_per_second: GUIDES as f64 / duration,
             x: [x[1], x[2], x[3]],
             x_seconds: [x[1] * duration, x[2] * duration, x[3] * duration],
-            rate_seconds: [x[1] * duration, 2.0 * x[2] * duration, 3.0 * x[3] * duration],
+            rate_seconds: [2.0 * x[2] * duration, 3.0 * x[3] * duration],
             y: power_basis([p0, p0 + s0 * w0, p1 - s1 * w1, p1]),
             guide: [[0.0; 5]; GUIDES],
         };
@@ -259,8 +260,8 @@ impl BezierSpan {
         let (g2, x, d) = (guess * guess, self.x_seconds, self.rate_seconds);
         // `x(guess) - t` in seconds, the time folded into the first product's sum.
         let miss = x[2].mul_add(g2 * guess, x[1].mul_add(g2, x[0].mul_add(guess, -t)));
-        let rate = 1.0 / d[2].mul_add(g2, d[1].mul_add(guess, d[0]));
-        let half_curvature = d[2].mul_add(guess, x[1]);
+        let rate = 1.0 / d[1].mul_add(g2, d[0].mul_add(guess, x[0]));
+        let half_curvature = d[1].mul_add(guess, x[1]);
         // The step `n (1 + c2 n)`, `c2 = x'' / (2 x')`, as `n + (x''/2) miss^2 rate^3`: its
         // second term waits on the division for two products side by side, not for `n`
         // and three operations after it.
