@@ -234,7 +234,7 @@ pub struct Channel {
     bezier: Vec<Option<BezierSpan>>,
     /// Each weighted span's [`BezierSpan::parts_per_second`] beside the others (0 for the
     /// rest): the first number a weighted sample needs, 8 bytes a span where the span
-    /// itself is 448, so a span met anew waits on memory for its guide only, not first
+    /// itself is 440, so a span met anew waits on memory for its guide only, not first
     /// for this.
     bezier_parts: Vec<f64>,
     /// How authored weights are kept from folding a span back in time.
