@@ -110,11 +110,7 @@ impl Key {
 }
 
 fn anti_regression_mode(word: &str) -> PyResult<animcurve::channel::AntiRegression> {
-    animcurve::channel::AntiRegression::from_name(word).ok_or_else(|| {
-        err(format!(
-            "expected an anti-regression mode (none, contain, keep_ratio or keep_start), found '{word}'"
-        ))
-    })
+    word.parse().map_err(err)
 }
 
 fn to_key(obj: &Bound<'_, PyAny>) -> PyResult<RsKey> {

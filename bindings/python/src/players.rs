@@ -32,14 +32,7 @@ pub(crate) fn blend_word(word: &str) -> PyResult<Blend> {
 }
 
 fn play_mode(mode: &str) -> PyResult<PlayMode> {
-    match mode {
-        "once" => Ok(PlayMode::Once),
-        "loop" => Ok(PlayMode::Loop),
-        "pingpong" | "ping-pong" => Ok(PlayMode::PingPong),
-        other => Err(err(format!(
-            "expected a play mode (once, loop, pingpong), found '{other}'"
-        ))),
-    }
+    mode.parse().map_err(err)
 }
 
 /// A channel named in a clip, for root motion (None stays None).

@@ -29,13 +29,8 @@ pub struct Viewer {
 }
 
 fn query(name: &str) -> Result<Query, JsError> {
-    Ok(match name {
-        "value" => Query::Value,
-        "value_left" => Query::ValueLeft,
-        "derivative" => Query::Derivative,
-        "derivative_left" => Query::DerivativeLeft,
-        _ => return Err(JsError::new(&format!("unknown query '{name}'"))),
-    })
+    name.parse()
+        .map_err(|e: animcurve::UnknownQuery| JsError::new(&e.to_string()))
 }
 
 #[wasm_bindgen]

@@ -73,7 +73,7 @@ pub use clip::{
     TooManyEvents, Track,
 };
 pub use expression::{ExpressionChannel, ExpressionError};
-pub use extrapolation::{evaluate_extrapolated, locate, Ends, Extrapolation, KeyRange, Located, Query};
+pub use extrapolation::{evaluate_extrapolated, locate, Ends, Extrapolation, KeyRange, Located, Query, UnknownQuery};
 pub use format::format_f64;
 pub use key::{Key, TangentRule};
 pub use raw::{Interpolation, RawChannel, RawError};

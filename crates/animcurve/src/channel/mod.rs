@@ -39,7 +39,7 @@ pub use search::SpanSearch;
 use search::{TimeGrid, TIME_PAD};
 
 pub use bezier::BezierSpan;
-pub use regression::{is_regressive, AntiRegression};
+pub use regression::{is_regressive, AntiRegression, UnknownAntiRegression};
 
 /// One cubic between two consecutive keys, in span-local time `x = t - t0`:
 /// `f(x) = d + x (c + x (b + x a))`.

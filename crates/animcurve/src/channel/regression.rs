@@ -99,6 +99,18 @@ impl AntiRegression {
     }
 }
 
+/// The error for a word that names no anti-regression mode.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected an anti-regression mode (none, contain, keep_ratio or keep_start), found '{0}'")]
+pub struct UnknownAntiRegression(pub String);
+
+impl std::str::FromStr for AntiRegression {
+    type Err = UnknownAntiRegression;
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        AntiRegression::from_name(word).ok_or_else(|| UnknownAntiRegression(word.to_string()))
+    }
+}
+
 /// The longest handle on the limit ellipse, and the other one's length there.
 const VERTICAL_MAX: f64 = 4.0 / 3.0;
 const VERTICAL_MIN: f64 = 1.0 / 3.0;

@@ -52,7 +52,7 @@ mod player;
 
 pub use any::AnyChannel;
 pub use events::{Event, Marker, TooManyEvents};
-pub use player::{play_time, step_players, PlayMode, Player, RootDelta, RootMotion};
+pub use player::{play_time, step_players, PlayMode, Player, RootDelta, RootMotion, UnknownPlayMode};
 
 /// One value per scalar channel of a clip, in the clip's channel order, and one unit
 /// quaternion per rotation track, in track order.

@@ -19,6 +19,24 @@ pub enum PlayMode {
     PingPong,
 }
 
+/// The error for a word that names no play mode.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a play mode (once, loop, pingpong), found '{0}'")]
+pub struct UnknownPlayMode(pub String);
+
+impl std::str::FromStr for PlayMode {
+    type Err = UnknownPlayMode;
+    /// `once`, `loop`, `pingpong` (or `ping-pong`).
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        match word {
+            "once" => Ok(PlayMode::Once),
+            "loop" => Ok(PlayMode::Loop),
+            "pingpong" | "ping-pong" => Ok(PlayMode::PingPong),
+            other => Err(UnknownPlayMode(other.to_string())),
+        }
+    }
+}
+
 /// Map a position onto `[start, end]` by play mode, exactly (no accumulated periods).
 pub fn play_time(mode: PlayMode, range: (f64, f64), position: f64) -> f64 {
     let (start, end) = range;

@@ -149,6 +149,25 @@ impl Query {
     }
 }
 
+/// The error for a word that names no query.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a query (value, value_left, derivative or derivative_left), found '{0}'")]
+pub struct UnknownQuery(pub String);
+
+impl FromStr for Query {
+    type Err = UnknownQuery;
+    /// The words the viewer, the npm package and the CLI's `--json` use.
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        match word {
+            "value" => Ok(Query::Value),
+            "value_left" => Ok(Query::ValueLeft),
+            "derivative" => Ok(Query::Derivative),
+            "derivative_left" => Ok(Query::DerivativeLeft),
+            other => Err(UnknownQuery(other.to_string())),
+        }
+    }
+}
+
 /// The facts about a key range that extrapolation needs.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ends {
