@@ -9,6 +9,7 @@
 //! [`FrameMemo`]: crate::extrapolation::FrameMemo
 
 use super::bezier::values_resident;
+use super::search::keys_after;
 use super::{Channel, Cursor, Span};
 use crate::extrapolation::{CopyCache, CopyPlace, KeyRange, Query};
 
@@ -48,7 +49,7 @@ impl Channel {
             };
         }
         let c = cursor.key as usize;
-        if c + 1 < self.keys.len() {
+        if keys_after(c, 1, self.keys.len()) {
             let (start, end) = (self.times[c], self.times[c + 1]);
             if start <= t && t < end {
                 let x = t - start;
@@ -56,7 +57,7 @@ impl Channel {
                 return if x == 0.0 { s.d } else { self.resident_span_value(c, x) };
             }
             // Sequential play moves on to the next span.
-            if c + 2 < self.keys.len() && end <= t && t < self.times[c + 2] {
+            if keys_after(c, 2, self.keys.len()) && end <= t && t < self.times[c + 2] {
                 cursor.key += 1;
                 let x = t - end;
                 let s = &self.spans[c + 1];
@@ -261,7 +262,9 @@ impl Channel {
         }
         let beside = match self.times.get(c) {
             Some(&start) if t < start => c.wrapping_sub(1),
-            _ => c + 1,
+            // (Wrapping: a cold cursor's key is u32::MAX, whose next wraps where `usize`
+            // is 32 bits; span 0 is then only checked, as any other.)
+            _ => c.wrapping_add(1),
         };
         holds(beside).then(|| {
             cursor.key = beside as u32;

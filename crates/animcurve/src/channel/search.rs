@@ -132,11 +132,11 @@ impl Channel {
     #[inline]
     pub fn find_key_cursor(&self, local: f64, cursor: &mut Cursor) -> usize {
         let c = cursor.key as usize;
-        if c + 1 < self.times.len() && self.times[c] <= local {
+        if keys_after(c, 1, self.times.len()) && self.times[c] <= local {
             if local < self.times[c + 1] {
                 return c;
             }
-            if c + 2 < self.times.len() && local < self.times[c + 2] {
+            if keys_after(c, 2, self.times.len()) && local < self.times[c + 2] {
                 cursor.key = (c + 1) as u32;
                 return c + 1;
             }
@@ -154,7 +154,7 @@ impl Channel {
     /// copy plays backwards through left limits), and leaving the cursor there.
     pub(super) fn find_key_left_cursor(&self, local: f64, cursor: &mut Cursor) -> Option<usize> {
         let c = cursor.key as usize;
-        if c + 1 < self.keys.len() && local <= self.times[c + 1] {
+        if keys_after(c, 1, self.keys.len()) && local <= self.times[c + 1] {
             if self.times[c] < local {
                 return Some(c);
             }
@@ -176,4 +176,13 @@ impl Channel {
         let n = self.keys.len();
         self.times[..n].partition_point(|&k| k < local).checked_sub(1)
     }
+}
+
+/// Whether a cursor's key `c` has `ahead` more keys after it in a channel of `len`: in
+/// `u64`, so a cold cursor's `u32::MAX` plus one cannot wrap to 0 where `usize` is 32
+/// bits (WebAssembly: it did, and indexed past the keys); where `usize` is 64 bits this
+/// is the plain `c + ahead < len`, instruction for instruction.
+#[inline(always)]
+pub(super) fn keys_after(c: usize, ahead: usize, len: usize) -> bool {
+    (c as u64) + (ahead as u64) < len as u64
 }

@@ -34,7 +34,23 @@ impl AnyChannel {
 
     /// The value at `t`.
     pub fn evaluate(&self, t: f64) -> f64 {
-        self.sample(t, Query::Value, &mut Cursor::default())
+        self.sample_once(t, Query::Value)
+    }
+
+    /// Any [`Query`] at `t` without a cursor, for one-off queries: a keyframe channel
+    /// finds the span through its time grid (a fresh cursor would try the first span,
+    /// then search: measured 3x slower at random times). The same numbers as
+    /// [`sample`](Self::sample) with any cursor.
+    pub fn sample_once(&self, t: f64, query: Query) -> f64 {
+        match self {
+            AnyChannel::Keyframe(c) => match query {
+                Query::Value => c.evaluate(t),
+                Query::ValueLeft => c.evaluate_left(t),
+                Query::Derivative => c.derivative(t),
+                Query::DerivativeLeft => c.derivative_left(t),
+            },
+            other => other.sample(t, query, &mut Cursor::default()),
+        }
     }
 
     /// The first and last key (or sample, or domain end) time, if any.
