@@ -302,7 +302,7 @@ pub(crate) fn angle_between(a: &[f64; 4], b: &[f64; 4]) -> f64 {
     let qa = DQuat::from_array(*a);
     let qb = DQuat::from_array(*b);
     let d = (qb * qa.conjugate()).normalize();
-    2.0 * d.xyz().length().min(1.0).asin()
+    2.0 * libm::asin(d.xyz().length().min(1.0))
 }
 
 #[cfg(test)]

@@ -196,12 +196,12 @@ pub fn quat_to_euler(q: DQuat, order: EulerOrder) -> [f64; 3] {
     let c = v[j] + q.w;
     let d = v[k] * sign - v[i];
     let n2 = a * a + b * b + c * c + d * d;
-    let mut middle = (2.0 * (a * a + b * b) / n2 - 1.0).clamp(-1.0, 1.0).acos();
+    let mut middle = libm::acos((2.0 * (a * a + b * b) / n2 - 1.0).clamp(-1.0, 1.0));
     const EPS: f64 = 1e-7;
     let at_zero = middle.abs() < EPS;
     let at_pi = (middle - std::f64::consts::PI).abs() < EPS;
-    let half_sum = b.atan2(a);
-    let half_diff = (-d).atan2(c);
+    let half_sum = libm::atan2(b, a);
+    let half_diff = libm::atan2(-d, c);
     let (mut first, mut last) = if !(at_zero || at_pi) {
         (half_sum + half_diff, half_sum - half_diff)
     } else if extrinsic {

@@ -38,7 +38,7 @@ pub struct RotationFitReport {
 /// The angle (radians) of the rotation from `a` to `b`; `atan2`, so exact near 0.
 pub fn angle_between(a: DQuat, b: DQuat) -> f64 {
     let r = a.conjugate() * b;
-    2.0 * DVec3::new(r.x, r.y, r.z).length().atan2(r.w.abs())
+    2.0 * libm::atan2(DVec3::new(r.x, r.y, r.z).length(), r.w.abs())
 }
 
 /// The worst of samples `range` on `ch`: its angle to the sample and its index (the

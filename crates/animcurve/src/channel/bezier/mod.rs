@@ -105,7 +105,7 @@ fn estimate_trusts(newton: f64, half_curvature: f64, rate: f64, x2: f64) -> bool
 /// step is past its part's stored limit.
 #[cold]
 fn step_limit(c: f64) -> f64 {
-    (1e-13 / (3.0 * c + 1.0)).cbrt()
+    libm::cbrt(1e-13 / (3.0 * c + 1.0))
 }
 
 /// How many times the batch solves at once.

@@ -169,7 +169,7 @@ pub(super) fn rotation_vector(q: DQuat) -> DVec3 {
     if s < 1e-300 {
         return DVec3::ZERO;
     }
-    v * (2.0 * s.atan2(q.w) / s)
+    v * (2.0 * libm::atan2(s, q.w) / s)
 }
 
 /// The rotation of rotation vector `r`.
