@@ -1,0 +1,272 @@
+//! Clips from C: load any file animcurve reads, name and evaluate its channels and
+//! rotation tracks, and compile it into the read-only playback form.
+
+use std::ffi::{c_char, CString};
+use std::path::Path;
+use std::sync::Arc;
+
+use animcurve::compiled::{CompiledClip, CompiledInstance};
+use animcurve::{Clip, Playback, Pose};
+use animcurve_io::registry;
+
+use crate::channel::ac_channel;
+use crate::{
+    ac_status, check_out, exactly, free, guard, handle, handle_mut, items, items_mut, put, text, Failure, Outcome,
+};
+
+/// A clip: named scalar channels and rotation tracks over a time range. Read only, so
+/// one clip may be evaluated by many threads and shared by many players.
+pub struct ac_clip {
+    pub(crate) inner: Arc<Clip>,
+    names: Vec<CString>,
+    rotation_names: Vec<CString>,
+}
+
+impl ac_clip {
+    fn new(clip: Clip) -> ac_clip {
+        let c = |names: &[String]| -> Vec<CString> {
+            // A name with a NUL in it (no reader makes one) is cut there.
+            names
+                .iter()
+                .map(|n| CString::new(n.split('\0').next().unwrap_or_default()).unwrap_or_default())
+                .collect()
+        };
+        ac_clip {
+            names: c(clip.names()),
+            rotation_names: c(clip.rotation_names()),
+            inner: Arc::new(clip),
+        }
+    }
+}
+
+/// A clip's compiled playback form (`f32` values, OpenUSD-exact spans kept within
+/// 1e-5) with one playing instance's context. The tables are shared by
+/// [`ac_compiled_instance`]'s copies; each handle is one thread's at a time.
+pub struct ac_compiled {
+    tables: Arc<CompiledClip>,
+    context: CompiledInstance,
+}
+
+fn boxed_clip(out: *mut *mut ac_clip, clip: Clip) -> Outcome {
+    put(out, "out", Box::into_raw(Box::new(ac_clip::new(clip))))
+}
+
+/// Read the file at `path` (UTF-8) as a clip into `*out`: `.anim`, BVH, `.acz`, glTF
+/// (`.gltf` with its buffers beside it, or `.glb`: its first animation) or `.usda`, known
+/// by content, not by name.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_load(path: *const c_char, out: *mut *mut ac_clip) -> ac_status {
+    guard(|| {
+        check_out(out, "out")?;
+        let path = Path::new(text(path, "path")?);
+        let bytes = animcurve_io::read_bytes(path).map_err(Failure::format)?;
+        let name = path.display().to_string();
+        let loaded = registry::parse_in(&name, &bytes, path.parent()).map_err(Failure::format)?;
+        boxed_clip(out, loaded.to_clip(&name).map_err(Failure::format)?)
+    })
+}
+
+/// Read a file's `len` bytes at `bytes` as a clip into `*out`; `name` (UTF-8) only names
+/// it in messages. A `.gltf` whose buffers are separate files needs [`ac_clip_load`].
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_from_bytes(
+    name: *const c_char,
+    bytes: *const u8,
+    len: usize,
+    out: *mut *mut ac_clip,
+) -> ac_status {
+    guard(|| {
+        check_out(out, "out")?;
+        let name = text(name, "name")?;
+        let loaded = registry::parse(name, items(bytes, len, "bytes")?).map_err(Failure::format)?;
+        boxed_clip(out, loaded.to_clip(name).map_err(Failure::format)?)
+    })
+}
+
+/// Free a clip (NULL is a no-op). Players and compiled forms made from it keep what they
+/// need: they stay valid.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_free(clip: *mut ac_clip) {
+    free(clip)
+}
+
+/// The number of scalar channels into `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_channel_count(clip: *const ac_clip, out: *mut usize) -> ac_status {
+    guard(|| put(out, "out", handle(clip, "clip")?.inner.len()))
+}
+
+/// The number of rotation tracks (quaternion channels) into `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_rotation_count(clip: *const ac_clip, out: *mut usize) -> ac_status {
+    guard(|| put(out, "out", handle(clip, "clip")?.inner.rotation_count()))
+}
+
+fn name_at(names: &[CString], index: usize, what: &str, out: *mut *const c_char) -> Outcome {
+    let name = names.get(index).ok_or_else(|| {
+        Failure::argument(format!(
+            "index: expected a {what} index below {}, found {index}",
+            names.len()
+        ))
+    })?;
+    put(out, "out", name.as_ptr())
+}
+
+/// Channel `index`'s name into `*out` (text owned by the clip, valid until its free).
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_channel_name(
+    clip: *const ac_clip,
+    index: usize,
+    out: *mut *const c_char,
+) -> ac_status {
+    guard(|| name_at(&handle(clip, "clip")?.names, index, "channel", out))
+}
+
+/// Rotation track `index`'s name into `*out` (owned by the clip, as channel names are).
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_rotation_name(
+    clip: *const ac_clip,
+    index: usize,
+    out: *mut *const c_char,
+) -> ac_status {
+    guard(|| name_at(&handle(clip, "clip")?.rotation_names, index, "rotation track", out))
+}
+
+/// The index of the scalar channel named `name` into `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_index_of(clip: *const ac_clip, name: *const c_char, out: *mut usize) -> ac_status {
+    guard(|| {
+        let name = text(name, "name")?;
+        let i = handle(clip, "clip")?
+            .inner
+            .index_of(name)
+            .ok_or_else(|| Failure::argument(format!("name: the clip has no scalar channel named '{name}'")))?;
+        put(out, "out", i)
+    })
+}
+
+/// The clip's time range into `*start` and `*end` (seconds).
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_range(clip: *const ac_clip, start: *mut f64, end: *mut f64) -> ac_status {
+    guard(|| {
+        check_out(start, "start")?;
+        check_out(end, "end")?;
+        let (a, b) = handle(clip, "clip")?.inner.range();
+        put(start, "start", a)?;
+        put(end, "end", b)
+    })
+}
+
+/// A copy of scalar channel `index` into `*out` (edits to it leave the clip alone).
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_channel(clip: *const ac_clip, index: usize, out: *mut *mut ac_channel) -> ac_status {
+    guard(|| {
+        let clip = &handle(clip, "clip")?.inner;
+        let ch = clip.channel(index).ok_or_else(|| {
+            Failure::argument(format!(
+                "index: expected a channel index below {}, found {index}",
+                clip.len()
+            ))
+        })?;
+        put(out, "out", Box::into_raw(Box::new(ac_channel { inner: ch.clone() })))
+    })
+}
+
+/// Write a pose's values: exactly one per scalar channel into `values` (`n_values`), and
+/// `w x y z` per rotation track into `rotations` (`n_rotations` = 4 a track) unless it is
+/// NULL.
+pub(crate) fn write_pose(
+    pose: &Pose,
+    values: *mut f64,
+    n_values: usize,
+    rotations: *mut f64,
+    n_rotations: usize,
+) -> Outcome {
+    exactly("n_values", pose.values.len(), n_values, "one a scalar channel")?;
+    let values = items_mut(values, n_values, "values")?;
+    if !rotations.is_null() {
+        exactly(
+            "n_rotations",
+            4 * pose.rotations.len(),
+            n_rotations,
+            "four (w x y z) a rotation track",
+        )?;
+    }
+    values.copy_from_slice(&pose.values);
+    if !rotations.is_null() {
+        let rotations = items_mut(rotations, n_rotations, "rotations")?;
+        for (out, q) in rotations.chunks_exact_mut(4).zip(&pose.rotations) {
+            out.copy_from_slice(&[q.w, q.x, q.y, q.z]);
+        }
+    }
+    Ok(())
+}
+
+/// The clip at time `t`: one value per scalar channel into `values` (`n_values` must be
+/// the channel count), and unless `rotations` is NULL each rotation track's unit
+/// quaternion `w x y z` into it (`n_rotations` must be 4 times the track count).
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_evaluate(
+    clip: *const ac_clip,
+    t: f64,
+    values: *mut f64,
+    n_values: usize,
+    rotations: *mut f64,
+    n_rotations: usize,
+) -> ac_status {
+    guard(|| {
+        let clip = &handle(clip, "clip")?.inner;
+        let mut pose = Pose::for_clip(clip);
+        clip.evaluate(t, &mut pose);
+        write_pose(&pose, values, n_values, rotations, n_rotations)
+    })
+}
+
+/// Compile the clip into its playback form into `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_compile(clip: *const ac_clip, out: *mut *mut ac_compiled) -> ac_status {
+    guard(|| {
+        check_out(out, "out")?;
+        let tables = Arc::new(CompiledClip::compile(&handle(clip, "clip")?.inner));
+        let context = tables.instance();
+        put(out, "out", Box::into_raw(Box::new(ac_compiled { tables, context })))
+    })
+}
+
+/// Another instance of the same compiled clip into `*out`: shared tables, its own
+/// context (one a thread, or one a character).
+#[no_mangle]
+pub unsafe extern "C" fn ac_compiled_instance(compiled: *const ac_compiled, out: *mut *mut ac_compiled) -> ac_status {
+    guard(|| {
+        let tables = handle(compiled, "compiled")?.tables.clone();
+        let context = tables.instance();
+        put(out, "out", Box::into_raw(Box::new(ac_compiled { tables, context })))
+    })
+}
+
+/// Free a compiled clip's handle (NULL is a no-op); the tables go with their last one.
+#[no_mangle]
+pub unsafe extern "C" fn ac_compiled_free(compiled: *mut ac_compiled) {
+    free(compiled)
+}
+
+/// The values in one compiled pose into `*out`: one per scalar channel, then four
+/// (`w x y z`) per rotation track.
+#[no_mangle]
+pub unsafe extern "C" fn ac_compiled_columns(compiled: *const ac_compiled, out: *mut usize) -> ac_status {
+    guard(|| put(out, "out", handle(compiled, "compiled")?.tables.columns()))
+}
+
+/// The compiled pose at clip time `t` into `pose` (`n` must be
+/// [`ac_compiled_columns`]'), moving this handle's context there.
+#[no_mangle]
+pub unsafe extern "C" fn ac_compiled_pose(compiled: *mut ac_compiled, t: f64, pose: *mut f32, n: usize) -> ac_status {
+    guard(|| {
+        let c = handle_mut(compiled, "compiled")?;
+        exactly("n", c.tables.columns(), n, "the compiled clip's columns")?;
+        let pose = items_mut(pose, n, "pose")?;
+        c.tables
+            .pose_at(t, &mut c.context, pose)
+            .map_err(|e| Failure::argument(e.to_string()))
+    })
+}
