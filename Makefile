@@ -7,7 +7,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 FUZZ_SECONDS ?= 300
 
-.PHONY: demo view viewer test lint rust-test python-test python-package browser-test interchange-test blender-test bench bench-python fuzz toolchain clean
+.PHONY: demo view viewer wasm-tools test lint rust-test python-test python-package browser-test interchange-test c-test npm embed-test blender-test bench bench-python bench-embed fuzz toolchain clean
 
 # The wasm-bindgen CLI must match the wasm-bindgen crate in Cargo.lock exactly.
 WASM_BINDGEN_VERSION := $(shell sed -n '/^name = "wasm-bindgen"$$/{n;s/version = "\(.*\)"/\1/p;}' Cargo.lock)
@@ -17,15 +17,17 @@ CHROMIUM ?= /usr/bin/chromium
 demo:
 	$(CARGO) run --release -q -p animcurve-cli -- demo
 
-test: viewer lint rust-test python-test browser-test interchange-test
+test: viewer lint rust-test python-test browser-test interchange-test embed-test
 
 # The browser build of the core (viewer/pkg), which `animcurve view` embeds. Installs the
 # wasm32 target and the matching wasm-bindgen CLI when missing. (`cargo install` without
 # --locked: the CLI's own lock file pins a crate that crates.io no longer serves.)
-viewer:
+wasm-tools:
 	@rustup target list --installed | grep -qx wasm32-unknown-unknown || rustup target add wasm32-unknown-unknown
 	@wasm-bindgen --version 2>/dev/null | grep -qx "wasm-bindgen $(WASM_BINDGEN_VERSION)" || \
 		$(CARGO) install -q wasm-bindgen-cli --version $(WASM_BINDGEN_VERSION)
+
+viewer: wasm-tools
 	$(CARGO) build -q -p animcurve-wasm --target wasm32-unknown-unknown --profile wasm
 	wasm-bindgen --target web --no-typescript --out-dir viewer/pkg $(WASM_OUT)
 
@@ -41,6 +43,43 @@ browser-test: viewer
 	cd viewer/tests && npm ci --no-audit --no-fund --loglevel=error
 	$(CARGO) build -q -p animcurve-cli
 	CHROMIUM=$(CHROMIUM) node --test --test-concurrency=1 viewer/tests/
+
+# The C ABI (crates/animcurve-capi): the header compiles as C11 and C++, and the checks in
+# tests/c run against the shared library and the static one.
+CC ?= cc
+CXX ?= c++
+C_OUT := target/c
+CAPI := crates/animcurve-capi
+C_FLAGS := -std=c11 -Wall -Wextra -Werror -pedantic -O1 -I $(CAPI)/include
+c-test:
+	$(CARGO) build -q -p animcurve-capi
+	mkdir -p $(C_OUT)
+	echo '#include "animcurve.h"' | $(CXX) -x c++ -std=c++17 -Wall -Werror -fsyntax-only -I $(CAPI)/include -
+	$(CC) $(C_FLAGS) $(CAPI)/tests/c/test_capi.c -L target/debug -lanimcurve_c -Wl,-rpath,$(CURDIR)/target/debug -lm -lpthread -o $(C_OUT)/test_capi
+	$(CC) $(C_FLAGS) $(CAPI)/tests/c/test_capi.c target/debug/libanimcurve_c.a -lm -lpthread -ldl -o $(C_OUT)/test_capi_static
+	$(C_OUT)/test_capi testdata
+	$(C_OUT)/test_capi_static testdata
+
+# The npm package (bindings/npm): the core built for wasm32 and bound twice, for Node
+# (`require('animcurve')`, synchronous) and for browsers and bundlers (`animcurve/web`),
+# packed into target/npm/animcurve-VERSION.tgz, which the test installs as a user would.
+NPM_DIR := bindings/npm
+JS_WASM := target/wasm32-unknown-unknown/wasm/animcurve_js.wasm
+npm: wasm-tools
+	$(CARGO) build -q -p animcurve-js --target wasm32-unknown-unknown --profile wasm
+	wasm-bindgen --target nodejs --weak-refs --out-dir $(NPM_DIR)/pkg/node $(JS_WASM)
+	wasm-bindgen --target web --weak-refs --out-dir $(NPM_DIR)/pkg/web $(JS_WASM)
+	mkdir -p target/npm
+	cd $(NPM_DIR) && npm pack --silent --pack-destination ../../target/npm >/dev/null
+	rm -rf target/npm/consumer && mkdir -p target/npm/consumer
+	cd target/npm/consumer && echo '{"name":"consumer","private":true}' > package.json && \
+		npm install --silent --no-audit --no-fund ../animcurve-*.tgz
+
+# The C library and the npm package against hand calculations, their refusals, and the
+# command line's numbers on every bundled file (and ../shared/data when it is there).
+embed-test: c-test npm
+	$(CARGO) build -q -p animcurve-cli
+	node --test tests/embedding/
 
 # Blender (bpy, a 1 GB install, so not part of `make test`): its F-curves of every handle
 # type evaluated against animcurve's weighted keys (tests/blender).
@@ -88,6 +127,11 @@ python-test: python-package
 
 bench-python: python-package
 	$(PY) bench/python_bench.py
+
+# The C ABI against the Rust calls it wraps (criterion), and the npm package from Node.
+bench-embed: npm
+	$(CARGO) bench -p animcurve-capi --bench abi
+	node bench/npm_bench.mjs
 
 # Criterion benchmarks; the table is what docs/benchmarks.md quotes.
 bench:
