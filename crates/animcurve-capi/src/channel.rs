@@ -35,6 +35,15 @@ impl ac_channel {
     }
 }
 
+/// Apply `change` to the keyframe channel behind `channel`; its refusals as
+/// [`Failure::edit`] (the channel unchanged).
+fn edit<T>(
+    channel: *mut ac_channel,
+    change: impl FnOnce(&mut Channel) -> Result<T, animcurve::ChannelError>,
+) -> Result<T, Failure> {
+    change(handle_mut(channel, "channel")?.keyframe_mut()?).map_err(Failure::edit)
+}
+
 /// A cursor: what a channel remembers between sequential evaluations (the span it was
 /// in), so steady play does not search. One cursor per channel and thread.
 pub struct ac_cursor {
@@ -124,8 +133,7 @@ pub unsafe extern "C" fn ac_channel_insert_key(
     index_out: *mut usize,
 ) -> ac_status {
     guard(|| {
-        let ch = handle_mut(channel, "channel")?.keyframe_mut()?;
-        let i = ch.insert_key(Key::new(time, value)).map_err(Failure::edit)?;
+        let i = edit(channel, |ch| ch.insert_key(Key::new(time, value)))?;
         if !index_out.is_null() {
             put(index_out, "index_out", i)?;
         }
@@ -136,10 +144,7 @@ pub unsafe extern "C" fn ac_channel_insert_key(
 /// Remove key `index`.
 #[no_mangle]
 pub unsafe extern "C" fn ac_channel_remove_key(channel: *mut ac_channel, index: usize) -> ac_status {
-    guard(|| {
-        let ch = handle_mut(channel, "channel")?.keyframe_mut()?;
-        ch.remove_key(index).map(drop).map_err(Failure::edit)
-    })
+    guard(|| edit(channel, |ch| ch.remove_key(index)).map(drop))
 }
 
 /// Move key `index` to `time`, re-sorting; its new index into `*index_out` (may be NULL).
@@ -151,8 +156,7 @@ pub unsafe extern "C" fn ac_channel_move_key(
     index_out: *mut usize,
 ) -> ac_status {
     guard(|| {
-        let ch = handle_mut(channel, "channel")?.keyframe_mut()?;
-        let i = ch.move_key(index, time).map_err(Failure::edit)?;
+        let i = edit(channel, |ch| ch.move_key(index, time))?;
         if !index_out.is_null() {
             put(index_out, "index_out", i)?;
         }
@@ -163,10 +167,7 @@ pub unsafe extern "C" fn ac_channel_move_key(
 /// Change key `index`'s value.
 #[no_mangle]
 pub unsafe extern "C" fn ac_channel_set_value(channel: *mut ac_channel, index: usize, value: f64) -> ac_status {
-    guard(|| {
-        let ch = handle_mut(channel, "channel")?.keyframe_mut()?;
-        ch.set_value(index, value).map_err(Failure::edit)
-    })
+    guard(|| edit(channel, |ch| ch.set_value(index, value)))
 }
 
 /// Change key `index`'s rules, by word: "flat", "linear", "smooth", "step" (outgoing
@@ -181,8 +182,7 @@ pub unsafe extern "C" fn ac_channel_set_rules(
 ) -> ac_status {
     guard(|| {
         let (a, b): (TangentRule, TangentRule) = (word(rule_in, "rule_in")?, word(rule_out, "rule_out")?);
-        let ch = handle_mut(channel, "channel")?.keyframe_mut()?;
-        ch.set_rules(index, a, b).map_err(Failure::edit)
+        edit(channel, |ch| ch.set_rules(index, a, b))
     })
 }
 
@@ -194,10 +194,7 @@ pub unsafe extern "C" fn ac_channel_set_tangents(
     tangent_in: f64,
     tangent_out: f64,
 ) -> ac_status {
-    guard(|| {
-        let ch = handle_mut(channel, "channel")?.keyframe_mut()?;
-        ch.set_tangents(index, tangent_in, tangent_out).map_err(Failure::edit)
-    })
+    guard(|| edit(channel, |ch| ch.set_tangents(index, tangent_in, tangent_out)))
 }
 
 /// Set one side (`AC_SIDE_IN` or `AC_SIDE_OUT`) of key `index` as an animator's handle:
@@ -224,8 +221,7 @@ pub unsafe extern "C" fn ac_channel_set_handle(
         };
         // SAFETY: NULL or the caller's one number.
         let weight = unsafe { weight.as_ref() }.copied();
-        let ch = handle_mut(channel, "channel")?.keyframe_mut()?;
-        ch.set_handle(index, incoming, slope, weight).map_err(Failure::edit)
+        edit(channel, |ch| ch.set_handle(index, incoming, slope, weight))
     })
 }
 
