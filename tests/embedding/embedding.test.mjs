@@ -170,6 +170,9 @@ test('refusals say where and what was expected', () => {
   assert.throws(() => ch.setHandle(0, 'up', 0, 0.5), /side: expected "in" or "out"/);
   assert.throws(() => ch.setHandle(0, 'out', 0, -1), /finite length of time >= 0/);
   assert.throws(() => ch.key(9), /expected a key index below 3, found 9/);
+  const raw = ac.load(path.join(root, 'testdata/tiny.bvh')).channel(0);
+  assert.equal(raw.kind, 'raw');
+  assert.throws(() => raw.setValue(0, 1), /this channel is raw; only keyframe channels have keys to edit/);
   assert.throws(() => ac.Clip.fromBytes('junk.bin', new TextEncoder().encode('PNG not an animation')), /junk\.bin: not a file animcurve reads/);
   // A file the CLI refuses is refused with the CLI's words (line and column).
   const bad = path.join(root, 'testdata/bad_rule.anim');

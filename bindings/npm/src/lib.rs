@@ -95,22 +95,11 @@ pub struct Channel {
 
 impl Channel {
     fn keyframe_mut(&mut self) -> Result<&mut RsChannel, JsError> {
-        match &mut self.inner {
-            AnyChannel::Keyframe(c) => Ok(c),
-            other => Err(JsError::new(&format!(
-                "this channel is {}; only keyframe channels have keys to edit",
-                other.kind()
-            ))),
-        }
+        self.inner.keyframe_mut().map_err(js)
     }
 
     fn keyframe(&self) -> Result<&RsChannel, JsError> {
-        self.inner.as_keyframe().ok_or_else(|| {
-            JsError::new(&format!(
-                "this channel is {}; only keyframe channels have keys",
-                self.inner.kind()
-            ))
-        })
+        self.inner.keyframe().map_err(js)
     }
 }
 

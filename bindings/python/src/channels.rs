@@ -204,13 +204,7 @@ pub(crate) struct Channel {
 
 impl Channel {
     fn keyframe_mut(&mut self) -> PyResult<&mut RsChannel> {
-        match &mut self.inner {
-            AnyChannel::Keyframe(c) => Ok(c),
-            other => Err(err(format!(
-                "this channel is {}; only keyframe channels have keys to edit",
-                other.kind()
-            ))),
-        }
+        self.inner.keyframe_mut().map_err(err)
     }
     /// Evaluate a query over many times: large arrays are split across cores, each part
     /// with its own cursor (every search gives the same bits, so the result cannot differ).

@@ -16,22 +16,15 @@ pub struct ac_channel {
 
 impl ac_channel {
     fn keyframe_mut(&mut self) -> Result<&mut Channel, Failure> {
-        match &mut self.inner {
-            AnyChannel::Keyframe(c) => Ok(c),
-            other => Err(Failure::argument(format!(
-                "channel: this channel is {}; only keyframe channels have keys to edit",
-                other.kind()
-            ))),
-        }
+        self.inner
+            .keyframe_mut()
+            .map_err(|e| Failure::argument(format!("channel: {e}")))
     }
 
     fn keyframe(&self) -> Result<&Channel, Failure> {
-        self.inner.as_keyframe().ok_or_else(|| {
-            Failure::argument(format!(
-                "channel: this channel is {}; only keyframe channels have keys",
-                self.inner.kind()
-            ))
-        })
+        self.inner
+            .keyframe()
+            .map_err(|e| Failure::argument(format!("channel: {e}")))
     }
 }
 

@@ -293,6 +293,17 @@ static void clips_and_players(const char *testdata) {
         CHECK(jobs[i].sum == solo.sum, "thread %d: %.17g against %.17g", i, jobs[i].sum, solo.sum);
     }
 
+    /* A capture's channels are samples: read, not edited. */
+    snprintf(path, sizeof path, "%s/tiny.bvh", testdata);
+    ac_clip *capture = NULL;
+    ac_channel *raw = NULL;
+    OK(ac_clip_load(path, &capture));
+    OK(ac_clip_channel(capture, 0, &raw));
+    REFUSED(ac_channel_set_value(raw, 0, 1.0), AC_BAD_ARGUMENT, "channel: this channel is raw; only keyframe channels have keys to edit");
+    REFUSED(ac_channel_key_count(raw, &count), AC_BAD_ARGUMENT, "only keyframe channels have keys");
+    ac_channel_free(raw);
+    ac_clip_free(capture);
+
     /* Freed clip: the player and the compiled form keep what they need. */
     ac_clip_free(clip);
     OK(ac_player_pose(player, pose, 1, NULL, 0));

@@ -19,6 +19,16 @@ pub enum AnyChannel {
     Compressed(crate::compress::CompressedChannel),
 }
 
+/// A key edit or a key query on a channel that has no keys (raw, expression, compressed).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("this channel is {kind}; only keyframe channels have keys{}", if *.editing { " to edit" } else { "" })]
+pub struct NotKeyframe {
+    /// The channel's kind ([`AnyChannel::kind`]).
+    pub kind: &'static str,
+    /// Whether an edit was asked for (else a read of the keys).
+    pub editing: bool,
+}
+
 impl AnyChannel {
     /// Any [`Query`] at `t`; `cursor` speeds up keyframe channels and is ignored by the others.
     #[inline]
@@ -50,6 +60,23 @@ impl AnyChannel {
                 Query::DerivativeLeft => c.derivative_left(t),
             },
             other => other.sample(t, query, &mut Cursor::default()),
+        }
+    }
+
+    /// The keyframe channel, for reading its keys.
+    pub fn keyframe(&self) -> Result<&Channel, NotKeyframe> {
+        self.as_keyframe().ok_or(NotKeyframe {
+            kind: self.kind(),
+            editing: false,
+        })
+    }
+
+    /// The keyframe channel, for an edit.
+    pub fn keyframe_mut(&mut self) -> Result<&mut Channel, NotKeyframe> {
+        let kind = self.kind();
+        match self {
+            AnyChannel::Keyframe(c) => Ok(c),
+            _ => Err(NotKeyframe { kind, editing: true }),
         }
     }
 

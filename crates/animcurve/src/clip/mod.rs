@@ -50,7 +50,7 @@ mod events;
 pub mod mixer;
 mod player;
 
-pub use any::AnyChannel;
+pub use any::{AnyChannel, NotKeyframe};
 pub use events::{Event, Marker, TooManyEvents};
 pub use player::{play_time, step_players, PlayMode, Player, RootDelta, RootMotion, UnknownPlayMode};
 
