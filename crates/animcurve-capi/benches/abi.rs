@@ -11,20 +11,20 @@ use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughpu
 const KEYS: usize = 1000;
 const SAMPLES: usize = 1_000_000;
 
+// The channel bench's generator, so the curve and times are the same numbers.
+#[path = "../../animcurve/benches/common/mod.rs"]
+#[allow(dead_code)]
+mod common;
+use common::Lcg;
+
 /// `benches/channel.rs`'s curve: 1000 smooth keys `0.5..1.5 x mean_gap` apart, cycling.
 fn keys(mean_gap: f64) -> Vec<(f64, f64)> {
-    let mut state = 7u64;
-    let mut unit = || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut rng = Lcg(7);
     let mut t = 0.0;
     (0..KEYS)
         .map(|_| {
-            t += mean_gap * (0.5 + unit());
-            (t, unit() * 2.0 - 1.0)
+            t += mean_gap * (0.5 + rng.unit());
+            (t, rng.unit() * 2.0 - 1.0)
         })
         .collect()
 }
@@ -55,16 +55,9 @@ fn bench(c: &mut Criterion) {
     let (rust_long, rust_short) = (rust_channel(&long), rust_channel(&short));
     let (c_long, c_short) = (c_channel(&long), c_channel(&short));
     let frames: Vec<f64> = (0..SAMPLES).map(|i| long[0].0 + i as f64 / 60.0).collect();
-    let mut state = 11u64;
+    let mut rng = Lcg(11);
     let (t0, t1) = (short[0].0, short[KEYS - 1].0);
-    let random: Vec<f64> = (0..SAMPLES)
-        .map(|_| {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            t0 + (t1 - t0) * ((state >> 11) as f64 / (1u64 << 53) as f64)
-        })
-        .collect();
+    let random: Vec<f64> = (0..SAMPLES).map(|_| t0 + (t1 - t0) * rng.unit()).collect();
     let mut out = vec![0.0; SAMPLES];
 
     let mut group = c.benchmark_group("abi_channel_1000_keys");
