@@ -54,7 +54,9 @@ C_FLAGS := -std=c11 -Wall -Wextra -Werror -pedantic -O1 -I $(CAPI)/include
 c-test:
 	$(CARGO) build -q -p animcurve-capi
 	mkdir -p $(C_OUT)
-	echo '#include "animcurve.h"' | $(CXX) -x c++ -std=c++17 -Wall -Werror -fsyntax-only -I $(CAPI)/include -
+	@if command -v $(CXX) >/dev/null; then \
+		echo '#include "animcurve.h"' | $(CXX) -x c++ -std=c++17 -Wall -Werror -fsyntax-only -I $(CAPI)/include - && echo "the header compiles as C++"; \
+	else echo "SKIP: no C++ compiler ($(CXX)), so the header's C++ check did not run"; fi
 	$(CC) $(C_FLAGS) $(CAPI)/tests/c/test_capi.c -L target/debug -lanimcurve_c -Wl,-rpath,$(CURDIR)/target/debug -lm -lpthread -o $(C_OUT)/test_capi
 	$(CC) $(C_FLAGS) $(CAPI)/tests/c/test_capi.c target/debug/libanimcurve_c.a -lm -lpthread -ldl -o $(C_OUT)/test_capi_static
 	$(C_OUT)/test_capi testdata
@@ -62,8 +64,9 @@ c-test:
 
 # The npm package (bindings/npm): the core built for wasm32 and bound twice, for Node
 # (`require('animcurve')`, synchronous) and for browsers and bundlers (`animcurve/web`),
-# packed into target/npm/animcurve-VERSION.tgz, which the test installs as a user would.
+# packed into target/npm/animcurve-$(NPM_VERSION).tgz, which the test installs as a user would.
 NPM_DIR := bindings/npm
+NPM_VERSION := $(shell sed -n 's/^  "version": "\(.*\)",$$/\1/p' $(NPM_DIR)/package.json)
 JS_WASM := target/wasm32-unknown-unknown/wasm/animcurve_js.wasm
 npm: wasm-tools
 	$(CARGO) build -q -p animcurve-js --target wasm32-unknown-unknown --profile wasm
@@ -73,7 +76,7 @@ npm: wasm-tools
 	cd $(NPM_DIR) && npm pack --silent --pack-destination ../../target/npm >/dev/null
 	rm -rf target/npm/consumer && mkdir -p target/npm/consumer
 	cd target/npm/consumer && echo '{"name":"consumer","private":true}' > package.json && \
-		npm install --silent --no-audit --no-fund ../animcurve-*.tgz
+		npm install --silent --no-audit --no-fund ../animcurve-$(NPM_VERSION).tgz
 
 # The C library and the npm package against hand calculations, their refusals, and the
 # command line's numbers on every bundled file (and ../shared/data when it is there).
