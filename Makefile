@@ -79,9 +79,12 @@ npm: wasm-tools
 		npm install --silent --no-audit --no-fund ../animcurve-$(NPM_VERSION).tgz
 
 # The C library and the npm package against hand calculations, their refusals, and the
-# command line's numbers on every bundled file (and ../shared/data when it is there).
+# command line's numbers on every bundled file (and ../shared/data when it is there); the
+# package's TypeScript types against a consumer (tsc from npm).
 embed-test: c-test npm
 	$(CARGO) build -q -p animcurve-cli
+	cd tests/embedding && npm ci --no-audit --no-fund --loglevel=error
+	tests/embedding/node_modules/.bin/tsc -p tests/embedding/tsconfig.json
 	node --test tests/embedding/
 
 # Blender (bpy, a 1 GB install, so not part of `make test`): its F-curves of every handle
