@@ -20,6 +20,7 @@ const rule: string = key.ruleIn;
 const range: Float64Array | undefined = ch.keyRange;
 
 const clip: Clip = load('walk.anim');
+const separate: Clip = Clip.fromGltf('walk.gltf', new Uint8Array(), ['walk.bin'], [new Uint8Array()]);
 const names: string[] = clip.names;
 const pose: Float64Array = clip.evaluate(0.5);
 const rotations: Float64Array = clip.evaluateRotations(0.5);
@@ -32,4 +33,4 @@ const compiled: CompiledClip = clip.compile();
 const fast: Float32Array = compiled.pose(0.5);
 const text: string = version();
 
-export const used = [value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, text];
+export const used = [separate, value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, text];

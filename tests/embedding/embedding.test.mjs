@@ -66,13 +66,10 @@ function assertSameRows(file, what, got, expected, times) {
   });
 }
 
-const bundled = ['demo.anim', 'walker.anim', 'weighted.anim', 'line_and_step.anim', 'tiny_turn.anim', 'tiny.bvh', 'tiny.acz', 'two_animations.gltf']
+const bundled = ['demo.anim', 'walker.anim', 'weighted.anim', 'line_and_step.anim', 'tiny_turn.anim', 'tiny.bvh', 'tiny.acz', 'two_animations.gltf', 'external_buffer.gltf']
   .map((f) => path.join(root, 'testdata', f));
-// Shared files npm reads from bytes (a .gltf whose buffers are separate files needs the
-// C library's or the CLI's path-based load; `InterpolationTest` is checked through C only).
-const sharedFiles = ['bvh/131_01.bvh', 'bvh/test_freebvh.bvh', 'cse169/sample.anim', 'cse169/wasp_walk/wasp_walk.anim', 'gltf/Fox.glb', 'gltf/SimpleSkin.gltf', 'gltf/box_animated.gltf']
+const sharedFiles = ['bvh/131_01.bvh', 'bvh/test_freebvh.bvh', 'cse169/sample.anim', 'cse169/wasp_walk/wasp_walk.anim', 'gltf/Fox.glb', 'gltf/SimpleSkin.gltf', 'gltf/box_animated.gltf', 'gltf/InterpolationTest/interpolation_test.gltf']
   .map((f) => path.join(shared, f));
-const sharedByPathOnly = [path.join(shared, 'gltf/InterpolationTest/interpolation_test.gltf')];
 
 for (const file of bundled) {
   test(`three front ends, one set of numbers: ${path.relative(root, file)}`, () => {
@@ -109,12 +106,6 @@ test('three front ends on the shared captures and glTF samples', (t) => {
     const expected = cliRows(file, times);
     assertSameRows(file, 'npm', npmRows(clip, times), expected, times);
     assertSameRows(file, 'C', cRows(file, times), expected, times);
-  }
-  for (const file of sharedByPathOnly) {
-    const info = execFileSync(cli, ['info', file]).toString();
-    const range = info.match(/^range: (\S+) \.\. (\S+)$/m).slice(1).map(Number);
-    const times = timesFor(range);
-    assertSameRows(file, 'C', cRows(file, times), cliRows(file, times), times);
   }
 });
 
@@ -174,6 +165,13 @@ test('refusals say where and what was expected', () => {
   assert.equal(raw.kind, 'raw');
   assert.throws(() => raw.setValue(0, 1), /this channel is raw; only keyframe channels have keys to edit/);
   assert.throws(() => ac.Clip.fromBytes('junk.bin', new TextEncoder().encode('PNG not an animation')), /junk\.bin: not a file animcurve reads/);
+  // A .gltf's separate buffer: from bytes alone it is refused; given, it is read.
+  const gltf = path.join(root, 'testdata/external_buffer.gltf');
+  const [json, bin] = [fs.readFileSync(gltf), fs.readFileSync(path.join(root, 'testdata/external_buffer.bin'))];
+  assert.throws(() => ac.Clip.fromBytes('external_buffer.gltf', json), /buffer 0 is the external file 'external_buffer.bin', and no folder was given/);
+  assert.throws(() => ac.Clip.fromGltf('external_buffer.gltf', json, ['other.bin'], [bin]), /'external_buffer.bin', which was not given \(given: other\.bin\)/);
+  assert.throws(() => ac.Clip.fromGltf('external_buffer.gltf', json, ['external_buffer.bin'], []), /files: expected one file for each of the 1 uris, found 0/);
+  assert.deepEqual(Array.from(ac.Clip.fromGltf('g', json, ['external_buffer.bin'], [bin]).evaluate(0.5)), Array.from(ac.load(gltf).evaluate(0.5)));
   // A file the CLI refuses is refused with the CLI's words (line and column).
   const bad = path.join(root, 'testdata/bad_rule.anim');
   let cliMessage = '';
@@ -217,7 +215,7 @@ test('the web build gives the Node build\'s numbers', async () => {
   const web = await import(pathToFileURL(path.join(consumer, 'node_modules/animcurve/web.js')).href);
   const wasm = fs.readFileSync(path.join(consumer, 'node_modules/animcurve/pkg/web/animcurve_js_bg.wasm'));
   await web.init({ module_or_path: wasm });
-  for (const file of bundled) {
+  for (const file of bundled.filter((f) => !f.endsWith('external_buffer.gltf'))) {
     const bytes = fs.readFileSync(file);
     const [inNode, inWeb] = [ac.Clip.fromBytes(file, bytes), web.Clip.fromBytes(file, bytes)];
     for (const t of timesFor(inNode.range).map(Number)) {

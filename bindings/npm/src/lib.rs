@@ -311,7 +311,8 @@ pub struct Clip {
 #[wasm_bindgen]
 impl Clip {
     /// A clip from a file's bytes, recognized by content: `.anim`, BVH, `.acz`, glTF
-    /// (`.glb`, or `.gltf` with embedded buffers: its first animation) or `.usda`.
+    /// (`.glb`, or `.gltf` with embedded buffers: its first animation; see
+    /// [`from_gltf`](Self::from_gltf) for separate ones) or `.usda`.
     /// `name` only names the file in messages.
     #[wasm_bindgen(js_name = fromBytes)]
     pub fn from_bytes(name: &str, bytes: &[u8]) -> Result<Clip, JsError> {
@@ -319,6 +320,30 @@ impl Clip {
         Ok(Clip {
             inner: Arc::new(loaded.to_clip(name).map_err(js)?),
         })
+    }
+
+    /// A clip from a `.gltf`'s bytes whose buffers are separate files: `uris` as the
+    /// `.gltf` names them, `files` their bytes, in the same order (the first animation).
+    /// Node's `load(path)` reads them from the folder itself.
+    #[wasm_bindgen(js_name = fromGltf)]
+    pub fn from_gltf(
+        name: &str,
+        bytes: &[u8],
+        uris: Vec<String>,
+        files: Vec<js_sys::Uint8Array>,
+    ) -> Result<Clip, JsError> {
+        if uris.len() != files.len() {
+            return Err(JsError::new(&format!(
+                "files: expected one file for each of the {} uris, found {}",
+                uris.len(),
+                files.len()
+            )));
+        }
+        let given: Vec<(String, Vec<u8>)> = uris.into_iter().zip(files.iter().map(|f| f.to_vec())).collect();
+        let external = animcurve_io::gltf::ExternalBuffers::Given(&given);
+        let file = animcurve_io::gltf::parse_with(name, bytes, external).map_err(js)?;
+        let clip = animcurve_io::registry::Loaded::Gltf(file).to_clip(name).map_err(js)?;
+        Ok(Clip { inner: Arc::new(clip) })
     }
 
     /// The number of scalar channels.

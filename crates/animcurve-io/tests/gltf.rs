@@ -292,3 +292,37 @@ fn animation_pointers_become_node_channels_and_named_channels() {
         "{e}"
     );
 }
+
+/// A `.gltf` whose buffer is a separate file reads the same from its folder, from the
+/// bytes given by URI (the npm package's way), and not at all from its bytes alone.
+#[test]
+fn a_separate_buffer_reads_from_its_folder_or_as_given_bytes() {
+    use animcurve_io::gltf::{parse_with, ExternalBuffers};
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata");
+    let json = std::fs::read(root.join("external_buffer.gltf")).unwrap();
+    let bin = std::fs::read(root.join("external_buffer.bin")).unwrap();
+    let embedded = gltf::load(&root.join("two_animations.gltf")).unwrap();
+    let from_folder = gltf::load(&root.join("external_buffer.gltf")).unwrap();
+    let given = [("external_buffer.bin".to_string(), bin)];
+    let from_bytes = parse_with("external_buffer.gltf", &json, ExternalBuffers::Given(&given)).unwrap();
+    for file in [&from_folder, &from_bytes] {
+        assert_eq!(file.animations.len(), embedded.animations.len());
+        for (a, b) in file.animations.iter().zip(&embedded.animations) {
+            for t in [0.0, 0.25, 0.5, 1.0, 2.0] {
+                let (mut pa, mut pb) = (animcurve::Pose::for_clip(&a.clip), animcurve::Pose::for_clip(&b.clip));
+                a.clip.evaluate(t, &mut pa);
+                b.clip.evaluate(t, &mut pb);
+                assert_eq!(pa, pb, "{} at {t}", a.name);
+            }
+        }
+    }
+    let missing = parse_with("external_buffer.gltf", &json, ExternalBuffers::Given(&[])).unwrap_err();
+    assert!(
+        missing
+            .to_string()
+            .contains("'external_buffer.bin', which was not given (given: none)"),
+        "{missing}"
+    );
+    let none = parse_with("external_buffer.gltf", &json, ExternalBuffers::None).unwrap_err();
+    assert!(none.to_string().contains("no folder was given"), "{none}");
+}

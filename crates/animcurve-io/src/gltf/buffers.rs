@@ -8,11 +8,23 @@ use base64::Engine as _;
 use super::refused;
 use crate::FormatError;
 
-/// Every buffer's bytes: the GLB's binary chunk, a data URI, or a file beside this one.
+/// Where a `.gltf`'s external buffer files (`"uri": "scene.bin"`) come from.
+#[derive(Clone, Copy, Debug)]
+pub enum ExternalBuffers<'a> {
+    /// Nowhere: only the GLB's chunk and data URIs are read.
+    None,
+    /// Files in this folder (a `.gltf` read from disk).
+    Folder(&'a Path),
+    /// Files the caller read, as (URI as the `.gltf` spells it, bytes): where there is no
+    /// file system (the npm package, a browser).
+    Given(&'a [(String, Vec<u8>)]),
+}
+
+/// Every buffer's bytes: the GLB's binary chunk, a data URI, or an external file.
 pub(super) fn load_buffers(
     file: &str,
     gltf: &::gltf::Gltf,
-    folder: Option<&Path>,
+    external: ExternalBuffers<'_>,
 ) -> Result<Vec<Vec<u8>>, FormatError> {
     let mut out = Vec::new();
     for buffer in gltf.buffers() {
@@ -32,22 +44,41 @@ pub(super) fn load_buffers(
                     .decode(payload)
                     .map_err(|e| refused(file, format!("buffer {i}: its data URI is not base64 ({e})")))?
             }
-            ::gltf::buffer::Source::Uri(uri) => {
-                let folder = folder.ok_or_else(|| {
-                    refused(
+            ::gltf::buffer::Source::Uri(uri) => match external {
+                ExternalBuffers::None => {
+                    return Err(refused(
                         file,
                         format!("buffer {i} is the external file '{uri}', and no folder was given to find it in"),
-                    )
-                })?;
-                let name = percent_decoded(uri);
-                let path = folder.join(&name);
-                std::fs::read(&path).map_err(|e| {
-                    refused(
-                        file,
-                        format!("buffer {i}: cannot read its file '{}' ({e})", path.display()),
-                    )
-                })?
-            }
+                    ))
+                }
+                ExternalBuffers::Folder(folder) => {
+                    let path = folder.join(percent_decoded(uri));
+                    std::fs::read(&path).map_err(|e| {
+                        refused(
+                            file,
+                            format!("buffer {i}: cannot read its file '{}' ({e})", path.display()),
+                        )
+                    })?
+                }
+                ExternalBuffers::Given(files) => files
+                    .iter()
+                    .find(|(name, _)| name == uri || *name == percent_decoded(uri))
+                    .map(|(_, bytes)| bytes.clone())
+                    .ok_or_else(|| {
+                        let given: Vec<&str> = files.iter().map(|(name, _)| name.as_str()).collect();
+                        refused(
+                            file,
+                            format!(
+                                "buffer {i} is the external file '{uri}', which was not given (given: {})",
+                                if given.is_empty() {
+                                    "none".to_string()
+                                } else {
+                                    given.join(", ")
+                                }
+                            ),
+                        )
+                    })?,
+            },
         };
         if data.len() < buffer.length() {
             return Err(refused(

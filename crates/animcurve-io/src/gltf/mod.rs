@@ -46,6 +46,7 @@ pub use export::{export, ExportOptions, Exported};
 
 use animation::animation_clip;
 use buffers::load_buffers;
+pub use buffers::ExternalBuffers;
 use skins::skins;
 
 /// A node's rest transform and place in the hierarchy.
@@ -118,6 +119,15 @@ pub fn load(path: &Path) -> Result<GltfFile, FormatError> {
 /// Parse `.gltf` JSON or `.glb` bytes; `file` names them in errors, `folder` is where
 /// external buffers are looked for (none: only embedded and data-URI buffers).
 pub fn parse(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<GltfFile, FormatError> {
+    parse_with(
+        file,
+        bytes,
+        folder.map_or(ExternalBuffers::None, ExternalBuffers::Folder),
+    )
+}
+
+/// [`parse`], with the external buffers from where `external` says.
+pub fn parse_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Result<GltfFile, FormatError> {
     // The GLB header's own length, checked here: the `gltf` crate subtracts its 12 bytes
     // from it unchecked.
     if bytes.starts_with(b"glTF") {
@@ -139,7 +149,7 @@ pub fn parse(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<GltfFile
         }
     }
     let (gltf, pointers) = document(file, bytes)?;
-    let buffers = load_buffers(file, &gltf, folder)?;
+    let buffers = load_buffers(file, &gltf, external)?;
     let nodes = nodes(&gltf);
     let mut animations = Vec::new();
     for (a, animation) in gltf.animations().enumerate() {
