@@ -4,7 +4,8 @@
 //! clips (read from a file's bytes, evaluate, compile), players (loops, events, root
 //! motion). The same Rust as the command line, so the same numbers bit for bit
 //! (WebAssembly has no fused multiply-add instruction: the weighted spans' `mul_add` is
-//! the exact software one, slower but equal). Names follow JavaScript (`insertKey`,
+//! the exact software one, slower but equal; expression channels' `sin` and `exp` are
+//! the one exception, see docs/semantics.md). Names follow JavaScript (`insertKey`,
 //! `clipTime`); words (rules, modes, queries) are every front end's.
 //!
 //! Errors are thrown as `Error`s whose messages say where and what was expected, the
