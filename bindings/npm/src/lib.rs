@@ -43,6 +43,13 @@ pub fn version() -> String {
     env!("CARGO_PKG_VERSION").to_string()
 }
 
+/// The files a `.gltf`'s bytes name for its buffers (as the `.gltf` spells them), to read
+/// and give to [`Clip::from_gltf`]; empty for any other file.
+#[wasm_bindgen(js_name = externalBufferUris)]
+pub fn external_buffer_uris(bytes: &[u8]) -> Vec<String> {
+    animcurve_io::gltf::external_buffer_uris(bytes)
+}
+
 // Keys and markers are plain objects (they print as their fields in Node and the
 // console), typed for TypeScript here.
 #[wasm_bindgen(typescript_custom_section)]
@@ -271,15 +278,7 @@ impl Channel {
     pub fn evaluate_many(&self, times: &[f64], query_word: Option<String>) -> Result<Vec<f64>, JsError> {
         let q = query(query_word)?;
         let mut out = vec![0.0; times.len()];
-        let mut cursor = RsCursor::default();
-        match (&self.inner, q) {
-            (AnyChannel::Keyframe(c), Query::Value) => c.evaluate_many_with(times, &mut out, &mut cursor),
-            (inner, q) => {
-                for (o, &t) in out.iter_mut().zip(times) {
-                    *o = inner.sample(t, q, &mut cursor);
-                }
-            }
-        }
+        self.inner.sample_many(times, q, &mut out, &mut RsCursor::default());
         Ok(out)
     }
 
@@ -500,9 +499,6 @@ pub struct Player {
     pose: Pose,
 }
 
-/// The most markers one step may report (a step over millions of loops is refused).
-const EVENT_LIMIT: u64 = 1_000_000;
-
 #[wasm_bindgen]
 impl Player {
     /// Move forward by `dt` seconds of wall time (times the speed).
@@ -541,7 +537,7 @@ impl Player {
         let clip = self.inner.clip().clone();
         let out = js_sys::Array::new();
         self.inner
-            .advance_with_events(dt, EVENT_LIMIT, |e| {
+            .advance_with_events(dt, animcurve::limits::MAX_EVENTS_PER_STEP, |e| {
                 out.push(&marker(&clip.markers()[e.marker].name, e.time, e.position));
             })
             .map_err(|e| JsError::new(&format!("dt: {e}")))?;

@@ -212,15 +212,7 @@ impl Channel {
         move |ts: &[f64], out: &mut [f64]| {
             use rayon::prelude::*;
             let part = |(ts, out): (&[f64], &mut [f64])| {
-                let mut cursor = Cursor::default();
-                match (&self.inner, q) {
-                    (AnyChannel::Keyframe(c), Query::Value) => c.evaluate_many_with(ts, out, &mut cursor),
-                    (ch, q) => {
-                        for (o, &t) in out.iter_mut().zip(ts) {
-                            *o = ch.sample(t, q, &mut cursor);
-                        }
-                    }
-                }
+                self.inner.sample_many(ts, q, out, &mut Cursor::default());
             };
             if ts.len() > 8 * PARALLEL_CHUNK {
                 ts.par_chunks(PARALLEL_CHUNK)

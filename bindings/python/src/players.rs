@@ -18,10 +18,6 @@ fn word_err(what: &str, expected: &str, found: &str) -> PyErr {
     err(format!("{what}: expected {expected}, found '{found}'"))
 }
 
-/// The most events one step may report (a huge step is refused rather than listing
-/// millions).
-const EVENT_LIMIT: u64 = 1_000_000;
-
 /// A layer's blend from its word, for both mixers.
 pub(crate) fn blend_word(word: &str) -> PyResult<Blend> {
     match word {
@@ -88,7 +84,7 @@ impl Player {
         let clip = self.inner.clip().clone();
         let mut out = Vec::new();
         self.inner
-            .advance_with_events(dt, EVENT_LIMIT, |e| {
+            .advance_with_events(dt, animcurve::limits::MAX_EVENTS_PER_STEP, |e| {
                 out.push((clip.markers()[e.marker].name.clone(), e.time, e.position))
             })
             .map_err(err)?;

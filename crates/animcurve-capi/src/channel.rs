@@ -340,33 +340,9 @@ pub unsafe extern "C" fn ac_channel_evaluate_many(
         let q = query(query_kind)?;
         let ch = handle(channel, "channel")?;
         let (ts, out) = (items(times, n, "times")?, items_mut(out, n, "out")?);
-        let mut cursor = Cursor::default();
-        match (&ch.inner, q) {
-            (AnyChannel::Keyframe(c), animcurve::Query::Value) => c.evaluate_many_with(ts, out, &mut cursor),
-            (inner, q) => {
-                for (o, &t) in out.iter_mut().zip(ts) {
-                    *o = inner.sample(t, q, &mut cursor);
-                }
-            }
-        }
+        ch.inner.sample_many(ts, q, out, &mut Cursor::default());
         Ok(())
     })
-}
-
-/// `channel.sample(t, query, cursor)`, with the value (what play asks for) inlined on its
-/// own and the other queries out of line: one inlined call for any query kept more
-/// numbers on the stack and read steady play at 8.3 ns a call against 4.4 (measured).
-#[inline(always)]
-fn sample(channel: &AnyChannel, t: f64, query: animcurve::Query, cursor: &mut Cursor) -> f64 {
-    #[cold]
-    #[inline(never)]
-    fn other(channel: &AnyChannel, t: f64, query: animcurve::Query, cursor: &mut Cursor) -> f64 {
-        channel.sample(t, query, cursor)
-    }
-    match channel {
-        AnyChannel::Keyframe(c) if query == animcurve::Query::Value => c.evaluate_with(t, cursor),
-        _ => other(channel, t, query, cursor),
-    }
 }
 
 /// A new cursor into `*out`, for [`ac_channel_sample`].
@@ -404,6 +380,6 @@ pub unsafe extern "C" fn ac_channel_sample(
         let q = query(query_kind)?;
         let ch = handle(channel, "channel")?;
         let cursor = handle_mut(cursor, "cursor")?;
-        put(out, "out", sample(&ch.inner, t, q, &mut cursor.inner))
+        put(out, "out", ch.inner.sample(t, q, &mut cursor.inner))
     })
 }

@@ -11,7 +11,8 @@ use animcurve_io::registry;
 
 use crate::channel::ac_channel;
 use crate::{
-    ac_status, check_out, exactly, free, guard, handle, handle_mut, items, items_mut, put, text, Failure, Outcome,
+    ac_status, c_text, check_out, exactly, free, guard, handle, handle_mut, items, items_mut, put, text, Failure,
+    Outcome,
 };
 
 /// A clip: named scalar channels and rotation tracks over a time range. Read only, so
@@ -24,13 +25,7 @@ pub struct ac_clip {
 
 impl ac_clip {
     fn new(clip: Clip) -> ac_clip {
-        let c = |names: &[String]| -> Vec<CString> {
-            // A name with a NUL in it (no reader makes one) is cut there.
-            names
-                .iter()
-                .map(|n| CString::new(n.split('\0').next().unwrap_or_default()).unwrap_or_default())
-                .collect()
-        };
+        let c = |names: &[String]| -> Vec<CString> { names.iter().map(|n| c_text(n)).collect() };
         ac_clip {
             names: c(clip.names()),
             rotation_names: c(clip.rotation_names()),

@@ -125,10 +125,14 @@ thread_local! {
     static LAST_ERROR: RefCell<CString> = RefCell::new(CString::default());
 }
 
+/// `text` as C text. Names and messages never hold NUL in practice; one that did is cut
+/// there rather than lost.
+pub(crate) fn c_text(text: &str) -> CString {
+    CString::new(text.split('\0').next().unwrap_or_default()).unwrap_or_default()
+}
+
 fn remember(message: &str) {
-    // A message never holds NUL in practice; if one did, cut it there rather than lose it.
-    let cut = message.split('\0').next().unwrap_or_default();
-    let text = CString::new(cut).unwrap_or_default();
+    let text = c_text(message);
     LAST_ERROR.with(|e| *e.borrow_mut() = text);
 }
 

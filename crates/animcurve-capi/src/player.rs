@@ -6,7 +6,7 @@ use std::ffi::{c_char, c_void, CString};
 use animcurve::{PlayMode, Player, Pose, RootMotion};
 
 use crate::clip::{ac_clip, write_pose};
-use crate::{ac_status, check_out, free, guard, handle, handle_mut, items, items_mut, put, word, Failure};
+use crate::{ac_status, c_text, check_out, free, guard, handle, handle_mut, items, items_mut, put, word, Failure};
 
 /// One instance playing a clip (the clip is shared, not copied; freeing the clip's
 /// handle leaves the player valid).
@@ -20,10 +20,6 @@ pub struct ac_player {
 /// call), its clip time and the player position where play crossed it; `user` is the
 /// caller's pointer, passed through.
 pub type ac_event_fn = Option<extern "C" fn(user: *mut c_void, name: *const c_char, time: f64, position: f64)>;
-
-/// The most markers one step may report: a larger step is refused and the player does
-/// not move (a step over millions of loops of a clip full of markers).
-const EVENT_LIMIT: u64 = 1_000_000;
 
 /// A player of `clip` at its start into `*out`, with `speed` (clip seconds per second;
 /// negative plays backwards) and a play mode by word: "once", "loop", "pingpong".
@@ -43,11 +39,7 @@ pub unsafe extern "C" fn ac_player_new(
             )));
         }
         let clip = handle(clip, "clip")?.inner.clone();
-        let marker_names = clip
-            .markers()
-            .iter()
-            .map(|m| CString::new(m.name.split('\0').next().unwrap_or_default()).unwrap_or_default())
-            .collect();
+        let marker_names = clip.markers().iter().map(|m| c_text(&m.name)).collect();
         let pose = Pose::for_clip(&clip);
         let inner = Player::new(clip).with_speed(speed).with_mode(mode);
         put(
@@ -127,7 +119,7 @@ pub unsafe extern "C" fn ac_player_advance_with_events(
         // sees it where the step left it.
         let mut events = Vec::new();
         p.inner
-            .advance_with_events(dt, EVENT_LIMIT, |e| events.push(e))
+            .advance_with_events(dt, animcurve::limits::MAX_EVENTS_PER_STEP, |e| events.push(e))
             .map_err(|e| Failure::argument(format!("dt: {e}")))?;
         if let Some(each) = each {
             for e in &events {

@@ -10,6 +10,11 @@ pub const MAX_SAMPLES: usize = 1 << 24;
 /// 256 MiB of `f32`.
 pub const MAX_BAKED_VALUES: usize = 1 << 26;
 
+/// The most markers one player step reports, the front ends' limit for
+/// [`Player::advance_with_events`](crate::Player::advance_with_events): a larger step (over
+/// millions of loops of a clip full of markers) is refused and the player does not move.
+pub const MAX_EVENTS_PER_STEP: u64 = 1_000_000;
+
 /// How many samples a span of `seconds` takes at one every `period` seconds
 /// sample (`floor(seconds / period) + 1`), refused past [`MAX_SAMPLES`] or when the
 /// numbers cannot give a count (not finite, period not positive).

@@ -166,6 +166,22 @@ pub fn parse_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Re
     })
 }
 
+/// The files a `.gltf` names for its buffers (external URIs, as spelled there), for a
+/// caller that reads them itself and gives them to [`parse_with`]: none for a `.glb`, a
+/// `.gltf` whose buffers are embedded, or bytes that are not a valid glTF (whose refusal
+/// [`parse_with`] words).
+pub fn external_buffer_uris(bytes: &[u8]) -> Vec<String> {
+    let Ok((gltf, _)) = document("", bytes) else {
+        return Vec::new();
+    };
+    gltf.buffers()
+        .filter_map(|b| match b.source() {
+            ::gltf::buffer::Source::Uri(uri) if !uri.starts_with("data:") => Some(uri.to_string()),
+            _ => None,
+        })
+        .collect()
+}
+
 /// The document, with its `KHR_animation_pointer` channels taken out (the `gltf` crate's
 /// schema requires a target node) and returned beside it.
 fn document(file: &str, bytes: &[u8]) -> Result<(::gltf::Gltf, Vec<pointer::PointerChannel>), FormatError> {
