@@ -22,15 +22,33 @@ import {
 import { setupRig, drawRig } from "./rig.js";
 
 // ---------- loading ----------
+/** The bytes at `url`; a refusal from the server is thrown with its own words. */
+async function fetchBytes(url) {
+  const reply = await fetch(url);
+  if (!reply.ok) {
+    const said = await reply.json().catch(() => ({}));
+    throw new Error(said.error || `${url}: the server answered ${reply.status}`);
+  }
+  return new Uint8Array(await reply.arrayBuffer());
+}
+
+/** A served file (`file`, `skel` or `blend`) as the core reads it: its bytes, then a
+ * `.gltf`'s separate buffer files (their URIs as it names them, and their bytes). */
+async function fetchSource(role, source) {
+  const bytes = await fetchBytes(`/api/${role}`);
+  const files = [];
+  for (let i = 0; i < source.buffers.length; i++) files.push(await fetchBytes(`/api/${role}/buffer/${i}`));
+  return [bytes, source.buffers, files];
+}
+
 async function start() {
   await init();
   const session = await (await fetch("/api/session")).json();
   state.session = session;
-  const bytes = new Uint8Array(await (await fetch("/api/file")).arrayBuffer());
-  state.viewer = new Viewer(session.file, bytes);
+  const { sources } = session;
+  state.viewer = new Viewer(session.file, ...(await fetchSource("file", sources.file)));
   if (session.blend) {
-    const blendBytes = new Uint8Array(await (await fetch("/api/blend")).arrayBuffer());
-    state.viewer.attach_blend(session.blend, blendBytes);
+    state.viewer.attach_blend(session.blend, sources.blend.animation ?? undefined, ...(await fetchSource("blend", sources.blend)));
     $("mixer-panel").hidden = false;
     $("mixer-title").textContent = session.blend;
     $("blend-weight").value = String(state.viewer.blend_weight());
@@ -41,9 +59,8 @@ async function start() {
     });
   }
   if (session.skel) {
-    const skelText = await (await fetch("/api/skel")).text();
     try {
-      state.viewer.attach_skeleton(session.skel, skelText);
+      state.viewer.attach_skeleton(session.skel, ...(await fetchSource("skel", sources.skel)));
     } catch (e) {
       status(String(e.message || e), "error");
     }

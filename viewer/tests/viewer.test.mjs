@@ -448,6 +448,44 @@ test("the mixer panel blends a second clip at the chosen weight, as the formula 
   });
 });
 
+test("a .gltf whose buffers are separate files opens, poses its nodes and blends an animation picked by name", async () => {
+  const dir = workdir(join(testdata, "external_buffer.gltf"), join(testdata, "external_buffer.bin"));
+  // Its buffer under a name that needs percent-encoding, and a second animation of the same
+  // channels (stepped), so the mixer has something to blend.
+  renameSync(join(dir, "external_buffer.bin"), join(dir, "the buffer.bin"));
+  const gltf = JSON.parse(readFileSync(join(dir, "external_buffer.gltf"), "utf8"));
+  gltf.buffers[0].uri = "the%20buffer.bin";
+  gltf.animations.push({
+    name: "stepped",
+    samplers: [{ input: 0, output: 1, interpolation: "STEP" }],
+    channels: [{ sampler: 0, target: { node: 0, path: "translation" } }],
+  });
+  const file = join(dir, "separate.gltf");
+  writeFileSync(file, JSON.stringify(gltf));
+  assert.equal(await sameNumbers(file), 3);
+  const stepped = `${file}#stepped`;
+  return withServer(file, ["--skel", file, "--blend", stepped], async (server) => {
+    const page = await open(server);
+    assert.doesNotMatch(await page.getAttribute("#status", "class"), /error/, await page.textContent("#status"));
+    assert.equal(await page.getAttribute("#rig", "data-points"), String(gltf.nodes.length));
+    const times = [0.1, 0.25, 0.4];
+    const rows = (f) => cliEval(f, times).trim().split("\n").map((l) => l.split(" ").slice(1).map(Number));
+    const [a, b] = [rows(file), rows(stepped)];
+    assert.ok(a.some((row, k) => row.some((v, c) => v !== b[k][c])), "the stepped animation differs from the first");
+    await page.locator("#blend-weight").fill("0.25");
+    for (const [k, t] of times.entries()) {
+      const got = await page.evaluate((tt) => window.animcurveView.blendValues(tt), t);
+      for (let c = 0; c < a[k].length; c++) {
+        const want = 0.75 * a[k][c] + 0.25 * b[k][c];
+        assert.ok(Math.abs(got[c] - want) <= 1e-12, `t=${t} channel ${c}: ${got[c]} vs ${want}`);
+      }
+    }
+    assert.match(await page.textContent("#blend-readout"), /separate\.gltf#stepped at t/);
+    assert.deepEqual(page.problems, []);
+    await page.close();
+  });
+});
+
 test("the rig follows the time cursor with the CLI's joint positions; playback runs", async () => {
   const dir = workdir(join(testdata, "walker.anim"), join(testdata, "walker.skel"));
   const anim = join(dir, "walker.anim");

@@ -332,14 +332,7 @@ impl Clip {
         uris: Vec<String>,
         files: Vec<js_sys::Uint8Array>,
     ) -> Result<Clip, JsError> {
-        if uris.len() != files.len() {
-            return Err(JsError::new(&format!(
-                "files: expected one file for each of the {} uris, found {}",
-                uris.len(),
-                files.len()
-            )));
-        }
-        let given: Vec<(String, Vec<u8>)> = uris.into_iter().zip(files.iter().map(|f| f.to_vec())).collect();
+        let given = animcurve_io::gltf::given_buffers(uris, files.iter().map(|f| f.to_vec()).collect()).map_err(js)?;
         let external = animcurve_io::gltf::ExternalBuffers::Given(&given);
         let file = animcurve_io::gltf::parse_with(name, bytes, external).map_err(js)?;
         let clip = animcurve_io::registry::Loaded::Gltf(file).to_clip(name).map_err(js)?;

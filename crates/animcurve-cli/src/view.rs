@@ -1,7 +1,7 @@
 //! `animcurve view`: a local web server for the curve viewer and editor.
 //!
 //! It listens on 127.0.0.1 only, serves the page and the WebAssembly build of the core from
-//! inside the binary, hands the page the file's bytes, and writes edits back atomically.
+//! inside the binary, hands the page the file's bytes (and a `.gltf`'s buffer files), and writes edits back atomically.
 //! Requests must name this server as their `Host` (and, for saves, their `Origin`), so a web
 //! page elsewhere cannot reach it through DNS rebinding or a cross-site form. Each request is
 //! served on its own thread (at most [`MAX_IN_FLIGHT`] at once), so a client that is slow to
@@ -20,14 +20,14 @@ use crate::commands::CliError;
 /// Arguments of `animcurve view`.
 #[derive(clap::Args, Debug)]
 pub struct ViewArgs {
-    /// The file to view (.anim is editable; .bvh and .acz are shown read-only).
+    /// The file to view (.anim is editable; BVH, .acz, glTF and .usda are shown read-only).
     file: PathBuf,
     /// A rig for the 3-D stick figure of an .anim: a course skeleton (.skel), or the BVH a
     /// fit came from (its rotation tracks or Euler channels drive the BVH's hierarchy).
     #[arg(long)]
     skel: Option<PathBuf>,
     /// A second clip of the same rig for the mixer panel: blended over the file at a
-    /// weight, at the file's phase (read-only).
+    /// weight, at the file's phase (read-only); `walk.glb#Run` picks a glTF's animation.
     #[arg(long)]
     blend: Option<PathBuf>,
     /// The port on 127.0.0.1 (0 picks a free one).
@@ -124,23 +124,86 @@ fn error_reply(status: u16, text: &str) -> Response<std::io::Cursor<Vec<u8>>> {
     json_reply(status, serde_json::json!({ "ok": false, "error": text }))
 }
 
+/// A file the page reads (the viewed file, its rig, the mixer's clip), with what the page
+/// needs to read it without a file system.
+struct Source {
+    /// The file on disk.
+    path: PathBuf,
+    /// How the page names it: the file's name, with `#animation` when one is picked.
+    name: String,
+    /// The glTF animation picked (`--blend walk.glb#Run`).
+    animation: Option<String>,
+    /// A `.gltf`'s separate buffer files, as it names them: the page asks for each by
+    /// its index (`/api/<role>/buffer/<i>`) and gives them to the reader.
+    buffers: Vec<String>,
+}
+
+impl Source {
+    /// `given` read as the viewer reads it; `pick` lets `file.glb#Run` name an animation
+    /// (as clip arguments do).
+    fn new(given: &Path, pick: bool) -> Result<Source, CliError> {
+        let (path, animation) = if pick {
+            animcurve_io::registry::clip_file(given)
+        } else {
+            (given.to_path_buf(), None)
+        };
+        let bytes = animcurve_io::read_bytes(&path)?;
+        Ok(Source {
+            name: base_name(given),
+            buffers: animcurve_io::gltf::external_buffer_uris(&bytes),
+            path,
+            animation,
+        })
+    }
+
+    /// What the page's session says about it.
+    fn describe(&self) -> serde_json::Value {
+        serde_json::json!({ "name": self.name, "animation": self.animation, "buffers": self.buffers })
+    }
+
+    /// The reply to `/api/<role><rest>`: the file (`rest` empty) or one of its buffers
+    /// (`/buffer/<i>`), read now (the file on disk is what is shown).
+    fn reply(&self, rest: &str) -> Response<std::io::Cursor<Vec<u8>>> {
+        if rest.is_empty() {
+            return file_reply(&self.path);
+        }
+        let index = rest.strip_prefix("/buffer/").and_then(|i| i.parse::<usize>().ok());
+        match index.and_then(|i| self.buffers.get(i)) {
+            Some(uri) => {
+                let folder = self.path.parent().unwrap_or(Path::new(""));
+                file_reply(&animcurve_io::gltf::external_buffer_path(folder, uri))
+            }
+            None if self.buffers.is_empty() => error_reply(404, &format!("{} has no separate buffer files", self.name)),
+            None => error_reply(
+                404,
+                &format!(
+                    "{} names {} separate buffer files: /buffer/0 to /buffer/{}",
+                    self.name,
+                    self.buffers.len(),
+                    self.buffers.len() - 1
+                ),
+            ),
+        }
+    }
+}
+
+fn base_name(p: &Path) -> String {
+    p.file_name()
+        .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
+}
+
 struct Session {
-    file: PathBuf,
+    file: Source,
     /// The file's content is `.anim` (whatever its name): only that is saved back.
     editable: bool,
-    skel: Option<PathBuf>,
-    blend: Option<PathBuf>,
+    skel: Option<Source>,
+    blend: Option<Source>,
     port: u16,
     /// [`page_script`], joined once.
     script: String,
 }
 
 impl Session {
-    fn base_name(p: &Path) -> String {
-        p.file_name()
-            .map_or_else(|| p.display().to_string(), |n| n.to_string_lossy().into_owned())
-    }
-
     /// True when the request names this server (loopback, this port).
     fn addressed_to_us(&self, req: &Request, field: &'static str) -> bool {
         let ok = [format!("127.0.0.1:{}", self.port), format!("localhost:{}", self.port)];
@@ -178,22 +241,18 @@ impl Session {
                     200,
                     serde_json::json!({
                         "ok": true,
-                        "file": Session::base_name(&self.file),
-                        "path": self.file.display().to_string(),
-                        "skel": self.skel.as_deref().map(Session::base_name),
-                        "blend": self.blend.as_deref().map(Session::base_name),
+                        "file": self.file.name,
+                        "path": self.file.path.display().to_string(),
+                        "skel": self.skel.as_ref().map(|s| &s.name),
+                        "blend": self.blend.as_ref().map(|b| &b.name),
                         "editable": self.editable,
+                        "sources": {
+                            "file": self.file.describe(),
+                            "skel": self.skel.as_ref().map(Source::describe),
+                            "blend": self.blend.as_ref().map(Source::describe),
+                        },
                     }),
                 ),
-                (Method::Get, "/api/file") => file_reply(&self.file),
-                (Method::Get, "/api/skel") => match &self.skel {
-                    Some(p) => file_reply(p),
-                    None => error_reply(404, "no skeleton: start the viewer with --skel FILE.skel"),
-                },
-                (Method::Get, "/api/blend") => match &self.blend {
-                    Some(p) => file_reply(p),
-                    None => error_reply(404, "no blend: start the viewer with --blend FILE"),
-                },
                 (Method::Post, "/api/save") => {
                     if self.addressed_to_us(&req, "Origin") {
                         self.save(&mut req)
@@ -201,12 +260,39 @@ impl Session {
                         error_reply(403, "saves are accepted only from the viewer's own page")
                     }
                 }
-                (Method::Get, _) => error_reply(404, &format!("no such page: {url}")),
+                (Method::Get, _) => self
+                    .source_reply(&url)
+                    .unwrap_or_else(|| error_reply(404, &format!("no such page: {url}"))),
                 _ => error_reply(405, "only GET, and POST to /api/save"),
             }
         };
         // A browser that went away is not an error worth reporting.
         let _ = req.respond(reply);
+    }
+
+    /// `/api/<role>` and `/api/<role>/buffer/<i>` for the file, its rig and its blend.
+    fn source_reply(&self, url: &str) -> Option<Response<std::io::Cursor<Vec<u8>>>> {
+        let roles: [(&str, Option<&Source>, &str); 3] = [
+            ("file", Some(&self.file), ""),
+            (
+                "skel",
+                self.skel.as_ref(),
+                "no skeleton: start the viewer with --skel FILE.skel",
+            ),
+            (
+                "blend",
+                self.blend.as_ref(),
+                "no blend: start the viewer with --blend FILE",
+            ),
+        ];
+        let rest = url.strip_prefix("/api/")?;
+        roles.into_iter().find_map(|(role, source, absent)| {
+            let rest = rest.strip_prefix(role)?;
+            if !(rest.is_empty() || rest.starts_with('/')) {
+                return None;
+            }
+            Some(source.map_or_else(|| error_reply(404, absent), |s| s.reply(rest)))
+        })
     }
 
     fn save(&self, req: &mut Request) -> Response<std::io::Cursor<Vec<u8>>> {
@@ -225,13 +311,13 @@ impl Session {
             return error_reply(400, "the text to save is not UTF-8");
         };
         // Parse before writing: what lands on disk is always a file the loader accepts.
-        let name = Session::base_name(&self.file);
+        let name = self.file.name.clone();
         if let Err(e) = animcurve_io::anim::parse(&name, &text) {
             return error_reply(400, &format!("not saved, the text does not parse: {e}"));
         }
-        match animcurve_io::write_atomic(&self.file, text.as_bytes()) {
+        match animcurve_io::write_atomic(&self.file.path, text.as_bytes()) {
             Ok(()) => {
-                println!("animcurve view: saved {}", self.file.display());
+                println!("animcurve view: saved {}", self.file.path.display());
                 json_reply(200, serde_json::json!({ "ok": true, "bytes": text.len() }))
             }
             Err(e) => {
@@ -275,6 +361,9 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     if let Some(blend) = &args.blend {
         animcurve_io::registry::load_clip(blend)?;
     }
+    let file = Source::new(&args.file, false)?;
+    let skel = args.skel.as_deref().map(|p| Source::new(p, false)).transpose()?;
+    let blend = args.blend.as_deref().map(|p| Source::new(p, true)).transpose()?;
     if WASM.is_none() {
         return Err(CliError::Message(
             "this animcurve was built without the viewer's WebAssembly: run `make viewer`, then rebuild".into(),
@@ -292,10 +381,10 @@ pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
         .map_err(|e| CliError::Message(format!("cannot catch Ctrl-C: {e}")))?;
     let session = Arc::new(Session {
-        file: args.file.clone(),
+        file,
         editable: loaded.format() == animcurve_io::registry::Format::Anim,
-        skel: args.skel.clone(),
-        blend: args.blend.clone(),
+        skel,
+        blend,
         port,
         script: page_script(),
     });

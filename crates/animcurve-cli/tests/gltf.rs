@@ -24,6 +24,13 @@ fn info_lists_animations_and_a_name_picks_one() {
     assert!((angles[2] - 45.0).abs() < 1e-4 && angles[0].abs() < 1e-9, "{q}");
     let e = error_of(&["info", &format!("{file}#walk")]);
     assert!(e.contains("no animation 'walk' (it has 'move', 'turn')"), "{e}");
+    // A name after a file that has no named animations says so (it once fell through to
+    // "no such file" for the whole path).
+    let e = error_of(&["info", &format!("{}#1", testdata("walker.anim"))]);
+    assert!(
+        e.contains("walker.anim: '#1' picks one of a glTF's animations; this file is not a glTF"),
+        "{e}"
+    );
 }
 
 #[test]

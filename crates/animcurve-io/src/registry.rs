@@ -18,6 +18,7 @@ use std::path::Path;
 
 use animcurve::Clip;
 
+use crate::gltf::ExternalBuffers;
 use crate::{acz, anim, bvh, read_bytes, FormatError};
 
 /// The file formats the project reads or writes.
@@ -164,6 +165,31 @@ impl Loaded {
             Loaded::Usda(u) => Ok(u.clip.clone()),
         }
     }
+
+    /// The clip `animation` names (a glTF's animation by name, or by index as `2`), or
+    /// with `None` what [`to_clip`](Self::to_clip) gives; a name for a file without named
+    /// animations is refused.
+    pub fn clip_named(&self, file: &str, animation: Option<&str>) -> Result<Clip, FormatError> {
+        let Some(animation) = animation else {
+            return self.to_clip(file);
+        };
+        let Loaded::Gltf(g) = self else {
+            return Err(FormatError::Unsupported(format!(
+                "{file}: '#{animation}' picks one of a glTF's animations; this file is not a glTF"
+            )));
+        };
+        g.animation(animation).map(|a| a.clip.clone()).ok_or_else(|| {
+            let names: Vec<String> = g.animations.iter().map(|a| format!("'{}'", a.name)).collect();
+            FormatError::Unsupported(format!(
+                "{file}: no animation '{animation}' (it has {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ))
+        })
+    }
 }
 
 /// Parse bytes by their content; `file` names them in errors. `.skel` content is refused
@@ -174,18 +200,28 @@ pub fn parse(file: &str, bytes: &[u8]) -> Result<Loaded, FormatError> {
 
 /// [`parse`], with the folder a glTF's external buffers are read from.
 pub fn parse_in(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<Loaded, FormatError> {
+    parse_with(file, bytes, in_folder(folder))
+}
+
+/// [`parse`], with a glTF's external buffers from where `external` says.
+pub fn parse_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Result<Loaded, FormatError> {
     let text = || crate::utf8_text(file, bytes);
     match detect(bytes) {
         Some(Format::Acz) => Ok(Loaded::Acz(acz::from_bytes(file, bytes)?)),
         Some(Format::Bvh) => Ok(Loaded::Bvh(bvh::parse(file, text()?)?)),
         Some(Format::Anim) => Ok(Loaded::Anim(anim::parse(file, text()?)?)),
-        Some(Format::Gltf) => Ok(Loaded::Gltf(crate::gltf::parse(file, bytes, folder)?)),
+        Some(Format::Gltf) => Ok(Loaded::Gltf(crate::gltf::parse_with(file, bytes, external)?)),
         Some(Format::Usda) => Ok(Loaded::Usda(crate::usda::parse(file, text()?)?)),
         Some(Format::Skel) => Err(FormatError::Unsupported(format!(
             "{file}: this is a skeleton (.skel), not an animation; give it where a skeleton is asked for"
         ))),
         Some(Format::Csv) | None => Err(unknown_content(file, bytes)),
     }
+}
+
+/// External buffers from `folder`, or from nowhere.
+fn in_folder(folder: Option<&Path>) -> ExternalBuffers<'_> {
+    folder.map_or(ExternalBuffers::None, ExternalBuffers::Folder)
 }
 
 fn unknown_content(file: &str, bytes: &[u8]) -> FormatError {
@@ -248,6 +284,11 @@ pub fn parse_rig(file: &str, bytes: &[u8]) -> Result<LoadedRig, FormatError> {
 
 /// [`parse_rig`], with the folder a glTF's external buffers are read from.
 pub fn parse_rig_in(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<LoadedRig, FormatError> {
+    parse_rig_with(file, bytes, in_folder(folder))
+}
+
+/// [`parse_rig`], with a glTF's external buffers from where `external` says.
+pub fn parse_rig_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Result<LoadedRig, FormatError> {
     match detect(bytes) {
         Some(Format::Skel) => {
             Ok(LoadedRig::Skel(crate::skel::parse(file, crate::utf8_text(file, bytes)?)?))
@@ -256,7 +297,7 @@ pub fn parse_rig_in(file: &str, bytes: &[u8], folder: Option<&Path>) -> Result<L
             Loaded::Bvh(b) => Ok(LoadedRig::Bvh(b)),
             _ => Err(unknown_content(file, bytes)),
         },
-        Some(Format::Gltf) => Ok(LoadedRig::Gltf(crate::gltf::parse(file, bytes, folder)?)),
+        Some(Format::Gltf) => Ok(LoadedRig::Gltf(crate::gltf::parse_with(file, bytes, external)?)),
         _ => Err(FormatError::Unsupported(format!(
             "{file}: a rig is a course skeleton (.skel, starting with 'balljoint'), a BVH (starting with 'HIERARCHY') or a glTF"
         ))),
@@ -288,23 +329,10 @@ pub fn clip_file(path: &Path) -> (std::path::PathBuf, Option<String>) {
 /// animation; `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks another, when no
 /// file has that whole name.
 pub fn load_clip(path: &Path) -> Result<Clip, FormatError> {
-    if let (file, Some(animation)) = clip_file(path) {
-        if let Loaded::Gltf(g) = load(&file)? {
-            let names: Vec<String> = g.animations.iter().map(|a| format!("'{}'", a.name)).collect();
-            return g.animation(&animation).map(|a| a.clip.clone()).ok_or_else(|| {
-                FormatError::Unsupported(format!(
-                    "{}: no animation '{animation}' (it has {})",
-                    file.display(),
-                    if names.is_empty() {
-                        "none".to_string()
-                    } else {
-                        names.join(", ")
-                    }
-                ))
-            });
-        }
+    match clip_file(path) {
+        (file, Some(animation)) => load(&file)?.clip_named(&file.display().to_string(), Some(&animation)),
+        (_, None) => load(path)?.to_clip(&path.display().to_string()),
     }
-    load(path)?.to_clip(&path.display().to_string())
 }
 
 /// The format `command` writes to `path`, chosen by its extension among `writes`; any

@@ -325,4 +325,14 @@ fn a_separate_buffer_reads_from_its_folder_or_as_given_bytes() {
     );
     let none = parse_with("external_buffer.gltf", &json, ExternalBuffers::None).unwrap_err();
     assert!(none.to_string().contains("no folder was given"), "{none}");
+    // Given as two lists (URIs, bytes), as JavaScript gives them: their lengths must agree.
+    let paired = gltf::given_buffers(vec!["a.bin".into(), "b.bin".into()], vec![vec![1]]).unwrap_err();
+    assert_eq!(
+        paired.to_string(),
+        "files: expected one file for each of the 2 uris, found 1"
+    );
+    assert_eq!(
+        gltf::external_buffer_path(&root, "the%20buffer.bin"),
+        root.join("the buffer.bin")
+    );
 }

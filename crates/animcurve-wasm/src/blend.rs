@@ -8,6 +8,7 @@ use std::sync::Arc;
 
 use animcurve::clip::mixer::{Blend as LayerBlend, Mixer};
 use animcurve::{Clip, PlayMode, Player, Pose};
+use animcurve_io::gltf::ExternalBuffers;
 
 use crate::document::{Refusal, Result};
 
@@ -19,9 +20,18 @@ pub struct Blend {
 }
 
 impl Blend {
-    /// Read the second clip; it must share channel names with `layout` (the open clip).
-    pub fn open(name: &str, bytes: &[u8], layout: &Clip) -> Result<Blend> {
-        let clip = crate::document::Document::open(name, bytes)?.clip().clone();
+    /// Read the second clip (a glTF's `animation`, by name or index, else its first;
+    /// its external buffers from where `external` says); it must share channel names with
+    /// `layout` (the open clip).
+    pub fn open(
+        name: &str,
+        animation: Option<&str>,
+        (bytes, external): (&[u8], ExternalBuffers<'_>),
+        layout: &Clip,
+    ) -> Result<Blend> {
+        let refusal = |e: animcurve_io::FormatError| Refusal(e.to_string());
+        let loaded = animcurve_io::registry::parse_with(name, bytes, external).map_err(refusal)?;
+        let clip = loaded.clip_named(name, animation).map_err(refusal)?;
         let shared = layout.names().iter().filter(|n| clip.index_of(n).is_some()).count()
             + layout
                 .rotation_names()

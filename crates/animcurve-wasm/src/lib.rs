@@ -12,6 +12,8 @@ mod euler_curves;
 
 use animcurve::format_f64;
 use animcurve::{AnyChannel, Query};
+use animcurve_io::gltf::ExternalBuffers;
+use js_sys::Uint8Array;
 use wasm_bindgen::prelude::*;
 
 use document::{Document, Refusal, SourceFormat};
@@ -35,18 +37,31 @@ fn query(name: &str) -> Result<Query, JsError> {
 
 #[wasm_bindgen]
 impl Viewer {
-    /// Open a file's bytes; the extension of `file_name` picks the format.
+    /// Open a file's bytes (their content picks the format; `file_name` names them in
+    /// messages); a `.gltf`'s separate buffer files are `uris` (as it names them) with
+    /// their bytes `files`, in the same order (empty for any other file).
     #[wasm_bindgen(constructor)]
-    pub fn new(file_name: &str, bytes: &[u8]) -> Result<Viewer, JsError> {
+    pub fn new(file_name: &str, bytes: &[u8], uris: Vec<String>, files: Vec<Uint8Array>) -> Result<Viewer, JsError> {
+        let given = given(uris, files)?;
         Ok(Viewer {
-            doc: Document::open(file_name, bytes).map_err(js)?,
+            doc: Document::open_with(file_name, bytes, ExternalBuffers::Given(&given)).map_err(js)?,
             blend: None,
         })
     }
 
-    /// Drive the stick figure with a course skeleton.
-    pub fn attach_skeleton(&mut self, file_name: &str, text: &str) -> Result<(), JsError> {
-        self.doc.attach_skeleton(file_name, text).map_err(js)
+    /// Drive the stick figure with a rig file's bytes: a course skeleton, a BVH or a
+    /// glTF (its buffers as for [`new`](Self::new)).
+    pub fn attach_skeleton(
+        &mut self,
+        file_name: &str,
+        bytes: &[u8],
+        uris: Vec<String>,
+        files: Vec<Uint8Array>,
+    ) -> Result<(), JsError> {
+        let given = given(uris, files)?;
+        self.doc
+            .attach_rig_with(file_name, bytes, ExternalBuffers::Given(&given))
+            .map_err(js)
     }
 
     /// `anim`, `bvh` or `acz`.
@@ -346,9 +361,21 @@ impl Viewer {
         Ok(points.into_iter().flatten().collect())
     }
 
-    /// Open the mixer panel's second clip (the same rig's other motion).
-    pub fn attach_blend(&mut self, file_name: &str, bytes: &[u8]) -> Result<(), JsError> {
-        self.blend = Some(blend::Blend::open(file_name, bytes, self.doc.clip()).map_err(js)?);
+    /// Open the mixer panel's second clip (the same rig's other motion): a glTF's
+    /// `animation` (a name or an index; none: its first), its buffers as for
+    /// [`new`](Self::new).
+    pub fn attach_blend(
+        &mut self,
+        file_name: &str,
+        animation: Option<String>,
+        bytes: &[u8],
+        uris: Vec<String>,
+        files: Vec<Uint8Array>,
+    ) -> Result<(), JsError> {
+        let given = given(uris, files)?;
+        let source = (bytes, ExternalBuffers::Given(&given));
+        let blend = blend::Blend::open(file_name, animation.as_deref(), source, self.doc.clip()).map_err(js)?;
+        self.blend = Some(blend);
         Ok(())
     }
 
@@ -388,6 +415,12 @@ impl Viewer {
         let (points, _) = self.doc.figure_of(&pose).map_err(js)?;
         Ok(points.into_iter().flatten().collect())
     }
+}
+
+/// A `.gltf`'s buffer files as the page gives them, paired for the reader.
+fn given(uris: Vec<String>, files: Vec<Uint8Array>) -> Result<Vec<(String, Vec<u8>)>, JsError> {
+    animcurve_io::gltf::given_buffers(uris, files.iter().map(Uint8Array::to_vec).collect())
+        .map_err(|e| JsError::new(&e.to_string()))
 }
 
 fn no_blend() -> JsError {

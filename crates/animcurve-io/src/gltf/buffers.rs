@@ -20,6 +20,26 @@ pub enum ExternalBuffers<'a> {
     Given(&'a [(String, Vec<u8>)]),
 }
 
+/// Where a `.gltf` in `folder` finds the external buffer it names `uri` (relative to the
+/// folder, `%20` and friends decoded): what [`ExternalBuffers::Folder`] reads.
+pub fn external_buffer_path(folder: &Path, uri: &str) -> std::path::PathBuf {
+    folder.join(percent_decoded(uri))
+}
+
+/// The buffers a caller read itself, paired for [`ExternalBuffers::Given`]: `files[i]`
+/// is the bytes of `uris[i]` (the URIs as the `.gltf` names them); a count that differs
+/// is refused.
+pub fn given_buffers(uris: Vec<String>, files: Vec<Vec<u8>>) -> Result<Vec<(String, Vec<u8>)>, FormatError> {
+    if uris.len() != files.len() {
+        return Err(FormatError::Unsupported(format!(
+            "files: expected one file for each of the {} uris, found {}",
+            uris.len(),
+            files.len()
+        )));
+    }
+    Ok(uris.into_iter().zip(files).collect())
+}
+
 /// Every buffer's bytes: the GLB's binary chunk, a data URI, or an external file.
 pub(super) fn load_buffers(
     file: &str,
@@ -52,7 +72,7 @@ pub(super) fn load_buffers(
                     ))
                 }
                 ExternalBuffers::Folder(folder) => {
-                    let path = folder.join(percent_decoded(uri));
+                    let path = external_buffer_path(folder, uri);
                     std::fs::read(&path).map_err(|e| {
                         refused(
                             file,

@@ -46,7 +46,7 @@ pub use export::{export, ExportOptions, Exported};
 
 use animation::animation_clip;
 use buffers::load_buffers;
-pub use buffers::ExternalBuffers;
+pub use buffers::{external_buffer_path, given_buffers, ExternalBuffers};
 use skins::skins;
 
 /// A node's rest transform and place in the hierarchy.

@@ -4,6 +4,7 @@
 
 use animcurve::{AnyChannel, Channel, Clip};
 use animcurve_io::anim;
+use animcurve_io::gltf::ExternalBuffers;
 
 /// Why the viewer refused something; the text is shown to the user as is.
 #[derive(Debug, Clone, PartialEq)]
@@ -84,8 +85,14 @@ impl Document {
     /// Open a file's bytes; their content picks the format (the registry of `animcurve-io`,
     /// as the CLI and Python read), `file_name` only names it in messages.
     pub fn open(file_name: &str, bytes: &[u8]) -> Result<Document> {
+        Document::open_with(file_name, bytes, ExternalBuffers::None)
+    }
+
+    /// [`open`](Self::open), a glTF's external buffers from where `external` says (a
+    /// page has no file system: the server sends them).
+    pub fn open_with(file_name: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Result<Document> {
         use animcurve_io::registry::{self, Loaded};
-        let loaded = registry::parse(file_name, bytes).map_err(|e| Refusal(e.to_string()))?;
+        let loaded = registry::parse_with(file_name, bytes, external).map_err(|e| Refusal(e.to_string()))?;
         let clip = loaded.to_clip(file_name).map_err(|e| Refusal(e.to_string()))?;
         let (format, anim_range, rig) = match loaded {
             Loaded::Anim(a) => (SourceFormat::Anim, a.range, None),
@@ -117,7 +124,14 @@ impl Document {
     /// Pose the stick figure with a rig: a course skeleton (`.skel` text) or a BVH whose
     /// hierarchy this file drives (a fit of it, Euler channels or rotation tracks).
     pub fn attach_skeleton(&mut self, file_name: &str, text: &str) -> Result<()> {
-        let rig = animcurve_io::registry::parse_rig(file_name, text.as_bytes()).map_err(|e| Refusal(e.to_string()))?;
+        self.attach_rig_with(file_name, text.as_bytes(), ExternalBuffers::None)
+    }
+
+    /// [`attach_skeleton`](Self::attach_skeleton) from a file's bytes (a `.glb` is not
+    /// text), a glTF's external buffers from where `external` says.
+    pub fn attach_rig_with(&mut self, file_name: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Result<()> {
+        let rig =
+            animcurve_io::registry::parse_rig_with(file_name, bytes, external).map_err(|e| Refusal(e.to_string()))?;
         let posed = self.posed_rig(&rig);
         if self.clip.len() < posed.dof_count() || self.clip.rotation_count() < posed.rotation_count() {
             let (what, layout) = match &rig {
