@@ -297,12 +297,11 @@ pub(crate) fn sample<const N: usize, C: Curve<N> + ?Sized>(
     })
 }
 
-/// The angle between two rotations given as `[x, y, z, w]` (either sign).
+/// The angle between two rotations given as `[x, y, z, w]` (either sign, any length: a
+/// curve's components between keys are not unit): the core's
+/// [`angle_between`](animcurve::rotation::angle_between), on arrays.
 pub(crate) fn angle_between(a: &[f64; 4], b: &[f64; 4]) -> f64 {
-    let qa = DQuat::from_array(*a);
-    let qb = DQuat::from_array(*b);
-    let d = (qb * qa.conjugate()).normalize();
-    2.0 * libm::asin(d.xyz().length().min(1.0))
+    animcurve::rotation::angle_between(DQuat::from_array(*a), DQuat::from_array(*b))
 }
 
 #[cfg(test)]
@@ -381,5 +380,7 @@ mod tests {
         assert!((angle_between(&a, &b) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
         let minus_b = b.map(|x| -x);
         assert!((angle_between(&a, &minus_b) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let longer = b.map(|x| 3.0 * x);
+        assert!((angle_between(&a, &longer) - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
     }
 }
