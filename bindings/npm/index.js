@@ -6,13 +6,21 @@ const core = require('./pkg/node/animcurve_js.js');
 
 /**
  * Read the file at `path` as a Clip (its content picks the format); a `.gltf`'s buffer
- * files are read from its folder.
+ * files are read from its folder. `walk.glb#Run` (a name) or `walk.glb#2` (an index)
+ * picks another of a glTF's animations, when no file has that whole name (as the
+ * command line reads clip paths).
  */
 function load(file) {
-  const name = String(file);
+  let name = String(file);
+  let animation;
+  const mark = name.lastIndexOf('#');
+  if (mark >= 0 && !fs.existsSync(name)) {
+    animation = name.slice(mark + 1);
+    name = name.slice(0, mark);
+  }
   const bytes = fs.readFileSync(name);
   const uris = core.externalBufferUris(bytes);
-  if (uris.length === 0) return core.Clip.fromBytes(name, bytes);
+  if (uris.length === 0) return core.Clip.fromBytes(name, bytes, animation);
   const files = uris.map((uri) => {
     const where = path.join(path.dirname(name), decodeURIComponent(uri));
     try {
@@ -21,7 +29,7 @@ function load(file) {
       throw new Error(`${name}: its buffer file '${uri}' cannot be read (${e.message})`);
     }
   });
-  return core.Clip.fromGltf(name, bytes, uris, files);
+  return core.Clip.fromGltf(name, bytes, uris, files, animation);
 }
 
 module.exports = { ...core, load };

@@ -21,6 +21,8 @@ const range: Float64Array | undefined = ch.keyRange;
 
 const clip: Clip = load('walk.anim');
 const separate: Clip = Clip.fromGltf('walk.gltf', new Uint8Array(), ['walk.bin'], [new Uint8Array()]);
+const run: Clip = Clip.fromGltf('walk.gltf', new Uint8Array(), ['walk.bin'], [new Uint8Array()], 'Run');
+const picked: Clip = Clip.fromBytes('walk.glb', new Uint8Array(), 'Run');
 const names: string[] = clip.names;
 const pose: Float64Array = clip.evaluate(0.5);
 const rotations: Float64Array = clip.evaluateRotations(0.5);
@@ -33,4 +35,4 @@ const compiled: CompiledClip = clip.compile();
 const fast: Float32Array = compiled.pose(0.5);
 const text: string = version();
 
-export const used = [separate, value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, text];
+export const used = [separate, run, picked, value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, text];

@@ -66,9 +66,9 @@ function assertSameRows(file, what, got, expected, times) {
   });
 }
 
-const bundled = ['demo.anim', 'walker.anim', 'weighted.anim', 'line_and_step.anim', 'tiny_turn.anim', 'tiny.bvh', 'tiny.acz', 'two_animations.gltf', 'external_buffer.gltf']
+const bundled = ['demo.anim', 'walker.anim', 'weighted.anim', 'line_and_step.anim', 'tiny_turn.anim', 'tiny.bvh', 'tiny.acz', 'two_animations.gltf', 'two_animations.gltf#turn', 'external_buffer.gltf', 'external_buffer.gltf#1']
   .map((f) => path.join(root, 'testdata', f));
-const sharedFiles = ['bvh/131_01.bvh', 'bvh/test_freebvh.bvh', 'cse169/sample.anim', 'cse169/wasp_walk/wasp_walk.anim', 'gltf/Fox.glb', 'gltf/SimpleSkin.gltf', 'gltf/box_animated.gltf', 'gltf/InterpolationTest/interpolation_test.gltf']
+const sharedFiles = ['bvh/131_01.bvh', 'bvh/test_freebvh.bvh', 'cse169/sample.anim', 'cse169/wasp_walk/wasp_walk.anim', 'gltf/Fox.glb', 'gltf/Fox.glb#Run', 'gltf/SimpleSkin.gltf', 'gltf/box_animated.gltf', 'gltf/InterpolationTest/interpolation_test.gltf']
   .map((f) => path.join(shared, f));
 
 for (const file of bundled) {
@@ -172,6 +172,12 @@ test('refusals say where and what was expected', () => {
   assert.throws(() => ac.Clip.fromGltf('external_buffer.gltf', json, ['other.bin'], [bin]), /'external_buffer.bin', which was not given \(given: other\.bin\)/);
   assert.throws(() => ac.Clip.fromGltf('external_buffer.gltf', json, ['external_buffer.bin'], []), /files: expected one file for each of the 1 uris, found 0/);
   assert.deepEqual(Array.from(ac.Clip.fromGltf('g', json, ['external_buffer.bin'], [bin]).evaluate(0.5)), Array.from(ac.load(gltf).evaluate(0.5)));
+  // Another animation, by name or index; a name the file lacks is refused with the names it has.
+  const turn = ac.Clip.fromGltf('g', json, ['external_buffer.bin'], [bin], 'turn');
+  assert.equal(turn.rotationCount, 1);
+  assert.deepEqual(Array.from(turn.evaluateRotations(0.25)), Array.from(ac.load(`${gltf}#1`).evaluateRotations(0.25)));
+  assert.throws(() => ac.load(`${gltf}#walk`), /no animation 'walk' \(it has 'move', 'turn'\)/);
+  assert.throws(() => ac.Clip.fromBytes('tiny.bvh', fs.readFileSync(path.join(root, 'testdata/tiny.bvh')), 'Run'), /'#Run' picks one of a glTF's animations; this file is not a glTF/);
   // A file the CLI refuses is refused with the CLI's words (line and column).
   const bad = path.join(root, 'testdata/bad_rule.anim');
   let cliMessage = '';
@@ -215,11 +221,13 @@ test('the web build gives the Node build\'s numbers', async () => {
   const web = await import(pathToFileURL(path.join(consumer, 'node_modules/animcurve/web.js')).href);
   const wasm = fs.readFileSync(path.join(consumer, 'node_modules/animcurve/pkg/web/animcurve_js_bg.wasm'));
   await web.init({ module_or_path: wasm });
-  for (const file of bundled.filter((f) => !f.endsWith('external_buffer.gltf'))) {
+  // (A `file#name` entry read as the file's bytes and the animation's name.)
+  for (const [file, animation] of bundled.filter((f) => !f.includes('external_buffer.gltf')).map((f) => f.split('#'))) {
     const bytes = fs.readFileSync(file);
-    const [inNode, inWeb] = [ac.Clip.fromBytes(file, bytes), web.Clip.fromBytes(file, bytes)];
+    const [inNode, inWeb] = [ac.Clip.fromBytes(file, bytes, animation), web.Clip.fromBytes(file, bytes, animation)];
     for (const t of timesFor(inNode.range).map(Number)) {
       assert.deepEqual(Array.from(inWeb.evaluate(t)), Array.from(inNode.evaluate(t)), `${file} t=${t}`);
+      assert.deepEqual(Array.from(inWeb.evaluateRotations(t)), Array.from(inNode.evaluateRotations(t)), `${file} t=${t}`);
     }
   }
 });

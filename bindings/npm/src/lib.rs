@@ -311,31 +311,35 @@ pub struct Clip {
 #[wasm_bindgen]
 impl Clip {
     /// A clip from a file's bytes, recognized by content: `.anim`, BVH, `.acz`, glTF
-    /// (`.glb`, or `.gltf` with embedded buffers: its first animation; see
-    /// [`from_gltf`](Self::from_gltf) for separate ones) or `.usda`.
-    /// `name` only names the file in messages.
+    /// (`.glb`, or `.gltf` with embedded buffers; see [`from_gltf`](Self::from_gltf) for
+    /// separate ones) or `.usda`. `name` only names the file in messages; `animation`
+    /// picks a glTF's animation by name or index (`"2"`; omitted: the first).
     #[wasm_bindgen(js_name = fromBytes)]
-    pub fn from_bytes(name: &str, bytes: &[u8]) -> Result<Clip, JsError> {
+    pub fn from_bytes(name: &str, bytes: &[u8], animation: Option<String>) -> Result<Clip, JsError> {
         let loaded = animcurve_io::registry::parse(name, bytes).map_err(js)?;
         Ok(Clip {
-            inner: Arc::new(loaded.to_clip(name).map_err(js)?),
+            inner: Arc::new(loaded.clip_named(name, animation.as_deref()).map_err(js)?),
         })
     }
 
     /// A clip from a `.gltf`'s bytes whose buffers are separate files: `uris` as the
-    /// `.gltf` names them, `files` their bytes, in the same order (the first animation).
-    /// Node's `load(path)` reads them from the folder itself.
+    /// `.gltf` names them, `files` their bytes, in the same order; `animation` as for
+    /// [`from_bytes`](Self::from_bytes). Node's `load(path)` reads them from the folder
+    /// itself.
     #[wasm_bindgen(js_name = fromGltf)]
     pub fn from_gltf(
         name: &str,
         bytes: &[u8],
         uris: Vec<String>,
         files: Vec<js_sys::Uint8Array>,
+        animation: Option<String>,
     ) -> Result<Clip, JsError> {
         let given = animcurve_io::gltf::given_buffers(uris, files.iter().map(|f| f.to_vec()).collect()).map_err(js)?;
         let external = animcurve_io::gltf::ExternalBuffers::Given(&given);
         let file = animcurve_io::gltf::parse_with(name, bytes, external).map_err(js)?;
-        let clip = animcurve_io::registry::Loaded::Gltf(file).to_clip(name).map_err(js)?;
+        let clip = animcurve_io::registry::Loaded::Gltf(file)
+            .clip_named(name, animation.as_deref())
+            .map_err(js)?;
         Ok(Clip { inner: Arc::new(clip) })
     }
 

@@ -202,12 +202,30 @@ ac_status ac_channel_sample(const ac_channel *channel,
 
 // Read the file at `path` (UTF-8) as a clip into `*out`: `.anim`, BVH, `.acz`, glTF
 // (`.gltf` with its buffers beside it, or `.glb`: its first animation) or `.usda`, known
-// by content, not by name.
+// by content, not by name. `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks
+// another of a glTF's animations, when no file has that whole name (as the command line
+// reads clip paths).
 ac_status ac_clip_load(const char *path, ac_clip **out);
 
 // Read a file's `len` bytes at `bytes` as a clip into `*out`; `name` (UTF-8) only names
-// it in messages. A `.gltf` whose buffers are separate files needs [`ac_clip_load`].
+// it in messages. A `.gltf` whose buffers are separate files needs [`ac_clip_load`] or
+// [`ac_clip_from_gltf`].
 ac_status ac_clip_from_bytes(const char *name, const uint8_t *bytes, size_t len, ac_clip **out);
+
+// Read a glTF from memory (an engine's own file system): its `len` bytes at `bytes`,
+// the animation named `animation` (or its index, as `"2"`; NULL: the first), and a
+// `.gltf`'s separate buffer files as `buffer_count` URIs `uris` (as the `.gltf` names
+// them) with their bytes `buffers` and lengths `buffer_lens`. `name` only names the file
+// in messages.
+ac_status ac_clip_from_gltf(const char *name,
+                            const uint8_t *bytes,
+                            size_t len,
+                            const char *animation,
+                            size_t buffer_count,
+                            const char *const *uris,
+                            const uint8_t *const *buffers,
+                            const size_t *buffer_lens,
+                            ac_clip **out);
 
 // Free a clip (NULL is a no-op). Players and compiled forms made from it keep what they
 // need: they stay valid.

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use animcurve::compiled::{CompiledClip, CompiledInstance};
 use animcurve::{Clip, Playback, Pose};
+use animcurve_io::gltf::ExternalBuffers;
 use animcurve_io::registry;
 
 use crate::channel::ac_channel;
@@ -48,21 +49,21 @@ fn boxed_clip(out: *mut *mut ac_clip, clip: Clip) -> Outcome {
 
 /// Read the file at `path` (UTF-8) as a clip into `*out`: `.anim`, BVH, `.acz`, glTF
 /// (`.gltf` with its buffers beside it, or `.glb`: its first animation) or `.usda`, known
-/// by content, not by name.
+/// by content, not by name. `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks
+/// another of a glTF's animations, when no file has that whole name (as the command line
+/// reads clip paths).
 #[no_mangle]
 pub unsafe extern "C" fn ac_clip_load(path: *const c_char, out: *mut *mut ac_clip) -> ac_status {
     guard(|| {
         check_out(out, "out")?;
         let path = Path::new(text(path, "path")?);
-        let bytes = animcurve_io::read_bytes(path).map_err(Failure::format)?;
-        let name = path.display().to_string();
-        let loaded = registry::parse_in(&name, &bytes, path.parent()).map_err(Failure::format)?;
-        boxed_clip(out, loaded.to_clip(&name).map_err(Failure::format)?)
+        boxed_clip(out, registry::load_clip(path).map_err(Failure::format)?)
     })
 }
 
 /// Read a file's `len` bytes at `bytes` as a clip into `*out`; `name` (UTF-8) only names
-/// it in messages. A `.gltf` whose buffers are separate files needs [`ac_clip_load`].
+/// it in messages. A `.gltf` whose buffers are separate files needs [`ac_clip_load`] or
+/// [`ac_clip_from_gltf`].
 #[no_mangle]
 pub unsafe extern "C" fn ac_clip_from_bytes(
     name: *const c_char,
@@ -75,6 +76,52 @@ pub unsafe extern "C" fn ac_clip_from_bytes(
         let name = text(name, "name")?;
         let loaded = registry::parse(name, items(bytes, len, "bytes")?).map_err(Failure::format)?;
         boxed_clip(out, loaded.to_clip(name).map_err(Failure::format)?)
+    })
+}
+
+/// Read a glTF from memory (an engine's own file system): its `len` bytes at `bytes`,
+/// the animation named `animation` (or its index, as `"2"`; NULL: the first), and a
+/// `.gltf`'s separate buffer files as `buffer_count` URIs `uris` (as the `.gltf` names
+/// them) with their bytes `buffers` and lengths `buffer_lens`. `name` only names the file
+/// in messages.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ac_clip_from_gltf(
+    name: *const c_char,
+    bytes: *const u8,
+    len: usize,
+    animation: *const c_char,
+    buffer_count: usize,
+    uris: *const *const c_char,
+    buffers: *const *const u8,
+    buffer_lens: *const usize,
+    out: *mut *mut ac_clip,
+) -> ac_status {
+    guard(|| {
+        check_out(out, "out")?;
+        let name = text(name, "name")?;
+        let animation = if animation.is_null() {
+            None
+        } else {
+            Some(text(animation, "animation")?)
+        };
+        let uris = items(uris, buffer_count, "uris")?;
+        let (buffers, lens) = (
+            items(buffers, buffer_count, "buffers")?,
+            items(buffer_lens, buffer_count, "buffer_lens")?,
+        );
+        let mut given = Vec::with_capacity(buffer_count);
+        for (i, ((&uri, &data), &n)) in uris.iter().zip(buffers).zip(lens).enumerate() {
+            let uri = text(uri, &format!("uris[{i}]"))?;
+            given.push((uri.to_string(), items(data, n, &format!("buffers[{i}]"))?.to_vec()));
+        }
+        let bytes = items(bytes, len, "bytes")?;
+        let file =
+            animcurve_io::gltf::parse_with(name, bytes, ExternalBuffers::Given(&given)).map_err(Failure::format)?;
+        let clip = registry::Loaded::Gltf(file)
+            .clip_named(name, animation)
+            .map_err(Failure::format)?;
+        boxed_clip(out, clip)
     })
 }
 

@@ -342,6 +342,88 @@ static int dump(const char *file, int count, char **times) {
     return 0;
 }
 
+/* The whole file at `path` into a malloc'd buffer (NULL if unreadable). */
+static uint8_t *read_file(const char *path, size_t *len) {
+    FILE *f = fopen(path, "rb");
+    if (f == NULL) return NULL;
+    uint8_t *data = NULL;
+    if (fseek(f, 0, SEEK_END) == 0) {
+        long n = ftell(f);
+        if (n >= 0 && fseek(f, 0, SEEK_SET) == 0 && (data = malloc((size_t)n + 1)) != NULL) {
+            *len = fread(data, 1, (size_t)n, f);
+        }
+    }
+    fclose(f);
+    return data;
+}
+
+/* The rotation track of one clip at `t` (w x y z). */
+static void rotation_at(const ac_clip *clip, double t, double q[4]) {
+    OK(ac_clip_evaluate(clip, t, NULL, 0, q, 4));
+}
+
+/* A glTF's other animations, by path (`#name`) and from memory with its buffer given. */
+static void gltf_animations(const char *testdata) {
+    char path[4096];
+    snprintf(path, sizeof path, "%s/two_animations.gltf#turn", testdata);
+    ac_clip *turn = NULL;
+    OK(ac_clip_load(path, &turn));
+    if (turn == NULL) return;
+    size_t n = 9, rotations = 0;
+    OK(ac_clip_channel_count(turn, &n));
+    OK(ac_clip_rotation_count(turn, &rotations));
+    CHECK(n == 0 && rotations == 1, "'turn' is one rotation track: %zu channels, %zu tracks", n, rotations);
+    /* A quarter turn about z with zero tangents: halfway, the components' Hermite is half
+     * of each, normalized: 45 degrees (float32 data). */
+    double q[4];
+    rotation_at(turn, 0.25, q);
+    const double eighth = 3.14159265358979323846 / 8;
+    NEAR(q[0], cos(eighth), 1e-7);
+    NEAR(q[3], sin(eighth), 1e-7);
+    NEAR(q[1], 0.0, 0.0);
+
+    ac_clip *none = NULL;
+    snprintf(path, sizeof path, "%s/two_animations.gltf#walk", testdata);
+    REFUSED(ac_clip_load(path, &none), AC_FORMAT, "no animation 'walk' (it has 'move', 'turn')");
+    CHECK(none == NULL, "a failed load writes nothing");
+
+    /* From memory: the .gltf and its buffer file, as an engine's own file system has them. */
+    size_t json_len = 0, bin_len = 0;
+    snprintf(path, sizeof path, "%s/external_buffer.gltf", testdata);
+    uint8_t *json = read_file(path, &json_len);
+    snprintf(path, sizeof path, "%s/external_buffer.bin", testdata);
+    uint8_t *bin = read_file(path, &bin_len);
+    CHECK(json != NULL && bin != NULL, "the fixtures under %s", testdata);
+    if (json != NULL && bin != NULL) {
+        const char *uris[] = {"external_buffer.bin"};
+        const uint8_t *buffers[] = {bin};
+        size_t lens[] = {bin_len};
+        ac_clip *given = NULL;
+        OK(ac_clip_from_gltf("external_buffer.gltf", json, json_len, "1", 1, uris, buffers, lens, &given));
+        if (given != NULL) {
+            double g[4];
+            rotation_at(given, 0.25, g);
+            CHECK(memcmp(g, q, sizeof q) == 0, "the same animation read from memory gives the same bits");
+            ac_clip_free(given);
+        }
+        ac_clip *first = NULL;
+        OK(ac_clip_from_gltf("external_buffer.gltf", json, json_len, NULL, 1, uris, buffers, lens, &first));
+        OK(ac_clip_channel_count(first, &n));
+        CHECK(n == 3, "NULL picks the first animation ('move': 3 channels), found %zu", n);
+        ac_clip_free(first);
+        REFUSED(ac_clip_from_gltf("external_buffer.gltf", json, json_len, NULL, 0, NULL, NULL, NULL, &none), AC_FORMAT,
+                "'external_buffer.bin', which was not given (given: none)");
+        REFUSED(ac_clip_from_gltf("external_buffer.gltf", json, json_len, NULL, 1, NULL, buffers, lens, &none), AC_BAD_ARGUMENT,
+                "uris: expected 1 items, found NULL");
+        REFUSED(ac_clip_from_gltf("external_buffer.gltf", json, json_len, "Run", 1, uris, buffers, lens, &none), AC_FORMAT,
+                "no animation 'Run' (it has 'move', 'turn')");
+        CHECK(none == NULL, "a failed read writes nothing");
+    }
+    free(json);
+    free(bin);
+    ac_clip_free(turn);
+}
+
 int main(int argc, char **argv) {
     if (argc >= 3 && strcmp(argv[1], "dump") == 0) return dump(argv[2], argc - 3, argv + 3);
     if (argc != 2) {
@@ -354,6 +436,7 @@ int main(int argc, char **argv) {
     weighted_handles();
     refusals();
     clips_and_players(argv[1]);
+    gltf_animations(argv[1]);
     if (failures == 0) printf("test_capi: all checks passed\n");
     return failures ? 1 : 0;
 }
