@@ -46,7 +46,7 @@ async function start() {
   const session = await (await fetch("/api/session")).json();
   state.session = session;
   const { sources } = session;
-  state.viewer = new Viewer(session.file, ...(await fetchSource("file", sources.file)));
+  state.viewer = new Viewer(session.file, sources.file.animation ?? undefined, ...(await fetchSource("file", sources.file)));
   if (session.blend) {
     state.viewer.attach_blend(session.blend, sources.blend.animation ?? undefined, ...(await fetchSource("blend", sources.blend)));
     $("mixer-panel").hidden = false;

@@ -448,7 +448,7 @@ test("the mixer panel blends a second clip at the chosen weight, as the formula 
   });
 });
 
-test("a .gltf whose buffers are separate files opens, poses its nodes and blends an animation picked by name", async () => {
+test("a .gltf whose buffers are separate files opens (an animation picked by name too), poses its nodes and blends another", async () => {
   const dir = workdir(join(testdata, "external_buffer.gltf"), join(testdata, "external_buffer.bin"));
   // Its buffer under a name that needs percent-encoding, and a second animation of the same
   // channels (stepped), so the mixer has something to blend.
@@ -464,6 +464,8 @@ test("a .gltf whose buffers are separate files opens, poses its nodes and blends
   writeFileSync(file, JSON.stringify(gltf));
   assert.equal(await sameNumbers(file), 3);
   const stepped = `${file}#stepped`;
+  // The picked animation opens as the file (as every command reads `file#name`).
+  assert.equal(await sameNumbers(stepped), 3);
   return withServer(file, ["--skel", file, "--blend", stepped], async (server) => {
     const page = await open(server);
     assert.doesNotMatch(await page.getAttribute("#status", "class"), /error/, await page.textContent("#status"));

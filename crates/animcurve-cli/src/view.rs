@@ -20,7 +20,8 @@ use crate::commands::CliError;
 /// Arguments of `animcurve view`.
 #[derive(clap::Args, Debug)]
 pub struct ViewArgs {
-    /// The file to view (.anim is editable; BVH, .acz, glTF and .usda are shown read-only).
+    /// The file to view (.anim is editable; BVH, .acz, glTF and .usda are shown read-only;
+    /// `walk.glb#Run` picks a glTF's animation).
     file: PathBuf,
     /// A rig for the 3-D stick figure of an .anim: a course skeleton (.skel), or the BVH a
     /// fit came from (its rotation tracks or Euler channels drive the BVH's hierarchy).
@@ -353,15 +354,15 @@ fn file_reply(path: &Path) -> Response<std::io::Cursor<Vec<u8>>> {
 /// `animcurve view FILE [--skel SKEL] [--port N]`: serve until Ctrl-C.
 pub fn view(args: &ViewArgs) -> Result<(), CliError> {
     // Refuse a bad file now, in the terminal, rather than later in the page.
-    let loaded = animcurve_io::registry::load(&args.file)?;
-    loaded.to_clip(&args.file.display().to_string())?;
+    let file = Source::new(&args.file, true)?;
+    let loaded = animcurve_io::registry::load(&file.path)?;
+    loaded.clip_named(&file.path.display().to_string(), file.animation.as_deref())?;
     if let Some(skel) = &args.skel {
         animcurve_io::registry::load_rig(skel)?;
     }
     if let Some(blend) = &args.blend {
         animcurve_io::registry::load_clip(blend)?;
     }
-    let file = Source::new(&args.file, false)?;
     let skel = args.skel.as_deref().map(|p| Source::new(p, false)).transpose()?;
     let blend = args.blend.as_deref().map(|p| Source::new(p, true)).transpose()?;
     if WASM.is_none() {

@@ -38,13 +38,21 @@ fn query(name: &str) -> Result<Query, JsError> {
 #[wasm_bindgen]
 impl Viewer {
     /// Open a file's bytes (their content picks the format; `file_name` names them in
-    /// messages); a `.gltf`'s separate buffer files are `uris` (as it names them) with
-    /// their bytes `files`, in the same order (empty for any other file).
+    /// messages): a glTF's `animation` (a name or an index; none: its first), and a
+    /// `.gltf`'s separate buffer files as `uris` (as it names them) with their bytes
+    /// `files`, in the same order (empty for any other file).
     #[wasm_bindgen(constructor)]
-    pub fn new(file_name: &str, bytes: &[u8], uris: Vec<String>, files: Vec<Uint8Array>) -> Result<Viewer, JsError> {
+    pub fn new(
+        file_name: &str,
+        animation: Option<String>,
+        bytes: &[u8],
+        uris: Vec<String>,
+        files: Vec<Uint8Array>,
+    ) -> Result<Viewer, JsError> {
         let given = given(uris, files)?;
+        let external = ExternalBuffers::Given(&given);
         Ok(Viewer {
-            doc: Document::open_with(file_name, bytes, ExternalBuffers::Given(&given)).map_err(js)?,
+            doc: Document::open_with(file_name, bytes, external, animation.as_deref()).map_err(js)?,
             blend: None,
         })
     }
@@ -361,9 +369,8 @@ impl Viewer {
         Ok(points.into_iter().flatten().collect())
     }
 
-    /// Open the mixer panel's second clip (the same rig's other motion): a glTF's
-    /// `animation` (a name or an index; none: its first), its buffers as for
-    /// [`new`](Self::new).
+    /// Open the mixer panel's second clip (the same rig's other motion), its
+    /// `animation` and buffers as for [`new`](Self::new).
     pub fn attach_blend(
         &mut self,
         file_name: &str,

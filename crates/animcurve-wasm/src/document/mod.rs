@@ -85,15 +85,23 @@ impl Document {
     /// Open a file's bytes; their content picks the format (the registry of `animcurve-io`,
     /// as the CLI and Python read), `file_name` only names it in messages.
     pub fn open(file_name: &str, bytes: &[u8]) -> Result<Document> {
-        Document::open_with(file_name, bytes, ExternalBuffers::None)
+        Document::open_with(file_name, bytes, ExternalBuffers::None, None)
     }
 
     /// [`open`](Self::open), a glTF's external buffers from where `external` says (a
-    /// page has no file system: the server sends them).
-    pub fn open_with(file_name: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Result<Document> {
+    /// page has no file system: the server sends them) and its `animation` (a name or
+    /// an index; `None`: the first).
+    pub fn open_with(
+        file_name: &str,
+        bytes: &[u8],
+        external: ExternalBuffers<'_>,
+        animation: Option<&str>,
+    ) -> Result<Document> {
         use animcurve_io::registry::{self, Loaded};
         let loaded = registry::parse_with(file_name, bytes, external).map_err(|e| Refusal(e.to_string()))?;
-        let clip = loaded.to_clip(file_name).map_err(|e| Refusal(e.to_string()))?;
+        let clip = loaded
+            .clip_named(file_name, animation)
+            .map_err(|e| Refusal(e.to_string()))?;
         let (format, anim_range, rig) = match loaded {
             Loaded::Anim(a) => (SourceFormat::Anim, a.range, None),
             Loaded::Bvh(b) => (SourceFormat::Bvh, None, Some(Rig::Bvh(b))),
