@@ -1,7 +1,8 @@
 //! `animcurve view`: a local web server for the curve viewer and editor.
 //!
 //! It listens on 127.0.0.1 only, serves the page and the WebAssembly build of the core from
-//! inside the binary, hands the page the file's bytes (and a `.gltf`'s buffer files), and writes edits back atomically.
+//! inside the binary, hands the page the file's bytes (and a `.gltf`'s buffer files), and
+//! writes edits back atomically.
 //! Requests must name this server as their `Host` (and, for saves, their `Origin`), so a web
 //! page elsewhere cannot reach it through DNS rebinding or a cross-site form. Each request is
 //! served on its own thread (at most [`MAX_IN_FLIGHT`] at once), so a client that is slow to

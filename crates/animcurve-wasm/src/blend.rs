@@ -26,7 +26,8 @@ impl Blend {
     pub fn open(
         name: &str,
         animation: Option<&str>,
-        (bytes, external): (&[u8], ExternalBuffers<'_>),
+        bytes: &[u8],
+        external: ExternalBuffers<'_>,
         layout: &Clip,
     ) -> Result<Blend> {
         let refusal = |e: animcurve_io::FormatError| Refusal(e.to_string());

@@ -380,8 +380,9 @@ impl Viewer {
         files: Vec<Uint8Array>,
     ) -> Result<(), JsError> {
         let given = given(uris, files)?;
-        let source = (bytes, ExternalBuffers::Given(&given));
-        let blend = blend::Blend::open(file_name, animation.as_deref(), source, self.doc.clip()).map_err(js)?;
+        let external = ExternalBuffers::Given(&given);
+        let blend =
+            blend::Blend::open(file_name, animation.as_deref(), bytes, external, self.doc.clip()).map_err(js)?;
         self.blend = Some(blend);
         Ok(())
     }
