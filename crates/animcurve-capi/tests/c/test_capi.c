@@ -203,11 +203,17 @@ static void *evaluate_in_thread(void *arg) {
     return NULL;
 }
 
-static void clips_and_players(const char *testdata) {
+/* The clip at `testdata/name` (NULL, the failure counted, when it does not load). */
+static ac_clip *fixture(const char *testdata, const char *name) {
     char path[4096];
-    snprintf(path, sizeof path, "%s/weighted.anim", testdata);
+    snprintf(path, sizeof path, "%s/%s", testdata, name);
     ac_clip *clip = NULL;
     OK(ac_clip_load(path, &clip));
+    return clip;
+}
+
+static void clips_and_players(const char *testdata) {
+    ac_clip *clip = fixture(testdata, "weighted.anim");
     if (clip == NULL) return;
     size_t n = 0, rotations = 9;
     double start, end;
@@ -294,10 +300,8 @@ static void clips_and_players(const char *testdata) {
     }
 
     /* A capture's channels are samples: read, not edited. */
-    snprintf(path, sizeof path, "%s/tiny.bvh", testdata);
-    ac_clip *capture = NULL;
+    ac_clip *capture = fixture(testdata, "tiny.bvh");
     ac_channel *raw = NULL;
-    OK(ac_clip_load(path, &capture));
     OK(ac_clip_channel(capture, 0, &raw));
     REFUSED(ac_channel_set_value(raw, 0, 1.0), AC_BAD_ARGUMENT, "channel: this channel is raw; only keyframe channels have keys to edit");
     REFUSED(ac_channel_key_count(raw, &count), AC_BAD_ARGUMENT, "only keyframe channels have keys");
@@ -365,9 +369,7 @@ static void rotation_at(const ac_clip *clip, double t, double q[4]) {
 /* A glTF's other animations, by path (`#name`) and from memory with its buffer given. */
 static void gltf_animations(const char *testdata) {
     char path[4096];
-    snprintf(path, sizeof path, "%s/two_animations.gltf#turn", testdata);
-    ac_clip *turn = NULL;
-    OK(ac_clip_load(path, &turn));
+    ac_clip *turn = fixture(testdata, "two_animations.gltf#turn");
     if (turn == NULL) return;
     size_t n = 9, rotations = 0;
     OK(ac_clip_channel_count(turn, &n));
