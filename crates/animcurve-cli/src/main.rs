@@ -24,8 +24,11 @@ struct Cli {
 enum Command {
     /// Summarize a file: channels, keys, rules, extrapolation, key range.
     Info {
-        /// The file to read (.anim).
+        /// The file to read (any clip the project reads; `walk.glb#Run` picks a glTF animation).
         file: PathBuf,
+        /// Print the summary as one JSON object (for scripts), not as tables.
+        #[arg(long)]
+        json: bool,
     },
     /// Evaluate channels at given times; one line per time: the time, then each value.
     Eval(commands::EvalArgs),
@@ -56,12 +59,27 @@ enum Command {
     },
 }
 
+/// A reader that stops early (`animcurve eval walk.anim ... | head`) ends the command
+/// quietly, as it ends other Unix tools, instead of failing a print ("internal error").
+/// Rust ignores SIGPIPE so that writes report an error; this restores the default action.
+/// Not for `view`, whose server must outlive a browser that hangs up.
+fn quiet_on_closed_pipe() {
+    #[cfg(unix)]
+    // SAFETY: setting a signal's action to the default, before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
     // A bug must still end in one line on stderr, never a backtrace.
     std::panic::set_hook(Box::new(|info| {
         eprintln!("animcurve: internal error ({info}); please report it with the command you ran");
     }));
     let cli = Cli::parse();
+    if !matches!(cli.command, Command::View(_)) {
+        quiet_on_closed_pipe();
+    }
     if let Command::Batch(args) = &cli.command {
         return match commands::batch(args) {
             Ok(0) => ExitCode::SUCCESS,
@@ -73,7 +91,7 @@ fn main() -> ExitCode {
         };
     }
     let result = match cli.command {
-        Command::Info { file } => commands::info(&file),
+        Command::Info { file, json } => commands::info(&file, json),
         Command::Eval(args) => commands::eval(&args),
         Command::Pose(args) => commands::pose(&args),
         Command::Fit(args) => commands::fit(&args),

@@ -85,6 +85,83 @@ fn info_lists_channels_keys_rules_and_extrapolation() {
     assert!(row1.ends_with("flat,step"), "{row1}");
 }
 
+/// `info --json`: the file's own words and numbers (read off the fixtures by hand).
+#[test]
+fn info_as_json_for_scripts() {
+    let file = testdata("line_and_step.anim");
+    let v: serde_json::Value = serde_json::from_str(&stdout_of(&["info", &file, "--json"])).unwrap();
+    assert_eq!(v["file"], file.as_str());
+    assert_eq!(v["range"], serde_json::json!([0.0, 4.0]));
+    assert_eq!(
+        v["channels"][0],
+        serde_json::json!({
+            "index": 0, "name": "0", "kind": "keyframe", "keys": 2, "before": "cycle_offset",
+            "after": "bounce", "key_range": [1.0, 3.0], "rules": "linear",
+        })
+    );
+    assert_eq!(v["channels"][1]["rules"], "flat,step");
+    assert_eq!(v["channels"][1]["key_range"], serde_json::json!([0.0, 1.0]));
+    assert_eq!(v["rotation_tracks"], serde_json::json!([]));
+    assert_eq!(v["playback"], serde_json::Value::Null);
+    // A glTF's animations, and one picked by name: its rotation track (node 1, "tip",
+    // CUBICSPLINE).
+    let gltf = testdata("two_animations.gltf");
+    let v: serde_json::Value = serde_json::from_str(&stdout_of(&["info", &gltf, "--json"])).unwrap();
+    let names: Vec<&str> = v["animations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["move", "turn"]);
+    assert_eq!(v["animations"][1]["rotation_tracks"], 1);
+    assert_eq!(v["channels"].as_array().unwrap().len(), 3);
+    let turn: serde_json::Value =
+        serde_json::from_str(&stdout_of(&["info", &format!("{gltf}#turn"), "--json"])).unwrap();
+    assert_eq!(turn["channels"], serde_json::json!([]));
+    assert_eq!(turn["rotation_tracks"][0]["name"], "tip.rotation");
+    assert_eq!(turn["rotation_tracks"][0]["interpolation"], "cubicspline");
+    assert_eq!(turn["rotation_tracks"][0]["keys"], 2);
+    assert_eq!(turn["rotation_tracks"][0]["key_range"], serde_json::json!([0.0, 0.5]));
+}
+
+/// A reader that stops early (`| head`) ends the command quietly: no "internal error".
+#[cfg(unix)]
+#[test]
+fn a_closed_pipe_ends_the_command_quietly() {
+    use std::io::Read as _;
+    use std::os::unix::process::ExitStatusExt as _;
+    let dir = tempfile::tempdir().unwrap();
+    let times = dir.path().join("times.txt");
+    // Some megabytes of output: far more than a pipe holds.
+    std::fs::write(
+        &times,
+        (0..50_000)
+            .map(|i| format!("{}\n", i as f64 / 1000.0))
+            .collect::<String>(),
+    )
+    .unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_animcurve"))
+        .args([
+            "eval",
+            &testdata("walker.anim"),
+            "--times-file",
+            &times.display().to_string(),
+        ])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut head = [0u8; 100];
+    child.stdout.take().unwrap().read_exact(&mut head).unwrap();
+    // (The read end is dropped here.)
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.is_empty(), "{err}");
+    // SIGPIPE's number (Linux, macOS and the BSDs).
+    assert_eq!(out.status.signal(), Some(13), "{:?}", out.status);
+}
+
 #[test]
 fn errors_are_one_clear_line_and_a_failure_code() {
     let file = testdata("line_and_step.anim");

@@ -111,8 +111,8 @@ fn rotation_table(clip: &Clip) -> String {
     out
 }
 
-/// `animcurve info FILE`.
-pub fn info(file: &Path) -> Result<()> {
+/// `animcurve info FILE [--json]`.
+pub fn info(file: &Path, json: bool) -> Result<()> {
     // Read once; a glTF holds several animations: list them, and how to pick one
     // (`FILE#NAME` names no file, so it goes through the registry's picker).
     let (clip, animations) = if file.exists() {
@@ -125,6 +125,26 @@ pub fn info(file: &Path) -> Result<()> {
     } else {
         (load(file)?, Vec::new())
     };
+    let compressed = clip
+        .channels()
+        .iter()
+        .filter(|c| matches!(c, AnyChannel::Compressed(_)))
+        .count();
+    // What a player holds in memory: the channels kept compressed (animcurve::packed).
+    let packed = (compressed > 0).then(|| animcurve::packed::PackedClip::new(&clip));
+    if json {
+        let mut summary = info_json(&clip, &animations);
+        summary["file"] = file.display().to_string().into();
+        summary["playback"] = packed.as_ref().map_or(serde_json::Value::Null, |p| {
+            serde_json::json!({
+                "packed_bytes": p.bytes(),
+                "compressed_channels": compressed,
+                "instance_bytes": p.instance().bytes(),
+            })
+        });
+        println!("{summary}");
+        return Ok(());
+    }
     print!("file: {}\n{}", file.display(), info_table(&clip));
     if !animations.is_empty() {
         println!(
@@ -141,14 +161,7 @@ pub fn info(file: &Path) -> Result<()> {
             );
         }
     }
-    let compressed = clip
-        .channels()
-        .iter()
-        .filter(|c| matches!(c, AnyChannel::Compressed(_)))
-        .count();
-    if compressed > 0 {
-        // What a player holds in memory: the channels kept compressed (animcurve::packed).
-        let packed = animcurve::packed::PackedClip::new(&clip);
+    if let Some(packed) = packed {
         println!(
             "for playback: {} bytes in memory kept compressed ({} compressed channels), {} bytes a playing instance",
             packed.bytes(),
@@ -157,6 +170,57 @@ pub fn info(file: &Path) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// What [`info_table`] and the animation list say, as JSON: the same words and numbers
+/// (a key range as `[start, end]`, `null` without keys).
+fn info_json(clip: &Clip, animations: &[animcurve_io::gltf::GltfAnimation]) -> serde_json::Value {
+    let pair = |r: Option<(f64, f64)>| r.map(|(a, b)| [a, b]);
+    let channels: Vec<serde_json::Value> = clip
+        .names()
+        .iter()
+        .zip(clip.channels())
+        .enumerate()
+        .map(|(i, (name, ch))| {
+            let (keys, rules) = channel_summary(ch);
+            let (before, after) = ch.extrapolation();
+            serde_json::json!({
+                "index": i, "name": name, "kind": ch.kind().to_string(), "keys": keys,
+                "before": before.name(), "after": after.name(), "key_range": pair(ch.key_range()),
+                "rules": rules,
+            })
+        })
+        .collect();
+    let tracks: Vec<serde_json::Value> = clip
+        .rotation_names()
+        .iter()
+        .zip(clip.rotations())
+        .enumerate()
+        .map(|(i, (name, r))| {
+            let (before, after) = r.extrapolation();
+            let range = r.times().first().zip(r.times().last()).map(|(a, b)| (*a, *b));
+            serde_json::json!({
+                "index": i, "name": name, "interpolation": r.interpolation().name(), "keys": r.len(),
+                "before": before.name(), "after": after.name(), "key_range": pair(range),
+            })
+        })
+        .collect();
+    let animations: Vec<serde_json::Value> = animations
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            serde_json::json!({
+                "index": i, "name": a.name, "range": pair(Some(a.clip.range())),
+                "channels": a.clip.len(), "rotation_tracks": a.clip.rotation_count(),
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "range": pair(Some(clip.range())),
+        "channels": channels,
+        "rotation_tracks": tracks,
+        "animations": animations,
+    })
 }
 
 /// Resolve `--channel` words (a name, or an index) against a clip's scalar channels.
