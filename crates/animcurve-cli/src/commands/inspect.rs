@@ -95,7 +95,6 @@ fn rotation_table(clip: &Clip) -> String {
     );
     for (i, (name, r)) in clip.rotation_names().iter().zip(clip.rotations()).enumerate() {
         let (before, after) = r.extrapolation();
-        let range = r.times().first().zip(r.times().last()).map(|(a, b)| (*a, *b));
         let _ = writeln!(
             out,
             "{:<7} {:<width$} {:<12} {:>5}  {:<13} {:<13} {}",
@@ -105,7 +104,7 @@ fn rotation_table(clip: &Clip) -> String {
             r.len(),
             before.name(),
             after.name(),
-            range_text(range)
+            range_text(r.key_range())
         );
     }
     out
@@ -198,10 +197,9 @@ fn info_json(clip: &Clip, animations: &[animcurve_io::gltf::GltfAnimation]) -> s
         .enumerate()
         .map(|(i, (name, r))| {
             let (before, after) = r.extrapolation();
-            let range = r.times().first().zip(r.times().last()).map(|(a, b)| (*a, *b));
             serde_json::json!({
                 "index": i, "name": name, "interpolation": r.interpolation().name(), "keys": r.len(),
-                "before": before.name(), "after": after.name(), "key_range": pair(range),
+                "before": before.name(), "after": after.name(), "key_range": pair(r.key_range()),
             })
         })
         .collect();

@@ -112,10 +112,7 @@ impl AnimFile {
     /// (`(0, 0)` when there are none).
     pub fn play_range(&self) -> (f64, f64) {
         self.range.unwrap_or_else(|| {
-            let tracks = self
-                .rotations
-                .iter()
-                .filter_map(|r| Some((*r.channel.times().first()?, *r.channel.times().last()?)));
+            let tracks = self.rotations.iter().filter_map(|r| r.channel.key_range());
             self.channels
                 .iter()
                 .filter_map(Channel::key_range)

@@ -261,6 +261,11 @@ impl RotationChannel {
         &self.times
     }
 
+    /// The first and last key times, or `None` without keys (as a scalar channel's).
+    pub fn key_range(&self) -> Option<(f64, f64)> {
+        Some((*self.times.first()?, *self.times.last()?))
+    }
+
     /// The key rotations (normalized).
     pub fn values(&self) -> &[DQuat] {
         &self.values
