@@ -1,6 +1,6 @@
 // A TypeScript consumer of the npm package: `tsc --noEmit` (make embed-test) fails when
 // the published types (index.d.ts and the generated ones) do not describe this use.
-import { Channel, Clip, CompiledClip, Cursor, Key, Marker, Player, load, version } from 'animcurve';
+import { Channel, Clip, CompiledClip, Cursor, Key, Marker, Player, animationNames, load, version } from 'animcurve';
 
 const ch: Channel = new Channel();
 const index: number = ch.insertKey(0, 0);
@@ -23,6 +23,7 @@ const clip: Clip = load('walk.anim');
 const separate: Clip = Clip.fromGltf('walk.gltf', new Uint8Array(), ['walk.bin'], [new Uint8Array()]);
 const run: Clip = Clip.fromGltf('walk.gltf', new Uint8Array(), ['walk.bin'], [new Uint8Array()], 'Run');
 const picked: Clip = Clip.fromBytes('walk.glb', new Uint8Array(), 'Run');
+const animations: string[] = animationNames('walk.glb', new Uint8Array());
 const names: string[] = clip.names;
 const pose: Float64Array = clip.evaluate(0.5);
 const rotations: Float64Array = clip.evaluateRotations(0.5);
@@ -35,4 +36,4 @@ const compiled: CompiledClip = clip.compile();
 const fast: Float32Array = compiled.pose(0.5);
 const text: string = version();
 
-export const used = [separate, run, picked, value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, text];
+export const used = [separate, run, picked, animations, value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, text];

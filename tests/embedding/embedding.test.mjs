@@ -177,6 +177,9 @@ test('refusals say where and what was expected', () => {
   assert.equal(turn.rotationCount, 1);
   assert.deepEqual(Array.from(turn.evaluateRotations(0.25)), Array.from(ac.load(`${gltf}#1`).evaluateRotations(0.25)));
   assert.throws(() => ac.load(`${gltf}#walk`), /no animation 'walk' \(it has 'move', 'turn'\)/);
+  // The names `#name` picks, from the document alone (its buffer file not given).
+  assert.deepEqual(ac.animationNames('external_buffer.gltf', json), ['move', 'turn']);
+  assert.throws(() => ac.animationNames('demo.anim', fs.readFileSync(path.join(root, 'testdata/demo.anim'))), /demo\.anim: not a glTF \(\.gltf or \.glb\): only a glTF has named animations/);
   assert.throws(() => ac.Clip.fromBytes('tiny.bvh', fs.readFileSync(path.join(root, 'testdata/tiny.bvh')), 'Run'), /'#Run' picks one of a glTF's animations; this file is not a glTF/);
   // A file the CLI refuses is refused with the CLI's words (line and column).
   const bad = path.join(root, 'testdata/bad_rule.anim');

@@ -50,6 +50,15 @@ pub fn external_buffer_uris(bytes: &[u8]) -> Vec<String> {
     animcurve_io::gltf::external_buffer_uris(bytes)
 }
 
+/// The names of a glTF's animations, in order: what `load('walk.glb#Run')` and the last
+/// argument of [`Clip::from_bytes`] pick (an unnamed one is `animation<i>`). Read from the
+/// document alone (no buffer files needed); any other file is refused. `name` only names
+/// the file in messages.
+#[wasm_bindgen(js_name = animationNames)]
+pub fn animation_names(name: &str, bytes: &[u8]) -> Result<Vec<String>, JsError> {
+    animcurve_io::gltf::animation_names(name, bytes).map_err(js)
+}
+
 // Keys and markers are plain objects (they print as their fields in Node and the
 // console), typed for TypeScript here.
 #[wasm_bindgen(typescript_custom_section)]

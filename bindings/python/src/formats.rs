@@ -32,6 +32,15 @@ pub(crate) fn load(path: std::path::PathBuf) -> PyResult<Clip> {
     })
 }
 
+/// The names of a glTF's animations, in order: what `load("walk.glb#Run")` picks (an
+/// unnamed one is `animation<i>`). Read from the document alone (a `.gltf`'s separate
+/// buffer files are not needed); any other file is refused.
+#[pyfunction]
+pub(crate) fn animation_names(path: std::path::PathBuf) -> PyResult<Vec<String>> {
+    let bytes = animcurve_io::read_bytes(&path).map_err(format_err)?;
+    animcurve_io::gltf::animation_names(&path.display().to_string(), &bytes).map_err(format_err)
+}
+
 /// How `Clip.save` writes what needs more than the clip.
 pub(crate) struct SaveOptions<'a> {
     /// glTF: the rig whose nodes the clip moves (else a BVH clip's own hierarchy).

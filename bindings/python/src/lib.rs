@@ -41,6 +41,7 @@ fn _animcurve(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<clips::FitReport>()?;
     m.add_class::<clips::CompressionReport>()?;
     m.add_function(wrap_pyfunction!(formats::load, m)?)?;
+    m.add_function(wrap_pyfunction!(formats::animation_names, m)?)?;
     m.add_function(wrap_pyfunction!(rigs::load_rig, m)?)?;
     m.add_class::<rigs::Rig>()?;
     m.add_class::<rotations::RotationChannel>()?;

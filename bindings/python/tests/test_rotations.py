@@ -323,6 +323,16 @@ def test_gltf_animations_load_by_name_with_their_rotation_tracks():
     assert np.allclose(np.linalg.norm(q, axis=-1), 1.0, atol=1e-12)
     with pytest.raises(animcurve.AnimcurveError, match="no animation 'Jump' .it has 'Survey', 'Walk', 'Run'."):
         animcurve.load(f"{GLTF / 'Fox.glb'}#Jump")
+    # The names `#name` picks, listed: the Khronos sample's three, in its order.
+    assert animcurve.animation_names(GLTF / "Fox.glb") == ["Survey", "Walk", "Run"]
+
+
+def test_animation_names_of_a_bundled_gltf_and_a_refusal():
+    testdata = pathlib.Path(__file__).resolve().parents[3] / "testdata"
+    # The separate buffer file is not needed for the names.
+    assert animcurve.animation_names(testdata / "external_buffer.gltf") == ["move", "turn"]
+    with pytest.raises(animcurve.AnimcurveError, match="demo.anim: not a glTF .* only a glTF has named animations"):
+        animcurve.animation_names(testdata / "demo.anim")
 
 
 def test_rigs_pose_clips_as_the_cli_does(tmp_path):

@@ -227,6 +227,23 @@ ac_status ac_clip_from_gltf(const char *name,
                             const size_t *buffer_lens,
                             ac_clip **out);
 
+// The number of animations in a glTF's `len` bytes at `bytes` into `*out` (`name` only
+// names the file in messages); any other file is refused.
+ac_status ac_gltf_animation_count(const char *name, const uint8_t *bytes, size_t len, size_t *out);
+
+// Animation `index`'s name in a glTF's bytes (what `#name` and [`ac_clip_from_gltf`]'s
+// `animation` pick; an unnamed one is `animation<index>`), as `snprintf` writes text:
+// at most `buf_len - 1` bytes of UTF-8 (cut between characters) and a NUL into `buf`
+// (NULL allowed when `buf_len` is 0), and the name's whole length in bytes, without the
+// NUL, into `*needed` (unless NULL): a `needed` of `buf_len` or more means it was cut.
+ac_status ac_gltf_animation_name(const char *name,
+                                 const uint8_t *bytes,
+                                 size_t len,
+                                 size_t index,
+                                 char *buf,
+                                 size_t buf_len,
+                                 size_t *needed);
+
 // Free a clip (NULL is a no-op). Players and compiled forms made from it keep what they
 // need: they stay valid.
 void ac_clip_free(ac_clip *clip);

@@ -125,6 +125,71 @@ pub unsafe extern "C" fn ac_clip_from_gltf(
     })
 }
 
+/// The names of the animations in a glTF's `len` bytes at `bytes` (`name` names the file in
+/// messages): read from the document alone (no buffers needed).
+fn animation_names(name: *const c_char, bytes: *const u8, len: usize) -> Result<Vec<String>, Failure> {
+    let name = text(name, "name")?;
+    animcurve_io::gltf::animation_names(name, items(bytes, len, "bytes")?).map_err(Failure::format)
+}
+
+/// The number of animations in a glTF's `len` bytes at `bytes` into `*out` (`name` only
+/// names the file in messages); any other file is refused.
+#[no_mangle]
+pub unsafe extern "C" fn ac_gltf_animation_count(
+    name: *const c_char,
+    bytes: *const u8,
+    len: usize,
+    out: *mut usize,
+) -> ac_status {
+    guard(|| {
+        check_out(out, "out")?;
+        put(out, "out", animation_names(name, bytes, len)?.len())
+    })
+}
+
+/// Animation `index`'s name in a glTF's bytes (what `#name` and [`ac_clip_from_gltf`]'s
+/// `animation` pick; an unnamed one is `animation<index>`), as `snprintf` writes text:
+/// at most `buf_len - 1` bytes of UTF-8 (cut between characters) and a NUL into `buf`
+/// (NULL allowed when `buf_len` is 0), and the name's whole length in bytes, without the
+/// NUL, into `*needed` (unless NULL): a `needed` of `buf_len` or more means it was cut.
+#[no_mangle]
+#[allow(clippy::too_many_arguments)]
+pub unsafe extern "C" fn ac_gltf_animation_name(
+    name: *const c_char,
+    bytes: *const u8,
+    len: usize,
+    index: usize,
+    buf: *mut c_char,
+    buf_len: usize,
+    needed: *mut usize,
+) -> ac_status {
+    guard(|| {
+        let room = items_mut(buf, buf_len, "buf")?;
+        let names = animation_names(name, bytes, len)?;
+        let found = names.get(index).ok_or_else(|| {
+            Failure::argument(format!(
+                "index: expected an animation index below {}, found {index}",
+                names.len()
+            ))
+        })?;
+        if let Some(last) = buf_len.checked_sub(1) {
+            // Cut at a character's boundary: what is written is whole UTF-8.
+            let mut kept = found.len().min(last);
+            while !found.is_char_boundary(kept) {
+                kept -= 1;
+            }
+            for (to, &from) in room.iter_mut().zip(&found.as_bytes()[..kept]) {
+                *to = from as c_char;
+            }
+            room[kept] = 0;
+        }
+        if !needed.is_null() {
+            put(needed, "needed", found.len())?;
+        }
+        Ok(())
+    })
+}
+
 /// Free a clip (NULL is a no-op). Players and compiled forms made from it keep what they
 /// need: they stay valid.
 #[no_mangle]

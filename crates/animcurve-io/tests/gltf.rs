@@ -336,3 +336,30 @@ fn a_separate_buffer_reads_from_its_folder_or_as_given_bytes() {
         root.join("the buffer.bin")
     );
 }
+
+/// A glTF's animation names from its document alone (no buffers needed), as `#name` picks
+/// them; anything else is refused.
+#[test]
+fn animation_names_come_from_the_document_alone() {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata");
+    // The separate buffer is not given: the names need none.
+    let json = std::fs::read(root.join("external_buffer.gltf")).unwrap();
+    assert_eq!(
+        gltf::animation_names("external_buffer.gltf", &json).unwrap(),
+        ["move", "turn"]
+    );
+    // An animation without a name is called by its index.
+    let mut doc: serde_json::Value = serde_json::from_slice(&json).unwrap();
+    doc["animations"][1].as_object_mut().unwrap().remove("name");
+    let unnamed = serde_json::to_vec(&doc).unwrap();
+    assert_eq!(
+        gltf::animation_names("x.gltf", &unnamed).unwrap(),
+        ["move", "animation1"]
+    );
+    let anim = std::fs::read(root.join("demo.anim")).unwrap();
+    let e = gltf::animation_names("demo.anim", &anim).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        "demo.anim: not a glTF (.gltf or .glb): only a glTF has named animations"
+    );
+}

@@ -420,6 +420,39 @@ static void gltf_animations(const char *testdata) {
         REFUSED(ac_clip_from_gltf("external_buffer.gltf", json, json_len, "Run", 1, uris, buffers, lens, &none), AC_FORMAT,
                 "no animation 'Run' (it has 'move', 'turn')");
         CHECK(none == NULL, "a failed read writes nothing");
+
+        /* The names `#name` picks, from the document alone (no buffer given). */
+        size_t count = 0, needed = 0;
+        OK(ac_gltf_animation_count("external_buffer.gltf", json, json_len, &count));
+        CHECK(count == 2, "two animations, found %zu", count);
+        char name[8];
+        OK(ac_gltf_animation_name("external_buffer.gltf", json, json_len, 1, name, sizeof name, &needed));
+        CHECK(strcmp(name, "turn") == 0 && needed == 4, "'%s' (%zu)", name, needed);
+        /* Cut to the room given, NUL-terminated; `needed` says how much there was. */
+        char small[3] = {'x', 'x', 'x'};
+        OK(ac_gltf_animation_name("external_buffer.gltf", json, json_len, 0, small, sizeof small, &needed));
+        CHECK(strcmp(small, "mo") == 0 && needed == 4, "'%s' (%zu)", small, needed);
+        OK(ac_gltf_animation_name("external_buffer.gltf", json, json_len, 0, NULL, 0, &needed));
+        CHECK(needed == 4, "the length alone: %zu", needed);
+        needed = 99;
+        REFUSED(ac_gltf_animation_name("external_buffer.gltf", json, json_len, 2, name, sizeof name, &needed),
+                AC_BAD_ARGUMENT, "index: expected an animation index below 2, found 2");
+        CHECK(needed == 99, "a refused call writes nothing");
+        REFUSED(ac_gltf_animation_name("external_buffer.gltf", json, json_len, 0, NULL, 4, &needed), AC_BAD_ARGUMENT,
+                "buf: expected room for 4 items, found NULL");
+        /* A name cut between characters, not inside one: "turn" renamed "t\xc3\xbcr" (four bytes
+         * too), then asked into three bytes of room: "t" and the NUL. */
+        json[json_len] = 0;
+        char *turn_name = strstr((char *)json, "\"turn\"");
+        CHECK(turn_name != NULL, "the fixture names 'turn'");
+        if (turn_name != NULL) {
+            memcpy(turn_name + 1, "t\xc3\xbcr", 4);
+            OK(ac_gltf_animation_name("renamed.gltf", json, json_len, 1, small, sizeof small, &needed));
+            CHECK(strcmp(small, "t") == 0 && needed == 4, "'%s' (%zu)", small, needed);
+        }
+        const char anim[] = "animation {\n  range 0 1\n  numchannels 0\n}\n";
+        REFUSED(ac_gltf_animation_count("x.anim", (const uint8_t *)anim, sizeof anim - 1, &count), AC_FORMAT,
+                "x.anim: not a glTF (.gltf or .glb): only a glTF has named animations");
     }
     free(json);
     free(bin);

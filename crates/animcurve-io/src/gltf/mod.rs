@@ -153,7 +153,7 @@ pub fn parse_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Re
     let nodes = nodes(&gltf);
     let mut animations = Vec::new();
     for (a, animation) in gltf.animations().enumerate() {
-        let name = animation.name().map_or_else(|| format!("animation{a}"), str::to_string);
+        let name = animation_name(a, &animation);
         let mine: Vec<&pointer::PointerChannel> = pointers.iter().filter(|p| p.animation == a).collect();
         let clip = animation_clip(file, &name, &animation, gltf.as_json(), &nodes, &buffers, &mine)?;
         animations.push(GltfAnimation { name, clip });
@@ -164,6 +164,29 @@ pub fn parse_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Re
         animations,
         skins,
     })
+}
+
+/// The names of a glTF's animations, in order (`file#name` picks one; an unnamed one is
+/// `animation<i>`), read from the document alone: its buffers are not needed. Bytes that
+/// are not a glTF are refused.
+pub fn animation_names(file: &str, bytes: &[u8]) -> Result<Vec<String>, FormatError> {
+    if crate::registry::detect(bytes) != Some(crate::registry::Format::Gltf) {
+        return Err(refused(
+            file,
+            "not a glTF (.gltf or .glb): only a glTF has named animations",
+        ));
+    }
+    let (gltf, _) = document(file, bytes)?;
+    Ok(gltf
+        .animations()
+        .enumerate()
+        .map(|(a, animation)| animation_name(a, &animation))
+        .collect())
+}
+
+/// Animation `a`'s name: its own, or `animation<a>` without one.
+fn animation_name(a: usize, animation: &::gltf::Animation<'_>) -> String {
+    animation.name().map_or_else(|| format!("animation{a}"), str::to_string)
 }
 
 /// The files a `.gltf` names for its buffers (external URIs, as spelled there), for a
