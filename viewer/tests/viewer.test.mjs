@@ -464,8 +464,14 @@ test("a .gltf whose buffers are separate files opens (an animation picked by nam
   writeFileSync(file, JSON.stringify(gltf));
   assert.equal(await sameNumbers(file), 3);
   const stepped = `${file}#stepped`;
-  // The picked animation opens as the file (as every command reads `file#name`).
+  // The picked animation opens as the file (as every command reads `file#name`), and the
+  // page's label says which.
   assert.equal(await sameNumbers(stepped), 3);
+  await withServer(stepped, [], async (server) => {
+    const page = await open(server);
+    assert.equal(await page.textContent("#file-name"), stepped);
+    await page.close();
+  });
   return withServer(file, ["--skel", file, "--blend", stepped], async (server) => {
     const page = await open(server);
     assert.doesNotMatch(await page.getAttribute("#status", "class"), /error/, await page.textContent("#status"));

@@ -133,6 +133,8 @@ struct Source {
     path: PathBuf,
     /// How the page names it: the file's name, with `#animation` when one is picked.
     name: String,
+    /// The path as given (with its `#animation`), for the page's label.
+    shown: String,
     /// The glTF animation picked (`--blend walk.glb#Run`).
     animation: Option<String>,
     /// A `.gltf`'s separate buffer files, as it names them: the page asks for each by
@@ -152,6 +154,7 @@ impl Source {
         let bytes = animcurve_io::read_bytes(&path)?;
         Ok(Source {
             name: base_name(given),
+            shown: given.display().to_string(),
             buffers: animcurve_io::gltf::external_buffer_uris(&bytes),
             path,
             animation,
@@ -244,7 +247,7 @@ impl Session {
                     serde_json::json!({
                         "ok": true,
                         "file": self.file.name,
-                        "path": self.file.path.display().to_string(),
+                        "path": self.file.shown,
                         "skel": self.skel.as_ref().map(|s| &s.name),
                         "blend": self.blend.as_ref().map(|b| &b.name),
                         "editable": self.editable,
