@@ -25,12 +25,17 @@ fn js(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
 }
 
+/// A refusal of argument `name`, in the core's words.
+fn argument(name: &str, e: impl std::fmt::Display) -> JsError {
+    JsError::new(&format!("{name}: {e}"))
+}
+
 /// A word argument `name` parsed as `T`; a refusal names the argument.
 fn word<T: std::str::FromStr>(name: &str, text: &str) -> Result<T, JsError>
 where
     T::Err: std::fmt::Display,
 {
-    text.parse().map_err(|e: T::Err| JsError::new(&format!("{name}: {e}")))
+    text.parse().map_err(|e: T::Err| argument(name, e))
 }
 
 fn query(q: Option<String>) -> Result<Query, JsError> {
@@ -229,13 +234,7 @@ impl Channel {
     /// Key `index`.
     #[wasm_bindgen(unchecked_return_type = "Key")]
     pub fn key(&self, index: usize) -> Result<JsValue, JsError> {
-        let keys = self.keyframe()?.keys();
-        let k = keys.get(index).ok_or_else(|| {
-            JsError::new(&format!(
-                "index: expected a key index below {}, found {index}",
-                keys.len()
-            ))
-        })?;
+        let k = self.keyframe()?.key_at(index).map_err(|e| argument("index", e))?;
         let length = |w: Option<f64>| w.map_or(JsValue::UNDEFINED, JsValue::from);
         Ok(object(&[
             ("time", k.time.into()),
@@ -396,19 +395,12 @@ impl Clip {
     /// The index of the scalar channel named `name`.
     #[wasm_bindgen(js_name = indexOf)]
     pub fn index_of(&self, name: &str) -> Result<usize, JsError> {
-        self.inner
-            .index_of(name)
-            .ok_or_else(|| JsError::new(&format!("name: the clip has no scalar channel named '{name}'")))
+        self.inner.scalar_named(name).map_err(|e| argument("name", e))
     }
 
     /// A copy of scalar channel `index`.
     pub fn channel(&self, index: usize) -> Result<Channel, JsError> {
-        let ch = self.inner.channel(index).ok_or_else(|| {
-            JsError::new(&format!(
-                "index: expected a channel index below {}, found {index}",
-                self.inner.len()
-            ))
-        })?;
+        let ch = self.inner.channel_at(index).map_err(|e| argument("index", e))?;
         Ok(Channel { inner: ch.clone() })
     }
 
@@ -455,10 +447,7 @@ impl Clip {
     /// A player of this clip at its start: `speed` clip seconds a second (default 1;
     /// negative plays backwards), mode "once" (default), "loop" or "pingpong".
     pub fn player(&self, speed: Option<f64>, mode: Option<String>) -> Result<Player, JsError> {
-        let speed = speed.unwrap_or(1.0);
-        if !speed.is_finite() {
-            return Err(JsError::new(&format!("speed: expected a finite number, found {speed}")));
-        }
+        let speed = animcurve::finite_speed(speed.unwrap_or(1.0)).map_err(|e| argument("speed", e))?;
         let mode: PlayMode = mode.map_or(Ok(PlayMode::Once), |m| word("mode", &m))?;
         Ok(Player {
             pose: Pose::for_clip(&self.inner),
@@ -566,9 +555,7 @@ impl Player {
         let mut index = [None; 4];
         for (slot, name) in index.iter_mut().zip(&channels) {
             if !name.is_empty() {
-                *slot = Some(clip.index_of(name).ok_or_else(|| {
-                    JsError::new(&format!("channels: the clip has no scalar channel named '{name}'"))
-                })?);
+                *slot = Some(clip.scalar_named(name).map_err(|e| argument("channels", e))?);
             }
         }
         let root = RootMotion {

@@ -34,9 +34,7 @@ fn play_mode(mode: &str) -> PyResult<PlayMode> {
 /// A channel named in a clip, for root motion (None stays None).
 fn channel_index(clip: &RsClip, name: Option<&str>, what: &str) -> PyResult<Option<usize>> {
     let Some(n) = name else { return Ok(None) };
-    clip.index_of(n)
-        .map(Some)
-        .ok_or_else(|| err(format!("{what}: the clip has no scalar channel named '{n}'")))
+    clip.scalar_named(n).map(Some).map_err(|e| err(format!("{what}: {e}")))
 }
 
 /// One instance playing a shared clip: its time, speed and mode.

@@ -18,13 +18,11 @@ impl ac_channel {
     fn keyframe_mut(&mut self) -> Result<&mut Channel, Failure> {
         self.inner
             .keyframe_mut()
-            .map_err(|e| Failure::argument(format!("channel: {e}")))
+            .map_err(|e| Failure::of_argument("channel", e))
     }
 
     fn keyframe(&self) -> Result<&Channel, Failure> {
-        self.inner
-            .keyframe()
-            .map_err(|e| Failure::argument(format!("channel: {e}")))
+        self.inner.keyframe().map_err(|e| Failure::of_argument("channel", e))
     }
 }
 
@@ -268,13 +266,10 @@ pub unsafe extern "C" fn ac_channel_key_count(channel: *const ac_channel, out: *
 #[no_mangle]
 pub unsafe extern "C" fn ac_channel_key(channel: *const ac_channel, index: usize, out: *mut ac_key) -> ac_status {
     guard(|| {
-        let keys = handle(channel, "channel")?.keyframe()?.keys();
-        let k = keys.get(index).ok_or_else(|| {
-            Failure::argument(format!(
-                "index: expected a key index below {}, found {index}",
-                keys.len()
-            ))
-        })?;
+        let k = handle(channel, "channel")?
+            .keyframe()?
+            .key_at(index)
+            .map_err(|e| Failure::of_argument("index", e))?;
         put(
             out,
             "out",

@@ -6,6 +6,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use animcurve::compiled::{CompiledClip, CompiledInstance};
+use animcurve::lookup::IndexBeyond;
 use animcurve::{Clip, Playback, Pose};
 use animcurve_io::gltf::ExternalBuffers;
 use animcurve_io::registry;
@@ -166,12 +167,7 @@ pub unsafe extern "C" fn ac_gltf_animation_name(
     guard(|| {
         let room = items_mut(buf, buf_len, "buf")?;
         let names = animation_names(name, bytes, len)?;
-        let found = names.get(index).ok_or_else(|| {
-            Failure::argument(format!(
-                "index: expected an animation index below {}, found {index}",
-                names.len()
-            ))
-        })?;
+        let found = IndexBeyond::at(&names, index, "animation").map_err(|e| Failure::of_argument("index", e))?;
         if let Some(last) = buf_len.checked_sub(1) {
             // Cut at a character's boundary: what is written is whole UTF-8.
             let mut kept = found.len().min(last);
@@ -209,13 +205,8 @@ pub unsafe extern "C" fn ac_clip_rotation_count(clip: *const ac_clip, out: *mut 
     guard(|| put(out, "out", handle(clip, "clip")?.inner.rotation_count()))
 }
 
-fn name_at(names: &[CString], index: usize, what: &str, out: *mut *const c_char) -> Outcome {
-    let name = names.get(index).ok_or_else(|| {
-        Failure::argument(format!(
-            "index: expected a {what} index below {}, found {index}",
-            names.len()
-        ))
-    })?;
+fn name_at(names: &[CString], index: usize, what: &'static str, out: *mut *const c_char) -> Outcome {
+    let name = IndexBeyond::at(names, index, what).map_err(|e| Failure::of_argument("index", e))?;
     put(out, "out", name.as_ptr())
 }
 
@@ -246,8 +237,8 @@ pub unsafe extern "C" fn ac_clip_index_of(clip: *const ac_clip, name: *const c_c
         let name = text(name, "name")?;
         let i = handle(clip, "clip")?
             .inner
-            .index_of(name)
-            .ok_or_else(|| Failure::argument(format!("name: the clip has no scalar channel named '{name}'")))?;
+            .scalar_named(name)
+            .map_err(|e| Failure::of_argument("name", e))?;
         put(out, "out", i)
     })
 }
@@ -268,13 +259,10 @@ pub unsafe extern "C" fn ac_clip_range(clip: *const ac_clip, start: *mut f64, en
 #[no_mangle]
 pub unsafe extern "C" fn ac_clip_channel(clip: *const ac_clip, index: usize, out: *mut *mut ac_channel) -> ac_status {
     guard(|| {
-        let clip = &handle(clip, "clip")?.inner;
-        let ch = clip.channel(index).ok_or_else(|| {
-            Failure::argument(format!(
-                "index: expected a channel index below {}, found {index}",
-                clip.len()
-            ))
-        })?;
+        let ch = handle(clip, "clip")?
+            .inner
+            .channel_at(index)
+            .map_err(|e| Failure::of_argument("index", e))?;
         put(out, "out", Box::into_raw(Box::new(ac_channel { inner: ch.clone() })))
     })
 }

@@ -88,6 +88,11 @@ impl Failure {
         }
     }
 
+    /// Argument `name` refused in the core's words (`index: expected a key index below 3, ...`).
+    pub(crate) fn of_argument(name: &str, e: impl std::fmt::Display) -> Failure {
+        Failure::argument(format!("{name}: {e}"))
+    }
+
     pub(crate) fn refused(e: impl std::fmt::Display) -> Failure {
         Failure {
             status: ac_status::AC_REFUSED,
@@ -168,25 +173,26 @@ fn panicked(panic: Box<dyn std::any::Any + Send>) -> ac_status {
     ac_status::AC_PANIC
 }
 
+#[cold]
+fn no_handle(name: &str) -> Failure {
+    Failure::argument(format!("{name}: expected a handle, found NULL"))
+}
+
 /// The handle behind `p`, or a refusal naming `name`.
 pub(crate) fn handle<'a, T>(p: *const T, name: &str) -> Result<&'a T, Failure> {
     // SAFETY: the caller's promise (the header's): a non-NULL handle is live and ours.
-    unsafe { p.as_ref() }.ok_or_else(|| Failure::argument(format!("{name}: expected a handle, found NULL")))
+    unsafe { p.as_ref() }.ok_or_else(|| no_handle(name))
 }
 
 /// The handle behind `p` for a change, or a refusal naming `name`.
 pub(crate) fn handle_mut<'a, T>(p: *mut T, name: &str) -> Result<&'a mut T, Failure> {
     // SAFETY: as `handle`, and the caller uses it from one thread at a time.
-    unsafe { p.as_mut() }.ok_or_else(|| Failure::argument(format!("{name}: expected a handle, found NULL")))
+    unsafe { p.as_mut() }.ok_or_else(|| no_handle(name))
 }
 
 /// Write `value` through the out-pointer `out`, or refuse a NULL one naming `name`.
 pub(crate) fn put<T>(out: *mut T, name: &str, value: T) -> Outcome {
-    if out.is_null() {
-        return Err(Failure::argument(format!(
-            "{name}: expected a pointer to write to, found NULL"
-        )));
-    }
+    check_out(out, name)?;
     // SAFETY: non-NULL, and the caller's promise that it points to a `T`.
     unsafe { out.write(value) };
     Ok(())
@@ -260,7 +266,7 @@ where
 {
     text(p, name)?
         .parse()
-        .map_err(|e: T::Err| Failure::argument(format!("{name}: {e}")))
+        .map_err(|e: T::Err| Failure::of_argument(name, e))
 }
 
 /// Free a boxed handle made by this library (NULL is a no-op).

@@ -33,11 +33,7 @@ pub unsafe extern "C" fn ac_player_new(
     guard(|| {
         check_out(out, "out")?;
         let mode: PlayMode = word(mode, "mode")?;
-        if !speed.is_finite() {
-            return Err(Failure::argument(format!(
-                "speed: expected a finite number, found {speed}"
-            )));
-        }
+        let speed = animcurve::finite_speed(speed).map_err(|e| Failure::of_argument("speed", e))?;
         let clip = handle(clip, "clip")?.inner.clone();
         let marker_names = clip.markers().iter().map(|m| c_text(&m.name)).collect();
         let pose = Pose::for_clip(&clip);
@@ -120,7 +116,7 @@ pub unsafe extern "C" fn ac_player_advance_with_events(
         let mut events = Vec::new();
         p.inner
             .advance_with_events(dt, animcurve::limits::MAX_EVENTS_PER_STEP, |e| events.push(e))
-            .map_err(|e| Failure::argument(format!("dt: {e}")))?;
+            .map_err(|e| Failure::of_argument("dt", e))?;
         if let Some(each) = each {
             for e in &events {
                 each(user, p.marker_names[e.marker].as_ptr(), e.time, e.position);

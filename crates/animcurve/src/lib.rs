@@ -32,6 +32,7 @@ pub mod format;
 pub mod handles;
 pub mod key;
 pub mod limits;
+pub mod lookup;
 mod prefetch;
 pub mod raw;
 pub mod rig;
@@ -69,8 +70,8 @@ pub mod compress {
 
 pub use channel::{Channel, ChannelError, Cursor, Span, SpanSearch};
 pub use clip::{
-    play_time, step_players, AnyChannel, Clip, ClipError, Event, Marker, PlayMode, Player, Pose, RootDelta, RootMotion,
-    TooManyEvents, Track,
+    finite_speed, play_time, step_players, AnyChannel, Clip, ClipError, Event, Marker, NonFiniteSpeed, PlayMode,
+    Player, Pose, RootDelta, RootMotion, TooManyEvents, Track,
 };
 pub use expression::{ExpressionChannel, ExpressionError};
 pub use extrapolation::{evaluate_extrapolated, locate, Ends, Extrapolation, KeyRange, Located, Query, UnknownQuery};

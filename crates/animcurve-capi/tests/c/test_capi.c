@@ -116,6 +116,7 @@ static void weighted_handles(void) {
     OK(ac_channel_key(ch, 0, &key));
     CHECK(key.has_weight_out == 1 && key.weight_out == 0.5 && key.has_weight_in == 0, "weights");
     CHECK(strcmp(key.rule_out, "fixed") == 0 && strcmp(key.rule_in, "flat") == 0, "%s %s", key.rule_in, key.rule_out);
+    REFUSED(ac_channel_key(ch, 2, &key), AC_BAD_ARGUMENT, "index: expected a key index below 2, found 2");
 
     /* Handles that fold the curve back are shortened (keep_ratio): still a function. */
     double long_handle = 3.0;
@@ -244,6 +245,12 @@ static void clips_and_players(const char *testdata) {
     /* A looping player: its pose is the clip's at its clip time; markers at 1 and 2.5. */
     ac_player *player = NULL;
     REFUSED(ac_player_new(clip, 1.0, "forever", &player), AC_BAD_ARGUMENT, "mode: expected a play mode");
+    REFUSED(ac_player_new(clip, NAN, "loop", &player), AC_BAD_ARGUMENT, "speed: expected a finite number, found NaN");
+    REFUSED(ac_clip_index_of(clip, "nope", &index), AC_BAD_ARGUMENT, "name: the clip has no scalar channel named 'nope'");
+    ac_channel *missing = NULL;
+    REFUSED(ac_clip_channel(clip, 99, &missing), AC_BAD_ARGUMENT, "index: expected a channel index below");
+    const char *no_name = NULL;
+    REFUSED(ac_clip_rotation_name(clip, 0, &no_name), AC_BAD_ARGUMENT, "index: expected a rotation track index below 0, found 0");
     OK(ac_player_new(clip, 1.0, "loop", &player));
     int mine = 0;
     size_t count = 0;

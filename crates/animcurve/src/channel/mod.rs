@@ -414,6 +414,11 @@ impl Channel {
         &self.keys
     }
 
+    /// Key `i`, refused in the front ends' words past the last.
+    pub fn key_at(&self, i: usize) -> Result<&Key, crate::lookup::IndexBeyond> {
+        crate::lookup::IndexBeyond::at(&self.keys, i, "key")
+    }
+
     /// The spans; `spans()[i]` starts at key `i` (the last one holds the last value).
     pub fn spans(&self) -> &[Span] {
         &self.spans

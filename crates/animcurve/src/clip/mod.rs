@@ -52,7 +52,9 @@ mod player;
 
 pub use any::{AnyChannel, NotKeyframe};
 pub use events::{Event, Marker, TooManyEvents};
-pub use player::{play_time, step_players, PlayMode, Player, RootDelta, RootMotion, UnknownPlayMode};
+pub use player::{
+    finite_speed, play_time, step_players, NonFiniteSpeed, PlayMode, Player, RootDelta, RootMotion, UnknownPlayMode,
+};
 
 /// One value per scalar channel of a clip, in the clip's channel order, and one unit
 /// quaternion per rotation track, in track order.
@@ -286,6 +288,17 @@ impl Clip {
             Track::Scalar(i) => Some(i),
             Track::Rotation(_) => None,
         }
+    }
+
+    /// [`index_of`](Self::index_of), refused in the front ends' words.
+    pub fn scalar_named(&self, name: &str) -> Result<usize, crate::lookup::NoChannelNamed> {
+        self.index_of(name)
+            .ok_or_else(|| crate::lookup::NoChannelNamed(name.to_string()))
+    }
+
+    /// [`channel`](Self::channel), refused in the front ends' words.
+    pub fn channel_at(&self, i: usize) -> Result<&AnyChannel, crate::lookup::IndexBeyond> {
+        crate::lookup::IndexBeyond::at(&self.channels, i, "channel")
     }
 
     /// Mutable access to channel `i` (for editing keys).

@@ -24,6 +24,21 @@ pub enum PlayMode {
 #[error("expected a play mode (once, loop, pingpong), found '{0}'")]
 pub struct UnknownPlayMode(pub String);
 
+/// A player's speed that is not a finite number (NaN or infinite).
+#[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
+#[error("expected a finite number, found {0}")]
+pub struct NonFiniteSpeed(pub f64);
+
+/// `speed`, if a player may take it: a finite number (the front ends' check; the core's
+/// [`Player::with_speed`] takes any).
+pub fn finite_speed(speed: f64) -> Result<f64, NonFiniteSpeed> {
+    if speed.is_finite() {
+        Ok(speed)
+    } else {
+        Err(NonFiniteSpeed(speed))
+    }
+}
+
 impl std::str::FromStr for PlayMode {
     type Err = UnknownPlayMode;
     /// `once`, `loop`, `pingpong` (or `ping-pong`).
