@@ -53,7 +53,9 @@ pub(crate) struct Player {
 impl Player {
     pub(crate) fn of(clip: Arc<RsClip>, speed: f64, mode: &str) -> PyResult<Player> {
         Ok(Player {
-            inner: RsPlayer::new(clip).with_speed(speed).with_mode(play_mode(mode)?),
+            inner: RsPlayer::new(clip)
+                .with_speed(animcurve::finite_speed(speed).map_err(|e| err(format!("speed: {e}")))?)
+                .with_mode(play_mode(mode)?),
         })
     }
 

@@ -22,6 +22,8 @@ from conftest import ROOT, cli
         (lambda: Clip(range=(1.0, 0.0)), "a clip range must be finite"),
         (lambda: Clip({"a": Channel([(0, 0)])}).fit(-1.0), "tolerance: expected a finite tolerance >= 0, found -1"),
         (lambda: Clip({"a": Channel([(0, 0)])}).bake(0.0), "bake rate must be a positive"),
+        # As C and npm refuse it: a player's speed must be a number it can move by.
+        (lambda: Clip({"a": Channel([(0, 0)])}).player(speed=float("nan")), "speed: expected a finite number, found NaN"),
     ],
 )
 def test_library_errors_are_animcurve_errors(make, match):
