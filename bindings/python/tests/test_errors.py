@@ -22,6 +22,16 @@ from conftest import ROOT, cli
         (lambda: Clip(range=(1.0, 0.0)), "a clip range must be finite"),
         (lambda: Clip({"a": Channel([(0, 0)])}).fit(-1.0), "tolerance: expected a finite tolerance >= 0, found -1"),
         (lambda: Clip({"a": Channel([(0, 0)])}).bake(0.0), "bake rate must be a positive"),
+        # A tangent that is not finite would make every sample of its spans NaN.
+        (
+            lambda: animcurve.RotationChannel(
+                [0.0, 1.0],
+                [[1, 0, 0, 0], [1, 0, 0, 0]],
+                interpolation="cubic",
+                tangents=[[[0, 0, 0, 0], [0, float("nan"), 0, 0]], [[0, 0, 0, 0], [0, 0, 0, 0]]],
+            ),
+            "key 0: its out tangent must be finite",
+        ),
         # As C and npm refuse it: a player's speed must be a number it can move by.
         (lambda: Clip({"a": Channel([(0, 0)])}).player(speed=float("nan")), "speed: expected a finite number, found NaN"),
     ],

@@ -95,7 +95,8 @@ pub(crate) fn parse_rotation(tokens: &mut Tokens<'_>) -> Result<NamedRotation, P
         let index = match e {
             RotationError::BadTime { index, .. }
             | RotationError::NotARotation { index, .. }
-            | RotationError::ThreeKeysAtTime { index, .. } => index,
+            | RotationError::ThreeKeysAtTime { index, .. }
+            | RotationError::BadTangent { index, .. } => index,
             RotationError::LengthMismatch { .. } => 0,
         };
         let at = keys.get(index).or(keys.first()).map(|k| k.0);

@@ -5,7 +5,8 @@
 use glam::{DQuat, DVec3};
 
 use super::channel::{
-    from_rotation_vector, rotation_vector, AngularTangent, RotationChannel, RotationError, RotationInterpolation,
+    check_tangent, from_rotation_vector, rotation_vector, AngularTangent, RotationChannel, RotationError,
+    RotationInterpolation,
 };
 
 impl RotationChannel {
@@ -21,6 +22,13 @@ impl RotationChannel {
                 values: rules.len(),
                 what: "tangent rule pairs",
             });
+        }
+        for (index, pair) in rules.iter().enumerate() {
+            for (side, rule) in [("in", pair.0), ("out", pair.1)] {
+                if let AngularTangent::Fixed(v) = rule {
+                    check_tangent(index, side, &v.to_array(), || format!("angular velocity {v}"))?;
+                }
+            }
         }
         // The slerp velocity of span i (local, constant along it), 0 for a jump.
         let span = |i: usize| {

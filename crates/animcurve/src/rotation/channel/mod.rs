@@ -132,6 +132,35 @@ pub enum RotationError {
         /// Its length.
         length: f64,
     },
+    /// A tangent with a component that is not a finite number.
+    #[error("key {index}: its {side} tangent must be finite, found {found}")]
+    BadTangent {
+        /// Which key.
+        index: usize,
+        /// `in` or `out`.
+        side: &'static str,
+        /// The tangent as given.
+        found: String,
+    },
+}
+
+/// Key `index`'s `side` tangent (`in` or `out`, its `components`, `shown` in an error),
+/// refused unless finite: one NaN would make every sample of its spans NaN, and the
+/// compiled form's error-bounded tabulation would refine those spans to its finest step.
+pub(crate) fn check_tangent(
+    index: usize,
+    side: &'static str,
+    components: &[f64],
+    shown: impl FnOnce() -> String,
+) -> Result<(), RotationError> {
+    if components.iter().all(|c| c.is_finite()) {
+        return Ok(());
+    }
+    Err(RotationError::BadTangent {
+        index,
+        side,
+        found: shown(),
+    })
 }
 
 /// Unit quaternion keys over time (see the module notes).
@@ -243,6 +272,13 @@ impl RotationChannel {
                 values: tangents.len(),
                 what: "tangent pairs",
             });
+        }
+        for (index, &(inward, outward)) in tangents.iter().enumerate() {
+            for (side, q) in [("in", inward), ("out", outward)] {
+                check_tangent(index, side, &q.to_array(), || {
+                    format!("x {} y {} z {} w {}", q.x, q.y, q.z, q.w)
+                })?;
+            }
         }
         self.tangents = tangents;
         self.interpolation = RotationInterpolation::CubicSpline;

@@ -93,6 +93,23 @@ fn jumps_step_and_odd_input() {
         RotationChannel::new(vec![1.0; 3], vec![DQuat::IDENTITY; 3]),
         Err(RotationError::ThreeKeysAtTime { index: 0, .. })
     ));
+    // Nor tangents that are not finite, of either kind.
+    let two = || RotationChannel::new(vec![0.0, 1.0], vec![DQuat::IDENTITY; 2]).unwrap();
+    let nan = DQuat::from_xyzw(0.0, f64::NAN, 0.0, 0.0);
+    let e = two().with_tangents(vec![(DQuat::IDENTITY, DQuat::IDENTITY), (nan, DQuat::IDENTITY)]);
+    assert_eq!(
+        e.unwrap_err().to_string(),
+        "key 1: its in tangent must be finite, found x 0 y NaN z 0 w 0"
+    );
+    let fixed = AngularTangent::Fixed(DVec3::new(0.0, 0.0, f64::INFINITY));
+    let e = two().with_angular_tangents(vec![
+        (AngularTangent::Flat, fixed),
+        (AngularTangent::Flat, AngularTangent::Flat),
+    ]);
+    assert!(
+        matches!(&e, Err(RotationError::BadTangent { index: 0, side: "out", found }) if found.contains("inf")),
+        "{e:?}"
+    );
 }
 
 fn keys() -> (Vec<f64>, Vec<DQuat>) {
