@@ -98,12 +98,34 @@ fn bad_files_are_refused_with_what_and_where() {
             one_channel("scale", "LINEAR", &[0.0, 1.0, 0.5], &floats(&[1.0; 9]), "VEC3", 5126, 3),
             "times must increase, key 2 is 0.5 after 1",
         ),
+        // A CUBICSPLINE rotation whose first key's out-tangent is NaN (every sample of
+        // the span after it would be NaN): in-tangent, value, out-tangent per key.
+        (
+            one_channel(
+                "rotation",
+                "CUBICSPLINE",
+                &[0.0, 1.0],
+                &floats(&[0., 0., 0., 0., 0., 0., 0., 1., f32::NAN, 0., 0., 0., 0., 0., 0., 0., 0., 0., 0., 1., 0., 0., 0., 0.]),
+                "VEC4",
+                5126,
+                6,
+            ),
+            "animation 'a', channel 0: key 0: its out tangent must be finite, found x NaN y 0 z 0 w 0",
+        ),
         // An accessor larger than its view.
         (
             one_channel("scale", "LINEAR", &[0.0, 1.0], &floats(&[1.0; 6]), "VEC3", 5126, 9),
             "do not fit its view",
         ),
     ];
+    // A mesh whose POSITION accessor is not in the file (the `gltf` crate's own
+    // validation indexed it unchecked and panicked).
+    let positions = one_channel("scale", "LINEAR", &[0.0, 1.0], &floats(&[1.0; 6]), "VEC3", 5126, 2)
+        .replace(r#""attributes":{"POSITION":2}"#, r#""attributes":{"POSITION":9}"#);
+    let cases = cases.into_iter().chain([(
+        positions,
+        "mesh 0, primitive 0: its POSITION accessor 9 is not in the file (3 accessors)",
+    )]);
     for (text, want) in cases {
         let e = gltf::parse("bad.gltf", text.as_bytes(), None).unwrap_err().to_string();
         assert!(e.contains(want) && e.starts_with("bad.gltf: "), "{e}");

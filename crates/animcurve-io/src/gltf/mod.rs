@@ -210,7 +210,15 @@ pub fn external_buffer_uris(bytes: &[u8]) -> Vec<String> {
 fn document(file: &str, bytes: &[u8]) -> Result<(::gltf::Gltf, Vec<pointer::PointerChannel>), FormatError> {
     let invalid = |e: &dyn std::fmt::Display| refused(file, format!("not a valid glTF: {e}"));
     if !bytes.windows(21).any(|w| w == b"KHR_animation_pointer") {
-        return Ok((::gltf::Gltf::from_slice(bytes).map_err(|e| invalid(&e))?, Vec::new()));
+        let gltf = ::gltf::Gltf::from_slice_without_validation(bytes).map_err(|e| invalid(&e))?;
+        let document = validated(file, gltf.document.into_json())?;
+        return Ok((
+            ::gltf::Gltf {
+                document,
+                blob: gltf.blob,
+            },
+            Vec::new(),
+        ));
     }
     let (json, blob) = if bytes.starts_with(b"glTF") {
         let glb = ::gltf::Glb::from_slice(bytes).map_err(|e| invalid(&e))?;
@@ -221,8 +229,35 @@ fn document(file: &str, bytes: &[u8]) -> Result<(::gltf::Gltf, Vec<pointer::Poin
     let mut value: serde_json::Value = serde_json::from_slice(&json).map_err(|e| invalid(&e))?;
     let pointers = pointer::take_pointer_channels(file, &mut value)?;
     let root: ::gltf::json::Root = serde_json::from_value(value).map_err(|e| invalid(&e))?;
-    let document = ::gltf::Document::from_json(root).map_err(|e| invalid(&e))?;
-    Ok((::gltf::Gltf { document, blob }, pointers))
+    Ok((
+        ::gltf::Gltf {
+            document: validated(file, root)?,
+            blob,
+        },
+        pointers,
+    ))
+}
+
+/// The `gltf` crate's validation of `root`, after the one check it indexes without
+/// making (a mesh's `POSITION` accessor: past the end, version 1.4.1 panics).
+fn validated(file: &str, root: ::gltf::json::Root) -> Result<::gltf::Document, FormatError> {
+    use ::gltf::json::validation::Checked;
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, primitive) in mesh.primitives.iter().enumerate() {
+            let position = primitive.attributes.get(&Checked::Valid(::gltf::Semantic::Positions));
+            if let Some(index) = position.filter(|a| a.value() >= root.accessors.len()) {
+                return Err(refused(
+                    file,
+                    format!(
+                        "mesh {m}, primitive {p}: its POSITION accessor {} is not in the file ({} accessors)",
+                        index.value(),
+                        root.accessors.len()
+                    ),
+                ));
+            }
+        }
+    }
+    ::gltf::Document::from_json(root).map_err(|e| refused(file, format!("not a valid glTF: {e}")))
 }
 
 /// The nodes with unique names and their parents.
