@@ -324,3 +324,38 @@ fn compiled_search_with_crowded_knots() {
         );
     }
 }
+
+/// More segments than the grid's cells may be (a million: here 1.1 million keys a
+/// microsecond apart, in a clip of 10,000 s): compiling used to panic on the cap, and the
+/// cells over the clump hold 10,000 knots each, which the search crosses by bisection.
+#[test]
+fn compiled_search_past_the_grid_cap() {
+    let n: u64 = 1_100_000;
+    let keys = (0..n).map(|i| Key::new(i as f64 * 1e-6, ((i * 7919) % 1000) as f64 / 1000.0));
+    let ch = Channel::from_keys(keys).unwrap();
+    let mut clip = Clip::new((0.0, 1e4));
+    clip.push("x", ch.clone()).unwrap();
+    let compiled = CompiledClip::compile(&clip);
+    assert_eq!(compiled.exact_channels(), 0, "tabulated, not left to the exact path");
+    let mut rng = 0x2545_f491_4f6c_dd1du64;
+    let mut times: Vec<f64> = (0..4000)
+        .map(|_| {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng % 1_200_000) as f64 * 1e-6 + 0.25e-6
+        })
+        .collect();
+    times.extend([0.0, 1.099999, 5.0, 9999.0]);
+    let mut contexts = vec![compiled.instance(); times.len()];
+    let mut batch = vec![0.0f32; times.len()];
+    compiled.poses_at(&times, &mut contexts, &mut batch).unwrap();
+    let mut ctx = compiled.instance();
+    for (&t, &b) in times.iter().zip(&batch) {
+        let mut one = [0.0f32];
+        compiled.pose_at(t, &mut ctx, &mut one).unwrap();
+        let want = ch.evaluate(t);
+        assert_eq!(b.to_bits(), one[0].to_bits(), "t = {t}");
+        assert!((b as f64 - want).abs() <= 1e-5, "t = {t}: {b} vs {want}");
+    }
+}

@@ -161,10 +161,10 @@ impl CompiledClip {
         } else {
             1.0
         };
-        let cells = (wanted as usize).clamp(
-            segments.max(1),
-            (GRID_CELLS_PER_SEGMENT * segments.max(1)).min(GRID_CELLS_MAX),
-        );
+        // A cell a segment at least, unless that passes the cap (more than a million
+        // segments: a long raw channel): then cells hold several knots and the search scans.
+        let most = (GRID_CELLS_PER_SEGMENT * segments.max(1)).min(GRID_CELLS_MAX);
+        let cells = (wanted as usize).clamp(segments.max(1).min(most), most);
         let grid_scale = if b > a { cells as f64 / (b - a) } else { 0.0 };
         // Each cell with the segment at its start, and whether a second knot falls inside it
         // (the grid was capped; the search then scans).

@@ -184,6 +184,21 @@ impl CompiledClip {
         Some((k, local, place))
     }
 
+    /// The segment holding `t` from segment `k` on, in a cell that holds several knots: a
+    /// few steps, then a binary search over the rest (knots clumped in a long clip can put
+    /// thousands in one cell of the capped grid).
+    #[inline(always)]
+    fn scan_crowded_cell(&self, mut k: usize, t: f64) -> usize {
+        let last = self.knots.len() - 2;
+        for _ in 0..4 {
+            if !(k < last && self.knots[k + 1] <= t) {
+                return k;
+            }
+            k += 1;
+        }
+        k + self.knots[(k + 1).min(last + 1)..=last].partition_point(|&x| x <= t)
+    }
+
     /// The segment holding `t` found through the grid (the context is set to it).
     #[inline(always)]
     pub(crate) fn segment_from_grid(&self, ctx: &mut CompiledInstance, t: f64) -> Option<usize> {
@@ -207,10 +222,7 @@ impl CompiledClip {
             segment as usize + usize::from(t >= split)
         };
         if !self.grid_single {
-            let last = self.knots.len() - 2;
-            while k < last && self.knots[k + 1] <= t {
-                k += 1;
-            }
+            k = self.scan_crowded_cell(k, t);
         }
         // A time on a knot at a cell's edge: the product may round it into the cell before
         // (whose split is then past its end) or after; the neighbour holds it.
