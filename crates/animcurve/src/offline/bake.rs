@@ -2,6 +2,7 @@
 //! form, [`crate::runtime::baked`]), and turning baked frames back into raw channels.
 
 use crate::clip::{Clip, Pose};
+use crate::format::format_f64;
 use crate::limits::MAX_BAKED_VALUES;
 use crate::raw::{Interpolation, RawChannel, RawError};
 use crate::runtime::baked::BakedClip;
@@ -11,10 +12,13 @@ use crate::runtime::table::LineAlignedTable;
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BakeError {
     /// The rate is not positive and finite.
-    #[error("the bake rate must be a positive finite number of frames per second, found {0}")]
+    #[error("the bake rate must be a positive finite number of frames per second, found {}", format_f64(*.0))]
     BadRate(f64),
     /// The range would need more values (frames x channels) than [`MAX_BAKED_VALUES`].
-    #[error("baking {seconds} s at {rate} fps needs {frames} frames of {channels} channels; the limit is {MAX_BAKED_VALUES} values (frames x channels)")]
+    #[error(
+        "baking {} s at {} fps needs {} frames of {channels} channels; the limit is {MAX_BAKED_VALUES} values (frames x channels)",
+        format_f64(*.seconds), format_f64(*.rate), format_f64(*.frames)
+    )]
     TooLong {
         /// The range length.
         seconds: f64,
