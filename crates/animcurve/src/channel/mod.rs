@@ -314,7 +314,10 @@ impl Channel {
         for (i, k) in keys.iter().enumerate() {
             check_key(i, k)?;
         }
-        keys.sort_by(|a, b| a.time.total_cmp(&b.time));
+        // A stable sort on the times' order as numbers (they are finite, checked above):
+        // the two keys of a jump keep the order given even when one is at -0 and one at 0,
+        // which `total_cmp` would swap (and `insert_key` places by `<=`).
+        keys.sort_by(|a, b| a.time.partial_cmp(&b.time).unwrap_or(std::cmp::Ordering::Equal));
         if let Some(w) = keys.windows(3).find(|w| w[0].time == w[2].time) {
             return Err(ChannelError::ThreeKeysAtTime { time: w[0].time });
         }
