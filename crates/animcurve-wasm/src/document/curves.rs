@@ -4,6 +4,9 @@ use animcurve::Query;
 
 use super::{refuse, Document, Result};
 
+/// The widest view a polyline is drawn for, in pixels (browsers cap a canvas at 32,767).
+pub const MAX_VIEW_PX: f64 = 65_536.0;
+
 impl Document {
     /// Times in `[a, b]` where channel `i`'s curve may bend sharply or jump: its key or sample
     /// times, repeated over every extrapolated copy. `None` when there are too many to matter
@@ -31,6 +34,13 @@ impl Document {
         }
         let ch = self.channel(i)?;
         let width_px = (b - a) * px_per_s;
+        // The polyline's points grow with the view's width (four a pixel where the knots
+        // are denser): a view wider than any canvas is a mistaken request, not a drawing.
+        if !(width_px <= MAX_VIEW_PX) {
+            return refuse(format!(
+                "polyline: the view [{a}, {b}] at {px_per_s} px/s is {width_px} pixels wide; at most {MAX_VIEW_PX}"
+            ));
+        }
         let limit = (width_px * 2.0).max(16.0) as usize;
         let value = |t: f64| ch.sample(t, Query::Value, &mut Default::default());
         let left = |t: f64| ch.sample(t, Query::ValueLeft, &mut Default::default());
