@@ -110,6 +110,9 @@ lint: toolchain
 	$(CARGO) fmt --all --check
 	$(CARGO) clippy --all-targets -- -D warnings
 	$(CARGO) clippy -p animcurve-python -- -D warnings
+	# The fuzz targets live outside the workspace: built here so a changed API cannot leave
+	# them stale (`make fuzz` runs them; libFuzzer itself is left out, it is C++).
+	cd fuzz && $(CARGO) fmt --check && $(CARGO) clippy -q --bins --no-default-features -- -D warnings
 
 # The default members: plain `cargo test` needs no Python.
 rust-test:

@@ -9,7 +9,10 @@ use libfuzzer_sys::fuzz_target;
 fuzz_target!(|data: &[u8]| {
     if let Ok(clip) = animcurve_io::acz::from_bytes("fuzz.acz", data) {
         let written = animcurve_io::acz::to_bytes(&clip).expect("a read clip writes");
-        assert_eq!(animcurve_io::acz::from_bytes("again.acz", &written).expect("a written clip reads"), clip);
+        assert_eq!(
+            animcurve_io::acz::from_bytes("again.acz", &written).expect("a written clip reads"),
+            clip
+        );
         let v2 = animcurve_io::acz::to_bytes_v2(&clip).expect("a read clip writes as version 2");
         if data.starts_with(b"ACZ2") {
             assert_eq!(v2, data);
@@ -18,10 +21,14 @@ fuzz_target!(|data: &[u8]| {
         }
         // Packing is linear in the samples a clip claims (up to 2^24 a channel in a few
         // bytes); past 100,000 the target checks reading only, so the fuzzer stays fast.
-        let samples: usize = clip.channels().iter().map(|c| match c {
-            animcurve::AnyChannel::Compressed(c) => c.len(),
-            _ => 0,
-        }).sum();
+        let samples: usize = clip
+            .channels()
+            .iter()
+            .map(|c| match c {
+                animcurve::AnyChannel::Compressed(c) => c.len(),
+                _ => 0,
+            })
+            .sum();
         if samples > 100_000 {
             return;
         }

@@ -1,5 +1,6 @@
-//! Channels built from arbitrary numbers, evaluated at arbitrary times with every
-//! query and search: never a panic or hang, keys hit exactly, searches agree.
+//! Channels built from arbitrary numbers (every rule, weighted handles or none), evaluated
+//! at arbitrary times with every query and search: never a panic or hang, keys hit
+//! exactly, searches agree.
 #![no_main]
 use animcurve::{Channel, Cursor, Extrapolation, Key, Query, SpanSearch, TangentRule};
 use libfuzzer_sys::fuzz_target;
@@ -17,17 +18,33 @@ fuzz_target!(|data: &[u8]| {
     let modes = Extrapolation::ALL;
     let (before, after) = (modes[data[0] as usize % 5], modes[data[1] as usize % 5]);
     let n_keys = (data[2] % 12) as usize;
-    let mut chunks = data[3..].chunks(17);
+    let mut chunks = data[3..].chunks(18);
     let mut keys = Vec::new();
     for _ in 0..n_keys {
         let Some(c) = chunks.next() else { break };
-        if c.len() < 17 {
+        if c.len() < 18 {
             break;
         }
-        let rule_in = TangentRule::ALL[c[16] as usize % 7];
-        let rule_out = TangentRule::ALL[(c[16] / 7) as usize % 7];
-        let rule_in = if rule_in == TangentRule::Step { TangentRule::Flat } else { rule_in };
-        keys.push(Key { time: f(&c[..8]), value: f(&c[8..16]), tangent_in: 0.5, tangent_out: -0.5, rule_in, rule_out });
+        let rules = TangentRule::ALL.len();
+        let rule_in = TangentRule::ALL[c[16] as usize % rules];
+        let rule_out = TangentRule::ALL[c[17] as usize % rules];
+        let rule_in = if rule_in == TangentRule::Step {
+            TangentRule::Flat
+        } else {
+            rule_in
+        };
+        // A handle length in tenths of a second, or none (the Hermite third), per side.
+        let weight = |b: u8| (b >= 128).then(|| f64::from(b % 32) * 0.1);
+        keys.push(Key {
+            time: f(&c[..8]),
+            value: f(&c[8..16]),
+            tangent_in: 0.5,
+            tangent_out: -0.5,
+            rule_in,
+            rule_out,
+            weight_in: weight(c[16]),
+            weight_out: weight(c[17]),
+        });
     }
     let Ok(ch) = Channel::from_keys(keys) else { return };
     let ch = ch.with_extrapolation(before, after);

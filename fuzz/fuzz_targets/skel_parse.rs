@@ -7,7 +7,9 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else { return };
     if let Ok(skeleton) = animcurve_io::skel::parse("fuzz.skel", text) {
         let rest = skeleton.rest_dofs();
-        let points = skeleton.joint_positions(&rest).expect("the rest pose has every channel");
+        let points = skeleton
+            .joint_positions(&rest)
+            .expect("the rest pose has every channel");
         assert_eq!(points.len(), skeleton.joints().len());
     }
 });
