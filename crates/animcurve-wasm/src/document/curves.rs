@@ -36,7 +36,7 @@ impl Document {
         let width_px = (b - a) * px_per_s;
         // The polyline's points grow with the view's width (four a pixel where the knots
         // are denser): a view wider than any canvas is a mistaken request, not a drawing.
-        if !(width_px <= MAX_VIEW_PX) {
+        if width_px > MAX_VIEW_PX {
             return refuse(format!(
                 "polyline: the view [{a}, {b}] at {px_per_s} px/s is {width_px} pixels wide; at most {MAX_VIEW_PX}"
             ));
