@@ -309,9 +309,15 @@ fn compiled_search_with_crowded_knots() {
     let mut times: Vec<f64> = (0..=4000).map(|i| i as f64 * 0.0005).collect();
     times.extend((0..300).map(|i| 0.2999 + i as f64 * 1e-6));
     times.extend(keys.iter().map(|k| k.0));
+    lands_on_the_right_segment(&compiled, &ch, &times);
+}
+
+/// The one-channel `compiled` clip of `ch` at `times`, one pose a call and in a batch:
+/// the same bits, within the compiled form's bound of the channel.
+fn lands_on_the_right_segment(compiled: &CompiledClip, ch: &Channel, times: &[f64]) {
     let mut contexts = vec![compiled.instance(); times.len()];
     let mut batch = vec![0.0f32; times.len()];
-    compiled.poses_at(&times, &mut contexts, &mut batch).unwrap();
+    compiled.poses_at(times, &mut contexts, &mut batch).unwrap();
     let mut ctx = compiled.instance();
     for (&t, &b) in times.iter().zip(&batch) {
         let mut one = [0.0f32];
@@ -347,15 +353,5 @@ fn compiled_search_past_the_grid_cap() {
         })
         .collect();
     times.extend([0.0, 1.099999, 5.0, 9999.0]);
-    let mut contexts = vec![compiled.instance(); times.len()];
-    let mut batch = vec![0.0f32; times.len()];
-    compiled.poses_at(&times, &mut contexts, &mut batch).unwrap();
-    let mut ctx = compiled.instance();
-    for (&t, &b) in times.iter().zip(&batch) {
-        let mut one = [0.0f32];
-        compiled.pose_at(t, &mut ctx, &mut one).unwrap();
-        let want = ch.evaluate(t);
-        assert_eq!(b.to_bits(), one[0].to_bits(), "t = {t}");
-        assert!((b as f64 - want).abs() <= 1e-5, "t = {t}: {b} vs {want}");
-    }
+    lands_on_the_right_segment(&compiled, &ch, &times);
 }
