@@ -211,7 +211,11 @@ struct Candidates<'a> {
     lo: f64,
     hi: f64,
     range: f64,
-    list: Vec<CompressedChannel>,
+    /// The smallest candidate so far that meets the tolerance, with its error and where.
+    /// Kept alone (a candidate holds its decoded samples, eight bytes each, and a channel
+    /// has a dozen candidates or more): the first of equal size wins, as candidates are
+    /// offered in order.
+    best: Option<(CompressedChannel, f64, usize)>,
 }
 
 impl<'a> Candidates<'a> {
@@ -228,7 +232,7 @@ impl<'a> Candidates<'a> {
             lo,
             hi,
             range: if values.is_empty() { 0.0 } else { hi - lo },
-            list: Vec::new(),
+            best: None,
         }
     }
 
@@ -247,8 +251,17 @@ impl<'a> Candidates<'a> {
 
     fn add(&mut self, method: Method, min: f64, step: f64, data: Vec<u8>) -> Result<(), CompressError> {
         let c = self.build(method, min, step, data)?;
-        self.list.push(c);
+        let error = self.error_of(&c);
+        self.offer(c, error);
         Ok(())
+    }
+
+    /// Keep `c` (whose largest error is `error`) when it meets the tolerance and is
+    /// smaller than the best so far.
+    fn offer(&mut self, c: CompressedChannel, (error, at): (f64, usize)) {
+        if error <= self.tolerance && self.best.as_ref().is_none_or(|b| c.bytes() < b.0.bytes()) {
+            self.best = Some((c, error, at));
+        }
     }
 
     /// The largest error of `c` over every sample, and where.
@@ -434,8 +447,9 @@ impl<'a> Candidates<'a> {
                 break;
             };
             let c = c?;
-            if self.error_of(&c).0 <= self.tolerance {
-                self.list.push(c);
+            let error = self.error_of(&c);
+            if error.0 <= self.tolerance {
+                self.offer(c, error);
                 break;
             }
             budget *= 0.5;
@@ -446,14 +460,7 @@ impl<'a> Candidates<'a> {
     /// The smallest candidate that verifiably meets the tolerance (raw64 always does), with
     /// its measured error in its report.
     fn smallest(self) -> Result<CompressedChannel, CompressError> {
-        let mut best: Option<(CompressedChannel, f64, usize)> = None;
-        for c in self.list {
-            let (err, at) = max_error(self.values, |i| c.sample_value(i));
-            if err <= self.tolerance && best.as_ref().is_none_or(|b| c.bytes() < b.0.bytes()) {
-                best = Some((c, err, at));
-            }
-        }
-        let (c, err, at) = best.ok_or(CompressError::BadSample(0))?;
+        let (c, err, at) = self.best.ok_or(CompressError::BadSample(0))?;
         Ok(c.with_measured_error(err, at))
     }
 }
