@@ -6,9 +6,10 @@
 //! stretches and 32-bit fields set to extremes, from a fixed xorshift seed, so a failure
 //! is the same on every run. A failing mutant is written to the target folder and named.
 //!
-//! (This test found two panics: a glTF mesh whose `POSITION` accessor is past the end,
-//! which the `gltf` crate's validation indexed unchecked, and a NaN rotation tangent, which
-//! made the compiled form refine its spans to their finest step for seconds.)
+//! (Mutants like these found a glTF mesh whose `POSITION` accessor is past the end, which
+//! the `gltf` crate's validation indexed unchecked (a panic); a key moved to t = 655360 s,
+//! which gave a compiled clip more segments than its grid's cap (a panic); and a NaN
+//! rotation tangent, which was accepted and took seconds to compile.)
 
 #[path = "support/exercise.rs"]
 mod exercise;
@@ -37,43 +38,11 @@ impl XorShift {
     }
 }
 
+#[rustfmt::skip]
 const WORDS: &[&str] = &[
-    "1e308",
-    "-1e308",
-    "nan",
-    "NaN",
-    "inf",
-    "-inf",
-    "0",
-    "-0",
-    "-1",
-    "1e-320",
-    "99999999999",
-    "4294967296",
-    "18446744073709551617",
-    "2147483648",
-    "1e30",
-    "0.5",
-    "{",
-    "}",
-    "[",
-    "]",
-    "\"",
-    ",",
-    ":",
-    "\n",
-    "#",
-    "(",
-    ")",
-    "-",
-    ".",
-    "e",
-    "  ",
-    "null",
-    "true",
-    "\"\"",
-    "-3",
-    "65536",
+    "1e308", "-1e308", "nan", "NaN", "inf", "-inf", "0", "-0", "-1", "1e-320", "99999999999",
+    "4294967296", "18446744073709551617", "2147483648", "1e30", "0.5", "{", "}", "[", "]", "\"",
+    ",", ":", "\n", "#", "(", ")", "-", ".", "e", "  ", "null", "true", "\"\"", "-3", "65536",
 ];
 
 fn mutate(rng: &mut XorShift, seed: &[u8]) -> Vec<u8> {
