@@ -30,6 +30,8 @@ def plot(
     >>> len(ax.lines) >= 3
     True
     """
+    if not isinstance(what, (Channel, Clip)):
+        raise TypeError(f"plot: expected a Channel or a Clip, found {type(what).__name__}")
     try:
         import matplotlib.pyplot as plt
     except ImportError as e:  # pragma: no cover - exercised only without matplotlib
