@@ -161,6 +161,12 @@ test('refusals say where and what was expected', () => {
   assert.throws(() => ch.setHandle(0, 'up', 0, 0.5), /side: expected "in" or "out"/);
   assert.throws(() => ch.setHandle(0, 'out', 0, -1), /finite length of time >= 0/);
   assert.throws(() => ch.key(9), /expected a key index below 3, found 9/);
+  // An output past the WebAssembly memory (4 GiB) is a thrown error, not a trap, and the
+  // module goes on working: a million times of a thousand channels would be 8 GB.
+  const wide = Array.from({ length: 1000 }, (_, i) => `channel ${i} { extrapolate constant constant keys 1 { 0 ${i} flat flat } }`);
+  const wideClip = ac.Clip.fromBytes('wide.anim', new TextEncoder().encode(`animation { range 0 1 numchannels 1000 ${wide.join(' ')} }`));
+  assert.throws(() => wideClip.evaluateMany(new Float64Array(1e6)), /times: 1000000 times x 1000 values a time \(7\.5 GiB\) cannot be allocated/);
+  assert.equal(wideClip.evaluateMany(Float64Array.of(0, 1))[1999], 999);
   const raw = ac.load(path.join(root, 'testdata/tiny.bvh')).channel(0);
   assert.equal(raw.kind, 'raw');
   assert.throws(() => raw.setValue(0, 1), /this channel is raw; only keyframe channels have keys to edit/);

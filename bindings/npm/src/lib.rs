@@ -424,17 +424,18 @@ impl Clip {
 
     /// The scalar channels at every time of `times`: one row of `channelCount` values a
     /// time, rows one after another (a cursor per channel: frames in order are fast).
+    /// More rows than the WebAssembly memory holds is an error, not a trap.
     #[wasm_bindgen(js_name = evaluateMany)]
-    pub fn evaluate_many(&self, times: &[f64]) -> Vec<f64> {
+    pub fn evaluate_many(&self, times: &[f64]) -> Result<Vec<f64>, JsError> {
         let n = self.inner.len();
         let mut cursors = vec![RsCursor::default(); n];
-        let mut out = Vec::with_capacity(times.len() * n);
+        let mut out = animcurve::limits::reserve_table(times.len(), n).map_err(|e| argument("times", e))?;
         for &t in times {
             for (ch, cursor) in self.inner.channels().iter().zip(&mut cursors) {
                 out.push(ch.sample(t, Query::Value, cursor));
             }
         }
-        out
+        Ok(out)
     }
 
     /// The compiled playback form (`f32` values, within its 1e-5 bound of these).

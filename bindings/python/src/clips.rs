@@ -13,7 +13,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::channels::{Channel, DETACH_ABOVE};
-use crate::errors::{argument_err, err, index_err, key_err, type_err};
+use crate::errors::{argument_err, err, index_err, key_err, table, type_err};
 
 /// What a fit achieved on one channel.
 #[pyclass(module = "animcurve._animcurve", frozen, get_all)]
@@ -185,7 +185,7 @@ impl Clip {
     /// Every rotation track at every time: an array (times, tracks, 4) of `w x y z`.
     fn evaluate_rotations<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray3<f64>>> {
         let tracks = self.inner.rotations();
-        let mut out = Vec::with_capacity(times.len() * tracks.len() * 4);
+        let mut out = table(times.len(), tracks.len() * 4)?;
         for &t in &times {
             for track in tracks {
                 let q = track.evaluate(t);
@@ -233,12 +233,12 @@ impl Clip {
         let ts = arr.as_slice().map_err(|_| type_err("expected an array of times"))?;
         let n = self.inner.len();
         let clip = &self.inner;
+        let mut out = table(ts.len(), n)?;
         let run = || {
-            let mut out = vec![0.0; ts.len() * n];
             let mut cursors = vec![Cursor::default(); n];
-            for (row, &t) in out.chunks_mut(n.max(1)).zip(ts) {
-                for ((o, ch), cur) in row.iter_mut().zip(clip.channels()).zip(cursors.iter_mut()) {
-                    *o = ch.sample(t, Query::Value, cur);
+            for &t in ts {
+                for (ch, cur) in clip.channels().iter().zip(cursors.iter_mut()) {
+                    out.push(ch.sample(t, Query::Value, cur));
                 }
             }
             out
@@ -438,7 +438,8 @@ impl CompiledClip {
     /// then four (`w x y z`, unit) per rotation track.
     fn sample<'py>(&mut self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.inner.columns();
-        let mut out = vec![0.0f32; times.len() * n];
+        let mut out = table(times.len(), n)?;
+        out.resize(times.len() * n, 0.0f32);
         for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
             self.inner.pose_at(t, &mut self.ctx, row).map_err(err)?;
         }
@@ -491,7 +492,8 @@ impl BakedClip {
     /// columns `w x y z` normalized after, an nlerp), shape (len(times), values).
     fn sample<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.inner.len();
-        let mut out = vec![0.0f32; times.len() * n];
+        let mut out = table(times.len(), n)?;
+        out.resize(times.len() * n, 0.0f32);
         for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
             self.inner.sample(t, row);
         }

@@ -73,7 +73,8 @@ impl CompiledMixer {
         }
         let n = self.inner.columns();
         let times = times.as_array();
-        let mut out = vec![0.0f32; shape[0] * n];
+        let mut out = crate::errors::table(shape[0], n)?;
+        out.resize(shape[0] * n, 0.0f32);
         for (row, pose) in times.rows().into_iter().zip(out.chunks_mut(n.max(1))) {
             let row: Vec<f64> = row.to_vec();
             self.inner.pose_at(&row, &mut self.instances, pose).map_err(err)?;

@@ -1,11 +1,11 @@
 //! The one place Python errors are made: `AnimcurveError` (a `ValueError`) for what the
 //! library refuses, `FileNotFoundError` for a missing file, `TypeError` for a wrong kind of
-//! argument; and the words a Python argument is parsed from.
+//! argument, `MemoryError` for an output table larger than memory; and the words a Python argument is parsed from.
 
 use animcurve::fit::BadArgument;
 use animcurve::{Extrapolation, Query, TangentRule};
 use animcurve_io::FormatError;
-use pyo3::exceptions::{PyFileNotFoundError, PyIndexError, PyKeyError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyFileNotFoundError, PyIndexError, PyKeyError, PyMemoryError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 
 pyo3::create_exception!(
@@ -34,6 +34,12 @@ pub(crate) fn type_err(text: impl Into<String>) -> PyErr {
 /// An index past the end.
 pub(crate) fn index_err(text: impl Into<String>) -> PyErr {
     PyIndexError::new_err(text.into())
+}
+
+/// Room for an output of `rows` times x `columns` values a time, or a `MemoryError` saying
+/// how much was asked (as numpy says it) instead of the process aborting.
+pub(crate) fn table<T>(rows: usize, columns: usize) -> PyResult<Vec<T>> {
+    animcurve::limits::reserve_table(rows, columns).map_err(|e| PyMemoryError::new_err(e.to_string()))
 }
 
 /// A name that is not there.

@@ -156,7 +156,7 @@ impl Player {
         let with_root = translation.is_some() || heading.is_some();
         let root = self.root(translation, heading)?;
         let n = self.inner.clip().len();
-        let (mut poses, mut roots, mut events) = (Vec::with_capacity(dts.len() * n), Vec::new(), Vec::new());
+        let (mut poses, mut roots, mut events) = (crate::errors::table(dts.len(), n)?, Vec::new(), Vec::new());
         let mut pose = Pose::default();
         for (i, &dt) in dts.iter().enumerate() {
             let from = self.inner.position();

@@ -41,7 +41,7 @@ impl Rig {
         }
         let joints = rig.joints.len();
         let mut pose = animcurve::Pose::for_clip(&clip.inner);
-        let mut out = Vec::with_capacity(times.len() * joints * 3);
+        let mut out = crate::errors::table(times.len(), joints * 3)?;
         for &t in &times {
             clip.inner.evaluate(t, &mut pose);
             for p in rig.joint_positions_with(&pose.values, &pose.rotations) {

@@ -1,4 +1,7 @@
 """Every error path raises a Python exception with the CLI's message."""
+import pathlib
+
+import numpy as np
 import pytest
 
 import animcurve
@@ -64,3 +67,16 @@ def test_bad_files_give_the_cli_message_exactly():
     assert code != 0
     assert stderr.strip() == f"animcurve: {info.value}"
     assert ":7:11: expected a tangent rule" in str(info.value)
+
+
+def test_an_output_past_memory_is_a_memory_error():
+    # Ten million times of forty thousand channels would be 2980 GiB: refused as numpy
+    # refuses it (a MemoryError saying how much), and the process goes on.
+    policy = pathlib.Path("/proc/sys/vm/overcommit_memory")
+    if policy.exists() and policy.read_text().strip() == "1":
+        pytest.skip("this kernel grants any allocation (vm.overcommit_memory=1)")
+    ch = Channel([Key(0, 0), Key(1, 1)])
+    wide = Clip({f"c{i}": ch for i in range(40_000)})
+    with pytest.raises(MemoryError, match=r"10000000 times x 40000 values a time \(2980\.2 GiB\) cannot be allocated"):
+        wide.evaluate(np.zeros(10_000_000))
+    assert wide.evaluate([1.0]).shape == (1, 40_000)

@@ -41,6 +41,37 @@ pub struct TooManySamples {
     pub count: f64,
 }
 
+/// An empty vector with room for a table of `rows` times x `columns` values a time, or an
+/// error if this machine cannot give that much: the front ends' many-times calls (Python's
+/// arrays, JavaScript's typed arrays) ask for one, and a request past the memory there is
+/// is refused (Python's `MemoryError`, a thrown `Error`) instead of aborting the process.
+pub fn reserve_table<T>(rows: usize, columns: usize) -> Result<Vec<T>, TableTooLarge> {
+    let refused = TableTooLarge {
+        rows,
+        columns,
+        value_bytes: std::mem::size_of::<T>(),
+    };
+    let len = rows.checked_mul(columns).ok_or(refused)?;
+    let mut table = Vec::new();
+    table.try_reserve_exact(len).map_err(|_| refused)?;
+    Ok(table)
+}
+
+/// A table [`reserve_table`] could not allocate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "{rows} times x {columns} values a time ({:.1} GiB) cannot be allocated",
+    *.rows as f64 * *.columns as f64 * *.value_bytes as f64 / (1u64 << 30) as f64
+)]
+pub struct TableTooLarge {
+    /// Times asked for.
+    pub rows: usize,
+    /// Values at each time.
+    pub columns: usize,
+    /// Bytes of one value.
+    pub value_bytes: usize,
+}
+
 use crate::format::format_f64;
 
 #[cfg(test)]
@@ -57,5 +88,24 @@ mod tests {
         assert!(samples_over(1.0, 0.0).is_err());
         let e = samples_over(1e10, 1.0).unwrap_err().to_string();
         assert!(e.contains("the limit is 16777216"), "{e}");
+    }
+
+    #[test]
+    fn a_table_past_memory_is_refused_not_aborted() {
+        let small: Vec<f64> = reserve_table(3, 4).unwrap();
+        assert!(small.is_empty() && small.capacity() >= 12);
+        // A product past usize, and one whose bytes pass isize::MAX (no allocator gives it,
+        // whatever the machine's overcommit policy).
+        let e = reserve_table::<f64>(usize::MAX / 2, 3).unwrap_err();
+        assert_eq!((e.rows, e.columns, e.value_bytes), (usize::MAX / 2, 3, 8));
+        let e = reserve_table::<f64>(usize::MAX / 16, 1).unwrap_err();
+        assert_eq!(e.rows, usize::MAX / 16);
+        let e = TableTooLarge {
+            rows: 10_000_000,
+            columns: 4000,
+            value_bytes: 8,
+        }
+        .to_string();
+        assert_eq!(e, "10000000 times x 4000 values a time (298.0 GiB) cannot be allocated");
     }
 }
