@@ -1,8 +1,11 @@
-"""Docstring examples run as tests, and the stubs match the compiled module."""
+"""Docstring examples and the README's Python tour run as tests, and the stubs match the
+compiled module."""
 import ast
 import doctest
 import inspect
 import pathlib
+import re
+import shutil
 
 import matplotlib
 
@@ -11,6 +14,8 @@ matplotlib.use("Agg")
 import animcurve
 import animcurve._animcurve as core
 import animcurve.plot as plot_module
+import pytest
+from conftest import ROOT, SHARED
 
 
 def test_docstring_examples():
@@ -28,6 +33,28 @@ def test_docstring_examples():
             ran += result.attempted
             assert result.failed == 0, t.name
     assert ran >= 10, f"only {ran} examples ran"
+
+
+def test_the_readme_python_tour_runs(tmp_path, monkeypatch):
+    # Run as written (its shared-data paths pointed at ../shared/data), so that it cannot
+    # go stale, as the README's Rust example is a doctest.
+    capture = SHARED / "bvh" / "131_01.bvh"
+    if not capture.exists():
+        pytest.skip(f"shared data not found at {capture}")
+    readme = (ROOT / "README.md").read_text()
+    blocks = re.findall(r"```python\n(.*?)```", readme, re.S)
+    assert len(blocks) == 1, "the README has one Python tour"
+    code = blocks[0].replace("../shared/data/", f"{SHARED}/")
+    # The tour's library folder: one small capture of the project's own.
+    (tmp_path / "lib").mkdir()
+    shutil.copy(ROOT / "testdata" / "tiny.bvh", tmp_path / "lib")
+    monkeypatch.chdir(tmp_path)
+    scope = {}
+    exec(compile(code, "README.md (Python tour)", "exec"), scope)
+    # What it says it made is there: the saved fit, and the batch's fitted library.
+    assert (tmp_path / "walk.anim").stat().st_size > 0
+    assert (tmp_path / "fitted" / "tiny.anim").exists()
+    assert scope["poses"].shape == (120, len(scope["clip"]))
 
 
 def stub_names():
