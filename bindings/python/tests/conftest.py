@@ -15,9 +15,10 @@ def shared(rel):
     return path
 
 
-def cli(*args):
-    """Run the animcurve binary (make test builds it first); returns (code, stdout, stderr)."""
+def cli(*args, cwd=None):
+    """Run the animcurve binary (make test builds it first), in `cwd` if given; returns
+    (code, stdout, stderr)."""
     if not CLI.exists():
         pytest.skip(f"{CLI} not built")
-    out = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True)
+    out = subprocess.run([str(CLI), *map(str, args)], capture_output=True, text=True, cwd=cwd)
     return out.returncode, out.stdout, out.stderr

@@ -5,6 +5,7 @@ import doctest
 import inspect
 import pathlib
 import re
+import shlex
 import shutil
 
 import matplotlib
@@ -15,7 +16,7 @@ import animcurve
 import animcurve._animcurve as core
 import animcurve.plot as plot_module
 import pytest
-from conftest import ROOT, SHARED
+from conftest import ROOT, SHARED, cli
 
 
 def test_docstring_examples():
@@ -88,3 +89,54 @@ def test_plot_draws_keys_and_tangents():
     clip = animcurve.Clip({"a": ch, "b": animcurve.Channel.expression("t")})
     ax = animcurve.plot(clip)
     assert ax.get_legend() is not None
+
+
+# File names in the command-line tour: what a command reads must exist (the tour's own
+# placeholders, like `times.txt`, are not run); what it writes may not yet.
+_FILE = re.compile(r"\.(anim|bvh|skel|acz|glb|gltf|usda|csv|png|txt)$")
+# Seconds and rates vary from run to run: any number stands for one shown before " s"
+# or " M samples/s".
+_TIMING = re.compile(r"\d+(?:\\\.\d+)?(?=(?:\\ )+(?:s\b|M\\ samples/s))")
+
+
+def _shown(line):
+    """A shown output line as a pattern: `...` is anything, timings any number."""
+    pattern = _TIMING.sub(r"[0-9.]+", re.escape(line)).replace(r"\.\.\.", ".*?")
+    return re.compile(pattern + "$")
+
+
+def test_the_readme_command_line_tour_prints_what_it_shows(tmp_path):
+    if not (SHARED / "bvh" / "131_01.bvh").exists():
+        pytest.skip(f"shared data not found at {SHARED}")
+    block = re.search(r"From the command line:\n\n```console\n(.*?)```", (ROOT / "README.md").read_text(), re.S)
+    steps = []
+    for line in block.group(1).splitlines():
+        if line.startswith("$ "):
+            steps.append((re.split(r"\s+#\s", line[2:])[0], []))
+        elif line.strip() != "...":
+            steps[-1][1].append(line)
+    # The tour runs beside ../shared, with the bundled walker in the folder.
+    work = tmp_path / "repo"
+    work.mkdir()
+    (tmp_path / "shared").symlink_to(SHARED.parent)
+    for name in ("walker.anim", "walker.skel"):
+        shutil.copy(ROOT / "testdata" / name, work)
+    ran = 0
+    for command, shown in steps:
+        args = shlex.split(command)
+        assert args[0] == "animcurve", command
+        outputs = {a for a, before in zip(args[1:], args) if before in ("-o", "--output")}
+        if args[1] == "convert":
+            outputs.add([a for a in args[2:] if not a.startswith("-")][1])
+        reads = [a.split("#")[0] for a in args[1:] if _FILE.search(a.split("#")[0]) and a not in outputs]
+        if args[1] == "view" or not all((work / r).exists() for r in reads):
+            assert not shown or args[1] == "view", f"{command}: shows output but cannot run"
+            continue
+        code, out, err = cli(*args[1:], cwd=work)
+        assert code == 0, f"{command}: {err}"
+        printed = iter((out + err).splitlines())
+        for line in shown:
+            expected = _shown(line)
+            assert any(expected.match(p) for p in printed), f"{command}: README shows {line!r}; it printed:\n{out}{err}"
+        ran += 1
+    assert ran >= 15, f"only {ran} of the tour's {len(steps)} commands ran"
