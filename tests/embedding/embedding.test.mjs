@@ -240,3 +240,23 @@ test('the web build gives the Node build\'s numbers', async () => {
     }
   }
 });
+
+test("the package README's Node example runs and returns the values its comments give", () => {
+  const readme = fs.readFileSync(path.join(root, 'bindings/npm/README.md'), 'utf8');
+  const block = readme.split('## Node')[1].match(/```js\n([\s\S]*?)```/)[1];
+  const checked = [];
+  // `expr; // 0.3125` (a comment that starts with a number) is checked; the rest runs.
+  const code = block
+    .replace("'walk.anim'", JSON.stringify(path.join(root, 'testdata/walker.anim')))
+    .split('\n')
+    .map((line) => {
+      const claim = line.match(/^(.*?);\s*\/\/\s*(-?\d[\d.]*)\b/);
+      return claim ? `check(${JSON.stringify(claim[1])}, ${claim[1]}, ${claim[2]});` : line;
+    })
+    .join('\n');
+  new Function('require', 'check', code)(require, (text, got, want) => {
+    assert.equal(got, want, text);
+    checked.push(text);
+  });
+  assert.deepEqual(checked, ['ch.evaluate(0.25)', 'ch.derivative(0.5)']);
+});
