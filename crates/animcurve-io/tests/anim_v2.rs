@@ -57,6 +57,27 @@ fn course_files_stay_course_files() {
         .unwrap();
     let text = anim::to_string(&anim::from_clip(&clip, None).unwrap());
     assert!(!text.contains("version") && !text.contains("hip"), "{text}");
+    // A marker or a weighted handle makes it version 2, which then keeps the names too
+    // (they were dropped: saved and read back, `hip.Xposition` was not there).
+    let mut marked = clip.clone();
+    marked.add_marker("step", 0.5).unwrap();
+    let mut weighted = Clip::new((0.0, 1.0));
+    let handle = Key::new(0.0, 1.0).weights(None, Some(0.25));
+    weighted
+        .push(
+            "hip.Xposition",
+            Channel::from_keys([handle, Key::new(1.0, 0.0)]).unwrap(),
+        )
+        .unwrap();
+    for clip in [marked, weighted] {
+        let text = anim::to_string(&anim::from_clip(&clip, None).unwrap());
+        assert!(
+            text.starts_with("animation {\n  version 2\n") && text.contains("name hip.Xposition"),
+            "{text}"
+        );
+        let back = animcurve_io::anim_to_clip(&anim::parse("x.anim", &text).unwrap());
+        assert_eq!(back, clip);
+    }
     // With a rotation track it is version 2 and keeps the names.
     clip.push_rotation(
         "hip.rotation",

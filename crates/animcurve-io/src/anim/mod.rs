@@ -21,8 +21,10 @@
 //! # Version 2: names and rotation tracks
 //! A file that starts `version 2` may also name its channels and hold rotation tracks
 //! (see [`rotations`] for their grammar); a course file (no `version`) reads exactly as
-//! before, and a file is written as version 2 only when it has names or tracks, so every
-//! course-shaped clip still saves as a course file.
+//! before, and a file is written as version 2 only when it holds what a course file
+//! cannot (tracks, markers, weighted handles, loop tangents, anti-regression) or names
+//! its channels; [`from_clip`] gives names only to a file that is version 2 anyway, so
+//! every clip of plain scalar keyframes still saves as a course file.
 //!
 //! ```text
 //! animation {
@@ -124,9 +126,13 @@ impl AnimFile {
 
     /// Whether saving it needs version 2.
     fn needs_version_2(&self) -> bool {
+        self.names.iter().any(|n| !n.is_empty()) || self.needs_version_2_besides_names()
+    }
+
+    /// Whether anything but the channels' names needs version 2.
+    fn needs_version_2_besides_names(&self) -> bool {
         !self.rotations.is_empty()
             || !self.markers.is_empty()
-            || self.names.iter().any(|n| !n.is_empty())
             || self.channels.iter().any(Channel::loop_tangents)
             || self
                 .channels
@@ -147,9 +153,10 @@ pub struct NotKeyframes {
 }
 
 /// The `.anim` contents of a clip of keyframe channels and rotation tracks, with `range`
-/// (the clip's own when `None`). A clip of scalar channels only becomes a course file, as
-/// it always did (channels by index); one with rotation tracks is version 2 anyway, and
-/// keeps its channel names too.
+/// (the clip's own when `None`). A clip of plain scalar keyframes becomes a course file, as
+/// it always did (channels by index, so the course's own readers read it); one that is
+/// version 2 anyway (rotation tracks, markers, weighted handles, loop tangents, an
+/// anti-regression mode) keeps its channel names too.
 pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<AnimFile, NotKeyframes> {
     let channels = clip
         .names()
@@ -162,8 +169,8 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let named = clip.rotation_count() > 0 && clip.names().iter().enumerate().any(|(i, n)| *n != i.to_string());
-    Ok(AnimFile {
+    let named = clip.names().iter().enumerate().any(|(i, n)| *n != i.to_string());
+    let mut anim = AnimFile {
         range: Some(range.unwrap_or(clip.range())),
         channels,
         names: if named { clip.names().to_vec() } else { Vec::new() },
@@ -177,7 +184,12 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
             })
             .collect(),
         markers: clip.markers().iter().map(|m| (m.name.clone(), m.time)).collect(),
-    })
+    };
+    // Names alone do not make a file version 2, which the course's readers cannot read.
+    if !anim.needs_version_2_besides_names() {
+        anim.names.clear();
+    }
+    Ok(anim)
 }
 
 /// Read an `.anim` file.
