@@ -34,7 +34,27 @@ fn every_written_format_reads_back_to_the_source_numbers() {
         let said = stdout_of(&["convert", &bvh, &out(name)]);
         assert!(said.contains(&out(name)), "{said}");
         assert_close(&eval(&out(name), frames), &source, 1e-12, name);
+        // Only the course .anim leaves the BVH's channel names out, and says so.
+        let note =
+            "note: a course .anim has its channels by index: 'hips.Xposition' and the other names are not written";
+        assert_eq!(said.contains(note), name == "t.anim", "{name}: {said}");
+        let first = stdout_of(&["info", &out(name)])
+            .lines()
+            .nth(4)
+            .unwrap_or_default()
+            .to_string();
+        assert_eq!(first.contains("hips.Xposition"), name != "t.anim", "{name}: {first}");
     }
+    let fitted = stdout_of(&["fit", &bvh, "-o", &out("f.anim"), "--tolerance", "0.1"]);
+    assert!(
+        fitted.contains("'hips.Xposition' and the other names are not written"),
+        "{fitted}"
+    );
+    let course = stdout_of(&["convert", &testdata("walker.anim"), &out("w.anim")]);
+    assert!(
+        !course.contains("note:"),
+        "a course file's own channels have no names to lose: {course}"
+    );
     // The CSV is the samples themselves: time, then one column per channel.
     stdout_of(&["convert", &bvh, &out("t.csv")]);
     let csv = std::fs::read_to_string(out("t.csv")).unwrap();

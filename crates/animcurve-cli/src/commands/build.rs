@@ -223,7 +223,10 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         } else {
             anim::save_fitted(output, &fitted)?;
         }
-        format!("wrote {}\n", output.display())
+        match anim::names_left_out(&fitted) {
+            Some(note) => format!("wrote {}\nnote: {note}\n", output.display()),
+            None => format!("wrote {}\n", output.display()),
+        }
     };
     let totals = animcurve::fit::FitReport::totals(&reports);
     let (samples, keys) = (totals.samples, totals.keys);

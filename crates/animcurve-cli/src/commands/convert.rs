@@ -348,6 +348,9 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     if notes.len() > 5 {
         let _ = writeln!(said, "note: and {} more channels the same way", notes.len() - 5);
     }
+    if let Some(note) = animcurve_io::anim::names_left_out(&out) {
+        let _ = writeln!(said, "note: {note}");
+    }
     Ok(outcome(said, &clip, &args.output))
 }
 

@@ -192,6 +192,19 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
     Ok(anim)
 }
 
+/// What saving `clip` as `.anim` leaves out, as a note for the person saving it: a clip
+/// of plain scalar keyframes becomes a course file, its channels by index, and its own
+/// names (a BVH's `Hips.Xposition`) are not written. `None` when nothing is left out.
+pub fn names_left_out(clip: &animcurve::Clip) -> Option<String> {
+    let (_, first) = clip.names().iter().enumerate().find(|(i, n)| **n != i.to_string())?;
+    let file = from_clip(clip, None).ok()?;
+    file.names.is_empty().then(|| {
+        format!(
+            "a course .anim has its channels by index: '{first}' and the other names are not written (.acz, .usda and glTF keep them)"
+        )
+    })
+}
+
 /// Read an `.anim` file.
 pub fn load(path: impl AsRef<Path>) -> Result<AnimFile, FormatError> {
     let path = path.as_ref();
