@@ -82,7 +82,15 @@ pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_
         Format::Anim => {
             let anim = animcurve_io::anim::from_clip(&clip.inner, None)
                 .map_err(|e| err(format!("{e}; fit the clip first (Clip.fit) to save it as .anim")))?;
-            animcurve_io::anim::save(path, &anim).map_err(format_err)
+            animcurve_io::anim::save(path, &anim).map_err(format_err)?;
+            // The command line's note, as a warning: the file is written either way.
+            match animcurve_io::anim::names_left_out(&clip.inner) {
+                Some(note) => Python::attach(|py| {
+                    let text = std::ffi::CString::new(format!("{}: {note}", path.display())).unwrap_or_default();
+                    PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &text, 1)
+                }),
+                None => Ok(()),
+            }
         }
         Format::Acz => animcurve_io::acz::save(path, &clip.inner).map_err(format_err),
         _ => {

@@ -31,10 +31,19 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
     assert all(r.max_error <= 0.1 and r.ratio > 1 for r in creports)
     frames = np.arange(100) * 0.033333
     source = clip.evaluate(frames)
-    for out, name in [(fitted, "f.anim"), (packed, "p.acz"), (clip, "c.bvh")]:
-        out.save(tmp_path / name)
+    # The course .anim goes by index, with a warning (the command line's note); the others
+    # keep the names.
+    with pytest.warns(UserWarning, match=r"f.anim: a course .anim has its channels by index: 'Hips.Xposition'"):
+        fitted.save(tmp_path / "f.anim")
+    packed.save(tmp_path / "p.acz")
+    clip.save(tmp_path / "c.bvh")
+    for name in ["f.anim", "p.acz", "c.bvh"]:
         back = animcurve.load(tmp_path / name)
         assert np.abs(back.evaluate(frames) - source).max() <= 0.1 + 1e-12, name
+        assert (back.names[0] == "Hips.Xposition") == (name != "f.anim"), name
+    # Marked, it is version 2 anyway, and keeps the names (it dropped them before).
+    fitted.with_marker("step", 0.5).save(tmp_path / "marked.anim")
+    assert animcurve.load(tmp_path / "marked.anim").names == clip.names
     with pytest.raises(AnimcurveError, match="fit the clip first"):
         clip.save(tmp_path / "raw.anim")
     # Chosen for playback: no resampled method, the same tolerance, a bad choice refused.

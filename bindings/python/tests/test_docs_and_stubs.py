@@ -51,7 +51,8 @@ def test_the_readme_python_tour_runs(tmp_path, monkeypatch):
     shutil.copy(ROOT / "testdata" / "tiny.bvh", tmp_path / "lib")
     monkeypatch.chdir(tmp_path)
     scope = {}
-    exec(compile(code, "README.md (Python tour)", "exec"), scope)
+    with pytest.warns(UserWarning, match="walk.anim: a course .anim has its channels by index"):
+        exec(compile(code, "README.md (Python tour)", "exec"), scope)
     # What it says it made is there: the saved fit, and the batch's fitted library.
     assert (tmp_path / "walk.anim").stat().st_size > 0
     assert (tmp_path / "fitted" / "tiny.anim").exists()
