@@ -250,10 +250,11 @@ impl Clip {
         };
         PyArray1::from_vec(py, out).reshape([ts.len(), n])
     }
-    /// Write the clip, in the format the extension names: .anim (keyframe channels), .acz
-    /// (compressed), .bvh (clips read from BVH), .glb / .gltf (the nodes of `rig`, or a BVH
-    /// clip's own hierarchy; over `range`, default the clip's), .usda (splines,
-    /// `time_codes_per_second`); any other extension is refused.
+    /// Write the clip, in the format the extension names: .anim (keyframe channels; plain
+    /// ones as a course file, its channels by index, with a `UserWarning` when that leaves
+    /// their names out), .acz (compressed), .bvh (clips read from BVH), .glb / .gltf (the
+    /// nodes of `rig`, or a BVH clip's own hierarchy; over `range`, default the clip's),
+    /// .usda (splines, `time_codes_per_second`); any other extension is refused.
     #[pyo3(signature = (path, rig = None, range = None, time_codes_per_second = 24.0))]
     fn save(
         &self,
