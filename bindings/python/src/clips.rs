@@ -13,7 +13,7 @@ use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArrayDyn};
 use pyo3::prelude::*;
 
 use crate::channels::{Channel, DETACH_ABOVE};
-use crate::errors::{argument_err, err, index_err, key_err, table, type_err};
+use crate::errors::{argument_err, err, index_err, key_err, table, type_err, zeroed_table};
 
 /// What a fit achieved on one channel.
 #[pyclass(module = "animcurve._animcurve", frozen, get_all)]
@@ -439,8 +439,7 @@ impl CompiledClip {
     /// then four (`w x y z`, unit) per rotation track.
     fn sample<'py>(&mut self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.inner.columns();
-        let mut out = table(times.len(), n)?;
-        out.resize(times.len() * n, 0.0f32);
+        let mut out = zeroed_table(times.len(), n)?;
         for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
             self.inner.pose_at(t, &mut self.ctx, row).map_err(err)?;
         }
@@ -493,8 +492,7 @@ impl BakedClip {
     /// columns `w x y z` normalized after, an nlerp), shape (len(times), values).
     fn sample<'py>(&self, py: Python<'py>, times: Vec<f64>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let n = self.inner.len();
-        let mut out = table(times.len(), n)?;
-        out.resize(times.len() * n, 0.0f32);
+        let mut out = zeroed_table(times.len(), n)?;
         for (row, &t) in out.chunks_mut(n.max(1)).zip(&times) {
             self.inner.sample(t, row);
         }

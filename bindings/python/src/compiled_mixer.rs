@@ -73,8 +73,7 @@ impl CompiledMixer {
         }
         let n = self.inner.columns();
         let times = times.as_array();
-        let mut out = crate::errors::table(shape[0], n)?;
-        out.resize(shape[0] * n, 0.0f32);
+        let mut out = crate::errors::zeroed_table(shape[0], n)?;
         for (row, pose) in times.rows().into_iter().zip(out.chunks_mut(n.max(1))) {
             let row: Vec<f64> = row.to_vec();
             self.inner.pose_at(&row, &mut self.instances, pose).map_err(err)?;

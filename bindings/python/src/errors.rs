@@ -1,6 +1,7 @@
 //! The one place Python errors are made: `AnimcurveError` (a `ValueError`) for what the
 //! library refuses, `FileNotFoundError` for a missing file, `TypeError` for a wrong kind of
-//! argument, `MemoryError` for an output table larger than memory; and the words a Python argument is parsed from.
+//! argument, `MemoryError` for an output table larger than memory; and the words a Python
+//! argument is parsed from.
 
 use animcurve::fit::BadArgument;
 use animcurve::{Extrapolation, Query, TangentRule};
@@ -40,6 +41,13 @@ pub(crate) fn index_err(text: impl Into<String>) -> PyErr {
 /// how much was asked (as numpy says it) instead of the process aborting.
 pub(crate) fn table<T>(rows: usize, columns: usize) -> PyResult<Vec<T>> {
     animcurve::limits::reserve_table(rows, columns).map_err(|e| PyMemoryError::new_err(e.to_string()))
+}
+
+/// A [`table`] of `rows` x `columns` zeros, for calls that write whole rows in place.
+pub(crate) fn zeroed_table(rows: usize, columns: usize) -> PyResult<Vec<f32>> {
+    let mut out = table(rows, columns)?;
+    out.resize(rows * columns, 0.0);
+    Ok(out)
 }
 
 /// A name that is not there.

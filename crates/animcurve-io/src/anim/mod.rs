@@ -169,7 +169,7 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let named = clip.names().iter().enumerate().any(|(i, n)| *n != i.to_string());
+    let named = own_name(clip).is_some();
     let mut anim = AnimFile {
         range: Some(range.unwrap_or(clip.range())),
         channels,
@@ -192,11 +192,20 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
     Ok(anim)
 }
 
+/// The clip's first channel name that is not its index (what a course file reads as names).
+fn own_name(clip: &animcurve::Clip) -> Option<&String> {
+    clip.names()
+        .iter()
+        .enumerate()
+        .find(|(i, n)| **n != i.to_string())
+        .map(|(_, n)| n)
+}
+
 /// What saving `clip` as `.anim` leaves out, as a note for the person saving it: a clip
 /// of plain scalar keyframes becomes a course file, its channels by index, and its own
 /// names (a BVH's `Hips.Xposition`) are not written. `None` when nothing is left out.
 pub fn names_left_out(clip: &animcurve::Clip) -> Option<String> {
-    let (_, first) = clip.names().iter().enumerate().find(|(i, n)| **n != i.to_string())?;
+    let first = own_name(clip)?;
     let file = from_clip(clip, None).ok()?;
     file.names.is_empty().then(|| {
         format!(
