@@ -1,5 +1,5 @@
-"""Docstring examples and the README's Python tour run as tests, and the stubs match the
-compiled module."""
+"""Docstring examples and the README's two tours (Python, command line) run as tests, and
+the stubs match the compiled module."""
 import ast
 import doctest
 import inspect
