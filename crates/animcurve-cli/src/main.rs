@@ -38,7 +38,7 @@ enum Command {
     Compress(commands::CompressArgs),
     /// Sample a clip at a frame rate into a .csv (or a .bvh, given a template hierarchy).
     Bake(commands::BakeArgs),
-    /// Any clip the project reads (BVH, glTF, .acz, .anim) as an editable .anim.
+    /// Convert a clip between formats: the output's extension picks the writer (.anim, glTF, .usda, .csv, .bvh, .acz).
     Convert(commands::ConvertArgs),
     /// Fit, compress or convert a whole motion library: files, folders and list files, in
     /// parallel, resumable, with a report; the exit status is the number of failed clips.

@@ -20,7 +20,8 @@ use super::*;
 pub struct ConvertArgs {
     /// The input (any format the project reads; `walk.glb#Run` picks a glTF animation).
     pub(crate) input: PathBuf,
-    /// The output: .anim (version 2 when the clip has rotation tracks), .glb / .gltf,
+    /// The output: .anim (a course file; version 2, with the channels' names, when the
+    /// clip has rotation tracks, markers or weighted handles), .glb / .gltf,
     /// .usda (OpenUSD splines), or sampled at --rate: .csv, .bvh (the hierarchy of a BVH
     /// input or --skel FILE.bvh), .acz (every sample kept exactly; `compress` trades
     /// accuracy for size).
