@@ -32,7 +32,7 @@ enum Command {
     },
     /// Evaluate channels at given times; one line per time: the time, then each value.
     Eval(commands::EvalArgs),
-    /// Fit keyframes to sampled channels (BVH motion capture, .anim) under a tolerance.
+    /// Fit keyframes to sampled channels (BVH motion capture, any clip) under a tolerance.
     Fit(commands::FitArgs),
     /// Compress sampled channels under a tolerance into a .acz file.
     Compress(commands::CompressArgs),

@@ -193,6 +193,75 @@ fn fit_with_rotation_tracks_holds_the_angle_and_poses_the_bvh() {
 }
 
 #[test]
+fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
+    // A clip with a track of its own (as a glTF has): a turn about z by sin(pi t) radians,
+    // keyed every 0.05 s. Fitting it to .anim dropped the track without a word.
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let turn = |t: f64| {
+        let (s, c) = ((std::f64::consts::PI * t).sin() / 2.0).sin_cos();
+        [c, 0.0, 0.0, s]
+    };
+    let times: Vec<f64> = (0..=40).map(|i| i as f64 * 0.05).collect();
+    let keys: String = times
+        .iter()
+        .map(|&t| {
+            let q = turn(t);
+            format!("      {t} {} {} {} {}\n", q[0], q[1], q[2], q[3])
+        })
+        .collect();
+    let source = format!(
+        "animation {{\n  version 2\n  range 0 2\n  numchannels 0\n  rotation spin.rotation {{\n    interpolation linear\n    extrapolate constant constant\n    keys 41 {{\n{keys}    }}\n  }}\n}}\n"
+    );
+    std::fs::write(path("spin.anim"), source).unwrap();
+    let at = times.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",");
+    let quaternions = |file: &str| -> Vec<[f64; 4]> {
+        stdout_of(&["eval", file, "--times", &at, "--channel", "spin.rotation"])
+            .lines()
+            .map(|l| {
+                let n: Vec<f64> = l.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+                [n[0], n[1], n[2], n[3]]
+            })
+            .collect()
+    };
+    // Euler (the .anim default): the track is written as it is, and a note says so.
+    let said = stdout_of(&[
+        "fit",
+        &path("spin.anim"),
+        "-o",
+        &path("kept.anim"),
+        "--tolerance",
+        "0.01",
+    ]);
+    assert!(said.contains("note: 1 rotation tracks written as they are"), "{said}");
+    assert_eq!(quaternions(&path("kept.anim")), quaternions(&path("spin.anim")));
+    // Quaternion: the track itself is fitted, every key within 0.5 degrees (by hand).
+    let said = stdout_of(&[
+        "fit",
+        &path("spin.anim"),
+        "-o",
+        &path("fitted.anim"),
+        "--tolerance",
+        "0.01",
+        "--rotations",
+        "quaternion",
+        "--rotation-tolerance",
+        "0.5",
+    ]);
+    assert!(said.contains("1 rotation tracks, 41 rotations ->"), "{said}");
+    let kept: usize = stdout_of(&["info", &path("fitted.anim")])
+        .lines()
+        .find(|l| l.contains("spin.rotation"))
+        .and_then(|l| l.split_whitespace().nth(3)?.parse().ok())
+        .unwrap();
+    assert!(kept < 41, "{kept} keys");
+    for (q, &t) in quaternions(&path("fitted.anim")).into_iter().zip(&times) {
+        let e = angle_degrees(q, turn(t));
+        assert!(e <= 0.5 + 1e-9, "t={t}: {e} degrees");
+    }
+}
+
+#[test]
 fn eval_prints_rotation_tracks_as_quaternions_or_euler_angles() {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join("turn.anim");

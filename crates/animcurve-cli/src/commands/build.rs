@@ -78,7 +78,7 @@ pub enum RotationCurve {
 /// Arguments of `animcurve fit`.
 #[derive(clap::Args, Debug)]
 pub struct FitArgs {
-    /// The input (.bvh or .anim).
+    /// The input (a BVH, or any clip the project reads: .anim, glTF, .acz, .usda).
     input: PathBuf,
     /// The fitted keyframes: .anim (channels in the input's order and units), or .glb /
     /// .gltf (the input's rig as nodes, one animation).
@@ -96,7 +96,8 @@ pub struct FitOptions {
     /// A BVH's joint rotations as Euler channels or as rotation tracks (then
     /// --rotation-tolerance is the largest rotation angle, in degrees, between the fit
     /// and any frame). Default: euler for an .anim, quaternion for a glTF (whose nodes
-    /// turn by quaternions).
+    /// turn by quaternions). A clip with rotation tracks of its own (glTF, .anim version
+    /// 2) has them fitted with quaternion and written as they are with euler.
     #[arg(long, value_enum)]
     rotations: Option<Rotations>,
     /// With --rotations quaternion: the curve between a track's keys. Default: spline for
@@ -142,16 +143,27 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
             Rotations::Euler
         })
         == Rotations::Quaternion;
-    let clip = if quaternions {
-        let (_, tracks, _) = super::world::load_rig_and_clip(
+    // A BVH's Euler channels become one rotation track per joint; a clip with tracks of
+    // its own (glTF, .anim version 2) has those fitted as they are.
+    let tracks_from_bvh = || {
+        super::world::load_rig_and_clip(
             input,
             options.accuracy.euler_filter,
             super::world::BvhRotations::Tracks,
             "--rotations quaternion",
-        )?;
-        tracks
+        )
+        .map(|(_, tracks, _)| tracks)
+    };
+    let clip = if quaternions && is_bvh(input) {
+        tracks_from_bvh()?
     } else {
-        load_filtered(input, options.accuracy.euler_filter)?
+        let own = load_filtered(input, options.accuracy.euler_filter)?;
+        if quaternions && own.rotation_count() == 0 && options.rotations.is_some() {
+            // Asked for tracks it neither has nor can make: the refusal says why.
+            tracks_from_bvh()?
+        } else {
+            own
+        }
     };
     let period = 1.0 / options.accuracy.rate;
     let started = std::time::Instant::now();
@@ -216,13 +228,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let written = if format == Format::Gltf {
         super::convert::write_gltf(input, &fitted, output, &options.gltf)?
     } else {
-        if quaternions {
-            // Every channel was just fitted, so every one is keyframes.
-            let file = anim::from_clip(&fitted, None).map_err(|e| message(e.to_string()))?;
-            anim::save(output, &file)?;
-        } else {
-            anim::save_fitted(output, &fitted)?;
-        }
+        anim::save_fitted(output, &fitted)?;
         match anim::names_left_out(&fitted) {
             Some(note) => format!("wrote {}\nnote: {note}\n", output.display()),
             None => format!("wrote {}\n", output.display()),
@@ -275,8 +281,14 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
             format_f64(r.tolerance)
         );
     }
-    if quaternions {
+    if quaternions && !rotation_reports.is_empty() {
         rotation_fit_summary(&mut out, &fitted, &rotation_reports, options.accuracy.verbose);
+    } else if fitted.rotation_count() > 0 {
+        let _ = writeln!(
+            out,
+            "note: {} rotation tracks written as they are (--rotations quaternion fits them too)",
+            fitted.rotation_count()
+        );
     }
     if let Some((rig, report)) = &world {
         super::world::world_summary(&mut out, rig, report);
@@ -477,6 +489,16 @@ pub(crate) fn write_samples(
 }
 
 /// A clip to fit or compress: a BVH input Euler-filtered first when asked.
+/// Whether the clip file at `path` (a `#name` suffix aside) is a BVH, by the start of
+/// its content (the file is parsed once, after).
+fn is_bvh(path: &Path) -> bool {
+    use std::io::Read;
+    let (file, _) = animcurve_io::registry::clip_file(path);
+    let mut start = Vec::new();
+    let read = std::fs::File::open(file).and_then(|f| f.take(1 << 16).read_to_end(&mut start));
+    read.is_ok() && animcurve_io::registry::detect(&start) == Some(Format::Bvh)
+}
+
 pub(crate) fn load_filtered(path: &Path, euler_filter: bool) -> Result<Clip> {
     if !euler_filter {
         return load(path);

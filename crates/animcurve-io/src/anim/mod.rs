@@ -248,17 +248,14 @@ pub fn save(path: impl AsRef<Path>, anim: &AnimFile) -> Result<(), FormatError> 
     write_atomic(path.as_ref(), to_string(anim).as_bytes())
 }
 
-/// Save a clip of fitted scalar channels as the course's `.anim` (its channels in order,
-/// every one keyframes, the clip's range): what `animcurve fit` writes, so every front
-/// end that fits a file writes the same bytes. Channels that are not keyframes are left
-/// out.
+/// Save a fitted clip as `.anim`: what `animcurve fit` writes, so every front end that
+/// fits a file writes the same bytes. Its channels in order, every one keyframes, over
+/// the clip's range: the course's format, or version 2 when the clip also has rotation
+/// tracks (a glTF's, written as they are) or markers ([`from_clip`]'s rule).
 pub fn save_fitted(path: impl AsRef<Path>, fitted: &animcurve::Clip) -> Result<(), FormatError> {
-    let channels: Vec<Channel> = fitted
-        .channels()
-        .iter()
-        .filter_map(|c| c.as_keyframe().cloned())
-        .collect();
-    save(path, &AnimFile::course(Some(fitted.range()), channels))
+    let path = path.as_ref();
+    let file = from_clip(fitted, None).map_err(|e| FormatError::Unsupported(format!("{}: {e}", path.display())))?;
+    save(path, &file)
 }
 
 /// What a tangent position in the file may hold: a rule word (`fixed` is written as its
