@@ -332,6 +332,7 @@ impl Clip {
             other => return Err(err(format!("prefer: expected 'size' or 'playback', found '{other}'"))),
         };
         animcurve::fit::check_accuracy(tolerance, rotation_tolerance, rate).map_err(argument_err)?;
+        animcurve_io::acz::refuse_rotation_tracks("Clip.compress", &self.inner).map_err(crate::errors::format_err)?;
         let clip = self.inner.clone();
         let packed = py
             .detach(|| {

@@ -25,6 +25,13 @@ from conftest import ROOT, cli
         (lambda: Clip(range=(1.0, 0.0)), "a clip range must be finite"),
         (lambda: Clip({"a": Channel([(0, 0)])}).fit(-1.0), "tolerance: expected a finite tolerance >= 0, found -1"),
         (lambda: Clip({"a": Channel([(0, 0)])}).bake(0.0), "bake rate must be a positive"),
+        # A rotation track would be lost: compression holds scalar channels.
+        (
+            lambda: Clip({"a": Channel([(0, 0)])})
+            .with_rotation("r", animcurve.RotationChannel([0, 1], [[1, 0, 0, 0], [0, 0, 0, 1]]))
+            .compress(0.1),
+            "Clip.compress: compression holds scalar channels and this clip has 1 rotation tracks",
+        ),
         # A tangent that is not finite would make every sample of its spans NaN.
         (
             lambda: animcurve.RotationChannel(

@@ -84,7 +84,7 @@ fn what_a_format_cannot_hold_is_refused_with_the_way_out() {
         "{e}"
     );
     let e = error_of(&["convert", &testdata("tiny_turn.anim"), &out("t.acz")]);
-    assert!(e.contains("rotation tracks (`compress --rotations quaternion`"), "{e}");
+    assert!(e.contains("2 rotation tracks (.anim, glTF and .usda keep them; a BVH's rotations compress as rotation vectors: `compress --rotations quaternion`)"), "{e}");
     let e = error_of(&["convert", &testdata("walker.anim"), &out("w.bvh"), "--rate", "10"]);
     assert!(
         e.contains("a .bvh output needs a hierarchy: the input's own or --skel's (.skel, BVH or glTF)"),

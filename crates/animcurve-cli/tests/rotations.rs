@@ -259,6 +259,23 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
         let e = angle_degrees(q, turn(t));
         assert!(e <= 0.5 + 1e-9, "t={t}: {e} degrees");
     }
+    // Compression holds scalar channels: the track is refused, not dropped (compress wrote
+    // an .acz without it), and nothing is written.
+    let e = error_of(&[
+        "compress",
+        &path("spin.anim"),
+        "-o",
+        &path("s.acz"),
+        "--tolerance",
+        "0.1",
+    ]);
+    assert!(
+        e.contains("compression holds scalar channels and this clip has 1 rotation tracks"),
+        "{e}"
+    );
+    let e = error_of(&["convert", &path("spin.anim"), &path("s.acz")]);
+    assert!(e.contains("s.acz: compression holds scalar channels"), "{e}");
+    assert!(!dir.path().join("s.acz").exists());
 }
 
 #[test]

@@ -102,6 +102,7 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
         packed
     } else {
         let clip = load_filtered(input, options.accuracy.euler_filter)?;
+        animcurve_io::acz::refuse_rotation_tracks(&input.display().to_string(), &clip)?;
         let bar = progress_bar(clip.len(), "compressing");
         let packed = compress_clip_preferring(&clip, tolerance_for, period, prefer, |_| bar.inc(1))
             .map_err(|e| message(format!("{}: {e}", input.display())))?;

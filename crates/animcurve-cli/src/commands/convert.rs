@@ -202,13 +202,7 @@ fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
     if format == Format::Bvh {
         return bvh_output(args, clip, rate);
     }
-    if clip.rotation_count() > 0 {
-        return Err(message(format!(
-            "{}: .acz holds scalar channels and this clip has {} rotation tracks (`compress --rotations quaternion` stores a BVH's as rotation vectors)",
-            args.output.display(),
-            clip.rotation_count()
-        )));
-    }
+    animcurve_io::acz::refuse_rotation_tracks(&args.output.display().to_string(), clip)?;
     let bar = super::build::progress_bar(clip.len(), "keeping every sample");
     let packed = animcurve::compress::compress_clip_preferring(
         clip,

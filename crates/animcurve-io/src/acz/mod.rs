@@ -293,7 +293,19 @@ fn push_channel(
 }
 
 /// Every channel of `clip` as its compressed form, or which one is not.
+/// The refusal of compressing (or writing as `.acz`) a clip with rotation tracks, which
+/// would be lost: compression holds scalar channels. `what` names the file or the call.
+pub fn refuse_rotation_tracks(what: &str, clip: &Clip) -> Result<(), FormatError> {
+    match clip.rotation_count() {
+        0 => Ok(()),
+        n => Err(FormatError::Unsupported(format!(
+            "{what}: compression holds scalar channels and this clip has {n} rotation tracks (.anim, glTF and .usda keep them; a BVH's rotations compress as rotation vectors: `compress --rotations quaternion`)"
+        ))),
+    }
+}
+
 fn compressed_channels(clip: &Clip) -> Result<Vec<(&str, &CompressedChannel)>, FormatError> {
+    refuse_rotation_tracks("an .acz file", clip)?;
     clip.names()
         .iter()
         .zip(clip.channels())
