@@ -52,10 +52,29 @@ pub(crate) struct SaveOptions<'a> {
 }
 
 /// Write `clip` to `path` in the format its extension names (.anim, .acz, .bvh, .glb,
-/// .gltf, .usda).
+/// .gltf, .usda). What the format leaves out (an .anim the names of plain channels, any
+/// other the markers) is a `UserWarning`, the command line's note: the file is written
+/// either way.
 pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>) -> PyResult<()> {
     let writes = [Format::Anim, Format::Acz, Format::Bvh, Format::Gltf, Format::Usda];
-    match registry::output_format(path, "Clip.save", &writes).map_err(format_err)? {
+    let format = registry::output_format(path, "Clip.save", &writes).map_err(format_err)?;
+    write(clip, path, options, format)?;
+    let left_out = match format {
+        Format::Anim => animcurve_io::anim::names_left_out(&clip.inner),
+        _ => animcurve_io::anim::markers_left_out(&clip.inner),
+    };
+    match left_out {
+        Some(note) => Python::attach(|py| {
+            let text = std::ffi::CString::new(format!("{}: {note}", path.display())).unwrap_or_default();
+            PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &text, 1)
+        }),
+        None => Ok(()),
+    }
+}
+
+/// The writing itself, by format.
+fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format: Format) -> PyResult<()> {
+    match format {
         Format::Usda => animcurve_io::usda::save(path, &clip.inner, options.time_codes_per_second)
             .map(drop)
             .map_err(format_err),
@@ -82,15 +101,7 @@ pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_
         Format::Anim => {
             let anim = animcurve_io::anim::from_clip(&clip.inner, None)
                 .map_err(|e| err(format!("{e}; fit the clip first (Clip.fit) to save it as .anim")))?;
-            animcurve_io::anim::save(path, &anim).map_err(format_err)?;
-            // The command line's note, as a warning: the file is written either way.
-            match animcurve_io::anim::names_left_out(&clip.inner) {
-                Some(note) => Python::attach(|py| {
-                    let text = std::ffi::CString::new(format!("{}: {note}", path.display())).unwrap_or_default();
-                    PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &text, 1)
-                }),
-                None => Ok(()),
-            }
+            animcurve_io::anim::save(path, &anim).map_err(format_err)
         }
         Format::Acz => animcurve_io::acz::save(path, &clip.inner).map_err(format_err),
         _ => {

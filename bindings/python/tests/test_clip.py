@@ -41,9 +41,17 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
         back = animcurve.load(tmp_path / name)
         assert np.abs(back.evaluate(frames) - source).max() <= 0.1 + 1e-12, name
         assert (back.names[0] == "Hips.Xposition") == (name != "f.anim"), name
-    # Marked, it is version 2 anyway, and keeps the names (it dropped them before).
-    fitted.with_marker("step", 0.5).save(tmp_path / "marked.anim")
+    # Marked, it is version 2 anyway, and keeps the names (it dropped them before); a fit
+    # and a compression keep the markers (they dropped them); a format without markers
+    # warns that it leaves them out.
+    marked = fitted.with_marker("step", 0.5)
+    marked.save(tmp_path / "marked.anim")
     assert animcurve.load(tmp_path / "marked.anim").names == clip.names
+    assert animcurve.load(tmp_path / "marked.anim").markers == [("step", 0.5)]
+    assert marked.fit(0.1)[0].markers == [("step", 0.5)]
+    assert clip.with_marker("step", 0.5).compress(0.1)[0].markers == [("step", 0.5)]
+    with pytest.warns(UserWarning, match=r"m.usda: 1 markers \(step\) are not written: only an .anim keeps markers"):
+        marked.save(tmp_path / "m.usda")
     with pytest.raises(AnimcurveError, match="fit the clip first"):
         clip.save(tmp_path / "raw.anim")
     # Chosen for playback: no resampled method, the same tolerance, a bad choice refused.

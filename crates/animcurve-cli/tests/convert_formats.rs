@@ -50,6 +50,26 @@ fn every_written_format_reads_back_to_the_source_numbers() {
         fitted.contains("'hips.Xposition' and the other names are not written"),
         "{fitted}"
     );
+    // Markers: an .anim keeps them through convert and fit (both dropped them); any other
+    // output says it leaves them out.
+    let marked = testdata("weighted.anim");
+    let markers = "markers: step at 1, land at 2.5";
+    assert!(stdout_of(&["info", &marked]).contains(markers));
+    let json = stdout_of(&["info", &marked, "--json"]);
+    assert!(
+        json.contains(r#""markers":[{"name":"step","time":1.0},{"name":"land","time":2.5}]"#),
+        "{json}"
+    );
+    stdout_of(&["convert", &marked, &out("m.anim")]);
+    stdout_of(&["fit", &marked, "-o", &out("mf.anim"), "--tolerance", "0.01"]);
+    for kept in ["m.anim", "mf.anim"] {
+        assert!(stdout_of(&["info", &out(kept)]).contains(markers), "{kept}");
+    }
+    let left_out = "note: 2 markers (step, land) are not written: only an .anim keeps markers";
+    let said = stdout_of(&["convert", &marked, &out("m.usda")]);
+    assert!(said.contains(left_out), "{said}");
+    let said = stdout_of(&["compress", &marked, "-o", &out("m.acz"), "--tolerance", "0.01"]);
+    assert!(said.contains(left_out), "{said}");
     let course = stdout_of(&["convert", &testdata("walker.anim"), &out("w.anim")]);
     assert!(
         !course.contains("note:"),

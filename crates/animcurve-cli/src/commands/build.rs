@@ -226,7 +226,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let written = if format == Format::Gltf {
-        super::convert::write_gltf(input, &fitted, output, &options.gltf)?
+        super::convert::write_gltf(input, &fitted, output, &options.gltf)? + &markers_left_out(&fitted)
     } else {
         anim::save_fitted(output, &fitted)?;
         match anim::names_left_out(&fitted) {
@@ -489,6 +489,11 @@ pub(crate) fn write_samples(
 }
 
 /// A clip to fit or compress: a BVH input Euler-filtered first when asked.
+/// The note for a clip's markers written to a format other than `.anim`, or nothing.
+pub(crate) fn markers_left_out(clip: &Clip) -> String {
+    anim::markers_left_out(clip).map_or_else(String::new, |note| format!("note: {note}\n"))
+}
+
 /// Whether the clip file at `path` (a `#name` suffix aside) is a BVH, by the start of
 /// its content (the file is parsed once, after).
 fn is_bvh(path: &Path) -> bool {

@@ -254,7 +254,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     let clip = load(&args.input)?;
     if matches!(format, Format::Csv | Format::Bvh | Format::Acz) {
         said.push_str(&sampled(args, &clip, format)?);
-        return Ok(outcome(said, &clip, &args.output));
+        return Ok(outcome(said, &clip, &args.output, format));
     }
     if args.options.rate.is_some() && !args.options.usd_skel {
         return Err(message(
@@ -263,7 +263,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     }
     if format == Format::Gltf {
         said.push_str(&write_gltf(&args.input, &clip, &args.output, &args.options.gltf)?);
-        return Ok(outcome(said, &clip, &args.output));
+        return Ok(outcome(said, &clip, &args.output, format));
     }
     if args.options.gltf.range.is_some() || (args.options.gltf.skel.is_some() && !args.options.usd_skel) {
         return Err(message(
@@ -286,7 +286,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
             format_f64(fps),
             args.output.display()
         );
-        return Ok(outcome(said, &clip, &args.output));
+        return Ok(outcome(said, &clip, &args.output, format));
     }
     if args.options.usd_skel {
         return Err(message("--usd-skel is for a .usda output".to_string()));
@@ -308,7 +308,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         if notes.len() > 5 {
             let _ = writeln!(said, "note: and {} more the same way", notes.len() - 5);
         }
-        return Ok(outcome(said, &clip, &args.output));
+        return Ok(outcome(said, &clip, &args.output, format));
     }
     let mut out = Clip::with_range(clip.range()).map_err(|e| message(e.to_string()))?;
     let mut notes: Vec<String> = Vec::new();
@@ -326,6 +326,10 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     }
     for (name, track) in clip.rotation_names().iter().zip(clip.rotations()) {
         out.push_rotation(name.clone(), track.clone())
+            .map_err(|e| message(e.to_string()))?;
+    }
+    for m in clip.markers() {
+        out.add_marker(m.name.clone(), m.time)
             .map_err(|e| message(e.to_string()))?;
     }
     let file = animcurve_io::anim::from_clip(&out, None).map_err(|e| message(e.to_string()))?;
@@ -346,11 +350,15 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     if let Some(note) = animcurve_io::anim::names_left_out(&out) {
         let _ = writeln!(said, "note: {note}");
     }
-    Ok(outcome(said, &clip, &args.output))
+    Ok(outcome(said, &clip, &args.output, format))
 }
 
-/// A conversion's outcome: what it said, the clip's tracks and the bytes written.
-fn outcome(text: String, clip: &Clip, output: &Path) -> Outcome {
+/// A conversion's outcome: what it said, the clip's tracks and the bytes written. Only an
+/// `.anim` holds markers: written to any other `format`, a note says they were left out.
+fn outcome(mut text: String, clip: &Clip, output: &Path, format: Format) -> Outcome {
+    if format != Format::Anim {
+        text.push_str(&super::build::markers_left_out(clip));
+    }
     Outcome {
         text,
         channels: clip.len() + clip.rotation_count(),

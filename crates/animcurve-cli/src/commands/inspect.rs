@@ -76,6 +76,14 @@ pub fn info_table(clip: &Clip) -> String {
     if clip.rotation_count() > 0 {
         out.push_str(&rotation_table(clip));
     }
+    if !clip.markers().is_empty() {
+        let marks: Vec<String> = clip
+            .markers()
+            .iter()
+            .map(|m| format!("{} at {}", m.name, format_f64(m.time)))
+            .collect();
+        let _ = writeln!(out, "markers: {}", marks.join(", "));
+    }
     out
 }
 
@@ -217,6 +225,7 @@ fn info_json(clip: &Clip, animations: &[animcurve_io::gltf::GltfAnimation]) -> s
         "range": pair(Some(clip.range())),
         "channels": channels,
         "rotation_tracks": tracks,
+        "markers": clip.markers().iter().map(|m| serde_json::json!({"name": m.name, "time": m.time})).collect::<Vec<_>>(),
         "animations": animations,
     })
 }

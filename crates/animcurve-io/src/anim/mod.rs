@@ -214,6 +214,19 @@ pub fn names_left_out(clip: &animcurve::Clip) -> Option<String> {
     })
 }
 
+/// What saving `clip` in any format but `.anim` leaves out, as a note: its markers (only
+/// an `.anim` keeps them). `None` when it has none.
+pub fn markers_left_out(clip: &animcurve::Clip) -> Option<String> {
+    let names: Vec<&str> = clip.markers().iter().map(|m| m.name.as_str()).collect();
+    (!names.is_empty()).then(|| {
+        format!(
+            "{} markers ({}) are not written: only an .anim keeps markers",
+            names.len(),
+            names.join(", ")
+        )
+    })
+}
+
 /// Read an `.anim` file.
 pub fn load(path: impl AsRef<Path>) -> Result<AnimFile, FormatError> {
     let path = path.as_ref();

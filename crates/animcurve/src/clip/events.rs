@@ -124,6 +124,13 @@ impl Clip {
         &self.markers
     }
 
+    /// `source`'s markers as this clip's: a clip made from `source`'s channels over its
+    /// range (a fit, a compression) keeps its named times.
+    pub(crate) fn keep_markers_of(&mut self, source: &Clip) {
+        debug_assert_eq!(self.range, source.range);
+        self.markers = source.markers.clone();
+    }
+
     /// Add a marker at clip time `time` (within the clip's range); returns its index. A
     /// time that is not finite or outside the range is refused, saying which.
     pub fn add_marker(&mut self, name: impl Into<String>, time: f64) -> Result<usize, super::ClipError> {

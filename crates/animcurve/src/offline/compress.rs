@@ -548,6 +548,7 @@ pub fn compress_clip_preferring(
     for (name, r) in clip.names().iter().zip(results) {
         let _ = out.push(name.clone(), r?);
     }
+    out.keep_markers_of(clip);
     Ok(out)
 }
 

@@ -553,6 +553,7 @@ pub fn fit_clip(
     for (name, track) in clip.rotation_names().iter().zip(clip.rotations()) {
         let _ = fitted.push_rotation(name.clone(), track.clone());
     }
+    fitted.keep_markers_of(clip);
     Ok((fitted, reports))
 }
 

@@ -258,6 +258,7 @@ pub fn reduce_within_world_tolerance<X: Send + Clone, E: Send>(
             // Names come from a clip: unique.
             let _ = out.push(name.clone(), ch.clone());
         }
+        out.keep_markers_of(clip);
         out
     };
     // Every channel at `tolerances`, in parallel.

@@ -171,6 +171,7 @@ impl Rig {
                 })?;
             out.push_rotation(format!("{}.rotation", joint.name), track)?;
         }
+        out.keep_markers_of(clip);
         Ok((self.with_rotation_tracks(), out))
     }
 
@@ -253,6 +254,7 @@ impl Rig {
         for (name, ch) in channels {
             out.push(name, ch)?;
         }
+        out.keep_markers_of(clip);
         Ok((target, out))
     }
 }
