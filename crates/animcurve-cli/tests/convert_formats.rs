@@ -70,6 +70,10 @@ fn every_written_format_reads_back_to_the_source_numbers() {
     assert!(said.contains(left_out), "{said}");
     let said = stdout_of(&["compress", &marked, "-o", &out("m.acz"), "--tolerance", "0.01"]);
     assert!(said.contains(left_out), "{said}");
+    let said = stdout_of(&["bake", &marked, "--rate", "10", "-o", &out("m.csv")]);
+    assert_eq!(said.matches(left_out).count(), 1, "{said}");
+    let said = stdout_of(&["convert", &marked, &out("c.csv"), "--rate", "10"]);
+    assert_eq!(said.matches(left_out).count(), 1, "{said}");
     let course = stdout_of(&["convert", &testdata("walker.anim"), &out("w.anim")]);
     assert!(
         !course.contains("note:"),

@@ -413,7 +413,7 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
     let format = output_format(&args.output, "bake", &[Format::Csv, Format::Bvh])?;
     let clip = load(&args.input)?;
     print!(
-        "{}",
+        "{}{}",
         write_samples(
             &clip,
             &args.input,
@@ -421,7 +421,8 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
             format,
             args.rate,
             args.like.as_deref()
-        )?
+        )?,
+        markers_left_out(&clip)
     );
     Ok(())
 }
@@ -488,7 +489,6 @@ pub(crate) fn write_samples(
     ))
 }
 
-/// A clip to fit or compress: a BVH input Euler-filtered first when asked.
 /// The note for a clip's markers written to a format other than `.anim`, or nothing.
 pub(crate) fn markers_left_out(clip: &Clip) -> String {
     anim::markers_left_out(clip).map_or_else(String::new, |note| format!("note: {note}\n"))
@@ -504,6 +504,7 @@ fn is_bvh(path: &Path) -> bool {
     read.is_ok() && animcurve_io::registry::detect(&start) == Some(Format::Bvh)
 }
 
+/// A clip to fit or compress: a BVH input Euler-filtered first when asked.
 pub(crate) fn load_filtered(path: &Path, euler_filter: bool) -> Result<Clip> {
     if !euler_filter {
         return load(path);
