@@ -248,7 +248,9 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
         "--rotation-tolerance",
         "0.5",
     ]);
-    assert!(said.contains("1 rotation tracks, 41 rotations ->"), "{said}");
+    // Sampled at the fit's rate (60 fps: 120 samples before t = 2) and at its keys, which
+    // all fall on samples (0.05 s is three frames) but the last: 121 rotations.
+    assert!(said.contains("1 rotation tracks, 121 rotations ->"), "{said}");
     let kept: usize = stdout_of(&["info", &path("fitted.anim")])
         .lines()
         .find(|l| l.contains("spin.rotation"))
@@ -258,6 +260,45 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
     for (q, &t) in quaternions(&path("fitted.anim")).into_iter().zip(&times) {
         let e = angle_degrees(q, turn(t));
         assert!(e <= 0.5 + 1e-9, "t={t}: {e} degrees");
+    }
+    // A cubic spline bends between its keys: the fit holds the angle there too (from the
+    // two keys alone it was a constant, 53 degrees off at t = 0.5).
+    std::fs::write(
+        path("bump.anim"),
+        "animation {\n  version 2\n  range 0 1\n  numchannels 0\n  rotation bump.rotation {\n    interpolation cubicspline\n    keys 2 {\n      0 1 0 0 0  0 0 0 0  0 0 0 2\n      1 1 0 0 0  0 0 0 -2  0 0 0 0\n    }\n  }\n}\n",
+    )
+    .unwrap();
+    let grid: Vec<String> = (0..=40).map(|i| (i as f64 * 0.025).to_string()).collect();
+    let along = |file: &str| -> Vec<[f64; 4]> {
+        stdout_of(&["eval", file, "--times", &grid.join(","), "--channel", "bump.rotation"])
+            .lines()
+            .map(|l| {
+                let n: Vec<f64> = l.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+                [n[0], n[1], n[2], n[3]]
+            })
+            .collect()
+    };
+    stdout_of(&[
+        "fit",
+        &path("bump.anim"),
+        "-o",
+        &path("bump_fit.anim"),
+        "--tolerance",
+        "0.01",
+        "--rotations",
+        "quaternion",
+        "--rotation-tolerance",
+        "0.5",
+    ]);
+    let source = along(&path("bump.anim"));
+    assert!(
+        angle_degrees(source[20], [1.0, 0.0, 0.0, 0.0]) > 45.0,
+        "the bump: {:?}",
+        source[20]
+    );
+    for ((a, b), t) in along(&path("bump_fit.anim")).into_iter().zip(&source).zip(&grid) {
+        let e = angle_degrees(a, *b);
+        assert!(e <= 0.5 + 1e-6, "t={t}: {e} degrees from the source's spline");
     }
     // Compression holds scalar channels: the track is refused, not dropped (compress wrote
     // an .acz without it), and nothing is written.

@@ -154,6 +154,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         )
         .map(|(_, tracks, _)| tracks)
     };
+    let period = 1.0 / options.accuracy.rate;
     let clip = if quaternions && is_bvh(input) {
         tracks_from_bvh()?
     } else {
@@ -161,11 +162,12 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         if quaternions && own.rotation_count() == 0 && options.rotations.is_some() {
             // Asked for tracks it neither has nor can make: the refusal says why.
             tracks_from_bvh()?
+        } else if quaternions {
+            tracks_sampled(&own, period).map_err(|e| message(format!("{}: {e}", input.display())))?
         } else {
             own
         }
     };
-    let period = 1.0 / options.accuracy.rate;
     let started = std::time::Instant::now();
     let mut world = None;
     let (fitted, reports) = if let Some(w) = options.accuracy.world_tolerance {
@@ -492,6 +494,33 @@ pub(crate) fn write_samples(
 /// The note for a clip's markers written to a format other than `.anim`, or nothing.
 pub(crate) fn markers_left_out(clip: &Clip) -> String {
     anim::markers_left_out(clip).map_or_else(String::new, |note| format!("note: {note}\n"))
+}
+
+/// `clip` with each rotation track replaced by its samples every `period` seconds over its
+/// key range, and at its keys: a track's keys are not samples (a glTF's cubic spline bends
+/// between them), and the rotation fit holds the angle at the samples it is given, as a
+/// keyframe channel is sampled at the fit's rate.
+fn tracks_sampled(clip: &Clip, period: f64) -> std::result::Result<Clip, String> {
+    let mut out = clip.clone();
+    for (i, (name, track)) in clip.rotation_names().iter().zip(clip.rotations()).enumerate() {
+        let Some((start, end)) = track.key_range() else {
+            continue;
+        };
+        let count = animcurve::limits::samples_over(end - start, period).map_err(|e| format!("{name}: {e}"))?;
+        let mut times: Vec<f64> = (0..count)
+            .map(|k| start + k as f64 * period)
+            .filter(|&t| t < end)
+            .chain(track.times().iter().copied())
+            .collect();
+        times.sort_by(f64::total_cmp);
+        // A grid time on a key (0.05 s keys, 60 fps samples) is the key, not a sliver.
+        times.dedup_by(|later, earlier| *later - *earlier <= period * 1e-6);
+        let values = times.iter().map(|&t| track.evaluate(t)).collect();
+        let (before, after) = track.extrapolation();
+        let sampled = animcurve::rotation::RotationChannel::new(times, values).map_err(|e| format!("{name}: {e}"))?;
+        out.replace_rotation(i, sampled.with_extrapolation(before, after));
+    }
+    Ok(out)
 }
 
 /// Whether the clip file at `path` (a `#name` suffix aside) is a BVH, by the start of
