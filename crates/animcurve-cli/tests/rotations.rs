@@ -192,6 +192,17 @@ fn fit_with_rotation_tracks_holds_the_angle_and_poses_the_bvh() {
     assert!(e.contains("--rotations quaternion:") && e.contains("not BVH"), "{e}");
 }
 
+/// Track `name` of `file` at `times` (comma-separated), as `w x y z` from `eval`.
+fn rotations_at(file: &str, times: &str, name: &str) -> Vec<[f64; 4]> {
+    stdout_of(&["eval", file, "--times", times, "--channel", name])
+        .lines()
+        .map(|l| {
+            let n: Vec<f64> = l.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+            [n[0], n[1], n[2], n[3]]
+        })
+        .collect()
+}
+
 #[test]
 fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
     // A clip with a track of its own (as a glTF has): a turn about z by sin(pi t) radians,
@@ -215,14 +226,20 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
     );
     std::fs::write(path("spin.anim"), source).unwrap();
     let at = times.iter().map(|t| t.to_string()).collect::<Vec<_>>().join(",");
-    let quaternions = |file: &str| -> Vec<[f64; 4]> {
-        stdout_of(&["eval", file, "--times", &at, "--channel", "spin.rotation"])
-            .lines()
-            .map(|l| {
-                let n: Vec<f64> = l.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
-                [n[0], n[1], n[2], n[3]]
-            })
-            .collect()
+    let quaternions = |file: &str| rotations_at(file, &at, "spin.rotation");
+    let fit_tracks = |input: &str, output: &str| {
+        stdout_of(&[
+            "fit",
+            &path(input),
+            "-o",
+            &path(output),
+            "--tolerance",
+            "0.01",
+            "--rotations",
+            "quaternion",
+            "--rotation-tolerance",
+            "0.5",
+        ])
     };
     // Euler (the .anim default): the track is written as it is, and a note says so.
     let said = stdout_of(&[
@@ -236,18 +253,7 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
     assert!(said.contains("note: 1 rotation tracks written as they are"), "{said}");
     assert_eq!(quaternions(&path("kept.anim")), quaternions(&path("spin.anim")));
     // Quaternion: the track itself is fitted, every key within 0.5 degrees (by hand).
-    let said = stdout_of(&[
-        "fit",
-        &path("spin.anim"),
-        "-o",
-        &path("fitted.anim"),
-        "--tolerance",
-        "0.01",
-        "--rotations",
-        "quaternion",
-        "--rotation-tolerance",
-        "0.5",
-    ]);
+    let said = fit_tracks("spin.anim", "fitted.anim");
     // Sampled at the fit's rate (60 fps: 120 samples before t = 2) and at its keys, which
     // all fall on samples (0.05 s is three frames) but the last: 121 rotations.
     assert!(said.contains("1 rotation tracks, 121 rotations ->"), "{said}");
@@ -269,27 +275,8 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
     )
     .unwrap();
     let grid: Vec<String> = (0..=40).map(|i| (i as f64 * 0.025).to_string()).collect();
-    let along = |file: &str| -> Vec<[f64; 4]> {
-        stdout_of(&["eval", file, "--times", &grid.join(","), "--channel", "bump.rotation"])
-            .lines()
-            .map(|l| {
-                let n: Vec<f64> = l.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
-                [n[0], n[1], n[2], n[3]]
-            })
-            .collect()
-    };
-    stdout_of(&[
-        "fit",
-        &path("bump.anim"),
-        "-o",
-        &path("bump_fit.anim"),
-        "--tolerance",
-        "0.01",
-        "--rotations",
-        "quaternion",
-        "--rotation-tolerance",
-        "0.5",
-    ]);
+    let along = |file: &str| rotations_at(file, &grid.join(","), "bump.rotation");
+    fit_tracks("bump.anim", "bump_fit.anim");
     let source = along(&path("bump.anim"));
     assert!(
         angle_degrees(source[20], [1.0, 0.0, 0.0, 0.0]) > 45.0,

@@ -69,7 +69,15 @@ fn course_files_stay_course_files() {
             Channel::from_keys([handle, Key::new(1.0, 0.0)]).unwrap(),
         )
         .unwrap();
-    for clip in [marked, weighted] {
+    // With a rotation track it is version 2 and keeps the names.
+    let mut tracked = clip.clone();
+    tracked
+        .push_rotation(
+            "hip.rotation",
+            RotationChannel::new(vec![0.0], vec![DQuat::IDENTITY]).unwrap(),
+        )
+        .unwrap();
+    for clip in [marked, weighted, tracked] {
         let text = anim::to_string(&anim::from_clip(&clip, None).unwrap());
         assert!(
             text.starts_with("animation {\n  version 2\n") && text.contains("name hip.Xposition"),
@@ -78,19 +86,6 @@ fn course_files_stay_course_files() {
         let back = animcurve_io::anim_to_clip(&anim::parse("x.anim", &text).unwrap());
         assert_eq!(back, clip);
     }
-    // With a rotation track it is version 2 and keeps the names.
-    clip.push_rotation(
-        "hip.rotation",
-        RotationChannel::new(vec![0.0], vec![DQuat::IDENTITY]).unwrap(),
-    )
-    .unwrap();
-    let text = anim::to_string(&anim::from_clip(&clip, None).unwrap());
-    assert!(
-        text.starts_with("animation {\n  version 2\n") && text.contains("name hip.Xposition"),
-        "{text}"
-    );
-    let back = animcurve_io::anim_to_clip(&anim::parse("x.anim", &text).unwrap());
-    assert_eq!(back, clip);
 }
 
 #[test]
