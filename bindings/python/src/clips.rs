@@ -270,7 +270,8 @@ impl Clip {
         };
         crate::formats::save(self, &path, &options)
     }
-    /// Fit keyframes to every channel: returns (clip, reports).
+    /// Fit keyframes to every scalar channel: returns (clip, reports). Rotation tracks and
+    /// markers are kept as they are (`animcurve fit --rotations quaternion` fits tracks).
     #[pyo3(signature = (tolerance, rotation_tolerance = None, rate = 60.0))]
     fn fit(
         &self,
