@@ -40,7 +40,7 @@ pub(crate) fn fit_file<'py>(
         if let Some(dir) = output.parent() {
             std::fs::create_dir_all(dir).map_err(|e| format!("{}: cannot make the folder: {e}", dir.display()))?;
         }
-        animcurve_io::anim::save_fitted(&output, &fitted).map_err(|e| e.to_string())?;
+        animcurve_io::anim::save_clip(&output, &fitted).map_err(|e| e.to_string())?;
         let totals = animcurve::fit::FitReport::totals(&reports);
         Ok(Fitted {
             channels: reports.len(),

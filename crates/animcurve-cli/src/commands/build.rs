@@ -144,7 +144,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         })
         == Rotations::Quaternion;
     // A BVH's Euler channels become one rotation track per joint; a clip with tracks of
-    // its own (glTF, .anim version 2) has those fitted as they are.
+    // its own (glTF, .anim version 2) has those sampled, then fitted.
     let tracks_from_bvh = || {
         super::world::load_rig_and_clip(
             input,
@@ -230,11 +230,12 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let written = if format == Format::Gltf {
         super::convert::write_gltf(input, &fitted, output, &options.gltf)? + &markers_left_out(&fitted)
     } else {
-        anim::save_fitted(output, &fitted)?;
-        match anim::names_left_out(&fitted) {
-            Some(note) => format!("wrote {}\nnote: {note}\n", output.display()),
-            None => format!("wrote {}\n", output.display()),
-        }
+        anim::save_clip(output, &fitted)?;
+        format!(
+            "wrote {}\n{}",
+            output.display(),
+            note_line(anim::names_left_out(&fitted))
+        )
     };
     let totals = animcurve::fit::FitReport::totals(&reports);
     let (samples, keys) = (totals.samples, totals.keys);
@@ -491,9 +492,14 @@ pub(crate) fn write_samples(
     ))
 }
 
+/// A `note:` line for what a save left out, or nothing.
+pub(crate) fn note_line(note: Option<String>) -> String {
+    note.map_or_else(String::new, |note| format!("note: {note}\n"))
+}
+
 /// The note for a clip's markers written to a format other than `.anim`, or nothing.
 pub(crate) fn markers_left_out(clip: &Clip) -> String {
-    anim::markers_left_out(clip).map_or_else(String::new, |note| format!("note: {note}\n"))
+    note_line(anim::markers_left_out(clip))
 }
 
 /// `clip` with each rotation track replaced by its samples every `period` seconds over its

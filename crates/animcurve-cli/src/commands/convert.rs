@@ -332,8 +332,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         out.add_marker(m.name.clone(), m.time)
             .map_err(|e| message(e.to_string()))?;
     }
-    let file = animcurve_io::anim::from_clip(&out, None).map_err(|e| message(e.to_string()))?;
-    animcurve_io::anim::save(&args.output, &file)?;
+    animcurve_io::anim::save_clip(&args.output, &out)?;
     let _ = writeln!(
         said,
         "{} channels ({sampled} from samples), {} rotation tracks -> {}",
@@ -347,9 +346,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     if notes.len() > 5 {
         let _ = writeln!(said, "note: and {} more channels the same way", notes.len() - 5);
     }
-    if let Some(note) = animcurve_io::anim::names_left_out(&out) {
-        let _ = writeln!(said, "note: {note}");
-    }
+    said.push_str(&super::build::note_line(animcurve_io::anim::names_left_out(&out)));
     Ok(outcome(said, &clip, &args.output, format))
 }
 

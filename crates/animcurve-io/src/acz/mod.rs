@@ -292,7 +292,6 @@ fn push_channel(
         .map_err(|e| FormatError::Unsupported(format!("{file}: channel {i}: {e}")))
 }
 
-/// Every channel of `clip` as its compressed form, or which one is not.
 /// The refusal of compressing (or writing as `.acz`) a clip with rotation tracks, which
 /// would be lost: compression holds scalar channels. `what` names the file or the call.
 pub fn refuse_rotation_tracks(what: &str, clip: &Clip) -> Result<(), FormatError> {
@@ -304,6 +303,7 @@ pub fn refuse_rotation_tracks(what: &str, clip: &Clip) -> Result<(), FormatError
     }
 }
 
+/// Every channel of `clip` as its compressed form, or which one is not.
 fn compressed_channels(clip: &Clip) -> Result<Vec<(&str, &CompressedChannel)>, FormatError> {
     refuse_rotation_tracks("an .acz file", clip)?;
     clip.names()

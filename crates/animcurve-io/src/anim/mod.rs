@@ -131,15 +131,33 @@ impl AnimFile {
 
     /// Whether anything but the channels' names needs version 2.
     fn needs_version_2_besides_names(&self) -> bool {
-        !self.rotations.is_empty()
-            || !self.markers.is_empty()
-            || self.channels.iter().any(Channel::loop_tangents)
-            || self
-                .channels
-                .iter()
-                .any(|c| c.anti_regression() != AntiRegression::default())
-            || self.channels.iter().any(|c| c.keys().iter().any(Key::is_weighted))
+        holds_version_2_content(!self.rotations.is_empty(), !self.markers.is_empty(), &self.channels)
     }
+}
+
+/// Whether a file with these parts (rotation tracks, markers, keyframe channels) needs
+/// version 2 for anything but its channels' names.
+fn holds_version_2_content<'a>(
+    rotations: bool,
+    markers: bool,
+    channels: impl IntoIterator<Item = &'a Channel>,
+) -> bool {
+    rotations
+        || markers
+        || channels.into_iter().any(|c| {
+            c.loop_tangents()
+                || c.anti_regression() != AntiRegression::default()
+                || c.keys().iter().any(Key::is_weighted)
+        })
+}
+
+/// [`holds_version_2_content`] of the file `clip` saves as.
+fn clip_holds_version_2_content(clip: &animcurve::Clip) -> bool {
+    holds_version_2_content(
+        clip.rotation_count() > 0,
+        !clip.markers().is_empty(),
+        clip.channels().iter().filter_map(animcurve::AnyChannel::as_keyframe),
+    )
 }
 
 /// A clip channel an `.anim` file cannot hold.
@@ -169,11 +187,12 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let named = own_name(clip).is_some();
-    let mut anim = AnimFile {
+    // Names alone do not make a file version 2, which the course's readers cannot read.
+    let keeps_names = own_name(clip).is_some() && clip_holds_version_2_content(clip);
+    Ok(AnimFile {
         range: Some(range.unwrap_or(clip.range())),
         channels,
-        names: if named { clip.names().to_vec() } else { Vec::new() },
+        names: if keeps_names { clip.names().to_vec() } else { Vec::new() },
         rotations: clip
             .rotation_names()
             .iter()
@@ -184,12 +203,7 @@ pub fn from_clip(clip: &animcurve::Clip, range: Option<(f64, f64)>) -> Result<An
             })
             .collect(),
         markers: clip.markers().iter().map(|m| (m.name.clone(), m.time)).collect(),
-    };
-    // Names alone do not make a file version 2, which the course's readers cannot read.
-    if !anim.needs_version_2_besides_names() {
-        anim.names.clear();
-    }
-    Ok(anim)
+    })
 }
 
 /// The clip's first channel name that is not its index (what a course file reads as names).
@@ -206,8 +220,7 @@ fn own_name(clip: &animcurve::Clip) -> Option<&String> {
 /// names (a BVH's `Hips.Xposition`) are not written. `None` when nothing is left out.
 pub fn names_left_out(clip: &animcurve::Clip) -> Option<String> {
     let first = own_name(clip)?;
-    let file = from_clip(clip, None).ok()?;
-    file.names.is_empty().then(|| {
+    (!clip_holds_version_2_content(clip)).then(|| {
         format!(
             "a course .anim has its channels by index: '{first}' and the other names are not written (.acz, .usda and glTF keep them)"
         )
@@ -261,13 +274,12 @@ pub fn save(path: impl AsRef<Path>, anim: &AnimFile) -> Result<(), FormatError> 
     write_atomic(path.as_ref(), to_string(anim).as_bytes())
 }
 
-/// Save a fitted clip as `.anim`: what `animcurve fit` writes, so every front end that
-/// fits a file writes the same bytes. Its channels in order, every one keyframes, over
-/// the clip's range: the course's format, or version 2 when the clip also has rotation
-/// tracks (a glTF's, written as they are) or markers ([`from_clip`]'s rule).
-pub fn save_fitted(path: impl AsRef<Path>, fitted: &animcurve::Clip) -> Result<(), FormatError> {
+/// Save a clip of keyframe channels as `.anim` ([`from_clip`]'s rule: the course's format,
+/// or version 2 when it also has rotation tracks, markers or weighted handles): what
+/// `fit` and `convert` write, so every front end writes the same bytes.
+pub fn save_clip(path: impl AsRef<Path>, clip: &animcurve::Clip) -> Result<(), FormatError> {
     let path = path.as_ref();
-    let file = from_clip(fitted, None).map_err(|e| FormatError::Unsupported(format!("{}: {e}", path.display())))?;
+    let file = from_clip(clip, None).map_err(|e| FormatError::Unsupported(format!("{}: {e}", path.display())))?;
     save(path, &file)
 }
 

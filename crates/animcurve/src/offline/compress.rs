@@ -251,17 +251,19 @@ impl<'a> Candidates<'a> {
 
     fn add(&mut self, method: Method, min: f64, step: f64, data: Vec<u8>) -> Result<(), CompressError> {
         let c = self.build(method, min, step, data)?;
-        let error = self.error_of(&c);
-        self.offer(c, error);
+        self.offer(c);
         Ok(())
     }
 
-    /// Keep `c` (whose largest error is `error`) when it meets the tolerance and is
-    /// smaller than the best so far.
-    fn offer(&mut self, c: CompressedChannel, (error, at): (f64, usize)) {
-        if error <= self.tolerance && self.best.as_ref().is_none_or(|b| c.bytes() < b.0.bytes()) {
+    /// Keep `c` when it meets the tolerance on every sample and is smaller than the best
+    /// so far; returns whether it met the tolerance.
+    fn offer(&mut self, c: CompressedChannel) -> bool {
+        let (error, at) = self.error_of(&c);
+        let meets = error <= self.tolerance;
+        if meets && self.best.as_ref().is_none_or(|b| c.bytes() < b.0.bytes()) {
             self.best = Some((c, error, at));
         }
+        meets
     }
 
     /// The largest error of `c` over every sample, and where.
@@ -446,10 +448,7 @@ impl<'a> Candidates<'a> {
             let Some(c) = encode(self, budget) else {
                 break;
             };
-            let c = c?;
-            let error = self.error_of(&c);
-            if error.0 <= self.tolerance {
-                self.offer(c, error);
+            if self.offer(c?) {
                 break;
             }
             budget *= 0.5;
