@@ -226,6 +226,32 @@ test('players: loops, events, root motion; compiled playback within its bound', 
   }
 });
 
+test('a looping player plays a glTF rig\'s channels and rotations as the command line evaluates them', () => {
+  const file = path.join(root, 'testdata', 'two_animations.gltf#turn');
+  const clip = ac.load(file);
+  assert.ok(clip.rotationCount > 0, 'the fixture has rotation tracks');
+  const [start, end] = clip.range;
+  const player = clip.player(1.5, 'loop');
+  const dt = 0.07;
+  const steps = Array.from({ length: 40 }, (_, k) => k + 1);
+  const rows = steps.map(() => {
+    player.advance(dt);
+    return { values: Array.from(player.pose()), rotations: Array.from(player.rotations()) };
+  });
+  // Clip time by hand: the position wrapped into the range.
+  const times = steps.map((k) => {
+    const position = start + 1.5 * dt * k;
+    return String(start + ((position - start) % (end - start)));
+  });
+  const expected = cliRows(file, times);
+  rows.forEach((row, i) => {
+    for (const part of ['values', 'rotations']) {
+      assert.equal(row[part].length, expected[i][part].length, `step ${i + 1}: ${part} count`);
+      row[part].forEach((v, c) => assert.ok(Math.abs(v - expected[i][part][c]) <= 1e-12, `step ${i + 1} ${part}[${c}]: ${v} vs ${expected[i][part][c]}`));
+    }
+  });
+});
+
 test('the web build gives the Node build\'s numbers', async () => {
   const web = await import(pathToFileURL(path.join(consumer, 'node_modules/animcurve/web.js')).href);
   const wasm = fs.readFileSync(path.join(consumer, 'node_modules/animcurve/pkg/web/animcurve_js_bg.wasm'));

@@ -526,6 +526,14 @@ impl Player {
         self.pose.values.clone()
     }
 
+    /// The rotation tracks now, each unit quaternion `w x y z` one after another, as a
+    /// `Float64Array` (what `clip.evaluateRotations(player.clipTime)` gives, through the
+    /// player's cursors).
+    pub fn rotations(&mut self) -> Vec<f64> {
+        self.inner.evaluate(&mut self.pose);
+        self.pose.rotations.iter().flat_map(|q| [q.w, q.x, q.y, q.z]).collect()
+    }
+
     /// Move by `dt` and return every marker crossed, in order (each once, across loop
     /// wraps, ping-pong turns and backwards play), as `[{name, time, position}]`.
     #[wasm_bindgen(js_name = advanceWithEvents, unchecked_return_type = "Marker[]")]

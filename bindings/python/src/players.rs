@@ -31,6 +31,11 @@ fn play_mode(mode: &str) -> PyResult<PlayMode> {
     mode.parse().map_err(err)
 }
 
+/// A pose's rotations as w x y z, appended to `out`.
+fn push_rotations(pose: &Pose, out: &mut Vec<f64>) {
+    out.extend(pose.rotations.iter().flat_map(|q| [q.w, q.x, q.y, q.z]));
+}
+
 /// A channel named in a clip, for root motion (None stays None).
 fn channel_index(clip: &RsClip, name: Option<&str>, what: &str) -> PyResult<Option<usize>> {
     let Some(n) = name else { return Ok(None) };
@@ -94,6 +99,12 @@ impl Player {
 
 #[pymethods]
 impl Player {
+    /// A player of `clip` (the same as `clip.player(speed, mode)`).
+    #[new]
+    #[pyo3(signature = (clip, speed = 1.0, mode = "once"))]
+    fn new(clip: &crate::clips::Clip, speed: f64, mode: &str) -> PyResult<Player> {
+        Player::of(clip.inner.clone(), speed, mode)
+    }
     /// Move forward by dt seconds of wall time (times the speed).
     fn advance(&mut self, dt: f64) {
         self.inner.advance(dt);
@@ -142,8 +153,9 @@ impl Player {
         ))
     }
     /// Run one step per entry of `dts`: returns a dict with "poses" (steps x channels,
-    /// the pose after each step), "root" (steps x 4, as advance_with_root; only with
-    /// translation or heading) and "events" (step index, name, time, position).
+    /// the pose after each step), "rotations" (steps x rotation tracks x 4, w x y z),
+    /// "root" (steps x 4, as advance_with_root; only with translation or heading) and
+    /// "events" (step index, name, time, position).
     #[pyo3(signature = (dts, translation = None, heading = None))]
     fn run<'py>(
         &mut self,
@@ -155,8 +167,9 @@ impl Player {
         let dts = dts.as_slice()?.to_vec();
         let with_root = translation.is_some() || heading.is_some();
         let root = self.root(translation, heading)?;
-        let n = self.inner.clip().len();
+        let (n, tracks) = (self.inner.clip().len(), self.inner.clip().rotations().len());
         let (mut poses, mut roots, mut events) = (crate::errors::table(dts.len(), n)?, Vec::new(), Vec::new());
+        let mut rotations = crate::errors::table(dts.len(), tracks * 4)?;
         let mut pose = Pose::default();
         for (i, &dt) in dts.iter().enumerate() {
             let from = self.inner.position();
@@ -169,9 +182,14 @@ impl Player {
             }
             self.inner.evaluate(&mut pose);
             poses.extend_from_slice(&pose.values);
+            push_rotations(&pose, &mut rotations);
         }
         let out = PyDict::new(py);
         out.set_item("poses", PyArray1::from_vec(py, poses).reshape([dts.len(), n])?)?;
+        out.set_item(
+            "rotations",
+            PyArray1::from_vec(py, rotations).reshape([dts.len(), tracks, 4])?,
+        )?;
         if with_root {
             out.set_item("root", PyArray1::from_vec(py, roots).reshape([dts.len(), 4])?)?;
         }
@@ -268,21 +286,34 @@ impl Mixer {
         let mut pose = Pose::default();
         self.inner.evaluate(&mut pose);
         let n = pose.rotations.len();
-        let flat: Vec<f64> = pose.rotations.iter().flat_map(|q| [q.w, q.x, q.y, q.z]).collect();
+        let mut flat = Vec::with_capacity(n * 4);
+        push_rotations(&pose, &mut flat);
         PyArray1::from_vec(py, flat).reshape([n, 4])
     }
-    /// Advance by each of `dts` and return the pose after each step (steps x channels).
-    fn run<'py>(&mut self, py: Python<'py>, dts: PyReadonlyArray1<'py, f64>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    /// Advance by each of `dts` and return the pose after each step (steps x channels);
+    /// with `rotations=True`, the pair (poses, rotations), rotations of shape
+    /// (steps, rotation tracks, 4) as w x y z.
+    #[pyo3(signature = (dts, rotations = false))]
+    fn run<'py>(&mut self, py: Python<'py>, dts: PyReadonlyArray1<'py, f64>, rotations: bool) -> PyResult<Py<PyAny>> {
         let dts = dts.as_slice()?;
+        let (n, tracks) = (self.inner.names().len(), self.inner.rotation_names().len());
         let mut pose = Pose::default();
-        let mut out = Vec::new();
+        let mut out = crate::errors::table(dts.len(), n)?;
+        let mut turns = crate::errors::table(dts.len(), if rotations { tracks * 4 } else { 0 })?;
         for &dt in dts {
             self.inner.advance(dt);
             self.inner.evaluate(&mut pose);
             out.extend_from_slice(&pose.values);
+            if rotations {
+                push_rotations(&pose, &mut turns);
+            }
         }
-        let n = if dts.is_empty() { 0 } else { out.len() / dts.len() };
-        PyArray1::from_vec(py, out).reshape([dts.len(), n])
+        let poses = PyArray1::from_vec(py, out).reshape([dts.len(), n])?;
+        if !rotations {
+            return Ok(poses.into_any().unbind());
+        }
+        let turns = PyArray1::from_vec(py, turns).reshape([dts.len(), tracks, 4])?;
+        Ok((poses, turns).into_pyobject(py)?.into_any().unbind())
     }
     fn __len__(&self) -> usize {
         self.inner.len()

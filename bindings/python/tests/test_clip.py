@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import animcurve
-from animcurve import AnimcurveError, Channel, Clip, Key
+from animcurve import AnimcurveError, Channel, Clip, Key, Player
 from conftest import shared
 
 
@@ -81,6 +81,12 @@ def test_compile_bake_and_players():
     assert p.evaluate().tolist() == clip.evaluate([1.0])[0].tolist()
     with pytest.raises(AnimcurveError, match="play mode"):
         clip.player(mode="sideways")
+    # The class builds one too, with the same arguments.
+    q = Player(clip, speed=2.0, mode="loop")
+    q.advance(1.5)
+    assert q.clip_time == 1.0
+    with pytest.raises(AnimcurveError, match="play mode"):
+        Player(clip, mode="sideways")
 
 
 def test_numpy_round_trips():

@@ -290,6 +290,39 @@ def test_a_clip_holds_rotation_tracks_saves_them_and_plays_them(tmp_path):
         clip.with_rotation("x", animcurve.RotationChannel(times, q))
 
 
+def test_players_and_mixers_run_rotation_tracks_as_scipys_slerp():
+    from scipy.spatial.transform import Slerp
+
+    def clip_of(seed):
+        times, q = random_keys(10, seed)
+        times = (times - times[0]) / (times[-1] - times[0])
+        clip = animcurve.Clip({"x": animcurve.Channel([animcurve.Key(0, seed)])}, range=(0.0, 1.0))
+        return clip.with_rotation("hip.rotation", animcurve.RotationChannel(times, q)), Slerp(
+            times, Rotation.from_quat(np.roll(q, -1, axis=-1))
+        )
+
+    (a, slerp_a), (b, slerp_b) = clip_of(3), clip_of(4)
+    dts = np.full(30, 0.045)
+    # A looping player: each step's rotations are the track at that step's clip time.
+    run = animcurve.Player(a, mode="loop").run(dts)
+    clip_times = np.cumsum(dts) % 1.0
+    assert run["rotations"].shape == (30, 1, 4)
+    assert np.max(angles_between(run["rotations"][:, 0], wxyz(slerp_a(clip_times)))) < 1e-9
+    # Two override layers at weight w: the slerp from a's rotation toward b's.
+    for w in [0.0, 0.3, 1.0]:
+        m = animcurve.Mixer(a)
+        m.add_layer(animcurve.Player(a, mode="loop"))
+        m.add_layer(animcurve.Player(b, mode="loop", speed=1.5))
+        m.set_weight(1, w)
+        poses, rotations = m.run(dts, rotations=True)
+        assert poses.shape == (30, 1) and rotations.shape == (30, 1, 4)
+        for k, t in enumerate(np.cumsum(dts)):
+            ends = Rotation.concatenate([slerp_a([t % 1.0]), slerp_b([(1.5 * t) % 1.0])])
+            want = Slerp([0.0, 1.0], ends)([w])
+            assert angles_between(rotations[k, :1], wxyz(want))[0] < 1e-9, (w, k)
+        np.testing.assert_allclose(poses[:, 0], (1 - w) * 3 + w * 4, rtol=0, atol=1e-12)
+
+
 @pytest.mark.parametrize("path", sorted(SHARED.glob("*.bvh"))[:1] if SHARED.is_dir() else [], ids=lambda p: p.name)
 def test_a_bvh_clip_as_rotation_tracks_is_scipys_rotation_of_each_frame(path):
     clip = animcurve.load(path)

@@ -39,7 +39,7 @@ enum Command {
     /// Sample a clip at a frame rate into a .csv (or a .bvh, given a template hierarchy).
     Bake(commands::BakeArgs),
     /// Convert a clip between formats: the output's extension picks the writer (.anim, glTF, .usda, .csv, .bvh, .acz).
-    Convert(commands::ConvertArgs),
+    Convert(commands::ConvertCommand),
     /// Fit, compress or convert a whole motion library: files, folders and list files, in
     /// parallel, resumable, with a report; the exit status is the number of failed clips.
     Batch(commands::BatchArgs),
@@ -97,7 +97,7 @@ fn main() -> ExitCode {
         Command::Fit(args) => commands::fit(&args),
         Command::Compress(args) => commands::compress(&args),
         Command::Bake(args) => commands::bake(&args),
-        Command::Convert(args) => commands::convert(&args),
+        Command::Convert(args) => commands::convert(args),
         Command::EulerFilter(args) => commands::euler_filter(&args),
         Command::Plot(args) => commands::plot(&args),
         Command::View(args) => view::view(&args),

@@ -97,6 +97,22 @@ fn every_written_format_reads_back_to_the_source_numbers() {
 }
 
 #[test]
+fn the_output_may_be_named_with_dash_o_as_every_other_command_takes_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = |name: &str| dir.path().join(name).display().to_string();
+    let walker = testdata("walker.anim");
+    let said = stdout_of(&["convert", &walker, "-o", &out("w.usda")]);
+    assert!(said.ends_with(&format!("-> {}\n", out("w.usda"))), "{said}");
+    let at = "0,0.25,0.5";
+    assert_close(&eval(&out("w.usda"), at), &eval(&walker, at), 1e-12, "-o w.usda");
+    // Named twice or not at all: refused, naming the two ways.
+    let twice = error_of(&["convert", &walker, &out("a.anim"), "-o", &out("b.anim")]);
+    assert!(twice.contains("cannot be used with"), "{twice}");
+    let never = error_of(&["convert", &walker]);
+    assert!(never.contains("<OUTPUT>"), "{never}");
+}
+
+#[test]
 fn what_a_format_cannot_hold_is_refused_with_the_way_out() {
     let dir = tempfile::tempdir().unwrap();
     let out = |name: &str| dir.path().join(name).display().to_string();

@@ -1,4 +1,4 @@
-//! `animcurve convert IN OUT`: any clip the project reads (`.anim`, BVH, `.acz`, glTF and
+//! `animcurve convert IN OUT` (or `-o OUT`): any clip the project reads (`.anim`, BVH, `.acz`, glTF and
 //! `FILE#animation`) as
 //! - an `.anim` file: keyframe channels and rotation tracks as they are, sampled channels
 //!   as keys at their samples (exact for linear and step samples), so a capture or a glTF
@@ -15,18 +15,35 @@ use animcurve_io::registry::{output_format, Format};
 use super::build::Outcome;
 use super::*;
 
-/// Arguments of `animcurve convert`.
+/// Arguments of `animcurve convert`: the output named either after the input (`convert IN
+/// OUT`) or, as every other command names it, with `-o OUT`.
 #[derive(clap::Args, Debug)]
-pub struct ConvertArgs {
+pub struct ConvertCommand {
     /// The input (any format the project reads; `walk.glb#Run` picks a glTF animation).
-    pub(crate) input: PathBuf,
+    input: PathBuf,
     /// The output: .anim (a course file; version 2, with the channels' names, when the
     /// clip has rotation tracks, markers or weighted handles), .glb / .gltf,
     /// .usda (OpenUSD splines), or sampled at --rate: .csv, .bvh (the hierarchy of a BVH
     /// input or --skel FILE.bvh), .acz (every sample kept exactly; `compress` trades
     /// accuracy for size).
-    pub(crate) output: PathBuf,
+    #[arg(
+        value_name = "OUTPUT",
+        required_unless_present = "output_flag",
+        conflicts_with = "output_flag"
+    )]
+    output: Option<PathBuf>,
+    /// The output, given as the other commands take it (the same as OUTPUT).
+    #[arg(short = 'o', long = "output", value_name = "OUTPUT")]
+    output_flag: Option<PathBuf>,
     #[command(flatten)]
+    options: ConvertOptions,
+}
+
+/// One conversion: what `convert` and each clip of `batch convert` do.
+#[derive(Debug)]
+pub(crate) struct ConvertArgs {
+    pub(crate) input: PathBuf,
+    pub(crate) output: PathBuf,
     pub(crate) options: ConvertOptions,
 }
 
@@ -234,8 +251,15 @@ fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
 }
 
 /// `animcurve convert`.
-pub fn convert(args: &ConvertArgs) -> Result<()> {
-    print!("{}", convert_file(args)?.text);
+pub fn convert(command: ConvertCommand) -> Result<()> {
+    let output = (command.output.or(command.output_flag))
+        .ok_or_else(|| message("convert needs an output: `convert IN OUT` or `convert IN -o OUT`".to_string()))?;
+    let args = ConvertArgs {
+        input: command.input,
+        output,
+        options: command.options,
+    };
+    print!("{}", convert_file(&args)?.text);
     Ok(())
 }
 

@@ -320,6 +320,16 @@ impl Mixer {
         self.layers.is_empty()
     }
 
+    /// The pose layout's channel names (a pose's `values`, in order).
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The pose layout's rotation-track names (a pose's `rotations`, in order).
+    pub fn rotation_names(&self) -> &[String] {
+        &self.rotation_names
+    }
+
     /// Move every free layer's player and every fade forward by `dt`; synced layers then
     /// take their leader's phase.
     pub fn advance(&mut self, dt: f64) {
