@@ -3,7 +3,7 @@
 
 use animcurve::rotation::{self, EulerOrder};
 use glam::DQuat;
-use numpy::{PyArray2, PyArrayMethods, PyReadonlyArray2};
+use numpy::{PyArray1, PyArray2, PyArray3, PyArrayMethods, PyReadonlyArray2};
 use pyo3::prelude::*;
 
 use crate::errors::{err, type_err};
@@ -179,16 +179,13 @@ impl RotationChannel {
     ) -> PyResult<RotationChannel> {
         use rotation::RotationInterpolation as I;
         let how = match interpolation {
-            "linear" => I::Linear,
-            "step" => I::Step,
-            "nlerp" => I::Nlerp,
-            "cubic" => I::CubicSpline,
-            "spline" => I::Spline,
-            other => {
-                return Err(err(format!(
-                    "interpolation: expected linear, step, nlerp, cubic or spline, found '{other}'"
-                )))
-            }
+            // "cubicspline" as well: the word of .anim files, glTF and the command line.
+            "cubic" | "cubicspline" => I::CubicSpline,
+            word => I::from_name(word).ok_or_else(|| {
+                err(format!(
+                    "interpolation: expected linear, step, nlerp, cubic or spline, found '{word}'"
+                ))
+            })?,
         };
         let values = quat_rows(rows(quats, 4, "quats")?);
         let mut ch = rotation::RotationChannel::with_interpolation(times, values, how).map_err(err)?;
@@ -241,5 +238,73 @@ impl RotationChannel {
 
     fn __len__(&self) -> usize {
         self.inner.times().len()
+    }
+
+    /// The key times (N,).
+    #[getter]
+    fn times<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.inner.times())
+    }
+
+    /// The key rotations (N, 4), unit `w x y z`.
+    #[getter]
+    fn quats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        to_array(
+            py,
+            self.inner.values().iter().map(|q| vec![q.w, q.x, q.y, q.z]).collect(),
+            4,
+        )
+    }
+
+    /// The in and out tangents (N, 2, 4) of a "cubic" channel, per second; None otherwise.
+    #[getter]
+    fn tangents<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyArray3<f64>>>> {
+        if self.inner.interpolation() != rotation::RotationInterpolation::CubicSpline {
+            return Ok(None);
+        }
+        let flat: Vec<f64> = self
+            .inner
+            .tangents()
+            .iter()
+            .flat_map(|(a, b)| [a.w, a.x, a.y, a.z, b.w, b.x, b.y, b.z])
+            .collect();
+        Ok(Some(PyArray1::from_vec(py, flat).reshape([self.inner.len(), 2, 4])?))
+    }
+
+    /// The interpolation, as the constructor takes it: "linear", "step", "nlerp", "cubic"
+    /// or "spline".
+    #[getter]
+    fn interpolation(&self) -> &'static str {
+        match self.inner.interpolation() {
+            rotation::RotationInterpolation::CubicSpline => "cubic",
+            other => other.name(),
+        }
+    }
+
+    #[getter]
+    fn before(&self) -> &'static str {
+        self.inner.extrapolation().0.name()
+    }
+
+    #[getter]
+    fn after(&self) -> &'static str {
+        self.inner.extrapolation().1.name()
+    }
+
+    /// `(first, last)` key time, or None without keys.
+    #[getter]
+    fn key_range(&self) -> Option<(f64, f64)> {
+        self.inner.key_range()
+    }
+
+    fn __repr__(&self) -> String {
+        let (b, a) = self.inner.extrapolation();
+        format!(
+            "RotationChannel(interpolation='{}', len={}, before='{}', after='{}')",
+            self.interpolation(),
+            self.inner.len(),
+            b.name(),
+            a.name()
+        )
     }
 }

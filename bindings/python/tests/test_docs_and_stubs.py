@@ -9,6 +9,7 @@ import shlex
 import shutil
 
 import matplotlib
+import numpy as np
 
 matplotlib.use("Agg")
 
@@ -90,6 +91,27 @@ def test_plot_draws_keys_and_tangents():
     clip = animcurve.Clip({"a": ch, "b": animcurve.Channel.expression("t")})
     ax = animcurve.plot(clip)
     assert ax.get_legend() is not None
+
+
+def test_plot_draws_a_rotation_track_unrolled_past_half_a_turn():
+    # About Z at 170 degrees a second, keyed at 0, 170 and 340 degrees: slerp turns at a
+    # constant rate between keys, so the Z angle drawn is 170 t, on past 180.
+    about_z = lambda deg: [np.cos(np.radians(deg) / 2), 0.0, 0.0, np.sin(np.radians(deg) / 2)]
+    spin = animcurve.RotationChannel([0.0, 1.0, 2.0], [about_z(0), about_z(170), about_z(340)])
+    clip = animcurve.Clip({"x": animcurve.Channel([animcurve.Key(0, 0)])}).with_rotation("spin", spin)
+    ax = animcurve.plot(clip, channels=["spin"], euler="XYZ", samples=101)
+    drawn = {line.get_label(): line for line in ax.lines if not line.get_label().startswith("_")}
+    assert sorted(drawn) == ["spin X (deg)", "spin Y (deg)", "spin Z (deg)"]
+    t, z = (np.asarray(a, dtype=float) for a in drawn["spin Z (deg)"].get_data())
+    inside = ~np.isnan(z)
+    assert inside.sum() >= 51 and np.allclose(z[inside], 170 * t[inside], atol=1e-9, rtol=0)
+    ax = animcurve.plot(spin)
+    w = next(line for line in ax.lines if line.get_label() == "rotation w")
+    t, w = (np.asarray(a, dtype=float) for a in w.get_data())
+    inside = ~np.isnan(w)
+    assert np.allclose(w[inside], np.cos(np.radians(170 * t[inside]) / 2), atol=1e-9, rtol=0)
+    with pytest.raises(ValueError, match="euler draws rotation tracks as angles, and none is drawn here"):
+        animcurve.plot(clip, channels=["x"], euler="XYZ")
 
 
 # File names in the command-line tour: what a command reads must exist (the tour's own

@@ -54,7 +54,7 @@ def test_library_errors_are_animcurve_errors(make, match):
 
 def test_type_errors_and_missing_files(tmp_path):
     # What plot cannot draw says so before a figure is made (it was an AttributeError).
-    with pytest.raises(TypeError, match="plot: expected a Channel or a Clip, found str"):
+    with pytest.raises(TypeError, match="plot: expected a Channel, a RotationChannel or a Clip, found str"):
         animcurve.plot("walk.anim")
     with pytest.raises(TypeError):
         Channel.from_numpy([1.0], rate=1.0, period=1.0)

@@ -394,3 +394,19 @@ def test_rigs_pose_clips_as_the_cli_does(tmp_path):
             assert np.array_equal(ours[k], cli_xyz), (rig_path, clip_path, t)
     with pytest.raises(animcurve.AnimcurveError, match="the rig takes"):
         animcurve.load_rig(testdata / "walker.skel").pose(animcurve.load(testdata / "demo.anim"), [0.0])
+
+
+def test_a_rotation_channel_shows_its_keys_and_settings():
+    times, q = random_keys(6, 21)
+    ch = animcurve.RotationChannel(times, 2.0 * q, before="cycle", after="constant")
+    assert np.array_equal(ch.times, times)
+    assert np.max(angles_between(ch.quats, q)) < 1e-12 and np.allclose(np.linalg.norm(ch.quats, axis=1), 1.0)
+    assert (ch.interpolation, ch.before, ch.after, ch.tangents) == ("linear", "cycle", "constant", None)
+    assert ch.key_range == (times[0], times[-1])
+    assert repr(ch) == "RotationChannel(interpolation='linear', len=6, before='cycle', after='constant')"
+    # The file word "cubicspline" is taken too, and its tangents read back as given.
+    tangents = np.random.default_rng(2).normal(size=(6, 2, 4))
+    cubic = animcurve.RotationChannel(times, q, interpolation="cubicspline", tangents=tangents)
+    assert cubic.interpolation == "cubic" and np.array_equal(cubic.tangents, tangents)
+    again = animcurve.RotationChannel(cubic.times, cubic.quats, cubic.interpolation, tangents=cubic.tangents)
+    assert np.array_equal(again.evaluate(times + 0.1), cubic.evaluate(times + 0.1))

@@ -367,3 +367,200 @@ fn draw_any(
     root.present().map_err(|e| e.to_string())?;
     Ok(())
 }
+
+/// How a rotation track is drawn: its quaternion's four components, or Euler angles.
+#[derive(Debug, Clone, Copy)]
+pub enum RotationView {
+    /// `w x y z`, each on -1..1.
+    Quaternion,
+    /// Angles in degrees of this order, unrolled along the curve (each sample the
+    /// equivalent triple nearest the one before, as `euler-filter` does) so a turn past
+    /// 180 degrees reads as one line, not a jump.
+    Euler(animcurve::rotation::EulerOrder),
+}
+
+/// Samples drawn across a rotation track's time axis (key times are added to them).
+const ROTATION_SAMPLES: usize = 2000;
+
+/// One rotation track over its key range (plus a little on each side, drawn from the
+/// track's extrapolation), as `view` says, with a dot on each curve at each key.
+pub fn plot_rotation(
+    path: &Path,
+    title: &str,
+    track: &animcurve::rotation::RotationChannel,
+    view: RotationView,
+) -> Result<(), String> {
+    save_png(path, |path| draw_rotation(path, title, track, view))
+}
+
+/// The curves of [`plot_rotation`]: (label, colour, points, key points) per component.
+type Component = (String, RGBColor, Vec<(f64, f64)>, Vec<(f64, f64)>);
+
+/// w in grey; x, y, z (a quaternion's or an Euler order's axes) in the red, green, blue
+/// that 3D tools give those axes.
+fn component_color(component: char) -> RGBColor {
+    match component.to_ascii_lowercase() {
+        'x' => RGBColor(214, 39, 40),
+        'y' => RGBColor(44, 160, 44),
+        'z' => RGBColor(31, 119, 180),
+        _ => RGBColor(90, 90, 90),
+    }
+}
+
+fn rotation_components(
+    track: &animcurve::rotation::RotationChannel,
+    v0: f64,
+    v1: f64,
+    view: RotationView,
+) -> Vec<Component> {
+    let mut times: Vec<f64> = (0..=ROTATION_SAMPLES)
+        .map(|i| v0 + (v1 - v0) * i as f64 / ROTATION_SAMPLES as f64)
+        .chain(track.times().iter().copied())
+        .collect();
+    times.sort_by(f64::total_cmp);
+    times.dedup();
+    let quats: Vec<_> = times.iter().map(|&t| track.evaluate(t)).collect();
+    let (labels, values): (Vec<(String, char)>, Vec<[f64; 4]>) = match view {
+        RotationView::Quaternion => (
+            "wxyz".chars().map(|c| (c.to_string(), c)).collect(),
+            quats.iter().map(|q| [q.w, q.x, q.y, q.z]).collect(),
+        ),
+        RotationView::Euler(order) => {
+            let mut angles: Vec<[f64; 3]> = quats
+                .iter()
+                .map(|&q| animcurve::rotation::quat_to_euler(q, order).map(f64::to_degrees))
+                .collect();
+            animcurve::rotation::euler_filter_in(&mut angles, 180.0);
+            let axes = order.to_string();
+            let labels = axes.chars().map(|a| (format!("{a} (deg)"), a)).collect();
+            (labels, angles.iter().map(|a| [a[0], a[1], a[2], f64::NAN]).collect())
+        }
+    };
+    labels
+        .into_iter()
+        .enumerate()
+        .map(|(c, (label, axis))| {
+            let points: Vec<(f64, f64)> = times.iter().zip(&values).map(|(&t, v)| (t, v[c])).collect();
+            let keys = points
+                .iter()
+                .filter(|p| track.times().binary_search_by(|k| k.total_cmp(&p.0)).is_ok())
+                .copied()
+                .collect();
+            (label, component_color(axis), points, keys)
+        })
+        .collect()
+}
+
+fn draw_rotation(
+    path: &Path,
+    title: &str,
+    track: &animcurve::rotation::RotationChannel,
+    view: RotationView,
+) -> Result<(), String> {
+    register_font();
+    let (k0, k1) = track.key_range().unwrap_or((0.0, 1.0));
+    let (v0, v1) = axis(k0, k1, 0.05, "times")?;
+    let components = rotation_components(track, v0, v1, view);
+    let (lo, hi) = finite_bounds(components.iter().flat_map(|c| c.2.iter().map(|p| p.1)));
+    let (lo, hi) = axis(lo, hi, 0.06, "values")?;
+    let root = BitMapBackend::new(path, (1400, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(70)
+        .build_cartesian_2d(v0..v1, lo..hi)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .light_line_style(RGBColor(235, 235, 235))
+        .x_desc("time (s)")
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (label, color, points, keys) in components {
+        for (i, piece) in finite_pieces(points).into_iter().enumerate() {
+            let series = chart
+                .draw_series(LineSeries::new(piece, color.stroke_width(2)))
+                .map_err(|e| e.to_string())?;
+            if i == 0 {
+                series
+                    .label(label.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            }
+        }
+        chart
+            .draw_series(keys.into_iter().map(|p| Circle::new(p, 4, color.filled())))
+            .map_err(|e| e.to_string())?;
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use animcurve::rotation::{euler_to_quat, RotationChannel};
+
+    /// A turn about Z of 170 degrees a second, keyed at 0, 170 and 340 degrees (slerp
+    /// between keys turns at a constant rate).
+    fn spin() -> RotationChannel {
+        let about_z = |deg: f64| euler_to_quat([0.0, 0.0, deg.to_radians()], "XYZ".parse().unwrap());
+        RotationChannel::new(vec![0.0, 1.0, 2.0], vec![about_z(0.0), about_z(170.0), about_z(340.0)]).unwrap()
+    }
+
+    #[test]
+    fn euler_angles_are_unrolled_along_the_curve_with_a_dot_at_each_key() {
+        let view = RotationView::Euler("XYZ".parse().unwrap());
+        let components = rotation_components(&spin(), 0.0, 2.0, view);
+        let labels: Vec<&str> = components.iter().map(|c| c.0.as_str()).collect();
+        assert_eq!(labels, ["X (deg)", "Y (deg)", "Z (deg)"]);
+        for (_, _, points, keys) in &components[..2] {
+            assert!(points.iter().all(|p| p.1.abs() < 1e-9), "X and Y stay 0");
+            assert_eq!(keys.len(), 3);
+        }
+        // Z reads 170 t throughout: past 180 it goes on to 340, not back to -20.
+        let (_, _, points, keys) = &components[2];
+        assert_eq!(
+            points.len(),
+            ROTATION_SAMPLES + 1,
+            "key times on the grid are not drawn twice"
+        );
+        for &(t, z) in points {
+            assert!((z - 170.0 * t).abs() < 1e-9, "t={t}: {z}");
+        }
+        let key_angles: Vec<f64> = keys.iter().map(|k| k.1).collect();
+        assert!(
+            key_angles
+                .iter()
+                .zip([0.0, 170.0, 340.0])
+                .all(|(a, b)| (a - b).abs() < 1e-9),
+            "{key_angles:?}"
+        );
+    }
+
+    #[test]
+    fn quaternion_components_are_w_x_y_z_in_their_axis_colours() {
+        let components = rotation_components(&spin(), -0.5, 2.5, RotationView::Quaternion);
+        let labels: Vec<&str> = components.iter().map(|c| c.0.as_str()).collect();
+        assert_eq!(labels, ["w", "x", "y", "z"]);
+        assert_eq!(components[3].1, RGBColor(31, 119, 180));
+        let (_, _, w, _) = &components[0];
+        let (_, _, z, _) = &components[3];
+        for (&(t, w), &(_, z)) in w.iter().zip(z) {
+            // Held before the first key and after the last (constant extrapolation).
+            let half = (170.0 * t.clamp(0.0, 2.0)).to_radians() / 2.0;
+            assert!(
+                (w - half.cos()).abs() < 1e-9 && (z - half.sin()).abs() < 1e-9,
+                "t={t}: {w} {z}"
+            );
+        }
+    }
+}

@@ -351,3 +351,57 @@ fn eval_prints_rotation_tracks_as_quaternions_or_euler_angles() {
     let e = error_of(&["eval", &f, "--times", "0", "--euler", "XYZ", "--derivative"]);
     assert!(e.contains("use one"), "{e}");
 }
+
+#[test]
+fn plot_draws_a_rotation_track_as_a_quaternion_or_unrolled_euler_angles() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = |name: &str| dir.path().join(name).display().to_string();
+    let turn = testdata("tiny_turn.anim");
+    for (name, extra) in [("q.png", vec![]), ("e.png", vec!["--euler", "ZXY"])] {
+        let mut args = vec!["plot", &turn, "--channel", "knee.rotation", "-o"];
+        let out = png(name);
+        args.push(&out);
+        args.extend(extra);
+        assert_eq!(stdout_of(&args), format!("wrote {out}\n"));
+        assert_eq!(&std::fs::read(&out).unwrap()[..4], b"\x89PNG");
+    }
+    let e = error_of(&[
+        "plot",
+        &turn,
+        "--channel",
+        "hips.Xposition",
+        "--euler",
+        "XYZ",
+        "-o",
+        &png("x.png"),
+    ]);
+    assert!(
+        e.contains("--euler draws a rotation track as angles; 'hips.Xposition' is not one"),
+        "{e}"
+    );
+    let e = error_of(&[
+        "plot",
+        &turn,
+        "--channel",
+        "knee.rotation",
+        "--euler",
+        "XXY",
+        "-o",
+        &png("x.png"),
+    ]);
+    assert!(e.contains("--euler XXY: expected an Euler order"), "{e}");
+    let e = error_of(&[
+        "plot",
+        &turn,
+        "--channel",
+        "knee.rotation",
+        "--samples",
+        &turn,
+        "-o",
+        &png("x.png"),
+    ]);
+    assert!(
+        e.contains("--samples draws a scalar channel's samples; 'knee.rotation' is a rotation track"),
+        "{e}"
+    );
+}

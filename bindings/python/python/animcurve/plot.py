@@ -6,11 +6,40 @@ from typing import Any, Optional, Sequence, Union
 
 import numpy as np
 
-from ._animcurve import Channel, Clip
+from ._animcurve import Channel, Clip, RotationChannel, euler_filter, quat_to_euler
+
+# w grey; x, y, z (a quaternion's or an Euler order's axes) red, green, blue, as the CLI's plot.
+_AXIS_COLORS = {"w": "0.35", "x": "tab:red", "y": "tab:green", "z": "tab:blue"}
+
+
+def _plot_rotation(ax: Any, name: str, rot: RotationChannel, start, end, samples, show_keys, euler) -> None:
+    """A rotation track's w x y z, or with ``euler`` its angles in degrees unrolled along
+    the curve (each sample the equivalent triple nearest the one before)."""
+    lo, hi = rot.key_range or (0.0, 1.0)
+    span = (hi - lo) or 1.0
+    t0 = lo - 0.5 * span if start is None else start
+    t1 = hi + 0.5 * span if end is None else end
+    keys = rot.times
+    t = np.union1d(np.linspace(t0, t1, samples), keys[(keys >= t0) & (keys <= t1)])
+    q = rot.evaluate(t)
+    if euler is None:
+        parts, labels = q, list("wxyz")
+    else:
+        parts = euler_filter(quat_to_euler(q, euler, degrees=True), degrees=True)
+        labels = list(euler)
+    at_key = np.isin(t, keys)
+    inside = (t >= lo) & (t <= hi)
+    for c, label in enumerate(labels):
+        color = _AXIS_COLORS[label.lower()]
+        shown = f"{name} {label}" + ("" if euler is None else " (deg)")
+        ax.plot(np.where(inside, t, np.nan), np.where(inside, parts[:, c], np.nan), color=color, label=shown)
+        ax.plot(np.where(~inside, t, np.nan), np.where(~inside, parts[:, c], np.nan), "--", color=color, alpha=0.6)
+        if show_keys:
+            ax.plot(t[at_key], parts[at_key, c], "o", color=color, markersize=4)
 
 
 def plot(
-    what: Union[Channel, Clip],
+    what: Union[Channel, RotationChannel, Clip],
     ax: Any = None,
     start: Optional[float] = None,
     end: Optional[float] = None,
@@ -18,10 +47,15 @@ def plot(
     samples: int = 2000,
     show_keys: bool = True,
     show_tangents: bool = True,
+    euler: Optional[str] = None,
 ) -> Any:
     """Draw a channel (or a clip's channels) with keys and tangent handles; returns the axes.
 
     The key range is drawn solid and the extrapolated parts dashed, as ``animcurve demo`` does.
+    A rotation track (a ``RotationChannel``, or a clip's track named in ``channels``) is
+    drawn as its quaternion's w x y z, or with ``euler`` an order ("ZXY", "xyz"...) as
+    Euler angles in degrees, unrolled along the curve so a turn past 180 degrees stays one
+    line.
 
     >>> import animcurve, matplotlib
     >>> matplotlib.use("Agg")
@@ -30,20 +64,32 @@ def plot(
     >>> len(ax.lines) >= 3
     True
     """
-    if not isinstance(what, (Channel, Clip)):
-        raise TypeError(f"plot: expected a Channel or a Clip, found {type(what).__name__}")
+    if not isinstance(what, (Channel, RotationChannel, Clip)):
+        raise TypeError(f"plot: expected a Channel, a RotationChannel or a Clip, found {type(what).__name__}")
+    if isinstance(what, Clip):
+        picked = channels if channels is not None else range(len(what))
+        items = [
+            (c, what.rotation(c)) if isinstance(c, str) and c in what.rotation_names
+            else (str(what.names[c]) if isinstance(c, int) else c, what[c])
+            for c in picked
+        ]
+    else:
+        items = [("rotation" if isinstance(what, RotationChannel) else "channel", what)]
+    rotations = sum(isinstance(ch, RotationChannel) for _, ch in items)
+    if euler is not None and not rotations:
+        raise ValueError("plot: euler draws rotation tracks as angles, and none is drawn here")
+    if euler is not None:
+        quat_to_euler(np.array([[1.0, 0.0, 0.0, 0.0]]), euler)  # a bad order is refused before drawing
     try:
         import matplotlib.pyplot as plt
     except ImportError as e:  # pragma: no cover - exercised only without matplotlib
         raise ImportError("animcurve.plot needs matplotlib: pip install matplotlib") from e
     if ax is None:
         _, ax = plt.subplots(figsize=(10, 4))
-    if isinstance(what, Clip):
-        picked = channels if channels is not None else range(len(what))
-        items = [(str(what.names[c]) if isinstance(c, int) else c, what[c]) for c in picked]
-    else:
-        items = [("channel", what)]
     for name, ch in items:
+        if isinstance(ch, RotationChannel):
+            _plot_rotation(ax, name, ch, start, end, samples, show_keys, euler)
+            continue
         lo, hi = ch.key_range or (0.0, 1.0)
         span = (hi - lo) or 1.0
         t0 = lo - 0.5 * span if start is None else start
@@ -64,6 +110,6 @@ def plot(
                 if k.rule_out != "step":
                     ax.plot([k.time, k.time + d], [k.value, k.value + k.tangent_out * d], color="tab:red", linewidth=0.8)
     ax.set_xlabel("time (s)")
-    if len(items) > 1:
+    if len(items) > 1 or rotations:
         ax.legend()
     return ax

@@ -18,7 +18,7 @@ use animcurve_io::registry::LoadedRig;
 pub struct PlotArgs {
     /// The file with the channel to draw (.anim, .bvh or .acz).
     input: PathBuf,
-    /// The channel, by name or index.
+    /// The channel, by name or index, or a rotation track by name.
     #[arg(long, allow_hyphen_values = true)]
     channel: String,
     /// Another file whose same channel (by index) is drawn as samples underneath (e.g. the BVH a fit came from).
@@ -27,6 +27,32 @@ pub struct PlotArgs {
     /// The PNG to write.
     #[arg(short, long)]
     output: PathBuf,
+    /// For a rotation track: draw Euler angles in degrees of this order (XYZ ... ZYX
+    /// intrinsic, xyz ... zyx extrinsic), unrolled along the curve, instead of the
+    /// quaternion's w x y z.
+    #[arg(long, value_name = "ORDER")]
+    euler: Option<String>,
+}
+
+/// `animcurve plot` of a rotation track (`--channel` named one).
+fn plot_track(args: &PlotArgs, clip: &Clip, index: usize) -> Result<()> {
+    if args.samples.is_some() {
+        return Err(message(format!(
+            "--samples draws a scalar channel's samples; '{}' is a rotation track",
+            args.channel
+        )));
+    }
+    let view = match &args.euler {
+        Some(order) => {
+            crate::plot::RotationView::Euler(order.parse().map_err(|e| message(format!("--euler {order}: {e}")))?)
+        }
+        None => crate::plot::RotationView::Quaternion,
+    };
+    let title = format!("{}: {}", args.input.display(), clip.rotation_names()[index]);
+    crate::plot::plot_rotation(&args.output, &title, &clip.rotations()[index], view)
+        .map_err(|e| message(format!("{}: cannot draw the plot: {e}", args.output.display())))?;
+    println!("wrote {}", args.output.display());
+    Ok(())
 }
 
 /// `animcurve plot`.
@@ -38,6 +64,16 @@ pub fn plot(args: &PlotArgs) -> Result<()> {
         )));
     }
     let clip = load(&args.input)?;
+    if let Some(animcurve::Track::Rotation(index)) = clip.track(&args.channel) {
+        return plot_track(args, &clip, index);
+    }
+    if args.euler.is_some() {
+        return Err(message(format!(
+            "--euler draws a rotation track as angles; '{}' is not one of {}'s rotation tracks",
+            args.channel,
+            args.input.display()
+        )));
+    }
     let index = select_channels(&clip, std::slice::from_ref(&args.channel), &args.input)?[0];
     let ch = &clip.channels()[index];
     let samples: Option<Vec<(f64, f64)>> = match &args.samples {
