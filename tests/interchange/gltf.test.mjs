@@ -178,3 +178,15 @@ for (const [label, output, args] of exports()) {
     console.log(`${label}: ${compared} values at ${times.length} times, worst relative gap ${worst.toExponential(2)}`);
   });
 }
+
+test('markers reach three.js as the clip\'s userData.markers, in a file the validator passes', async () => {
+  const walker = fs.readFileSync(path.join(root, 'testdata/walker.anim'), 'utf8');
+  const marked = path.join(out, 'marked.anim');
+  fs.writeFileSync(marked, walker.replace('animation {\n', 'animation {\n  version 2\n  marker step 0.25\n  marker land 0.7\n'));
+  const file = path.join(out, 'marked.glb');
+  run('convert', marked, file, '--skel', path.join(root, 'testdata/walker.skel'));
+  const report = await validator.validateBytes(new Uint8Array(fs.readFileSync(file)), { uri: 'marked.glb', maxIssues: 20 });
+  assert.equal(report.issues.numErrors, 0, JSON.stringify(report.issues.messages));
+  const gltf = await load(file);
+  assert.deepEqual(gltf.animations[0].userData.markers, [{ name: 'step', time: 0.25 }, { name: 'land', time: 0.7 }]);
+});

@@ -52,32 +52,31 @@ pub(crate) struct SaveOptions<'a> {
 }
 
 /// Write `clip` to `path` in the format its extension names (.anim, .acz, .bvh, .glb,
-/// .gltf, .usda). What the format leaves out (an .anim the names of plain channels, any
-/// other the markers) is a `UserWarning`, the command line's note: the file is written
-/// either way.
+/// .gltf, .usda). What the format leaves out or changes (an .anim the names of plain
+/// channels; a glTF or .usda what its export notes, a glTF's cycles written out among
+/// them; .acz, .bvh and .usda the markers) is a `UserWarning` each, the command line's
+/// notes: the file is written either way.
 pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>) -> PyResult<()> {
     let writes = [Format::Anim, Format::Acz, Format::Bvh, Format::Gltf, Format::Usda];
     let format = registry::output_format(path, "Clip.save", &writes).map_err(format_err)?;
-    write(clip, path, options, format)?;
-    let left_out = match format {
+    let mut notes = write(clip, path, options, format)?;
+    notes.extend(match format {
         Format::Anim => animcurve_io::anim::names_left_out(&clip.inner),
+        Format::Gltf => None,
         _ => animcurve_io::anim::markers_left_out(&clip.inner),
-    };
-    match left_out {
-        Some(note) => Python::attach(|py| {
+    });
+    Python::attach(|py| {
+        notes.iter().try_for_each(|note| {
             let text = std::ffi::CString::new(format!("{}: {note}", path.display())).unwrap_or_default();
             PyErr::warn(py, &py.get_type::<pyo3::exceptions::PyUserWarning>(), &text, 1)
-        }),
-        None => Ok(()),
-    }
+        })
+    })
 }
 
-/// The writing itself, by format.
-fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format: Format) -> PyResult<()> {
+/// The writing itself, by format; the export's notes.
+fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format: Format) -> PyResult<Vec<String>> {
     match format {
-        Format::Usda => animcurve_io::usda::save(path, &clip.inner, options.time_codes_per_second)
-            .map(drop)
-            .map_err(format_err),
+        Format::Usda => animcurve_io::usda::save(path, &clip.inner, options.time_codes_per_second).map_err(format_err),
         Format::Gltf => {
             let rig = match (options.rig, &clip.bvh) {
                 (Some(r), _) => r.inner.rig_for(&clip.inner),
@@ -96,14 +95,18 @@ fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format:
                 range: options.range,
             };
             let exported = animcurve_io::gltf::export(&rig, &clip.inner, &options).map_err(format_err)?;
-            exported.save(path).map_err(format_err)
+            exported.save(path).map_err(format_err)?;
+            Ok(exported.notes)
         }
         Format::Anim => {
             let anim = animcurve_io::anim::from_clip(&clip.inner, None)
                 .map_err(|e| err(format!("{e}; fit the clip first (Clip.fit) to save it as .anim")))?;
-            animcurve_io::anim::save(path, &anim).map_err(format_err)
+            animcurve_io::anim::save(path, &anim).map_err(format_err)?;
+            Ok(Vec::new())
         }
-        Format::Acz => animcurve_io::acz::save(path, &clip.inner).map_err(format_err),
+        Format::Acz => animcurve_io::acz::save(path, &clip.inner)
+            .map_err(format_err)
+            .map(|()| Vec::new()),
         _ => {
             let template = clip
                 .bvh
@@ -112,7 +115,8 @@ fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format:
             let out = template
                 .with_motion_from(&clip.inner, template.frame_time)
                 .map_err(format_err)?;
-            animcurve_io::bvh::save(path, &out).map_err(format_err)
+            animcurve_io::bvh::save(path, &out).map_err(format_err)?;
+            Ok(Vec::new())
         }
     }
 }

@@ -50,7 +50,7 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
     assert animcurve.load(tmp_path / "marked.anim").markers == [("step", 0.5)]
     assert marked.fit(0.1)[0].markers == [("step", 0.5)]
     assert clip.with_marker("step", 0.5).compress(0.1)[0].markers == [("step", 0.5)]
-    with pytest.warns(UserWarning, match=r"m.usda: 1 markers \(step\) are not written: only an .anim keeps markers"):
+    with pytest.warns(UserWarning, match=r"m.usda: 1 markers \(step\) are not written: only an .anim or a glTF keeps markers"):
         marked.save(tmp_path / "m.usda")
     with pytest.raises(AnimcurveError, match="fit the clip first"):
         clip.save(tmp_path / "raw.anim")

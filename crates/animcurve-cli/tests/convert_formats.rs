@@ -65,7 +65,7 @@ fn every_written_format_reads_back_to_the_source_numbers() {
     for kept in ["m.anim", "mf.anim"] {
         assert!(stdout_of(&["info", &out(kept)]).contains(markers), "{kept}");
     }
-    let left_out = "note: 2 markers (step, land) are not written: only an .anim keeps markers";
+    let left_out = "note: 2 markers (step, land) are not written: only an .anim or a glTF keeps markers";
     let said = stdout_of(&["convert", &marked, &out("m.usda")]);
     assert!(said.contains(left_out), "{said}");
     let said = stdout_of(&["compress", &marked, "-o", &out("m.acz"), "--tolerance", "0.01"]);

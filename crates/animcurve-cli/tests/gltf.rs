@@ -103,6 +103,64 @@ fn convert_and_fit_write_gltf_that_poses_as_the_source() {
 }
 
 #[test]
+fn markers_go_into_the_animations_extras_and_come_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    // The course walker with two footsteps (version 2 holds markers).
+    let walker = std::fs::read_to_string(testdata("walker.anim")).unwrap();
+    let marked = walker.replacen(
+        "animation {\n",
+        "animation {\n  version 2\n  marker step 0.25\n  marker land 0.7\n",
+        1,
+    );
+    std::fs::write(path("m.anim"), marked).unwrap();
+    let skel = testdata("walker.skel");
+    let said = stdout_of(&["convert", &path("m.anim"), &path("m.gltf"), "--skel", &skel]);
+    assert!(!said.contains("markers"), "{said}");
+    let text = std::fs::read_to_string(path("m.gltf")).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(
+        json["animations"][0]["extras"],
+        serde_json::json!({"markers": [{"name": "step", "time": 0.25}, {"name": "land", "time": 0.7}]})
+    );
+    assert!(stdout_of(&["info", &path("m.gltf")]).contains("markers: step at 0.25, land at 0.7"));
+    // A range that leaves one out says so.
+    let said = stdout_of(&[
+        "convert",
+        &path("m.anim"),
+        &path("r.glb"),
+        "--skel",
+        &skel,
+        "--range",
+        "0",
+        "0.5",
+    ]);
+    assert!(
+        said.contains("note: 1 markers (land) are not written: outside the exported times 0 to 0.5"),
+        "{said}"
+    );
+    assert!(stdout_of(&["info", &path("r.glb")]).contains("markers: step at 0.25\n"));
+    // Ours outside the animation's times is refused; another application's shape is left alone.
+    for (extras, refused) in [
+        (r#"{"markers":[{"name":"late","time":9}]}"#, true),
+        (r#"{"markers":["step at 0.25"]}"#, false),
+        (r#"{"markers":{"step":0.25}}"#, false),
+    ] {
+        json["animations"][0]["extras"] = serde_json::from_str(extras).unwrap();
+        std::fs::write(path("e.gltf"), json.to_string()).unwrap();
+        if refused {
+            let e = error_of(&["info", &path("e.gltf")]);
+            assert!(
+                e.contains("extras.markers[0] 'late' is at 9 s, outside the animation's times 0 to 1"),
+                "{e}"
+            );
+        } else {
+            assert!(!stdout_of(&["info", &path("e.gltf")]).contains("markers:"), "{extras}");
+        }
+    }
+}
+
+#[test]
 fn gltf_output_refusals_say_what_was_expected() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("w.glb").display().to_string();

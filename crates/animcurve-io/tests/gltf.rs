@@ -279,8 +279,21 @@ fn pointer_file(visibility: &str) -> String {
 
 #[test]
 fn animation_pointers_become_node_channels_and_named_channels() {
-    let g = gltf::parse("pointers.gltf", pointer_file("STEP").as_bytes(), None).unwrap();
+    // (With markers in the animation's extras: the pointer path reads the JSON itself.)
+    let text = pointer_file("STEP").replacen(
+        r#""animations":[{"name":"a","#,
+        r#""animations":[{"name":"a","extras":{"markers":[{"name":"hit","time":0.5}]},"#,
+        1,
+    );
+    let g = gltf::parse("pointers.gltf", text.as_bytes(), None).unwrap();
     let clip = &g.animations[0].clip;
+    assert_eq!(
+        clip.markers()
+            .iter()
+            .map(|m| (m.name.as_str(), m.time))
+            .collect::<Vec<_>>(),
+        [("hit", 0.5)]
+    );
     let value = |name: &str, t: f64| {
         let Some(animcurve::Track::Scalar(i)) = clip.track(name) else {
             panic!("no channel {name}: {:?}", clip.names())

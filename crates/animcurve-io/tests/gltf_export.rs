@@ -132,6 +132,40 @@ fn cycled_copies_are_written_out_over_the_range_and_said() {
 }
 
 #[test]
+fn markers_round_trip_through_the_animations_extras_even_at_a_float32_end() {
+    // 0.7 as float32 is 0.699999988..., below 0.7: the marker at the clip's end comes back
+    // at the file's end, not refused as past it.
+    let mut clip = Clip::new((0.0, 0.7));
+    clip.push("c0", linear(&[(0.0, 0.0), (0.7, 2.0)])).unwrap();
+    clip.push("c1", linear(&[(0.0, 0.0), (0.7, 0.0)])).unwrap();
+    clip.add_marker("step", 0.3).unwrap();
+    clip.add_marker("end", 0.7).unwrap();
+    clip.add_marker("also", 0.3).unwrap();
+    let out = export(&sliding_joint(), &clip, &options(None)).unwrap();
+    let doc: Value = serde_json::from_str(&out.to_gltf()).unwrap();
+    assert_eq!(
+        doc["animations"][0]["extras"]["markers"],
+        serde_json::json!([{"name": "step", "time": 0.3}, {"name": "also", "time": 0.3}, {"name": "end", "time": 0.7}])
+    );
+    let back = gltf::parse("m.gltf", out.to_gltf().as_bytes(), None).unwrap();
+    let markers: Vec<(String, f64)> = back.animations[0]
+        .clip
+        .markers()
+        .iter()
+        .map(|m| (m.name.clone(), m.time))
+        .collect();
+    let end = f64::from(0.7f32);
+    assert!(end < 0.7);
+    assert_eq!(
+        markers,
+        [("step".into(), 0.3), ("also".into(), 0.3), ("end".into(), end)]
+    );
+    // A .glb holds the same.
+    let glb = gltf::parse("m.glb", &out.to_glb(), None).unwrap();
+    assert_eq!(glb.animations[0].clip.markers(), back.animations[0].clip.markers());
+}
+
+#[test]
 fn a_step_channel_is_step_and_a_jump_in_a_curve_is_a_one_float32_ramp() {
     let held = Channel::from_keys([
         Key::new(0.0, 1.0).rules(TangentRule::Flat, TangentRule::Step),

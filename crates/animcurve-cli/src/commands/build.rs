@@ -228,7 +228,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let written = if format == Format::Gltf {
-        super::convert::write_gltf(input, &fitted, output, &options.gltf)? + &markers_left_out(&fitted)
+        super::convert::write_gltf(input, &fitted, output, &options.gltf)?
     } else {
         anim::save_clip(output, &fitted)?;
         format!(

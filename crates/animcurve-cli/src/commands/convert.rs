@@ -375,9 +375,10 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
 }
 
 /// A conversion's outcome: what it said, the clip's tracks and the bytes written. Only an
-/// `.anim` holds markers: written to any other `format`, a note says they were left out.
+/// `.anim` and a glTF hold markers (the glTF export's own notes name any it leaves out):
+/// written to any other `format`, a note says they were left out.
 fn outcome(mut text: String, clip: &Clip, output: &Path, format: Format) -> Outcome {
-    if format != Format::Anim {
+    if !matches!(format, Format::Anim | Format::Gltf) {
         text.push_str(&super::build::markers_left_out(clip));
     }
     Outcome {

@@ -16,6 +16,8 @@
 //!   and the export says so.
 //! - Channels no joint uses are left out, and the export says so; so are morph-target
 //!   weights (no mesh is written to carry them).
+//! - Markers go into the animation's `extras` (`{"markers": [{"name", "time"}]}`), which
+//!   three.js gives as `AnimationClip.userData` and `super::animation` reads back.
 //!
 //! Numbers are float32, as glTF's are: keys and tangents round to about 6e-8 relative.
 
@@ -155,7 +157,12 @@ pub fn export(rig: &Rig, clip: &Clip, options: &ExportOptions) -> Result<Exporte
     let mut notes: Vec<String> = approximated.iter().map(|n| n.to_string()).collect();
     notes.extend(unused_channels(rig, clip));
     notes.extend(copies_written(clip, start, end));
-    let (json, bin) = document(rig, &options.name, out.accessors, out.samplers, out.channels);
+    let (markers, note) = markers_within(clip, start, end, out.channels.is_empty());
+    notes.extend(note);
+    let (mut json, bin) = document(rig, &options.name, out.accessors, out.samplers, out.channels);
+    if !markers.is_empty() {
+        json["animations"][0]["extras"] = json!({ "markers": markers });
+    }
     Ok(Exported {
         json,
         bin,
@@ -249,6 +256,32 @@ fn copies_written(clip: &Clip, start: f64, end: f64) -> Option<String> {
             "{count} channels extrapolate past their keys (glTF holds the end values): their copies from {start} to {end} are written out as keys"
         )
     })
+}
+
+/// The clip's markers as the animation's `extras` holds them (`[{"name", "time"}]`, the
+/// times in seconds at full precision: `super::animation` reads them back, and three.js
+/// gives them as `AnimationClip.userData.markers`), and the note for those not written:
+/// outside `[start, end]`, or all of them when the animation moves nothing (glTF then
+/// has no animation to hold them).
+fn markers_within(clip: &Clip, start: f64, end: f64, empty: bool) -> (Vec<Value>, Option<String>) {
+    let (inside, outside): (Vec<_>, Vec<_>) = clip
+        .markers()
+        .iter()
+        .partition(|m| !empty && m.time >= start && m.time <= end);
+    let written = inside
+        .iter()
+        .map(|m| json!({ "name": m.name, "time": m.time }))
+        .collect();
+    let names: Vec<&str> = outside.iter().map(|m| m.name.as_str()).collect();
+    let note = (!names.is_empty()).then(|| {
+        let why = if empty {
+            "the animation moves no node".to_string()
+        } else {
+            format!("outside the exported times {start} to {end}")
+        };
+        format!("{} markers ({}) are not written: {why}", names.len(), names.join(", "))
+    });
+    (written, note)
 }
 
 /// The animation as it is written: accessors, samplers, channels, and a record of each.
