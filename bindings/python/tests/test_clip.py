@@ -52,6 +52,11 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
     assert clip.with_marker("step", 0.5).compress(0.1)[0].markers == [("step", 0.5)]
     with pytest.warns(UserWarning, match=r"m.usda: 1 markers \(step\) are not written: only an .anim or a glTF keeps markers"):
         marked.save(tmp_path / "m.usda")
+    # A glTF keeps them (in the animation's extras); what its export notes is a warning.
+    marked.save(tmp_path / "m.glb")
+    assert animcurve.load(tmp_path / "m.glb").markers == [("step", 0.5)]
+    with pytest.warns(UserWarning, match=r"r.glb: 1 markers \(step\) are not written: outside the exported times 0 to 0.25"):
+        marked.save(tmp_path / "r.glb", range=(0.0, 0.25))
     with pytest.raises(AnimcurveError, match="fit the clip first"):
         clip.save(tmp_path / "raw.anim")
     # Chosen for playback: no resampled method, the same tolerance, a bad choice refused.
