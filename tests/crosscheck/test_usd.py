@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 Usd = pytest.importorskip("pxr.Usd")
-from pxr import Gf, Sdf, Ts  # noqa: E402
+from pxr import Gf, Sdf, Ts, Vt  # noqa: E402
 
 RULES = ["smooth", "linear", "flat", "clamped", "mean", "0.7", "-1.5"]
 MODES = ["constant", "linear", "cycle", "cycle_offset", "bounce"]
@@ -486,3 +486,40 @@ def test_auto_ease_keys_are_openusds_auto_ease(tmp_path, run_cli):
                 worst = max(worst, gap)
                 assert gap <= 1e-9, f"c{c} at t={t}: animcurve {ours}, OpenUSD {usd}"
     print(f"24 auto-ease channels x {len(times)} times (values and slopes): worst relative gap {worst:.1e}")
+
+
+def test_markers_are_the_clip_prims_custom_data_both_ways(tmp_path, run_cli):
+    from conftest import ROOT
+
+    walker = (ROOT / "testdata" / "walker.anim").read_text()
+    marked = tmp_path / "marked.anim"
+    marked.write_text(walker.replace("animation {\n", "animation {\n  version 2\n  marker step 0.25\n  marker land 0.7\n", 1))
+    # Written by animcurve: OpenUSD reads the names and the times in time codes.
+    for layer, extra in [(tmp_path / "m.usda", ["--time-codes-per-second", "30"]), (tmp_path / "s.usda", ["--usd-skel", "--skel", ROOT / "testdata" / "walker.skel"])]:
+        said = run_cli("convert", marked, layer, *extra)
+        assert "are not written" not in said, said
+        stage = Usd.Stage.Open(str(layer))
+        prim = stage.GetPrimAtPath("/Clip" if "--usd-skel" not in extra else "/Character")
+        tcps = stage.GetTimeCodesPerSecond()
+        assert list(prim.GetCustomDataByKey("animcurve:markerNames")) == ["step", "land"]
+        assert [t / tcps for t in prim.GetCustomDataByKey("animcurve:markerTimes")] == pytest.approx([0.25, 0.7], abs=1e-12)
+    # Authored by OpenUSD (out of time order, at 24 time codes a second): read as markers.
+    layer = tmp_path / "authored.usda"
+    stage = Usd.Stage.CreateNew(str(layer))
+    stage.SetTimeCodesPerSecond(24)
+    stage.SetStartTimeCode(0)
+    stage.SetEndTimeCode(48)
+    prim = stage.DefinePrim("/Anim", "Scope")
+    attr = prim.CreateAttribute("x", Sdf.ValueTypeNames.Double)
+    spline = Ts.Spline()
+    for t, v in [(0.0, 0.0), (48.0, 1.0)]:
+        knot = Ts.Knot()
+        knot.SetTime(t)
+        knot.SetValue(v)
+        spline.SetKnot(knot)
+    attr.SetSpline(spline)
+    prim.SetCustomDataByKey("animcurve:markerNames", Vt.StringArray(["land", "step"]))
+    prim.SetCustomDataByKey("animcurve:markerTimes", Vt.DoubleArray([36.0, 12.0]))
+    stage.Save()
+    info = json.loads(run_cli("info", layer, "--json"))
+    assert info["markers"] == [{"name": "step", "time": 0.5}, {"name": "land", "time": 1.5}]

@@ -50,8 +50,10 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
     assert animcurve.load(tmp_path / "marked.anim").markers == [("step", 0.5)]
     assert marked.fit(0.1)[0].markers == [("step", 0.5)]
     assert clip.with_marker("step", 0.5).compress(0.1)[0].markers == [("step", 0.5)]
-    with pytest.warns(UserWarning, match=r"m.usda: 1 markers \(step\) are not written: only an .anim or a glTF keeps markers"):
-        marked.save(tmp_path / "m.usda")
+    with pytest.warns(UserWarning, match=r"m.bvh: 1 markers \(step\) are not written: only .anim, glTF and .usda keep markers"):
+        marked.save(tmp_path / "m.bvh")
+    marked.save(tmp_path / "m.usda")
+    assert animcurve.load(tmp_path / "m.usda").markers == [("step", 0.5)]
     # A glTF keeps them (in the animation's extras); what its export notes is a warning.
     marked.save(tmp_path / "m.glb")
     assert animcurve.load(tmp_path / "m.glb").markers == [("step", 0.5)]

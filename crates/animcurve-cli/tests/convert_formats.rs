@@ -65,9 +65,19 @@ fn every_written_format_reads_back_to_the_source_numbers() {
     for kept in ["m.anim", "mf.anim"] {
         assert!(stdout_of(&["info", &out(kept)]).contains(markers), "{kept}");
     }
-    let left_out = "note: 2 markers (step, land) are not written: only an .anim or a glTF keeps markers";
+    let left_out = "note: 2 markers (step, land) are not written: only .anim, glTF and .usda keep markers";
+    // .usda keeps them in the clip prim's customData (time codes).
     let said = stdout_of(&["convert", &marked, &out("m.usda")]);
-    assert!(said.contains(left_out), "{said}");
+    assert!(!said.contains("are not written"), "{said}");
+    assert!(stdout_of(&["info", &out("m.usda")]).contains(markers));
+    let said = stdout_of(&["convert", &marked, &out("m.usda"), "--time-codes-per-second", "30"]);
+    assert!(!said.contains("are not written"), "{said}");
+    let usda = std::fs::read_to_string(out("m.usda")).unwrap();
+    assert!(
+        usda.contains("string[] markerNames = [\"step\", \"land\"]\n            double[] markerTimes = [30, 75]"),
+        "{usda}"
+    );
+    assert!(stdout_of(&["info", &out("m.usda")]).contains(markers));
     let said = stdout_of(&["compress", &marked, "-o", &out("m.acz"), "--tolerance", "0.01"]);
     assert!(said.contains(left_out), "{said}");
     let said = stdout_of(&["bake", &marked, "--rate", "10", "-o", &out("m.csv")]);

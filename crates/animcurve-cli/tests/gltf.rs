@@ -116,7 +116,7 @@ fn markers_go_into_the_animations_extras_and_come_back() {
     std::fs::write(path("m.anim"), marked).unwrap();
     let skel = testdata("walker.skel");
     let said = stdout_of(&["convert", &path("m.anim"), &path("m.gltf"), "--skel", &skel]);
-    assert!(!said.contains("markers"), "{said}");
+    assert!(!said.contains("are not written"), "{said}");
     let text = std::fs::read_to_string(path("m.gltf")).unwrap();
     let mut json: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(

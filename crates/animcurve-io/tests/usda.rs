@@ -249,4 +249,30 @@ fn bad_layers_are_refused_with_the_place_and_the_reason() {
         "{ dictionary d = ".repeat(100_000)
     );
     assert!(refusal(&deep).contains("dictionaries nested at most 64 deep"));
+    // Markers: one time a name, each a number, each within the layer's times.
+    let marked = |names: &str, times: &str| {
+        format!(
+            "#usda 1.0\n(\n    startTimeCode = 0\n    endTimeCode = 48\n)\ndef Scope \"A\" (\n    customData = {{\n        dictionary animcurve = {{\n            string[] markerNames = [{names}]\n            double[] markerTimes = [{times}]\n        }}\n    }}\n)\n{{\n}}\n"
+        )
+    };
+    let ok = usda::parse("m.usda", &marked("\"a\", \"b\"", "12, 48")).unwrap();
+    let got: Vec<(&str, f64)> = ok.clip.markers().iter().map(|m| (m.name.as_str(), m.time)).collect();
+    assert_eq!(got, [("a", 0.5), ("b", 2.0)]);
+    let e = refusal(&marked("\"a\", \"b\"", "12"));
+    assert!(
+        e.contains("bad.usda:10:36: expected as many markerTimes as markerNames (2), found 1 times"),
+        "{e}"
+    );
+    let e = refusal(&marked("\"a\"", "inf"));
+    assert!(
+        e.contains("expected a marker's time code (a finite number), found 'inf'"),
+        "{e}"
+    );
+    let e = refusal(&marked("3", "1"));
+    assert!(e.contains("expected a marker's name (a string), found '3'"), "{e}");
+    let e = refusal(&marked("\"late\"", "49"));
+    assert!(
+        e.contains("marker 'late': a marker's time must lie in the clip's range [0, 2], found 2.0416666666666665"),
+        "{e}"
+    );
 }

@@ -374,11 +374,11 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     Ok(outcome(said, &clip, &args.output, format))
 }
 
-/// A conversion's outcome: what it said, the clip's tracks and the bytes written. Only an
-/// `.anim` and a glTF hold markers (the glTF export's own notes name any it leaves out):
-/// written to any other `format`, a note says they were left out.
+/// A conversion's outcome: what it said, the clip's tracks and the bytes written. Only
+/// `.anim`, glTF and `.usda` hold markers (the glTF export's own notes name any it leaves
+/// out): written to any other `format`, a note says they were left out.
 fn outcome(mut text: String, clip: &Clip, output: &Path, format: Format) -> Outcome {
-    if !matches!(format, Format::Anim | Format::Gltf) {
+    if !matches!(format, Format::Anim | Format::Gltf | Format::Usda) {
         text.push_str(&super::build::markers_left_out(clip));
     }
     Outcome {

@@ -55,6 +55,11 @@ impl<'a> Lexer<'a> {
         }
     }
 
+    /// The file's name, as errors give it.
+    pub fn file(&self) -> &str {
+        &self.file
+    }
+
     /// An error at `token` (or at the end of the text).
     pub fn error_at(&self, token: Option<Tok<'_>>, expected: impl Into<String>) -> ParseError {
         ParseError {

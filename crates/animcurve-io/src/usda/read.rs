@@ -36,6 +36,8 @@ struct QuatAttribute {
 struct Found {
     splines: Vec<SplineAttribute>,
     rotations: Vec<QuatAttribute>,
+    /// The first prim's `customData.animcurve` markers: (name, time code) each, and where.
+    markers: Option<(crate::text::Position, Vec<(String, f64)>)>,
 }
 
 /// Parse a `.usda` text; `file` names it in errors.
@@ -109,6 +111,14 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
         let track = animcurve::rotation::RotationChannel::new(times, values).map_err(|e| failed(&e))?;
         clip.push_rotation(r.name.clone(), track).map_err(|e| failed(&e))?;
     }
+    if let Some((at, mut markers)) = found.markers {
+        // In time order, so that each goes in at the end (no quadratic insertion).
+        markers.sort_by(|a, b| a.1.total_cmp(&b.1));
+        for (name, code) in markers {
+            clip.add_marker(name.clone(), code / rate)
+                .map_err(|e| FormatError::Unsupported(format!("{file}:{at}: marker '{name}': {e}")))?;
+        }
+    }
     Ok(UsdaFile {
         clip,
         time_codes_per_second: rate,
@@ -119,12 +129,23 @@ fn is_specifier(t: &Tok<'_>) -> bool {
     t.kind == Kind::Word && matches!(t.text, "def" | "over" | "class")
 }
 
-/// What a metadata block says that we read: numbers by key, and an attribute's
-/// `customData.animcurve.name`.
+/// What a metadata block says that we read: numbers by key, and its `customData`'s
+/// `animcurve` entries.
 #[derive(Default)]
 struct Metadata {
     numbers: Vec<(String, f64)>,
-    animcurve_name: Option<String>,
+    animcurve: Animcurve,
+}
+
+/// A `customData`'s `animcurve` dictionary as this project writes it: an attribute's
+/// channel name; a clip prim's markers (`string[] markerNames`, `double[] markerTimes` in
+/// time codes, one each).
+#[derive(Default)]
+struct Animcurve {
+    name: Option<String>,
+    marker_names: Option<Vec<String>>,
+    /// The times and where their array starts.
+    marker_times: Option<(crate::text::Position, Vec<f64>)>,
 }
 
 /// A `( ... )` metadata block.
@@ -144,7 +165,7 @@ fn metadata(lex: &mut Lexer<'_>) -> Result<Metadata, ParseError> {
                 }
                 lex.expect("=")?;
                 if t.text == "customData" {
-                    out.animcurve_name = dictionary(lex, "")?;
+                    dictionary(lex, "", &mut out.animcurve)?;
                 } else if let Some(v) = lex.peek()?.filter(|v| v.kind == Kind::Word) {
                     lex.next()?;
                     if let Some(x) = crate::text::parse_finite(v.text) {
@@ -159,17 +180,16 @@ fn metadata(lex: &mut Lexer<'_>) -> Result<Metadata, ParseError> {
     }
 }
 
-/// A `{ type key = value ... }` dictionary; returns the string at `animcurve.name`.
-fn dictionary(lex: &mut Lexer<'_>, path: &str) -> Result<Option<String>, ParseError> {
+/// A `{ type key = value ... }` dictionary; the `animcurve` entries go into `found`.
+fn dictionary(lex: &mut Lexer<'_>, path: &str, found: &mut Animcurve) -> Result<(), ParseError> {
     let open = lex.expect("{")?;
     if path.matches('.').count() >= MAX_DEPTH {
         return Err(lex.error_at(Some(open), format!("dictionaries nested at most {MAX_DEPTH} deep")));
     }
-    let mut found = None;
     loop {
         let t = lex.expect_any("a dictionary entry or '}'")?;
         if t.is("}") {
-            return Ok(found);
+            return Ok(());
         }
         if t.is(",") || t.is(";") {
             continue;
@@ -177,7 +197,8 @@ fn dictionary(lex: &mut Lexer<'_>, path: &str) -> Result<Option<String>, ParseEr
         if t.kind != Kind::Word {
             return Err(lex.error_at(Some(t), "a dictionary entry (type, key, '=', value)"));
         }
-        if lex.peek()?.is_some_and(|n| n.is("[")) {
+        let is_array = lex.peek()?.is_some_and(|n| n.is("["));
+        if is_array {
             lex.expect("[")?;
             lex.expect("]")?;
         }
@@ -188,16 +209,42 @@ fn dictionary(lex: &mut Lexer<'_>, path: &str) -> Result<Option<String>, ParseEr
         } else {
             format!("{path}.{}", key.text)
         };
-        if t.text == "dictionary" {
-            if let Some(v) = dictionary(lex, &here)? {
-                found = Some(v);
+        match (t.text, is_array, here.as_str()) {
+            ("dictionary", _, _) => dictionary(lex, &here, found)?,
+            ("string", false, "animcurve.name") => {
+                let v = lex.expect_any("a string")?;
+                found.name = Some(unescape(v.text));
             }
-        } else if here == "animcurve.name" && t.text == "string" {
-            let v = lex.expect_any("a string")?;
-            found = Some(unescape(v.text));
-        } else {
-            lex.skip_value()?;
+            ("string", true, "animcurve.markerNames") => {
+                found.marker_names = Some(array(lex, "a marker's name (a string)", |t| {
+                    (t.kind == Kind::Str).then(|| unescape(t.text))
+                })?);
+            }
+            ("double", true, "animcurve.markerTimes") => {
+                let at = lex.peek()?.map_or(key.at, |t| t.at);
+                let times = array(lex, "a marker's time code (a finite number)", |t| {
+                    crate::text::parse_finite(t.text).filter(|_| t.kind == Kind::Word)
+                })?;
+                found.marker_times = Some((at, times));
+            }
+            _ => lex.skip_value()?,
         }
+    }
+}
+
+/// A `[a, b, ...]` array, each element read by `element` (None: refused as not `what`).
+fn array<T>(lex: &mut Lexer<'_>, what: &str, element: impl Fn(&Tok<'_>) -> Option<T>) -> Result<Vec<T>, ParseError> {
+    lex.expect("[")?;
+    let mut out = Vec::new();
+    loop {
+        let t = lex.expect_any(&format!("{what} or ']'"))?;
+        if t.is("]") {
+            return Ok(out);
+        }
+        if t.is(",") && !out.is_empty() {
+            continue;
+        }
+        out.push(element(&t).ok_or_else(|| lex.error_at(Some(t), what))?);
     }
 }
 
@@ -239,7 +286,18 @@ fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), Pars
         format!("{parent}/{}", name.text)
     };
     if lex.peek()?.is_some_and(|t| t.is("(")) {
-        metadata(lex)?;
+        let data = metadata(lex)?.animcurve;
+        if let (Some(names), Some((at, times)), None) = (data.marker_names, data.marker_times, &found.markers) {
+            if names.len() != times.len() {
+                return Err(ParseError {
+                    file: lex.file().to_string(),
+                    at,
+                    expected: format!("as many markerTimes as markerNames ({})", names.len()),
+                    found: format!("{} times", times.len()),
+                });
+            }
+            found.markers = Some((at, names.into_iter().zip(times).collect()));
+        }
     }
     lex.expect("{")?;
     // Attribute declarations carry the names (customData), spline values come after.
@@ -326,7 +384,7 @@ fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), Pars
             }
         }
         if lex.peek()?.is_some_and(|n| n.is("(")) {
-            if let Some(n) = metadata(lex)?.animcurve_name {
+            if let Some(n) = metadata(lex)?.animcurve.name {
                 names.push((attr.text.to_string(), n));
             }
         }

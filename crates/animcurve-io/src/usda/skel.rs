@@ -93,7 +93,11 @@ pub fn skel_text(rig: &Rig, clip: &Clip, fps: f64, time_codes_per_second: f64) -
         time_codes_per_second,
     );
     let joints = list(&paths, |p| format!("\"{p}\""));
-    let _ = writeln!(out, "def SkelRoot \"Character\"\n{{");
+    let _ = writeln!(
+        out,
+        "def SkelRoot \"Character\"{}\n{{",
+        super::write::markers_metadata(clip, time_codes_per_second)
+    );
     let _ = writeln!(
         out,
         "    def Skeleton \"Skeleton\" (\n        prepend apiSchemas = [\"SkelBindingAPI\"]\n    )\n    {{"

@@ -1,7 +1,7 @@
 //! Writing a clip as a `.usda` layer: one `Scope` prim `/Clip`, every scalar channel a
 //! `double` attribute with a Hermite spline, every rotation track a `quatd` attribute
 //! with time samples; each attribute's `customData` keeps the channel's own name (USD
-//! names are identifiers).
+//! names are identifiers), the prim's the clip's markers.
 
 use std::fmt::Write as _;
 
@@ -123,6 +123,22 @@ fn declare(out: &mut String, kind: &str, id: &str, name: &str) {
     let _ = writeln!(out, "    )");
 }
 
+/// The clip prim's metadata holding its markers (none without markers): `customData`'s
+/// `animcurve` dictionary, `string[] markerNames` and `double[] markerTimes` in time codes,
+/// in time order (pxr reads them as `prim.GetCustomDataByKey("animcurve:markerNames")`).
+pub(super) fn markers_metadata(clip: &Clip, rate: f64) -> String {
+    if clip.markers().is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = clip.markers().iter().map(|m| quoted(&m.name)).collect();
+    let times: Vec<String> = clip.markers().iter().map(|m| number(m.time * rate)).collect();
+    format!(
+        " (\n    customData = {{\n        dictionary animcurve = {{\n            string[] markerNames = [{}]\n            double[] markerTimes = [{}]\n        }}\n    }}\n)",
+        names.join(", "),
+        times.join(", ")
+    )
+}
+
 /// A rotation track read at any time, for the slerp keys of time samples.
 struct Track<'a>(&'a RotationChannel);
 
@@ -184,7 +200,7 @@ pub fn write(clip: &Clip, rate: f64) -> Result<(String, Vec<String>), FormatErro
         (start, end),
         rate,
     );
-    let _ = writeln!(out, "def Scope \"Clip\"");
+    let _ = writeln!(out, "def Scope \"Clip\"{}", markers_metadata(clip, rate));
     let _ = writeln!(out, "{{");
     let mut taken = std::collections::HashSet::new();
     let mut notes = Vec::new();
