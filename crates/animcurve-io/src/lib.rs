@@ -56,9 +56,15 @@ pub enum FormatError {
     Unsupported(String),
 }
 
-/// Read a whole file, naming the path in errors.
+/// The most a path that is not a regular file (a pipe, `/dev/stdin`, a device) is read:
+/// such a stream may never end (`/dev/zero`), so it is not read without bound.
+pub const MAX_STREAM_BYTES: u64 = 1 << 28;
+
+/// Read a whole file, naming the path in errors. A folder is refused as one; a stream
+/// (not a regular file) is read up to [`MAX_STREAM_BYTES`].
 pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FormatError> {
-    std::fs::read(path).map_err(|source| match source.kind() {
+    use std::io::Read as _;
+    let failed = |source: std::io::Error| match source.kind() {
         std::io::ErrorKind::NotFound => FormatError::NotFound {
             path: path.to_path_buf(),
         },
@@ -66,7 +72,29 @@ pub fn read_bytes(path: &Path) -> Result<Vec<u8>, FormatError> {
             path: path.to_path_buf(),
             source,
         },
-    })
+    };
+    let kind = std::fs::metadata(path).map_err(failed)?.file_type();
+    if kind.is_dir() {
+        return Err(FormatError::Unsupported(format!(
+            "{}: a folder, not a file (`animcurve batch` reads folders)",
+            path.display()
+        )));
+    }
+    if kind.is_file() {
+        return std::fs::read(path).map_err(failed);
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_STREAM_BYTES + 1).read_to_end(&mut bytes))
+        .map_err(failed)?;
+    if bytes.len() as u64 > MAX_STREAM_BYTES {
+        return Err(FormatError::Unsupported(format!(
+            "{}: not a regular file, and more than {} bytes long: not read further",
+            path.display(),
+            MAX_STREAM_BYTES
+        )));
+    }
+    Ok(bytes)
 }
 
 /// `bytes` as UTF-8 text, or the refusal naming `file` and the first bad byte.

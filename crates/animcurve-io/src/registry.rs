@@ -233,10 +233,14 @@ fn unknown_content(file: &str, bytes: &[u8]) -> FormatError {
         .chars()
         .map(|c| if c.is_control() { ' ' } else { c })
         .collect();
+    let found = if bytes.iter().all(u8::is_ascii_whitespace) {
+        "it is empty".to_string()
+    } else {
+        format!("it starts with '{}'", head.trim())
+    };
     FormatError::Unsupported(format!(
-        "{file}: not a file animcurve reads (expected {}); it starts with '{}'",
-        readable.join(", "),
-        head.trim_end()
+        "{file}: not a file animcurve reads (expected {}); {found}",
+        readable.join(", ")
     ))
 }
 
@@ -390,6 +394,10 @@ mod tests {
             "{e}"
         );
         assert!(e.ends_with("it starts with '\u{fffd}PNG'"), "{e}");
+        for empty in [&b""[..], b"  \n"] {
+            let e = parse("e.anim", empty).unwrap_err().to_string();
+            assert!(e.ends_with("); it is empty"), "{e}");
+        }
         let e = parse("walker.anim", b"balljoint r { }").unwrap_err().to_string();
         assert!(e.contains("this is a skeleton"), "{e}");
     }

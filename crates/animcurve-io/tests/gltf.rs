@@ -141,6 +141,17 @@ fn bad_files_are_refused_with_what_and_where() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("cannot read its file"), "{e}");
+    // A buffer naming a stream that never ends is read only so far.
+    if std::path::Path::new("/dev/zero").exists() {
+        let endless = external.replace("data.bin", "/dev/zero");
+        let e = gltf::parse("x.gltf", endless.as_bytes(), Some(dir.path()))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("buffer 0: cannot read its file (/dev/zero: not a regular file, and more than"),
+            "{e}"
+        );
+    }
     std::fs::write(dir.path().join("data.bin"), [0u8; 2]).unwrap();
     let e = gltf::parse("x.gltf", external.as_bytes(), Some(dir.path()))
         .unwrap_err()

@@ -72,13 +72,10 @@ pub(super) fn load_buffers(
                     ))
                 }
                 ExternalBuffers::Folder(folder) => {
+                    // (`read_bytes`: a URI naming a device or a pipe is not read without bound.)
                     let path = external_buffer_path(folder, uri);
-                    std::fs::read(&path).map_err(|e| {
-                        refused(
-                            file,
-                            format!("buffer {i}: cannot read its file '{}' ({e})", path.display()),
-                        )
-                    })?
+                    crate::read_bytes(&path)
+                        .map_err(|e| refused(file, format!("buffer {i}: cannot read its file ({e})")))?
                 }
                 ExternalBuffers::Given(files) => files
                     .iter()
