@@ -1,6 +1,6 @@
 // A TypeScript consumer of the npm package: `tsc --noEmit` (make embed-test) fails when
 // the published types (index.d.ts and the generated ones) do not describe this use.
-import { Channel, Clip, CompiledClip, Cursor, Key, Marker, Player, animationNames, load, version } from 'animcurve';
+import { Channel, Clip, CompiledClip, CompiledMixer, Cursor, Key, Marker, Player, animationNames, load, version } from 'animcurve';
 
 const ch: Channel = new Channel();
 const index: number = ch.insertKey(0, 0);
@@ -34,6 +34,13 @@ const root: Float64Array = player.advanceWithRoot(1 / 60, ['hips.Xposition', '',
 const now: number = player.clipTime;
 const compiled: CompiledClip = clip.compile();
 const fast: Float32Array = compiled.pose(0.5);
+const turns: Float64Array = player.rotations();
+const mixer: CompiledMixer = new CompiledMixer(compiled);
+const layer: number = mixer.addLayer(compiled) + mixer.addLayer(compiled.instance(), 'additive');
+mixer.setWeight(1, 0.5);
+mixer.setMask(1, Float64Array.of(1), new Float64Array(0));
+mixer.setReferenceTime(1, 0);
+const blended: Float32Array = mixer.pose(Float64Array.of(0.25, 0.5));
 const text: string = version();
 
-export const used = [separate, run, picked, animations, value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, text];
+export const used = [separate, run, picked, animations, value, many, played, weight, rule, range, names, pose, rotations, markers, crossed, root, now, fast, turns, layer, blended, text];

@@ -252,6 +252,36 @@ test('a looping player plays a glTF rig\'s channels and rotations as the command
   });
 });
 
+test('a compiled mixer blends layers by the formulas, computed here from each layer\'s own pose', () => {
+  const walker = ac.load(path.join(root, 'testdata', 'walker.anim')).compile();
+  const [a, b, r] = [0.2, 0.7, 0.1].map((t) => walker.instance().pose(t));
+  const mixer = new ac.CompiledMixer(walker);
+  assert.equal(mixer.addLayer(walker), 0);
+  assert.equal(mixer.addLayer(walker, 'override'), 1);
+  assert.equal(mixer.layerCount, 2);
+  assert.equal(mixer.columns, 51);
+  const near = (got, want, what) => got.forEach((v, c) => assert.ok(Math.abs(v - want[c]) <= 2e-6 * (1 + Math.abs(want[c])), `${what}[${c}]: ${v} vs ${want[c]}`));
+  for (const w of [0, 0.35, 1]) {
+    mixer.setWeight(1, w);
+    near(mixer.pose(Float64Array.from([0.2, 0.7])), a.map((x, c) => x + w * (b[c] - x)), `override ${w}`);
+  }
+  const mask = Float64Array.from({ length: 51 }, (_, c) => (c < 25 ? 1 : 0));
+  mixer.setMask(1, mask, new Float64Array(0));
+  mixer.setWeight(1, 0.35);
+  near(mixer.pose(Float64Array.from([0.2, 0.7])), a.map((x, c) => (c < 25 ? x + 0.35 * (b[c] - x) : x)), 'masked');
+  const additive = new ac.CompiledMixer(walker);
+  additive.addLayer(walker);
+  additive.addLayer(walker, 'additive');
+  additive.setReferenceTime(1, 0.1);
+  additive.setWeight(1, 0.5);
+  near(additive.pose(Float64Array.from([0.2, 0.7])), a.map((x, c) => x + 0.5 * (b[c] - r[c])), 'additive');
+  assert.throws(() => mixer.addLayer(walker, 'mix'), /blend: expected a blend \(override, additive\), found 'mix'/);
+  assert.throws(() => mixer.setWeight(1, 2), /weight: /);
+  assert.throws(() => mixer.pose(Float64Array.from([0.2])), /layer times/);
+  const other = ac.load(path.join(root, 'testdata', 'weighted.anim')).compile();
+  assert.throws(() => mixer.addLayer(other), /clip: /);
+});
+
 test('the web build gives the Node build\'s numbers', async () => {
   const web = await import(pathToFileURL(path.join(consumer, 'node_modules/animcurve/web.js')).href);
   const wasm = fs.readFileSync(path.join(consumer, 'node_modules/animcurve/pkg/web/animcurve_js_bg.wasm'));

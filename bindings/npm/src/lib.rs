@@ -2,7 +2,7 @@
 //!
 //! The WebAssembly core of the `animcurve` npm package: channels (build, edit, evaluate),
 //! clips (read from a file's bytes, evaluate, compile), players (loops, events, root
-//! motion). The same Rust as the command line, so the same numbers bit for bit
+//! motion), blending compiled clips (`CompiledMixer`). The same Rust as the command line, so the same numbers bit for bit
 //! (WebAssembly has no fused multiply-add instruction: the weighted spans' `mul_add` is
 //! the exact software one, slower but equal; expression channels' `sin` and `exp` are
 //! the one exception, see docs/semantics.md). Names follow JavaScript (`insertKey`,
@@ -20,6 +20,9 @@ use animcurve::{
     Player as RsPlayer, Pose, Query, RootMotion,
 };
 use wasm_bindgen::prelude::*;
+
+mod mixer;
+pub use mixer::CompiledMixer;
 
 fn js(e: impl std::fmt::Display) -> JsError {
     JsError::new(&e.to_string())
@@ -460,7 +463,7 @@ impl Clip {
 /// A clip's compiled playback form with one instance's context.
 #[wasm_bindgen]
 pub struct CompiledClip {
-    tables: Arc<RsCompiled>,
+    pub(crate) tables: Arc<RsCompiled>,
     context: CompiledInstance,
 }
 

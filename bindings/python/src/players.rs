@@ -20,11 +20,7 @@ fn word_err(what: &str, expected: &str, found: &str) -> PyErr {
 
 /// A layer's blend from its word, for both mixers.
 pub(crate) fn blend_word(word: &str) -> PyResult<Blend> {
-    match word {
-        "override" => Ok(Blend::Override),
-        "additive" => Ok(Blend::Additive),
-        other => Err(word_err("blend", "override or additive", other)),
-    }
+    word.parse().map_err(|e| err(format!("blend: {e}")))
 }
 
 fn play_mode(mode: &str) -> PyResult<PlayMode> {

@@ -157,7 +157,7 @@ def test_a_compiled_mixer_is_the_float32_formula_and_folds_copies():
         one = CompiledMixer(ca)
         one.add_layer(ca)
         one.sample(times)
-    with pytest.raises(AnimcurveError, match="blend: expected override or additive"):
+    with pytest.raises(AnimcurveError, match=r"blend: expected a blend \(override, additive\), found 'mix'"):
         m.add_layer(cb, blend="mix")
     # Copies beyond the range: folded from the table (the channels do not cycle: exact).
     assert ca.fold_modes == ("exact", "exact")

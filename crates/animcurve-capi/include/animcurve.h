@@ -60,6 +60,11 @@ typedef struct ac_clip ac_clip;
 // [`ac_compiled_instance`]'s copies; each handle is one thread's at a time.
 typedef struct ac_compiled ac_compiled;
 
+// Layers of compiled clips with one pose layout (its layout clip's: scalar channels,
+// then `w x y z` per rotation track) and one instance per layer. State: one thread at a
+// time.
+typedef struct ac_compiled_mixer ac_compiled_mixer;
+
 // A cursor: what a channel remembers between sequential evaluations (the span it was
 // in), so steady play does not search. One cursor per channel and thread.
 typedef struct ac_cursor ac_cursor;
@@ -296,6 +301,48 @@ ac_status ac_compiled_columns(const ac_compiled *compiled, size_t *out);
 // The compiled pose at clip time `t` into `pose` (`n` must be
 // [`ac_compiled_columns`]'), moving this handle's context there.
 ac_status ac_compiled_pose(ac_compiled *compiled, double t, float *pose, size_t n);
+
+// A mixer writing poses in `layout`'s columns ([`ac_compiled_columns`](crate::ac_compiled_columns)),
+// no layers yet, into `*out`.
+ac_status ac_compiled_mixer_new(const ac_compiled *layout,
+                                ac_compiled_mixer **out);
+
+// Free a mixer (NULL is a no-op); its layers' clips stay the caller's.
+void ac_compiled_mixer_free(ac_compiled_mixer *mixer);
+
+// Put `clip` on top at weight 1, blending by word ("override" or "additive"); its layer
+// index into `*index_out` (may be NULL). A clip of another pose layout is refused.
+ac_status ac_compiled_mixer_add_layer(ac_compiled_mixer *mixer,
+                                      const ac_compiled *clip,
+                                      const char *blend,
+                                      size_t *index_out);
+
+// The number of layers into `*out`.
+ac_status ac_compiled_mixer_layer_count(const ac_compiled_mixer *mixer, size_t *out);
+
+// Layer `layer`'s weight, 0 to 1.
+ac_status ac_compiled_mixer_set_weight(ac_compiled_mixer *mixer, size_t layer, double weight);
+
+// Layer `layer`'s mask: a factor (0 to 1) on its weight per scalar channel
+// (`n_channels` of them) and per rotation track (`n_rotations`), the layout's counts.
+ac_status ac_compiled_mixer_set_mask(ac_compiled_mixer *mixer,
+                                     size_t layer,
+                                     const double *channels,
+                                     size_t n_channels,
+                                     const double *rotations,
+                                     size_t n_rotations);
+
+// An additive layer's reference pose: its own clip at clip time `t` (the range start
+// until set).
+ac_status ac_compiled_mixer_set_reference_time(ac_compiled_mixer *mixer, size_t layer, double t);
+
+// The blended pose with layer `k` at clip time `times[k]` (`n_times` must be the layer
+// count) into `pose` (`n` must be the layout's columns).
+ac_status ac_compiled_mixer_pose(ac_compiled_mixer *mixer,
+                                 const double *times,
+                                 size_t n_times,
+                                 float *pose,
+                                 size_t n);
 
 // A player of `clip` at its start into `*out`, with `speed` (clip seconds per second;
 // negative plays backwards) and a play mode by word: "once", "loop", "pingpong".

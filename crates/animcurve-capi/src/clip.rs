@@ -40,7 +40,7 @@ impl ac_clip {
 /// 1e-5) with one playing instance's context. The tables are shared by
 /// [`ac_compiled_instance`]'s copies; each handle is one thread's at a time.
 pub struct ac_compiled {
-    tables: Arc<CompiledClip>,
+    pub(crate) tables: Arc<CompiledClip>,
     context: CompiledInstance,
 }
 

@@ -42,10 +42,12 @@
 
 mod channel;
 mod clip;
+mod mixer;
 mod player;
 
 pub use channel::*;
 pub use clip::*;
+pub use mixer::*;
 pub use player::*;
 
 use std::cell::RefCell;

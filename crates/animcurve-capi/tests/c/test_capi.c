@@ -1,5 +1,5 @@
 /* animcurve's C ABI from C: hand-calculated values, the refusals and their messages,
- * players, events, compiled playback, threads.
+ * players, events, compiled playback and blending, threads.
  *
  *   test_capi TESTDATA_DIR          run the checks (exit status: failures)
  *   test_capi dump FILE T1 T2 ...   print each channel's value at each time, %.17g, one
@@ -325,6 +325,109 @@ static void clips_and_players(const char *testdata) {
     ac_channel_free(ch);
 }
 
+/* The compiled pose of `compiled` at `t` (columns of room in `out`). */
+static void compiled_at(ac_compiled *compiled, double t, float *out, size_t columns) {
+    OK(ac_compiled_pose(compiled, t, out, columns));
+}
+
+/* Layers blended by the formulas of docs/semantics.md, computed here from each layer's
+ * own compiled pose: override `a + w (b - a)`, additive `a + w (b - r)`, a mask's factor
+ * on the weight, rotations by nlerp in a's hemisphere. */
+static void compiled_mixing(const char *testdata) {
+    ac_clip *walker = fixture(testdata, "walker.anim");
+    ac_clip *turn = fixture(testdata, "tiny_turn.anim");
+    ac_clip *weighted = fixture(testdata, "weighted.anim");
+    if (walker == NULL || turn == NULL || weighted == NULL) return;
+    ac_compiled *walk = NULL, *walk_b = NULL, *knee = NULL, *knee_b = NULL, *other = NULL;
+    OK(ac_clip_compile(walker, &walk));
+    OK(ac_compiled_instance(walk, &walk_b));
+    OK(ac_clip_compile(turn, &knee));
+    OK(ac_compiled_instance(knee, &knee_b));
+    OK(ac_clip_compile(weighted, &other));
+    size_t columns = 0, layers = 9, index = 9;
+    OK(ac_compiled_columns(walk, &columns));
+    CHECK(columns == 51, "the walker's 51 channels, found %zu", columns);
+
+    ac_compiled_mixer *mixer = NULL;
+    OK(ac_compiled_mixer_new(walk, &mixer));
+    OK(ac_compiled_mixer_add_layer(mixer, walk, "override", &index));
+    CHECK(index == 0, "the first layer is 0, found %zu", index);
+    OK(ac_compiled_mixer_add_layer(mixer, walk, "override", &index));
+    OK(ac_compiled_mixer_layer_count(mixer, &layers));
+    CHECK(index == 1 && layers == 2, "index %zu, %zu layers", index, layers);
+    REFUSED(ac_compiled_mixer_add_layer(mixer, walk, "mix", NULL), AC_BAD_ARGUMENT,
+            "blend: expected a blend (override, additive), found 'mix'");
+    REFUSED(ac_compiled_mixer_add_layer(mixer, other, "override", NULL), AC_BAD_ARGUMENT, "clip: ");
+    REFUSED(ac_compiled_mixer_set_weight(mixer, 1, 2.0), AC_BAD_ARGUMENT, "weight: ");
+    REFUSED(ac_compiled_mixer_set_weight(mixer, 5, 0.5), AC_BAD_ARGUMENT, "weight: ");
+    float pose[51], a[51], b[51], r[51];
+    double times[2] = {0.2, 0.7};
+    REFUSED(ac_compiled_mixer_pose(mixer, times, 1, pose, 51), AC_BAD_ARGUMENT, "n_times: expected 2 items");
+    REFUSED(ac_compiled_mixer_pose(mixer, times, 2, pose, 50), AC_BAD_ARGUMENT, "n: expected 51 items");
+    compiled_at(walk_b, 0.2, a, 51);
+    compiled_at(walk_b, 0.7, b, 51);
+    const double weights[3] = {0.0, 0.35, 1.0};
+    for (int k = 0; k < 3; k++) {
+        OK(ac_compiled_mixer_set_weight(mixer, 1, weights[k]));
+        OK(ac_compiled_mixer_pose(mixer, times, 2, pose, 51));
+        for (int c = 0; c < 51; c++) NEAR(pose[c], a[c] + weights[k] * (b[c] - a[c]), 2e-6 * (1 + fabs(a[c])));
+    }
+    /* Masked: channels 0-24 move by the weight, the rest keep layer 0's. */
+    double mask[51];
+    for (int c = 0; c < 51; c++) mask[c] = c < 25 ? 1.0 : 0.0;
+    REFUSED(ac_compiled_mixer_set_mask(mixer, 1, mask, 50, NULL, 0), AC_BAD_ARGUMENT, "mask: ");
+    OK(ac_compiled_mixer_set_mask(mixer, 1, mask, 51, NULL, 0));
+    OK(ac_compiled_mixer_set_weight(mixer, 1, 0.35));
+    OK(ac_compiled_mixer_pose(mixer, times, 2, pose, 51));
+    for (int c = 0; c < 51; c++) NEAR(pose[c], c < 25 ? a[c] + 0.35 * (b[c] - a[c]) : a[c], 2e-6 * (1 + fabs(a[c])));
+    ac_compiled_mixer_free(mixer);
+
+    /* Additive over a base: the layer's change from its reference (its clip at 0.1). */
+    OK(ac_compiled_mixer_new(walk, &mixer));
+    OK(ac_compiled_mixer_add_layer(mixer, walk, "override", NULL));
+    OK(ac_compiled_mixer_add_layer(mixer, walk, "additive", NULL));
+    OK(ac_compiled_mixer_set_reference_time(mixer, 1, 0.1));
+    OK(ac_compiled_mixer_set_weight(mixer, 1, 0.5));
+    compiled_at(walk_b, 0.1, r, 51);
+    OK(ac_compiled_mixer_pose(mixer, times, 2, pose, 51));
+    for (int c = 0; c < 51; c++) NEAR(pose[c], a[c] + 0.5 * (b[c] - r[c]), 2e-6 * (1 + fabs(a[c]) + fabs(b[c])));
+    ac_compiled_mixer_free(mixer);
+
+    /* Rotations: the knee's quarter turn, layer 0 at 0.1 and layer 1 at 0.9, nlerped. */
+    size_t turn_columns = 0;
+    OK(ac_compiled_columns(knee, &turn_columns));
+    CHECK(turn_columns == 3 + 2 * 4, "3 channels and 2 tracks, found %zu columns", turn_columns);
+    float qa[11], qb[11], q[11];
+    double turn_times[2] = {0.1, 0.9};
+    compiled_at(knee_b, 0.1, qa, 11);
+    compiled_at(knee_b, 0.9, qb, 11);
+    OK(ac_compiled_mixer_new(knee, &mixer));
+    OK(ac_compiled_mixer_add_layer(mixer, knee, "override", NULL));
+    OK(ac_compiled_mixer_add_layer(mixer, knee, "override", NULL));
+    OK(ac_compiled_mixer_set_weight(mixer, 1, 0.25));
+    OK(ac_compiled_mixer_pose(mixer, turn_times, 2, q, 11));
+    double dot = 0, mixed[4], norm = 0;
+    for (int c = 7; c < 11; c++) dot += qa[c] * qb[c];
+    for (int c = 0; c < 4; c++) {
+        double bb = dot < 0 ? -qb[7 + c] : qb[7 + c];
+        mixed[c] = qa[7 + c] + 0.25 * (bb - qa[7 + c]);
+        norm += mixed[c] * mixed[c];
+    }
+    for (int c = 0; c < 4; c++) NEAR(q[7 + c], mixed[c] / sqrt(norm), 2e-6);
+    CHECK(fabs(qa[10] - qb[10]) > 0.1, "the knee turns between the two times");
+    ac_compiled_mixer_free(mixer);
+    ac_compiled_mixer_free(NULL);
+
+    ac_compiled_free(walk);
+    ac_compiled_free(walk_b);
+    ac_compiled_free(knee);
+    ac_compiled_free(knee_b);
+    ac_compiled_free(other);
+    ac_clip_free(walker);
+    ac_clip_free(turn);
+    ac_clip_free(weighted);
+}
+
 static int dump(const char *file, int count, char **times) {
     ac_clip *clip = NULL;
     if (ac_clip_load(file, &clip) != AC_OK) {
@@ -478,6 +581,7 @@ int main(int argc, char **argv) {
     weighted_handles();
     refusals();
     clips_and_players(argv[1]);
+    compiled_mixing(argv[1]);
     gltf_animations(argv[1]);
     if (failures == 0) printf("test_capi: all checks passed\n");
     return failures ? 1 : 0;

@@ -49,6 +49,23 @@ pub enum Blend {
     Additive,
 }
 
+/// The error for a word that names no blend.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("expected a blend (override, additive), found '{0}'")]
+pub struct UnknownBlend(pub String);
+
+impl std::str::FromStr for Blend {
+    type Err = UnknownBlend;
+    /// `override` or `additive`, as every front end spells them.
+    fn from_str(word: &str) -> Result<Self, Self::Err> {
+        match word {
+            "override" => Ok(Blend::Override),
+            "additive" => Ok(Blend::Additive),
+            other => Err(UnknownBlend(other.to_string())),
+        }
+    }
+}
+
 /// A fade of a layer's weight in progress.
 #[derive(Clone, Debug)]
 struct Fade {
