@@ -315,6 +315,45 @@ fn draw_any(
     let ys = curve.iter().map(|p| p.1).chain(samples.iter().flatten().map(|p| p.1));
     let (lo, hi) = finite_bounds(ys);
     let (lo, hi) = axis(lo, hi, 0.06, "values")?;
+    one_chart(path, title, (v0, v1), (lo, hi), |chart| {
+        if let Some(s) = &samples {
+            chart
+                .draw_series(s.iter().map(|&p| Circle::new(p, 2, RGBColor(150, 150, 150).filled())))
+                .map_err(|e| e.to_string())?
+                .label("samples")
+                .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(150, 150, 150).filled()));
+        }
+        draw_curve(chart, curve, RGBColor(31, 119, 180), ch.kind().to_string())?;
+        if let Some(k) = ch.as_keyframe() {
+            chart
+                .draw_series(
+                    k.keys()
+                        .iter()
+                        .filter(|k| k.time >= v0 && k.time <= v1)
+                        .map(|k| Circle::new((k.time, k.value), 4, BLACK.filled())),
+                )
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    })
+}
+
+/// The chart of one panel: times along, values up.
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// A 1400 x 600 picture of one chart over `times` x `values`: its caption and grid, what
+/// `draw` puts in it, then the legend of what was labelled.
+fn one_chart(
+    path: &Path,
+    title: &str,
+    times: (f64, f64),
+    values: (f64, f64),
+    draw: impl FnOnce(&mut Chart<'_, '_>) -> Result<(), String>,
+) -> Result<(), String> {
     let root = BitMapBackend::new(path, (1400, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let mut chart = ChartBuilder::on(&root)
@@ -322,7 +361,7 @@ fn draw_any(
         .margin(12)
         .x_label_area_size(36)
         .y_label_area_size(70)
-        .build_cartesian_2d(v0..v1, lo..hi)
+        .build_cartesian_2d(times.0..times.1, values.0..values.1)
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
@@ -331,33 +370,7 @@ fn draw_any(
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| e.to_string())?;
-    if let Some(s) = &samples {
-        chart
-            .draw_series(s.iter().map(|&p| Circle::new(p, 2, RGBColor(150, 150, 150).filled())))
-            .map_err(|e| e.to_string())?
-            .label("samples")
-            .legend(|(x, y)| Circle::new((x + 10, y), 3, RGBColor(150, 150, 150).filled()));
-    }
-    for (i, piece) in finite_pieces(curve).into_iter().enumerate() {
-        let series = chart
-            .draw_series(LineSeries::new(piece, RGBColor(31, 119, 180).stroke_width(2)))
-            .map_err(|e| e.to_string())?;
-        if i == 0 {
-            series
-                .label(ch.kind())
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RGBColor(31, 119, 180).stroke_width(2)));
-        }
-    }
-    if let Some(k) = ch.as_keyframe() {
-        chart
-            .draw_series(
-                k.keys()
-                    .iter()
-                    .filter(|k| k.time >= v0 && k.time <= v1)
-                    .map(|k| Circle::new((k.time, k.value), 4, BLACK.filled())),
-            )
-            .map_err(|e| e.to_string())?;
-    }
+    draw(&mut chart)?;
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.8))
@@ -365,6 +378,26 @@ fn draw_any(
         .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+/// `points` as a line in `color`, cut where they are not finite, labelled once.
+fn draw_curve(
+    chart: &mut Chart<'_, '_>,
+    points: Vec<(f64, f64)>,
+    color: RGBColor,
+    label: String,
+) -> Result<(), String> {
+    for (i, piece) in finite_pieces(points).into_iter().enumerate() {
+        let series = chart
+            .draw_series(LineSeries::new(piece, color.stroke_width(2)))
+            .map_err(|e| e.to_string())?;
+        if i == 0 {
+            series
+                .label(label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        }
+    }
     Ok(())
 }
 
@@ -463,45 +496,15 @@ fn draw_rotation(
     let components = rotation_components(track, v0, v1, view);
     let (lo, hi) = finite_bounds(components.iter().flat_map(|c| c.2.iter().map(|p| p.1)));
     let (lo, hi) = axis(lo, hi, 0.06, "values")?;
-    let root = BitMapBackend::new(path, (1400, 600)).into_drawing_area();
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(36)
-        .y_label_area_size(70)
-        .build_cartesian_2d(v0..v1, lo..hi)
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .light_line_style(RGBColor(235, 235, 235))
-        .x_desc("time (s)")
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for (label, color, points, keys) in components {
-        for (i, piece) in finite_pieces(points).into_iter().enumerate() {
-            let series = chart
-                .draw_series(LineSeries::new(piece, color.stroke_width(2)))
+    one_chart(path, title, (v0, v1), (lo, hi), |chart| {
+        for (label, color, points, keys) in components {
+            draw_curve(chart, points, color, label)?;
+            chart
+                .draw_series(keys.into_iter().map(|p| Circle::new(p, 4, color.filled())))
                 .map_err(|e| e.to_string())?;
-            if i == 0 {
-                series
-                    .label(label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-            }
         }
-        chart
-            .draw_series(keys.into_iter().map(|p| Circle::new(p, 4, color.filled())))
-            .map_err(|e| e.to_string())?;
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .draw()
-        .map_err(|e| e.to_string())?;
-    root.present().map_err(|e| e.to_string())?;
-    Ok(())
+        Ok(())
+    })
 }
 
 #[cfg(test)]
