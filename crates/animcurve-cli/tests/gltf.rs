@@ -140,23 +140,22 @@ fn markers_go_into_the_animations_extras_and_come_back() {
         "{said}"
     );
     assert!(stdout_of(&["info", &path("r.glb")]).contains("markers: step at 0.25\n"));
-    // Ours outside the animation's times is refused; another application's shape is left alone.
-    for (extras, refused) in [
-        (r#"{"markers":[{"name":"late","time":9}]}"#, true),
-        (r#"{"markers":["step at 0.25"]}"#, false),
-        (r#"{"markers":{"step":0.25}}"#, false),
+    // Past the keys, the range grows to hold the marker; another application's shape is
+    // left alone.
+    for (extras, said) in [
+        (r#"{"markers":[{"name":"late","time":9}]}"#, "range: 0 .. 9\n"),
+        (r#"{"markers":["step at 0.25"]}"#, "range: 0 .. 1\n"),
+        (r#"{"markers":{"step":0.25}}"#, "range: 0 .. 1\n"),
     ] {
         json["animations"][0]["extras"] = serde_json::from_str(extras).unwrap();
         std::fs::write(path("e.gltf"), json.to_string()).unwrap();
-        if refused {
-            let e = error_of(&["info", &path("e.gltf")]);
-            assert!(
-                e.contains("extras.markers[0] 'late' is at 9 s, outside the animation's times 0 to 1"),
-                "{e}"
-            );
-        } else {
-            assert!(!stdout_of(&["info", &path("e.gltf")]).contains("markers:"), "{extras}");
-        }
+        let info = stdout_of(&["info", &path("e.gltf")]);
+        assert!(info.contains(said), "{extras}: {info}");
+        assert_eq!(
+            info.contains("markers: late at 9"),
+            said.contains('9'),
+            "{extras}: {info}"
+        );
     }
 }
 

@@ -132,37 +132,38 @@ fn cycled_copies_are_written_out_over_the_range_and_said() {
 }
 
 #[test]
-fn markers_round_trip_through_the_animations_extras_even_at_a_float32_end() {
+fn markers_round_trip_through_the_animations_extras_and_keep_the_range_they_need() {
     // 0.7 as float32 is 0.699999988..., below 0.7: the marker at the clip's end comes back
-    // at the file's end, not refused as past it.
+    // at 0.7, the range widened to hold it. The channels hold still after 0.5 (their keys
+    // stop there), and the marker at 0.6 is still read.
     let mut clip = Clip::new((0.0, 0.7));
-    clip.push("c0", linear(&[(0.0, 0.0), (0.7, 2.0)])).unwrap();
-    clip.push("c1", linear(&[(0.0, 0.0), (0.7, 0.0)])).unwrap();
+    clip.push("c0", linear(&[(0.0, 0.0), (0.5, 2.0)])).unwrap();
+    clip.push("c1", linear(&[(0.0, 0.0), (0.5, 0.0)])).unwrap();
     clip.add_marker("step", 0.3).unwrap();
     clip.add_marker("end", 0.7).unwrap();
     clip.add_marker("also", 0.3).unwrap();
+    clip.add_marker("late", 0.6).unwrap();
     let out = export(&sliding_joint(), &clip, &options(None)).unwrap();
     let doc: Value = serde_json::from_str(&out.to_gltf()).unwrap();
     assert_eq!(
         doc["animations"][0]["extras"]["markers"],
-        serde_json::json!([{"name": "step", "time": 0.3}, {"name": "also", "time": 0.3}, {"name": "end", "time": 0.7}])
+        serde_json::json!([
+            {"name": "step", "time": 0.3}, {"name": "also", "time": 0.3},
+            {"name": "late", "time": 0.6}, {"name": "end", "time": 0.7}
+        ])
+    );
+    assert_eq!(
+        doc["accessors"][0]["max"][0], 0.5,
+        "the keys stop where the curves hold"
     );
     let back = gltf::parse("m.gltf", out.to_gltf().as_bytes(), None).unwrap();
-    let markers: Vec<(String, f64)> = back.animations[0]
-        .clip
-        .markers()
-        .iter()
-        .map(|m| (m.name.clone(), m.time))
-        .collect();
-    let end = f64::from(0.7f32);
-    assert!(end < 0.7);
-    assert_eq!(
-        markers,
-        [("step".into(), 0.3), ("also".into(), 0.3), ("end".into(), end)]
-    );
+    let clip_back = &back.animations[0].clip;
+    let markers: Vec<(&str, f64)> = clip_back.markers().iter().map(|m| (m.name.as_str(), m.time)).collect();
+    assert_eq!(markers, [("step", 0.3), ("also", 0.3), ("late", 0.6), ("end", 0.7)]);
+    assert_eq!(clip_back.range(), (0.0, 0.7));
     // A .glb holds the same.
     let glb = gltf::parse("m.glb", &out.to_glb(), None).unwrap();
-    assert_eq!(glb.animations[0].clip.markers(), back.animations[0].clip.markers());
+    assert_eq!(glb.animations[0].clip.markers(), clip_back.markers());
 }
 
 #[test]

@@ -270,6 +270,10 @@ fn bad_layers_are_refused_with_the_place_and_the_reason() {
     );
     let e = refusal(&marked("3", "1"));
     assert!(e.contains("expected a marker's name (a string), found '3'"), "{e}");
+    // Without the layer's own times, the range is the keys' and the markers'.
+    let open = "#usda 1.0\ndef Scope \"A\" (\n    customData = {\n        dictionary animcurve = {\n            string[] markerNames = [\"late\"]\n            double[] markerTimes = [36]\n        }\n    }\n)\n{\n    double x.spline = {\n        0: 0,\n        24: 1,\n    }\n}\n";
+    let ok = usda::parse("open.usda", open).unwrap();
+    assert_eq!((ok.clip.range(), ok.clip.markers()[0].time), ((0.0, 1.5), 1.5));
     let e = refusal(&marked("\"late\"", "49"));
     assert!(
         e.contains("marker 'late': a marker's time must lie in the clip's range [0, 2], found 2.0416666666666665"),

@@ -181,6 +181,12 @@ pub(super) fn animation_clip(
         range = Some(range.map_or((a, b), |(x, y)| (x.min(a), y.max(b))));
         parts.extend(part);
     }
+    // The range covers the keys and the markers: an exported range may go on past the
+    // last key (a sampler stops where its curve holds), and a marker there is still one.
+    let markers = extras_markers(animation.extras());
+    for &(_, t) in &markers {
+        range = Some(range.map_or((t, t), |(a, b)| (a.min(t), b.max(t))));
+    }
     let mut clip = Clip::with_range(range.unwrap_or((0.0, 0.0))).map_err(|e| refused(file, e))?;
     for (part_name, part) in parts {
         let pushed = match part {
@@ -189,53 +195,32 @@ pub(super) fn animation_clip(
         };
         pushed.map_err(|_| refused(file, format!("animation '{name}': two channels animate {part_name}")))?;
     }
-    add_extras_markers(file, name, animation.extras(), &mut clip)?;
+    for (marker, time) in markers {
+        clip.add_marker(marker, time)
+            .map_err(|e| refused(file, format!("animation '{name}': {e}")))?;
+    }
     Ok(clip)
 }
 
 /// The markers of an animation's `extras` as the export writes them (`{"markers":
-/// [{"name": "step", "time": 0.5}, ...]}`, times in seconds), added to `clip`. Extras are
-/// any application's: a `markers` of any other shape is not ours and is left alone. One
-/// of ours outside the animation's times is refused, except within float32's rounding of
-/// an end (the key times are float32; the marker's time is not), where it takes the end.
-fn add_extras_markers(
-    file: &str,
-    name: &str,
-    extras: &::gltf::json::Extras,
-    clip: &mut Clip,
-) -> Result<(), FormatError> {
-    let Some(raw) = extras else { return Ok(()) };
+/// [{"name": "step", "time": 0.5}, ...]}`, times in seconds), in time order (so that each
+/// goes in at the end: no quadratic insertion). Extras are any application's: a
+/// `markers` of any other shape is not ours and is left alone.
+fn extras_markers(extras: &::gltf::json::Extras) -> Vec<(String, f64)> {
+    let Some(raw) = extras else { return Vec::new() };
     let Ok(serde_json::Value::Object(extras)) = serde_json::from_str(raw.get()) else {
-        return Ok(());
+        return Vec::new();
     };
     let Some(serde_json::Value::Array(entries)) = extras.get("markers") else {
-        return Ok(());
+        return Vec::new();
     };
     let ours: Option<Vec<(String, f64)>> = entries
         .iter()
         .map(|e| Some((e.get("name")?.as_str()?.to_string(), e.get("time")?.as_f64()?)))
         .collect();
-    let Some(mut markers) = ours else { return Ok(()) };
-    let (start, end) = clip.range();
-    let slack = |t: f64| 2.0 * f64::from(f32::EPSILON) * t.abs().max(1.0);
-    for (i, (marker, time)) in markers.iter_mut().enumerate() {
-        if *time < start - slack(start) || *time > end + slack(end) {
-            return Err(refused(
-                file,
-                format!(
-                    "animation '{name}': extras.markers[{i}] '{marker}' is at {time} s, outside the animation's times {start} to {end}"
-                ),
-            ));
-        }
-        *time = time.clamp(start, end);
-    }
-    // In time order, so that each goes in at the end (no quadratic insertion).
+    let mut markers = ours.unwrap_or_default();
     markers.sort_by(|a, b| a.1.total_cmp(&b.1));
-    for (marker, time) in markers {
-        clip.add_marker(marker, time)
-            .map_err(|e| refused(file, format!("animation '{name}': {e}")))?;
-    }
-    Ok(())
+    markers
 }
 
 enum PartKind {

@@ -84,11 +84,17 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
             .map_err(|why| FormatError::Unsupported(format!("{file}:{}: spline '{}': {why}", s.at, s.name)))?;
         channels.push((s.name.clone(), channel));
     }
+    // The layer's own times, or else the keys' and the markers' (in time codes).
+    let marker_times = found
+        .markers
+        .iter()
+        .flat_map(|(_, m)| m.iter().map(|(_, t)| (t / rate, t / rate)));
     let range = match (start, end) {
         (Some(a), Some(b)) if a <= b => (a / rate, b / rate),
         _ => channels
             .iter()
             .filter_map(|(_, c)| c.key_range())
+            .chain(marker_times)
             .fold(None, |r: Option<(f64, f64)>, (a, b)| {
                 Some(r.map_or((a, b), |(x, y)| (x.min(a), y.max(b))))
             })
