@@ -190,3 +190,17 @@ test('markers reach three.js as the clip\'s userData.markers, in a file the vali
   const gltf = await load(file);
   assert.deepEqual(gltf.animations[0].userData.markers, [{ name: 'step', time: 0.25 }, { name: 'land', time: 0.7 }]);
 });
+
+test('a clip whose curves hold before its end lasts its whole range in three.js', async () => {
+  // The walker held after its last keys (no cycling) in a range of 0 to 1.5.
+  const walker = fs.readFileSync(path.join(root, 'testdata/walker.anim'), 'utf8');
+  const held = path.join(out, 'held.anim');
+  fs.writeFileSync(held, walker.replace('range 0 1\n', 'range 0 1.5\n').replace(/extrapolate cycle(_offset)? cycle(_offset)?/g, 'extrapolate constant constant'));
+  const file = path.join(out, 'held.glb');
+  run('convert', held, file, '--skel', path.join(root, 'testdata/walker.skel'));
+  const report = await validator.validateBytes(new Uint8Array(fs.readFileSync(file)), { uri: 'held.glb', maxIssues: 20 });
+  assert.equal(report.issues.numErrors, 0, JSON.stringify(report.issues.messages));
+  const gltf = await load(file);
+  assert.equal(gltf.animations[0].duration, 1.5);
+  assert.ok(JSON.parse(run('info', file, '--json')).range[1] === 1.5);
+});

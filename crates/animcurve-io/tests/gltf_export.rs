@@ -134,8 +134,8 @@ fn cycled_copies_are_written_out_over_the_range_and_said() {
 #[test]
 fn markers_round_trip_through_the_animations_extras_and_keep_the_range_they_need() {
     // 0.7 as float32 is 0.699999988..., below 0.7: the marker at the clip's end comes back
-    // at 0.7, the range widened to hold it. The channels hold still after 0.5 (their keys
-    // stop there), and the marker at 0.6 is still read.
+    // at 0.7, the range widened to hold it. The channels hold still after 0.5; the file's
+    // keys still reach the clip's end.
     let mut clip = Clip::new((0.0, 0.7));
     clip.push("c0", linear(&[(0.0, 0.0), (0.5, 2.0)])).unwrap();
     clip.push("c1", linear(&[(0.0, 0.0), (0.5, 0.0)])).unwrap();
@@ -152,10 +152,7 @@ fn markers_round_trip_through_the_animations_extras_and_keep_the_range_they_need
             {"name": "late", "time": 0.6}, {"name": "end", "time": 0.7}
         ])
     );
-    assert_eq!(
-        doc["accessors"][0]["max"][0], 0.5,
-        "the keys stop where the curves hold"
-    );
+    assert_eq!(doc["accessors"][0]["max"][0], f64::from(0.7f32));
     let back = gltf::parse("m.gltf", out.to_gltf().as_bytes(), None).unwrap();
     let clip_back = &back.animations[0].clip;
     let markers: Vec<(&str, f64)> = clip_back.markers().iter().map(|m| (m.name.as_str(), m.time)).collect();
@@ -164,6 +161,51 @@ fn markers_round_trip_through_the_animations_extras_and_keep_the_range_they_need
     // A .glb holds the same.
     let glb = gltf::parse("m.glb", &out.to_glb(), None).unwrap();
     assert_eq!(glb.animations[0].clip.markers(), clip_back.markers());
+}
+
+#[test]
+fn the_keys_reach_both_ends_of_the_range_where_the_curves_hold() {
+    // Keyed from 0.5 to 1 in a clip of 0 to 2, held outside: three.js takes an animation's
+    // length from its keys, so the first sampler gets a held key at 0 and at 2. A Hermite
+    // key's tangent on the held side, unused before, becomes 0 (the span to the new key
+    // holds).
+    let x = Channel::from_keys([Key::fixed(0.5, 0.0, 0.5, 0.5), Key::fixed(1.0, 1.0, -2.0, -2.0)]).unwrap();
+    let mut clip = Clip::new((0.0, 2.0));
+    clip.push("c0", x).unwrap();
+    clip.push("c1", linear(&[(0.5, 0.0), (1.0, 0.0)])).unwrap();
+    let out = export(&sliding_joint(), &clip, &options(None)).unwrap();
+    let doc: Value = serde_json::from_str(&out.to_gltf()).unwrap();
+    assert_eq!(doc["animations"][0]["samplers"][0]["interpolation"], "CUBICSPLINE");
+    assert_eq!(accessor(&doc, 0), vec![0.0, 0.5, 1.0, 2.0]);
+    assert_eq!(
+        (
+            doc["accessors"][0]["min"][0].as_f64(),
+            doc["accessors"][0]["max"][0].as_f64()
+        ),
+        (Some(0.0), Some(2.0))
+    );
+    assert_eq!(
+        doc["accessors"][1]["count"], 12,
+        "in-tangent, value, out-tangent for 4 keys"
+    );
+    #[rustfmt::skip]
+    let expected = vec![
+        0.0, 0.0, 0.0,   1.0, 0.0, 0.0,   0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0,   1.0, 0.0, 0.0,   0.5, 0.0, 0.0,
+        -2.0, 0.0, 0.0,  2.0, 0.0, 0.0,   0.0, 0.0, 0.0,
+        0.0, 0.0, 0.0,   2.0, 0.0, 0.0,   0.0, 0.0, 0.0,
+    ];
+    assert_eq!(accessor(&doc, 1), expected);
+    assert_eq!(out.samplers[0].keys, 4);
+    // Read back: the clip's range, and its values everywhere (held outside the keys).
+    let back = gltf::parse("r.gltf", out.to_gltf().as_bytes(), None).unwrap();
+    let read = &back.animations[0].clip;
+    assert_eq!(read.range(), (0.0, 2.0));
+    for t in [0.0, 0.25, 0.5, 0.6, 0.75, 0.9, 1.0, 1.5, 2.0] {
+        let want = 1.0 + clip.channels()[0].evaluate(t);
+        let got = read.channels()[0].evaluate(t);
+        assert!((got - want).abs() < 1e-6, "t={t}: {got} vs {want}");
+    }
 }
 
 #[test]

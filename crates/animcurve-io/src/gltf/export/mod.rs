@@ -157,6 +157,7 @@ pub fn export(rig: &Rig, clip: &Clip, options: &ExportOptions) -> Result<Exporte
     let mut notes: Vec<String> = approximated.iter().map(|n| n.to_string()).collect();
     notes.extend(unused_channels(rig, clip));
     notes.extend(copies_written(clip, start, end));
+    out.reach(start as f32, end as f32);
     let (markers, note) = markers_within(clip, start, end, out.channels.is_empty());
     notes.extend(note);
     let (mut json, bin) = document(rig, &options.name, out.accessors, out.samplers, out.channels);
@@ -338,6 +339,65 @@ impl Animation {
             "sampler": self.samplers.len() - 1,
             "target": { "node": node, "path": path },
         }));
+    }
+
+    /// Keys over the whole `[start, end]`: a sampler's keys stop where its curve holds,
+    /// and a reader takes the animation's length from the keys (three.js's duration, our
+    /// range), so when no sampler reaches an end the first gets a key there holding its
+    /// end value (what glTF's clamp shows there anyway; a CUBICSPLINE key's tangents on
+    /// the held side, unused before, become 0).
+    fn reach(&mut self, start: f32, end: f32) {
+        let Some(input) = self
+            .samplers
+            .first()
+            .and_then(|s| s["input"].as_u64())
+            .map(|i| i as usize)
+        else {
+            return;
+        };
+        let ends = self
+            .samplers
+            .iter()
+            .filter_map(|s| s["input"].as_u64())
+            .filter_map(|i| {
+                let times = &self.accessors[i as usize].data;
+                Some((*times.first()?, *times.last()?))
+            });
+        let (lo, hi) = ends.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), (x, y)| {
+            (a.min(x), b.max(y))
+        });
+        let cubic = self.samplers[0]["interpolation"] == Interpolation::CubicSpline.word();
+        let [times, values] = &mut self.accessors[input..input + 2] else {
+            return;
+        };
+        let n = if values.kind == "VEC4" { 4 } else { 3 };
+        let key = if cubic { 3 * n } else { n };
+        if hi < end {
+            let last = values.data.len() - key;
+            let held: Vec<f32> = values.data[last..last + key].to_vec();
+            let mut added = held.clone();
+            if cubic {
+                values.data[last + 2 * n..].fill(0.0);
+                added[..n].fill(0.0);
+                added[2 * n..].fill(0.0);
+            }
+            values.data.extend(added);
+            times.data.push(end);
+        }
+        if lo > start {
+            let mut added: Vec<f32> = values.data[..key].to_vec();
+            if cubic {
+                values.data[..n].fill(0.0);
+                added[..n].fill(0.0);
+                added[2 * n..].fill(0.0);
+            }
+            values.data.splice(0..0, added);
+            times.data.insert(0, start);
+        }
+        let keys = times.data.len();
+        (times.count, values.count) = (keys, values.data.len() / n);
+        times.min_max = Some((times.data[0], times.data[keys - 1]));
+        self.written[0].keys = keys;
     }
 }
 
