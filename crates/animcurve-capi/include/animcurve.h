@@ -265,6 +265,13 @@ ac_status ac_clip_channel_name(const ac_clip *clip, size_t index, const char **o
 // Rotation track `index`'s name into `*out` (owned by the clip, as channel names are).
 ac_status ac_clip_rotation_name(const ac_clip *clip, size_t index, const char **out);
 
+// The number of markers (named clip times, in time order) into `*out`.
+ac_status ac_clip_marker_count(const ac_clip *clip, size_t *out);
+
+// Marker `index` (in time order): its name into `*name` (owned by the clip, as channel
+// names are) and its clip time into `*time`.
+ac_status ac_clip_marker(const ac_clip *clip, size_t index, const char **name, double *time);
+
 // The index of the scalar channel named `name` into `*out`.
 ac_status ac_clip_index_of(const ac_clip *clip, const char *name, size_t *out);
 

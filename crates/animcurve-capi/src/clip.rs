@@ -23,6 +23,7 @@ pub struct ac_clip {
     pub(crate) inner: Arc<Clip>,
     names: Vec<CString>,
     rotation_names: Vec<CString>,
+    marker_names: Vec<CString>,
 }
 
 impl ac_clip {
@@ -31,6 +32,7 @@ impl ac_clip {
         ac_clip {
             names: c(clip.names()),
             rotation_names: c(clip.rotation_names()),
+            marker_names: clip.markers().iter().map(|m| c_text(&m.name)).collect(),
             inner: Arc::new(clip),
         }
     }
@@ -228,6 +230,31 @@ pub unsafe extern "C" fn ac_clip_rotation_name(
     out: *mut *const c_char,
 ) -> ac_status {
     guard(|| name_at(&handle(clip, "clip")?.rotation_names, index, "rotation track", out))
+}
+
+/// The number of markers (named clip times, in time order) into `*out`.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_marker_count(clip: *const ac_clip, out: *mut usize) -> ac_status {
+    guard(|| put(out, "out", handle(clip, "clip")?.inner.markers().len()))
+}
+
+/// Marker `index` (in time order): its name into `*name` (owned by the clip, as channel
+/// names are) and its clip time into `*time`.
+#[no_mangle]
+pub unsafe extern "C" fn ac_clip_marker(
+    clip: *const ac_clip,
+    index: usize,
+    name: *mut *const c_char,
+    time: *mut f64,
+) -> ac_status {
+    guard(|| {
+        let c = handle(clip, "clip")?;
+        check_out(time, "time")?;
+        let marker =
+            IndexBeyond::at(c.inner.markers(), index, "marker").map_err(|e| Failure::of_argument("index", e))?;
+        name_at(&c.marker_names, index, "marker", name)?;
+        put(time, "time", marker.time)
+    })
 }
 
 /// The index of the scalar channel named `name` into `*out`.

@@ -228,6 +228,16 @@ static void clips_and_players(const char *testdata) {
     OK(ac_clip_index_of(clip, name, &index));
     CHECK(index == 0, "index_of(%s) = %zu", name, index);
     REFUSED(ac_clip_channel_name(clip, 1, &name), AC_BAD_ARGUMENT, "below 1, found 1");
+    /* Its markers, in time order: step at 1, land at 2.5. */
+    size_t markers = 0;
+    OK(ac_clip_marker_count(clip, &markers));
+    const char *marker = NULL;
+    double marker_time = -1.0;
+    OK(ac_clip_marker(clip, 1, &marker, &marker_time));
+    CHECK(markers == 2 && strcmp(marker, "land") == 0 && marker_time == 2.5, "%zu markers, 1: %s at %g", markers, marker, marker_time);
+    REFUSED(ac_clip_marker(clip, 2, &marker, &marker_time), AC_BAD_ARGUMENT, "index: expected a marker index below 2, found 2");
+    REFUSED(ac_clip_marker(clip, 0, &marker, NULL), AC_BAD_ARGUMENT, "time");
+    CHECK(strcmp(marker, "land") == 0 && marker_time == 2.5, "refused calls write nothing");
 
     /* The file's keys: (1, 1) with fixed slopes 0.5 and weights 0.6 / 0.2. */
     ac_channel *ch = NULL;
