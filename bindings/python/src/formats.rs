@@ -54,15 +54,15 @@ pub(crate) struct SaveOptions<'a> {
 /// Write `clip` to `path` in the format its extension names (.anim, .acz, .bvh, .glb,
 /// .gltf, .usda). What the format leaves out or changes (an .anim the names of plain
 /// channels; a glTF or .usda what its export notes, a glTF's cycles written out among
-/// them; .acz and .bvh the markers) is a `UserWarning` each, the command line's notes: the
-/// file is written either way.
+/// them; .bvh the markers) is a `UserWarning` each, the command line's notes: the file is
+/// written either way.
 pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>) -> PyResult<()> {
     let writes = [Format::Anim, Format::Acz, Format::Bvh, Format::Gltf, Format::Usda];
     let format = registry::output_format(path, "Clip.save", &writes).map_err(format_err)?;
     let mut notes = write(clip, path, options, format)?;
     notes.extend(match format {
         Format::Anim => animcurve_io::anim::names_left_out(&clip.inner),
-        Format::Gltf | Format::Usda => None,
+        Format::Gltf | Format::Usda | Format::Acz => None,
         _ => animcurve_io::anim::markers_left_out(&clip.inner),
     });
     Python::attach(|py| {

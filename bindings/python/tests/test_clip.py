@@ -49,8 +49,11 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
     assert animcurve.load(tmp_path / "marked.anim").names == clip.names
     assert animcurve.load(tmp_path / "marked.anim").markers == [("step", 0.5)]
     assert marked.fit(0.1)[0].markers == [("step", 0.5)]
-    assert clip.with_marker("step", 0.5).compress(0.1)[0].markers == [("step", 0.5)]
-    with pytest.warns(UserWarning, match=r"m.bvh: 1 markers \(step\) are not written: only .anim, glTF and .usda keep markers"):
+    packed_marked = clip.with_marker("step", 0.5).compress(0.1)[0]
+    assert packed_marked.markers == [("step", 0.5)]
+    packed_marked.save(tmp_path / "marked.acz")
+    assert animcurve.load(tmp_path / "marked.acz").markers == [("step", 0.5)]
+    with pytest.warns(UserWarning, match=r"m.bvh: 1 markers \(step\) are not written: .anim, .acz, glTF and .usda keep markers"):
         marked.save(tmp_path / "m.bvh")
     marked.save(tmp_path / "m.usda")
     assert animcurve.load(tmp_path / "m.usda").markers == [("step", 0.5)]

@@ -65,7 +65,7 @@ fn every_written_format_reads_back_to_the_source_numbers() {
     for kept in ["m.anim", "mf.anim"] {
         assert!(stdout_of(&["info", &out(kept)]).contains(markers), "{kept}");
     }
-    let left_out = "note: 2 markers (step, land) are not written: only .anim, glTF and .usda keep markers";
+    let left_out = "note: 2 markers (step, land) are not written: .anim, .acz, glTF and .usda keep markers";
     // .usda keeps them in the clip prim's customData (time codes).
     let said = stdout_of(&["convert", &marked, &out("m.usda")]);
     assert!(!said.contains("are not written"), "{said}");
@@ -78,8 +78,10 @@ fn every_written_format_reads_back_to_the_source_numbers() {
         "{usda}"
     );
     assert!(stdout_of(&["info", &out("m.usda")]).contains(markers));
+    // .acz keeps them after its channels.
     let said = stdout_of(&["compress", &marked, "-o", &out("m.acz"), "--tolerance", "0.01"]);
-    assert!(said.contains(left_out), "{said}");
+    assert!(!said.contains("are not written"), "{said}");
+    assert!(stdout_of(&["info", &out("m.acz")]).contains(markers));
     let said = stdout_of(&["bake", &marked, "--rate", "10", "-o", &out("m.csv")]);
     assert_eq!(said.matches(left_out).count(), 1, "{said}");
     let said = stdout_of(&["convert", &marked, &out("c.csv"), "--rate", "10"]);

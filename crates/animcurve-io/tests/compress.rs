@@ -256,7 +256,10 @@ fn version_4_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
         let e = acz::from_bytes("s.acz", &sealed(&b)).unwrap_err().to_string();
         assert!(e.contains(wanted), "{wanted}: {e}");
     };
-    refused(&|b| b[21] = 4, "byte 21: expected clip flags 0-3");
+    refused(
+        &|b| b[21] = 8,
+        "byte 21: expected clip flags 0-7 (shared timing 1, shared modes 2, markers 4)",
+    );
     refused(&|b| b[39] = 0x55, "byte 39: expected two extrapolation codes 0-4");
     refused(
         &|b| b[second] = 9,
@@ -276,6 +279,56 @@ fn version_4_shares_what_channels_share_and_refuses_what_it_cannot_hold() {
     );
     // Names are checked as UTF-8 once whole (a prefix may end inside a character).
     refused(&|b| b[44] = 0xff, "expected a UTF-8 channel name");
+}
+
+#[test]
+fn version_4_keeps_markers_after_the_channels_in_time_order() {
+    let mut clip = animcurve::Clip::new((0.0, 1.0));
+    clip.push("x", compress(0.0, 0.5, &[0.0, 1.0, 3.0], 0.01).unwrap())
+        .unwrap();
+    let plain = acz::to_bytes(&clip).unwrap();
+    clip.add_marker("step", 0.25).unwrap();
+    clip.add_marker("land", 0.75).unwrap();
+    let bytes = acz::to_bytes(&clip).unwrap();
+    let body = &bytes[..bytes.len() - 4];
+    // Flag 4, and after the channel: count 2, then each name (length, bytes) and time.
+    assert_eq!(body[21], plain[21] | 4);
+    let tail = [
+        &[2u8, 4][..],
+        b"step",
+        &0.25f64.to_le_bytes(),
+        &[4],
+        b"land",
+        &0.75f64.to_le_bytes(),
+    ]
+    .concat();
+    assert!(body.ends_with(&tail), "{body:?}");
+    assert_eq!(body.len(), plain.len() - 4 + tail.len());
+    let read = acz::from_bytes("m.acz", &bytes).unwrap();
+    assert_eq!(read.markers(), clip.markers());
+    let refused = |edit: &dyn Fn(&mut Vec<u8>), wanted: &str| {
+        let mut b = body.to_vec();
+        edit(&mut b);
+        let e = acz::from_bytes("m.acz", &sealed(&b)).unwrap_err().to_string();
+        assert!(e.contains(wanted), "{wanted}: {e}");
+    };
+    let at = body.len() - tail.len();
+    // Out of order, outside the range, not UTF-8, more than the bytes hold.
+    refused(
+        &|b| b.splice(at + 6..at + 14, 0.9f64.to_le_bytes()).for_each(drop),
+        "marker 'land': expected markers in time order, found 0.75 after 0.9",
+    );
+    refused(
+        &|b| b.splice(at + 19..at + 27, 2.0f64.to_le_bytes()).for_each(drop),
+        "marker 'land': a marker's time must lie in the clip's range [0, 1], found 2",
+    );
+    refused(&|b| b[at + 2] = 0xff, "expected a UTF-8 marker name");
+    refused(&|b| b[at] = 4, "the marker count (at most 3; it reads 4)");
+    // Version 3 has no markers flag.
+    refused(
+        &|b| b[..4].copy_from_slice(b"ACZ3"),
+        "byte 21: expected clip flags 0-3 (shared timing 1, shared modes 2)",
+    );
 }
 
 #[test]

@@ -164,7 +164,6 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
     // the fixed 46 bytes a channel the sizes above count.
     let file_bytes = std::fs::metadata(output).map(|m| m.len()).unwrap_or(0);
     let _ = writeln!(out, "wrote {} ({file_bytes} bytes)", output.display());
-    out.push_str(&super::build::markers_left_out(&packed));
     Ok(Outcome {
         text: out,
         channels: packed.len(),

@@ -375,10 +375,10 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
 }
 
 /// A conversion's outcome: what it said, the clip's tracks and the bytes written. Only
-/// `.anim`, glTF and `.usda` hold markers (the glTF export's own notes name any it leaves
-/// out): written to any other `format`, a note says they were left out.
+/// `.csv` and `.bvh` hold no markers (the glTF export's own notes name any it leaves
+/// out): written to those, a note says they were left out.
 fn outcome(mut text: String, clip: &Clip, output: &Path, format: Format) -> Outcome {
-    if !matches!(format, Format::Anim | Format::Gltf | Format::Usda) {
+    if matches!(format, Format::Csv | Format::Bvh) {
         text.push_str(&super::build::markers_left_out(clip));
     }
     Outcome {

@@ -5,7 +5,7 @@
 //! The samples' data is the same bytes in every version.
 
 use animcurve::compress::{CompressedChannel, CompressedParts};
-use animcurve::{Clip, Extrapolation};
+use animcurve::{Clip, Extrapolation, Marker};
 
 use super::{
     extrapolation_code, extrapolation_from_code, first_version, method_code, method_from_code, method_params,
@@ -17,6 +17,11 @@ use crate::FormatError;
 /// the same extrapolation modes (then stored once, not per channel).
 const SHARED_TIMING: u8 = 1;
 const SHARED_MODES: u8 = 2;
+/// The clip's markers follow the last channel (version 4).
+const MARKERS: u8 = 4;
+
+/// The least bytes a marker takes (its name's length, its time).
+const LEAST_MARKER_BYTES: usize = 1 + 8;
 
 /// Flags of a channel's method byte (its low four bits are the method code): `min` /
 /// `step` stored (absent: `+0.0`).
@@ -66,7 +71,7 @@ fn write_timing(out: &mut Vec<u8>, c: &CompressedChannel) {
 }
 
 /// Version 3's bytes before the checksum.
-pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) -> Vec<u8> {
+pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)], markers: &[Marker]) -> Vec<u8> {
     let mut out = Vec::new();
     out.extend_from_slice(MAGIC);
     varint(&mut out, channels.len() as u64);
@@ -78,7 +83,9 @@ pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) 
     };
     let shared_timing = all(&|a, b| timing(a) == timing(b));
     let shared_modes = all(&|a, b| a.extrapolation() == b.extrapolation());
-    out.push(flag(shared_timing, SHARED_TIMING) | flag(shared_modes, SHARED_MODES));
+    out.push(
+        flag(shared_timing, SHARED_TIMING) | flag(shared_modes, SHARED_MODES) | flag(!markers.is_empty(), MARKERS),
+    );
     if let Some(f) = first {
         if shared_timing {
             write_timing(&mut out, f);
@@ -124,6 +131,14 @@ pub(super) fn write(range: (f64, f64), channels: &[(&str, &CompressedChannel)]) 
         varint(&mut out, data.len() as u64);
         out.extend_from_slice(data);
     }
+    if !markers.is_empty() {
+        varint(&mut out, markers.len() as u64);
+        for m in markers {
+            varint(&mut out, m.name.len() as u64);
+            out.extend_from_slice(m.name.as_bytes());
+            out.extend_from_slice(&m.time.to_le_bytes());
+        }
+    }
     out
 }
 
@@ -168,9 +183,18 @@ pub(super) fn read_body(r: &mut Reader<'_>, version: u8) -> Result<Clip, FormatE
     let range = (r.f64("the range start")?, r.f64("the range end")?);
     let flags_at = r.pos;
     let flags = r.u8("the clip's flags")?;
-    if flags & !(SHARED_TIMING | SHARED_MODES) != 0 {
+    let known = if version >= 4 {
+        SHARED_TIMING | SHARED_MODES | MARKERS
+    } else {
+        SHARED_TIMING | SHARED_MODES
+    };
+    if flags & !known != 0 {
         r.pos = flags_at;
-        return Err(r.fail("clip flags 0-3 (shared timing 1, shared modes 2)"));
+        return Err(r.fail(if version >= 4 {
+            "clip flags 0-7 (shared timing 1, shared modes 2, markers 4)"
+        } else {
+            "clip flags 0-3 (shared timing 1, shared modes 2)"
+        }));
     }
     let shared_timing = if flags & SHARED_TIMING != 0 {
         Some(read_timing(r)?)
@@ -263,5 +287,40 @@ pub(super) fn read_body(r: &mut Reader<'_>, version: u8) -> Result<Clip, FormatE
         };
         push_channel(file, &mut clip, i, text, parts)?;
     }
+    if flags & MARKERS != 0 {
+        read_markers(r, &mut clip)?;
+    }
     Ok(clip)
+}
+
+/// The markers after the channels: a count, then each name (length, UTF-8) and time, in
+/// time order (so that each goes in at the end: a hostile order cannot make reading
+/// quadratic), each within the clip's range.
+fn read_markers(r: &mut Reader<'_>, clip: &mut Clip) -> Result<(), FormatError> {
+    let room = (r.bytes.len() - r.pos) / LEAST_MARKER_BYTES;
+    let count = r.varint("the marker count", room as u64)? as usize;
+    let mut previous = f64::NEG_INFINITY;
+    for _ in 0..count {
+        let at = r.pos;
+        let len = r.varint("the length of a marker's name", (r.bytes.len() - r.pos) as u64)? as usize;
+        let name = String::from_utf8(r.take(len, "a marker's name")?.to_vec()).map_err(|_| {
+            FormatError::Unsupported(format!(
+                "{}: byte {at}: expected a UTF-8 marker name, found other bytes",
+                r.file
+            ))
+        })?;
+        let time_at = r.pos;
+        let time = r.f64("a marker's time")?;
+        let refused =
+            |why: String| FormatError::Unsupported(format!("{}: byte {time_at}: marker '{name}': {why}", r.file));
+        if time < previous {
+            return Err(refused(format!(
+                "expected markers in time order, found {time} after {previous}"
+            )));
+        }
+        previous = time;
+        clip.add_marker(name.clone(), time)
+            .map_err(|e| refused(e.to_string()))?;
+    }
+    Ok(())
 }

@@ -321,7 +321,7 @@ fn compressed_channels(clip: &Clip) -> Result<Vec<(&str, &CompressedChannel)>, F
 
 /// The file bytes (version 4) for a clip whose channels are all compressed.
 pub fn to_bytes(clip: &Clip) -> Result<Vec<u8>, FormatError> {
-    let mut out = compact::write(clip.range(), &compressed_channels(clip)?);
+    let mut out = compact::write(clip.range(), &compressed_channels(clip)?, clip.markers());
     let checksum = crc32fast::hash(&out);
     out.extend_from_slice(&checksum.to_le_bytes());
     Ok(out)

@@ -233,7 +233,7 @@ pub fn markers_left_out(clip: &animcurve::Clip) -> Option<String> {
     let names: Vec<&str> = clip.markers().iter().map(|m| m.name.as_str()).collect();
     (!names.is_empty()).then(|| {
         format!(
-            "{} markers ({}) are not written: only .anim, glTF and .usda keep markers",
+            "{} markers ({}) are not written: .anim, .acz, glTF and .usda keep markers",
             names.len(),
             names.join(", ")
         )
