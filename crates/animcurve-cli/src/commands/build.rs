@@ -497,7 +497,8 @@ pub(crate) fn note_line(note: Option<String>) -> String {
     note.map_or_else(String::new, |note| format!("note: {note}\n"))
 }
 
-/// The note for a clip's markers written to a format other than `.anim`, or nothing.
+/// The note for a clip's markers written to a format that holds none (`.csv`, `.bvh`), or
+/// nothing.
 pub(crate) fn markers_left_out(clip: &Clip) -> String {
     note_line(anim::markers_left_out(clip))
 }

@@ -227,8 +227,8 @@ pub fn names_left_out(clip: &animcurve::Clip) -> Option<String> {
     })
 }
 
-/// What saving `clip` in any format but `.anim` leaves out, as a note: its markers (only
-/// an `.anim` keeps them). `None` when it has none.
+/// What saving `clip` in a format without markers (`.csv`, `.bvh`) leaves out, as a note:
+/// its markers (`.anim`, `.acz`, glTF and `.usda` keep them). `None` when it has none.
 pub fn markers_left_out(clip: &animcurve::Clip) -> Option<String> {
     let names: Vec<&str> = clip.markers().iter().map(|m| m.name.as_str()).collect();
     (!names.is_empty()).then(|| {
