@@ -534,7 +534,11 @@ impl Player {
     /// player's cursors).
     pub fn rotations(&mut self) -> Vec<f64> {
         self.inner.evaluate(&mut self.pose);
-        self.pose.rotations.iter().flat_map(|q| [q.w, q.x, q.y, q.z]).collect()
+        self.pose
+            .rotations
+            .iter()
+            .flat_map(|&q| animcurve::rotation::wxyz(q))
+            .collect()
     }
 
     /// Move by `dt` and return every marker crossed, in order (each once, across loop

@@ -62,8 +62,7 @@ pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_
     let mut notes = write(clip, path, options, format)?;
     notes.extend(match format {
         Format::Anim => animcurve_io::anim::names_left_out(&clip.inner),
-        Format::Gltf | Format::Usda | Format::Acz => None,
-        _ => animcurve_io::anim::markers_left_out(&clip.inner),
+        _ => registry::markers_left_out(&clip.inner, format),
     });
     Python::attach(|py| {
         notes.iter().try_for_each(|note| {

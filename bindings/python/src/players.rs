@@ -29,7 +29,7 @@ fn play_mode(mode: &str) -> PyResult<PlayMode> {
 
 /// A pose's rotations as w x y z, appended to `out`.
 fn push_rotations(pose: &Pose, out: &mut Vec<f64>) {
-    out.extend(pose.rotations.iter().flat_map(|q| [q.w, q.x, q.y, q.z]));
+    out.extend(pose.rotations.iter().flat_map(|&q| animcurve::rotation::wxyz(q)));
 }
 
 /// A channel named in a clip, for root motion (None stays None).

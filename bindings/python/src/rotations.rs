@@ -251,7 +251,11 @@ impl RotationChannel {
     fn quats<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
         to_array(
             py,
-            self.inner.values().iter().map(|q| vec![q.w, q.x, q.y, q.z]).collect(),
+            self.inner
+                .values()
+                .iter()
+                .map(|&q| rotation::wxyz(q).to_vec())
+                .collect(),
             4,
         )
     }

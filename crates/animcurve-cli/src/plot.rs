@@ -456,7 +456,7 @@ fn rotation_components(
     let (labels, values): (Vec<(String, char)>, Vec<[f64; 4]>) = match view {
         RotationView::Quaternion => (
             "wxyz".chars().map(|c| (c.to_string(), c)).collect(),
-            quats.iter().map(|q| [q.w, q.x, q.y, q.z]).collect(),
+            quats.iter().map(|&q| animcurve::rotation::wxyz(q)).collect(),
         ),
         RotationView::Euler(order) => {
             let mut angles: Vec<[f64; 3]> = quats

@@ -65,6 +65,12 @@ impl Format {
         }
     }
 
+    /// Whether its files hold a clip's markers (a glTF's export notes any outside its
+    /// range).
+    pub fn holds_markers(self) -> bool {
+        matches!(self, Format::Anim | Format::Acz | Format::Gltf | Format::Usda)
+    }
+
     /// How its content starts, as messages say it.
     fn signature(self) -> &'static str {
         match self {
@@ -83,6 +89,19 @@ impl fmt::Display for Format {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, ".{}", self.extensions()[0])
     }
+}
+
+/// What writing `clip` as `format` leaves out, as a note for the person saving it: its
+/// markers, when the format holds none. `None` when nothing is left out.
+pub fn markers_left_out(clip: &Clip, format: Format) -> Option<String> {
+    let names: Vec<&str> = clip.markers().iter().map(|m| m.name.as_str()).collect();
+    (!names.is_empty() && !format.holds_markers()).then(|| {
+        format!(
+            "{} markers ({}) are not written: .anim, .acz, glTF and .usda keep markers",
+            names.len(),
+            names.join(", ")
+        )
+    })
 }
 
 /// The format of a file's content: the `.acz` magic, or the first word of a text (after

@@ -425,7 +425,7 @@ pub fn bake(args: &BakeArgs) -> Result<()> {
             args.rate,
             args.like.as_deref()
         )?,
-        markers_left_out(&clip)
+        markers_left_out(&clip, format)
     );
     Ok(())
 }
@@ -497,10 +497,9 @@ pub(crate) fn note_line(note: Option<String>) -> String {
     note.map_or_else(String::new, |note| format!("note: {note}\n"))
 }
 
-/// The note for a clip's markers written to a format that holds none (`.csv`, `.bvh`), or
-/// nothing.
-pub(crate) fn markers_left_out(clip: &Clip) -> String {
-    note_line(anim::markers_left_out(clip))
+/// The note for a clip's markers written as `format`, when it holds none, or nothing.
+pub(crate) fn markers_left_out(clip: &Clip, format: Format) -> String {
+    note_line(animcurve_io::registry::markers_left_out(clip, format))
 }
 
 /// `clip` with each rotation track replaced by its samples every `period` seconds over its

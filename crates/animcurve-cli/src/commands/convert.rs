@@ -352,10 +352,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         out.push_rotation(name.clone(), track.clone())
             .map_err(|e| message(e.to_string()))?;
     }
-    for m in clip.markers() {
-        out.add_marker(m.name.clone(), m.time)
-            .map_err(|e| message(e.to_string()))?;
-    }
+    out.keep_markers_of(&clip);
     animcurve_io::anim::save_clip(&args.output, &out)?;
     let _ = writeln!(
         said,
@@ -374,13 +371,10 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     Ok(outcome(said, &clip, &args.output, format))
 }
 
-/// A conversion's outcome: what it said, the clip's tracks and the bytes written. Only
-/// `.csv` and `.bvh` hold no markers (the glTF export's own notes name any it leaves
-/// out): written to those, a note says they were left out.
+/// A conversion's outcome: what it said (with a note when `format` holds no markers), the
+/// clip's tracks and the bytes written.
 fn outcome(mut text: String, clip: &Clip, output: &Path, format: Format) -> Outcome {
-    if matches!(format, Format::Csv | Format::Bvh) {
-        text.push_str(&super::build::markers_left_out(clip));
-    }
+    text.push_str(&super::build::markers_left_out(clip, format));
     Outcome {
         text,
         channels: clip.len() + clip.rotation_count(),

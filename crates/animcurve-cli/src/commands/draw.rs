@@ -43,9 +43,7 @@ fn plot_track(args: &PlotArgs, clip: &Clip, index: usize) -> Result<()> {
         )));
     }
     let view = match &args.euler {
-        Some(order) => {
-            crate::plot::RotationView::Euler(order.parse().map_err(|e| message(format!("--euler {order}: {e}")))?)
-        }
+        Some(order) => crate::plot::RotationView::Euler(euler_order(order)?),
         None => crate::plot::RotationView::Quaternion,
     };
     let title = format!("{}: {}", args.input.display(), clip.rotation_names()[index]);

@@ -380,7 +380,7 @@ pub fn eval(args: &EvalArgs) -> Result<()> {
                 "--euler prints angles and --derivative prints rates (for rotation tracks the angular velocity x y z in rad/s, local frame): use one".to_string(),
             ));
         }
-        selected.euler = Some(order.parse().map_err(|e| message(format!("--euler {order}: {e}")))?);
+        selected.euler = Some(euler_order(order)?);
     }
     let query = match (args.derivative, args.left) {
         (false, false) => Query::Value,

@@ -42,6 +42,11 @@ fn message(text: impl Into<String>) -> CliError {
     CliError::Message(text.into())
 }
 
+/// `--euler ORDER` read as an Euler order (for `eval` and `plot`), the refusal naming it.
+fn euler_order(order: &str) -> Result<animcurve::rotation::EulerOrder> {
+    order.parse().map_err(|e| message(format!("--euler {order}: {e}")))
+}
+
 /// Load any file the project reads as a clip, by its content (the registry of
 /// `animcurve-io`; the extension does not matter).
 pub fn load(path: &Path) -> Result<Clip> {

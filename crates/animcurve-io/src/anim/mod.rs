@@ -227,19 +227,6 @@ pub fn names_left_out(clip: &animcurve::Clip) -> Option<String> {
     })
 }
 
-/// What saving `clip` in a format without markers (`.csv`, `.bvh`) leaves out, as a note:
-/// its markers (`.anim`, `.acz`, glTF and `.usda` keep them). `None` when it has none.
-pub fn markers_left_out(clip: &animcurve::Clip) -> Option<String> {
-    let names: Vec<&str> = clip.markers().iter().map(|m| m.name.as_str()).collect();
-    (!names.is_empty()).then(|| {
-        format!(
-            "{} markers ({}) are not written: .anim, .acz, glTF and .usda keep markers",
-            names.len(),
-            names.join(", ")
-        )
-    })
-}
-
 /// Read an `.anim` file.
 pub fn load(path: impl AsRef<Path>) -> Result<AnimFile, FormatError> {
     let path = path.as_ref();

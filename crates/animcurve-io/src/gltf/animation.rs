@@ -195,17 +195,14 @@ pub(super) fn animation_clip(
         };
         pushed.map_err(|_| refused(file, format!("animation '{name}': two channels animate {part_name}")))?;
     }
-    for (marker, time) in markers {
-        clip.add_marker(marker, time)
-            .map_err(|e| refused(file, format!("animation '{name}': {e}")))?;
-    }
+    clip.add_markers(markers)
+        .map_err(|e| refused(file, format!("animation '{name}': {e}")))?;
     Ok(clip)
 }
 
 /// The markers of an animation's `extras` as the export writes them (`{"markers":
-/// [{"name": "step", "time": 0.5}, ...]}`, times in seconds), in time order (so that each
-/// goes in at the end: no quadratic insertion). Extras are any application's: a
-/// `markers` of any other shape is not ours and is left alone.
+/// [{"name": "step", "time": 0.5}, ...]}`, times in seconds). Extras are any
+/// application's: a `markers` of any other shape is not ours and is left alone.
 fn extras_markers(extras: &::gltf::json::Extras) -> Vec<(String, f64)> {
     let Some(raw) = extras else { return Vec::new() };
     let Ok(serde_json::Value::Object(extras)) = serde_json::from_str(raw.get()) else {
@@ -218,9 +215,7 @@ fn extras_markers(extras: &::gltf::json::Extras) -> Vec<(String, f64)> {
         .iter()
         .map(|e| Some((e.get("name")?.as_str()?.to_string(), e.get("time")?.as_f64()?)))
         .collect();
-    let mut markers = ours.unwrap_or_default();
-    markers.sort_by(|a, b| a.1.total_cmp(&b.1));
-    markers
+    ours.unwrap_or_default()
 }
 
 enum PartKind {

@@ -117,13 +117,10 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
         let track = animcurve::rotation::RotationChannel::new(times, values).map_err(|e| failed(&e))?;
         clip.push_rotation(r.name.clone(), track).map_err(|e| failed(&e))?;
     }
-    if let Some((at, mut markers)) = found.markers {
-        // In time order, so that each goes in at the end (no quadratic insertion).
-        markers.sort_by(|a, b| a.1.total_cmp(&b.1));
-        for (name, code) in markers {
-            clip.add_marker(name.clone(), code / rate)
-                .map_err(|e| FormatError::Unsupported(format!("{file}:{at}: marker '{name}': {e}")))?;
-        }
+    if let Some((at, markers)) = found.markers {
+        let in_seconds = markers.into_iter().map(|(name, code)| (name, code / rate)).collect();
+        clip.add_markers(in_seconds)
+            .map_err(|e| FormatError::Unsupported(format!("{file}:{at}: {e}")))?;
     }
     Ok(UsdaFile {
         clip,

@@ -125,8 +125,8 @@ impl Clip {
     }
 
     /// `source`'s markers as this clip's: a clip made from `source`'s channels over its
-    /// range (a fit, a compression) keeps its named times.
-    pub(crate) fn keep_markers_of(&mut self, source: &Clip) {
+    /// range (a fit, a compression, a conversion) keeps its named times.
+    pub fn keep_markers_of(&mut self, source: &Clip) {
         debug_assert_eq!(self.range, source.range);
         self.markers = source.markers.clone();
     }
@@ -149,6 +149,21 @@ impl Clip {
             },
         );
         Ok(at)
+    }
+
+    /// Add every one of `markers` (name, time), in any order (equal times keep theirs):
+    /// put in time order first, so that each goes in at the end (added one by one out of
+    /// order, each would move the ones after it). The first refused, as [`add_marker`]
+    /// refuses, is named in the error; the ones before it are added.
+    ///
+    /// [`add_marker`]: Self::add_marker
+    pub fn add_markers(&mut self, mut markers: Vec<(String, f64)>) -> Result<(), super::ClipError> {
+        markers.sort_by(|a, b| a.1.total_cmp(&b.1));
+        for (name, time) in markers {
+            self.add_marker(name.clone(), time)
+                .map_err(|e| super::ClipError::BadMarker(format!("marker '{name}': {e}")))?;
+        }
+        Ok(())
     }
 
     /// Every marker crossed moving from position `from` to `to` under `mode`, in the

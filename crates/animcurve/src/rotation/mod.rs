@@ -30,6 +30,11 @@ pub use euler::{euler_to_quat, quat_to_euler, Axis, EulerOrder, Frame, UnknownOr
 pub use filter::{euler_filter, euler_filter_in, nearest_equivalent, nearest_equivalent_in};
 pub use fit::{angle_between, fit_rotations, RotationFitReport};
 
+/// `q`'s components in the order every front end gives a rotation: `w x y z`.
+pub fn wxyz(q: glam::DQuat) -> [f64; 4] {
+    [q.w, q.x, q.y, q.z]
+}
+
 /// The rotation of rotation vector `v` (axis times angle, radians): `exp(v)`. Any `v` is a
 /// rotation (lengths past pi turn the long way round), and the map is 1-Lipschitz in the
 /// rotation angle: `angle_between(exp_map(v), exp_map(v + d)) <= |d|`.
