@@ -4,8 +4,8 @@
 //   local translation, rotation and scale equals what `animcurve eval` gives for the same
 //   file, at every key time (sampled) and between keys, within 1e-6 relative (float32).
 // Sources: the bundled walker (written by the project), and, when ../shared/data is there,
-// every shared BVH (converted and fitted), the course's wasp and every shared glTF sample
-// (re-exported animation by animation).
+// every shared BVH (converted and fitted), the course's wasp, every shared glTF sample
+// (re-exported animation by animation) and the fox compressed and re-exported.
 
 import { test } from 'node:test';
 import assert from 'node:assert/strict';
@@ -62,6 +62,13 @@ function exports() {
       const stem = path.basename(s).replace(/\.(glb|gltf)$/, '');
       list.push([`${s}#${a}`, `${stem}_${a}.glb`, ['convert', `${file}#${a}`]]);
     }
+  }
+  // The fox compressed (its rotation tracks as rotation vectors), played back on its nodes.
+  const fox = path.join(gltfDir, 'Fox.glb');
+  if (fs.existsSync(fox)) {
+    const acz = path.join(out, 'Fox.acz');
+    run('compress', fox, '-o', acz, '--tolerance', '0.01', '--rotation-tolerance', '0.05');
+    list.push(['Fox.glb compressed', 'Fox_acz.glb', ['convert', acz, '--skel', fox]]);
   }
   return list;
 }

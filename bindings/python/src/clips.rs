@@ -209,6 +209,20 @@ impl Clip {
             bvh: None,
         })
     }
+    /// The same motion with each rotation track (a glTF's `node.rotation`) as its rotation
+    /// vector: channels `node.rotvec.x/y/z` in radians, sampled at least `rate` times a
+    /// second over the track's keys, linear between, what `compress` holds (each component
+    /// within `rotation_tolerance / sqrt(3)`, so every sample's rotation is within it). A
+    /// glTF's nodes play them (`animcurve pose`, `view`, a glTF export with the file as rig).
+    #[pyo3(signature = (rate = 60.0))]
+    fn to_rotation_vectors(&self, rate: f64) -> PyResult<Clip> {
+        animcurve::fit::check_accuracy(0.0, None, rate).map_err(argument_err)?;
+        let vectors = animcurve::rig::rotation_tracks_as_vectors(&self.inner, 1.0 / rate).map_err(err)?;
+        Ok(Clip {
+            inner: Arc::new(vectors),
+            bvh: self.bvh.clone(),
+        })
+    }
     #[getter]
     fn range(&self) -> (f64, f64) {
         self.inner.range()
@@ -333,7 +347,8 @@ impl Clip {
             other => return Err(err(format!("prefer: expected 'size' or 'playback', found '{other}'"))),
         };
         animcurve::fit::check_accuracy(tolerance, rotation_tolerance, rate).map_err(argument_err)?;
-        animcurve_io::acz::refuse_rotation_tracks("Clip.compress", &self.inner).map_err(crate::errors::format_err)?;
+        animcurve_io::acz::refuse_rotation_tracks("Clip.compress", &self.inner)
+            .map_err(|e| err(format!("{e}; in Python, Clip.to_rotation_vectors() first")))?;
         let clip = self.inner.clone();
         let packed = py
             .detach(|| {

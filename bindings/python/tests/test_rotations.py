@@ -410,3 +410,25 @@ def test_a_rotation_channel_shows_its_keys_and_settings():
     assert cubic.interpolation == "cubic" and np.array_equal(cubic.tangents, tangents)
     again = animcurve.RotationChannel(cubic.times, cubic.quats, cubic.interpolation, tangents=cubic.tangents)
     assert np.array_equal(again.evaluate(times + 0.1), cubic.evaluate(times + 0.1))
+
+
+def test_rotation_tracks_as_rotation_vectors_are_scipys_and_compress_under_an_angle():
+    testdata = pathlib.Path(__file__).resolve().parents[3] / "testdata"
+    clip = animcurve.load(str(testdata / "two_animations.gltf") + "#turn")
+    vectors = clip.to_rotation_vectors(rate=60)
+    assert vectors.names == ["tip.rotvec.x", "tip.rotvec.y", "tip.rotvec.z"] and vectors.rotation_names == []
+    times = np.arange(31) / 60.0
+    track = clip.evaluate_rotations(times)[:, 0, :]
+    # At every sample, scipy's rotation vector of the track (a quarter turn: below a half
+    # turn, where scipy's and the continuous one agree).
+    want = Rotation.from_quat(np.roll(track, -1, axis=-1)).as_rotvec()
+    assert np.max(np.abs(vectors.evaluate(times) - want)) < 1e-12
+    # Compressed, each component within the angle over sqrt(3): every rotation within it.
+    packed, _ = vectors.compress(1e-3, rotation_tolerance=1e-4)
+    got = Rotation.from_rotvec(packed.evaluate(times))
+    gap = (got * Rotation.from_quat(np.roll(track, -1, axis=-1)).inv()).magnitude()
+    assert np.max(gap) <= 1e-4 + 1e-12
+    with pytest.raises(animcurve.AnimcurveError, match=r"in Python, Clip.to_rotation_vectors\(\) first"):
+        clip.compress(0.1)
+    with pytest.raises(ValueError, match="rate"):
+        clip.to_rotation_vectors(rate=0)

@@ -29,8 +29,9 @@ fn every_written_format_reads_back_to_the_source_numbers() {
     let bvh = testdata("tiny.bvh");
     let frames = "0,0.0333333,0.0666666,0.0999999,0.1333332,0.1666665";
     let source = eval(&bvh, frames);
-    // Samples kept exactly: .acz (tolerance 0), .bvh (the same hierarchy), .anim (keys).
-    for name in ["t.acz", "t.bvh", "t.anim", "t.usda"] {
+    // Samples kept exactly: .acz (tolerance 0), .bvh (the same hierarchy), .anim (keys),
+    // .csv (the samples printed, read back as raw channels).
+    for name in ["t.acz", "t.bvh", "t.anim", "t.usda", "t.csv"] {
         let said = stdout_of(&["convert", &bvh, &out(name)]);
         assert!(said.contains(&out(name)), "{said}");
         assert_close(&eval(&out(name), frames), &source, 1e-12, name);
@@ -136,7 +137,7 @@ fn what_a_format_cannot_hold_is_refused_with_the_way_out() {
         "{e}"
     );
     let e = error_of(&["convert", &testdata("tiny_turn.anim"), &out("t.acz")]);
-    assert!(e.contains("2 rotation tracks (.anim, glTF and .usda keep them; a BVH's rotations compress as rotation vectors: `compress --rotations quaternion`)"), "{e}");
+    assert!(e.contains("2 rotation tracks (.anim, glTF and .usda keep them; `compress` takes a glTF's or a .usda's as rotation vectors, and a BVH's with `--rotations quaternion`)"), "{e}");
     let e = error_of(&["convert", &testdata("walker.anim"), &out("w.bvh"), "--rate", "10"]);
     assert!(
         e.contains("a .bvh output needs a hierarchy: the input's own or --skel's (.skel, BVH or glTF)"),

@@ -181,3 +181,135 @@ fn gltf_output_refusals_say_what_was_expected() {
     assert!(e.contains("for a glTF output"), "{e}");
     assert!(!std::path::Path::new(&out).exists(), "nothing written on a refusal");
 }
+
+/// Per time, a file's rotation track `name` as `eval` prints it (w x y z), or its
+/// rotation vector `name.rotvec.*` turned into a quaternion here (the exponential map,
+/// by hand: axis times sin of half the angle).
+fn rotations_at(file: &str, times: &[f64], joint: &str) -> Vec<[f64; 4]> {
+    let list: Vec<String> = times.iter().map(|t| t.to_string()).collect();
+    let info = stdout_of(&["info", file]);
+    let track = format!("{joint}.rotation");
+    let columns: Vec<String> = if info.contains(&track) {
+        vec![track]
+    } else {
+        ["x", "y", "z"].iter().map(|a| format!("{joint}.rotvec.{a}")).collect()
+    };
+    let mut args = vec!["eval", file, "--times"];
+    let joined = list.join(",");
+    args.push(&joined);
+    for c in &columns {
+        args.extend(["--channel", c.as_str()]);
+    }
+    stdout_of(&args)
+        .lines()
+        .map(|line| {
+            let v: Vec<f64> = line.split_whitespace().skip(1).map(|x| x.parse().unwrap()).collect();
+            if v.len() == 4 {
+                [v[0], v[1], v[2], v[3]]
+            } else {
+                let angle = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                let s = if angle > 0.0 { (angle / 2.0).sin() / angle } else { 0.5 };
+                [(angle / 2.0).cos(), v[0] * s, v[1] * s, v[2] * s]
+            }
+        })
+        .collect()
+}
+
+/// The angle (radians) between two rotations given as quaternions.
+fn angle_between(a: [f64; 4], b: [f64; 4]) -> f64 {
+    let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+    let norms = (a.iter().map(|x| x * x).sum::<f64>() * b.iter().map(|x| x * x).sum::<f64>()).sqrt();
+    2.0 * (dot.abs() / norms).min(1.0).acos()
+}
+
+#[test]
+fn compress_takes_a_gltfs_rotation_tracks_as_rotation_vectors_that_play_on_its_nodes() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = |name: &str| dir.path().join(name).display().to_string();
+    let source = format!("{}#turn", testdata("two_animations.gltf"));
+    // The quarter turn of `tip`, within 0.01 degrees (each component within that over
+    // sqrt(3), in radians).
+    let tolerance = 0.01f64.to_radians();
+    let said = stdout_of(&[
+        "compress",
+        &source,
+        "-o",
+        &path("turn.acz"),
+        "--tolerance",
+        "1e-3",
+        "--rotation-tolerance",
+        "0.01",
+    ]);
+    assert!(said.starts_with("3 channels, "), "{said}");
+    let info = stdout_of(&["info", &path("turn.acz")]);
+    assert!(
+        info.contains("tip.rotvec.z") && !info.contains("rotation tracks"),
+        "{info}"
+    );
+    // At every sample (60 a second), the rotation within the tolerance of the source's.
+    let frames: Vec<f64> = (0..=30).map(|k| k as f64 / 60.0).collect();
+    let want = rotations_at(&source, &frames, "tip");
+    let worst = |got: Vec<[f64; 4]>| {
+        got.iter()
+            .zip(&want)
+            .map(|(a, b)| angle_between(*a, *b))
+            .fold(0.0, f64::max)
+    };
+    let compressed = worst(rotations_at(&path("turn.acz"), &frames, "tip"));
+    assert!(compressed <= tolerance + 1e-9, "{compressed} rad");
+    // (Not much less: the tolerance was taken in degrees, not radians.)
+    assert!(compressed > tolerance / 10.0, "{compressed} rad");
+    // Halfway, 45 degrees about z (the source's zero tangents: the mean of the two keys).
+    let half = rotations_at(&path("turn.acz"), &[0.25], "tip")[0];
+    let eighth = std::f64::consts::FRAC_PI_8;
+    assert!(
+        angle_between(half, [eighth.cos(), 0.0, 0.0, eighth.sin()]) <= tolerance,
+        "{half:?}"
+    );
+    // The glTF's nodes play it: back to a glTF on them, a rotation track again (float32).
+    let said = stdout_of(&[
+        "convert",
+        &path("turn.acz"),
+        &path("back.gltf"),
+        "--skel",
+        &testdata("two_animations.gltf"),
+    ]);
+    assert!(said.contains("1 samplers"), "{said}");
+    let back = worst(rotations_at(&path("back.gltf"), &frames, "tip"));
+    assert!(back <= tolerance + 1e-6, "{back} rad");
+}
+
+#[test]
+fn compressing_the_shared_fox_holds_every_joints_angle() {
+    let Some(fox) = animcurve_io::shared_data::file("gltf/Fox.glb") else {
+        return;
+    };
+    let fox = fox.display().to_string();
+    let dir = tempfile::tempdir().unwrap();
+    let acz = dir.path().join("fox.acz").display().to_string();
+    stdout_of(&[
+        "compress",
+        &fox,
+        "-o",
+        &acz,
+        "--tolerance",
+        "0.01",
+        "--rotation-tolerance",
+        "0.05",
+    ]);
+    let tolerance = 0.05f64.to_radians();
+    let frames: Vec<f64> = (0..=205).map(|k| k as f64 / 60.0).collect();
+    let info = stdout_of(&["info", &fox]);
+    let joints: Vec<&str> = info
+        .lines()
+        .filter_map(|l| l.split_whitespace().nth(1)?.strip_suffix(".rotation"))
+        .collect();
+    assert_eq!(joints.len(), 20, "{info}");
+    for joint in joints {
+        let (want, got) = (rotations_at(&fox, &frames, joint), rotations_at(&acz, &frames, joint));
+        for ((a, b), t) in got.iter().zip(&want).zip(&frames) {
+            let e = angle_between(*a, *b);
+            assert!(e <= tolerance + 1e-9, "{joint} at {t}: {e} rad");
+        }
+    }
+}

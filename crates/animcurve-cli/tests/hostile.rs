@@ -144,7 +144,7 @@ fn files_are_known_by_content_and_writers_by_extension() {
     );
     let junk = write(dir.path(), "junk.anim", b"GIF89a....");
     let e = error_of(&["info", &junk]);
-    assert!(e.contains("junk.anim: not a file animcurve reads (expected an .anim text starting with 'animation', a BVH text starting with 'HIERARCHY', an .acz starting with 'ACZ4', 'ACZ3', 'ACZ2' or 'ACZ1', a glTF (.glb starting with 'glTF', or .gltf JSON with an \"asset\"), a USD layer starting with '#usda'); it starts with 'GIF89a....'"), "{e}");
+    assert!(e.contains("junk.anim: not a file animcurve reads (expected an .anim text starting with 'animation', a BVH text starting with 'HIERARCHY', an .acz starting with 'ACZ4', 'ACZ3', 'ACZ2' or 'ACZ1', a glTF (.glb starting with 'glTF', or .gltf JSON with an \"asset\"), a USD layer starting with '#usda', a .csv table whose header starts with 'time,'); it starts with 'GIF89a....'"), "{e}");
     let e = error_of(&["info", &write(dir.path(), "empty.anim", b"")]);
     assert!(e.ends_with("); it is empty\n"), "{e}");
     // A folder is named as one; a stream that never ends is read only so far.

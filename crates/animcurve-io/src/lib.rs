@@ -13,6 +13,7 @@ pub mod gltf;
 pub mod keyframes;
 pub mod rate;
 pub mod registry;
+pub mod samples_csv;
 pub mod skel;
 pub mod table;
 pub mod text;

@@ -36,7 +36,8 @@ pub enum Format {
     Gltf,
     /// OpenUSD's text layer (`#usda 1.0`): splines and quaternion time samples.
     Usda,
-    /// Comma-separated samples (written by `bake`; not read).
+    /// Comma-separated samples: a header `time,name,...`, a row per time (written by
+    /// `bake` and `convert`; read as [`crate::samples_csv`] says).
     Csv,
 }
 
@@ -80,7 +81,7 @@ impl Format {
             Format::Acz => "an .acz starting with 'ACZ4', 'ACZ3', 'ACZ2' or 'ACZ1'",
             Format::Gltf => "a glTF (.glb starting with 'glTF', or .gltf JSON with an \"asset\")",
             Format::Usda => "a USD layer starting with '#usda'",
-            Format::Csv => "a CSV table",
+            Format::Csv => "a .csv table whose header starts with 'time,'",
         }
     }
 }
@@ -121,6 +122,9 @@ pub fn detect(bytes: &[u8]) -> Option<Format> {
     if text.starts_with(b"#usda ") {
         return Some(Format::Usda);
     }
+    if crate::samples_csv::looks_like(text) {
+        return Some(Format::Csv);
+    }
     let start = text.iter().position(|b| !b.is_ascii_whitespace())?;
     // A JSON object with a glTF `asset` (every glTF has one; it may come after the data).
     if text[start] == b'{' && text[start..].windows(7).any(|w| w == b"\"asset\"") {
@@ -153,6 +157,8 @@ pub enum Loaded {
     Gltf(crate::gltf::GltfFile),
     /// A `.usda` layer's splines and quaternion samples.
     Usda(crate::usda::UsdaFile),
+    /// A `.csv` table of samples.
+    Csv(Clip),
 }
 
 impl Loaded {
@@ -164,6 +170,7 @@ impl Loaded {
             Loaded::Acz(_) => Format::Acz,
             Loaded::Gltf(_) => Format::Gltf,
             Loaded::Usda(_) => Format::Usda,
+            Loaded::Csv(_) => Format::Csv,
         }
     }
 
@@ -182,6 +189,7 @@ impl Loaded {
                 .map(|a| a.clip.clone())
                 .ok_or_else(|| FormatError::Unsupported(format!("{file}: this glTF has no animations"))),
             Loaded::Usda(u) => Ok(u.clip.clone()),
+            Loaded::Csv(c) => Ok(c.clone()),
         }
     }
 
@@ -234,7 +242,8 @@ pub fn parse_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -> Re
         Some(Format::Skel) => Err(FormatError::Unsupported(format!(
             "{file}: this is a skeleton (.skel), not an animation; give it where a skeleton is asked for"
         ))),
-        Some(Format::Csv) | None => Err(unknown_content(file, bytes)),
+        Some(Format::Csv) => Ok(Loaded::Csv(crate::samples_csv::parse(file, text()?)?)),
+        None => Err(unknown_content(file, bytes)),
     }
 }
 
@@ -244,10 +253,17 @@ fn in_folder(folder: Option<&Path>) -> ExternalBuffers<'_> {
 }
 
 fn unknown_content(file: &str, bytes: &[u8]) -> FormatError {
-    let readable: Vec<&str> = [Format::Anim, Format::Bvh, Format::Acz, Format::Gltf, Format::Usda]
-        .iter()
-        .map(|f| f.signature())
-        .collect();
+    let readable: Vec<&str> = [
+        Format::Anim,
+        Format::Bvh,
+        Format::Acz,
+        Format::Gltf,
+        Format::Usda,
+        Format::Csv,
+    ]
+    .iter()
+    .map(|f| f.signature())
+    .collect();
     let head: String = String::from_utf8_lossy(&bytes[..bytes.len().min(24)])
         .chars()
         .map(|c| if c.is_control() { ' ' } else { c })
@@ -352,10 +368,15 @@ pub fn clip_file(path: &Path) -> (std::path::PathBuf, Option<String>) {
 /// animation; `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks another, when no
 /// file has that whole name.
 pub fn load_clip(path: &Path) -> Result<Clip, FormatError> {
-    match clip_file(path) {
-        (file, Some(animation)) => load(&file)?.clip_named(&file.display().to_string(), Some(&animation)),
-        (_, None) => load(path)?.to_clip(&path.display().to_string()),
-    }
+    load_clip_and_format(path).map(|(clip, _)| clip)
+}
+
+/// [`load_clip`], with the format the file was read as.
+pub fn load_clip_and_format(path: &Path) -> Result<(Clip, Format), FormatError> {
+    let (file, animation) = clip_file(path);
+    let loaded = load(&file)?;
+    let clip = loaded.clip_named(&file.display().to_string(), animation.as_deref())?;
+    Ok((clip, loaded.format()))
 }
 
 /// The format `command` writes to `path`, chosen by its extension among `writes`; any

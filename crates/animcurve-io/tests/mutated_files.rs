@@ -1,7 +1,7 @@
 //! Mutated files: every reader refuses them or reads them, and never panics; what it
 //! reads then plays, compiles and writes without a panic either. The seeds are this
 //! project's fixtures (`testdata/`) and files exported from them here (a `.glb`, a
-//! `.gltf`, USD layers of splines and of a skeleton); the mutations are flipped bytes,
+//! `.gltf`, USD layers of splines and of a skeleton, a baked `.csv`); the mutations are flipped bytes,
 //! cuts, numbers replaced by extreme words (`1e308`, `nan`, `4294967296`...), copied
 //! stretches and 32-bit fields set to extremes, from a fixed xorshift seed, so a failure
 //! is the same on every run. A failing mutant is written to the target folder and named.
@@ -134,6 +134,10 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
         animcurve_io::usda::skel_text(&rig, &walker, 30.0, 24.0)
             .unwrap()
             .into_bytes(),
+    ));
+    seeds.push((
+        "walker.csv".into(),
+        animcurve_io::table::baked_csv(&walker, 30.0, 31).into_bytes(),
     ));
     seeds
 }

@@ -72,7 +72,7 @@ impl Viewer {
             .map_err(js)
     }
 
-    /// `anim`, `bvh` or `acz`.
+    /// `anim`, `bvh`, `acz`, `gltf`, `usda` or `csv`.
     pub fn format(&self) -> String {
         match self.doc.format() {
             SourceFormat::Anim => "anim",
@@ -80,6 +80,7 @@ impl Viewer {
             SourceFormat::Acz => "acz",
             SourceFormat::Gltf => "gltf",
             SourceFormat::Usda => "usda",
+            SourceFormat::Csv => "csv",
         }
         .into()
     }

@@ -118,7 +118,7 @@ struct Job {
 fn reads(job: &BatchJob) -> &'static [&'static str] {
     match job {
         BatchJob::Fit { .. } => &["bvh", "anim"],
-        BatchJob::Compress { .. } => &["bvh", "anim", "acz"],
+        BatchJob::Compress { .. } => &["bvh", "anim", "acz", "glb", "gltf", "usda"],
         BatchJob::Convert { .. } => &["bvh", "anim", "acz", "glb", "gltf", "usda"],
     }
 }

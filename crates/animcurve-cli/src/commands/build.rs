@@ -16,7 +16,8 @@ pub struct AccuracyArgs {
     /// Maximum absolute error for every channel (positions: the file's units).
     #[arg(long, allow_hyphen_values = true, required_unless_present = "world_tolerance")]
     pub(crate) tolerance: Option<f64>,
-    /// Maximum error for rotation channels (degrees for BVH); defaults to --tolerance.
+    /// Maximum error for rotations, in degrees (a BVH's rotation channels, rotation tracks,
+    /// a glTF's rotations); defaults to --tolerance.
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) rotation_tolerance: Option<f64>,
     /// Sample rate for keyframe inputs (frames per second).
@@ -42,9 +43,21 @@ pub struct AccuracyArgs {
 impl AccuracyArgs {
     /// Checked: the tolerance for a channel by name (rotations may have their own).
     pub(crate) fn tolerance_for(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
+        self.tolerance_in(1.0)
+    }
+
+    /// [`tolerance_for`](Self::tolerance_for) for a clip whose rotation channels are in
+    /// radians (a glTF's rotation vectors), --rotation-tolerance being degrees.
+    pub(crate) fn tolerance_for_radians(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
+        self.tolerance_in(1f64.to_radians())
+    }
+
+    /// The checked tolerances, the rotation tolerance (given or not) times `unit`.
+    fn tolerance_in(&self, unit: f64) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
         let tolerance = self.tolerance.unwrap_or(0.0);
         animcurve::fit::check_accuracy(tolerance, self.rotation_tolerance, self.rate).map_err(flag_error)?;
-        Ok(animcurve::fit::tolerance_by_name(tolerance, self.rotation_tolerance))
+        let rotation = self.rotation_tolerance.unwrap_or(tolerance) * unit;
+        Ok(animcurve::fit::tolerance_by_name(tolerance, Some(rotation)))
     }
 }
 

@@ -12,7 +12,9 @@ use super::*;
 /// Arguments of `animcurve compress`.
 #[derive(clap::Args, Debug)]
 pub struct CompressArgs {
-    /// The input (.bvh, .anim or .acz).
+    /// The input (.bvh, .anim, .acz, glTF or .usda: a glTF's or a .usda's rotation tracks
+    /// are compressed as rotation vectors, sampled at --rate, each component within
+    /// --rotation-tolerance / sqrt(3), so every sample's rotation is within it).
     input: PathBuf,
     /// The compressed clip (.acz; see docs/compressed-format.md).
     #[arg(short, long)]
@@ -35,6 +37,24 @@ pub struct CompressOptions {
     /// within --rotation-tolerance degrees of every frame; `pose` and `view` play them).
     #[arg(long, value_enum, default_value_t)]
     rotations: Rotations,
+}
+
+/// The clip in `input` with its rotation tracks (a glTF's or a `.usda`'s, whose nodes bind
+/// channels by name) as rotation vectors sampled at least every `period` seconds, which
+/// compression holds; an `.anim`'s tracks (a BVH's fit, whose rig binds by index) are
+/// refused as before.
+/// (With whether it had tracks to turn.)
+fn tracks_as_vectors(input: &Path, period: f64) -> Result<(animcurve::Clip, bool)> {
+    let (clip, format) = animcurve_io::registry::load_clip_and_format(input)?;
+    if clip.rotation_count() == 0 {
+        return Ok((clip, false));
+    }
+    if !matches!(format, Format::Gltf | Format::Usda) {
+        animcurve_io::acz::refuse_rotation_tracks(&input.display().to_string(), &clip)?;
+    }
+    let vectors = animcurve::rig::rotation_tracks_as_vectors(&clip, period)
+        .map_err(|e| message(format!("{}: {e}", input.display())))?;
+    Ok((vectors, true))
 }
 
 /// `animcurve compress`.
@@ -75,37 +95,31 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
         )?;
         world = Some((rig, report));
         packed
-    } else if vectors {
-        // Each rotation-vector component within the angle / sqrt(3): the rotation within it.
-        let (_, clip, _) = super::world::load_rig_and_clip(
-            input,
-            options.accuracy.euler_filter,
-            super::world::BvhRotations::Vectors,
-            "--rotations quaternion",
-        )?;
-        let angle = options
-            .accuracy
-            .rotation_tolerance
-            .or(options.accuracy.tolerance)
-            .unwrap_or(0.0);
-        let by_kind = |name: &str| {
-            if name.contains(".rotvec.") {
-                angle / 3f64.sqrt()
-            } else {
-                tolerance_for(name)
-            }
-        };
-        let bar = progress_bar(clip.len(), "compressing");
-        let packed = compress_clip_preferring(&clip, by_kind, period, prefer, |_| bar.inc(1))
-            .map_err(|e| message(format!("{}: {e}", input.display())))?;
-        bar.finish_and_clear();
-        packed
     } else {
-        let clip = load_filtered(input, options.accuracy.euler_filter)?;
-        animcurve_io::acz::refuse_rotation_tracks(&input.display().to_string(), &clip)?;
+        // Whether the clip's rotation vectors were made from rotation tracks (radians).
+        let (clip, from_tracks) = if vectors {
+            let (_, clip, _) = super::world::load_rig_and_clip(
+                input,
+                options.accuracy.euler_filter,
+                super::world::BvhRotations::Vectors,
+                "--rotations quaternion",
+            )?;
+            (clip, false)
+        } else if options.accuracy.euler_filter {
+            (load_filtered(input, true)?, false)
+        } else {
+            tracks_as_vectors(input, period)?
+        };
+        // (A rotation vector's components each within the angle / sqrt(3): tolerance_for.
+        // A BVH's are in its degrees, those made from rotation tracks in radians.)
         let bar = progress_bar(clip.len(), "compressing");
-        let packed = compress_clip_preferring(&clip, tolerance_for, period, prefer, |_| bar.inc(1))
-            .map_err(|e| message(format!("{}: {e}", input.display())))?;
+        let packed = if !from_tracks {
+            compress_clip_preferring(&clip, tolerance_for, period, prefer, |_| bar.inc(1))
+        } else {
+            let radians = options.accuracy.tolerance_for_radians()?;
+            compress_clip_preferring(&clip, radians, period, prefer, |_| bar.inc(1))
+        }
+        .map_err(|e| message(format!("{}: {e}", input.display())))?;
         bar.finish_and_clear();
         packed
     };

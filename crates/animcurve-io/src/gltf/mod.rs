@@ -303,7 +303,9 @@ impl GltfFile {
     /// The node hierarchy as a rig that `clip` (one of this file's animations, or any clip
     /// with the same channel names) drives: every node a joint, parents first, its rest
     /// translation, rotation and scale; `node.translation.*` replace the translation,
-    /// `node.rotation` the rotation, `node.scale.*` the scale, as glTF's `T * R * S`.
+    /// `node.rotation` the rotation (or, without one, the rotation vector
+    /// `node.rotvec.x/y/z`, radians, as a compressed clip has it), `node.scale.*` the
+    /// scale, as glTF's `T * R * S`.
     pub fn rig_for(&self, clip: &Clip) -> animcurve::rig::Rig {
         use animcurve::rig::{Association, Binding, Motion, PositionChannels, Rig, RigJoint};
         use animcurve::rotation::Axis;
@@ -350,6 +352,20 @@ impl GltfFile {
                         motion: Motion::Orient,
                         dof,
                     });
+                } else {
+                    // Or its rotation vector (a compressed clip's: rotation_tracks_as_vectors).
+                    for (suffix, axis) in
+                        animcurve::rig::ROTATION_VECTOR_SUFFIXES
+                            .iter()
+                            .zip([Axis::X, Axis::Y, Axis::Z])
+                    {
+                        if let Some(Track::Scalar(dof)) = clip.track(&format!("{}.{suffix}", node.name)) {
+                            channels.push(Binding {
+                                motion: Motion::RotationVector(axis),
+                                dof,
+                            });
+                        }
+                    }
                 }
                 RigJoint {
                     name: node.name.clone(),

@@ -35,6 +35,8 @@ pub enum SourceFormat {
     Gltf,
     /// An OpenUSD layer's splines: viewed only.
     Usda,
+    /// A `.csv` table of samples: viewed only.
+    Csv,
 }
 
 /// What poses the stick figure: a course `.skel` (driven by the clip's channels in order)
@@ -108,6 +110,7 @@ impl Document {
             Loaded::Acz(_) => (SourceFormat::Acz, None, None),
             Loaded::Gltf(g) => (SourceFormat::Gltf, None, Some(Rig::Gltf(g))),
             Loaded::Usda(_) => (SourceFormat::Usda, None, None),
+            Loaded::Csv(_) => (SourceFormat::Csv, None, None),
         };
         // BVH's and the CMU captures' order; the page offers the others.
         let euler_order: EulerOrder = "ZXY"

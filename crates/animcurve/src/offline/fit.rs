@@ -423,18 +423,23 @@ pub fn fit(times: &[f64], values: &[f64], tolerance: f64) -> Result<(Channel, Fi
 }
 
 /// The tolerance for a channel by its name: channels whose name ends in `rotation` (BVH's
-/// `Xrotation`, ...) take `rotation` when given, every other channel `tolerance`. Every
-/// front end (CLI, Python) picks tolerances through this, so they agree.
+/// `Xrotation`, ...) take `rotation` (`tolerance` when not given), a rotation vector's
+/// components (`joint.rotvec.x`, [`crate::rig::ROTATION_VECTOR_SUFFIXES`]) that angle over
+/// sqrt(3), so the rotation they make is within it, every other channel `tolerance`.
+/// Every front end (CLI, Python) picks tolerances through this, so they agree.
 ///
 /// ```
-/// let pick = animcurve::fit::tolerance_by_name(0.5, Some(0.01));
-/// assert_eq!((pick("Hips.Zrotation"), pick("Hips.Xposition")), (0.01, 0.5));
+/// let pick = animcurve::fit::tolerance_by_name(0.5, Some(0.03));
+/// assert_eq!((pick("Hips.Zrotation"), pick("Hips.Xposition")), (0.03, 0.5));
+/// assert!((pick("Hips.rotvec.y") - 0.03 / 3f64.sqrt()).abs() < 1e-18);
 /// ```
 pub fn tolerance_by_name(tolerance: f64, rotation: Option<f64>) -> impl Fn(&str) -> f64 + Sync + Copy {
     let rotation = rotation.unwrap_or(tolerance);
     move |name: &str| {
         if name.ends_with("rotation") {
             rotation
+        } else if name.contains(".rotvec.") {
+            rotation / 3f64.sqrt()
         } else {
             tolerance
         }

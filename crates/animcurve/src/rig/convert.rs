@@ -258,3 +258,88 @@ impl Rig {
         Ok((target, out))
     }
 }
+
+/// `clip` with each rotation track (a glTF's `node.rotation`) turned into its rotation
+/// vector: three raw channels `node.rotvec.x/y/z` (radians), sampled over the track's key
+/// range from its first key to its last, at least once every `period` seconds (the
+/// period shortened to divide the range), continuous through half turns
+/// ([`crate::rotation::log_map_near`]), linear between samples, with the track's
+/// extrapolation. They follow the clip's scalar channels, which are kept as they are, as
+/// are its range and markers. What the compressors take, for a rig that binds channels
+/// by name (a glTF's: `node.rotvec.x` turns `node`); at every sample the rotation is the
+/// track's, and a component error `d` moves it by at most `|d|`.
+///
+/// A track whose extrapolation turns on past its keys (linear, cycle with offset) is
+/// refused: a rotation vector's offset is not a rotation's.
+pub fn rotation_tracks_as_vectors(clip: &crate::clip::Clip, period: f64) -> Result<crate::clip::Clip, RigError> {
+    use crate::clip::Clip;
+    use crate::raw::{Interpolation, RawChannel};
+    use crate::Extrapolation;
+    let mut out = Clip::with_range(clip.range())?;
+    for (name, channel) in clip.names().iter().zip(clip.channels()) {
+        out.push(name.clone(), channel.clone())?;
+    }
+    for (name, track) in clip.rotation_names().iter().zip(clip.rotations()) {
+        let joint = name.strip_suffix(".rotation").unwrap_or(name);
+        let refuse = |error: String| RigError::Vector {
+            joint: joint.to_string(),
+            error,
+        };
+        if !(period > 0.0 && period.is_finite()) {
+            return Err(refuse(format!(
+                "a sample period is a positive number of seconds, not {}",
+                crate::format_f64(period)
+            )));
+        }
+        let (before, after) = track.extrapolation();
+        for (side, mode) in [("before", before), ("after", after)] {
+            if matches!(mode, Extrapolation::Linear | Extrapolation::CycleOffset) {
+                return Err(refuse(format!(
+                    "its {side} extrapolation '{}' turns on past the keys, which a rotation vector cannot carry (constant, cycle or bounce can)",
+                    mode.name()
+                )));
+            }
+        }
+        let Some((first, last)) = track.key_range() else {
+            return Err(refuse("the rotation track has no keys".to_string()));
+        };
+        // The period shortened to divide the key range, so the last key is a sample too
+        // (a cycle then repeats the track's period, a hold holds its last rotation).
+        let length = last - first;
+        // (A ratio a hair past a whole number, as a range ending on an f32 time gives,
+        // is that number: the period stays the one asked for, to within the rounding.)
+        let ratio = length / period;
+        let whole = ratio.round();
+        let steps = if (ratio - whole).abs() <= 1e-6 * whole {
+            whole
+        } else {
+            ratio.ceil()
+        }
+        .max(1.0);
+        let period = if length > 0.0 { length / steps } else { period };
+        let count = crate::limits::samples_over(length, period).map_err(|e| refuse(e.to_string()))?;
+        let at = |k: usize| {
+            if k + 1 == count && length > 0.0 {
+                last
+            } else {
+                first + k as f64 * period
+            }
+        };
+        let mut previous = DVec3::ZERO;
+        let vectors: Vec<DVec3> = (0..count)
+            .map(|k| {
+                previous = crate::rotation::log_map_near(track.evaluate(at(k)), previous);
+                previous
+            })
+            .collect();
+        for (axis, suffix) in ROTATION_VECTOR_SUFFIXES.iter().enumerate() {
+            let samples = vectors.iter().map(|v| v[axis]).collect();
+            let raw = RawChannel::with_period(first, period, samples, Interpolation::Linear)
+                .map_err(|e| refuse(e.to_string()))?
+                .with_extrapolation(before, after);
+            out.push(format!("{joint}.{suffix}"), raw)?;
+        }
+    }
+    out.keep_markers_of(clip);
+    Ok(out)
+}
