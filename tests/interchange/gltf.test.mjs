@@ -3,7 +3,8 @@
 // - three.js (GLTFLoader + AnimationMixer, in node) plays each and every animated node's
 //   local translation, rotation and scale equals what `animcurve eval` gives for the same
 //   file, at every key time (sampled) and between keys, within 1e-6 relative (float32).
-// Sources: the bundled walker (written by the project), and, when ../shared/data is there,
+// Sources: the bundled walker (written by the project), a hand-written file of sparse
+// accessors (read by both, not written), and, when ../shared/data is there,
 // every shared BVH (converted and fitted), the course's wasp, every shared glTF sample
 // (re-exported animation by animation) and the fox compressed and re-exported.
 
@@ -39,6 +40,9 @@ function exports() {
     ['walker', 'walker.glb', ['convert', 'testdata/walker.anim', '--skel', 'testdata/walker.skel']],
     // Cycling channels over three cycles: the copies written out.
     ['walker cycled', 'walker3.gltf', ['convert', 'testdata/walker.anim', '--skel', 'testdata/walker.skel', '--range', '0', '3']],
+    // Read, not written: a hand-written file of sparse accessors (one with a view, one
+    // without), as three.js reads it.
+    ['sparse accessors', 'sparse.gltf', ['copy', 'testdata/sparse.gltf']],
   ];
   if (!fs.existsSync(shared)) {
     console.log(`SKIP: shared data not found at ${shared} (set ANIMCURVE_SHARED_DATA); only the bundled walker`);
@@ -131,7 +135,8 @@ const close = (a, b) => Math.abs(a - b) <= 1e-6 * Math.max(1, Math.abs(a));
 for (const [label, output, args] of exports()) {
   test(`${label}: valid glTF, and three.js plays what animcurve reads`, async () => {
     const file = path.join(out, output);
-    execFileSync(cli, [...args, ...(args[0] === 'fit' ? ['-o', file] : [file])], { cwd: root, encoding: 'utf8' });
+    if (args[0] === 'copy') fs.copyFileSync(path.join(root, args[1]), file);
+    else execFileSync(cli, [...args, ...(args[0] === 'fit' ? ['-o', file] : [file])], { cwd: root, encoding: 'utf8' });
 
     const report = await validator.validateBytes(new Uint8Array(fs.readFileSync(file)), { uri: output, maxIssues: 20 });
     const errors = report.issues.messages.filter((m) => m.severity === 0);

@@ -409,3 +409,88 @@ fn animation_names_come_from_the_document_alone() {
         "demo.anim: not a glTF (.gltf or .glb): only a glTF has named animations"
     );
 }
+
+/// `testdata/sparse.gltf` (hand-written: a translation whose base view is replaced at key 1
+/// by (5, 6, 7), a scale of zeros without a view replaced at keys 1 and 2 by 2s and 3s)
+/// with `edit` applied to its JSON.
+fn sparse_file(edit: impl FnOnce(&mut serde_json::Value)) -> String {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../testdata/sparse.gltf");
+    let mut json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    edit(&mut json);
+    json.to_string()
+}
+
+#[test]
+fn sparse_accessors_substitute_their_values_with_or_without_a_view() {
+    let g = gltf::parse("sparse.gltf", sparse_file(|_| {}).as_bytes(), None).unwrap();
+    let clip = &g.animations[0].clip;
+    let at = |name: &str, t: f64| clip.channels()[clip.scalar_named(name).unwrap()].evaluate(t);
+    // Keys: translation (0,0,0), (5,6,7), (2,2,2); scale (0,0,0), (2,2,2), (3,3,3); linear.
+    for (t, translation, scale) in [
+        (0.0, [0.0, 0.0, 0.0], 0.0),
+        (0.5, [2.5, 3.0, 3.5], 1.0),
+        (1.0, [5.0, 6.0, 7.0], 2.0),
+        (1.5, [3.5, 4.0, 4.5], 2.5),
+        (2.0, [2.0; 3], 3.0),
+    ] {
+        for (k, axis) in ["x", "y", "z"].iter().enumerate() {
+            assert_eq!(at(&format!("box.translation.{axis}"), t), translation[k], "t={t}");
+            assert_eq!(at(&format!("box.scale.{axis}"), t), scale, "t={t}");
+        }
+    }
+    // A pointer animation's sparse output (no view; its one value at index 1) reads as the
+    // dense accessor it replaces: (0, 0, 0) then (2, 4, 6).
+    let dense = pointer_file("STEP");
+    let sparse = dense.replace(
+        r#"{"bufferView":1,"componentType":5126,"count":2,"type":"VEC3"}"#,
+        r#"{"componentType":5126,"count":2,"type":"VEC3","sparse":{"count":1,"indices":{"bufferView":4,"componentType":5121},"values":{"bufferView":1,"byteOffset":12}}}"#,
+    );
+    assert_ne!(sparse, dense);
+    let (a, b) = (
+        gltf::parse("dense.gltf", dense.as_bytes(), None).unwrap(),
+        gltf::parse("sparse.gltf", sparse.as_bytes(), None).unwrap(),
+    );
+    let (a, b) = (&a.animations[0].clip, &b.animations[0].clip);
+    for t in [0.0, 0.25, 1.0] {
+        let values = |c: &animcurve::Clip| c.channels().iter().map(|ch| ch.evaluate(t)).collect::<Vec<f64>>();
+        assert_eq!(values(a), values(b), "t={t}");
+    }
+}
+
+#[test]
+fn bad_sparse_accessors_are_refused_naming_the_accessor() {
+    let cases: [(Box<dyn FnOnce(&mut serde_json::Value)>, &str); 5] = [
+        // Indices [1, 2] as two u16; read as bytes they are 1, 0: not rising.
+        (
+            Box::new(|j| j["accessors"][2]["sparse"]["indices"]["componentType"] = 5121.into()),
+            "accessor 2 (animation 'sparse', channel 1: output values)'s sparse index 1 is 0: indices must rise strictly and stay below the count, 3",
+        ),
+        (
+            Box::new(|j| j["accessors"][2]["sparse"]["count"] = 4.into()),
+            "accessor 2 (animation 'sparse', channel 1: output values)'s sparse count is 4; it must be 1 to the accessor's count, 3",
+        ),
+        // Index 2 of an accessor of two.
+        (
+            Box::new(|j| j["accessors"][2]["count"] = 2.into()),
+            "sparse index 1 is 2: indices must rise strictly and stay below the count, 2",
+        ),
+        // Values past their view.
+        (
+            Box::new(|j| j["accessors"][2]["sparse"]["values"]["byteOffset"] = 16.into()),
+            "accessor 2 (animation 'sparse', channel 1: output values)'s sparse values: 2 elements of 12 bytes do not fit its view of 24 bytes",
+        ),
+        (
+            Box::new(|j| {
+                j["accessors"][2].as_object_mut().unwrap().remove("sparse");
+            }),
+            // (The `gltf` crate's validation refuses it first.)
+            "not a valid glTF: invalid glTF: accessors[2].bufferView: Missing data",
+        ),
+    ];
+    for (edit, want) in cases {
+        let e = gltf::parse("bad.gltf", sparse_file(edit).as_bytes(), None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("bad.gltf: ") && e.contains(want), "{e}");
+    }
+}

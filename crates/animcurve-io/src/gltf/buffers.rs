@@ -128,7 +128,10 @@ fn percent_decoded(uri: &str) -> String {
 }
 
 /// Check that an accessor's elements lie inside its view and its view inside its buffer
-/// (the reader would otherwise index past them).
+/// (the reader would otherwise index past them), and, for a sparse accessor, that its
+/// indices and values do too and its indices rise strictly inside the count (the
+/// specification's rule; the reader would skip any after one out of order). A sparse
+/// accessor may have no view: its elements are then zeros but the substituted ones.
 pub(super) fn check_accessor(
     file: &str,
     accessor: &::gltf::Accessor,
@@ -136,50 +139,124 @@ pub(super) fn check_accessor(
     role: &str,
 ) -> Result<(), FormatError> {
     let i = accessor.index();
-    if accessor.sparse().is_some() {
+    let count = accessor.count();
+    if count == 0 {
         return Err(refused(
             file,
-            format!("accessor {i} ({role}) is sparse, which animations are not read from yet"),
+            format!("accessor {i} ({role}) has no elements (glTF needs at least one)"),
         ));
     }
-    let Some(view) = accessor.view() else {
+    let element = accessor.size();
+    match accessor.view() {
+        Some(view) => check_run(
+            file,
+            &view,
+            buffers,
+            accessor.offset(),
+            count,
+            element,
+            &format!("accessor {i} ({role})"),
+        )?,
+        None if accessor.sparse().is_some() => {}
+        None => {
+            return Err(refused(
+                file,
+                format!("accessor {i} ({role}) has no buffer view and is not sparse: it holds nothing"),
+            ))
+        }
+    }
+    let Some(sparse) = accessor.sparse() else {
+        return Ok(());
+    };
+    let at = format!("accessor {i} ({role})'s sparse");
+    let n = sparse.count();
+    if n == 0 || n > count {
         return Err(refused(
             file,
-            format!("accessor {i} ({role}) has no buffer view (sparse-only accessors are not read)"),
+            format!("{at} count is {n}; it must be 1 to the accessor's count, {count}"),
         ));
-    };
+    }
+    let (indices, values) = (sparse.indices(), sparse.values());
+    let index_size = indices.index_type().size();
+    check_run(
+        file,
+        &indices.view(),
+        buffers,
+        indices.offset(),
+        n,
+        index_size,
+        &format!("{at} indices"),
+    )?;
+    check_run(
+        file,
+        &values.view(),
+        buffers,
+        values.offset(),
+        n,
+        element,
+        &format!("{at} values"),
+    )?;
+    let mut previous: Option<u64> = None;
+    for (k, index) in sparse_indices(&sparse, buffers).into_iter().enumerate() {
+        if previous.is_some_and(|p| index <= p) || index >= count as u64 {
+            return Err(refused(
+                file,
+                format!("{at} index {k} is {index}: indices must rise strictly and stay below the count, {count}"),
+            ));
+        }
+        previous = Some(index);
+    }
+    Ok(())
+}
+
+/// A sparse accessor's indices, in file order (its runs checked by [`check_accessor`]).
+pub(super) fn sparse_indices(sparse: &::gltf::accessor::sparse::Sparse, buffers: &[Vec<u8>]) -> Vec<u64> {
+    let indices = sparse.indices();
+    let (view, size) = (indices.view(), indices.index_type().size());
+    let stride = view.stride().unwrap_or(size);
+    let data = &buffers[view.buffer().index()][view.offset() + indices.offset()..];
+    (0..sparse.count())
+        .map(|k| {
+            let bytes = &data[k * stride..k * stride + size];
+            // Little-endian, one to four bytes.
+            bytes.iter().rev().fold(0u64, |acc, &b| (acc << 8) | u64::from(b))
+        })
+        .collect()
+}
+
+/// Check that `count` elements of `element` bytes from `offset` in `view` (at its stride)
+/// lie inside the view, and the view inside its buffer; `what` names them in refusals.
+fn check_run(
+    file: &str,
+    view: &::gltf::buffer::View,
+    buffers: &[Vec<u8>],
+    offset: usize,
+    count: usize,
+    element: usize,
+    what: &str,
+) -> Result<(), FormatError> {
     let buffer = &buffers[view.buffer().index()];
     let view_end = view.offset().checked_add(view.length());
     if view_end.is_none_or(|end| end > buffer.len()) {
         return Err(refused(
             file,
             format!(
-                "buffer view {} ({role}) runs past its buffer's {} bytes",
+                "buffer view {} ({what}) runs past its buffer's {} bytes",
                 view.index(),
                 buffer.len()
             ),
         ));
     }
-    let element = accessor.size();
     let stride = view.stride().unwrap_or(element);
-    let needed = match accessor.count() {
-        0 => {
-            return Err(refused(
-                file,
-                format!("accessor {i} ({role}) has no elements (glTF needs at least one)"),
-            ))
-        }
-        n => (n - 1)
-            .checked_mul(stride)
-            .and_then(|x| x.checked_add(element))
-            .and_then(|x| x.checked_add(accessor.offset())),
-    };
-    if needed.is_none_or(|needed| needed > view.length()) {
+    let needed = (count - 1)
+        .checked_mul(stride)
+        .and_then(|x| x.checked_add(element))
+        .and_then(|x| x.checked_add(offset));
+    if stride < element || needed.is_none_or(|needed| needed > view.length()) {
         return Err(refused(
             file,
             format!(
-                "accessor {i} ({role}): {} elements of {element} bytes do not fit its view of {} bytes",
-                accessor.count(),
+                "{what}: {count} elements of {element} bytes do not fit its view of {} bytes",
                 view.length()
             ),
         ));

@@ -131,31 +131,49 @@ pub(super) fn read_floats(
             ))
         }
     };
-    let view = accessor.view().expect("checked");
-    let bytes = &buffers[view.buffer().index()];
     let size = accessor.data_type().size();
-    let stride = view.stride().unwrap_or(size * width);
-    let base = view.offset() + accessor.offset();
     let normalized = accessor.normalized();
     let integer = accessor.data_type() != DataType::F32;
-    let mut out = Vec::with_capacity(accessor.count() * width);
-    for i in 0..accessor.count() {
-        for c in 0..width {
-            let at = base + i * stride + c * size;
-            let b = &bytes[at..at + size];
-            let v = match accessor.data_type() {
-                DataType::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-                DataType::I8 if normalized => (b[0] as i8 as f64 / 127.0).max(-1.0),
-                DataType::U8 if normalized => b[0] as f64 / 255.0,
-                DataType::I16 if normalized => (i16::from_le_bytes([b[0], b[1]]) as f64 / 32767.0).max(-1.0),
-                DataType::U16 if normalized => u16::from_le_bytes([b[0], b[1]]) as f64 / 65535.0,
-                DataType::I8 => b[0] as i8 as f64,
-                DataType::U8 => b[0] as f64,
-                DataType::I16 => i16::from_le_bytes([b[0], b[1]]) as f64,
-                DataType::U16 => u16::from_le_bytes([b[0], b[1]]) as f64,
-                DataType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
-            };
-            out.push(v);
+    let decode = |b: &[u8]| match accessor.data_type() {
+        DataType::F32 => f32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+        DataType::I8 if normalized => (b[0] as i8 as f64 / 127.0).max(-1.0),
+        DataType::U8 if normalized => b[0] as f64 / 255.0,
+        DataType::I16 if normalized => (i16::from_le_bytes([b[0], b[1]]) as f64 / 32767.0).max(-1.0),
+        DataType::U16 if normalized => u16::from_le_bytes([b[0], b[1]]) as f64 / 65535.0,
+        DataType::I8 => b[0] as i8 as f64,
+        DataType::U8 => b[0] as f64,
+        DataType::I16 => i16::from_le_bytes([b[0], b[1]]) as f64,
+        DataType::U16 => u16::from_le_bytes([b[0], b[1]]) as f64,
+        DataType::U32 => u32::from_le_bytes([b[0], b[1], b[2], b[3]]) as f64,
+    };
+    // `count` elements from `offset` in `view` (checked to fit by check_accessor).
+    let run = |view: ::gltf::buffer::View, offset: usize, count: usize| {
+        let bytes = &buffers[view.buffer().index()];
+        let stride = view.stride().unwrap_or(size * width);
+        let base = view.offset() + offset;
+        let mut out = Vec::with_capacity(count * width);
+        for i in 0..count {
+            for c in 0..width {
+                let at = base + i * stride + c * size;
+                out.push(decode(&bytes[at..at + size]));
+            }
+        }
+        out
+    };
+    let count = accessor.count();
+    // A sparse accessor without a view starts from zeros.
+    let mut out = match accessor.view() {
+        Some(view) => run(view, accessor.offset(), count),
+        None => vec![0.0; count * width],
+    };
+    if let Some(sparse) = accessor.sparse() {
+        let values = run(sparse.values().view(), sparse.values().offset(), sparse.count());
+        for (index, value) in super::buffers::sparse_indices(&sparse, buffers)
+            .into_iter()
+            .zip(values.chunks(width))
+        {
+            let at = index as usize * width;
+            out[at..at + width].copy_from_slice(value);
         }
     }
     Ok((out, width, integer && !normalized))
