@@ -1,4 +1,6 @@
 """Clips from real files, saving in every format, fit, compress, compile, bake, players, numpy."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -107,3 +109,27 @@ def test_numpy_round_trips():
     assert np.array_equal(ch.evaluate(t), values)
     clip = Clip([("s", ch)])
     assert np.array_equal(clip.evaluate(t)[:, 0], values)
+
+
+def test_batch_finds_the_clips_the_cli_batch_finds(tmp_path):
+    # A folder of every kind of file: animcurve.batch and `animcurve batch fit` take the
+    # same clips from it (glTF among them; a report, a note and an .acz are no inputs).
+    from conftest import ROOT, cli
+    import shutil
+
+    import animcurve.batch
+
+    lib = tmp_path / "lib"
+    (lib / "deep").mkdir(parents=True)
+    for name, target in [("walker.anim", "walker.anim"), ("tiny.bvh", "deep/tiny.bvh"),
+                         ("two_animations.gltf", "moves.gltf"), ("tiny.acz", "tiny.acz")]:
+        shutil.copy(ROOT / "testdata" / name, lib / target)
+    (lib / "notes.md").write_text("not a clip")
+    (lib / "batch-report.csv").write_text("time,x\n0,1\n")
+    ours = [p.relative_to(lib).as_posix() for p in animcurve.batch.clips_in([lib])]
+    assert ours == ["deep/tiny.bvh", "moves.gltf", "walker.anim"]
+    code, _, err = cli("batch", "fit", lib, "-o", tmp_path / "out", "--tolerance", "0.01")
+    assert code == 0, err
+    report = (tmp_path / "out" / "batch-report.csv").read_text().splitlines()[1:]
+    theirs = sorted(Path(line.split(",")[0]).relative_to(lib).as_posix() for line in report)
+    assert theirs == ours

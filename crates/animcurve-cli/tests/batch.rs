@@ -10,6 +10,7 @@ fn library(dir: &Path) {
     std::fs::create_dir_all(dir.join("walks/deep")).unwrap();
     std::fs::copy(testdata("walker.anim"), dir.join("walks/walker.anim")).unwrap();
     std::fs::copy(testdata("tiny.bvh"), dir.join("walks/deep/tiny.bvh")).unwrap();
+    std::fs::copy(testdata("two_animations.gltf"), dir.join("walks/moves.gltf")).unwrap();
     std::fs::write(dir.join("walks/notes.md"), "not a clip").unwrap();
 }
 
@@ -35,10 +36,13 @@ fn every_job_writes_what_the_single_command_writes_in_a_mirrored_tree() {
             "{job}: {}",
             String::from_utf8_lossy(&done.stderr)
         );
-        for rel in ["walks/walker", "walks/deep/tiny"] {
-            let input = lib
-                .join(rel)
-                .with_extension(if rel.ends_with("tiny") { "bvh" } else { "anim" });
+        // (Every job reads glTF files in folders too.)
+        for (rel, from) in [
+            ("walks/walker", "anim"),
+            ("walks/deep/tiny", "bvh"),
+            ("walks/moves", "gltf"),
+        ] {
+            let input = lib.join(rel).with_extension(from);
             let single = tmp.path().join(format!("single.{ext}"));
             let mut one = vec![job.to_string(), s(&input), "-o".into(), s(&single)];
             if job == "convert" {
@@ -56,7 +60,7 @@ fn every_job_writes_what_the_single_command_writes_in_a_mirrored_tree() {
             );
         }
         let csv = std::fs::read_to_string(out.join("batch-report.csv")).unwrap();
-        assert_eq!(csv.lines().count(), 3, "{csv}");
+        assert_eq!(csv.lines().count(), 4, "{csv}");
     }
 }
 
@@ -127,5 +131,5 @@ fn list_files_bad_words_and_clashes_are_refused_or_reported() {
         assert!(done.status.success(), "{}", String::from_utf8_lossy(&done.stderr));
     }
     let csv = std::fs::read_to_string(inner.join("batch-report.csv")).unwrap();
-    assert_eq!(csv.lines().count(), 3, "only the two clips: {csv}");
+    assert_eq!(csv.lines().count(), 4, "only the three clips: {csv}");
 }

@@ -39,12 +39,12 @@ COLUMNS = [
 ]
 
 #: The extensions a folder is searched for (what ``batch fit`` reads).
-READS = (".bvh", ".anim")
+READS = (".bvh", ".anim", ".glb", ".gltf", ".usda")
 
 
 def clips_in(paths: Iterable[os.PathLike | str]) -> list[Path]:
     """The clip files the paths name: files as given, folders searched recursively (in
-    sorted order) for .bvh and .anim files."""
+    sorted order) for .bvh, .anim, glTF and .usda files."""
     found: list[Path] = []
     for p in map(Path, paths):
         if p.is_dir():

@@ -117,7 +117,7 @@ struct Job {
 /// The extensions a job reads when searching folders.
 fn reads(job: &BatchJob) -> &'static [&'static str] {
     match job {
-        BatchJob::Fit { .. } => &["bvh", "anim"],
+        BatchJob::Fit { .. } => &["bvh", "anim", "glb", "gltf", "usda"],
         BatchJob::Compress { .. } => &["bvh", "anim", "acz", "glb", "gltf", "usda"],
         BatchJob::Convert { .. } => &["bvh", "anim", "acz", "glb", "gltf", "usda"],
     }
