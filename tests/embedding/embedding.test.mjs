@@ -66,7 +66,7 @@ function assertSameRows(file, what, got, expected, times) {
   });
 }
 
-const bundled = ['demo.anim', 'walker.anim', 'weighted.anim', 'line_and_step.anim', 'tiny_turn.anim', 'tiny.bvh', 'tiny.acz', 'two_animations.gltf', 'two_animations.gltf#turn', 'external_buffer.gltf', 'external_buffer.gltf#1']
+const bundled = ['demo.anim', 'walker.anim', 'weighted.anim', 'line_and_step.anim', 'tiny_turn.anim', 'tiny.bvh', 'tiny.acz', 'two_animations.gltf', 'two_animations.gltf#turn', 'external_buffer.gltf', 'external_buffer.gltf#1', 'sparse.gltf', 'uneven.csv']
   .map((f) => path.join(root, 'testdata', f));
 const sharedFiles = ['bvh/131_01.bvh', 'bvh/test_freebvh.bvh', 'cse169/sample.anim', 'cse169/wasp_walk/wasp_walk.anim', 'gltf/Fox.glb', 'gltf/Fox.glb#Run', 'gltf/SimpleSkin.gltf', 'gltf/box_animated.gltf', 'gltf/InterpolationTest/interpolation_test.gltf']
   .map((f) => path.join(shared, f));

@@ -323,8 +323,8 @@ pub struct Clip {
 impl Clip {
     /// A clip from a file's bytes, recognized by content: `.anim`, BVH, `.acz`, glTF
     /// (`.glb`, or `.gltf` with embedded buffers; see [`from_gltf`](Self::from_gltf) for
-    /// separate ones) or `.usda`. `name` only names the file in messages; `animation`
-    /// picks a glTF's animation by name or index (`"2"`; omitted: the first).
+    /// separate ones), `.usda` or a `.csv` table. `name` only names the file in messages;
+    /// `animation` picks a glTF's animation by name or index (`"2"`; omitted: the first).
     #[wasm_bindgen(js_name = fromBytes)]
     pub fn from_bytes(name: &str, bytes: &[u8], animation: Option<String>) -> Result<Clip, JsError> {
         let loaded = animcurve_io::registry::parse(name, bytes).map_err(js)?;

@@ -206,11 +206,12 @@ ac_status ac_channel_sample(const ac_channel *channel,
                             double *out);
 
 // Read the file at `path` (UTF-8) as a clip into `*out`: `.anim`, BVH, `.acz`, glTF
-// (`.gltf` with its buffers beside it, or `.glb`: its first animation) or `.usda`, known
-// by content, not by name. `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks
+// (`.gltf` with its buffers beside it, or `.glb`: its first animation), `.usda` or a
+// `.csv` table (a `time` column first), known by content, not by name. `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks
 // another of a glTF's animations, when no file has that whole name (as the command line
 // reads clip paths).
-ac_status ac_clip_load(const char *path, ac_clip **out);
+ac_status ac_clip_load(const char *path,
+                       ac_clip **out);
 
 // Read a file's `len` bytes at `bytes` as a clip into `*out`; `name` (UTF-8) only names
 // it in messages. A `.gltf` whose buffers are separate files needs [`ac_clip_load`] or

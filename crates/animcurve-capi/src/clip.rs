@@ -51,8 +51,8 @@ fn boxed_clip(out: *mut *mut ac_clip, clip: Clip) -> Outcome {
 }
 
 /// Read the file at `path` (UTF-8) as a clip into `*out`: `.anim`, BVH, `.acz`, glTF
-/// (`.gltf` with its buffers beside it, or `.glb`: its first animation) or `.usda`, known
-/// by content, not by name. `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks
+/// (`.gltf` with its buffers beside it, or `.glb`: its first animation), `.usda` or a
+/// `.csv` table (a `time` column first), known by content, not by name. `walk.glb#Run` (a name) or `walk.glb#2` (an index) picks
 /// another of a glTF's animations, when no file has that whole name (as the command line
 /// reads clip paths).
 #[no_mangle]
