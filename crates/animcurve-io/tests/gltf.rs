@@ -457,9 +457,12 @@ fn sparse_accessors_substitute_their_values_with_or_without_a_view() {
     }
 }
 
+/// A change to a glTF's JSON.
+type Edit = Box<dyn FnOnce(&mut serde_json::Value)>;
+
 #[test]
 fn bad_sparse_accessors_are_refused_naming_the_accessor() {
-    let cases: [(Box<dyn FnOnce(&mut serde_json::Value)>, &str); 5] = [
+    let cases: [(Edit, &str); 5] = [
         // Indices [1, 2] as two u16; read as bytes they are 1, 0: not rising.
         (
             Box::new(|j| j["accessors"][2]["sparse"]["indices"]["componentType"] = 5121.into()),
