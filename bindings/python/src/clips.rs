@@ -332,6 +332,9 @@ impl Clip {
     }
     /// Compress every channel: returns (clip, reports). `prefer="playback"` leaves out the
     /// resampled methods, so a player decodes each frame as one row (somewhat larger).
+    /// `rotation_tolerance` (default: `tolerance`) is for channels named `...rotation` (a
+    /// BVH's, in its degrees) and for rotation vectors' components (`.rotvec.`, each within
+    /// it over sqrt(3)), in their own unit: radians for `to_rotation_vectors()`'s.
     #[pyo3(signature = (tolerance, rotation_tolerance = None, rate = 60.0, prefer = "size"))]
     fn compress(
         &self,

@@ -167,7 +167,7 @@ fn bvh_output(args: &ConvertArgs, clip: &Clip, rate: f64) -> Result<String> {
         ))
     })?;
     if matches!(rig, LoadedRig::Bvh(_)) && clip.rotation_count() == 0 {
-        return super::build::write_samples(
+        return super::bake::write_samples(
             clip,
             &args.input,
             &args.output,
@@ -207,7 +207,7 @@ fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
     };
     super::build::check_rate(rate)?;
     if format == Format::Csv {
-        return super::build::write_samples(
+        return super::bake::write_samples(
             clip,
             &args.input,
             &args.output,

@@ -1,6 +1,7 @@
 //! The subcommands, by what they do: `inspect` (info, eval), `build` (fit, bake),
 //! `compress`, `convert`, `draw` (plot, pose, demo). Each returns `Err` with a message meant for the user.
 
+mod bake;
 mod batch;
 mod build;
 mod compress;
@@ -11,6 +12,7 @@ mod timing;
 mod world;
 
 pub use animcurve_io::rate::Rate;
+pub use bake::*;
 pub use batch::{batch, BatchArgs};
 use build::flag_error;
 pub use build::*;
