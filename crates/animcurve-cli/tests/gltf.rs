@@ -277,6 +277,11 @@ fn compress_takes_a_gltfs_rotation_tracks_as_rotation_vectors_that_play_on_its_n
     assert!(said.contains("1 samplers"), "{said}");
     let back = worst(rotations_at(&path("back.gltf"), &frames, "tip"));
     assert!(back <= tolerance + 1e-6, "{back} rad");
+    // `convert` to an .acz keeps every sample: the same rotations to rounding, and says so.
+    let said = stdout_of(&["convert", &source, &path("every.acz")]);
+    assert!(said.contains("note: 1 rotation tracks as rotation vectors"), "{said}");
+    let every = worst(rotations_at(&path("every.acz"), &frames, "tip"));
+    assert!(every < 1e-12, "{every} rad");
 }
 
 #[test]

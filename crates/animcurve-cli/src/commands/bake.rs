@@ -13,7 +13,7 @@ use super::*;
 /// Arguments of `animcurve bake`.
 #[derive(clap::Args, Debug)]
 pub struct BakeArgs {
-    /// The input (.anim, .bvh or .acz).
+    /// The input (any clip the project reads; `walk.glb#Run` picks a glTF animation).
     input: PathBuf,
     /// Frames per second: a number (frame f at f / rate), or an exact ratio such as
     /// 30000/1001 or the words ntsc, ntsc24, ntsc60, film, pal (frame f at f den / num).

@@ -39,13 +39,22 @@ pub struct CompressOptions {
     rotations: Rotations,
 }
 
-/// The clip in `input` with its rotation tracks (a glTF's or a `.usda`'s, whose nodes bind
-/// channels by name) as rotation vectors sampled at least every `period` seconds, which
-/// compression holds; an `.anim`'s tracks (a BVH's fit, whose rig binds by index) are
-/// refused as before.
-/// (With whether it had tracks to turn.)
+/// The clip in `input` as [`vectors_for_acz`] makes it.
 fn tracks_as_vectors(input: &Path, period: f64) -> Result<(animcurve::Clip, bool)> {
     let (clip, format) = animcurve_io::registry::load_clip_and_format(input)?;
+    vectors_for_acz(input, clip, format, period)
+}
+
+/// `clip` (read from `input` as `format`) with its rotation tracks (a glTF's or a
+/// `.usda`'s, whose nodes bind channels by name) as rotation vectors sampled at least
+/// every `period` seconds, which an `.acz` holds; an `.anim`'s tracks (a BVH's fit, whose
+/// rig binds by index) are refused. With whether it had tracks to turn.
+pub(crate) fn vectors_for_acz(
+    input: &Path,
+    clip: animcurve::Clip,
+    format: Format,
+    period: f64,
+) -> Result<(animcurve::Clip, bool)> {
     if clip.rotation_count() == 0 {
         return Ok((clip, false));
     }

@@ -1,5 +1,5 @@
-//! `animcurve convert IN OUT` (or `-o OUT`): any clip the project reads (`.anim`, BVH, `.acz`, glTF and
-//! `FILE#animation`) as
+//! `animcurve convert IN OUT` (or `-o OUT`): any clip the project reads (`.anim`, BVH,
+//! `.acz`, glTF and `FILE#animation`, `.usda`, `.csv`) as
 //! - an `.anim` file: keyframe channels and rotation tracks as they are, sampled channels
 //!   as keys at their samples (exact for linear and step samples), so a capture or a glTF
 //!   animation can be edited in the viewer or read by the course's code;
@@ -24,8 +24,8 @@ pub struct ConvertCommand {
     /// The output: .anim (a course file; version 2, with the channels' names, when the
     /// clip has rotation tracks, markers or weighted handles), .glb / .gltf,
     /// .usda (OpenUSD splines), or sampled at --rate: .csv, .bvh (the hierarchy of a BVH
-    /// input or --skel FILE.bvh), .acz (every sample kept exactly; `compress` trades
-    /// accuracy for size).
+    /// input or --skel FILE.bvh), .acz (every sample kept exactly, a glTF's rotation
+    /// tracks as rotation vectors; `compress` trades accuracy for size).
     #[arg(
         value_name = "OUTPUT",
         required_unless_present = "output_flag",
@@ -193,8 +193,10 @@ fn bvh_output(args: &ConvertArgs, clip: &Clip, rate: f64) -> Result<String> {
 }
 
 /// The sampled outputs: `.csv` and `.bvh` as `bake` writes them, `.acz` with every sample
-/// kept exactly (tolerance 0: the compressor keeps f64 samples where it must).
-fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
+/// kept exactly (tolerance 0: the compressor keeps f64 samples where it must; a glTF's or
+/// a `.usda`'s rotation tracks as rotation vectors, as `compress` takes them). `source` is
+/// the input's format.
+fn sampled(args: &ConvertArgs, clip: &Clip, source: Format, format: Format) -> Result<String> {
     let rate = match (args.options.rate, format) {
         (Some(r), _) => r,
         (None, Format::Acz) => sample_rate(clip).unwrap_or(60.0),
@@ -219,7 +221,15 @@ fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
     if format == Format::Bvh {
         return bvh_output(args, clip, rate);
     }
-    animcurve_io::acz::refuse_rotation_tracks(&args.output.display().to_string(), clip)?;
+    // (Cloned only when there are tracks to turn.)
+    let tracks = clip.rotation_count();
+    let vectors;
+    let clip = if tracks > 0 {
+        vectors = super::compress::vectors_for_acz(&args.output, clip.clone(), source, 1.0 / rate)?.0;
+        &vectors
+    } else {
+        clip
+    };
     let bar = super::build::progress_bar(clip.len(), "keeping every sample");
     let packed = animcurve::compress::compress_clip_preferring(
         clip,
@@ -244,6 +254,12 @@ fn sampled(args: &ConvertArgs, clip: &Clip, format: Format) -> Result<String> {
     if keyed > 0 {
         said.push_str(&format!(
             "note: {keyed} keyframe channels sampled at {} fps: exact at the samples, joined by lines between\n",
+            format_f64(rate)
+        ));
+    }
+    if tracks > 0 {
+        said.push_str(&format!(
+            "note: {tracks} rotation tracks as rotation vectors (node.rotvec.x/y/z, radians) sampled at {} fps or more: exact at the samples\n",
             format_f64(rate)
         ));
     }
@@ -275,9 +291,9 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         Format::Acz,
     ];
     let format = output_format(&args.output, "convert", &writes)?;
-    let clip = load(&args.input)?;
+    let (clip, source) = animcurve_io::registry::load_clip_and_format(&args.input)?;
     if matches!(format, Format::Csv | Format::Bvh | Format::Acz) {
-        said.push_str(&sampled(args, &clip, format)?);
+        said.push_str(&sampled(args, &clip, source, format)?);
         return Ok(outcome(said, &clip, &args.output, format));
     }
     if args.options.rate.is_some() && !args.options.usd_skel {

@@ -298,7 +298,7 @@ pub fn refuse_rotation_tracks(what: &str, clip: &Clip) -> Result<(), FormatError
     match clip.rotation_count() {
         0 => Ok(()),
         n => Err(FormatError::Unsupported(format!(
-            "{what}: compression holds scalar channels and this clip has {n} rotation tracks (.anim, glTF and .usda keep them; `compress` takes a glTF's or a .usda's as rotation vectors, and a BVH's with `--rotations quaternion`)"
+            "{what}: compression holds scalar channels and this clip has {n} rotation tracks (.anim, glTF and .usda keep them; an .acz takes a glTF's or a .usda's as rotation vectors, and a BVH's with `compress --rotations quaternion`)"
         ))),
     }
 }
