@@ -216,7 +216,7 @@ impl Clip {
     /// glTF's nodes play them (`animcurve pose`, `view`, a glTF export with the file as rig).
     #[pyo3(signature = (rate = 60.0))]
     fn to_rotation_vectors(&self, rate: f64) -> PyResult<Clip> {
-        animcurve::fit::check_accuracy(0.0, None, rate).map_err(argument_err)?;
+        animcurve::fit::check_rate(rate).map_err(argument_err)?;
         let vectors = animcurve::rig::rotation_tracks_as_vectors(&self.inner, 1.0 / rate).map_err(err)?;
         Ok(Clip {
             inner: Arc::new(vectors),

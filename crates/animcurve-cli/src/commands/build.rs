@@ -41,21 +41,23 @@ pub struct AccuracyArgs {
 }
 
 impl AccuracyArgs {
+    /// The tolerances and the rate, checked.
+    pub(crate) fn check(&self) -> Result<()> {
+        let tolerance = self.tolerance.unwrap_or(0.0);
+        animcurve::fit::check_accuracy(tolerance, self.rotation_tolerance, self.rate).map_err(flag_error)
+    }
+
     /// Checked: the tolerance for a channel by name (rotations may have their own).
     pub(crate) fn tolerance_for(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
         self.tolerance_in(1.0)
     }
 
-    /// [`tolerance_for`](Self::tolerance_for) for a clip whose rotation channels are in
-    /// radians (a glTF's rotation vectors), --rotation-tolerance being degrees.
-    pub(crate) fn tolerance_for_radians(&self) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
-        self.tolerance_in(1f64.to_radians())
-    }
-
-    /// The checked tolerances, the rotation tolerance (given or not) times `unit`.
-    fn tolerance_in(&self, unit: f64) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
+    /// [`tolerance_for`](Self::tolerance_for) with the rotation tolerance (given or not)
+    /// times `unit`: `1f64.to_radians()` for a clip whose rotation channels are in radians
+    /// (a glTF's rotation vectors), --rotation-tolerance being degrees.
+    pub(crate) fn tolerance_in(&self, unit: f64) -> Result<impl Fn(&str) -> f64 + Sync + '_> {
+        self.check()?;
         let tolerance = self.tolerance.unwrap_or(0.0);
-        animcurve::fit::check_accuracy(tolerance, self.rotation_tolerance, self.rate).map_err(flag_error)?;
         let rotation = self.rotation_tolerance.unwrap_or(tolerance) * unit;
         Ok(animcurve::fit::tolerance_by_name(tolerance, Some(rotation)))
     }

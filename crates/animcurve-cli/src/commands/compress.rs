@@ -75,7 +75,8 @@ pub fn compress(args: &CompressArgs) -> Result<()> {
 /// Compress `input` into `output` (what `compress` and `batch compress` do for one file).
 pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptions) -> Result<Outcome> {
     output_format(output, "compress", &[Format::Acz])?;
-    let tolerance_for = options.accuracy.tolerance_for()?;
+    // The accuracy arguments checked before any file is read.
+    options.accuracy.check()?;
     let started = std::time::Instant::now();
     use animcurve::compress::{compress_clip_preferring, Prefer};
     let prefer = if options.for_playback {
@@ -119,16 +120,13 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
         } else {
             tracks_as_vectors(input, period)?
         };
-        // (A rotation vector's components each within the angle / sqrt(3): tolerance_for.
+        // (A rotation vector's components each within the angle / sqrt(3): tolerance_by_name.
         // A BVH's are in its degrees, those made from rotation tracks in radians.)
+        let unit = if from_tracks { 1f64.to_radians() } else { 1.0 };
+        let pick = options.accuracy.tolerance_in(unit)?;
         let bar = progress_bar(clip.len(), "compressing");
-        let packed = if !from_tracks {
-            compress_clip_preferring(&clip, tolerance_for, period, prefer, |_| bar.inc(1))
-        } else {
-            let radians = options.accuracy.tolerance_for_radians()?;
-            compress_clip_preferring(&clip, radians, period, prefer, |_| bar.inc(1))
-        }
-        .map_err(|e| message(format!("{}: {e}", input.display())))?;
+        let packed = compress_clip_preferring(&clip, pick, period, prefer, |_| bar.inc(1))
+            .map_err(|e| message(format!("{}: {e}", input.display())))?;
         bar.finish_and_clear();
         packed
     };

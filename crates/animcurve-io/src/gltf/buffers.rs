@@ -248,11 +248,17 @@ fn check_run(
         ));
     }
     let stride = view.stride().unwrap_or(element);
+    if stride < element {
+        return Err(refused(
+            file,
+            format!("{what}: its view strides {stride} bytes, less than its {element}-byte elements"),
+        ));
+    }
     let needed = (count - 1)
         .checked_mul(stride)
         .and_then(|x| x.checked_add(element))
         .and_then(|x| x.checked_add(offset));
-    if stride < element || needed.is_none_or(|needed| needed > view.length()) {
+    if needed.is_none_or(|needed| needed > view.length()) {
         return Err(refused(
             file,
             format!(
@@ -265,7 +271,7 @@ fn check_run(
 }
 
 /// The element types the specification allows for a sampler's accessors (the `gltf`
-/// crate's reader assumes them), and strides no shorter than an element.
+/// crate's reader assumes them; their strides are [`check_accessor`]'s).
 pub(super) fn check_types(
     file: &str,
     at: &str,
@@ -307,25 +313,6 @@ pub(super) fn check_types(
             file,
             format!("{at}: output accessor {output} must hold {wanted}"),
         ));
-    }
-    for index in [input, output] {
-        let a = &root.accessors[index];
-        let element = match (kind(index), a.buffer_view) {
-            (Some((c, t)), Some(_)) => c.size() * t.multiplicity(),
-            _ => continue,
-        };
-        let view = a.buffer_view.map(|v| &root.buffer_views[v.value()]);
-        if let Some(stride) = view.and_then(|v| v.byte_stride) {
-            if stride.0 < element {
-                return Err(refused(
-                    file,
-                    format!(
-                        "{at}: accessor {index}'s view strides {} bytes, less than its {element}-byte elements",
-                        stride.0
-                    ),
-                ));
-            }
-        }
     }
     Ok(())
 }
