@@ -67,6 +67,28 @@ per('channel.evaluateMany(times), 60 fps in range', median(11, () => {
 per('channel.evaluate(t), random times', median(11, () => {
   for (let i = 0; i < SAMPLES; i++) out[i] = short.evaluate(random[i]);
 }), SAMPLES);
+// The channel bench's weighted curve: the short curve's keys with their slopes fixed and
+// every handle 0.2 to 0.6 of its span (benches/channel.rs's generator and seed), played at
+// 60 fps folded into the key range, beside the same keys as Hermite spans.
+const weighted = channel(0.1);
+{
+  const unit13 = lcg(13);
+  const times = Array.from({ length: KEYS }, (_, i) => short.key(i).time);
+  const gap = (j) => Math.abs(times[Math.min(j, KEYS - 1)] - times[Math.max(j - 1, 0)]);
+  for (let i = 0; i < KEYS; i++) {
+    const k = short.key(i);
+    weighted.setHandle(i, 'in', k.tangentIn, gap(i) * (0.2 + 0.4 * unit13()));
+    weighted.setHandle(i, 'out', k.tangentOut, gap(i + 1) * (0.2 + 0.4 * unit13()));
+  }
+}
+const steady = Float64Array.from({ length: SAMPLES }, (_, i) => t0 + ((i / 60) % (t1 - t0)));
+for (const [name, ch] of [['Hermite', short], ['weighted', weighted]]) {
+  per(`channel.sample(cursor, t), 60 fps in range of the 100 s curve, ${name}`, median(11, () => {
+    const cursor = new ac.Cursor();
+    for (let i = 0; i < SAMPLES; i++) out[i] = ch.sample(cursor, steady[i]);
+    cursor.free();
+  }), SAMPLES);
+}
 const walker = ac.load(path.join(root, 'testdata/walker.anim'));
 const player = walker.player(1, 'loop');
 const POSES = 100_000;

@@ -13,12 +13,6 @@ use super::search::keys_after;
 use super::{Channel, Cursor, Span};
 use crate::extrapolation::{CopyCache, CopyPlace, KeyRange, Query};
 
-/// Marks the branch it is called on as the rare one, for the layout only (what
-/// `std::hint::cold_path` does from Rust 1.95, past this crate's MSRV).
-#[cold]
-#[inline]
-fn cold_path() {}
-
 /// What a cursor's frame memo makes of a time in its copy.
 enum Remembered {
     /// The value: the local time is inside a span beside the cursor's.
@@ -32,24 +26,17 @@ enum Remembered {
 impl Channel {
     /// The value at `t`, using and updating the caller's cursor (fast for sequential times).
     ///
-    /// The hot case, `t` inside the cursor's span, skips the extrapolation decision:
-    /// a span `[t_i, t_{i+1})` with `i + 1 < len` lies inside the key range.
-    #[inline]
+    /// The hot case, `t` inside the cursor's span or the next, skips the extrapolation
+    /// decision: a span `[t_i, t_{i+1})` with `i + 1 < len` lies inside the key range.
+    /// Only that case is inlined into the caller (a few compares and the span's cubic, so
+    /// a caller's loop keeps it inline); a cursor in a cycled copy, or a time elsewhere,
+    /// takes one call ([`evaluate_beyond_spans`](Self::evaluate_beyond_spans)). (Measured:
+    /// left to the compiler, the whole function was not inlined into the benchmark's loop,
+    /// and a Hermite sample in steady play paid a call: 4.4 ns against 2.7.)
+    #[inline(always)]
     pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
-        // A cursor in a cycled copy stays there for a while: its copy first (by the
-        // frame it remembers when it can).
-        if cursor.copy.is_set() {
-            // (Laid out after the in-range code, so in-range play runs straight on: without
-            // this, in-range play one call at a time read 1.10-1.13x slower.)
-            cold_path();
-            return match self.remembered_copy_value(t, cursor) {
-                Remembered::Value(v) => v,
-                Remembered::Local(local) => self.value_in_remembered_copy(local, cursor),
-                Remembered::Miss => self.evaluate_off_span(t, cursor),
-            };
-        }
         let c = cursor.key as usize;
-        if keys_after(c, 1, self.keys.len()) {
+        if !cursor.copy.is_set() && keys_after(c, 1, self.keys.len()) {
             let (start, end) = (self.times[c], self.times[c + 1]);
             if start <= t && t < end {
                 let x = t - start;
@@ -63,6 +50,22 @@ impl Channel {
                 let s = &self.spans[c + 1];
                 return if x == 0.0 { s.d } else { self.span_value(c + 1, x) };
             }
+        }
+        self.evaluate_beyond_spans(t, cursor)
+    }
+
+    /// [`evaluate_with`](Self::evaluate_with) where `t` is in neither the cursor's span nor
+    /// the next, or the cursor is in a cycled copy.
+    #[inline(never)]
+    fn evaluate_beyond_spans(&self, t: f64, cursor: &mut Cursor) -> f64 {
+        // A cursor in a cycled copy stays there for a while: its copy first (by the
+        // frame it remembers when it can).
+        if cursor.copy.is_set() {
+            return match self.remembered_copy_value(t, cursor) {
+                Remembered::Value(v) => v,
+                Remembered::Local(local) => self.value_in_remembered_copy(local, cursor),
+                Remembered::Miss => self.evaluate_off_span(t, cursor),
+            };
         }
         self.evaluate_off_span(t, cursor)
     }
