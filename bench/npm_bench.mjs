@@ -2,6 +2,7 @@
 // the WebAssembly core from JavaScript, one call per sample and in a batch, and a player's
 // pose of the bundled walker. Medians of 11 runs, ns per sample (or per pose).
 import { createRequire } from 'node:module';
+import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath } from 'node:url';
 
@@ -98,6 +99,20 @@ per(`player.advance + pose() (walker, ${walker.channelCount} channels)`, median(
     sink += player.pose()[1];
   }
 }), POSES);
+
+// A compiled rig that turns (the shared Fox.glb's 24 rotation tracks, when ../shared/data
+// is beside the repository): the compiled form's rotation rows.
+const fox = path.join(root, '..', 'shared', 'data', 'gltf', 'Fox.glb');
+if (fs.existsSync(fox)) {
+  const clip = ac.load(fox);
+  const compiled = clip.compile();
+  const [start, end] = clip.range;
+  per(`compiled.pose(t) (Fox.glb, ${clip.rotationCount} rotation tracks)`, median(11, () => {
+    for (let i = 0; i < POSES; i++) sink += compiled.pose(start + ((i / 60) % (end - start)))[0];
+  }), POSES);
+} else {
+  console.log(`(${fox} is absent: the compiled rotation row is skipped)`);
+}
 
 console.log(`node ${process.version}, animcurve ${ac.version()} (ns; medians of 11 runs)\n`);
 console.log('| case | ns |\n|---|---:|');

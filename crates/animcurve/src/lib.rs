@@ -29,6 +29,7 @@ pub mod compressed;
 pub mod expression;
 pub mod extrapolation;
 pub mod format;
+mod fused;
 pub mod handles;
 pub mod key;
 pub mod limits;

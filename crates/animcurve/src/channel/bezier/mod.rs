@@ -22,6 +22,7 @@
 #[cfg(test)]
 use super::regression::is_regressive;
 use super::regression::keep_ratio;
+use crate::fused::Fused;
 
 /// One weighted span: its length and its time and value as cubic polynomials of the
 /// Bezier parameter (Horner's form of the Bernstein control points).
@@ -256,17 +257,17 @@ impl BezierSpan {
         // multiply-adds (see `value_inside_met`): the same polynomials in fewer dependent
         // steps, the chain being what a sample waits on.
         let s2 = s * s;
-        let guess = s2.mul_add(a3.mul_add(s, a2), a1.mul_add(s, a0));
+        let guess = s2.fused(a3.fused(s, a2), a1.fused(s, a0));
         let (g2, x, d) = (guess * guess, self.x_seconds, self.rate_seconds);
         // `x(guess) - t` in seconds, the time folded into the first product's sum.
-        let miss = x[2].mul_add(g2 * guess, x[1].mul_add(g2, x[0].mul_add(guess, -t)));
-        let rate = 1.0 / d[1].mul_add(g2, d[0].mul_add(guess, x[0]));
-        let half_curvature = d[1].mul_add(guess, x[1]);
+        let miss = x[2].fused(g2 * guess, x[1].fused(g2, x[0].fused(guess, -t)));
+        let rate = 1.0 / d[1].fused(g2, d[0].fused(guess, x[0]));
+        let half_curvature = d[1].fused(guess, x[1]);
         // The step `n (1 + c2 n)`, `c2 = x'' / (2 x')`, as `n + (x''/2) miss^2 rate^3`: its
         // second term waits on the division for two products side by side, not for `n`
         // and three operations after it.
         let second = (half_curvature * (miss * miss)) * rate;
-        let u = (-second).mul_add(rate * rate, (-miss).mul_add(rate, guess));
+        let u = (-second).fused(rate * rate, (-miss).fused(rate, guess));
         Step {
             guess,
             u,
@@ -465,7 +466,7 @@ impl BezierSpan {
     #[inline(always)]
     fn value_at_fused(&self, u: f64) -> f64 {
         let (u2, y) = (u * u, self.y);
-        u2.mul_add(y[3].mul_add(u, y[2]), y[1].mul_add(u, y[0]))
+        u2.fused(y[3].fused(u, y[2]), y[1].fused(u, y[0]))
     }
 
     /// The value at a span-local time that is not strictly inside: an end's (the start's
@@ -571,15 +572,16 @@ pub(crate) fn values_resident(span: &BezierSpan, (start, key_value): (f64, f64),
 
 /// [`BezierSpan::value_inside`] on a span met anew (its guide's lines asked for first).
 ///
-/// **Fused multiply-adds.** The solve and the value are spelled with `mul_add`: on the
-/// chain a sample waits on, a fused operation is one step where a product and a sum are
-/// two (measured: 0.91x a sample stepping over keys, 0.77x in steady play, 0.91x at
-/// random times). `mul_add` is one correctly rounded operation on every target, so every
-/// build gives the same bits: this function and its two siblings are compiled for AVX2
-/// and FMA as well as the baseline (picked at run time), and the baseline's `mul_add` is
-/// the C library's `fma` (hardware where the processor has it, software where not);
-/// WebAssembly has no fused instruction, so the browser's weighted spans pay a software
-/// `fma` (about 13 ns each in Node 20) for the same numbers as the command line.
+/// **Fused multiply-adds.** The solve and the value are spelled with fused multiply-adds
+/// ([`Fused::fused`]): on the chain a sample waits on, a fused operation is one step where
+/// a product and a sum are two (measured: 0.91x a sample stepping over keys, 0.77x in
+/// steady play, 0.91x at random times). It is one correctly rounded operation on every
+/// target, so every build gives the same bits: this function and its two siblings are
+/// compiled for AVX2 and FMA as well as the baseline (picked at run time), and the
+/// baseline's is the C library's `fma` (hardware where the processor has it, software
+/// where not); WebAssembly has no fused instruction, and there it is emulated exactly with
+/// rounded operations (`crate::fused`, about 20 of them), for the same numbers as the
+/// command line.
 #[multiversion::multiversion(targets("x86_64+avx2+fma"))]
 fn value_inside_met(span: &BezierSpan, t: f64, parts_per_second: f64) -> f64 {
     span.value_inside::<true>(t, parts_per_second)
