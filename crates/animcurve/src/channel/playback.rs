@@ -32,7 +32,7 @@ impl Channel {
     /// a caller's loop keeps it inline); a cursor in a cycled copy, or a time elsewhere,
     /// takes one call ([`evaluate_beyond_spans`](Self::evaluate_beyond_spans)). (Measured:
     /// left to the compiler, the whole function was not inlined into the benchmark's loop,
-    /// and a Hermite sample in steady play paid a call: 4.4 ns against 2.7.)
+    /// and a Hermite sample in steady play paid a call: 4.6 ns against 2.8.)
     #[inline(always)]
     pub fn evaluate_with(&self, t: f64, cursor: &mut Cursor) -> f64 {
         let c = cursor.key as usize;
