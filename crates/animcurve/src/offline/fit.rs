@@ -438,7 +438,7 @@ pub fn tolerance_by_name(tolerance: f64, rotation: Option<f64>) -> impl Fn(&str)
     move |name: &str| {
         if name.ends_with("rotation") {
             rotation
-        } else if name.contains(".rotvec.") {
+        } else if crate::rig::is_rotation_vector_component(name) {
             rotation / 3f64.sqrt()
         } else {
             tolerance

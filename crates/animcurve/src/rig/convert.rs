@@ -10,6 +10,14 @@ use crate::rotation::Axis;
 /// The names a joint's rotation-vector channels get: `joint.rotvec.x`, `.y`, `.z`.
 pub const ROTATION_VECTOR_SUFFIXES: [&str; 3] = ["rotvec.x", "rotvec.y", "rotvec.z"];
 
+/// Whether `name` is a rotation vector's component: `joint.` and one of
+/// [`ROTATION_VECTOR_SUFFIXES`].
+pub fn is_rotation_vector_component(name: &str) -> bool {
+    ROTATION_VECTOR_SUFFIXES
+        .iter()
+        .any(|suffix| name.strip_suffix(suffix).is_some_and(|joint| joint.ends_with('.')))
+}
+
 /// Whether a clip's channels drive joints by rotation vectors (some are named by
 /// [`ROTATION_VECTOR_SUFFIXES`]): then [`Rig::with_rotation_vectors`] plays it.
 pub fn is_rotation_vector_clip(clip: &crate::clip::Clip) -> bool {

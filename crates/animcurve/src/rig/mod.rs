@@ -19,7 +19,10 @@ use crate::rotation::Axis;
 
 mod convert;
 
-pub use convert::{is_rotation_vector_clip, rotation_tracks_as_vectors, RigError, ROTATION_VECTOR_SUFFIXES};
+pub use convert::{
+    is_rotation_vector_clip, is_rotation_vector_component, rotation_tracks_as_vectors, RigError,
+    ROTATION_VECTOR_SUFFIXES,
+};
 
 /// What a channel of a joint does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
