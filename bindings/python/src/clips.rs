@@ -123,7 +123,8 @@ impl Clip {
             let j = if i < 0 { i + n } else { i };
             if j < 0 || j >= n {
                 return Err(index_err(format!(
-                    "channel {i} out of range: the clip has {n} channels"
+                    "channel {i} out of range: the clip has {}",
+                    animcurve::format::counted(n as usize, "channel")
                 )));
             }
             j as usize
@@ -153,7 +154,8 @@ impl Clip {
             let j = if i < 0 { i + n } else { i };
             if j < 0 || j >= n {
                 return Err(index_err(format!(
-                    "rotation track {i} out of range: the clip has {n} rotation tracks"
+                    "rotation track {i} out of range: the clip has {}",
+                    animcurve::format::counted(n as usize, "rotation track")
                 )));
             }
             j as usize
@@ -229,10 +231,14 @@ impl Clip {
     }
     fn __repr__(&self) -> String {
         match self.inner.rotation_count() {
-            0 => format!("Clip({} channels, range={:?})", self.inner.len(), self.inner.range()),
+            0 => format!(
+                "Clip({}, range={:?})",
+                animcurve::format::counted(self.inner.len(), "channel"),
+                self.inner.range()
+            ),
             r => format!(
-                "Clip({} channels, {r} rotation tracks, range={:?})",
-                self.inner.len(),
+                "Clip({}, range={:?})",
+                animcurve::rig::channels_and_tracks(self.inner.len(), r),
                 self.inner.range()
             ),
         }

@@ -30,7 +30,7 @@ from conftest import ROOT, cli
             lambda: Clip({"a": Channel([(0, 0)])})
             .with_rotation("r", animcurve.RotationChannel([0, 1], [[1, 0, 0, 0], [0, 0, 0, 1]]))
             .compress(0.1),
-            "Clip.compress: compression holds scalar channels and this clip has 1 rotation tracks",
+            "Clip.compress: compression holds scalar channels and this clip has 1 rotation track ",
         ),
         # A tangent that is not finite would make every sample of its spans NaN.
         (

@@ -263,7 +263,7 @@ def test_a_clip_holds_rotation_tracks_saves_them_and_plays_them(tmp_path):
     clip = animcurve.Clip({"x": animcurve.Channel([animcurve.Key(0, 1)])}, range=(times[0], times[-1]))
     clip = clip.with_rotation("hip.rotation", animcurve.RotationChannel(times, q))
     assert clip.rotation_names == ["hip.rotation"] and clip.names == ["x"] and len(clip) == 1
-    assert "1 rotation tracks" in repr(clip)
+    assert "1 rotation track," in repr(clip)
     ts = np.linspace(times[0], times[-1], 301)
     slerp = Slerp(times, Rotation.from_quat(np.roll(q, -1, axis=-1)))
     got = clip.evaluate_rotations(ts)
@@ -284,7 +284,7 @@ def test_a_clip_holds_rotation_tracks_saves_them_and_plays_them(tmp_path):
     assert np.allclose(np.linalg.norm(baked[:, 1:], axis=1), 1.0, atol=1e-6)
     with pytest.raises(KeyError, match="'x' is a channel, not a rotation track"):
         clip.rotation("x")
-    with pytest.raises(IndexError, match="rotation track 3 out of range: the clip has 1 rotation tracks"):
+    with pytest.raises(IndexError, match="rotation track 3 out of range: the clip has 1 rotation track$"):
         clip.rotation(3)
     with pytest.raises(animcurve.AnimcurveError, match="already in the clip"):
         clip.with_rotation("x", animcurve.RotationChannel(times, q))

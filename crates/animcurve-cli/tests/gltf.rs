@@ -42,7 +42,7 @@ fn convert_writes_any_clip_as_an_anim_with_its_numbers() {
     let out = dir.path().join("turn.anim").display().to_string();
     let said = stdout_of(&["convert", &gltf, &out]);
     assert!(
-        said.starts_with("0 channels (0 from samples), 1 rotation tracks -> "),
+        said.starts_with("0 channels (0 from samples), 1 rotation track -> "),
         "{said}"
     );
     assert_eq!(
@@ -279,7 +279,7 @@ fn compress_takes_a_gltfs_rotation_tracks_as_rotation_vectors_that_play_on_its_n
     assert!(back <= tolerance + 1e-6, "{back} rad");
     // `convert` to an .acz keeps every sample: the same rotations to rounding, and says so.
     let said = stdout_of(&["convert", &source, &path("every.acz")]);
-    assert!(said.contains("note: 1 rotation tracks as rotation vectors"), "{said}");
+    assert!(said.contains("note: 1 rotation track as rotation vectors"), "{said}");
     let every = worst(rotations_at(&path("every.acz"), &frames, "tip"));
     assert!(every < 1e-12, "{every} rad");
 }

@@ -250,13 +250,13 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
         "--tolerance",
         "0.01",
     ]);
-    assert!(said.contains("note: 1 rotation tracks written as they are"), "{said}");
+    assert!(said.contains("note: 1 rotation track written unchanged"), "{said}");
     assert_eq!(quaternions(&path("kept.anim")), quaternions(&path("spin.anim")));
     // Quaternion: the track itself is fitted, every key within 0.5 degrees (by hand).
     let said = fit_tracks("spin.anim", "fitted.anim");
     // Sampled at the fit's rate (60 fps: 120 samples before t = 2) and at its keys, which
     // all fall on samples (0.05 s is three frames) but the last: 121 rotations.
-    assert!(said.contains("1 rotation tracks, 121 rotations ->"), "{said}");
+    assert!(said.contains("1 rotation track, 121 rotations ->"), "{said}");
     let kept: usize = stdout_of(&["info", &path("fitted.anim")])
         .lines()
         .find(|l| l.contains("spin.rotation"))
@@ -298,7 +298,7 @@ fn fit_keeps_or_fits_the_rotation_tracks_a_clip_has_of_its_own() {
         "0.1",
     ]);
     assert!(
-        e.contains("compression holds scalar channels and this clip has 1 rotation tracks"),
+        e.contains("compression holds scalar channels and this clip has 1 rotation track"),
         "{e}"
     );
     let e = error_of(&["convert", &path("spin.anim"), &path("s.acz")]);

@@ -233,7 +233,10 @@ fn a_step_channel_is_step_and_a_jump_in_a_curve_is_a_one_float32_ramp() {
 fn bad_requests_are_refused_with_what_was_expected() {
     let clip = clip_of(vec![linear(&[(0.0, 0.0), (1.0, 2.0)])]);
     let e = export(&sliding_joint(), &clip, &options(None)).unwrap_err().to_string();
-    assert!(e.contains("joint 'root'") && e.contains("has 1 channels"), "{e}");
+    assert!(
+        e.contains("joint 'root'") && e.contains("the clip has 1 channel;"),
+        "{e}"
+    );
     let clip = clip_of(vec![
         linear(&[(0.0, 0.0), (1.0, 2.0)]),
         linear(&[(0.0, 0.0), (1.0, 2.0)]),

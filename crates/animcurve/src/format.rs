@@ -1,4 +1,5 @@
-//! Number formatting shared by every front end, so outputs compare bit for bit.
+//! Number formatting shared by every front end, so outputs compare bit for bit, and
+//! counts in words for their messages ([`counted`]).
 //!
 //! [`format_f64`] writes the shortest decimal that parses back to the same `f64`,
 //! laid out as ECMAScript's `Number.prototype.toString` does (plain decimals for
@@ -69,6 +70,20 @@ pub fn write_f64(out: &mut String, x: f64) {
         out.push(if n > 0 { '+' } else { '-' });
         out.push_str(&(n - 1).abs().to_string());
     }
+}
+
+/// A count and its noun, plural unless it is one: `counted(1, "rotation track")` is
+/// `"1 rotation track"`, `counted(0, "channel")` `"0 channels"` (nouns taking `-s`).
+///
+/// ```
+/// use animcurve::format::counted;
+/// assert_eq!(counted(1, "rotation track"), "1 rotation track");
+/// assert_eq!(counted(3, "channel"), "3 channels");
+/// assert_eq!(counted(0, "key"), "0 keys");
+/// ```
+pub fn counted(n: usize, noun: &str) -> String {
+    let s = if n == 1 { "" } else { "s" };
+    format!("{n} {noun}{s}")
 }
 
 #[cfg(test)]

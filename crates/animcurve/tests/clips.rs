@@ -213,7 +213,7 @@ fn clips_refuse_duplicates_and_wrong_lengths() {
     );
     let mut pose = Pose::default();
     let err = clip.evaluate_with(0.0, &mut [], &mut pose).unwrap_err();
-    assert_eq!(err.to_string(), "the cursors has 0 entries but the clip has 1 channels");
+    assert_eq!(err.to_string(), "the cursors has 0 entries but the clip has 1 channel");
     assert!(Clip::with_range((1.0, 0.0)).is_err());
     assert!(Clip::with_range((0.0, f64::NAN)).is_err());
     assert_eq!(clip.index_of("a"), Some(0));

@@ -170,7 +170,7 @@ fn a_mixer_refuses_what_does_not_fit() {
         .unwrap_err();
     assert_eq!(
         e.to_string(),
-        "the layer has 1 channels and 0 rotation tracks; the mixer's poses have 3 and 2"
+        "the layer has 1 channel and 0 rotation tracks; the mixer's poses have 3 channels and 2 rotation tracks"
     );
     mixer
         .add_layer(Arc::new(CompiledClip::compile(&clip(0.0))), Blend::Override)

@@ -107,3 +107,34 @@ fn an_extrapolation_that_turns_on_is_refused_naming_the_joint() {
     let e = rotation_tracks_as_vectors(&spinning_clip(Extrapolation::Cycle), 0.0).unwrap_err();
     assert!(e.to_string().starts_with("joint hips: "), "{e}");
 }
+
+#[test]
+fn a_clip_with_any_rotation_vector_component_is_a_rotation_vector_clip() {
+    let line = || Channel::from_keys([Key::new(0.0, 0.0), Key::new(1.0, 1.0)]).unwrap();
+    let named = |names: &[&str]| {
+        let mut clip = Clip::new((0.0, 1.0));
+        for name in names {
+            clip.push(*name, line()).unwrap();
+        }
+        clip
+    };
+    // Any of the three components names one, as the suffixes list them; a name that only
+    // ends like one (no joint before a dot) or another channel does not.
+    assert!(is_rotation_vector_clip(&named(&[
+        "hips.translation.x",
+        "hips.rotvec.y"
+    ])));
+    assert!(is_rotation_vector_clip(&named(&["arm.rotvec.z"])));
+    assert!(!is_rotation_vector_clip(&named(&[
+        "hips.translation.x",
+        "rotvec.x",
+        "hipsrotvec.y"
+    ])));
+}
+
+#[test]
+fn a_layout_mismatch_counts_in_words() {
+    use animcurve::rig::channels_and_tracks;
+    assert_eq!(channels_and_tracks(1, 1), "1 channel and 1 rotation track");
+    assert_eq!(channels_and_tracks(3, 0), "3 channels and 0 rotation tracks");
+}

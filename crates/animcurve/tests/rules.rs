@@ -252,7 +252,7 @@ fn edits_refuse_missing_keys_and_bad_numbers() {
     let mut ch = Channel::from_keys([Key::new(0.0, 0.0)]).unwrap();
     assert_eq!(
         ch.remove_key(3).unwrap_err().to_string(),
-        "no key 3: the channel has 1 keys"
+        "no key 3: the channel has 1 key"
     );
     assert!(ch.set_value(0, f64::NAN).is_err());
     assert!(ch.set_time(0, f64::INFINITY).is_err());

@@ -59,10 +59,10 @@ pub(crate) fn write_samples(
     let rate = exact.fps();
     if clip.rotation_count() > 0 {
         return Err(message(format!(
-            "{}: {} holds scalar channels and this clip has {} rotation tracks (an .anim, .glb or .usda keeps them)",
+            "{}: {} holds scalar channels and this clip has {} (an .anim, .glb or .usda keeps them)",
             output.display(),
             format,
-            clip.rotation_count()
+            animcurve::format::counted(clip.rotation_count(), "rotation track")
         )));
     }
     if format == Format::Csv {

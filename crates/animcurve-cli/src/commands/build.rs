@@ -304,8 +304,8 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     } else if fitted.rotation_count() > 0 {
         let _ = writeln!(
             out,
-            "note: {} rotation tracks written as they are (--rotations quaternion fits them too)",
-            fitted.rotation_count()
+            "note: {} written unchanged (--rotations quaternion fits rotation tracks too)",
+            animcurve::format::counted(fitted.rotation_count(), "rotation track")
         );
     }
     if let Some((rig, report)) = &world {
@@ -360,8 +360,8 @@ fn rotation_fit_summary(
     let keys: usize = reports.iter().map(|r| r.keys).sum();
     let _ = writeln!(
         out,
-        "{} rotation tracks, {samples} rotations -> {keys} keys ({:.2}% kept)",
-        reports.len(),
+        "{}, {samples} rotations -> {keys} keys ({:.2}% kept)",
+        animcurve::format::counted(reports.len(), "rotation track"),
         100.0 * keys as f64 / samples.max(1) as f64
     );
     if let Some((r, name)) = reports

@@ -259,7 +259,8 @@ fn sampled(args: &ConvertArgs, clip: &Clip, source: Format, format: Format) -> R
     }
     if tracks > 0 {
         said.push_str(&format!(
-            "note: {tracks} rotation tracks as rotation vectors (node.rotvec.x/y/z, radians) sampled at {} fps or more: exact at the samples\n",
+            "note: {} as rotation vectors (node.rotvec.x/y/z, radians) sampled at {} fps or more: exact at the samples\n",
+            animcurve::format::counted(tracks, "rotation track"),
             format_f64(rate)
         ));
     }
@@ -336,9 +337,9 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
             .map_err(|e| message(format!("{}: {e}", args.output.display())))?;
         let _ = writeln!(
             said,
-            "{} channels as splines, {} rotation tracks as quaternion samples, {} time codes per second -> {}",
-            clip.len(),
-            clip.rotation_count(),
+            "{} as splines, {} as quaternion samples, {} time codes per second -> {}",
+            animcurve::format::counted(clip.len(), "channel"),
+            animcurve::format::counted(clip.rotation_count(), "rotation track"),
             format_f64(args.options.time_codes_per_second),
             args.output.display()
         );
@@ -372,9 +373,9 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
     animcurve_io::anim::save_clip(&args.output, &out)?;
     let _ = writeln!(
         said,
-        "{} channels ({sampled} from samples), {} rotation tracks -> {}",
-        out.len(),
-        out.rotation_count(),
+        "{} ({sampled} from samples), {} -> {}",
+        animcurve::format::counted(out.len(), "channel"),
+        animcurve::format::counted(out.rotation_count(), "rotation track"),
         args.output.display()
     );
     for n in notes.iter().take(5) {

@@ -154,12 +154,10 @@ fn rig_positions(loaded: &LoadedRig, posed: &Rig, dofs: &[f64], clip: &Path) -> 
 fn track_positions(posed: &Rig, pose: &animcurve::Pose, clip: &Path) -> Result<Vec<[f64; 3]>> {
     if pose.values.len() < posed.dof_count() || pose.rotations.len() < posed.rotation_count() {
         return Err(message(format!(
-            "{}: with rotation tracks the rig takes {} channels (its translations) and {} rotation tracks (one per rotating joint, in joint order); found {} and {}",
+            "{}: with rotation tracks the rig takes {} (its translations, then one track per rotating joint, in joint order); found {}",
             clip.display(),
-            posed.dof_count(),
-            posed.rotation_count(),
-            pose.values.len(),
-            pose.rotations.len()
+            animcurve::rig::channels_and_tracks(posed.dof_count(), posed.rotation_count()),
+            animcurve::rig::channels_and_tracks(pose.values.len(), pose.rotations.len())
         )));
     }
     Ok(posed.joint_positions_with(&pose.values, &pose.rotations))

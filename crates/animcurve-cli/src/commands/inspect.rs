@@ -160,11 +160,10 @@ pub fn info(file: &Path, json: bool) -> Result<()> {
         );
         for (i, a) in animations.iter().enumerate() {
             println!(
-                "{i:<7} {:<24} {}, {} channels, {} rotation tracks",
+                "{i:<7} {:<24} {}, {}",
                 a.name,
                 range_text(Some(a.clip.range())),
-                a.clip.len(),
-                a.clip.rotation_count()
+                animcurve::rig::channels_and_tracks(a.clip.len(), a.clip.rotation_count())
             );
         }
     }

@@ -209,7 +209,8 @@ pub(super) fn read_body(r: &mut Reader<'_>, version: u8) -> Result<Clip, FormatE
     let room = (r.bytes.len() - r.pos) / LEAST_CHANNEL_BYTES;
     if count > room {
         return Err(FormatError::Unsupported(format!(
-            "{file}: byte {count_at}: the file claims {count} channels but its {} bytes hold at most {room}",
+            "{file}: byte {count_at}: the file claims {} but its {} bytes hold at most {room}",
+            animcurve::format::counted(count, "channel"),
             r.bytes.len()
         )));
     }

@@ -61,7 +61,8 @@ pub(super) fn read_body(r: &mut Reader<'_>) -> Result<Clip, FormatError> {
     let room = (r.bytes.len() - r.pos) / (2 + CHANNEL_HEADER_BYTES);
     if count as usize > room {
         return Err(FormatError::Unsupported(format!(
-            "{file}: byte 4: the file claims {count} channels but its {} bytes hold at most {room}",
+            "{file}: byte 4: the file claims {} but its {} bytes hold at most {room}",
+            animcurve::format::counted(count as usize, "channel"),
             r.bytes.len()
         )));
     }

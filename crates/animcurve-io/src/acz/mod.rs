@@ -38,7 +38,7 @@
 //! let v2 = animcurve_io::acz::to_bytes_v2(&clip).unwrap();
 //! let v1 = [b"ACZ1".as_slice(), &v2[4..30]].concat();
 //! let err = animcurve_io::acz::from_bytes("x.acz", &v1).unwrap_err();
-//! assert_eq!(err.to_string(), "x.acz: byte 4: the file claims 1 channels but its 30 bytes hold at most 0");
+//! assert_eq!(err.to_string(), "x.acz: byte 4: the file claims 1 channel but its 30 bytes hold at most 0");
 //! let mut flipped = bytes.clone();
 //! flipped[20] ^= 4;
 //! let err = animcurve_io::acz::from_bytes("x.acz", &flipped).unwrap_err();
@@ -298,7 +298,8 @@ pub fn refuse_rotation_tracks(what: &str, clip: &Clip) -> Result<(), FormatError
     match clip.rotation_count() {
         0 => Ok(()),
         n => Err(FormatError::Unsupported(format!(
-            "{what}: compression holds scalar channels and this clip has {n} rotation tracks (.anim, glTF and .usda keep them; an .acz takes a glTF's or a .usda's as rotation vectors, and a BVH's with `compress --rotations quaternion`)"
+            "{what}: compression holds scalar channels and this clip has {} (.anim, glTF and .usda keep them; an .acz takes a glTF's or a .usda's as rotation vectors, and a BVH's with `compress --rotations quaternion`)",
+            animcurve::format::counted(n, "rotation track")
         ))),
     }
 }

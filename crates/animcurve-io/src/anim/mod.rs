@@ -353,8 +353,8 @@ pub fn parse(file: &str, text: &str) -> Result<AnimFile, ParseError> {
                     return Err(tokens.error_at(
                         t,
                         format!(
-                            "'}}' after {} channels (numchannels {})",
-                            channels.len(),
+                            "'}}' after {} (numchannels {})",
+                            animcurve::format::counted(channels.len(), "channel"),
                             channels.len()
                         ),
                     ));
@@ -529,7 +529,10 @@ pub(crate) fn keys_block<'a, T>(
             return Ok(keys);
         }
         if keys.len() == count {
-            return Err(tokens.error_at(t, format!("'}}' after {count} keys (keys {count})")));
+            return Err(tokens.error_at(
+                t,
+                format!("'}}' after {} (keys {count})", animcurve::format::counted(count, "key")),
+            ));
         }
         let at = tokens.expect_any("a key time")?;
         let time = crate::text::parse_finite(at.text).ok_or_else(|| tokens.error_at(Some(at), "a key time"))?;

@@ -157,12 +157,10 @@ impl Document {
                 Rig::Gltf(_) => ("rig", "its nodes' channels, by name"),
             };
             return refuse(format!(
-                "{file_name}: the {what} needs {} channels and {} rotation tracks ({layout}), {} has {} and {}",
-                posed.dof_count(),
-                posed.rotation_count(),
+                "{file_name}: the {what} needs {} ({layout}), {} has {}",
+                animcurve::rig::channels_and_tracks(posed.dof_count(), posed.rotation_count()),
                 self.file_name,
-                self.clip.len(),
-                self.clip.rotation_count()
+                animcurve::rig::channels_and_tracks(self.clip.len(), self.clip.rotation_count())
             ));
         }
         self.rig = Some(rig);
@@ -332,14 +330,8 @@ impl Document {
         // Both formats pose through the core's one rig (animcurve::rig); attach_skeleton
         // checked the counts for an attached one, a BVH's own matches by construction.
         let posed = self.posed_rig(rig);
-        if pose.values.len() < posed.dof_count() || pose.rotations.len() < posed.rotation_count() {
-            return refuse(format!(
-                "the rig needs {} channels and {} rotation tracks, the clip has {} and {}",
-                posed.dof_count(),
-                posed.rotation_count(),
-                pose.values.len(),
-                pose.rotations.len()
-            ));
+        if let Some(why) = posed.layout_mismatch(pose.values.len(), pose.rotations.len()) {
+            return refuse(why);
         }
         Ok(posed.stick_figure_with(&pose.values, &pose.rotations))
     }

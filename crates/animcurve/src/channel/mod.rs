@@ -201,7 +201,7 @@ pub enum ChannelError {
         index: usize,
     },
     /// No key at that index.
-    #[error("no key {index}: the channel has {len} keys")]
+    #[error("no key {index}: the channel has {}", crate::format::counted(*len, "key"))]
     NoSuchKey {
         /// The index asked for.
         index: usize,

@@ -115,7 +115,7 @@ pub enum MixerError {
         found: f64,
     },
     /// A compiled layer (or mask) whose pose layout is not the mixer's.
-    #[error("the layer has {} channels and {} rotation tracks; the mixer's poses have {} and {}", found.0, found.1, expected.0, expected.1)]
+    #[error("the layer has {}; the mixer's poses have {}", crate::rig::channels_and_tracks(found.0, found.1), crate::rig::channels_and_tracks(expected.0, expected.1))]
     Layout {
         /// The mixer's scalar channels and rotation tracks.
         expected: (usize, usize),

@@ -104,7 +104,7 @@ pub enum ClipError {
     #[error("a channel named '{0}' is already in the clip")]
     DuplicateName(String),
     /// A pose or cursor array of the wrong length.
-    #[error("{what} has {found} entries but the clip has {expected} channels")]
+    #[error("{what} has {found} {} but the clip has {}", if *found == 1 { "entry" } else { "entries" }, crate::format::counted(*expected, "channel"))]
     WrongLength {
         /// "the pose" or "the cursors".
         what: &'static str,

@@ -67,7 +67,7 @@ pub enum WorldToleranceError<E> {
         shell: f64,
     },
     /// The clip does not drive the rig (too few channels, or rotation tracks).
-    #[error("the clip has {found} channels and {rotations} rotation tracks; the rig binds {needed} Euler channel values (world tolerance works on Euler channels)")]
+    #[error("the clip has {}; the rig binds {needed} Euler channel values (world tolerance works on Euler channels)", crate::rig::channels_and_tracks(*found, *rotations))]
     NotTheRigsClip {
         /// The rig's scalar values.
         needed: usize,

@@ -21,7 +21,7 @@ pub fn is_rotation_vector_component(name: &str) -> bool {
 /// Whether a clip's channels drive joints by rotation vectors (some are named by
 /// [`ROTATION_VECTOR_SUFFIXES`]): then [`Rig::with_rotation_vectors`] plays it.
 pub fn is_rotation_vector_clip(clip: &crate::clip::Clip) -> bool {
-    clip.names().iter().any(|n| n.ends_with(".rotvec.x"))
+    clip.names().iter().any(|n| is_rotation_vector_component(n))
 }
 
 /// Why a clip could not be turned into rotation tracks.

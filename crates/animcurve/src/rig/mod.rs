@@ -24,6 +24,17 @@ pub use convert::{
     ROTATION_VECTOR_SUFFIXES,
 };
 
+/// Counts of channels and rotation tracks in words (`"3 channels and 1 rotation track"`),
+/// as the messages comparing a clip's layout with a rig's give them.
+pub fn channels_and_tracks(channels: usize, tracks: usize) -> String {
+    use crate::format::counted;
+    format!(
+        "{} and {}",
+        counted(channels, "channel"),
+        counted(tracks, "rotation track")
+    )
+}
+
 /// What a channel of a joint does.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Motion {
@@ -139,13 +150,17 @@ impl Rig {
     /// Why `clip` cannot drive this rig (too few channels or rotation tracks), if it
     /// cannot: the one wording every front end refuses with.
     pub fn clip_mismatch(&self, clip: &crate::clip::Clip) -> Option<String> {
-        (clip.len() < self.dof_count() || clip.rotation_count() < self.rotation_count()).then(|| {
+        self.layout_mismatch(clip.len(), clip.rotation_count())
+    }
+
+    /// [`clip_mismatch`](Self::clip_mismatch) for a clip (or a pose in its layout) of
+    /// `channels` channels and `tracks` rotation tracks.
+    pub fn layout_mismatch(&self, channels: usize, tracks: usize) -> Option<String> {
+        (channels < self.dof_count() || tracks < self.rotation_count()).then(|| {
             format!(
-                "the rig takes {} channels and {} rotation tracks; the clip has {} and {}",
-                self.dof_count(),
-                self.rotation_count(),
-                clip.len(),
-                clip.rotation_count()
+                "the rig takes {}; the clip has {}",
+                channels_and_tracks(self.dof_count(), self.rotation_count()),
+                channels_and_tracks(channels, tracks)
             )
         })
     }

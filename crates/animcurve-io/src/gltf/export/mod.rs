@@ -177,14 +177,16 @@ fn check_bindings(rig: &Rig, clip: &Clip) -> Result<(), FormatError> {
     for joint in &rig.joints {
         for (i, b) in joint.channels.iter().enumerate() {
             let (have, kind) = if b.motion == Motion::Orient {
-                (clip.rotation_count(), "rotation tracks")
+                (clip.rotation_count(), "rotation track")
             } else {
-                (clip.len(), "channels")
+                (clip.len(), "channel")
             };
             if b.dof >= have {
                 return Err(FormatError::Unsupported(format!(
-                    "joint '{}' is driven by value {} of the pose, but the clip has {have} {kind}; is it the rig's clip?",
-                    joint.name, b.dof
+                    "joint '{}' is driven by value {} of the pose, but the clip has {}; is it the rig's clip?",
+                    joint.name,
+                    b.dof,
+                    animcurve::format::counted(have, kind)
                 )));
             }
             let same_axis = matches!(b.motion, Motion::Translate(_) | Motion::Scale(_))
