@@ -128,7 +128,28 @@ fn cycled_copies_are_written_out_over_the_range_and_said() {
     assert_eq!(accessor(&doc, 0), vec![0.0, 0.5, 1.0, 1.5, 2.0, 2.25]);
     let xs: Vec<f32> = accessor(&doc, 1).chunks(3).map(|v| v[0]).collect();
     assert_eq!(xs, vec![1.0, 2.0, 1.0, 2.0, 1.0, 1.5]);
-    assert!(out.notes.iter().any(|n| n.contains("copies")), "{:?}", out.notes);
+    // One channel cycles (the other holds): the note counts it in the singular.
+    assert!(
+        out.notes
+            .iter()
+            .any(|n| n.starts_with("1 channel extrapolating past the keys") && n.contains("copies from 0 to 2.25")),
+        "{:?}",
+        out.notes
+    );
+}
+
+#[test]
+fn channels_that_move_no_node_are_noted_by_count_and_name() {
+    let still = || linear(&[(0.0, 0.0), (1.0, 0.0)]);
+    let clip = clip_of(vec![still(), still(), still()]);
+    let out = export(&sliding_joint(), &clip, &options(None)).unwrap();
+    assert!(
+        out.notes
+            .iter()
+            .any(|n| n == "1 channel moving no node, not written ('c2')"),
+        "{:?}",
+        out.notes
+    );
 }
 
 #[test]

@@ -227,8 +227,8 @@ fn unused_channels(rig: &Rig, clip: &Clip) -> Option<String> {
     let first: Vec<String> = unused.iter().take(3).map(|n| format!("'{n}'")).collect();
     (!unused.is_empty()).then(|| {
         format!(
-            "{} channels move no node and are not written ({}{})",
-            unused.len(),
+            "{} moving no node, not written ({}{})",
+            animcurve::format::counted(unused.len(), "channel"),
             first.join(", "),
             if unused.len() > 3 { ", ..." } else { "" }
         )
@@ -256,7 +256,8 @@ fn copies_written(clip: &Clip, start: f64, end: f64) -> Option<String> {
             .count();
     (count > 0).then(|| {
         format!(
-            "{count} channels extrapolate past their keys (glTF holds the end values): their copies from {start} to {end} are written out as keys"
+            "{} extrapolating past the keys (glTF holds the end values): the copies from {start} to {end} written out as keys",
+            animcurve::format::counted(count, "channel")
         )
     })
 }
