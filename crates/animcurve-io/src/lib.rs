@@ -45,12 +45,14 @@ pub enum FormatError {
     #[error(transparent)]
     Parse(#[from] ParseError),
     /// Writing failed; the file that was there before is unchanged.
-    #[error("{}: cannot save ({source}); the existing file was left unchanged", path.display())]
+    #[error("{}: cannot save ({source}); {}", path.display(), if *existed { "the existing file was left unchanged" } else { "nothing was written" })]
     Write {
         /// The path.
         path: PathBuf,
         /// The operating system's reason.
         source: std::io::Error,
+        /// Whether a file was there (and is still, unchanged).
+        existed: bool,
     },
     /// The data cannot be expressed in the target format.
     #[error("{0}")]
@@ -139,15 +141,22 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FormatError> {
 /// a temporary file that has the same extension as `path`, which then replaces `path` in
 /// one rename.
 pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> std::io::Result<()>) -> Result<(), FormatError> {
+    let existed = path.exists();
     let fail = |source| FormatError::Write {
         path: path.to_path_buf(),
         source,
+        existed,
     };
     let target = follow_links(path).map_err(fail)?;
     let dir = match target.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
+    // Said plainly: the temporary file's own error would name the temporary file.
+    if !dir.is_dir() {
+        let why = format!("there is no folder {}", dir.display());
+        return Err(fail(std::io::Error::new(std::io::ErrorKind::NotFound, why)));
+    }
     let suffix = target
         .extension()
         .map(|e| format!(".{}", e.to_string_lossy()))

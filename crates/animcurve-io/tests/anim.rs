@@ -134,6 +134,19 @@ fn missing_files_and_failed_saves() {
         .filter(|e| e.file_name().to_string_lossy().starts_with(".animcurve-save-"))
         .collect();
     assert!(leftovers.is_empty(), "no temporary file is left behind");
+    // Saving into a folder that is not there names the folder, and says nothing was written
+    // (there was no file to keep).
+    let nowhere = dir.path().join("no_such_folder").join("x.anim");
+    let err = anim::save(&nowhere, &clip).unwrap_err().to_string();
+    let folder = dir.path().join("no_such_folder");
+    assert_eq!(
+        err,
+        format!(
+            "{}: cannot save (there is no folder {}); nothing was written",
+            nowhere.display(),
+            folder.display()
+        )
+    );
     // A good save replaces the old file whole, keeping its permissions.
     let file = dir.path().join("ok.anim");
     std::fs::write(&file, "old").unwrap();
