@@ -283,7 +283,7 @@ fn fit_compress_bake_and_plot_a_small_bvh() {
         "0.01",
     ]);
     assert!(
-        out.contains("2 channels, 242 samples") && out.contains("1 jumps kept"),
+        out.contains("2 channels, 242 samples") && out.contains("1 jump kept"),
         "{out}"
     );
     // The fit, evaluated at a frame, is within the tolerance of the source.

@@ -73,9 +73,9 @@ pub(crate) fn write_samples(
         let out = table::baked_csv_at(clip, baked.frames(), |f| exact.frame_time(start, f as i64));
         animcurve_io::write_atomic(output, out.as_bytes())?;
         return Ok(format!(
-            "{} frames x {} channels at {} fps; wrote {}\n",
+            "{} frames x {} at {} fps; wrote {}\n",
             baked.frames(),
-            clip.len(),
+            animcurve::format::counted(clip.len(), "channel"),
             exact.label(),
             output.display()
         ));
@@ -86,11 +86,11 @@ pub(crate) fn write_samples(
     let names = template.channel_names();
     if names.len() != clip.len() {
         return Err(message(format!(
-            "{} has {} channels but {} has {}",
+            "{} has {} but {} has {}",
             like.display(),
-            names.len(),
+            animcurve::format::counted(names.len(), "channel"),
             input.display(),
-            clip.len()
+            animcurve::format::counted(clip.len(), "channel")
         )));
     }
     let mut renamed = Clip::new(clip.range());
@@ -100,9 +100,9 @@ pub(crate) fn write_samples(
     let out = template.with_motion_from(&renamed, 1.0 / rate)?;
     animcurve_io::bvh::save(output, &out)?;
     Ok(format!(
-        "{} frames x {} channels at {} fps; wrote {}\n",
+        "{} frames x {} at {} fps; wrote {}\n",
         out.frames(),
-        out.channel_count(),
+        animcurve::format::counted(out.channel_count(), "channel"),
         format_f64(rate),
         output.display()
     ))

@@ -277,8 +277,8 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     }
     let _ = writeln!(
         out,
-        "{} channels, {} samples -> {} keys ({:.2}% kept), {} jumps kept, in {:.3} s ({:.2} M samples/s)",
-        reports.len(),
+        "{}, {} samples -> {} keys ({:.2}% kept), {} kept, in {:.3} s ({:.2} M samples/s)",
+        animcurve::format::counted(reports.len(), "channel"),
         samples,
         keys,
         if samples > 0 {
@@ -286,7 +286,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
         } else {
             0.0
         },
-        reports.iter().map(|r| r.jumps).sum::<usize>(),
+        animcurve::format::counted(reports.iter().map(|r| r.jumps).sum::<usize>(), "jump"),
         seconds,
         samples as f64 / seconds.max(1e-9) / 1e6
     );

@@ -167,8 +167,8 @@ pub(crate) fn compress_file(input: &Path, output: &Path, options: &CompressOptio
     }
     let _ = writeln!(
         out,
-        "{} channels, {} samples: {} bytes as f32 -> {} bytes ({:.2}x), in {:.3} s",
-        packed.len(),
+        "{}, {} samples: {} bytes as f32 -> {} bytes ({:.2}x), in {:.3} s",
+        animcurve::format::counted(packed.len(), "channel"),
         samples,
         raw,
         bytes,

@@ -247,8 +247,8 @@ fn sampled(args: &ConvertArgs, clip: &Clip, source: Format, format: Format) -> R
         .filter(|c| matches!(c, AnyChannel::Keyframe(_)))
         .count();
     let mut said = format!(
-        "{} channels, every sample kept exactly -> {}\n",
-        packed.len(),
+        "{}, every sample kept exactly -> {}\n",
+        animcurve::format::counted(packed.len(), "channel"),
         args.output.display()
     );
     if keyed > 0 {

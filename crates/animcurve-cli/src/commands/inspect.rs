@@ -250,8 +250,9 @@ pub(crate) fn select_channels(clip: &Clip, words: &[String], file: &Path) -> Res
             match w.parse::<usize>() {
                 Ok(i) if i < n => Ok(i),
                 Ok(i) => Err(message(format!(
-                    "--channel {i}: {} has {n} channels (0 to {})",
+                    "--channel {i}: {} has {} (0 to {})",
                     file.display(),
+                    animcurve::format::counted(n, "channel"),
                     n.saturating_sub(1)
                 ))),
                 Err(_) => Err(message(format!(
