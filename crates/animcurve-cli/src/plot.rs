@@ -145,8 +145,8 @@ fn draw_panel(area: &Area<'_>, name: &str, ch: &Channel) -> Result<(), Box<dyn s
     let (lo, hi) = finite_bounds(before.iter().chain(&inside).chain(&after).map(|p| p.1));
     let (lo, hi) = axis(lo, hi, 0.08, "values")?;
     let caption = format!(
-        "{name}: {} keys, before {}, after {}",
-        ch.len(),
+        "{name}: {}, before {}, after {}",
+        animcurve::format::counted(ch.len(), "key"),
         ch.before().name(),
         ch.after().name()
     );

@@ -277,10 +277,10 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     }
     let _ = writeln!(
         out,
-        "{}, {} samples -> {} keys ({:.2}% kept), {} kept, in {:.3} s ({:.2} M samples/s)",
+        "{}, {} samples -> {} ({:.2}% kept), {} kept, in {:.3} s ({:.2} M samples/s)",
         animcurve::format::counted(reports.len(), "channel"),
         samples,
-        keys,
+        animcurve::format::counted(keys, "key"),
         if samples > 0 {
             100.0 * keys as f64 / samples as f64
         } else {
@@ -360,8 +360,9 @@ fn rotation_fit_summary(
     let keys: usize = reports.iter().map(|r| r.keys).sum();
     let _ = writeln!(
         out,
-        "{}, {samples} rotations -> {keys} keys ({:.2}% kept)",
+        "{}, {samples} rotations -> {} ({:.2}% kept)",
         animcurve::format::counted(reports.len(), "rotation track"),
+        animcurve::format::counted(keys, "key"),
         100.0 * keys as f64 / samples.max(1) as f64
     );
     if let Some((r, name)) = reports

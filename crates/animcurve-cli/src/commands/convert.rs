@@ -122,7 +122,7 @@ pub(crate) fn write_gltf(input: &Path, clip: &Clip, output: &Path, how: &GltfOut
     }
     let kinds: Vec<String> = by_kind
         .iter()
-        .map(|(k, (n, keys))| format!("{n} {k} ({keys} keys)"))
+        .map(|(k, (n, keys))| format!("{n} {k} ({})", animcurve::format::counted(*keys, "key")))
         .collect();
     let _ = writeln!(
         said,
