@@ -395,7 +395,8 @@ test("a failed save says why and loses nothing; the next save works", async () =
     renameSync(dir, moved);
     await page.click("#save");
     await page.waitForFunction(() => document.getElementById("status").textContent.startsWith("Save failed"));
-    assert.match(await page.textContent("#status"), /cannot write|No such file|not found/i);
+    // The reason names the missing folder, and that nothing was written there.
+    assert.match(await page.textContent("#status"), /cannot save \(there is no folder .*\); nothing was written/);
     assert.match(await page.textContent("#status"), /Your edits are kept/);
     assert.ok(await page.isVisible("#dirty"));
     assert.deepEqual(await page.evaluate(() => window.animcurveView.keys(0)), edited);
