@@ -110,7 +110,7 @@ async function start() {
   renderList();
   updatePanels();
   resize();
-  status(`${n} channels · ${state.viewer.editable() ? "editable" : "read-only"} · drag keys to edit, wheel to zoom`);
+  status(`${n} channel${n === 1 ? "" : "s"} · ${state.viewer.editable() ? "editable" : "read-only"} · drag keys to edit, wheel to zoom`);
   window.animcurveView.ready = true;
 }
 
