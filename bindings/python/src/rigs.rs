@@ -51,7 +51,10 @@ impl Rig {
         PyArray1::from_vec(py, out).reshape([times.len(), joints, 3])
     }
     fn __repr__(&self) -> String {
-        format!("Rig({} joints)", self.inner.rig().joints.len())
+        format!(
+            "Rig({})",
+            animcurve::format::counted(self.inner.rig().joints.len(), "joint")
+        )
     }
 }
 
