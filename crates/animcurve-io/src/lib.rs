@@ -152,9 +152,14 @@ pub fn write_atomic_with(path: &Path, write: impl FnOnce(&Path) -> std::io::Resu
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    // Said plainly: the temporary file's own error would name the temporary file.
-    if !dir.is_dir() {
-        let why = format!("there is no folder {}", dir.display());
+    // Said plainly: the temporary file's own error would name the temporary file. (Other
+    // reasons, a folder that cannot be read say, come from making that file.)
+    let missing_folder = match std::fs::metadata(dir) {
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Some(format!("there is no folder {}", dir.display())),
+        Ok(m) if !m.is_dir() => Some(format!("{} is not a folder", dir.display())),
+        _ => None,
+    };
+    if let Some(why) = missing_folder {
         return Err(fail(std::io::Error::new(std::io::ErrorKind::NotFound, why)));
     }
     let suffix = target

@@ -147,6 +147,17 @@ fn missing_files_and_failed_saves() {
             folder.display()
         )
     );
+    // A file where the folder should be is named as such.
+    let under_a_file = dir.path().join("ok_plain").join("x.anim");
+    std::fs::write(dir.path().join("ok_plain"), "a file").unwrap();
+    let err = anim::save(&under_a_file, &clip).unwrap_err().to_string();
+    assert!(
+        err.ends_with(&format!(
+            "cannot save ({} is not a folder); nothing was written",
+            dir.path().join("ok_plain").display()
+        )),
+        "{err}"
+    );
     // A good save replaces the old file whole, keeping its permissions.
     let file = dir.path().join("ok.anim");
     std::fs::write(&file, "old").unwrap();
