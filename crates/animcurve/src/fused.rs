@@ -13,6 +13,8 @@
 //! rounded `a b + c` wherever nothing overflows or underflows (their theorem); outside
 //! the range where that is sure ([`emulation_holds`]) the library's `fma` is called.
 
+use crate::error_free::{two_product, two_sum};
+
 /// A fused multiply-add that gives `f64::mul_add`'s bits on every target.
 pub(crate) trait Fused {
     /// `self * b + c` rounded once.
@@ -57,11 +59,10 @@ fn emulation_holds(a: f64, b: f64, c: f64, p: f64) -> bool {
 #[cfg_attr(not(target_arch = "wasm32"), allow(dead_code))]
 #[inline(always)]
 pub(crate) fn emulated_fma(a: f64, b: f64, c: f64) -> f64 {
-    let p = a * b;
+    let (p, error) = two_product(a, b);
     if !emulation_holds(a, b, c, p) {
         return fma_out_of_range(a, b, c);
     }
-    let error = product_error(a, b, p);
     let (high, low) = two_sum(c, p);
     high + sum_rounded_to_odd(low, error)
 }
@@ -75,30 +76,6 @@ fn fma_out_of_range(a: f64, b: f64, c: f64) -> f64 {
         return a * b + c;
     }
     a.mul_add(b, c)
-}
-
-/// Dekker's split: `hi + lo == x` with each half of 26 bits or fewer, so products of
-/// halves are exact.
-#[inline(always)]
-fn split(x: f64) -> (f64, f64) {
-    let t = 134_217_729.0 * x; // 2^27 + 1
-    let hi = t - (t - x);
-    (hi, x - hi)
-}
-
-/// `a b - p` exactly, for `p` the rounded product `a * b` (Dekker's product).
-#[inline(always)]
-fn product_error(a: f64, b: f64, p: f64) -> f64 {
-    let ((ah, al), (bh, bl)) = (split(a), split(b));
-    al * bl - (((p - ah * bh) - al * bh) - ah * bl)
-}
-
-/// The rounded sum and its error, `s + e == a + b` exactly (Knuth's two-sum).
-#[inline(always)]
-fn two_sum(a: f64, b: f64) -> (f64, f64) {
-    let s = a + b;
-    let bb = s - a;
-    (s, (a - (s - bb)) + (b - bb))
 }
 
 /// `a + b` rounded to odd: the exact sum, else of the two numbers on either side of it the

@@ -26,6 +26,7 @@
 pub mod channel;
 pub mod clip;
 pub mod compressed;
+mod error_free;
 pub mod expression;
 pub mod extrapolation;
 pub mod format;

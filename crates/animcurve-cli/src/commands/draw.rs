@@ -152,7 +152,7 @@ fn rig_positions(loaded: &LoadedRig, posed: &Rig, dofs: &[f64], clip: &Path) -> 
 /// Joint positions of a rig driven by a clip of rotation tracks (the rig's Euler
 /// rotations read as one track per rotating joint, in joint order).
 fn track_positions(posed: &Rig, pose: &animcurve::Pose, clip: &Path) -> Result<Vec<[f64; 3]>> {
-    if pose.values.len() < posed.dof_count() || pose.rotations.len() < posed.rotation_count() {
+    if posed.layout_mismatch(pose.values.len(), pose.rotations.len()).is_some() {
         return Err(message(format!(
             "{}: with rotation tracks the rig takes {} (its translations, then one track per rotating joint, in joint order); found {}",
             clip.display(),

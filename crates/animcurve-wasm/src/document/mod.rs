@@ -144,7 +144,7 @@ impl Document {
         let rig =
             animcurve_io::registry::parse_rig_with(file_name, bytes, external).map_err(|e| Refusal(e.to_string()))?;
         let posed = self.posed_rig(&rig);
-        if self.clip.len() < posed.dof_count() || self.clip.rotation_count() < posed.rotation_count() {
+        if posed.clip_mismatch(&self.clip).is_some() {
             let (what, layout) = match &rig {
                 Rig::Skel(_) if self.clip.rotation_count() > 0 => {
                     ("skeleton", "3 root translation, then one rotation track per joint")

@@ -4,8 +4,9 @@
 //! ([`CopyCache::locals`]), with the numbers [`locate`](super::locate) gives.
 
 use super::frame_memo::{FrameMemo, FrameStamp};
-use super::remainder::{exact_div_rem_with, on_common_path, two_product, two_product_split};
+use super::remainder::{exact_div_rem_with, on_common_path, two_product_split};
 use super::{Ends, Extrapolation};
+use crate::error_free::two_product;
 
 /// The cycled copy a cursor last played in, so sequential play through `cycle`,
 /// `cycle_offset` and `bounce` finds its copy without a division: the quotient `q` of

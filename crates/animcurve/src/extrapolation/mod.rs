@@ -202,7 +202,7 @@ impl Ends {
             slope_before,
             slope_after,
             inv_period,
-            period_halves: remainder::split(t1 - t0),
+            period_halves: crate::error_free::split(t1 - t0),
         }
     }
 }

@@ -1,6 +1,8 @@
 //! Exact remainders of a time by a period: what keeps the local time of a far copy as
 //! exact as the time itself.
 
+use crate::error_free::two_product;
+
 /// `(q, r)` with `x = q * p + r`, `q` a whole number and `0 <= r < p`, `r` exact.
 ///
 /// `fmod` is exact but slow (glibc walks the exponent difference bit by bit), so the
@@ -50,26 +52,7 @@ pub(super) fn on_common_path(x: f64, p: f64, inv_p: f64) -> bool {
     x < 1e290 && x * inv_p < 4503599627370496.0 && p > 1e-290
 }
 
-/// `v` as `hi + lo` with halves of 26 bits each (Veltkamp's split).
-#[inline(always)]
-pub(super) fn split(v: f64) -> (f64, f64) {
-    const SPLIT: f64 = 134217729.0; // 2^27 + 1
-    let c = SPLIT * v;
-    let hi = c - (c - v);
-    (hi, v - hi)
-}
-
-/// `a * b` as `hi + lo` exactly (Dekker/Veltkamp; no FMA needed).
-#[inline(always)]
-pub(super) fn two_product(a: f64, b: f64) -> (f64, f64) {
-    let p = a * b;
-    let (ah, al) = split(a);
-    let (bh, bl) = split(b);
-    let err = ((ah * bh - p) + ah * bl + al * bh) + al * bl;
-    (p, err)
-}
-
-/// [`two_product`] for a whole `a` below 2^26 and `b`'s [`split`] known: such an `a` is its
+/// [`two_product`] for a whole `a` below 2^26 and `b`'s [`split`](crate::error_free::split) known: such an `a` is its
 /// own high half (`ah = a`, `al = 0`), so the terms with `al` vanish: the same product and
 /// error in four operations.
 #[inline(always)]
