@@ -88,7 +88,8 @@ embed-test: c-test npm
 	node --test tests/embedding/
 
 # Blender (bpy, a 1 GB install, so not part of `make test`): its F-curves of every handle
-# type evaluated against animcurve's weighted keys (tests/blender).
+# type evaluated against animcurve's weighted keys, and its glTF and USD importers and glTF
+# exporter against animcurve's files and reader, pose for pose (tests/blender).
 BLENDER_VENV := .venv-blender
 blender-test:
 	@test -x $(BLENDER_VENV)/bin/python || $(PYTHON) -m venv $(BLENDER_VENV)

@@ -402,7 +402,7 @@ def posed(run_cli, rig, clip, t):
 
 @pytest.mark.parametrize("case", ["walker", "131_01"])
 def test_a_rig_as_usdskel_poses_in_openusd_as_in_animcurve(tmp_path, run_cli, case):
-    from pxr import UsdSkel
+    from pxr import UsdGeom, UsdSkel
 
     from conftest import ROOT
 
@@ -418,6 +418,10 @@ def test_a_rig_as_usdskel_poses_in_openusd_as_in_animcurve(tmp_path, run_cli, ca
     said = run_cli("convert", clip, layer, "--usd-skel", *extra)
     assert "as a UsdSkel skeleton" in said
     stage = Usd.Stage.Open(str(layer))
+    # Y up in meters, said by the layer (USD's fallback is centimetres, which shrinks
+    # the character a hundredfold in a reader that scales by it, as Blender's does).
+    assert stage.HasAuthoredMetadata("metersPerUnit") and UsdGeom.GetStageMetersPerUnit(stage) == 1.0
+    assert stage.HasAuthoredMetadata("upAxis") and UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.y
     skel = UsdSkel.Skeleton(stage.GetPrimAtPath("/Character/Skeleton"))
     query = UsdSkel.Cache().GetSkelQuery(skel)
     assert query, "OpenUSD found no skeleton query"

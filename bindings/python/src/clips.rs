@@ -274,19 +274,23 @@ impl Clip {
     /// ones as a course file, its channels by index, with a `UserWarning` when that leaves
     /// their names out), .acz (compressed), .bvh (clips read from BVH), .glb / .gltf (the
     /// nodes of `rig`, or a BVH clip's own hierarchy; over `range`, default the clip's),
-    /// .usda (splines, `time_codes_per_second`); any other extension is refused.
-    #[pyo3(signature = (path, rig = None, range = None, time_codes_per_second = 24.0))]
+    /// .usda (splines at `time_codes_per_second`; with a `rig`, the rig as a UsdSkel
+    /// skeleton sampled `rate` times a second, default the clip's own sample rate, else
+    /// 30); any other extension is refused, and so is an option the format does not use.
+    #[pyo3(signature = (path, rig = None, range = None, time_codes_per_second = 24.0, rate = None))]
     fn save(
         &self,
         path: std::path::PathBuf,
         rig: Option<PyRef<'_, crate::rigs::Rig>>,
         range: Option<(f64, f64)>,
         time_codes_per_second: f64,
+        rate: Option<f64>,
     ) -> PyResult<()> {
         let options = crate::formats::SaveOptions {
             rig: rig.as_deref(),
             range,
             time_codes_per_second,
+            rate,
         };
         crate::formats::save(self, &path, &options)
     }

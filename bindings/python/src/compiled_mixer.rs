@@ -67,8 +67,9 @@ impl CompiledMixer {
         let layers = self.inner.len();
         if shape[1] != layers {
             return Err(err(format!(
-                "times has {} columns; the mixer has {layers} layers (one clip time each)",
-                shape[1]
+                "times has {}; the mixer has {} (one clip time each)",
+                animcurve::format::counted(shape[1], "column"),
+                animcurve::format::counted(layers, "layer")
             )));
         }
         let n = self.inner.columns();

@@ -43,12 +43,32 @@ pub(crate) fn animation_names(path: std::path::PathBuf) -> PyResult<Vec<String>>
 
 /// How `Clip.save` writes what needs more than the clip.
 pub(crate) struct SaveOptions<'a> {
-    /// glTF: the rig whose nodes the clip moves (else a BVH clip's own hierarchy).
+    /// glTF: the rig whose nodes the clip moves (else a BVH clip's own hierarchy); .usda:
+    /// the rig to write as a UsdSkel skeleton (else the channels as splines).
     pub rig: Option<&'a crate::rigs::Rig>,
     /// glTF: the times the animation covers (else the clip's range).
     pub range: Option<(f64, f64)>,
     /// .usda: time codes per second.
     pub time_codes_per_second: f64,
+    /// .usda with a rig: the skeleton's samples per second (else the clip's own sample
+    /// rate, else 30, as `convert --usd-skel`).
+    pub rate: Option<f64>,
+}
+
+impl SaveOptions<'_> {
+    /// An option given for a format that does not use it, refused rather than ignored.
+    fn unused_by(&self, format: Format) -> Option<&'static str> {
+        let skeleton = format == Format::Usda && self.rig.is_some();
+        if self.rig.is_some() && !matches!(format, Format::Gltf | Format::Usda) {
+            Some("rig is for a glTF output (the nodes it moves) or a .usda one (a UsdSkel skeleton)")
+        } else if self.range.is_some() && format != Format::Gltf {
+            Some("range is for a glTF output (the times its animation covers)")
+        } else if self.rate.is_some() && !skeleton {
+            Some("rate is for a .usda output with a rig (its skeleton's samples per second)")
+        } else {
+            None
+        }
+    }
 }
 
 /// Write `clip` to `path` in the format its extension names (.anim, .acz, .bvh, .glb,
@@ -59,6 +79,9 @@ pub(crate) struct SaveOptions<'a> {
 pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>) -> PyResult<()> {
     let writes = [Format::Anim, Format::Acz, Format::Bvh, Format::Gltf, Format::Usda];
     let format = registry::output_format(path, "Clip.save", &writes).map_err(format_err)?;
+    if let Some(why) = options.unused_by(format) {
+        return Err(err(format!("Clip.save to {}: {why}", path.display())));
+    }
     let mut notes = write(clip, path, options, format)?;
     notes.extend(match format {
         Format::Anim => animcurve_io::anim::names_left_out(&clip.inner),
@@ -75,7 +98,17 @@ pub(crate) fn save(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_
 /// The writing itself, by format; the export's notes.
 fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format: Format) -> PyResult<Vec<String>> {
     match format {
-        Format::Usda => animcurve_io::usda::save(path, &clip.inner, options.time_codes_per_second).map_err(format_err),
+        Format::Usda => match options.rig {
+            None => animcurve_io::usda::save(path, &clip.inner, options.time_codes_per_second).map_err(format_err),
+            Some(rig) => {
+                let fps = options.rate.or_else(|| clip.inner.sample_rate()).unwrap_or(30.0);
+                animcurve::fit::check_rate(fps).map_err(crate::errors::argument_err)?;
+                let rig = rig.inner.rig_for(&clip.inner);
+                animcurve_io::usda::save_skel(path, &rig, &clip.inner, fps, options.time_codes_per_second)
+                    .map_err(format_err)?;
+                Ok(Vec::new())
+            }
+        },
         Format::Gltf => {
             let rig = match (options.rig, &clip.bvh) {
                 (Some(r), _) => r.inner.rig_for(&clip.inner),

@@ -55,14 +55,14 @@ def test_bvh_fit_compress_and_save_round_trips(tmp_path):
     assert packed_marked.markers == [("step", 0.5)]
     packed_marked.save(tmp_path / "marked.acz")
     assert animcurve.load(tmp_path / "marked.acz").markers == [("step", 0.5)]
-    with pytest.warns(UserWarning, match=r"m.bvh: 1 markers \(step\) are not written: .anim, .acz, glTF and .usda keep markers"):
+    with pytest.warns(UserWarning, match=r"m.bvh: 1 marker \(step\) is not written: .anim, .acz, glTF and .usda keep markers"):
         marked.save(tmp_path / "m.bvh")
     marked.save(tmp_path / "m.usda")
     assert animcurve.load(tmp_path / "m.usda").markers == [("step", 0.5)]
     # A glTF keeps them (in the animation's extras); what its export notes is a warning.
     marked.save(tmp_path / "m.glb")
     assert animcurve.load(tmp_path / "m.glb").markers == [("step", 0.5)]
-    with pytest.warns(UserWarning, match=r"r.glb: 1 markers \(step\) are not written: outside the exported times 0 to 0.25"):
+    with pytest.warns(UserWarning, match=r"r.glb: 1 marker \(step\) is not written: outside the exported times 0 to 0.25"):
         marked.save(tmp_path / "r.glb", range=(0.0, 0.25))
     with pytest.raises(AnimcurveError, match="fit the clip first"):
         clip.save(tmp_path / "raw.anim")

@@ -21,6 +21,38 @@ def test_usda_round_trip_keeps_every_channel(tmp_path):
     np.testing.assert_allclose(back.evaluate(ts), clip.evaluate(ts), rtol=0, atol=1e-12)
 
 
+def test_usda_with_a_rig_is_a_skeleton_openusd_poses_as_the_rig(tmp_path):
+    pxr = pytest.importorskip("pxr", reason="OpenUSD (usd-core) is not installed")
+    from pxr import Usd, UsdGeom, UsdSkel
+
+    clip, rig = animcurve.load(WALKER), animcurve.load_rig(SKEL)
+    clip.save(tmp_path / "walk.usda", rig=rig, rate=24)
+    stage = Usd.Stage.Open(str(tmp_path / "walk.usda"))
+    assert UsdGeom.GetStageMetersPerUnit(stage) == 1.0 and UsdGeom.GetStageUpAxis(stage) == "Y"
+    query = UsdSkel.Cache().GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath("/Character/Skeleton")))
+    names = [str(j).split("/")[-1] for j in query.GetJointOrder()]
+    assert names == rig.joint_names
+    frames = [0, 5, 12, 24]
+    want = rig.pose(clip, [f / 24 for f in frames])
+    for frame, joints in zip(frames, want):
+        got = [list(m.ExtractTranslation()) for m in query.ComputeJointSkelTransforms(Usd.TimeCode(frame))]
+        # float3 and quatf samples: float32.
+        np.testing.assert_allclose(got, joints, rtol=0, atol=1e-6, err_msg=f"frame {frame} ({pxr.__name__})")
+
+
+def test_options_a_format_does_not_use_are_refused(tmp_path):
+    clip, rig = animcurve.load(WALKER), animcurve.load_rig(SKEL)
+    with pytest.raises(AnimcurveError, match=r"walk.anim: rig is for a glTF output \(the nodes it moves\) or a .usda one"):
+        clip.save(tmp_path / "walk.anim", rig=rig)
+    with pytest.raises(AnimcurveError, match=r"walk.usda: range is for a glTF output"):
+        clip.save(tmp_path / "walk.usda", rig=rig, range=(0.0, 1.0))
+    with pytest.raises(AnimcurveError, match=r"walk.usda: rate is for a .usda output with a rig"):
+        clip.save(tmp_path / "walk.usda", rate=30)
+    with pytest.raises(AnimcurveError, match=r"rate: expected frames per second, a finite number > 0, found 0"):
+        clip.save(tmp_path / "walk.usda", rig=rig, rate=0)
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_glb_of_a_rig_poses_as_the_rig(tmp_path):
     clip = animcurve.load(WALKER)
     rig = animcurve.load_rig(SKEL)

@@ -153,7 +153,7 @@ def test_a_compiled_mixer_is_the_float32_formula_and_folds_copies():
     va, vb = ca.sample(times[:, 0]), cb.sample(times[:, 1])
     np.testing.assert_array_equal(got[:, 0], va[:, 0])
     np.testing.assert_array_equal(got[:, 1], va[:, 1] + np.float32(0.5) * (vb[:, 1] - ref[1]))
-    with pytest.raises(AnimcurveError, match="2 columns; the mixer has 1 layers"):
+    with pytest.raises(AnimcurveError, match=r"times has 2 columns; the mixer has 1 layer \(one clip time each\)"):
         one = CompiledMixer(ca)
         one.add_layer(ca)
         one.sample(times)

@@ -136,7 +136,7 @@ fn markers_go_into_the_animations_extras_and_come_back() {
         "0.5",
     ]);
     assert!(
-        said.contains("note: 1 markers (land) are not written: outside the exported times 0 to 0.5"),
+        said.contains("note: 1 marker (land) is not written: outside the exported times 0 to 0.5"),
         "{said}"
     );
     assert!(stdout_of(&["info", &path("r.glb")]).contains("markers: step at 0.25\n"));
@@ -274,7 +274,7 @@ fn compress_takes_a_gltfs_rotation_tracks_as_rotation_vectors_that_play_on_its_n
         "--skel",
         &testdata("two_animations.gltf"),
     ]);
-    assert!(said.contains("1 samplers"), "{said}");
+    assert!(said.contains("2 nodes, 1 sampler: "), "{said}");
     let back = worst(rotations_at(&path("back.gltf"), &frames, "tip"));
     assert!(back <= tolerance + 1e-6, "{back} rad");
     // `convert` to an .acz keeps every sample: the same rotations to rounding, and says so.

@@ -96,13 +96,19 @@ impl fmt::Display for Format {
 /// markers, when the format holds none. `None` when nothing is left out.
 pub fn markers_left_out(clip: &Clip, format: Format) -> Option<String> {
     let names: Vec<&str> = clip.markers().iter().map(|m| m.name.as_str()).collect();
-    (!names.is_empty() && !format.holds_markers()).then(|| {
-        format!(
-            "{} markers ({}) are not written: .anim, .acz, glTF and .usda keep markers",
-            names.len(),
-            names.join(", ")
-        )
-    })
+    (!names.is_empty() && !format.holds_markers())
+        .then(|| markers_not_written(&names, ".anim, .acz, glTF and .usda keep markers"))
+}
+
+/// The note that the markers `names` are not written, and why ("1 marker (step) is",
+/// "2 markers (step, land) are").
+pub(crate) fn markers_not_written(names: &[&str], why: &str) -> String {
+    let verb = if names.len() == 1 { "is" } else { "are" };
+    format!(
+        "{} ({}) {verb} not written: {why}",
+        animcurve::format::counted(names.len(), "marker"),
+        names.join(", ")
+    )
 }
 
 /// The format of a file's content: the `.acz` magic, or the first word of a text (after

@@ -180,6 +180,14 @@ fn a_mixer_refuses_what_does_not_fit() {
         "a layer weight must be a number from 0 to 1, found 1.5"
     );
     assert_eq!(mixer.set_weight(3, 0.5).unwrap_err(), MixerError::NoLayer(3, 1));
+    assert_eq!(
+        MixerError::NoLayer(3, 1).to_string(),
+        "no layer 3: the mixer has 1 layer"
+    );
+    assert_eq!(
+        MixerError::NoLayer(5, 2).to_string(),
+        "no layer 5: the mixer has 2 layers"
+    );
     assert!(mixer.set_mask(0, &[1.0], &[1.0, 1.0]).is_err());
     assert!(mixer.set_reference_time(0, f64::NAN).is_err());
     let mut pose = vec![0f32; mixer.columns()];

@@ -156,6 +156,7 @@ class Clip:
         rig: Rig | None = None,
         range: tuple[float, float] | None = None,
         time_codes_per_second: float = 24.0,
+        rate: float | None = None,
     ) -> None: ...
     def fit(self, tolerance: float, rotation_tolerance: float | None = None, rate: float = 60.0) -> tuple[Clip, list[FitReport]]: ...
     def compress(

@@ -62,7 +62,7 @@ pub struct ConvertOptions {
     time_codes_per_second: f64,
     /// For a .usda output: the rig (the input's own, or --skel's) as a UsdSkel skeleton
     /// whose animation is sampled at --rate (default: a BVH input's frame rate, else 30),
-    /// instead of the channels as splines.
+    /// instead of the channels as splines; Y up, in meters, as a glTF output takes a rig.
     #[arg(long)]
     usd_skel: bool,
 }
@@ -126,9 +126,9 @@ pub(crate) fn write_gltf(input: &Path, clip: &Clip, output: &Path, how: &GltfOut
         .collect();
     let _ = writeln!(
         said,
-        "{} nodes, {} samplers: {} -> {} ({} bytes, {:.3} s)",
-        rig.joints.len(),
-        exported.samplers.len(),
+        "{}, {}: {} -> {} ({} bytes, {:.3} s)",
+        animcurve::format::counted(rig.joints.len(), "node"),
+        animcurve::format::counted(exported.samplers.len(), "sampler"),
         if kinds.is_empty() {
             "none".to_string()
         } else {
@@ -142,16 +142,6 @@ pub(crate) fn write_gltf(input: &Path, clip: &Clip, output: &Path, how: &GltfOut
         let _ = writeln!(said, "note: {n}");
     }
     Ok(said)
-}
-
-/// The clip's own sample rate when every channel is samples at one rate (a BVH's frames).
-fn sample_rate(clip: &Clip) -> Option<f64> {
-    let mut periods = clip.channels().iter().map(|c| match c {
-        AnyChannel::Raw(r) => Some(r.period()),
-        _ => None,
-    });
-    let first = periods.next()??;
-    (first > 0.0 && periods.all(|p| p == Some(first))).then(|| 1.0 / first)
 }
 
 /// A `.bvh`: the channels as they are on a BVH hierarchy (the input's, or `--skel`'s)
@@ -199,8 +189,8 @@ fn bvh_output(args: &ConvertArgs, clip: &Clip, rate: f64) -> Result<String> {
 fn sampled(args: &ConvertArgs, clip: &Clip, source: Format, format: Format) -> Result<String> {
     let rate = match (args.options.rate, format) {
         (Some(r), _) => r,
-        (None, Format::Acz) => sample_rate(clip).unwrap_or(60.0),
-        (None, _) => sample_rate(clip).ok_or_else(|| {
+        (None, Format::Acz) => clip.sample_rate().unwrap_or(60.0),
+        (None, _) => clip.sample_rate().ok_or_else(|| {
             message(format!(
                 "{}: a {format} output samples the clip: give --rate FPS",
                 args.output.display()
@@ -316,7 +306,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         let rig = animcurve_io::registry::load_rig(&rig_file)
             .map_err(|e| message(format!("--usd-skel needs a rig, the input's own or --skel's: {e}")))?
             .rig_for(&clip);
-        let fps = args.options.rate.or_else(|| sample_rate(&clip)).unwrap_or(30.0);
+        let fps = args.options.rate.or_else(|| clip.sample_rate()).unwrap_or(30.0);
         super::build::check_rate(fps)?;
         animcurve_io::usda::save_skel(&args.output, &rig, &clip, fps, args.options.time_codes_per_second)
             .map_err(|e| message(format!("{}: {e}", args.output.display())))?;

@@ -10,8 +10,8 @@
 //!   (USD interpolates quaternion samples by slerp on the shorter arc, as ours); any other
 //!   track is written as slerp samples halved until within 1e-6 rad, over the clip's range.
 //! - A rig and its clip as a `UsdSkel` character ([`skel_text`]): the joints' rest and bind
-//!   transforms, and a `SkelAnimation` of per-frame translation, rotation and scale samples
-//!   (written, not read back).
+//!   transforms, and a `SkelAnimation` of per-frame translation, rotation and scale samples,
+//!   in a layer that says it is Y up in meters (written, not read back).
 //! - Reading ([`parse`]): every `.spline` (Hermite, and Bezier where its tangents are a
 //!   third of their segment) and every `quatd`/`quatf`/`quath` attribute's time samples;
 //!   other prims and attributes are skipped. What a channel cannot hold is refused with the

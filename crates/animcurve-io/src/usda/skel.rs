@@ -2,7 +2,9 @@
 //! joints as paths, their rest and bind transforms) bound to a `SkelAnimation` whose
 //! translations, rotations and scales are time samples, one per frame. USD splines are
 //! scalar, so a skeleton's poses are samples: USD interpolates `float3` translations
-//! linearly and `quatf` rotations by slerp between them.
+//! linearly and `quatf` rotations by slerp between them. The layer says it is Y up in
+//! meters (`upAxis`, `metersPerUnit`): a rig's numbers as the glTF written from it takes
+//! them.
 
 use std::fmt::Write as _;
 
@@ -91,6 +93,10 @@ pub fn skel_text(rig: &Rig, clip: &Clip, fps: f64, time_codes_per_second: f64) -
         "a rig as a UsdSkel skeleton, its clip as joint samples",
         (start, end),
         time_codes_per_second,
+        // Where a layer says nothing USD takes centimetres (`metersPerUnit` 0.01): a rig
+        // of meters would play a hundredth of its size in Blender. Every rig read here is
+        // Y up, and its numbers are taken as meters, as the glTF written from it takes them.
+        &["metersPerUnit = 1", "upAxis = \"Y\""],
     );
     let joints = list(&paths, |p| format!("\"{p}\""));
     let _ = writeln!(

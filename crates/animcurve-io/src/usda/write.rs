@@ -23,12 +23,16 @@ pub(super) fn number(x: f64) -> String {
 }
 
 /// A layer's header: `#usda 1.0` and its metadata (what wrote it, the time range in time
-/// codes, the time codes per second), then a blank line.
-pub(super) fn layer_header(what: &str, (start, end): (f64, f64), rate: f64) -> String {
+/// codes, the time codes per second, and `more`, lines of metadata of the layer's own),
+/// then a blank line.
+pub(super) fn layer_header(what: &str, (start, end): (f64, f64), rate: f64, more: &[&str]) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "#usda 1.0\n(");
     let _ = writeln!(out, "    doc = \"animcurve {}: {what}\"", env!("CARGO_PKG_VERSION"));
     let _ = writeln!(out, "    endTimeCode = {}", number(end * rate));
+    for line in more {
+        let _ = writeln!(out, "    {line}");
+    }
     let _ = writeln!(out, "    startTimeCode = {}", number(start * rate));
     let _ = writeln!(out, "    timeCodesPerSecond = {}", number(rate));
     let _ = writeln!(out, ")\n");
@@ -199,6 +203,7 @@ pub fn write(clip: &Clip, rate: f64) -> Result<(String, Vec<String>), FormatErro
         "channels as Hermite splines, rotation tracks as quaternion time samples",
         (start, end),
         rate,
+        &[],
     );
     let _ = writeln!(out, "def Scope \"Clip\"{}", markers_metadata(clip, rate));
     let _ = writeln!(out, "{{");

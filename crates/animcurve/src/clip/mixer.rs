@@ -102,7 +102,7 @@ struct Layer {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MixerError {
     /// A layer index past the stack.
-    #[error("no layer {0}: the mixer has {1} layers")]
+    #[error("no layer {0}: the mixer has {layers}", layers = crate::format::counted(*.1, "layer"))]
     NoLayer(usize, usize),
     /// A weight, duration or time that is not a finite number in range.
     #[error("{what} must be {expected}, found {found}")]

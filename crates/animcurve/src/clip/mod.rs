@@ -229,6 +229,18 @@ impl Clip {
         self.range
     }
 
+    /// The rate every channel is sampled at (per second), when every channel is samples
+    /// (raw) at one period, as a BVH's frames are; else `None` (keys, or mixed rates).
+    /// What a sampled output of the clip defaults to.
+    pub fn sample_rate(&self) -> Option<f64> {
+        let mut periods = self.channels.iter().map(|c| match c {
+            AnyChannel::Raw(r) => Some(r.period()),
+            _ => None,
+        });
+        let first = periods.next()??;
+        (first > 0.0 && periods.all(|p| p == Some(first))).then(|| 1.0 / first)
+    }
+
     /// Number of scalar channels (degrees of freedom; rotation tracks are counted by
     /// [`rotation_count`](Self::rotation_count)).
     pub fn len(&self) -> usize {

@@ -283,7 +283,7 @@ fn markers_within(clip: &Clip, start: f64, end: f64, empty: bool) -> (Vec<Value>
         } else {
             format!("outside the exported times {start} to {end}")
         };
-        format!("{} markers ({}) are not written: {why}", names.len(), names.join(", "))
+        crate::registry::markers_not_written(&names, &why)
     });
     (written, note)
 }
