@@ -282,3 +282,28 @@ def test_blender_poses_animcurves_usdskel_as_animcurve(source, tmp_path):
             worst = max(worst, gap)
             assert gap <= bound, f"{source}: {name} at t={t}: Blender {head}, animcurve {tuple(p)}"
     print(f"{source} as UsdSkel: {len(times)} times, {len(rig.joint_names)} joints, worst gap {worst:.1e} (size {size:.3g})")
+
+
+def test_animcurve_plays_blenders_usdskel(tmp_path):
+    """Blender's USD export of `blender_scene` (`wm.usd_export`, a `.usda` text layer, Z up):
+    its armature a UsdSkel skeleton with a SkelAnimation, read by animcurve as a rig and
+    clip. Every bone's head at every frame, in the armature's own space (what holds the
+    skeleton, the armature object's transform, is not read), animcurve's pose against
+    Blender's, Blender's Z up turned to Y up as the reader turns it, within 1e-5."""
+    scene, _ = blender_scene()
+    out = tmp_path / "blender.usda"
+    assert bpy.ops.wm.usd_export(filepath=str(out), export_animation=True) == {"FINISHED"}
+    clip, rig = animcurve.load(out), animcurve.load_rig(out)
+    assert rig.joint_names == ["upper", "lower"]
+    armature = bpy.data.objects["rig"]
+    frames = list(range(0, 49)) + [60]
+    ours = rig.pose(clip, [f / FPS for f in frames])
+    worst = 0.0
+    for frame, joints in zip(frames, ours):
+        scene.frame_set(min(frame, 48))
+        for name, p in zip(rig.joint_names, joints):
+            head = y_up(armature.pose.bones[name].head)
+            gap = float(np.abs(np.array(head) - p).max())
+            worst = max(worst, gap)
+            assert gap <= 1e-5, f"{name} at frame {frame}: Blender {head}, animcurve {tuple(p)}"
+    print(f"Blender's USD export: {len(frames)} frames, worst gap {worst:.1e}")

@@ -527,3 +527,86 @@ def test_markers_are_the_clip_prims_custom_data_both_ways(tmp_path, run_cli):
     stage.Save()
     info = json.loads(run_cli("info", layer, "--json"))
     assert info["markers"] == [{"name": "step", "time": 0.5}, {"name": "land", "time": 1.5}]
+
+
+def test_a_usdskel_authored_by_openusd_poses_in_animcurve_as_in_openusd(tmp_path, run_cli):
+    """A UsdSkel character authored with OpenUSD's own API (Z up, centimetres, 30 time codes
+    a second): rest transforms with rotation and uneven scale, an animation of some joints
+    only (the others keep their rest), listed in another order than the skeleton's, sampled
+    at uneven time codes, two joints sharing a name. animcurve reads the layer as a rig and
+    a clip; every joint's position at and between the samples and past both ends is
+    OpenUSD's skeleton-space one (`ComputeJointSkelTransforms`), turned to Y up and meters
+    as the reader says: `(x, z, -y) / 100`. Within 1e-5 relative at the samples and outside
+    them, as the test above (OpenUSD poses float samples in float). Between samples 2e-3 of
+    the figure's size: OpenUSD rounds an interpolated `half3` scale to a half again (a scale
+    between 1.0361 and 0.8965 a tenth of the way is 1.02246 there, 1.02217 interpolated),
+    which moves a joint here by up to 7.6e-4 of the figure (3.5e-7 with scales that do not
+    change); a slerp taken as a normalized lerp would miss by 1e-2."""
+    from pxr import UsdGeom, UsdSkel
+
+    rng = random.Random(31)
+    layer = tmp_path / "authored.usda"
+    stage = Usd.Stage.CreateNew(str(layer))
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
+    UsdGeom.SetStageMetersPerUnit(stage, 0.01)
+    stage.SetTimeCodesPerSecond(30)
+    stage.SetStartTimeCode(0)
+    stage.SetEndTimeCode(40)
+    UsdSkel.Root.Define(stage, "/Char")
+    skel = UsdSkel.Skeleton.Define(stage, "/Char/Skel")
+    joints = ["hips", "hips/spine", "hips/spine/head", "hips/leg_l", "hips/leg_l/foot", "hips/leg_r", "hips/leg_r/foot"]
+    skel.CreateJointsAttr(joints)
+
+    def unit_quat():
+        q = [rng.gauss(0, 1) for _ in range(4)]
+        n = math.sqrt(sum(c * c for c in q))
+        return Gf.Quatd(q[0] / n, q[1] / n, q[2] / n, q[3] / n)
+
+    def transform(translate, rotate, scale):
+        m = Gf.Matrix4d().SetScale(Gf.Vec3d(*scale))
+        return m * Gf.Matrix4d().SetRotate(rotate) * Gf.Matrix4d().SetTranslate(Gf.Vec3d(*translate))
+
+    rest = [transform([rng.uniform(-40, 40) for _ in range(3)], unit_quat(), [rng.uniform(0.7, 1.4) for _ in range(3)]) for _ in joints]
+    skel.CreateRestTransformsAttr(Vt.Matrix4dArray(rest))
+    anim = UsdSkel.Animation.Define(stage, "/Char/Skel/Anim")
+    animated = ["hips/leg_l", "hips", "hips/spine/head", "hips/leg_l/foot"]
+    anim.CreateJointsAttr(animated)
+    base = {j: unit_quat() for j in animated}
+    translations, rotations, scales = anim.CreateTranslationsAttr(), anim.CreateRotationsAttr(), anim.CreateScalesAttr()
+    codes = [0, 5, 12, 20, 33, 40]
+    for code in codes:
+        translations.Set(Vt.Vec3fArray([Gf.Vec3f(*[rng.uniform(-30, 30) for _ in range(3)]) for _ in animated]), code)
+        turned = []
+        for j in animated:
+            # A small turn from each joint's own base, so consecutive samples are near.
+            axis = Gf.Vec3d(*[rng.gauss(0, 1) for _ in range(3)]).GetNormalized()
+            q = Gf.Rotation(axis, rng.uniform(-40, 40)).GetQuat() * base[j]
+            turned.append(Gf.Quatf(q.GetReal(), Gf.Vec3f(q.GetImaginary())))
+        rotations.Set(Vt.QuatfArray(turned), code)
+        scales.Set(Vt.Vec3hArray([Gf.Vec3h(*[rng.uniform(0.8, 1.25) for _ in range(3)]) for _ in animated]), code)
+    UsdSkel.BindingAPI.Apply(skel.GetPrim()).CreateAnimationSourceRel().SetTargets([anim.GetPath()])
+    stage.Save()
+
+    reopened = Usd.Stage.Open(str(layer))
+    query = UsdSkel.Cache().GetSkelQuery(UsdSkel.Skeleton(reopened.GetPrimAtPath("/Char/Skel")))
+    assert query, "OpenUSD found no skeleton query"
+    names = [j if j.endswith("foot") else j.split("/")[-1] for j in joints]
+    time_codes = [k / 2 for k in range(-6, 2 * 40 + 7)]
+    times = tmp_path / "times.txt"
+    times.write_text("\n".join(repr(c / 30) for c in time_codes))
+    rows = [line.split() for line in run_cli("pose", layer, layer, "--times-file", times).splitlines()]
+    ours = {(float(r[0]), r[1]): np.array([float(x) for x in r[2:5]]) for r in rows}
+    worst = {True: 0.0, False: 0.0}
+    for code in time_codes:
+        xforms = query.ComputeJointSkelTransforms(Usd.TimeCode(min(max(code, 0), 40)))
+        for name, m in zip(names, xforms):
+            x, y, z = m.ExtractTranslation()
+            usd = np.array([x, z, -y])
+            # In the layer's centimetres: at the samples relative to 1 + the size, as the
+            # other UsdSkel test; between them relative to the figure's size (100 cm here).
+            miss = np.abs(usd - 100 * ours[(code / 30, name)])
+            at_sample = code in codes or not 0 <= code <= 40
+            gap = float(np.max(miss / (1.0 + np.abs(usd)) if at_sample else miss / 100.0))
+            worst[at_sample] = max(worst[at_sample], gap)
+            assert gap <= (1e-5 if at_sample else 2e-3), f"{name} at time code {code}: OpenUSD {usd} cm, animcurve {ours[(code / 30, name)]} m"
+    print(f"OpenUSD's skeleton: {len(joints)} joints x {len(time_codes)} times, worst relative gap {worst[True]:.1e} at samples, {worst[False]:.1e} between")

@@ -115,7 +115,7 @@ fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format:
                 (None, Some(b)) => b.rig().for_clip(&clip.inner),
                 (None, None) => {
                     return Err(err(
-                        "a glTF moves a rig's nodes: pass rig=animcurve.load_rig(...) (a .skel, BVH or glTF)",
+                        "a glTF moves a rig's nodes: pass rig=animcurve.load_rig(...) (a .skel, BVH, glTF or UsdSkel .usda)",
                     ))
                 }
             };

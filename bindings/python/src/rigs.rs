@@ -58,7 +58,8 @@ impl Rig {
     }
 }
 
-/// Read a rig: a course skeleton (.skel), a BVH or a glTF, recognized by content.
+/// Read a rig: a course skeleton (.skel), a BVH, a glTF or a `.usda` layer with a UsdSkel
+/// skeleton, recognized by content.
 #[pyfunction]
 pub(crate) fn load_rig(path: std::path::PathBuf) -> PyResult<Rig> {
     Ok(Rig {

@@ -140,7 +140,7 @@ fn what_a_format_cannot_hold_is_refused_with_the_way_out() {
     assert!(e.contains("2 rotation tracks (.anim, glTF and .usda keep them; an .acz takes a glTF's or a .usda's as rotation vectors, and a BVH's with `compress --rotations quaternion`)"), "{e}");
     let e = error_of(&["convert", &testdata("walker.anim"), &out("w.bvh"), "--rate", "10"]);
     assert!(
-        e.contains("a .bvh output needs a hierarchy: the input's own or --skel's (.skel, BVH or glTF)"),
+        e.contains("a .bvh output needs a hierarchy: the input's own or --skel's (.skel, BVH, glTF or UsdSkel .usda)"),
         "{e}"
     );
     let e = error_of(&["convert", &testdata("walker.anim"), &out("w.anim"), "--rate", "10"]);

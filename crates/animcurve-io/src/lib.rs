@@ -11,6 +11,7 @@ pub mod bvh;
 pub(crate) mod curve_keys;
 pub mod gltf;
 pub mod keyframes;
+pub mod nodes;
 pub mod rate;
 pub mod registry;
 pub mod samples_csv;

@@ -161,7 +161,7 @@ pub enum Loaded {
     Acz(Clip),
     /// A glTF file (every animation, its nodes).
     Gltf(crate::gltf::GltfFile),
-    /// A `.usda` layer's splines and quaternion samples.
+    /// A `.usda` layer's splines, quaternion samples and UsdSkel skeleton.
     Usda(crate::usda::UsdaFile),
     /// A `.csv` table of samples.
     Csv(Clip),
@@ -285,7 +285,8 @@ fn unknown_content(file: &str, bytes: &[u8]) -> FormatError {
     ))
 }
 
-/// A file that can pose a figure, by its content: a course skeleton or a BVH's hierarchy.
+/// A file that can pose a figure, by its content: a course skeleton, a BVH's hierarchy, a
+/// glTF's nodes or a `.usda` layer's UsdSkel skeleton.
 #[derive(Clone, Debug)]
 pub enum LoadedRig {
     /// A `.skel` file.
@@ -294,6 +295,14 @@ pub enum LoadedRig {
     Bvh(bvh::Bvh),
     /// A glTF file (its nodes are the rig).
     Gltf(crate::gltf::GltfFile),
+    /// A `.usda` layer's UsdSkel skeleton (its joints are the rig, as a glTF's nodes), and
+    /// the layer's clip, which drives it.
+    Usda {
+        /// The skeleton's joints.
+        joints: Vec<crate::nodes::TrsNode>,
+        /// The layer's clip.
+        clip: Clip,
+    },
 }
 
 impl LoadedRig {
@@ -309,6 +318,7 @@ impl LoadedRig {
                     .map(|a| a.clip.clone())
                     .unwrap_or_else(|| Clip::new((0.0, 0.0))),
             ),
+            LoadedRig::Usda { joints, clip } => crate::nodes::rig_for(joints, clip),
         }
     }
 
@@ -317,6 +327,7 @@ impl LoadedRig {
     pub fn rig_for(&self, clip: &Clip) -> animcurve::rig::Rig {
         match self {
             LoadedRig::Gltf(g) => g.rig_for(clip),
+            LoadedRig::Usda { joints, .. } => crate::nodes::rig_for(joints, clip),
             other => other.rig().for_clip(clip),
         }
     }
@@ -343,8 +354,20 @@ pub fn parse_rig_with(file: &str, bytes: &[u8], external: ExternalBuffers<'_>) -
             _ => Err(unknown_content(file, bytes)),
         },
         Some(Format::Gltf) => Ok(LoadedRig::Gltf(crate::gltf::parse_with(file, bytes, external)?)),
+        Some(Format::Usda) => {
+            let layer = crate::usda::parse(file, crate::utf8_text(file, bytes)?)?;
+            match layer.skeleton {
+                Some(joints) => Ok(LoadedRig::Usda {
+                    joints,
+                    clip: layer.clip,
+                }),
+                None => Err(FormatError::Unsupported(format!(
+                    "{file}: this USD layer has no UsdSkel Skeleton (with joints) to be a rig"
+                ))),
+            }
+        }
         _ => Err(FormatError::Unsupported(format!(
-            "{file}: a rig is a course skeleton (.skel, starting with 'balljoint'), a BVH (starting with 'HIERARCHY') or a glTF"
+            "{file}: a rig is a course skeleton (.skel, starting with 'balljoint'), a BVH (starting with 'HIERARCHY'), a glTF or a USD layer with a UsdSkel Skeleton"
         ))),
     }
 }

@@ -165,6 +165,16 @@ fn rotation_tracks_read_back_as_slerp_samples() {
 }
 
 #[test]
+fn time_samples_are_a_map_by_time_as_usd_holds_them() {
+    // Written out of order, and time code 24 twice: read in time order, the last 24 kept.
+    let text = "#usda 1.0\ndef Xform \"Knee\"\n{\n    quatd r.timeSamples = {\n        24: (0, 1, 0, 0),\n        0: (1, 0, 0, 0),\n        24: (0, 0, 1, 0),\n    }\n}\n";
+    let clip = usda::parse("x.usda", text).unwrap().clip;
+    let track = &clip.rotations()[0];
+    assert_eq!(track.times(), &[0.0, 1.0]);
+    assert_eq!(track.values()[1], DQuat::from_xyzw(0.0, 1.0, 0.0, 0.0));
+}
+
+#[test]
 fn a_layer_from_elsewhere_reads_prims_nested_and_names_by_path() {
     let text = r#"#usda 1.0
 (

@@ -322,3 +322,28 @@ fn a_usd_layer_opens_read_only_with_its_splines() {
         }
     }
 }
+
+#[test]
+fn a_usd_skeleton_opens_with_its_figure() {
+    // The walker as a UsdSkel character (`convert walker.anim walker.usda --usd-skel`): the
+    // page draws its joints where the skeleton file and the clip put them.
+    let walker = animcurve_io::anim::parse("walker.anim", WALKER_ANIM).unwrap();
+    let clip = animcurve_io::anim_to_clip(&walker);
+    let skeleton = animcurve_io::skel::parse("walker.skel", WALKER_SKEL).unwrap();
+    let rig = skeleton.rig();
+    let text = animcurve_io::usda::skel_text(&rig, &clip, 24.0, 24.0).unwrap();
+    let doc = Document::open("walker.usda", text.as_bytes()).unwrap();
+    assert_eq!(
+        doc.rig_names(),
+        rig.joints.iter().map(|j| j.name.clone()).collect::<Vec<_>>()
+    );
+    let dofs: Vec<f64> = clip.channels().iter().map(|c| c.evaluate(0.5)).collect();
+    let want = rig.joint_positions(&dofs);
+    let (figure, _) = doc.pose(0.5).unwrap();
+    for (got, want) in figure.iter().zip(&want) {
+        for c in 0..3 {
+            // float3 and quatf samples: float32.
+            assert!((got[c] - want[c]).abs() < 2e-6, "{got:?} vs {want:?}");
+        }
+    }
+}

@@ -70,7 +70,7 @@ pub struct ConvertOptions {
 /// What a glTF output needs beyond the clip.
 #[derive(clap::Args, Debug, Clone)]
 pub struct GltfOutArgs {
-    /// For a glTF output: the rig whose nodes the clip moves (.skel, BVH or glTF), when the
+    /// For a glTF output: the rig whose nodes the clip moves (.skel, BVH, glTF or UsdSkel .usda), when the
     /// input has none of its own (.anim, .acz); for a .bvh output, the BVH whose hierarchy
     /// it takes.
     #[arg(long)]
@@ -94,7 +94,7 @@ pub(crate) fn write_gltf(input: &Path, clip: &Clip, output: &Path, how: &GltfOut
         Ok(r) => r.rig_for(clip),
         Err(e) if how.skel.is_none() => {
             return Err(message(format!(
-                "{}: a glTF moves a rig's nodes, and this input has no rig ({e}); give one with --skel (.skel, BVH or glTF)",
+                "{}: a glTF moves a rig's nodes, and this input has no rig ({e}); give one with --skel (.skel, BVH, glTF or UsdSkel .usda)",
                 output.display()
             )))
         }
@@ -152,7 +152,7 @@ fn bvh_output(args: &ConvertArgs, clip: &Clip, rate: f64) -> Result<String> {
     let rig_file = args.options.gltf.skel.clone().unwrap_or_else(|| file_of(&args.input));
     let rig = animcurve_io::registry::load_rig(&rig_file).map_err(|e| {
         message(format!(
-            "{}: a .bvh output needs a hierarchy: the input's own or --skel's (.skel, BVH or glTF): {e}",
+            "{}: a .bvh output needs a hierarchy: the input's own or --skel's (.skel, BVH, glTF or UsdSkel .usda): {e}",
             args.output.display()
         ))
     })?;

@@ -202,7 +202,7 @@ pub fn pose(args: &PoseArgs) -> Result<()> {
     // By rotation tracks or rotation vectors when the clip has them (Rig::for_clip).
     let tracks = clip.rotation_count() > 0
         || animcurve::rig::is_rotation_vector_clip(&clip)
-        || matches!(rig, LoadedRig::Gltf(_));
+        || matches!(rig, LoadedRig::Gltf(_) | LoadedRig::Usda { .. });
     let posed = rig.rig_for(&clip);
     let names: Vec<String> = posed.joints.iter().map(|j| j.name.clone()).collect();
     let mut cursors = vec![animcurve::Cursor::default(); clip.len()];

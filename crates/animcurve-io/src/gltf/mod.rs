@@ -49,20 +49,8 @@ use buffers::load_buffers;
 pub use buffers::{external_buffer_path, given_buffers, ExternalBuffers};
 use skins::skins;
 
-/// A node's rest transform and place in the hierarchy.
-#[derive(Clone, Debug, PartialEq)]
-pub struct GltfNode {
-    /// Its name as channels call it (unique: see the module notes).
-    pub name: String,
-    /// Its parent node, if any.
-    pub parent: Option<usize>,
-    /// Rest translation.
-    pub translation: [f64; 3],
-    /// Rest rotation.
-    pub rotation: DQuat,
-    /// Rest scale.
-    pub scale: [f64; 3],
-}
+/// A node's rest transform and place in the hierarchy (glTF's nodes, USD's joints).
+pub use crate::nodes::TrsNode as GltfNode;
 
 /// One animation of a file.
 #[derive(Clone, Debug, PartialEq)]
@@ -307,82 +295,6 @@ impl GltfFile {
     /// `node.rotvec.x/y/z`, radians, as a compressed clip has it), `node.scale.*` the
     /// scale, as glTF's `T * R * S`.
     pub fn rig_for(&self, clip: &Clip) -> animcurve::rig::Rig {
-        use animcurve::rig::{Association, Binding, Motion, PositionChannels, Rig, RigJoint};
-        use animcurve::rotation::Axis;
-        use animcurve::Track;
-        // Parents first: depth first from each root, in file order; a node in a cycle (an
-        // invalid file) is left out.
-        let mut order = Vec::new();
-        let mut placed = vec![None; self.nodes.len()];
-        let children = |p: usize| (0..self.nodes.len()).filter(move |&c| self.nodes[c].parent == Some(p));
-        for root in (0..self.nodes.len()).filter(|&i| self.nodes[i].parent.is_none()) {
-            let mut stack = vec![root];
-            while let Some(n) = stack.pop() {
-                if placed[n].is_some() {
-                    continue;
-                }
-                placed[n] = Some(order.len());
-                order.push(n);
-                let mut kids: Vec<usize> = children(n).collect();
-                kids.reverse();
-                stack.extend(kids);
-            }
-        }
-        let axes = [("x", Axis::X), ("y", Axis::Y), ("z", Axis::Z)];
-        let joints = order
-            .iter()
-            .map(|&n| {
-                let node = &self.nodes[n];
-                let mut channels = Vec::new();
-                for (property, motion) in [
-                    ("translation", Motion::Translate as fn(Axis) -> Motion),
-                    ("scale", Motion::Scale),
-                ] {
-                    for (suffix, axis) in axes {
-                        if let Some(Track::Scalar(dof)) = clip.track(&format!("{}.{property}.{suffix}", node.name)) {
-                            channels.push(Binding {
-                                motion: motion(axis),
-                                dof,
-                            });
-                        }
-                    }
-                }
-                if let Some(Track::Rotation(dof)) = clip.track(&format!("{}.rotation", node.name)) {
-                    channels.push(Binding {
-                        motion: Motion::Orient,
-                        dof,
-                    });
-                } else {
-                    // Or its rotation vector (a compressed clip's: rotation_tracks_as_vectors).
-                    for (suffix, axis) in
-                        animcurve::rig::ROTATION_VECTOR_SUFFIXES
-                            .iter()
-                            .zip([Axis::X, Axis::Y, Axis::Z])
-                    {
-                        if let Some(Track::Scalar(dof)) = clip.track(&format!("{}.{suffix}", node.name)) {
-                            channels.push(Binding {
-                                motion: Motion::RotationVector(axis),
-                                dof,
-                            });
-                        }
-                    }
-                }
-                RigJoint {
-                    name: node.name.clone(),
-                    parent: node.parent.and_then(|p| placed[p]),
-                    offset: node.translation,
-                    channels,
-                    rest_rotation: node.rotation,
-                    rest_scale: node.scale,
-                    ..RigJoint::default()
-                }
-            })
-            .collect();
-        Rig {
-            joints,
-            degrees: false,
-            positions: PositionChannels::ReplaceOffset,
-            association: Association::Chained,
-        }
+        crate::nodes::rig_for(&self.nodes, clip)
     }
 }

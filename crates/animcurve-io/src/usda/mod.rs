@@ -11,11 +11,13 @@
 //!   track is written as slerp samples halved until within 1e-6 rad, over the clip's range.
 //! - A rig and its clip as a `UsdSkel` character ([`skel_text`]): the joints' rest and bind
 //!   transforms, and a `SkelAnimation` of per-frame translation, rotation and scale samples,
-//!   in a layer that says it is Y up in meters (written, not read back).
+//!   in a layer that says it is Y up in meters.
 //! - Reading ([`parse`]): every `.spline` (Hermite, and Bezier where its tangents are a
 //!   third of their segment) and every `quatd`/`quatf`/`quath` attribute's time samples;
-//!   other prims and attributes are skipped. What a channel cannot hold is refused with the
-//!   place and the reason.
+//!   the first UsdSkel `Skeleton` as joints ([`UsdaFile::skeleton`], a rig by
+//!   [`UsdaFile::rig_for`]) and its `SkelAnimation` as channels (`skel_read`: Z up turned
+//!   to Y up, units to meters); other prims and attributes are skipped. What a channel
+//!   cannot hold is refused with the place and the reason.
 
 use std::path::Path;
 
@@ -26,7 +28,9 @@ use crate::FormatError;
 mod lexer;
 mod read;
 mod skel;
+mod skel_read;
 pub mod spline;
+mod values;
 mod write;
 
 pub use read::parse;
@@ -39,6 +43,17 @@ pub struct UsdaFile {
     pub clip: Clip,
     /// The layer's `timeCodesPerSecond` (24 when it says none).
     pub time_codes_per_second: f64,
+    /// Its first UsdSkel skeleton's joints, Y up in meters, when it has one (its animation's
+    /// channels are in `clip`).
+    pub skeleton: Option<Vec<crate::nodes::TrsNode>>,
+}
+
+impl UsdaFile {
+    /// The skeleton as a rig that `clip` (this layer's, or any with its channel names)
+    /// drives, as a glTF's nodes are ([`crate::nodes::rig_for`]); `None` without one.
+    pub fn rig_for(&self, clip: &Clip) -> Option<animcurve::rig::Rig> {
+        self.skeleton.as_ref().map(|nodes| crate::nodes::rig_for(nodes, clip))
+    }
 }
 
 /// USD's default time codes per second, and this project's when it writes a layer.

@@ -1,14 +1,17 @@
 //! Reading a `.usda` layer's splines: the layer's metadata (`timeCodesPerSecond`, start and
 //! end time codes), its prims (`def`, `over`, `class`, nested), and every attribute with a
 //! `.spline` value, as a channel named by its `customData` (`animcurve.name`, which this
-//! project writes) or by its prim path and attribute (`Anim.x`). Everything else a layer
-//! may hold (other attributes, time samples, relationships, variants) is skipped by its
-//! brackets.
+//! project writes) or by its prim path and attribute (`Anim.x`); quaternion attributes'
+//! time samples as rotation tracks; `Skeleton` and `SkelAnimation` prims' attributes handed
+//! to `skel_read`. Everything else a layer may hold (other attributes, time samples,
+//! relationships, variants) is skipped by its brackets.
 
 use animcurve::Clip;
 
 use super::lexer::{Kind, Lexer, Tok};
+use super::skel_read::{character, Frame, SkelPrim, SkelPrims};
 use super::spline::{to_channel, Extrap, Interp, Knot, Spline, Tangent};
+use super::values::{array, time_samples, tuple, unescape};
 use super::UsdaFile;
 use crate::text::ParseError;
 use crate::FormatError;
@@ -38,6 +41,8 @@ struct Found {
     rotations: Vec<QuatAttribute>,
     /// The first prim's `customData.animcurve` markers: (name, time code) each, and where.
     markers: Option<(crate::text::Position, Vec<(String, f64)>)>,
+    /// UsdSkel skeletons and animations.
+    skel: SkelPrims,
 }
 
 /// Parse a `.usda` text; `file` names it in errors.
@@ -55,19 +60,29 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
     let mut lex = Lexer::new(file, body);
     let mut rate = 24.0;
     let (mut start, mut end) = (None, None);
+    // USD's fallbacks where a layer says nothing: Y up, centimetres.
+    let (mut z_up, mut meters_per_unit) = (false, 0.01);
     if lex.peek()?.is_some_and(|t| t.is("(")) {
-        for (key, value) in metadata(&mut lex)?.numbers {
+        let data = metadata(&mut lex)?;
+        for (key, value) in data.numbers {
             match key.as_str() {
                 "timeCodesPerSecond" => rate = value,
                 "startTimeCode" => start = Some(value),
                 "endTimeCode" => end = Some(value),
+                "metersPerUnit" => meters_per_unit = value,
                 _ => {}
             }
         }
+        z_up = data.strings.iter().any(|(key, value)| key == "upAxis" && value == "Z");
     }
     if !(rate.is_finite() && rate > 0.0) {
         return Err(FormatError::Unsupported(format!(
             "{file}: timeCodesPerSecond must be a number > 0, found {rate}"
+        )));
+    }
+    if !(meters_per_unit.is_finite() && meters_per_unit > 0.0) {
+        return Err(FormatError::Unsupported(format!(
+            "{file}: metersPerUnit must be a number > 0, found {meters_per_unit}"
         )));
     }
     let mut found = Found::default();
@@ -84,6 +99,18 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
             .map_err(|why| FormatError::Unsupported(format!("{file}:{}: spline '{}': {why}", s.at, s.name)))?;
         channels.push((s.name.clone(), channel));
     }
+    let frame = Frame {
+        z_up,
+        meters_per_unit,
+        rate,
+    };
+    let (skeleton, skeleton_tracks) = match character(file, found.skel, frame)? {
+        Some(c) => {
+            channels.extend(c.channels);
+            (Some(c.nodes), c.rotations)
+        }
+        None => (None, Vec::new()),
+    };
     // The layer's own times, or else the keys' and the markers' (in time codes).
     let marker_times = found
         .markers
@@ -101,9 +128,15 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
             .unwrap_or((0.0, 0.0)),
     };
     let mut clip = Clip::with_range(range).map_err(|e| FormatError::Unsupported(format!("{file}: {e}")))?;
-    for ((name, channel), s) in channels.into_iter().zip(&splines) {
+    for (k, (name, channel)) in channels.into_iter().enumerate() {
+        // (A spline's place; the skeleton's channels come after the splines.)
+        let at = splines.get(k).map_or_else(String::new, |s| format!(":{}", s.at));
         clip.push(name, channel)
-            .map_err(|e| FormatError::Unsupported(format!("{file}:{}: {e}", s.at)))?;
+            .map_err(|e| FormatError::Unsupported(format!("{file}{at}: {e}")))?;
+    }
+    for (name, track) in skeleton_tracks {
+        clip.push_rotation(name, track)
+            .map_err(|e| FormatError::Unsupported(format!("{file}: {e}")))?;
     }
     for r in found.rotations {
         let failed =
@@ -125,6 +158,7 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
     Ok(UsdaFile {
         clip,
         time_codes_per_second: rate,
+        skeleton,
     })
 }
 
@@ -137,6 +171,8 @@ fn is_specifier(t: &Tok<'_>) -> bool {
 #[derive(Default)]
 struct Metadata {
     numbers: Vec<(String, f64)>,
+    /// Strings by key (`upAxis = "Z"`), as written.
+    strings: Vec<(String, String)>,
     animcurve: Animcurve,
 }
 
@@ -174,6 +210,9 @@ fn metadata(lex: &mut Lexer<'_>) -> Result<Metadata, ParseError> {
                     if let Some(x) = crate::text::parse_finite(v.text) {
                         out.numbers.push((t.text.to_string(), x));
                     }
+                } else if let Some(v) = lex.peek()?.filter(|v| v.kind == Kind::Str) {
+                    lex.next()?;
+                    out.strings.push((t.text.to_string(), v.text.to_string()));
                 } else {
                     lex.skip_value()?;
                 }
@@ -235,49 +274,16 @@ fn dictionary(lex: &mut Lexer<'_>, path: &str, found: &mut Animcurve) -> Result<
     }
 }
 
-/// A `[a, b, ...]` array, each element read by `element` (None: refused as not `what`).
-fn array<T>(lex: &mut Lexer<'_>, what: &str, element: impl Fn(&Tok<'_>) -> Option<T>) -> Result<Vec<T>, ParseError> {
-    lex.expect("[")?;
-    let mut out = Vec::new();
-    loop {
-        let t = lex.expect_any(&format!("{what} or ']'"))?;
-        if t.is("]") {
-            return Ok(out);
-        }
-        if t.is(",") && !out.is_empty() {
-            continue;
-        }
-        out.push(element(&t).ok_or_else(|| lex.error_at(Some(t), what))?);
-    }
-}
-
-/// A USD string's escapes (`\"`, `\\`, `\n`, `\t`) undone.
-fn unescape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    let mut chars = s.chars();
-    while let Some(c) = chars.next() {
-        if c != '\\' {
-            out.push(c);
-            continue;
-        }
-        match chars.next() {
-            Some('n') => out.push('\n'),
-            Some('t') => out.push('\t'),
-            Some(other) => out.push(other),
-            None => out.push('\\'),
-        }
-    }
-    out
-}
-
 /// One prim and everything in it, under `parent` (a path without the leading `/`).
 fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), ParseError> {
     let specifier = lex.next()?;
     if parent.matches('/').count() >= MAX_DEPTH {
         return Err(lex.error_at(specifier, format!("prims nested at most {MAX_DEPTH} deep")));
     }
-    if lex.peek()?.is_some_and(|t| t.kind == Kind::Word) {
+    let mut skel = None;
+    if let Some(t) = lex.peek()?.filter(|t| t.kind == Kind::Word) {
         lex.next()?; // the type
+        skel = SkelPrim::of_type(t.text);
     }
     let name = lex.expect_any("the prim's name (a string)")?;
     if name.kind != Kind::Str {
@@ -303,6 +309,9 @@ fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), Pars
         }
     }
     lex.expect("{")?;
+    if let Some(kind) = skel {
+        found.skel.begin(kind, &path, name.at);
+    }
     // Attribute declarations carry the names (customData), spline values come after.
     let mut names: Vec<(String, String)> = Vec::new();
     loop {
@@ -363,10 +372,15 @@ fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), Pars
             };
             // One quaternion per sample (an array of them, a UsdSkel animation's, is skipped).
             let quaternion = !is_array && matches!(word.text, "quatd" | "quatf" | "quath");
+            let read_by_skel = match skel {
+                Some(kind) => found.skel.attribute(lex, kind, word.text, attr)?,
+                None => false,
+            };
             match (
                 attr.text.strip_suffix(".spline"),
                 attr.text.strip_suffix(".timeSamples"),
             ) {
+                _ if read_by_skel => {}
                 (Some(base), _) if !is_rel => {
                     let spline = spline(lex)?;
                     found.splines.push(SplineAttribute {
@@ -396,31 +410,7 @@ fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), Pars
 
 /// `{ time: (w, x, y, z), ... }`.
 fn quaternion_samples(lex: &mut Lexer<'_>) -> Result<Vec<(f64, [f64; 4])>, ParseError> {
-    lex.expect("{")?;
-    let mut out = Vec::new();
-    loop {
-        let t = lex.expect_any("a time sample or '}'")?;
-        if t.is("}") {
-            return Ok(out);
-        }
-        if t.is(",") {
-            continue;
-        }
-        let time = crate::text::parse_finite(t.text)
-            .filter(|_| t.kind == Kind::Word)
-            .ok_or_else(|| lex.error_at(Some(t), "a time sample's time"))?;
-        lex.expect(":")?;
-        lex.expect("(")?;
-        let mut q = [0.0; 4];
-        for (k, c) in q.iter_mut().enumerate() {
-            if k > 0 {
-                lex.expect(",")?;
-            }
-            *c = lex.expect_number("a quaternion component (w, x, y, z)")?;
-        }
-        lex.expect(")")?;
-        out.push((time, q));
-    }
+    time_samples(lex, |lex| tuple::<4>(lex, "a quaternion component (w, x, y, z)"))
 }
 
 /// A spline value `{ hermite, pre: held, post: loop repeat, 0: 1; pre (0.5); post curve (0.5), ... }`.

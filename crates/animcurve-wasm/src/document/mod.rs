@@ -109,7 +109,11 @@ impl Document {
             Loaded::Bvh(b) => (SourceFormat::Bvh, None, Some(Rig::Bvh(b))),
             Loaded::Acz(_) => (SourceFormat::Acz, None, None),
             Loaded::Gltf(g) => (SourceFormat::Gltf, None, Some(Rig::Gltf(g))),
-            Loaded::Usda(_) => (SourceFormat::Usda, None, None),
+            // A layer with a UsdSkel skeleton shows its figure, as a glTF's nodes.
+            Loaded::Usda(u) => {
+                let rig = u.skeleton.map(|joints| Rig::Usda { joints, clip: u.clip });
+                (SourceFormat::Usda, None, rig)
+            }
             Loaded::Csv(_) => (SourceFormat::Csv, None, None),
         };
         // BVH's and the CMU captures' order; the page offers the others.
@@ -154,7 +158,7 @@ impl Document {
                     ("rig", "its translations, then one rotation track per rotating joint")
                 }
                 Rig::Bvh(_) => ("rig", "its hierarchy's, in file order"),
-                Rig::Gltf(_) => ("rig", "its nodes' channels, by name"),
+                Rig::Gltf(_) | Rig::Usda { .. } => ("rig", "its nodes' channels, by name"),
             };
             return refuse(format!(
                 "{file_name}: the {what} needs {} ({layout}), {} has {}",
@@ -373,7 +377,9 @@ impl Document {
                 );
                 n
             }
-            Some(rig @ Rig::Gltf(_)) => self.posed_rig(rig).joints.iter().map(|j| j.name.clone()).collect(),
+            Some(rig @ (Rig::Gltf(_) | Rig::Usda { .. })) => {
+                self.posed_rig(rig).joints.iter().map(|j| j.name.clone()).collect()
+            }
         }
     }
 }
