@@ -155,10 +155,34 @@ fn bad_skeletons_are_refused_with_the_place_and_the_reason() {
             TURN.replace("metersPerUnit = 0.01", "metersPerUnit = 0"),
             "c.usda: metersPerUnit must be a number > 0, found 0",
         ),
+        (
+            TURN.replace("(0, 0, 1, 0), (0, 0, 100, 1)", "(0, 0, 0, 0), (0, 0, 100, 1)"),
+            "c.usda:15:28: joint 'root' (0): its rest transform scales to nothing",
+        ),
+        (
+            TURN.replace("0: [(1, 0, 0, 0)]", "0: [(0, 0, 0, 0)]"),
+            "c.usda:21:21: rotations: ",
+        ),
+        (
+            TURN.replace(
+                "def SkelAnimation \"A\"",
+                "def SkelAnimation \"A\" {}\n        def SkelAnimation \"B\"",
+            )
+            .replace("</R/S/A>", "</R/S/C>"),
+            "c.usda:10:18: skel:animationSource </R/S/C> names no SkelAnimation of this layer",
+        ),
     ];
     for (text, want) in cases {
         let e = read_rig(&text).unwrap_err();
         assert!(e.starts_with(want), "{e}\nwanted: {want}");
+    }
+    // A list of targets binds the first; a lone animation is bound without one.
+    for (from, to) in [
+        ("</R/S/A>", "[</R/S/A>, </R/S/B>]"),
+        ("rel skel:animationSource = </R/S/A>", ""),
+    ] {
+        let (_, clip) = read_rig(&TURN.replace(from, to)).unwrap();
+        assert_eq!(clip.rotation_count(), 1, "{to}");
     }
     let e = read_rig("#usda 1.0\ndef Scope \"Clip\"\n{\n}\n").unwrap_err();
     assert_eq!(

@@ -157,13 +157,19 @@ impl SkelPrims {
                 }
             }
             (SkelPrim::Skeleton, "skel:animationSource", false) => {
-                let target = lex.expect_any("a path ('</Root/Animation>')")?;
-                if target.kind != Kind::Str {
-                    return Err(lex.error_at(Some(target), "a path ('</Root/Animation>')"));
-                }
-                let path = target.text.trim_start_matches('<').trim_end_matches('>');
+                // One target, or a list of them (the first is the one USD binds).
+                let what = "a path ('</Root/Animation>')";
+                let path = |t: &Tok<'_>| {
+                    (t.kind == Kind::Str).then(|| t.text.trim_matches(['<', '>']).trim_start_matches('/').to_string())
+                };
+                let targets = if lex.peek()?.is_some_and(|t| t.is("[")) {
+                    array(lex, what, path)?
+                } else {
+                    let t = lex.expect_any(what)?;
+                    vec![path(&t).ok_or_else(|| lex.error_at(Some(t), what))?]
+                };
                 if let Some(s) = self.skeletons.last_mut() {
-                    s.source = Some(path.trim_start_matches('/').to_string());
+                    s.source = targets.into_iter().next();
                 }
             }
             (SkelPrim::Animation, "translations" | "scales", _) => {
@@ -286,15 +292,32 @@ pub(super) fn character(file: &str, prims: SkelPrims, frame: Frame) -> Result<Op
     let rest = rest_transforms(&skeleton, &nodes)
         .map_err(|why| refused(skeleton.transforms_at.unwrap_or(skeleton.at), why))?;
     let turn = frame.turn();
-    for (node, m) in nodes.iter_mut().zip(rest) {
+    for (i, (node, m)) in nodes.iter_mut().zip(rest).enumerate() {
+        if !(m.matrix3.determinant().abs() > 0.0 && m.is_finite()) {
+            return Err(refused(
+                skeleton.transforms_at.unwrap_or(skeleton.at),
+                format!("joint '{}' ({i}): its rest transform scales to nothing", paths[i]),
+            ));
+        }
         let (scale, rotation, translation) = m.to_scale_rotation_translation();
         node.scale = scale.to_array();
         node.rotation = rotation.normalize();
         node.translation = (translation * frame.meters_per_unit).to_array();
     }
+    // The animation the skeleton names, else the layer's only one.
+    let only = (animations.len() == 1).then_some(0);
     let animation = match &skeleton.source {
-        Some(path) => animations.iter().position(|a| &a.path == path),
-        None => (animations.len() == 1).then_some(0),
+        Some(path) => match animations.iter().position(|a| &a.path == path) {
+            Some(i) => Some(i),
+            None if only.is_some() => only,
+            None => {
+                return Err(refused(
+                    skeleton.at,
+                    format!("skel:animationSource </{path}> names no SkelAnimation of this layer"),
+                ))
+            }
+        },
+        None => only,
     };
     let mut out = Character {
         nodes,
@@ -428,7 +451,8 @@ fn animate(
 
     let turn = frame.turn();
     let is_root: Vec<bool> = targets.iter().map(|&j| out.nodes[j].parent.is_none()).collect();
-    let quat = |q: &[f64; 4]| DQuat::from_xyzw(q[1], q[2], q[3], q[0]).normalize();
+    // (Normalized by the rotation track, which refuses a zero one with its index.)
+    let quat = |q: &[f64; 4]| DQuat::from_xyzw(q[1], q[2], q[3], q[0]);
     for (what, attribute, samples) in [
         ("translation", "translations", &a.translations),
         ("scale", "scales", &a.scales),
@@ -474,7 +498,14 @@ fn animate(
     }
     if r.timed.is_empty() {
         for (&j, q) in targets.iter().zip(r.default.iter().flatten()) {
-            out.nodes[j].rotation = quat(q);
+            let q = quat(q);
+            if !(q.length() > 0.0) {
+                return Err(refused(
+                    r.at.unwrap_or(a.at),
+                    "rotations: a quaternion of length 0".into(),
+                ));
+            }
+            out.nodes[j].rotation = q.normalize();
         }
         return Ok(());
     }
