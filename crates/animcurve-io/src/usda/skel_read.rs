@@ -499,7 +499,7 @@ fn animate(
     if r.timed.is_empty() {
         for (&j, q) in targets.iter().zip(r.default.iter().flatten()) {
             let q = quat(q);
-            if !(q.length() > 0.0) {
+            if !(q.length().is_finite() && q.length() > 0.0) {
                 return Err(refused(
                     r.at.unwrap_or(a.at),
                     "rotations: a quaternion of length 0".into(),
