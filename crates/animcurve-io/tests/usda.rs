@@ -175,6 +175,28 @@ fn time_samples_are_a_map_by_time_as_usd_holds_them() {
 }
 
 #[test]
+fn a_quaternion_is_what_its_type_holds() {
+    // The digits written, rounded as OpenUSD rounds them into a quatf or a quath (then
+    // made unit by the track, as before).
+    for (ty, round) in [
+        ("quatd", (|x| x) as fn(f64) -> f64),
+        ("quatf", |x| f64::from(x as f32)),
+        ("quath", |x| half::f16::from_f64(x).to_f64()),
+    ] {
+        let text = format!("#usda 1.0\ndef Xform \"K\"\n{{\n    {ty} r.timeSamples = {{\n        0: (0.6, 0.8, 0, 0),\n        1: (0.28, 0.96, 0, 0),\n    }}\n}}\n");
+        let clip = usda::parse("x.usda", &text).unwrap().clip;
+        let track = &clip.rotations()[0];
+        let (w, x) = (round(0.28), round(0.96));
+        let n = (w * w + x * x).sqrt();
+        let q = track.values()[1];
+        assert!(
+            (q.w - w / n).abs() <= 1e-16 && (q.x - x / n).abs() <= 1e-16,
+            "{ty}: {q:?}"
+        );
+    }
+}
+
+#[test]
 fn a_layer_from_elsewhere_reads_prims_nested_and_names_by_path() {
     let text = r#"#usda 1.0
 (

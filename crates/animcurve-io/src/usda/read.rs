@@ -11,7 +11,7 @@ use animcurve::Clip;
 use super::lexer::{Kind, Lexer, Tok};
 use super::skel_read::{character, Frame, SkelPrim, SkelPrims};
 use super::spline::{to_channel, Extrap, Interp, Knot, Spline, Tangent};
-use super::values::{array, time_samples, tuple, unescape};
+use super::values::{array, time_samples, tuple, unescape, Precision};
 use super::UsdaFile;
 use crate::text::ParseError;
 use crate::FormatError;
@@ -390,7 +390,7 @@ fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), Pars
                     });
                 }
                 (_, Some(base)) if quaternion => {
-                    let samples = quaternion_samples(lex)?;
+                    let samples = quaternion_samples(lex, Precision::of(word.text))?;
                     found.rotations.push(QuatAttribute {
                         name: name_of(base),
                         at: attr.at,
@@ -408,9 +408,11 @@ fn prim(lex: &mut Lexer<'_>, parent: &str, found: &mut Found) -> Result<(), Pars
     }
 }
 
-/// `{ time: (w, x, y, z), ... }`.
-fn quaternion_samples(lex: &mut Lexer<'_>) -> Result<Vec<(f64, [f64; 4])>, ParseError> {
-    time_samples(lex, |lex| tuple::<4>(lex, "a quaternion component (w, x, y, z)"))
+/// `{ time: (w, x, y, z), ... }`, each component as `precision` holds it.
+fn quaternion_samples(lex: &mut Lexer<'_>, precision: Precision) -> Result<Vec<(f64, [f64; 4])>, ParseError> {
+    time_samples(lex, |lex| {
+        Ok(tuple::<4>(lex, "a quaternion component (w, x, y, z)")?.map(|c| precision.round(c)))
+    })
 }
 
 /// A spline value `{ hermite, pre: held, post: loop repeat, 0: 1; pre (0.5); post curve (0.5), ... }`.

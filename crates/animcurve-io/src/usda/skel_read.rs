@@ -18,7 +18,7 @@ use std::collections::HashMap;
 use glam::{DAffine3, DMat4, DQuat, DVec3};
 
 use super::lexer::{Kind, Lexer, Tok};
-use super::values::{array, matrices, time_samples, tuples};
+use super::values::{array, matrices, time_samples, tuples, Precision};
 use crate::nodes::TrsNode;
 use crate::text::{ParseError, Position};
 use crate::FormatError;
@@ -191,36 +191,6 @@ impl SkelPrims {
             _ => return Ok(false),
         }
         Ok(true)
-    }
-}
-
-/// The precision of an attribute's values: what USD makes of the digits written.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Precision {
-    Double,
-    Float,
-    Half,
-}
-
-impl Precision {
-    fn of(value_type: &str) -> Precision {
-        if value_type.starts_with("half") || value_type == "quath" {
-            Precision::Half
-        } else if value_type.starts_with("float") || value_type == "quatf" {
-            Precision::Float
-        } else {
-            Precision::Double
-        }
-    }
-
-    /// `x` as the attribute holds it: a `half3` written `1.095` is the half nearest,
-    /// 1.0947265625, which is what OpenUSD poses with.
-    fn round(self, x: f64) -> f64 {
-        match self {
-            Precision::Double => x,
-            Precision::Float => f64::from(x as f32),
-            Precision::Half => half::f16::from_f64(x).to_f64(),
-        }
     }
 }
 

@@ -1,5 +1,5 @@
 //! Values of a `.usda` text that more than one kind of prim holds: arrays, tuples of
-//! numbers, matrices, strings' escapes.
+//! numbers, matrices, time samples, strings' escapes; the precision a value type holds.
 
 use super::lexer::{Kind, Lexer, Tok};
 use crate::text::ParseError;
@@ -124,5 +124,36 @@ pub(super) fn time_samples<T>(
             .ok_or_else(|| lex.error_at(Some(t), "a time sample's time"))?;
         lex.expect(":")?;
         out.push((time, value(lex)?));
+    }
+}
+
+/// The precision of an attribute's values: what USD makes of the digits written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Precision {
+    Double,
+    Float,
+    Half,
+}
+
+impl Precision {
+    /// The precision of a value type's numbers (`half3`, `quatf`, `double3`, ...).
+    pub(super) fn of(value_type: &str) -> Precision {
+        if value_type.starts_with("half") || value_type == "quath" {
+            Precision::Half
+        } else if value_type.starts_with("float") || value_type == "quatf" {
+            Precision::Float
+        } else {
+            Precision::Double
+        }
+    }
+
+    /// `x` as the attribute holds it: a `half3` written `1.095` is the half nearest,
+    /// 1.0947265625, which is what OpenUSD poses with.
+    pub(super) fn round(self, x: f64) -> f64 {
+        match self {
+            Precision::Double => x,
+            Precision::Float => f64::from(x as f32),
+            Precision::Half => half::f16::from_f64(x).to_f64(),
+        }
     }
 }
