@@ -11,7 +11,8 @@ What Blender's importer leaves out, and these tests therefore do not ask of it: 
 CUBICSPLINE sampler's tangents (`animation_node.py` keeps every third value, the keys, and
 gives them Blender's AUTO handles), so between keys Blender plays another curve than the
 file's; for such files only the keys Blender made are compared, each with the value the
-file gives at its time. Between a LINEAR sampler's samples Blender turns a rotation
+file gives at its time (`rate=` / `convert --rate` writes samples instead, which Blender
+plays exactly at them). Between a LINEAR sampler's samples Blender turns a rotation
 component by component, where glTF slerps: sampled files are compared at their samples.
 """
 import math
@@ -136,6 +137,29 @@ def test_blender_makes_animcurves_cubic_keys(tmp_path):
                 checked += 1
     assert checked > 500, f"only {checked} keys compared"
     print(f"walker: {checked} of Blender's keys, worst gap {worst:.1e}")
+
+
+@pytest.mark.filterwarnings("ignore:.*sampled Euler angles written as LINEAR")
+def test_blender_plays_animcurves_gltf_sampled_at_its_frame_rate(tmp_path):
+    """The walker written with `rate=24` (`convert --rate 24`: LINEAR samplers at Blender's
+    frames instead of keys with tangents, which its importer drops): Blender's pose at
+    every frame of the three seconds, cycles included, is animcurve's pose of the walker
+    itself, within float32's reach (5e-7 of the figure)."""
+    clip = animcurve.load(ROOT / "testdata" / "walker.anim")
+    rig = animcurve.load_rig(ROOT / "testdata" / "walker.skel")
+    out = tmp_path / "walker.glb"
+    clip.save(out, rig=rig, range=(0.0, 3.0), rate=FPS)
+    objects = import_into_blender(out)
+    frames = list(range(3 * FPS + 1))
+    ours = rig.pose(clip, [f / FPS for f in frames])
+    scene, worst = bpy.context.scene, 0.0
+    for frame, joints in zip(frames, ours):
+        scene.frame_set(frame)
+        for name, p in zip(rig.joint_names, joints):
+            gap = float(np.abs(np.array(y_up(objects[name].matrix_world.translation)) - p).max())
+            worst = max(worst, gap)
+            assert gap <= 1e-6, f"{name} at frame {frame}: Blender {y_up(objects[name].matrix_world.translation)}, animcurve {tuple(p)}"
+    print(f"walker sampled at {FPS} fps: {len(frames)} frames, worst gap {worst:.1e}")
 
 
 def blender_scene():

@@ -273,10 +273,12 @@ impl Clip {
     /// Write the clip, in the format the extension names: .anim (keyframe channels; plain
     /// ones as a course file, its channels by index, with a `UserWarning` when that leaves
     /// their names out), .acz (compressed), .bvh (clips read from BVH), .glb / .gltf (the
-    /// nodes of `rig`, or a BVH clip's own hierarchy; over `range`, default the clip's),
-    /// .usda (splines at `time_codes_per_second`; with a `rig`, the rig as a UsdSkel
-    /// skeleton sampled `rate` times a second, default the clip's own sample rate, else
-    /// 30); any other extension is refused, and so is an option the format does not use.
+    /// nodes of `rig`, or a BVH clip's own hierarchy; over `range`, default the clip's;
+    /// keys with tangents, or with `rate` the clip sampled into LINEAR samplers, for
+    /// importers that drop tangents, as Blender's does), .usda (splines at
+    /// `time_codes_per_second`; with a `rig`, the rig as a UsdSkel skeleton sampled `rate`
+    /// times a second, default the clip's own sample rate, else 30); any other extension
+    /// is refused, and so is an option the format does not use.
     #[pyo3(signature = (path, rig = None, range = None, time_codes_per_second = 24.0, rate = None))]
     fn save(
         &self,

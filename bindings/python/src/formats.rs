@@ -51,7 +51,8 @@ pub(crate) struct SaveOptions<'a> {
     /// .usda: time codes per second.
     pub time_codes_per_second: f64,
     /// .usda with a rig: the skeleton's samples per second (else the clip's own sample
-    /// rate, else 30, as `convert --usd-skel`).
+    /// rate, else 30, as `convert --usd-skel`); glTF: the clip sampled at this rate into
+    /// LINEAR samplers (else keys and tangents), as `convert --rate`.
     pub rate: Option<f64>,
 }
 
@@ -63,8 +64,8 @@ impl SaveOptions<'_> {
             Some("rig is for a glTF output (the nodes it moves) or a .usda one (a UsdSkel skeleton)")
         } else if self.range.is_some() && format != Format::Gltf {
             Some("range is for a glTF output (the times its animation covers)")
-        } else if self.rate.is_some() && !skeleton {
-            Some("rate is for a .usda output with a rig (its skeleton's samples per second)")
+        } else if self.rate.is_some() && !skeleton && format != Format::Gltf {
+            Some("rate is for a glTF output (LINEAR samples) or a .usda one with a rig (its skeleton's samples per second)")
         } else {
             None
         }
@@ -122,11 +123,21 @@ fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format:
             let name = path
                 .file_stem()
                 .map_or_else(|| "animation".to_string(), |s| s.to_string_lossy().into_owned());
+            let sampled;
+            let source = match options.rate {
+                None => &clip.inner,
+                Some(rate) => {
+                    animcurve::fit::check_rate(rate).map_err(crate::errors::argument_err)?;
+                    let range = options.range.unwrap_or_else(|| clip.inner.range());
+                    sampled = animcurve::baked::sampled(&clip.inner, range, rate).map_err(|e| err(e.to_string()))?;
+                    &sampled
+                }
+            };
             let options = animcurve_io::gltf::ExportOptions {
                 name,
                 range: options.range,
             };
-            let exported = animcurve_io::gltf::export(&rig, &clip.inner, &options).map_err(format_err)?;
+            let exported = animcurve_io::gltf::export(&rig, source, &options).map_err(format_err)?;
             exported.save(path).map_err(format_err)?;
             Ok(exported.notes)
         }

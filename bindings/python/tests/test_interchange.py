@@ -46,7 +46,7 @@ def test_options_a_format_does_not_use_are_refused(tmp_path):
         clip.save(tmp_path / "walk.anim", rig=rig)
     with pytest.raises(AnimcurveError, match=r"walk.usda: range is for a glTF output"):
         clip.save(tmp_path / "walk.usda", rig=rig, range=(0.0, 1.0))
-    with pytest.raises(AnimcurveError, match=r"walk.usda: rate is for a .usda output with a rig"):
+    with pytest.raises(AnimcurveError, match=r"walk.usda: rate is for a glTF output \(LINEAR samples\) or a .usda one with a rig"):
         clip.save(tmp_path / "walk.usda", rate=30)
     with pytest.raises(AnimcurveError, match=r"rate: expected frames per second, a finite number > 0, found 0"):
         clip.save(tmp_path / "walk.usda", rig=rig, rate=0)
@@ -64,6 +64,19 @@ def test_glb_of_a_rig_poses_as_the_rig(tmp_path):
     got = nodes.pose(back, ts)
     # Nodes come in the rig's order; float32 in the file.
     np.testing.assert_allclose(got[:, : want.shape[1]], want, rtol=0, atol=1e-5)
+
+
+def test_a_glb_sampled_at_a_rate_is_the_clip_at_its_frames(tmp_path):
+    clip, rig = animcurve.load(WALKER), animcurve.load_rig(SKEL)
+    with pytest.warns(UserWarning, match="sampled Euler angles written as LINEAR rotations"):
+        clip.save(tmp_path / "walk.glb", rig=rig, range=(0.0, 2.0), rate=24)
+    back, nodes = animcurve.load(tmp_path / "walk.glb"), animcurve.load_rig(tmp_path / "walk.glb")
+    # A LINEAR key at every frame of the range (the walker's cycles written out), no tangents.
+    keys = back["pelvis.translation.y"].keys
+    assert [k.time for k in keys] == pytest.approx([f / 24 for f in range(49)], abs=1e-6)
+    assert {(k.rule_in, k.rule_out) for k in keys} == {("linear", "linear")}
+    ts = [f / 24 for f in range(49)]
+    np.testing.assert_allclose(nodes.pose(back, ts)[:, :16], rig.pose(clip, ts), rtol=0, atol=1e-5)
 
 
 def test_glb_needs_a_rig_and_says_so(tmp_path):

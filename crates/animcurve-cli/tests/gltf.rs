@@ -103,6 +103,42 @@ fn convert_and_fit_write_gltf_that_poses_as_the_source() {
 }
 
 #[test]
+fn convert_with_a_rate_writes_a_gltf_of_samples_at_its_frames() {
+    // The walker's keys with tangents sampled at 10 fps over 0..1 s: 11 LINEAR keys a
+    // sampler, each the source's value at its frame (its cubic between them is not kept).
+    let dir = tempfile::tempdir().unwrap();
+    let glb = dir.path().join("w.glb").display().to_string();
+    let (walker, skel) = (testdata("walker.anim"), testdata("walker.skel"));
+    let convert = |from: &'static str, to: &'static str| {
+        [
+            "convert", &walker, &glb, "--skel", &skel, "--rate", "10", "--range", from, to,
+        ]
+        .map(String::from)
+    };
+    let said = stdout_of(&convert("0", "1").each_ref().map(String::as_str));
+    assert!(said.contains("17 samplers: 17 LINEAR (187 keys)"), "{said}");
+    assert!(said.contains("note: sampled at 10 fps into LINEAR samplers"), "{said}");
+    // `eval`'s one value at `t` of `channel` in `file`.
+    let value = |file: &str, channel: &str, t: &str| -> f64 {
+        let out = stdout_of(&["eval", file, "--times", t, "--channel", channel]);
+        out.split(' ').nth(1).unwrap().trim().parse().unwrap()
+    };
+    let at = |t: &str| value(&glb, "pelvis.translation.y", t);
+    for t in ["0.3", "0.7"] {
+        let (a, b) = (at(t), value(&walker, "1", t));
+        assert!((a - b).abs() <= 1e-7, "t={t}: {a} vs {b}");
+    }
+    // Between two frames, the line between them (the source's cubic differs there).
+    let (mid, ends) = (at("0.35"), [at("0.3"), at("0.4")]);
+    assert!((mid - (ends[0] + ends[1]) / 2.0).abs() <= 1e-7, "{mid} vs {ends:?}");
+    let e = error_of(&convert("2", "1").each_ref().map(String::as_str));
+    assert!(
+        e.contains("the times to sample must be finite, start <= end; found 2 to 1"),
+        "{e}"
+    );
+}
+
+#[test]
 fn markers_go_into_the_animations_extras_and_come_back() {
     let dir = tempfile::tempdir().unwrap();
     let path = |name: &str| dir.path().join(name).display().to_string();

@@ -53,9 +53,10 @@ pub mod runtime;
 pub use offline::fit;
 pub use runtime::{compiled, compiled_mixer, packed};
 
-/// The array-of-poses form ([`runtime::baked`]) and the error of baking it ([`offline::bake`]).
+/// The array-of-poses form ([`runtime::baked`]), the error of baking it, and a clip sampled
+/// into raw channels ([`offline::bake`]).
 pub mod baked {
-    pub use crate::offline::bake::BakeError;
+    pub use crate::offline::bake::{sampled, BakeError};
     pub use crate::runtime::baked::*;
 }
 

@@ -51,7 +51,9 @@ pub(crate) struct ConvertArgs {
 #[derive(clap::Args, Debug, Clone)]
 pub struct ConvertOptions {
     /// Frames per second for the sampled outputs (.csv, .bvh, .acz of a keyframe clip);
-    /// default: a BVH input's own frame rate (.acz: 60).
+    /// default: a BVH input's own frame rate (.acz: 60). For a glTF output: sample the
+    /// clip into LINEAR samplers instead of keys with tangents (for importers that drop
+    /// CUBICSPLINE tangents, as Blender's does).
     #[arg(long, allow_hyphen_values = true)]
     rate: Option<f64>,
     #[command(flatten)]
@@ -287,14 +289,30 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         said.push_str(&sampled(args, &clip, source, format)?);
         return Ok(outcome(said, &clip, &args.output, format));
     }
+    if format == Format::Gltf {
+        let Some(rate) = args.options.rate else {
+            said.push_str(&write_gltf(&args.input, &clip, &args.output, &args.options.gltf)?);
+            return Ok(outcome(said, &clip, &args.output, format));
+        };
+        super::build::check_rate(rate)?;
+        let range = match args.options.gltf.range.as_deref() {
+            Some([a, b]) => (*a, *b),
+            _ => clip.range(),
+        };
+        let samples = animcurve::baked::sampled(&clip, range, rate)
+            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
+        said.push_str(&write_gltf(&args.input, &samples, &args.output, &args.options.gltf)?);
+        let _ = writeln!(
+            said,
+            "note: sampled at {} fps into LINEAR samplers: exact at the samples, joined by lines (rotations slerped) between",
+            format_f64(rate)
+        );
+        return Ok(outcome(said, &clip, &args.output, format));
+    }
     if args.options.rate.is_some() && !args.options.usd_skel {
         return Err(message(
-            "--rate is for the sampled outputs (.csv, .bvh, .acz, .usda with --usd-skel)".to_string(),
+            "--rate is for the sampled outputs (.csv, .bvh, .acz, a glTF, .usda with --usd-skel)".to_string(),
         ));
-    }
-    if format == Format::Gltf {
-        said.push_str(&write_gltf(&args.input, &clip, &args.output, &args.options.gltf)?);
-        return Ok(outcome(said, &clip, &args.output, format));
     }
     if args.options.gltf.range.is_some() || (args.options.gltf.skel.is_some() && !args.options.usd_skel) {
         return Err(message(
@@ -312,8 +330,8 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
             .map_err(|e| message(format!("{}: {e}", args.output.display())))?;
         let _ = writeln!(
             said,
-            "{} joints as a UsdSkel skeleton, sampled at {} fps -> {}",
-            rig.joints.len(),
+            "{} as a UsdSkel skeleton, sampled at {} fps -> {}",
+            animcurve::format::counted(rig.joints.len(), "joint"),
             format_f64(fps),
             args.output.display()
         );

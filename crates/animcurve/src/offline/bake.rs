@@ -29,6 +29,10 @@ pub enum BakeError {
         /// The clip's channels.
         channels: usize,
     },
+    /// Samples that cannot be taken or played back (a range that is not one, a NaN where
+    /// a channel had no value).
+    #[error("{0}")]
+    Unplayable(String),
 }
 
 impl BakedClip {
@@ -120,4 +124,68 @@ impl BakedClip {
         }
         Ok(clip)
     }
+}
+
+/// `clip` sampled at `rate` frames per second over `range` (frames as [`BakedClip::bake`]
+/// takes them: frame `i` at `start + i / rate`, the last at or after `end`), in `f64`:
+/// each channel a raw channel joined by lines between the frames, each rotation track
+/// keyed at the frames (slerp, each in the hemisphere of the one before), the markers
+/// kept. What a format that holds samples exactly but no tangents (a glTF for Blender's
+/// importer, which drops CUBICSPLINE tangents) is given.
+pub fn sampled(clip: &Clip, (start, end): (f64, f64), rate: f64) -> Result<Clip, BakeError> {
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(BakeError::BadRate(rate));
+    }
+    if !(start.is_finite() && end.is_finite() && start <= end) {
+        return Err(BakeError::Unplayable(format!(
+            "the times to sample must be finite, start <= end; found {} to {}",
+            format_f64(start),
+            format_f64(end)
+        )));
+    }
+    let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
+    let channels = clip.len() + 4 * clip.rotation_count();
+    if frames_f * channels.max(1) as f64 > MAX_BAKED_VALUES as f64 {
+        return Err(BakeError::TooLong {
+            seconds: end - start,
+            rate,
+            frames: frames_f,
+            channels,
+        });
+    }
+    let times: Vec<f64> = (0..frames_f as usize).map(|f| start + f as f64 / rate).collect();
+    let mut values = vec![Vec::with_capacity(times.len()); clip.len()];
+    let mut rotations = vec![Vec::with_capacity(times.len()); clip.rotation_count()];
+    let mut cursors = vec![crate::Cursor::default(); clip.len()];
+    let mut pose = Pose::for_clip(clip);
+    for &t in &times {
+        let _ = clip.evaluate_with(t, &mut cursors, &mut pose);
+        for (to, &v) in values.iter_mut().zip(&pose.values) {
+            to.push(v);
+        }
+        for (to, &q) in rotations.iter_mut().zip(&pose.rotations) {
+            let before = to.last().copied().unwrap_or(q);
+            to.push(if q.dot(before) < 0.0 { -q } else { q });
+        }
+    }
+    let last = times.last().copied().unwrap_or(start);
+    let mut out = Clip::new((start, last.max(end)));
+    let failed = |e: &dyn std::fmt::Display| BakeError::Unplayable(e.to_string());
+    for (name, v) in clip.names().iter().zip(values) {
+        let raw = RawChannel::new(start, rate, v, Interpolation::Linear).map_err(|e| failed(&e))?;
+        out.push(name.clone(), raw).map_err(|e| failed(&e))?;
+    }
+    for (name, q) in clip.rotation_names().iter().zip(rotations) {
+        let track = crate::rotation::RotationChannel::new(times.clone(), q).map_err(|e| failed(&e))?;
+        out.push_rotation(name.clone(), track).map_err(|e| failed(&e))?;
+    }
+    let (first, last) = out.range();
+    let markers = clip
+        .markers()
+        .iter()
+        .filter(|m| m.time >= first && m.time <= last)
+        .map(|m| (m.name.clone(), m.time))
+        .collect();
+    out.add_markers(markers).map_err(|e| failed(&e))?;
+    Ok(out)
 }
