@@ -98,6 +98,8 @@ def SkelRoot "R"
 fn z_up_centimetres_are_read_as_y_up_meters() {
     let (rig, clip) = read_rig(TURN).unwrap();
     assert_eq!(clip.rotation_count(), 1);
+    // No start and end time codes: the range covers the samples.
+    assert_eq!(clip.range(), (0.0, 1.0));
     // Y up, meters: a Z-up point (x, y, z) cm is (x, z, -y) / 100. The root is at (0, 1, 0);
     // the tip 0.5 m along the root's x, turned about the Z-up z (our -y) by 0, 45 and 90
     // degrees at 0, 0.5 and 1 s.

@@ -171,6 +171,8 @@ fn time_samples_are_a_map_by_time_as_usd_holds_them() {
     let clip = usda::parse("x.usda", text).unwrap().clip;
     let track = &clip.rotations()[0];
     assert_eq!(track.times(), &[0.0, 1.0]);
+    // Without start and end time codes the clip covers the samples.
+    assert_eq!(clip.range(), (0.0, 1.0));
     assert_eq!(track.values()[1], DQuat::from_xyzw(0.0, 1.0, 0.0, 0.0));
 }
 

@@ -111,16 +111,23 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
         }
         None => (None, Vec::new()),
     };
-    // The layer's own times, or else the keys' and the markers' (in time codes).
+    // The layer's own times, or else the keys', the samples' and the markers' (in time
+    // codes).
     let marker_times = found
         .markers
         .iter()
         .flat_map(|(_, m)| m.iter().map(|(_, t)| (t / rate, t / rate)));
+    let sample_times = found.rotations.iter().flat_map(|r| {
+        let (first, last) = (r.samples.first(), r.samples.last());
+        first.zip(last).map(|((a, _), (b, _))| (a / rate, b / rate))
+    });
     let range = match (start, end) {
         (Some(a), Some(b)) if a <= b => (a / rate, b / rate),
         _ => channels
             .iter()
             .filter_map(|(_, c)| c.key_range())
+            .chain(skeleton_tracks.iter().filter_map(|(_, t)| t.key_range()))
+            .chain(sample_times)
             .chain(marker_times)
             .fold(None, |r: Option<(f64, f64)>, (a, b)| {
                 Some(r.map_or((a, b), |(x, y)| (x.min(a), y.max(b))))
