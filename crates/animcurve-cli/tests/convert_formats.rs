@@ -204,3 +204,50 @@ fn any_rig_becomes_a_bvh_that_poses_the_same() {
         }
     }
 }
+
+#[test]
+fn a_usdskel_character_is_a_rig_for_pose_and_info_says_so() {
+    // The walker written as a UsdSkel character and read back: `info` names its skeleton,
+    // `pose` puts every joint where the skeleton file and the clip put them (float32
+    // samples), and the layer converts to a glTF on its own joints.
+    let dir = tempfile::tempdir().unwrap();
+    let out = |name: &str| dir.path().join(name).display().to_string();
+    let (walker, skel) = (testdata("walker.anim"), testdata("walker.skel"));
+    let said = stdout_of(&[
+        "convert",
+        &walker,
+        &out("w.usda"),
+        "--skel",
+        &skel,
+        "--usd-skel",
+        "--rate",
+        "24",
+    ]);
+    assert!(
+        said.contains("16 joints as a UsdSkel skeleton, sampled at 24 fps"),
+        "{said}"
+    );
+    let info = stdout_of(&["info", &out("w.usda")]);
+    assert!(
+        info.contains("skeleton: 16 joints (UsdSkel), a rig: `animcurve pose "),
+        "{info}"
+    );
+    let json: serde_json::Value = serde_json::from_str(&stdout_of(&["info", &out("w.usda"), "--json"])).unwrap();
+    assert_eq!(json["skeleton"]["joints"][3], "head");
+    for t in ["0", "0.5", "0.75"] {
+        let want = posed(&["pose", &skel, &walker, "--time", t]);
+        let got = posed(&["pose", &out("w.usda"), &out("w.usda"), "--time", t]);
+        assert_eq!(got.len(), want.len());
+        for ((gn, g), (wn, w)) in got.iter().zip(&want) {
+            assert_eq!(gn, wn);
+            assert!(
+                (0..3).all(|c| (g[c] - w[c]).abs() <= 2e-6),
+                "t={t} {gn}: {g:?} vs {w:?}"
+            );
+        }
+    }
+    let said = stdout_of(&["convert", &out("w.usda"), &out("w.glb")]);
+    assert!(said.contains("16 nodes"), "{said}");
+    let e = error_of(&["pose", &walker, &walker, "--time", "0"]);
+    assert!(e.contains("a USD layer with a UsdSkel Skeleton"), "{e}");
+}

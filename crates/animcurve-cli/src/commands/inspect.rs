@@ -122,15 +122,20 @@ fn rotation_table(clip: &Clip) -> String {
 pub fn info(file: &Path, json: bool) -> Result<()> {
     // Read once; a glTF holds several animations: list them, and how to pick one
     // (`FILE#NAME` names no file, so it goes through the registry's picker).
-    let (clip, animations) = if file.exists() {
+    // A USD layer's UsdSkel skeleton: its joints, which pose and view take as a rig.
+    let (clip, animations, skeleton) = if file.exists() {
         let loaded = animcurve_io::registry::load(file)?;
         let clip = loaded.to_clip(&file.display().to_string())?;
         match loaded {
-            animcurve_io::registry::Loaded::Gltf(g) => (clip, g.animations),
-            _ => (clip, Vec::new()),
+            animcurve_io::registry::Loaded::Gltf(g) => (clip, g.animations, None),
+            animcurve_io::registry::Loaded::Usda(u) => {
+                let joints = u.skeleton.map(|j| j.into_iter().map(|n| n.name).collect::<Vec<_>>());
+                (clip, Vec::new(), joints)
+            }
+            _ => (clip, Vec::new(), None),
         }
     } else {
-        (load(file)?, Vec::new())
+        (load(file)?, Vec::new(), None)
     };
     let compressed = clip
         .channels()
@@ -142,6 +147,10 @@ pub fn info(file: &Path, json: bool) -> Result<()> {
     if json {
         let mut summary = info_json(&clip, &animations);
         summary["file"] = file.display().to_string().into();
+        summary["skeleton"] = skeleton.as_ref().map_or(
+            serde_json::Value::Null,
+            |joints| serde_json::json!({ "joints": joints }),
+        );
         summary["playback"] = packed.as_ref().map_or(serde_json::Value::Null, |p| {
             serde_json::json!({
                 "packed_bytes": p.bytes(),
@@ -153,6 +162,14 @@ pub fn info(file: &Path, json: bool) -> Result<()> {
         return Ok(());
     }
     print!("file: {}\n{}", file.display(), info_table(&clip));
+    if let Some(joints) = &skeleton {
+        println!(
+            "skeleton: {} (UsdSkel), a rig: `animcurve pose {} {}`",
+            animcurve::format::counted(joints.len(), "joint"),
+            file.display(),
+            file.display()
+        );
+    }
     if !animations.is_empty() {
         println!(
             "animations: {} (shown: the first; FILE#NAME or FILE#INDEX picks another)",
