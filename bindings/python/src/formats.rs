@@ -102,7 +102,7 @@ fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format:
         Format::Usda => match options.rig {
             None => animcurve_io::usda::save(path, &clip.inner, options.time_codes_per_second).map_err(format_err),
             Some(rig) => {
-                let fps = options.rate.or_else(|| clip.inner.sample_rate()).unwrap_or(30.0);
+                let fps = animcurve_io::usda::skeleton_rate(&clip.inner, options.rate);
                 animcurve::fit::check_rate(fps).map_err(crate::errors::argument_err)?;
                 let rig = rig.inner.rig_for(&clip.inner);
                 animcurve_io::usda::save_skel(path, &rig, &clip.inner, fps, options.time_codes_per_second)
@@ -123,21 +123,15 @@ fn write(clip: &Clip, path: &std::path::Path, options: &SaveOptions<'_>, format:
             let name = path
                 .file_stem()
                 .map_or_else(|| "animation".to_string(), |s| s.to_string_lossy().into_owned());
-            let sampled;
-            let source = match options.rate {
-                None => &clip.inner,
-                Some(rate) => {
-                    animcurve::fit::check_rate(rate).map_err(crate::errors::argument_err)?;
-                    let range = options.range.unwrap_or_else(|| clip.inner.range());
-                    sampled = animcurve::baked::sampled(&clip.inner, range, rate).map_err(|e| err(e.to_string()))?;
-                    &sampled
-                }
-            };
+            if let Some(rate) = options.rate {
+                animcurve::fit::check_rate(rate).map_err(crate::errors::argument_err)?;
+            }
             let options = animcurve_io::gltf::ExportOptions {
                 name,
                 range: options.range,
+                sample_rate: options.rate,
             };
-            let exported = animcurve_io::gltf::export(&rig, source, &options).map_err(format_err)?;
+            let exported = animcurve_io::gltf::export(&rig, &clip.inner, &options).map_err(format_err)?;
             exported.save(path).map_err(format_err)?;
             Ok(exported.notes)
         }

@@ -41,6 +41,7 @@ fn bench(c: &mut Criterion) {
                     let options = ExportOptions {
                         name: a.name.clone(),
                         range: None,
+                        sample_rate: None,
                     };
                     black_box(gltf::export(&rig, &a.clip, &options).unwrap().to_glb());
                 }
@@ -73,6 +74,7 @@ fn bench(c: &mut Criterion) {
     let options = ExportOptions {
         name: "minute".into(),
         range: None,
+        sample_rate: None,
     };
     group.bench_function("minute BVH: export the fit as .glb", |b| {
         b.iter(|| black_box(gltf::export(&rig, &fitted, &options).unwrap().to_glb()))

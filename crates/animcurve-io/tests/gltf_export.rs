@@ -20,6 +20,7 @@ fn options(range: Option<(f64, f64)>) -> ExportOptions {
     ExportOptions {
         name: "test".into(),
         range,
+        sample_rate: None,
     }
 }
 

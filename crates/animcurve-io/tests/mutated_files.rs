@@ -120,6 +120,7 @@ fn seeds() -> Vec<(String, Vec<u8>)> {
     let options = ExportOptions {
         name: "walk".into(),
         range: None,
+        sample_rate: None,
     };
     let exported = export(&rig, &walker, &options).unwrap();
     seeds.push(("walker.glb".into(), exported.to_glb()));

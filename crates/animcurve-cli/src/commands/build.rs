@@ -243,7 +243,7 @@ pub(crate) fn fit_file(input: &Path, output: &Path, options: &FitOptions) -> Res
     let seconds = started.elapsed().as_secs_f64();
     bar.finish_and_clear();
     let written = if format == Format::Gltf {
-        super::convert::write_gltf(input, &fitted, output, &options.gltf)?
+        super::convert::write_gltf(input, &fitted, output, &options.gltf, None)?
     } else {
         anim::save_clip(output, &fitted)?;
         format!(

@@ -88,9 +88,16 @@ fn file_of(input: &Path) -> PathBuf {
     animcurve_io::registry::clip_file(input).0
 }
 
-/// Write `clip` as the glTF `output`: the nodes of `--skel`'s rig or else `input`'s own.
-/// Returns the lines that say what was written.
-pub(crate) fn write_gltf(input: &Path, clip: &Clip, output: &Path, how: &GltfOutArgs) -> Result<String> {
+/// Write `clip` as the glTF `output`: the nodes of `--skel`'s rig or else `input`'s own;
+/// sampled at `sample_rate` into LINEAR samplers when given, else its keys. Returns the
+/// lines that say what was written.
+pub(crate) fn write_gltf(
+    input: &Path,
+    clip: &Clip,
+    output: &Path,
+    how: &GltfOutArgs,
+    sample_rate: Option<f64>,
+) -> Result<String> {
     let rig_file = how.skel.clone().unwrap_or_else(|| file_of(input));
     let rig = match animcurve_io::registry::load_rig(&rig_file) {
         Ok(r) => r.rig_for(clip),
@@ -111,8 +118,13 @@ pub(crate) fn write_gltf(input: &Path, clip: &Clip, output: &Path, how: &GltfOut
         .or_else(|| input.file_stem().map(|s| s.to_string_lossy().into_owned()))
         .unwrap_or_else(|| "animation".to_string());
     let started = std::time::Instant::now();
-    let exported = animcurve_io::gltf::export(&rig, clip, &animcurve_io::gltf::ExportOptions { name, range })
-        .map_err(|e| message(format!("{}: {e}", output.display())))?;
+    let options = animcurve_io::gltf::ExportOptions {
+        name,
+        range,
+        sample_rate,
+    };
+    let exported =
+        animcurve_io::gltf::export(&rig, clip, &options).map_err(|e| message(format!("{}: {e}", output.display())))?;
     exported.save(output)?;
     let seconds = started.elapsed().as_secs_f64();
     let mut said = String::new();
@@ -290,23 +302,21 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         return Ok(outcome(said, &clip, &args.output, format));
     }
     if format == Format::Gltf {
-        let Some(rate) = args.options.rate else {
-            said.push_str(&write_gltf(&args.input, &clip, &args.output, &args.options.gltf)?);
-            return Ok(outcome(said, &clip, &args.output, format));
-        };
-        super::build::check_rate(rate)?;
-        let range = match args.options.gltf.range.as_deref() {
-            Some([a, b]) => (*a, *b),
-            _ => clip.range(),
-        };
-        let samples = animcurve::baked::sampled(&clip, range, rate)
-            .map_err(|e| message(format!("{}: {e}", args.input.display())))?;
-        said.push_str(&write_gltf(&args.input, &samples, &args.output, &args.options.gltf)?);
-        let _ = writeln!(
-            said,
-            "note: sampled at {} fps into LINEAR samplers: exact at the samples, joined by lines (rotations slerped) between",
-            format_f64(rate)
-        );
+        args.options.rate.map(super::build::check_rate).transpose()?;
+        said.push_str(&write_gltf(
+            &args.input,
+            &clip,
+            &args.output,
+            &args.options.gltf,
+            args.options.rate,
+        )?);
+        if let Some(rate) = args.options.rate {
+            let _ = writeln!(
+                said,
+                "note: sampled at {} fps into LINEAR samplers: exact at the samples, joined by lines (rotations slerped) between",
+                format_f64(rate)
+            );
+        }
         return Ok(outcome(said, &clip, &args.output, format));
     }
     if args.options.rate.is_some() && !args.options.usd_skel {
@@ -324,7 +334,7 @@ pub(crate) fn convert_file(args: &ConvertArgs) -> Result<Outcome> {
         let rig = animcurve_io::registry::load_rig(&rig_file)
             .map_err(|e| message(format!("--usd-skel needs a rig, the input's own or --skel's: {e}")))?
             .rig_for(&clip);
-        let fps = args.options.rate.or_else(|| clip.sample_rate()).unwrap_or(30.0);
+        let fps = animcurve_io::usda::skeleton_rate(&clip, args.options.rate);
         super::build::check_rate(fps)?;
         animcurve_io::usda::save_skel(&args.output, &rig, &clip, fps, args.options.time_codes_per_second)
             .map_err(|e| message(format!("{}: {e}", args.output.display())))?;

@@ -72,6 +72,12 @@ pub fn to_text(clip: &Clip, rate: f64) -> Result<(String, Vec<String>), FormatEr
     write::write(clip, rate)
 }
 
+/// The samples a second a `UsdSkel` character of `clip` is written with: `asked`, else the
+/// clip's own sample rate (a BVH's frames), else 30.
+pub fn skeleton_rate(clip: &Clip, asked: Option<f64>) -> f64 {
+    asked.or_else(|| clip.sample_rate()).unwrap_or(30.0)
+}
+
 /// Write `clip` playing `rig` as a `UsdSkel` character (see [`skel_text`]), `fps` samples a
 /// second.
 pub fn save_skel(path: &Path, rig: &animcurve::rig::Rig, clip: &Clip, fps: f64, rate: f64) -> Result<(), FormatError> {

@@ -104,30 +104,41 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
         meters_per_unit,
         rate,
     };
-    let (skeleton, skeleton_tracks) = match character(file, found.skel, frame)? {
+    // Rotation tracks: the skeleton's, then each quaternion attribute's (with its place
+    // for refusals).
+    let mut tracks = Vec::with_capacity(found.rotations.len());
+    let skeleton = match character(file, found.skel, frame)? {
         Some(c) => {
             channels.extend(c.channels);
-            (Some(c.nodes), c.rotations)
+            tracks.extend(c.rotations.into_iter().map(|(name, t)| (name, t, String::new())));
+            Some(c.nodes)
         }
-        None => (None, Vec::new()),
+        None => None,
     };
+    for r in &found.rotations {
+        let times = r.samples.iter().map(|(t, _)| t / rate).collect();
+        let values = r
+            .samples
+            .iter()
+            .map(|(_, q)| glam::DQuat::from_xyzw(q[1], q[2], q[3], q[0]))
+            .collect();
+        let at = format!(":{}: '{}'", r.at, r.name);
+        let track = animcurve::rotation::RotationChannel::new(times, values)
+            .map_err(|e| FormatError::Unsupported(format!("{file}{at}: {e}")))?;
+        tracks.push((r.name.clone(), track, at));
+    }
     // The layer's own times, or else the keys', the samples' and the markers' (in time
     // codes).
     let marker_times = found
         .markers
         .iter()
         .flat_map(|(_, m)| m.iter().map(|(_, t)| (t / rate, t / rate)));
-    let sample_times = found.rotations.iter().flat_map(|r| {
-        let (first, last) = (r.samples.first(), r.samples.last());
-        first.zip(last).map(|((a, _), (b, _))| (a / rate, b / rate))
-    });
     let range = match (start, end) {
         (Some(a), Some(b)) if a <= b => (a / rate, b / rate),
         _ => channels
             .iter()
             .filter_map(|(_, c)| c.key_range())
-            .chain(skeleton_tracks.iter().filter_map(|(_, t)| t.key_range()))
-            .chain(sample_times)
+            .chain(tracks.iter().filter_map(|(_, t, _)| t.key_range()))
             .chain(marker_times)
             .fold(None, |r: Option<(f64, f64)>, (a, b)| {
                 Some(r.map_or((a, b), |(x, y)| (x.min(a), y.max(b))))
@@ -141,21 +152,9 @@ pub fn parse(file: &str, text: &str) -> Result<UsdaFile, FormatError> {
         clip.push(name, channel)
             .map_err(|e| FormatError::Unsupported(format!("{file}{at}: {e}")))?;
     }
-    for (name, track) in skeleton_tracks {
+    for (name, track, at) in tracks {
         clip.push_rotation(name, track)
-            .map_err(|e| FormatError::Unsupported(format!("{file}: {e}")))?;
-    }
-    for r in found.rotations {
-        let failed =
-            |e: &dyn std::fmt::Display| FormatError::Unsupported(format!("{file}:{}: '{}': {e}", r.at, r.name));
-        let times = r.samples.iter().map(|(t, _)| t / rate).collect();
-        let values = r
-            .samples
-            .iter()
-            .map(|(_, q)| glam::DQuat::from_xyzw(q[1], q[2], q[3], q[0]))
-            .collect();
-        let track = animcurve::rotation::RotationChannel::new(times, values).map_err(|e| failed(&e))?;
-        clip.push_rotation(r.name.clone(), track).map_err(|e| failed(&e))?;
+            .map_err(|e| FormatError::Unsupported(format!("{file}{at}: {e}")))?;
     }
     if let Some((at, markers)) = found.markers {
         let in_seconds = markers.into_iter().map(|(name, code)| (name, code / rate)).collect();

@@ -172,20 +172,15 @@ impl SkelPrims {
                     s.source = targets.into_iter().next();
                 }
             }
-            (SkelPrim::Animation, "translations" | "scales", _) => {
+            (SkelPrim::Animation, "translations" | "scales" | "rotations", _) => {
+                // (Not read without the prim `begin` opened: the caller skips the value.)
                 let Some(a) = self.animations.last_mut() else {
                     return Ok(false);
                 };
-                let into = if base == "translations" {
-                    &mut a.translations
-                } else {
-                    &mut a.scales
-                };
-                read_samples(lex, name.at, timed, precision, into)?;
-            }
-            (SkelPrim::Animation, "rotations", _) => {
-                if let Some(a) = self.animations.last_mut() {
-                    read_samples(lex, name.at, timed, precision, &mut a.rotations)?;
+                match base {
+                    "translations" => read_samples(lex, name.at, timed, precision, &mut a.translations)?,
+                    "scales" => read_samples(lex, name.at, timed, precision, &mut a.scales)?,
+                    _ => read_samples(lex, name.at, timed, precision, &mut a.rotations)?,
                 }
             }
             _ => return Ok(false),
@@ -258,7 +253,8 @@ pub(super) fn character(file: &str, prims: SkelPrims, frame: Frame) -> Result<Op
         return Ok(None);
     };
     let paths = skeleton.joints.clone().unwrap_or_default();
-    let mut nodes = joint_nodes(&paths).map_err(|why| refused(skeleton.joints_at.unwrap_or(skeleton.at), why))?;
+    let (mut nodes, index) =
+        joint_nodes(&paths).map_err(|why| refused(skeleton.joints_at.unwrap_or(skeleton.at), why))?;
     let rest = rest_transforms(&skeleton, &nodes)
         .map_err(|why| refused(skeleton.transforms_at.unwrap_or(skeleton.at), why))?;
     let turn = frame.turn();
@@ -295,7 +291,7 @@ pub(super) fn character(file: &str, prims: SkelPrims, frame: Frame) -> Result<Op
         rotations: Vec::new(),
     };
     if let Some(a) = animation.map(|i| animations.swap_remove(i)) {
-        animate(&mut out, &paths, a, frame, &refused)?;
+        animate(&mut out, &index, a, frame, &refused)?;
     }
     // The roots' rest turned to Y up (their motion was turned as it was read).
     for node in out.nodes.iter_mut().filter(|n| n.parent.is_none()) {
@@ -305,8 +301,9 @@ pub(super) fn character(file: &str, prims: SkelPrims, frame: Frame) -> Result<Op
     Ok(Some(out))
 }
 
-/// Nodes named and parented by the joints' paths (`a`, `a/b`, ...), rest transforms to come.
-fn joint_nodes(paths: &[String]) -> Result<Vec<TrsNode>, String> {
+/// Nodes named and parented by the joints' paths (`a`, `a/b`, ...), rest transforms to come,
+/// and each path's joint.
+fn joint_nodes(paths: &[String]) -> Result<(Vec<TrsNode>, HashMap<&str, usize>), String> {
     let leaf = |p: &str| p.rsplit('/').next().unwrap_or(p).to_string();
     let mut leaves: HashMap<String, usize> = HashMap::new();
     for p in paths {
@@ -335,7 +332,7 @@ fn joint_nodes(paths: &[String]) -> Result<Vec<TrsNode>, String> {
             scale: [1.0; 3],
         });
     }
-    Ok(nodes)
+    Ok((nodes, seen))
 }
 
 /// USD's row-vector matrix (rows as written) as an affine transform.
@@ -383,12 +380,11 @@ fn rest_transforms(skeleton: &Skeleton, nodes: &[TrsNode]) -> Result<Vec<DAffine
 /// here.
 fn animate(
     out: &mut Character,
-    paths: &[String],
+    index: &HashMap<&str, usize>,
     a: Animation,
     frame: Frame,
     refused: &dyn Fn(Position, String) -> FormatError,
 ) -> Result<(), FormatError> {
-    let index: HashMap<&str, usize> = paths.iter().enumerate().map(|(i, p)| (p.as_str(), i)).collect();
     let joints = a.joints.clone().unwrap_or_default();
     let targets: Vec<usize> = joints
         .iter()

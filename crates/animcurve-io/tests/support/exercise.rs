@@ -63,6 +63,7 @@ pub fn exercise(name: &str, bytes: &[u8], buffers: &[(String, Vec<u8>)]) {
         let options = ExportOptions {
             name: "mutant".into(),
             range: None,
+            sample_rate: None,
         };
         let _ = export(&rig, &clip, &options).map(|e| e.to_glb());
     }

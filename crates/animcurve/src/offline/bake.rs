@@ -35,26 +35,32 @@ pub enum BakeError {
     Unplayable(String),
 }
 
+/// How many frames `rate` takes over `(start, end)`, frame `i` at `start + i / rate` and
+/// the last at or after `end`, within [`MAX_BAKED_VALUES`] for `channels` values a frame.
+fn frame_count((start, end): (f64, f64), rate: f64, channels: usize) -> Result<usize, BakeError> {
+    if !(rate.is_finite() && rate > 0.0) {
+        return Err(BakeError::BadRate(rate));
+    }
+    let frames = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
+    let values = frames * channels.max(1) as f64;
+    if values.is_nan() || values > MAX_BAKED_VALUES as f64 {
+        return Err(BakeError::TooLong {
+            seconds: end - start,
+            rate,
+            frames,
+            channels,
+        });
+    }
+    Ok(frames as usize)
+}
+
 impl BakedClip {
     /// Sample `clip` over its range at `rate` frames per second (frame `i` at `start + i / rate`,
     /// the last frame at or after the range end).
     pub fn bake(clip: &Clip, rate: f64) -> Result<BakedClip, BakeError> {
-        if !(rate.is_finite() && rate > 0.0) {
-            return Err(BakeError::BadRate(rate));
-        }
         let (start, end) = clip.range();
-        let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
         let channels = clip.len() + 4 * clip.rotation_count();
-        let values = frames_f * channels.max(1) as f64;
-        if values.is_nan() || values > MAX_BAKED_VALUES as f64 {
-            return Err(BakeError::TooLong {
-                seconds: end - start,
-                rate,
-                frames: frames_f,
-                channels,
-            });
-        }
-        let frames = frames_f as usize;
+        let frames = frame_count((start, end), rate, channels)?;
         let mut data = LineAlignedTable::zeros(frames * channels);
         let mut cursors = vec![crate::Cursor::default(); clip.len()];
         let mut pose = Pose::for_clip(clip);
@@ -143,17 +149,8 @@ pub fn sampled(clip: &Clip, (start, end): (f64, f64), rate: f64) -> Result<Clip,
             format_f64(end)
         )));
     }
-    let frames_f = ((end - start) * rate - 1e-9).ceil().max(0.0) + 1.0;
-    let channels = clip.len() + 4 * clip.rotation_count();
-    if frames_f * channels.max(1) as f64 > MAX_BAKED_VALUES as f64 {
-        return Err(BakeError::TooLong {
-            seconds: end - start,
-            rate,
-            frames: frames_f,
-            channels,
-        });
-    }
-    let times: Vec<f64> = (0..frames_f as usize).map(|f| start + f as f64 / rate).collect();
+    let frames = frame_count((start, end), rate, clip.len() + 4 * clip.rotation_count())?;
+    let times: Vec<f64> = (0..frames).map(|f| start + f as f64 / rate).collect();
     let mut values = vec![Vec::with_capacity(times.len()); clip.len()];
     let mut rotations = vec![Vec::with_capacity(times.len()); clip.rotation_count()];
     let mut cursors = vec![crate::Cursor::default(); clip.len()];

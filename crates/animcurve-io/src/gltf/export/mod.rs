@@ -44,6 +44,10 @@ pub struct ExportOptions {
     pub name: String,
     /// The times the animation covers; `None`: the clip's range.
     pub range: Option<(f64, f64)>,
+    /// Frames per second to sample the clip at into LINEAR samplers
+    /// ([`animcurve::baked::sampled`], over the range) instead of writing its keys with
+    /// tangents: for importers that drop CUBICSPLINE tangents, as Blender's does.
+    pub sample_rate: Option<f64>,
 }
 
 /// One sampler as written, for reports and tests.
@@ -110,6 +114,16 @@ pub fn fit_rotations_for_gltf(
 
 /// `clip` playing `rig` as a glTF animation (see the module notes).
 pub fn export(rig: &Rig, clip: &Clip, options: &ExportOptions) -> Result<Exported, FormatError> {
+    let samples;
+    let clip = match options.sample_rate {
+        None => clip,
+        Some(rate) => {
+            let range = options.range.unwrap_or_else(|| clip.range());
+            samples =
+                animcurve::baked::sampled(clip, range, rate).map_err(|e| FormatError::Unsupported(e.to_string()))?;
+            &samples
+        }
+    };
     let (start, end) = options.range.unwrap_or_else(|| clip.range());
     if !(start.is_finite() && end.is_finite() && start <= end) {
         return Err(FormatError::Unsupported(format!(
